@@ -1,0 +1,5 @@
+import sys
+
+from robokin.cli.main import main
+
+sys.exit(main())

@@ -1,0 +1,1 @@
+"""Subcommands of ``robokin``: one module each (NAME, HELP, add_arguments, run)."""

@@ -1,0 +1,32 @@
+"""``robokin convert``: a DH table to URDF (and the xacro it came from)."""
+
+from __future__ import annotations
+
+import sys
+
+from robokin.cli.common import write_output
+from robokin.description import urdf_from_xacro_text, xacro_from_table
+from robokin.sources import table_from_source
+
+NAME = "convert"
+HELP = "convert a DH table to URDF (stdout without -o), optionally writing the xacro"
+
+
+def add_arguments(parser) -> None:  # noqa: D103
+    parser.add_argument("source", help="catalog name or table file")
+    parser.add_argument("-o", "--output", metavar="OUT.urdf", help="URDF file to write")
+    parser.add_argument("--xacro", metavar="OUT.urdf.xacro",
+                        help="also write the self-contained xacro model")
+
+
+def run(args) -> int:  # noqa: D103
+    table = table_from_source(args.source)
+    xacro_text = xacro_from_table(table)
+    urdf = urdf_from_xacro_text(xacro_text, source=args.source)
+    if args.xacro:
+        write_output(args.xacro, xacro_text)
+    if args.output:
+        write_output(args.output, urdf)
+    else:
+        sys.stdout.write(urdf)
+    return 0

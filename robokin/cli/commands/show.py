@@ -1,0 +1,36 @@
+"""``robokin show``: a DH table, in SI units."""
+
+from __future__ import annotations
+
+from robokin.cli.common import print_json
+from robokin.dh.parse import dict_from_table
+from robokin.sources import table_from_source
+
+NAME = "show"
+HELP = "print a DH table (SI units)"
+
+
+def add_arguments(parser) -> None:  # noqa: D103
+    parser.add_argument("source", help="catalog name or table file")
+    parser.add_argument("--json", action="store_true", help="print the table as JSON (YAML schema)")
+
+
+def run(args) -> int:  # noqa: D103
+    table = table_from_source(args.source)
+    if args.json:
+        print_json(dict_from_table(table))
+        return 0
+    print(f"{table.name} ({'standard DH' if table.convention == 'dh' else 'modified DH (ZDH)'})")
+    a_name = "alpha" if table.convention == "dh" else "alpha_{i-1}"
+    print(f"{'row':>4} {a_name:>12} {'a [m]':>10} {'d [m]':>10} {'theta [rad]':>12}  joint      limits")
+    for i, r in enumerate(table.rows, 1):
+        limits = "" if r.lower is None else f"[{r.lower:.4g}, {r.upper:.4g}]"
+        label = r.label or str(i)
+        kind = r.joint + (" (passive)" if r.passive else "")
+        print(f"{label:>4} {r.alpha:>12.6g} {r.a:>10.6g} {r.d:>10.6g} {r.theta:>12.6g}  "
+              f"{kind:<10} {limits}")
+    if not table.base.is_identity:
+        print(f"base: xyz {list(table.base.xyz)} rpy {list(table.base.rpy)}")
+    if not table.tool.is_identity:
+        print(f"tool: xyz {list(table.tool.xyz)} rpy {list(table.tool.rpy)}")
+    return 0

@@ -1,0 +1,87 @@
+"""The ``robokin`` command line: one module per subcommand.
+
+Each module in :mod:`robokin.cli.commands` defines ``NAME``, ``HELP``,
+``add_arguments(parser)`` and ``run(args) -> int``. Errors a user can fix exit
+with status 2 and one line ``robokin: error: <source>: <where>: <what>``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import pkgutil
+import sys
+
+import robokin.cli.commands as commands_package
+from robokin.errors import RobokinError
+
+VALUE_OPTIONS = ("--q",)  # options whose value may start with '-'
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, no usage dump
+        self.exit(2, f"robokin: error: {self.prog}: {message}\n")
+
+
+def _commands():
+    mods = []
+    for info in pkgutil.iter_modules(commands_package.__path__):
+        mods.append(importlib.import_module(f"{commands_package.__name__}.{info.name}"))
+    order = {name: k for k, name in enumerate(
+        ["list", "show", "convert", "fk", "jacobian", "workspace", "redundancy", "calibrate",
+         "simulate", "view", "dh-from-urdf", "demo"])}
+    return sorted(mods, key=lambda m: (order.get(m.NAME, 99), m.NAME))
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every subcommand."""
+    parser = _Parser(prog="robokin", description="DH tables to URDF, kinematics, workspace, "
+                     "redundancy, calibration and a meshcat viewer.")
+    from robokin import __version__
+
+    parser.add_argument("--version", action="version", version=f"robokin {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for mod in _commands():
+        p = sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP)
+        p.prog = f"robokin {mod.NAME}"
+        mod.add_arguments(p)
+        p.set_defaults(run=mod.run)
+    return parser
+
+
+def _join_values(argv: list[str]) -> list[str]:
+    out, k = [], 0
+    while k < len(argv):
+        if argv[k] in VALUE_OPTIONS and k + 1 < len(argv):
+            out.append(f"{argv[k]}={argv[k + 1]}")
+            k += 2
+        else:
+            out.append(argv[k])
+            k += 1
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit status."""
+    argv = _join_values(list(sys.argv[1:] if argv is None else argv))
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "run", None):
+        parser.print_help()
+        return 2
+    try:
+        return int(args.run(args) or 0)
+    except RobokinError as err:
+        source = err.source or getattr(args, "source", None) or args.command
+        parts = [str(source), err.where, err.what] if err.where else [str(source), err.what]
+        print("robokin: error: " + ": ".join(parts), file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("robokin: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

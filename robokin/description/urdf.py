@@ -1,0 +1,67 @@
+"""URDF from a DH table, through the xacro model and the xacro processor."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import xacro
+
+from robokin.description.xacro_model import MACROS_FILE, MACROS_NAME, xacro_from_table
+from robokin.dh.table import DHTable
+from robokin.errors import DescriptionError
+
+
+def urdf_from_xacro_text(text: str, source: str = "<xacro>") -> str:
+    """Process xacro XML text (with no includes) into URDF text."""
+    try:
+        doc = xacro.parse(text)
+        xacro.process_doc(doc)
+    except Exception as err:  # xacro raises many types; wrap them at the edge
+        raise DescriptionError(f"xacro failed: {err}", source=source) from err
+    return doc.toprettyxml(indent="  ")
+
+
+def urdf_from_xacro_file(path: str | Path) -> str:
+    """Process a xacro file (includes relative to it) into URDF text."""
+    path = Path(path).resolve()
+    try:
+        doc = xacro.process_file(str(path))
+    except Exception as err:
+        raise DescriptionError(f"xacro failed: {err}", source=str(path)) from err
+    return doc.toprettyxml(indent="  ")
+
+
+def urdf_from_table(table: DHTable) -> str:
+    """The URDF of a table: its xacro model, processed by xacro.
+
+    Frames: ``base_link`` (root), ``link_0`` .. ``link_N`` (exactly DH frames
+    0..N), ``tool0``; row i's joint is ``joint_i``. All values SI.
+    """
+    return urdf_from_xacro_text(xacro_from_table(table), source=table.source or table.name)
+
+
+def write_atomic(path: str | Path, text: str) -> None:
+    """Write text to ``path`` through a temporary file and a rename."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent or ".", prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+            handle.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+__all__ = [
+    "MACROS_FILE",
+    "MACROS_NAME",
+    "urdf_from_table",
+    "urdf_from_xacro_file",
+    "urdf_from_xacro_text",
+    "write_atomic",
+    "xacro_from_table",
+]

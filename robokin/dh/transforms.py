@@ -1,0 +1,138 @@
+"""Homogeneous transforms of DH rows, in plain numpy.
+
+These are the library's own DH products (used to place URDF origins and by the
+calibration model). The tests check them, and every generated URDF, against a
+separate DH product written in the tests.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from robokin.dh.table import DHRow, DHTable
+
+
+def rot_x(angle: float) -> np.ndarray:
+    """(4, 4) rotation about x by ``angle`` [rad]."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[1, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1.0]])
+
+
+def rot_y(angle: float) -> np.ndarray:
+    """(4, 4) rotation about y by ``angle`` [rad]."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, 0, s, 0], [0, 1, 0, 0], [-s, 0, c, 0], [0, 0, 0, 1.0]])
+
+
+def rot_z(angle: float) -> np.ndarray:
+    """(4, 4) rotation about z by ``angle`` [rad]."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
+
+
+def trans(x: float = 0.0, y: float = 0.0, z: float = 0.0) -> np.ndarray:
+    """(4, 4) translation by (x, y, z) [m]."""
+    T = np.eye(4)
+    T[:3, 3] = (x, y, z)
+    return T
+
+
+def T_from_xyz_rpy(xyz: Sequence[float], rpy: Sequence[float]) -> np.ndarray:
+    """URDF origin to a (4, 4) matrix: Trans(xyz) Rz(yaw) Ry(pitch) Rx(roll)."""
+    T = rot_z(rpy[2]) @ rot_y(rpy[1]) @ rot_x(rpy[0])
+    T[:3, 3] = xyz
+    return T
+
+
+def rpy_from_R(R: np.ndarray) -> tuple[float, float, float]:
+    """URDF roll, pitch, yaw [rad] of a rotation matrix, R = Rz(y) Ry(p) Rx(r).
+
+    Exact to rounding for every rotation, including pitch = +-pi/2 (where the
+    split between roll and yaw is arbitrary and yaw is set to 0).
+    """
+    R = np.asarray(R, dtype=float)[:3, :3]
+    sp = -R[2, 0]
+    cp = np.hypot(R[0, 0], R[1, 0])
+    pitch = float(np.arctan2(sp, cp))
+    if cp > 1e-9:
+        roll = float(np.arctan2(R[2, 1], R[2, 2]))
+        yaw = float(np.arctan2(R[1, 0], R[0, 0]))
+    else:  # gimbal lock: R = Rz(yaw) Ry(+-pi/2) Rx(roll) depends on roll -+ yaw only
+        yaw = 0.0
+        roll = float(np.arctan2(-R[1, 2], R[1, 1]))
+    return roll, pitch, yaw
+
+
+def dh_matrix(alpha: float, a: float, d: float, theta: float, convention: str) -> np.ndarray:
+    """(4, 4) transform of one DH row with given (total) parameters.
+
+    Args:
+        alpha: Twist [rad].
+        a: Length [m].
+        d: Offset [m].
+        theta: Angle [rad].
+        convention: ``dh``: Rz(theta) Tz(d) Tx(a) Rx(alpha); ``mdh``:
+            Rx(alpha) Tx(a) Rz(theta) Tz(d).
+    """
+    ca, sa = np.cos(alpha), np.sin(alpha)
+    ct, st = np.cos(theta), np.sin(theta)
+    if convention == "dh":
+        return np.array(
+            [
+                [ct, -st * ca, st * sa, a * ct],
+                [st, ct * ca, -ct * sa, a * st],
+                [0.0, sa, ca, d],
+                [0.0, 0.0, 0.0, 1.0],
+            ]
+        )
+    return np.array(
+        [
+            [ct, -st, 0.0, a],
+            [st * ca, ct * ca, -sa, -sa * d],
+            [st * sa, ct * sa, ca, ca * d],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
+
+
+def row_matrix(row: DHRow, q: float, convention: str) -> np.ndarray:
+    """(4, 4) transform of a row at joint value ``q`` ([rad] or [m])."""
+    theta = row.theta + (q if row.joint == "revolute" else 0.0)
+    d = row.d + (q if row.joint == "prismatic" else 0.0)
+    return dh_matrix(row.alpha, row.a, d, theta, convention)
+
+
+def split_row(row: DHRow, convention: str) -> tuple[np.ndarray, np.ndarray]:
+    """Split a row into the constant parts before and after its joint motion.
+
+    ``A_i(q) = pre @ M(q) @ post`` where M is Rz(q) or Tz(q) about the joint
+    frame's z axis. Standard DH: pre = Rz(theta) Tz(d), post = Tx(a) Rx(alpha).
+    Modified DH: pre = Rx(alpha) Tx(a) Rz(theta) Tz(d), post = I.
+    """
+    if convention == "dh":
+        return rot_z(row.theta) @ trans(z=row.d), trans(x=row.a) @ rot_x(row.alpha)
+    return rot_x(row.alpha) @ trans(x=row.a) @ rot_z(row.theta) @ trans(z=row.d), np.eye(4)
+
+
+def frames_from_table(table: DHTable, q_moving: Sequence[float]) -> dict[str, np.ndarray]:
+    """Poses in ``base_link`` of ``link_0``..``link_N`` and ``tool0``.
+
+    Args:
+        table: The DH table.
+        q_moving: One value per moving row (active and passive), in row order.
+
+    Returns:
+        Mapping frame name -> (4, 4) pose in ``base_link``.
+    """
+    q_moving = list(q_moving)
+    if len(q_moving) != len(table.moving_rows):
+        raise ValueError(f"expected {len(table.moving_rows)} joint values, got {len(q_moving)}")
+    values = dict(zip(table.moving_rows, q_moving, strict=True))
+    poses = [table.base.matrix()]
+    for i, row in enumerate(table.rows, 1):
+        poses.append(poses[row.parent] @ row_matrix(row, values.get(i, 0.0), table.convention))
+    out = {f"link_{k}": T for k, T in enumerate(poses)}
+    out["tool0"] = poses[-1] @ table.tool.matrix()
+    return out

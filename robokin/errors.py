@@ -1,0 +1,68 @@
+"""Exceptions raised by robokin.
+
+Every error robokin raises on purpose derives from :class:`RobokinError`, so a
+caller can catch one type; the subclasses say what went wrong in a way a caller
+can act on. Messages name the bad value and, where there is a finite set, the
+valid choices.
+"""
+
+from __future__ import annotations
+
+
+class RobokinError(Exception):
+    """Base class of every robokin error.
+
+    Attributes:
+        source: The file or catalog name the error is about, if any.
+        where: The place inside the source (row, key, line), if any.
+        what: The problem, in one line.
+    """
+
+    def __init__(self, what: str, *, source: str | None = None, where: str | None = None):
+        self.what = what
+        self.source = source
+        self.where = where
+        super().__init__(self.one_line())
+
+    def one_line(self) -> str:
+        """Return ``<source>: <where>: <what>`` with the parts that are known."""
+        parts = [p for p in (self.source, self.where) if p]
+        return ": ".join([*parts, self.what])
+
+
+class TableError(RobokinError):
+    """A DH table (file or data) is malformed or inconsistent."""
+
+
+class DescriptionError(RobokinError):
+    """A URDF or xacro description could not be generated, read or processed."""
+
+
+class FrameNotFound(RobokinError):
+    """A frame name does not exist in the model."""
+
+
+class JointError(RobokinError):
+    """A joint vector has the wrong length, a NaN, or a value out of limits."""
+
+
+class ConvergenceError(RobokinError):
+    """An iterative solver (loop closure, calibration, IK) did not converge."""
+
+
+class SingularityError(RobokinError):
+    """A representation or kinematic singularity makes the result undefined."""
+
+
+class MeasurementError(RobokinError):
+    """A measurement file for calibration is malformed."""
+
+
+class OptionalDependencyError(RobokinError, ImportError):
+    """An optional dependency (viewer, plots, ...) is not installed."""
+
+    def __init__(self, package: str, extra: str, purpose: str):
+        super().__init__(
+            f"{purpose} needs the optional package '{package}'; "
+            f"install it with: pip install 'robokin[{extra}]'"
+        )

@@ -1,0 +1,39 @@
+"""Resolving a SOURCE argument: a catalog name, a table file or a URDF file."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from robokin import catalog
+from robokin.dh.parse import table_from_file
+from robokin.dh.table import DHTable
+from robokin.errors import TableError
+
+TABLE_SUFFIXES = (".yaml", ".yml")
+URDF_SUFFIXES = (".urdf", ".xml")
+
+
+def is_urdf(source: str | Path) -> bool:
+    """Whether SOURCE names a URDF file (by its suffix)."""
+    return Path(str(source)).suffix.lower() in URDF_SUFFIXES
+
+
+def table_from_source(source: str | Path) -> DHTable:
+    """The DH table named by SOURCE: a catalog name or a table file.
+
+    Raises:
+        TableError: Unknown catalog name, missing or invalid file (a URDF file
+            has no DH table; ``robokin dh-from-urdf`` extracts one).
+    """
+    text = str(source)
+    if isinstance(source, Path) or Path(text).suffix.lower() in TABLE_SUFFIXES or "/" in text:
+        if is_urdf(text):
+            raise TableError("a URDF file has no DH table here; use a catalog name or a table "
+                             "file (robokin dh-from-urdf extracts a table)", source=text)
+        return table_from_file(text)
+    if text in catalog.names():
+        return catalog.load_table(text)
+    if Path(text).exists():
+        return table_from_file(text)
+    raise TableError(f"not a catalog arm nor a table file; catalog: {', '.join(catalog.names())}",
+                     source=text)
