@@ -1,0 +1,1 @@
+"""DH tables extracted from URDF serial chains (``robokin dh-from-urdf``)."""
