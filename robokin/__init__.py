@@ -23,6 +23,7 @@ def load(source):
 
     Returns:
         A :class:`robokin.kinematics.Robot`.
+
     """
     from robokin.kinematics import Robot
 

@@ -16,6 +16,7 @@ class RobokinError(Exception):
         source: The file or catalog name the error is about, if any.
         where: The place inside the source (row, key, line), if any.
         what: The problem, in one line.
+
     """
 
     def __init__(self, what: str, *, source: str | None = None, where: str | None = None):

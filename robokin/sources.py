@@ -24,16 +24,22 @@ def table_from_source(source: str | Path) -> DHTable:
     Raises:
         TableError: Unknown catalog name, missing or invalid file (a URDF file
             has no DH table; ``robokin dh-from-urdf`` extracts one).
+
     """
     text = str(source)
     if isinstance(source, Path) or Path(text).suffix.lower() in TABLE_SUFFIXES or "/" in text:
         if is_urdf(text):
-            raise TableError("a URDF file has no DH table here; use a catalog name or a table "
-                             "file (robokin dh-from-urdf extracts a table)", source=text)
+            raise TableError(
+                "a URDF file has no DH table here; use a catalog name or a table "
+                "file (robokin dh-from-urdf extracts a table)",
+                source=text,
+            )
         return table_from_file(text)
     if text in catalog.names():
         return catalog.load_table(text)
     if Path(text).exists():
         return table_from_file(text)
-    raise TableError(f"not a catalog arm nor a table file; catalog: {', '.join(catalog.names())}",
-                     source=text)
+    raise TableError(
+        f"not a catalog arm nor a table file; valid catalog names: {', '.join(catalog.names())}",
+        source=text,
+    )

@@ -21,7 +21,9 @@ def expected_files() -> dict[Path, str]:
     files = {ROOT / "xacro" / MACROS_FILE.name: MACROS_FILE.read_text()}
     for name in catalog.names():
         table = catalog.load_table(name)
-        files[ROOT / "xacro" / f"{name}.urdf.xacro"] = xacro_from_table(table, include=MACROS_FILE.name)
+        files[ROOT / "xacro" / f"{name}.urdf.xacro"] = xacro_from_table(
+            table, include=MACROS_FILE.name
+        )
     return files
 
 

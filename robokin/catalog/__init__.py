@@ -26,6 +26,7 @@ def path_of(name: str) -> Path:
 
     Raises:
         TableError: No catalog arm has that name (the message lists them).
+
     """
     path = DATA_DIR / f"{name}.yaml"
     if name not in names():

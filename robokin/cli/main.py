@@ -27,16 +27,35 @@ def _commands():
     mods = []
     for info in pkgutil.iter_modules(commands_package.__path__):
         mods.append(importlib.import_module(f"{commands_package.__name__}.{info.name}"))
-    order = {name: k for k, name in enumerate(
-        ["list", "show", "convert", "fk", "jacobian", "workspace", "redundancy", "calibrate",
-         "simulate", "view", "dh-from-urdf", "demo"])}
+    order = {
+        name: k
+        for k, name in enumerate(
+            [
+                "list",
+                "show",
+                "convert",
+                "fk",
+                "jacobian",
+                "workspace",
+                "redundancy",
+                "calibrate",
+                "simulate",
+                "view",
+                "dh-from-urdf",
+                "demo",
+            ]
+        )
+    }
     return sorted(mods, key=lambda m: (order.get(m.NAME, 99), m.NAME))
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every subcommand."""
-    parser = _Parser(prog="robokin", description="DH tables to URDF, kinematics, workspace, "
-                     "redundancy, calibration and a meshcat viewer.")
+    parser = _Parser(
+        prog="robokin",
+        description="DH tables to URDF, kinematics, workspace, "
+        "redundancy, calibration and a meshcat viewer.",
+    )
     from robokin import __version__
 
     parser.add_argument("--version", action="version", version=f"robokin {__version__}")
@@ -65,7 +84,10 @@ def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     argv = _join_values(list(sys.argv[1:] if argv is None else argv))
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exit_:  # --help, --version and usage errors
+        return int(exit_.code or 0)
     if not getattr(args, "run", None):
         parser.print_help()
         return 2

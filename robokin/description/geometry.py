@@ -36,6 +36,7 @@ class Shape:
         size: Cylinder (radius, length); box (x, y, z); sphere (radius,) [m].
         T: (4, 4) pose of the shape's centre in the link frame.
         material: One of :data:`MATERIALS`.
+
     """
 
     kind: str
@@ -108,8 +109,9 @@ class _Builder:
 
     def __init__(self, table: DHTable):
         self.table = table
-        reach = sum(abs(r.a) + abs(r.d) + (r.upper if r.joint == "prismatic" else 0.0)
-                    for r in table.rows) + float(np.linalg.norm(table.tool.xyz))
+        reach = sum(
+            abs(r.a) + abs(r.d) + (r.upper if r.joint == "prismatic" else 0.0) for r in table.rows
+        ) + float(np.linalg.norm(table.tool.xyz))
         self.s = float(np.clip(0.03 * max(reach, 0.1), 0.004, 0.06))  # housing radius [m]
         self.shapes: dict[str, list[Shape]] = {}
 
@@ -166,7 +168,7 @@ def shapes_from_table(table: DHTable) -> dict[str, list[Shape]]:
         b.node(link, color)
         if table.convention == "dh":
             if row.joint == "fixed":
-                A = (rot_z(row.theta) @ trans(z=row.d) @ trans(x=row.a) @ rot_x(row.alpha))
+                A = rot_z(row.theta) @ trans(z=row.d) @ trans(x=row.a) @ rot_x(row.alpha)
                 b.bar(link, (0, 0, 0), np.linalg.inv(A)[:3, 3], color)
                 continue
             body = body_link(table, i)
@@ -194,6 +196,10 @@ def shapes_from_table(table: DHTable) -> dict[str, list[Shape]]:
     b.bar(tip, (0, 0, 0), table.tool.xyz, "robokin_tool")
     b.node("tool0", "robokin_tool")
     for y in (-1.0, 1.0):
-        b.add("tool0", Shape("box", (0.5 * s, 0.4 * s, 1.8 * s), trans(y=y * 0.9 * s, z=0.9 * s),
-                             "robokin_tool"))
+        b.add(
+            "tool0",
+            Shape(
+                "box", (0.5 * s, 0.4 * s, 1.8 * s), trans(y=y * 0.9 * s, z=0.9 * s), "robokin_tool"
+            ),
+        )
     return b.shapes

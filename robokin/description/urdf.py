@@ -7,7 +7,6 @@ import tempfile
 from pathlib import Path
 
 import xacro
-
 from robokin.description.xacro_model import MACROS_FILE, MACROS_NAME, xacro_from_table
 from robokin.dh.table import DHTable
 from robokin.errors import DescriptionError

@@ -44,6 +44,7 @@ def number_from_text(text: str) -> float:
         ExpressionError: The text is not built only from numbers, ``pi``,
             ``+ - * / **`` and parentheses, is too long or too deep, or its
             value is not finite or too large.
+
     """
     if len(text) > MAX_LENGTH:
         raise ExpressionError(f"expression longer than {MAX_LENGTH} characters")

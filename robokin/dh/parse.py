@@ -65,6 +65,7 @@ def table_from_file(path: str | Path) -> DHTable:
 
     Raises:
         TableError: The file is missing, unreadable, not YAML, or not a valid table.
+
     """
     path = Path(path)
     source = str(path)
@@ -90,8 +91,9 @@ def table_from_yaml(text: str, source: str = "<string>") -> DHTable:
     except yaml.MarkedYAMLError as err:
         mark = err.problem_mark or err.context_mark
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else None
-        raise TableError(f"invalid YAML: {err.problem or err.context}", source=source,
-                         where=where) from err
+        raise TableError(
+            f"invalid YAML: {err.problem or err.context}", source=source, where=where
+        ) from err
     except yaml.YAMLError as err:
         raise TableError(f"invalid YAML: {err}", source=source) from err
     return table_from_dict(data, source=source)
@@ -106,9 +108,7 @@ def _keys(data: Any, allowed: tuple[str, ...], source: str, where: str | None) -
         raise _fail(source, where, f"expected a mapping, got {type(data).__name__}")
     for key in data:
         if key not in allowed:
-            raise _fail(
-                source, where, f"unknown key {key!r}; valid keys: {', '.join(allowed)}"
-            )
+            raise _fail(source, where, f"unknown key {key!r}; valid keys: {', '.join(allowed)}")
     return data
 
 
@@ -130,21 +130,23 @@ def _number(value: Any, source: str, where: str, scale: float = 1.0) -> float:
         except ExpressionError as err:
             raise _fail(source, where, str(err)) from err
     else:
-        raise _fail(source, where, f"expected a number or an expression, got {type(value).__name__}")
+        raise _fail(
+            source, where, f"expected a number or an expression, got {type(value).__name__}"
+        )
     return number * scale
 
 
-def _vector3(value: Any, source: str, where: str, scale: float) -> tuple[float, float, float]:
+def _vector3(value: Any, source: str, path: str, scale: float) -> tuple[float, float, float]:
     if not isinstance(value, list | tuple) or len(value) != 3:
-        raise _fail(source, where, f"expected a list of 3 values, got {value!r}"[:200])
-    return tuple(_number(v, source, f"{where}[{k}]", scale) for k, v in enumerate(value))
+        raise _fail(source, f"key '{path}'", f"expected a list of 3 values, got {value!r}"[:200])
+    return tuple(_number(v, source, f"key '{path}[{k}]'", scale) for k, v in enumerate(value))
 
 
 def _pose(data: Any, source: str, key: str, length: float, angle: float) -> Pose:
     data = _keys(data, POSE_KEYS, source, f"key '{key}'")
     return Pose(
-        xyz=_vector3(data.get("xyz", [0, 0, 0]), source, f"key '{key}.xyz'", length),
-        rpy=_vector3(data.get("rpy", [0, 0, 0]), source, f"key '{key}.rpy'", angle),
+        xyz=_vector3(data.get("xyz", [0, 0, 0]), source, f"{key}.xyz", length),
+        rpy=_vector3(data.get("rpy", [0, 0, 0]), source, f"{key}.rpy", angle),
     )
 
 
@@ -155,11 +157,17 @@ def _units(data: Any, source: str) -> tuple[float, float]:
     length = data.get("length", "m")
     angle = data.get("angle", "rad")
     if length not in LENGTH_UNITS:
-        raise _fail(source, "key 'units.length'",
-                    f"unknown length unit {length!r}; valid: {', '.join(LENGTH_UNITS)}")
+        raise _fail(
+            source,
+            "key 'units.length'",
+            f"unknown length unit {length!r}; valid: {', '.join(LENGTH_UNITS)}",
+        )
     if angle not in ANGLE_UNITS:
-        raise _fail(source, "key 'units.angle'",
-                    f"unknown angle unit {angle!r}; valid: {', '.join(ANGLE_UNITS)}")
+        raise _fail(
+            source,
+            "key 'units.angle'",
+            f"unknown angle unit {angle!r}; valid: {', '.join(ANGLE_UNITS)}",
+        )
     return LENGTH_UNITS[length], ANGLE_UNITS[angle]
 
 
@@ -168,8 +176,11 @@ def _label(value: Any, source: str, where: str) -> str:
         raise _fail(source, where, f"expected a label (text), got {value!r}"[:200])
     text = str(value)
     if not LABEL_PATTERN.fullmatch(text):
-        raise _fail(source, where,
-                    f"label {text[:40]!r} must be 1-32 characters of letters, digits, _ ' \" - + .")
+        raise _fail(
+            source,
+            where,
+            f"label {text[:40]!r} must be 1-32 characters of letters, digits, _ ' \" - + .",
+        )
     return text
 
 
@@ -185,6 +196,7 @@ def table_from_dict(data: Any, source: str = "<table>") -> DHTable:
 
     Raises:
         TableError: With the source, the row and the key at fault.
+
     """
     data = _keys(data, TOP_KEYS, source, None)
     for key in ("name", "convention", "links"):
@@ -192,12 +204,18 @@ def table_from_dict(data: Any, source: str = "<table>") -> DHTable:
             raise _fail(source, None, f"missing required key '{key}'")
     name = data["name"]
     if not isinstance(name, str) or not NAME_PATTERN.fullmatch(name):
-        raise _fail(source, "key 'name'",
-                    f"name {str(name)[:40]!r} must match [A-Za-z][A-Za-z0-9_]* (at most 64)")
+        raise _fail(
+            source,
+            "key 'name'",
+            f"name {str(name)[:40]!r} must match [A-Za-z][A-Za-z0-9_]* (at most 64)",
+        )
     convention = data["convention"]
     if convention not in CONVENTIONS:
-        raise _fail(source, "key 'convention'",
-                    f"unknown convention {str(convention)[:40]!r}; valid: dh, mdh")
+        raise _fail(
+            source,
+            "key 'convention'",
+            f"unknown convention {str(convention)[:40]!r}; valid: dh, mdh",
+        )
     length, angle = _units(data.get("units"), source)
     links = data["links"]
     if not isinstance(links, list) or not links:
@@ -247,12 +265,21 @@ def table_from_dict(data: Any, source: str = "<table>") -> DHTable:
             parent = frame_index(link["parent"], f"{where}, key 'parent'", i)
         passive = link.get("passive", False)
         if not isinstance(passive, bool):
-            raise _fail(source, f"{where}, key 'passive'", f"expected true or false, got {passive!r}")
+            raise _fail(
+                source, f"{where}, key 'passive'", f"expected true or false, got {passive!r}"
+            )
         if passive and joint == "fixed":
             raise _fail(source, f"{where}, key 'passive'", "a fixed row cannot be passive")
         rows.append(
-            DHRow(joint=joint, lower=lower, upper=upper, parent=parent, passive=passive,
-                  label=str(link["name"]) if "name" in link else None, **values)
+            DHRow(
+                joint=joint,
+                lower=lower,
+                upper=upper,
+                parent=parent,
+                passive=passive,
+                label=str(link["name"]) if "name" in link else None,
+                **values,
+            )
         )
 
     loops = []
@@ -293,13 +320,19 @@ def _joint_type(link: Mapping, source: str, where: str) -> str:
     if "sigma" in link:
         sigma = link["sigma"]
         if isinstance(sigma, bool) or sigma not in (0, 1):
-            raise _fail(source, f"{where}, key 'sigma'",
-                        f"sigma must be 0 (revolute) or 1 (prismatic), got {sigma!r}"[:200])
+            raise _fail(
+                source,
+                f"{where}, key 'sigma'",
+                f"sigma must be 0 (revolute) or 1 (prismatic), got {sigma!r}"[:200],
+            )
         return "prismatic" if sigma == 1 else "revolute"
     joint = link.get("joint", "revolute")
     if joint not in JOINT_TYPES:
-        raise _fail(source, f"{where}, key 'joint'",
-                    f"unknown joint type {str(joint)[:40]!r}; valid: {', '.join(JOINT_TYPES)}")
+        raise _fail(
+            source,
+            f"{where}, key 'joint'",
+            f"unknown joint type {str(joint)[:40]!r}; valid: {', '.join(JOINT_TYPES)}",
+        )
     return joint
 
 
@@ -336,8 +369,13 @@ def dict_from_table(table: DHTable) -> dict[str, Any]:
 
     links = []
     for i, row in enumerate(table.rows, 1):
-        entry: dict[str, Any] = {"alpha": row.alpha, "a": row.a, "d": row.d,
-                                 "theta": row.theta, "joint": row.joint}
+        entry: dict[str, Any] = {
+            "alpha": row.alpha,
+            "a": row.a,
+            "d": row.d,
+            "theta": row.theta,
+            "joint": row.joint,
+        }
         if row.is_moving:
             entry["limits"] = [row.lower, row.upper]
         if row.label:
@@ -347,10 +385,14 @@ def dict_from_table(table: DHTable) -> dict[str, Any]:
         if row.passive:
             entry["passive"] = True
         links.append(entry)
-    out: dict[str, Any] = {"name": table.name, "convention": table.convention,
-                           "units": {"length": "m", "angle": "rad"}, "links": links,
-                           "base": {"xyz": list(table.base.xyz), "rpy": list(table.base.rpy)},
-                           "tool": {"xyz": list(table.tool.xyz), "rpy": list(table.tool.rpy)}}
+    out: dict[str, Any] = {
+        "name": table.name,
+        "convention": table.convention,
+        "units": {"length": "m", "angle": "rad"},
+        "links": links,
+        "base": {"xyz": list(table.base.xyz), "rpy": list(table.base.rpy)},
+        "tool": {"xyz": list(table.tool.xyz), "rpy": list(table.tool.rpy)},
+    }
     if table.loops:
         out["loops"] = [{"frames": [ref(a), ref(b)]} for a, b in (lp.frames for lp in table.loops)]
     if table.description:
@@ -360,8 +402,9 @@ def dict_from_table(table: DHTable) -> dict[str, Any]:
 
 def yaml_from_table(table: DHTable, header: str | None = None) -> str:
     """The table as YAML text (SI), loadable by :func:`table_from_yaml`."""
-    text = yaml.safe_dump(dict_from_table(table), sort_keys=False, default_flow_style=None,
-                          width=100)
+    text = yaml.safe_dump(
+        dict_from_table(table), sort_keys=False, default_flow_style=None, width=100
+    )
     if header:
         text = "".join(f"# {line}\n" for line in header.splitlines()) + text
     return text

@@ -32,6 +32,7 @@ class Pose:
     Attributes:
         xyz: Translation [m].
         rpy: Roll, pitch, yaw [rad], R = Rz(yaw) Ry(pitch) Rx(roll).
+
     """
 
     xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)
@@ -64,6 +65,7 @@ class DHRow:
         label: The row's name in the table (e.g. ``"1'"``), or None.
         parent: Frame index this row hangs on (0 = frame 0, k = row k's frame).
         passive: True for a joint solved from loop closures, not given in q.
+
     """
 
     alpha: float
@@ -89,6 +91,7 @@ class Loop:
 
     Attributes:
         frames: The two frame indices (0..N) whose origins must coincide.
+
     """
 
     frames: tuple[int, int]
@@ -107,6 +110,7 @@ class DHTable:
         loops: Loop closures of a closed chain (empty for a tree).
         description: Free text carried along (sources, notes).
         source: Where the table came from (file path or catalog name), for errors.
+
     """
 
     name: str

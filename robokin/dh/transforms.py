@@ -75,6 +75,7 @@ def dh_matrix(alpha: float, a: float, d: float, theta: float, convention: str) -
         theta: Angle [rad].
         convention: ``dh``: Rz(theta) Tz(d) Tx(a) Rx(alpha); ``mdh``:
             Rx(alpha) Tx(a) Rz(theta) Tz(d).
+
     """
     ca, sa = np.cos(alpha), np.sin(alpha)
     ct, st = np.cos(theta), np.sin(theta)
@@ -125,6 +126,7 @@ def frames_from_table(table: DHTable, q_moving: Sequence[float]) -> dict[str, np
 
     Returns:
         Mapping frame name -> (4, 4) pose in ``base_link``.
+
     """
     q_moving = list(q_moving)
     if len(q_moving) != len(table.moving_rows):

@@ -15,8 +15,9 @@ HELP = "convert a DH table to URDF (stdout without -o), optionally writing the x
 def add_arguments(parser) -> None:  # noqa: D103
     parser.add_argument("source", help="catalog name or table file")
     parser.add_argument("-o", "--output", metavar="OUT.urdf", help="URDF file to write")
-    parser.add_argument("--xacro", metavar="OUT.urdf.xacro",
-                        help="also write the self-contained xacro model")
+    parser.add_argument(
+        "--xacro", metavar="OUT.urdf.xacro", help="also write the self-contained xacro model"
+    )
 
 
 def run(args) -> int:  # noqa: D103

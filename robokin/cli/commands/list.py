@@ -17,13 +17,22 @@ def run(args) -> int:  # noqa: D103
     arms = []
     for name in catalog.names():
         table = catalog.load_table(name)
-        arms.append({"name": name, "convention": table.convention, "joints": table.nq,
-                     "rows": table.n_rows, "closed_chain": table.is_closed_chain,
-                     "description": table.description or ""})
+        arms.append(
+            {
+                "name": name,
+                "convention": table.convention,
+                "joints": table.nq,
+                "rows": table.n_rows,
+                "closed_chain": table.is_closed_chain,
+                "description": table.description or "",
+            }
+        )
     if args.json:
         print_json({"arms": arms})
         return 0
     width = max(len(a["name"]) for a in arms)
     for a in arms:
-        print(f"{a['name']:<{width}}  {a['convention']:<3}  {a['joints']} joints  {a['description']}")
+        print(
+            f"{a['name']:<{width}}  {a['convention']:<3}  {a['joints']} joints  {a['description']}"
+        )
     return 0

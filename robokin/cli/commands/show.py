@@ -22,13 +22,16 @@ def run(args) -> int:  # noqa: D103
         return 0
     print(f"{table.name} ({'standard DH' if table.convention == 'dh' else 'modified DH (ZDH)'})")
     a_name = "alpha" if table.convention == "dh" else "alpha_{i-1}"
-    print(f"{'row':>4} {a_name:>12} {'a [m]':>10} {'d [m]':>10} {'theta [rad]':>12}  joint      limits")
+    header = f"{'row':>4} {a_name:>12} {'a [m]':>10} {'d [m]':>10} {'theta [rad]':>12}"
+    print(f"{header}  joint      limits")
     for i, r in enumerate(table.rows, 1):
         limits = "" if r.lower is None else f"[{r.lower:.4g}, {r.upper:.4g}]"
         label = r.label or str(i)
         kind = r.joint + (" (passive)" if r.passive else "")
-        print(f"{label:>4} {r.alpha:>12.6g} {r.a:>10.6g} {r.d:>10.6g} {r.theta:>12.6g}  "
-              f"{kind:<10} {limits}")
+        print(
+            f"{label:>4} {r.alpha:>12.6g} {r.a:>10.6g} {r.d:>10.6g} {r.theta:>12.6g}  "
+            f"{kind:<10} {limits}"
+        )
     if not table.base.is_identity:
         print(f"base: xyz {list(table.base.xyz)} rpy {list(table.base.rpy)}")
     if not table.tool.is_identity:

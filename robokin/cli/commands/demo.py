@@ -1,0 +1,168 @@
+"""``robokin demo``: the tour. Every catalog arm built, checked and shown."""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from robokin import catalog
+from robokin.cli.common import write_output
+from robokin.description import urdf_from_xacro_text, xacro_from_table
+from robokin.description.xacro_model import MACROS_FILE
+from robokin.dh.transforms import frames_from_table
+from robokin.errors import RobokinError
+from robokin.notes import CLOSED_FORMS
+
+NAME = "demo"
+HELP = "the tour: build every catalog arm, check it against the notes, calibrate, show"
+SAMPLES = 200  # random configurations per arm for the FK check
+
+
+def add_arguments(parser) -> None:  # noqa: D103
+    parser.add_argument(
+        "--out",
+        default="robokin-demo",
+        metavar="DIR",
+        help="folder for the generated files (default: ./robokin-demo)",
+    )
+    parser.add_argument(
+        "--no-view", action="store_true", help="do not serve the meshcat viewer at the end"
+    )
+
+
+def build_and_check(name: str, out: Path, rng: np.random.Generator) -> dict:
+    """Write an arm's xacro and URDF into ``out`` and measure its FK deviation.
+
+    The deviation is the largest entry of |T_robokin - T_reference| over random
+    configurations within the limits: the reference is the notes' closed form
+    where the notes give one (eqs 67-83, corrected), else the DH product.
+    """
+    import robokin
+
+    table = catalog.load_table(name)
+    xacro_text = xacro_from_table(table, include=MACROS_FILE.name)
+    write_output(out / "xacro" / f"{name}.urdf.xacro", xacro_text)
+    urdf = urdf_from_xacro_text(xacro_from_table(table), source=name)
+    urdf_path = out / "urdf" / f"{name}.urdf"
+    write_output(urdf_path, urdf)
+    robot = robokin.load(urdf_path) if not table.is_closed_chain else robokin.load(name)
+    if name in CLOSED_FORMS:
+        equation, closed_form = CLOSED_FORMS[name]
+        reference = f"eq ({equation})"
+    else:
+        reference = "DH product"
+    deviation = 0.0
+    lower, upper = table.lower_limits(), table.upper_limits()
+    for _ in range(SAMPLES):
+        q = rng.uniform(lower, upper)
+        if name in CLOSED_FORMS:
+            frame, T = closed_form(table, q)
+        else:
+            frame, T = "tool0", frames_from_table(table, q)["tool0"]
+        deviation = max(deviation, float(np.abs(robot.fk(q, frame) - T).max()))
+    return {
+        "arm": name,
+        "convention": table.convention,
+        "joints": table.nq,
+        "urdf": str(urdf_path),
+        "reference": reference,
+        "deviation": deviation,
+    }
+
+
+def _print_table(rows: list[dict]) -> None:
+    headers = ("arm", "conv", "joints", "URDF", "checked against", "max FK dev")
+    cells = [
+        (
+            r["arm"],
+            r["convention"],
+            str(r["joints"]),
+            r["urdf"],
+            r["reference"],
+            "-" if r["deviation"] != r["deviation"] else f"{r['deviation']:.1e}",
+        )
+        for r in rows
+    ]
+    widths = [max(len(h), *(len(c[k]) for c in cells)) for k, h in enumerate(headers)]
+    line = "  ".join(h.ljust(w) for h, w in zip(headers, widths, strict=True))
+    print(line)
+    print("-" * len(line))
+    for c in cells:
+        print("  ".join(v.ljust(w) for v, w in zip(c, widths, strict=True)))
+
+
+def run(args) -> int:  # noqa: D103
+    out = Path(args.out)
+    (out / "xacro").mkdir(parents=True, exist_ok=True)
+    (out / "urdf").mkdir(parents=True, exist_ok=True)
+    write_output(out / "xacro" / MACROS_FILE.name, MACROS_FILE.read_text())
+    rng = np.random.default_rng(0)
+    names = catalog.names()
+    print(
+        f"robokin demo: building {len(names)} catalog arms into {out}/ "
+        f"and checking FK at {SAMPLES} random configurations each",
+        flush=True,
+    )
+    rows, failed = [], []
+    start = time.perf_counter()
+    tty = sys.stderr.isatty()
+    for k, name in enumerate(names, 1):
+        if tty:
+            print(f"  [{k}/{len(names)}] {name:<30}", end="\r", file=sys.stderr, flush=True)
+        try:
+            rows.append(build_and_check(name, out, rng))
+        except RobokinError as err:
+            failed.append(name)
+            rows.append(
+                {
+                    "arm": name,
+                    "convention": "?",
+                    "joints": "?",
+                    "urdf": "-",
+                    "reference": f"FAILED: {err.what}"[:70],
+                    "deviation": float("nan"),
+                }
+            )
+    if tty:
+        print(" " * 40, end="\r", file=sys.stderr)
+    print()
+    _print_table(rows)
+    worst = max((r["deviation"] for r in rows if r["arm"] not in failed), default=0.0)
+    print(
+        f"\n{len(rows) - len(failed)} of {len(rows)} arms built and checked in "
+        f"{time.perf_counter() - start:.1f} s; worst FK deviation {worst:.1e} (tolerance 1e-12)"
+    )
+    status = 0 if worst < 1e-12 and not failed else 1
+    for section in _sections():
+        print()
+        section(out)
+    if not args.no_view:
+        _view(names, out)
+    return status
+
+
+def _sections():
+    """Later parts of the tour (workspace, calibration), present once built."""
+    import importlib
+
+    found = []
+    for module in ("robokin.analysis", "robokin.calibration"):
+        try:
+            mod = importlib.import_module(module)
+        except ImportError:
+            continue
+        if hasattr(mod, "demo_section"):
+            found.append(mod.demo_section)
+    return found
+
+
+def _view(names, out: Path) -> None:
+    try:
+        from robokin import viewer
+    except ImportError:
+        return
+    if hasattr(viewer, "serve_catalog"):
+        viewer.serve_catalog(names, out=out)
