@@ -72,6 +72,16 @@
     </joint>
   </xacro:macro>
 
+  <!-- Closed chains: the loop closure (origins of two frames coincide) and the passive joints,
+       as top-level records that URDF parsers ignore and robokin reads back. -->
+  <xacro:macro name="robokin_loop" params="frame_a frame_b">
+    <robokin_loop frame_a="${frame_a}" frame_b="${frame_b}"/>
+  </xacro:macro>
+
+  <xacro:macro name="robokin_passive" params="joint">
+    <robokin_passive joint="${joint}"/>
+  </xacro:macro>
+
   <!-- MuJoCo reads a plain URDF but fuses fixed links and drops visuals without this. -->
   <xacro:macro name="robokin_mujoco">
     <mujoco><compiler discardvisual="false" fusestatic="false"/></mujoco>
