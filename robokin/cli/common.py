@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from robokin.description.urdf import write_atomic
-from robokin.errors import JointError
+from robokin.errors import JointError, RobokinError
 
 
 def q_from_text(text: str | None, source: str = "--q") -> np.ndarray | None:
@@ -51,5 +51,14 @@ def print_json(obj: Any) -> None:
 
 
 def write_output(path: str | Path, text: str) -> None:
-    """Write an output file atomically (no partial file on failure)."""
-    write_atomic(path, text)
+    """Write an output file atomically (no partial file on failure).
+
+    Raises:
+        RobokinError: The file cannot be written (missing folder, permissions).
+    """
+    try:
+        write_atomic(path, text)
+    except OSError as err:
+        raise RobokinError(
+            f"cannot write the file ({err.strerror or err})", source=str(path)
+        ) from err

@@ -24,6 +24,7 @@ NAME_PATTERN = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,63}")
 LABEL_PATTERN = re.compile(r"[A-Za-z0-9_'\"\-+.]{1,32}")
 MAX_FILE_BYTES = 1_000_000
 MAX_ROWS = 256
+MAX_NESTING = 64
 TOP_KEYS = ("name", "convention", "units", "links", "base", "tool", "loops", "description")
 ROW_KEYS = ("alpha", "a", "d", "theta", "joint", "sigma", "limits", "name", "parent", "passive")
 POSE_KEYS = ("xyz", "rpy")
@@ -86,6 +87,7 @@ def table_from_file(path: str | Path) -> DHTable:
 
 def table_from_yaml(text: str, source: str = "<string>") -> DHTable:
     """Parse and validate a table from YAML text (see :func:`table_from_file`)."""
+    _check_nesting(text, source)
     try:
         data = yaml.load(text, Loader=_StrictLoader)  # noqa: S506 - strict safe loader
     except yaml.MarkedYAMLError as err:
@@ -96,7 +98,23 @@ def table_from_yaml(text: str, source: str = "<string>") -> DHTable:
         ) from err
     except yaml.YAMLError as err:
         raise TableError(f"invalid YAML: {err}", source=source) from err
+    except RecursionError as err:
+        raise TableError("invalid YAML: nested too deeply", source=source) from err
     return table_from_dict(data, source=source)
+
+
+def _check_nesting(text: str, source: str) -> None:
+    """Reject absurdly nested YAML cheaply (the YAML parser recurses on it)."""
+    depth = deepest = 0
+    for char in text:
+        if char in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif char in "]}":
+            depth -= 1
+    indent = max((len(ln) - len(ln.lstrip(" ")) for ln in text.splitlines()), default=0)
+    if deepest > MAX_NESTING or indent > 4 * MAX_NESTING:
+        raise TableError(f"invalid YAML: nested deeper than {MAX_NESTING} levels", source=source)
 
 
 def _fail(source: str, where: str | None, what: str) -> TableError:

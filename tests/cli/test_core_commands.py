@@ -141,3 +141,10 @@ def test_demo_builds_and_checks_serial_arms(capsys, tmp_path):
         assert name in out
     assert "eq (79)" in out and "worst FK deviation" in out
     assert code == 0, out
+
+
+def test_unwritable_output_is_exit_2(capsys, tmp_path):
+    target = tmp_path / "no" / "such" / "dir" / "out.urdf"
+    code, _, err = run(capsys, "convert", "planar_2r", "-o", str(target))
+    assert code == 2 and err.startswith(f"robokin: error: {target}: cannot write")
+    assert len(err.strip().splitlines()) == 1

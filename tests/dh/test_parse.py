@@ -198,3 +198,8 @@ def test_file_errors(tmp_path):
 def test_limits_arrays():
     t = catalog.load_table("stanford")
     assert np.allclose(t.lower_limits(), [-math.pi, -math.pi, 0.3, -math.pi, -math.pi, -math.pi])
+
+
+def test_deeply_nested_yaml_is_a_table_error():
+    with pytest.raises(TableError, match="YAML"):
+        table_from_yaml("[" * 5_000 + "]" * 5_000, source="deep.yaml")
