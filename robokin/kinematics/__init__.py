@@ -1,5 +1,19 @@
-"""Kinematics through Pinocchio: the Robot, FK, Jacobians."""
+"""Kinematics through Pinocchio: the Robot, FK, Jacobians, operational space, batch FK."""
 
-from robokin.kinematics.robot import Robot
+from robokin.kinematics.opspace import (
+    REPRESENTATIONS,
+    ChoiceError,
+    ReferenceNotFound,
+    RepresentationNotFound,
+)
+from robokin.kinematics.robot import REFERENCES, JointLimitWarning, Robot
 
-__all__ = ["Robot"]
+__all__ = [
+    "REFERENCES",
+    "REPRESENTATIONS",
+    "ChoiceError",
+    "JointLimitWarning",
+    "ReferenceNotFound",
+    "RepresentationNotFound",
+    "Robot",
+]

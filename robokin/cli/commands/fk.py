@@ -1,0 +1,103 @@
+"""``robokin fk``: forward kinematics of one frame at one configuration."""
+
+from __future__ import annotations
+
+import sys
+import warnings
+from contextlib import contextmanager
+
+import numpy as np
+
+from robokin.cli.common import print_json, q_from_text
+from robokin.kinematics import JointLimitWarning, Robot
+from robokin.kinematics.opspace import SINGULAR_TOL, rpy_from_R, zyz_from_R
+
+NAME = "fk"
+HELP = "forward kinematics: pose of a frame (4x4, position, rpy and ZYZ angles)"
+
+
+def add_source_q_frame(parser) -> None:
+    """Arguments shared by fk and jacobian: SOURCE, --q, --frame, --strict, --json."""
+    parser.add_argument("source", help="catalog name, table file or URDF file")
+    parser.add_argument(
+        "--q",
+        required=True,
+        metavar="Q",
+        help="comma-separated joint values, SI (rad, m), e.g. --q -0.5,1.2",
+    )
+    parser.add_argument("--frame", default=None, help="frame name (default: tool0)")
+    parser.add_argument(
+        "--strict", action="store_true", help="joint values outside the limits are an error"
+    )
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def robot_and_q(args) -> tuple[Robot, np.ndarray, str]:
+    """Load the robot, parse and check --q, resolve --frame.
+
+    An out-of-limit value is an error with ``--strict``, else one warning line
+    on stderr.
+    """
+    robot = Robot.load(args.source)
+    q = q_from_text(args.q)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", JointLimitWarning)
+        q = robot.check_q(q, strict=args.strict)
+    for w in caught:
+        print(f"robokin: warning: {w.message}", file=sys.stderr)
+    frame = robot.default_frame if args.frame is None else args.frame
+    robot.frame_id(frame)
+    return robot, q, frame
+
+
+@contextmanager
+def already_checked():
+    """Silence JointLimitWarning for a q that robot_and_q already reported."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", JointLimitWarning)
+        yield
+
+
+def format_matrix(M: np.ndarray, row_labels=None, col_labels=None, width: int = 11) -> str:
+    """A matrix as aligned text, optional row and column labels."""
+    lines = []
+    lw = max((len(s) for s in row_labels), default=0) if row_labels else 0
+    if col_labels:
+        lines.append(" " * (lw + 2) + "".join(f"{c:>{width}}" for c in col_labels))
+    for i, row in enumerate(np.atleast_2d(M)):
+        label = f"{row_labels[i]:<{lw}}  " if row_labels else "  "
+        lines.append(label + "".join(f"{v:>{width}.6f}" for v in row))
+    return "\n".join(lines)
+
+
+def add_arguments(parser) -> None:  # noqa: D103
+    add_source_q_frame(parser)
+
+
+def run(args) -> int:  # noqa: D103
+    robot, q, frame = robot_and_q(args)
+    with already_checked():
+        T = robot.fk(q, frame, strict=False)
+    R, p = T[:3, :3], T[:3, 3]
+    x = {"p": p, "rpy": rpy_from_R(R), "zyz": zyz_from_R(R)}
+    if args.json:
+        print_json({"frame": frame, "q": q, "T": T, "x": x})
+        return 0
+    vec = "  ".join(f"{v:.6f}" for v in q)
+    print(f"{robot.name}: frame {frame} in base_link at q = [{vec}]")
+    print("T =")
+    print(format_matrix(T))
+    print(f"p    [m]    {format_matrix(p, width=11).strip()}")
+    rpy_note = (
+        "  (singular: pitch = +-pi/2, yaw set to 0)"
+        if np.hypot(R[0, 0], R[1, 0]) < (SINGULAR_TOL)
+        else ""
+    )
+    zyz_note = (
+        "  (singular: theta = 0 or pi, phi set to 0)"
+        if np.hypot(R[0, 2], R[1, 2]) < (SINGULAR_TOL)
+        else ""
+    )
+    print(f"rpy  [rad]  {format_matrix(x['rpy']).strip()}   (roll, pitch, yaw){rpy_note}")
+    print(f"zyz  [rad]  {format_matrix(x['zyz']).strip()}   (phi, theta, psi){zyz_note}")
+    return 0

@@ -1,0 +1,78 @@
+"""``robokin jacobian``: the frame Jacobian (geometric or analytical) at one configuration."""
+
+from __future__ import annotations
+
+from robokin.cli.commands.fk import add_source_q_frame, already_checked, format_matrix, robot_and_q
+from robokin.cli.common import print_json
+from robokin.kinematics.opspace import ChoiceError
+
+NAME = "jacobian"
+HELP = "frame Jacobian, rows [v; omega], or the analytical one (rows [p; Omega])"
+
+ROWS = ["vx", "vy", "vz", "wx", "wy", "wz"]
+ANALYTIC_ROWS = {
+    "zyz": ["x", "y", "z", "phi", "theta", "psi"],
+    "rpy": ["x", "y", "z", "roll", "pitch", "yaw"],
+}
+
+
+def add_arguments(parser) -> None:  # noqa: D103
+    add_source_q_frame(parser)
+    parser.add_argument(
+        "--reference",
+        default=None,
+        help="world | local | local_world_aligned (default local_world_aligned)",
+    )
+    parser.add_argument(
+        "--analytic",
+        default=None,
+        metavar="zyz|rpy",
+        help="analytical Jacobian of x = [p; Omega], Omega in ZYZ or URDF rpy angles",
+    )
+
+
+def run(args) -> int:  # noqa: D103
+    robot, q, frame = robot_and_q(args)
+    reference = args.reference or "local_world_aligned"
+    if args.analytic is not None:
+        if reference != "local_world_aligned":
+            raise ChoiceError(
+                f"--analytic is defined from the local_world_aligned Jacobian; --reference "
+                f"{reference} does not apply (leave it out)",
+                source=args.source,
+            )
+        with already_checked():
+            J = robot.analytic_jacobian(q, frame, args.analytic, strict=False)
+        rows = ANALYTIC_ROWS[args.analytic]
+        obj = {
+            "frame": frame,
+            "reference": reference,
+            "analytic": args.analytic,
+            "rows": rows,
+            "J": J,
+        }
+    else:
+        with already_checked():
+            J = robot.jacobian(q, frame, reference, strict=False)
+        rows = ROWS
+        obj = {"frame": frame, "reference": reference, "J": J}
+    if args.json:
+        print_json(obj)
+        return 0
+    kind = (
+        f"analytical ({args.analytic}), rows [p; Omega]"
+        if args.analytic
+        else (f"geometric, reference {reference}, rows [v; omega]")
+    )
+    vec = "  ".join(f"{v:.6f}" for v in q)
+    print(f"{robot.name}: Jacobian of frame {frame} at q = [{vec}]")
+    print(f"{kind}; units m/rad or m/m (linear), rad/rad or rad/m (angular)")
+    print(
+        format_matrix(
+            J,
+            rows,
+            robot.joint_names,
+            width=max(11, *map(len, robot.joint_names)) + 1 if robot.joint_names else 11,
+        )
+    )
+    return 0

@@ -1,0 +1,179 @@
+"""Operational space: minimal orientation representations and their rate maps.
+
+The notes (eqs 84-86) write the operational-space vector as x = [Omega; p],
+Omega a minimal (three-angle) representation of the orientation. Two are
+offered:
+
+- ``zyz``: Omega = (phi, theta, psi), R = Rz(phi) Ry(theta) Rz(psi),
+  theta in [0, pi], phi and psi in (-pi, pi].
+- ``rpy``: Omega = (roll, pitch, yaw) as in URDF, R = Rz(yaw) Ry(pitch) Rx(roll),
+  pitch in [-pi/2, pi/2].
+
+The angular velocity omega (world axes) and the rate of Omega are related by
+omega = T(Omega) dOmega/dt; the analytical Jacobian is
+J_A = diag(I, T(Omega)^-1) J with J the LOCAL_WORLD_ALIGNED frame Jacobian.
+
+Representation singularities (det T = 0): ``zyz`` at theta = 0 or pi
+(det T = -sin theta), ``rpy`` at pitch = +-pi/2 (det T = cos pitch). There the
+angles still describe R, with the convention phi = 0 (``zyz``) or yaw = 0
+(``rpy``), but T has no inverse: :func:`T_inverse` raises
+:class:`~robokin.errors.SingularityError`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from robokin.errors import RobokinError, SingularityError
+
+REPRESENTATIONS: tuple[str, ...] = ("zyz", "rpy")
+
+#: |det T(Omega)| below which the analytical Jacobian is refused.
+SINGULAR_TOL = 1e-9
+
+
+class ChoiceError(RobokinError):
+    """An option has a value outside its finite set of choices."""
+
+
+class ReferenceNotFound(ChoiceError):
+    """Unknown Jacobian reference frame (valid: world, local, local_world_aligned)."""
+
+
+class RepresentationNotFound(ChoiceError):
+    """Unknown orientation representation (valid: zyz, rpy)."""
+
+
+def check_representation(representation: str, source: str | None = None) -> str:
+    """Return ``representation`` if valid, else raise RepresentationNotFound."""
+    if representation not in REPRESENTATIONS:
+        raise RepresentationNotFound(
+            f"unknown orientation representation {representation!r}; "
+            f"valid: {', '.join(REPRESENTATIONS)}",
+            source=source,
+        )
+    return representation
+
+
+def zyz_from_R(R: np.ndarray) -> np.ndarray:
+    """ZYZ Euler angles (phi, theta, psi) [rad] with R = Rz(phi) Ry(theta) Rz(psi).
+
+    theta in [0, pi]. At theta = 0 or pi (sin theta < 1e-12) only phi + psi
+    (theta = 0) or psi - phi (theta = pi) is defined; phi = 0 is returned then.
+    """
+    R = np.asarray(R, dtype=float)
+    r13, r23, r33 = R[0, 2], R[1, 2], R[2, 2]
+    st = math.hypot(r13, r23)
+    theta = math.atan2(st, r33)
+    if st > 1e-12:
+        phi = math.atan2(r23, r13)
+        psi = math.atan2(R[2, 1], -R[2, 0])
+    elif r33 > 0:  # theta = 0: R = Rz(phi + psi)
+        phi, psi = 0.0, math.atan2(R[1, 0], R[0, 0])
+    else:  # theta = pi: R = Rz(phi) Ry(pi) Rz(psi) = Ry(pi) Rz(psi - phi)
+        phi, psi = 0.0, math.atan2(R[0, 1], R[1, 1])
+    return np.array([phi, theta, psi])
+
+
+def rpy_from_R(R: np.ndarray) -> np.ndarray:
+    """URDF (roll, pitch, yaw) [rad] with R = Rz(yaw) Ry(pitch) Rx(roll).
+
+    pitch in [-pi/2, pi/2]. At pitch = +-pi/2 (cos pitch < 1e-12) only
+    roll -+ yaw is defined; yaw = 0 is returned then.
+    """
+    R = np.asarray(R, dtype=float)
+    cp = math.hypot(R[0, 0], R[1, 0])
+    pitch = math.atan2(-R[2, 0], cp)
+    if cp > 1e-12:
+        roll = math.atan2(R[2, 1], R[2, 2])
+        yaw = math.atan2(R[1, 0], R[0, 0])
+    else:
+        yaw = 0.0
+        roll = math.atan2(-R[1, 2], R[1, 1])
+    return np.array([roll, pitch, yaw])
+
+
+def angles_from_R(R: np.ndarray, representation: str) -> np.ndarray:
+    """Omega (3,) [rad] of a rotation matrix in ``zyz`` or ``rpy``."""
+    check_representation(representation)
+    return zyz_from_R(R) if representation == "zyz" else rpy_from_R(R)
+
+
+def R_from_zyz(phi: float, theta: float, psi: float) -> np.ndarray:
+    """(3, 3) rotation Rz(phi) Ry(theta) Rz(psi)."""
+    return _rz(phi) @ _ry(theta) @ _rz(psi)
+
+
+def R_from_rpy(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """(3, 3) rotation Rz(yaw) Ry(pitch) Rx(roll)."""
+    return _rz(yaw) @ _ry(pitch) @ _rx(roll)
+
+
+def R_from_angles(omega: np.ndarray, representation: str) -> np.ndarray:
+    """(3, 3) rotation of Omega in ``zyz`` or ``rpy``."""
+    check_representation(representation)
+    return R_from_zyz(*omega) if representation == "zyz" else R_from_rpy(*omega)
+
+
+def T_rate(omega: np.ndarray, representation: str) -> np.ndarray:
+    """(3, 3) T(Omega) with angular velocity (world axes) = T(Omega) dOmega/dt."""
+    check_representation(representation)
+    if representation == "zyz":
+        phi, theta, _ = omega
+        cf, sf, ct, st = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta)
+        return np.array([[0.0, -sf, cf * st], [0.0, cf, sf * st], [1.0, 0.0, ct]])
+    _, pitch, yaw = omega
+    cp, sp, cy, sy = math.cos(pitch), math.sin(pitch), math.cos(yaw), math.sin(yaw)
+    return np.array([[cy * cp, -sy, 0.0], [sy * cp, cy, 0.0], [-sp, 0.0, 1.0]])
+
+
+def T_inverse(
+    omega: np.ndarray, representation: str, tol: float = SINGULAR_TOL, source: str | None = None
+) -> np.ndarray:
+    """(3, 3) T(Omega)^-1 (dOmega/dt = T^-1 omega), closed form.
+
+    Raises:
+        SingularityError: |det T| < ``tol`` (zyz: theta = 0 or pi; rpy:
+            pitch = +-pi/2).
+
+    """
+    check_representation(representation, source)
+    if representation == "zyz":
+        phi, theta, _ = omega
+        cf, sf, ct, st = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta)
+        if abs(st) < tol:
+            raise SingularityError(
+                f"ZYZ representation singularity: theta = {theta:.6g} rad (sin theta = "
+                f"{st:.3g}); the analytical Jacobian is undefined (use the geometric one "
+                "or rpy)",
+                source=source,
+            )
+        return np.array(
+            [[-cf * ct / st, -sf * ct / st, 1.0], [-sf, cf, 0.0], [cf / st, sf / st, 0.0]]
+        )
+    _, pitch, yaw = omega
+    cp, sp, cy, sy = math.cos(pitch), math.sin(pitch), math.cos(yaw), math.sin(yaw)
+    if abs(cp) < tol:
+        raise SingularityError(
+            f"RPY representation singularity: pitch = {pitch:.6g} rad (cos pitch = "
+            f"{cp:.3g}); the analytical Jacobian is undefined (use the geometric one or zyz)",
+            source=source,
+        )
+    return np.array([[cy / cp, sy / cp, 0.0], [-sy, cy, 0.0], [cy * sp / cp, sy * sp / cp, 1.0]])
+
+
+def _rx(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def _ry(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def _rz(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
