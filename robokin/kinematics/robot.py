@@ -48,6 +48,13 @@ class JointLimitWarning(UserWarning):
     """A joint value lies outside its limits (raised as JointError when strict)."""
 
 
+def _robot_class(cls: type, table: DHTable | None = None, urdf: str | None = None) -> type:
+    """The class to build: a closed chain (table loops, URDF loop record) gets ClosedChainRobot."""
+    from robokin.kinematics.closed_chain import robot_class_for  # imports this module
+
+    return robot_class_for(cls, table=table, urdf=urdf)
+
+
 class Robot:
     """A kinematic model: Pinocchio model + data, and the DH table if known.
 
@@ -91,7 +98,8 @@ class Robot:
     def from_table(cls, table: DHTable, strict: bool = False) -> Robot:
         """Build from a DH table (via its xacro model and URDF)."""
         cls = _closed_chain_class(cls, table=table)  # issue 4: tables with loops
-        return cls(
+        klass = _robot_class(cls, table=table)
+        return klass(
             urdf_from_table(table), table=table, source=table.source or table.name, strict=strict
         )
 
@@ -106,7 +114,7 @@ class Robot:
         except (OSError, UnicodeDecodeError) as err:
             raise DescriptionError(f"cannot read the file: {err}", source=str(path)) from err
         cls = _closed_chain_class(cls, urdf=text)  # issue 4: URDFs with <robokin_loop>
-        return cls(text, source=str(path), strict=strict)
+        return _robot_class(cls, urdf=text)(text, source=str(path), strict=strict)
 
     @classmethod
     def load(cls, source, strict: bool = False) -> Robot:
