@@ -1,0 +1,216 @@
+"""``calibrate(table, measurements)``: the calibration as one call."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from robokin.calibration.identify import Solution, Weights, residuals, select_identifiable, solve
+from robokin.calibration.jacobian import phi_analytic
+from robokin.calibration.measurements import Measurements
+from robokin.calibration.model import ParamModel, parallel_axes, parse_identify
+from robokin.dh.table import DHTable
+from robokin.errors import ConvergenceError, MeasurementError
+
+STRUCTURE_POSES = 200
+PARALLEL_TOL = 1e-2
+
+
+def errors(model: ParamModel, gamma: np.ndarray, meas: Measurements) -> dict[str, float]:
+    """RMS over poses of the position error norm [m] (and rotation angle [rad])."""
+    r = residuals(model, gamma, meas)
+    out = {
+        "position_rms": float(np.sqrt(np.mean(np.sum(r[:, :3] ** 2, axis=1)))),
+        "position_max": float(np.max(np.linalg.norm(r[:, :3], axis=1))),
+    }
+    if meas.has_orientation:
+        out["orientation_rms"] = float(np.sqrt(np.mean(np.sum(r[:, 3:] ** 2, axis=1))))
+    return out
+
+
+def structural_identifiable(
+    model: ParamModel,
+    candidates: np.ndarray,
+    orientation: bool,
+    weights: Weights,
+    rank_tol: float = 1e-8,
+    seed: int = 0,
+) -> int:
+    """Identifiable count at the nominal model for many random configurations.
+
+    This is the number a well-spread data set identifies; the measurement
+    count is checked against it before solving.
+    """
+    rng = np.random.default_rng(seed)
+    t = model.table
+    Q = rng.uniform(t.lower_limits(), t.upper_limits(), (STRUCTURE_POSES, t.nq))
+    Phi, _ = phi_analytic(model, model.gamma0, Q, orientation)
+    w = np.array(
+        [1 / weights.position] * 3 + ([1 / weights.orientation] * 3 if orientation else [])
+    )
+    Phi_w = (Phi * w[None, :, None]).reshape(-1, model.size)
+    return int(select_identifiable(Phi_w, candidates, STRUCTURE_POSES, rank_tol).kept.size)
+
+
+@dataclass
+class CalibrationResult:
+    """What :func:`calibrate` found.
+
+    Attributes:
+        table: The calibrated table (same name, convention, rows, limits).
+        nominal: The nominal table.
+        model: The parameterised model.
+        solution: Solver output (estimate, identifiability, covariance, ...).
+        identify: The parameter groups that were candidates.
+        candidates: Boolean mask over the parameter vector.
+        fit_before: Errors of the nominal model on the fitting data.
+        fit_after: Errors of the calibrated model on the fitting data.
+        validate_before: The same on held-out data (or None).
+        validate_after: The same on held-out data (or None).
+        noise_sigma: Estimated noise: {"position": m, "orientation": rad}.
+        warnings: Human-readable warnings (parallel axes, held parameters...).
+        weights: The noise sigmas used as weights.
+        measurements: Number of fitting poses.
+    """
+
+    table: DHTable
+    nominal: DHTable
+    model: ParamModel
+    solution: Solution
+    identify: tuple[str, ...]
+    candidates: np.ndarray
+    fit_before: dict
+    fit_after: dict
+    validate_before: dict | None
+    validate_after: dict | None
+    noise_sigma: dict
+    weights: Weights
+    measurements: int
+    warnings: list[str] = field(default_factory=list)
+
+    @property
+    def converged(self) -> bool:
+        """Whether the solver met its stopping criterion."""
+        return self.solution.converged
+
+    @property
+    def identifiable(self) -> list[str]:
+        """Names of the estimated parameters."""
+        return [self.model.names[j] for j in self.solution.identifiability.kept]
+
+    @property
+    def unidentifiable(self) -> list[str]:
+        """Names of the candidate parameters held at nominal."""
+        return [self.model.names[j] for j in self.solution.identifiability.held]
+
+    def report(self) -> dict:
+        """The JSON report (see docs/calibration.md)."""
+        from robokin.calibration.report import report_from_result
+
+        return report_from_result(self)
+
+
+def calibrate(
+    table: DHTable,
+    measurements: Measurements,
+    identify="dh",
+    weights: Weights | None = None,
+    validate: Measurements | None = None,
+    max_iter: int = 50,
+    rank_tol: float = 1e-8,
+    method: str = "analytic",
+    strict: bool = False,
+) -> CalibrationResult:
+    """Identify DH (and base/tool) errors from measured tool poses.
+
+    Args:
+        table: Nominal table (serial chain or tree; closed chains raise TableError).
+        measurements: Fitting data (position-only or full pose).
+        identify: Groups to estimate: ``"dh"``, ``"base"``, ``"tool"`` (comma
+            text or sequence).
+        weights: Noise sigmas used as weights (default 1e-4 m, 1e-4 rad).
+        validate: Held-out data: errors before/after are reported.
+        max_iter: Gauss-Newton iterations at most.
+        rank_tol: Relative tolerance of the identifiability test.
+        method: Phi by ``analytic`` (default) or ``fd`` (finite differences
+            through rebuilt URDF models; slow, for checking).
+        strict: Raise ConvergenceError instead of returning converged=False.
+
+    Raises:
+        MeasurementError: Data do not match the table, or fewer poses than
+            identifiable parameters.
+        ConvergenceError: With ``strict``, when the solver did not converge.
+    """
+    model = ParamModel(table)
+    groups = parse_identify(identify)
+    weights = weights or Weights()
+    for name, meas in (("measurements", measurements), ("validation data", validate)):
+        if meas is not None and meas.nq != table.nq:
+            raise MeasurementError(
+                f"{meas.nq} joint columns, but the table has {table.nq} active joints",
+                source=meas.source,
+                where=name,
+            )
+    candidates = model.candidates(groups)
+    needed = structural_identifiable(
+        model, candidates, measurements.has_orientation, weights, rank_tol
+    )
+    if measurements.n < needed:
+        raise MeasurementError(
+            f"{measurements.n} measurements, but {needed} parameters are identifiable "
+            f"({','.join(groups)}): give at least {needed} poses (many more for accuracy)",
+            source=measurements.source,
+        )
+    sol = solve(
+        model,
+        measurements,
+        candidates,
+        weights,
+        max_iter=max_iter,
+        rank_tol=rank_tol,
+        method=method,
+    )
+    if strict and not sol.converged:
+        raise ConvergenceError(
+            f"calibration did not converge: {sol.message}", source=measurements.source
+        )
+    calibrated = model.table_from_gamma(sol.gamma)
+    warnings = [
+        f"joint axes of rows {i} and {j} are (nearly) parallel (angle {angle:.3g} rad): "
+        f"standard DH parameters are ill-conditioned there (d_{j} and the common normal "
+        "are not unique); a real misalignment about the common-normal axis cannot be "
+        "represented (Hayati's beta parameter would be needed)"
+        for i, j, angle in parallel_axes(table, PARALLEL_TOL)
+    ]
+    if not sol.converged:
+        warnings.append(f"not converged: {sol.message}")
+    ident = sol.identifiability
+    if ident.held.size:
+        held = ", ".join(model.names[j] for j in ident.held)
+        warnings.append(f"not identifiable from these data, held at nominal: {held}")
+    # estimated noise: split the degrees of freedom in proportion to the rows
+    r = residuals(model, sol.gamma, measurements)
+    k = measurements.rows_per_pose
+    m, p = r.size, ident.kept.size
+    noise = {}
+    dof = (m - p) / m if m > p else float("nan")
+    noise["position"] = float(np.sqrt(np.sum(r[:, :3] ** 2) / (3 * measurements.n * dof)))
+    if k == 6:
+        noise["orientation"] = float(np.sqrt(np.sum(r[:, 3:] ** 2) / (3 * measurements.n * dof)))
+    return CalibrationResult(
+        table=calibrated,
+        nominal=table,
+        model=model,
+        solution=sol,
+        identify=groups,
+        candidates=candidates,
+        fit_before=errors(model, model.gamma0, measurements),
+        fit_after=errors(model, sol.gamma, measurements),
+        validate_before=None if validate is None else errors(model, model.gamma0, validate),
+        validate_after=None if validate is None else errors(model, sol.gamma, validate),
+        noise_sigma=noise,
+        weights=weights,
+        measurements=measurements.n,
+        warnings=warnings,
+    )

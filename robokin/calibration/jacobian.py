@@ -1,0 +1,167 @@
+"""The identification Jacobian Phi = dk/dgamma (notes eq 88), two ways.
+
+The model output for one pose is x = [p; r]: the position p of tool0 in
+base_link [m] and, for full-pose data, its orientation, whose small changes
+are rotation vectors in base_link [rad] (the log map of SO(3)): a change
+dgamma moves the tool by dp = Phi_p dgamma and turns it by
+exp([Phi_r dgamma]) R.
+
+* :func:`phi_analytic` (the default) takes one FK pass and writes every column
+  from the screw of the elementary motion the parameter drives: a DH row is
+  Rz(theta) Tz(d) Tx(a) Rx(alpha) (``dh``) or Rx(alpha) Tx(a) Rz(theta) Tz(d)
+  (``mdh``), so each parameter is a rotation about, or a translation along, a
+  known line of the chain. A rotation about unit axis u through point c gives
+  dp = u x (p - c), dr = u; a translation along u gives dp = u, dr = 0. The base
+  and tool xyz are translations along the base_link and link_N axes; their
+  roll, pitch, yaw are rotations about the axes of :func:`rpy_axes` through
+  the frame's origin.
+* :func:`phi_rebuild` is the design's way: perturb one parameter, rebuild the
+  table, its URDF and the Pinocchio Robot, run FK, and take central
+  differences. It is slow and exists to check the analytic one.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from robokin.calibration.model import ParamModel, rpy_axes
+
+
+def log3_batch(R: np.ndarray) -> np.ndarray:
+    """Rotation vectors (l, 3) of rotation matrices (l, 3, 3) (the SO(3) log map)."""
+    R = np.asarray(R, dtype=float)
+    cos = np.clip((np.einsum("...ii", R) - 1.0) / 2.0, -1.0, 1.0)
+    angle = np.arccos(cos)
+    w = np.stack([R[:, 2, 1] - R[:, 1, 2], R[:, 0, 2] - R[:, 2, 0], R[:, 1, 0] - R[:, 0, 1]], 1)
+    sin = np.sin(angle)
+    small = angle < 1e-6
+    factor = np.where(small, 0.5 + angle**2 / 12.0, angle / (2.0 * np.where(small, 1.0, sin)))
+    out = w * factor[:, None]
+    near_pi = angle > np.pi - 1e-4
+    if np.any(near_pi):  # the formula above loses accuracy there: use Pinocchio's log3
+        import pinocchio as pin
+
+        for k in np.flatnonzero(near_pi):
+            out[k] = pin.log3(R[k])
+    return out
+
+
+def exp3_batch(w: np.ndarray) -> np.ndarray:
+    """Rotation matrices (l, 3, 3) of rotation vectors (l, 3) (Rodrigues)."""
+    w = np.atleast_2d(np.asarray(w, dtype=float))
+    angle = np.linalg.norm(w, axis=1)
+    K = np.zeros((len(w), 3, 3))
+    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -w[:, 2], w[:, 1], -w[:, 0]
+    K[:, 1, 0], K[:, 2, 0], K[:, 2, 1] = w[:, 2], -w[:, 1], w[:, 0]
+    small = angle < 1e-8
+    safe = np.where(small, 1.0, angle)
+    a = np.where(small, 1.0 - angle**2 / 6.0, np.sin(safe) / safe)
+    b = np.where(small, 0.5 - angle**2 / 24.0, (1.0 - np.cos(safe)) / safe**2)
+    return np.eye(3) + a[:, None, None] * K + b[:, None, None] * (K @ K)
+
+
+def phi_analytic(
+    model: ParamModel, gamma: np.ndarray, Q: np.ndarray, orientation: bool
+) -> tuple[np.ndarray, np.ndarray]:
+    """Identification Jacobian from one FK pass.
+
+    Args:
+        model: The parameterised model.
+        gamma: Parameter vector (4 N + 12,) where Phi is evaluated.
+        Q: Active joint values (l, nq), SI.
+        orientation: Also the orientation rows (full-pose data).
+
+    Returns:
+        ``Phi`` (l, k, P) with k = 3 (position) or 6 (position then rotation
+        vector), P = model.size, rows in base_link; and the tool poses (l, 4, 4).
+    """
+    T, T_tool = model.frames(gamma, Q)
+    n_poses, n = T_tool.shape[0], model.n_rows
+    p = T_tool[:, :3, 3]
+    J = np.zeros((n_poses, 6, model.size))
+
+    def rotation(col: int, u: np.ndarray, c: np.ndarray) -> None:
+        J[:, :3, col] = np.cross(u, p - c)
+        J[:, 3:, col] = u
+
+    def translation(col: int, u: np.ndarray) -> None:
+        J[:, :3, col] = u
+
+    for i in model.chain:  # rows off the path to link_N do not move tool0
+        parent = T[model.parents[i - 1]]
+        frame = T[i]
+        ia, ial, idd, ith = (model.index(k, i) for k in ("a", "alpha", "d", "theta"))
+        if model.convention == "dh":  # Rz(theta) Tz(d) | Tx(a) Rx(alpha)
+            rotation(ith, parent[:, :3, 2], parent[:, :3, 3])
+            translation(idd, parent[:, :3, 2])
+            translation(ia, frame[:, :3, 0])
+            rotation(ial, frame[:, :3, 0], frame[:, :3, 3])
+        else:  # Rx(alpha) Tx(a) | Rz(theta) Tz(d)
+            rotation(ial, parent[:, :3, 0], parent[:, :3, 3])
+            translation(ia, parent[:, :3, 0])
+            rotation(ith, frame[:, :3, 2], frame[:, :3, 3])
+            translation(idd, frame[:, :3, 2])
+
+    b = 4 * n
+    base_axes = rpy_axes(gamma[b + 3 : b + 6])
+    for k in range(3):
+        J[:, k, b + k] = 1.0
+        rotation(b + 3 + k, np.broadcast_to(base_axes[k], (n_poses, 3)), gamma[b : b + 3])
+    t = 4 * n + 6
+    R_N = T[n][:, :3, :3]
+    tool_axes = rpy_axes(gamma[t + 3 : t + 6])
+    for k in range(3):
+        translation(t + k, R_N[:, :, k])
+        J[:, 3:, t + 3 + k] = R_N @ tool_axes[k]  # about an axis through tool0: dp = 0
+    if not orientation:
+        J = J[:, :3]
+    return J, T_tool
+
+
+def phi_rebuild(
+    model: ParamModel,
+    gamma: np.ndarray,
+    Q: np.ndarray,
+    orientation: bool,
+    columns=None,
+    step: float = 1e-6,
+) -> np.ndarray:
+    """Identification Jacobian by central differences through a rebuilt model.
+
+    Each perturbed parameter vector becomes a table
+    (:meth:`ParamModel.table_from_gamma`), then a URDF (``urdf_from_table``),
+    then a Pinocchio :class:`~robokin.kinematics.Robot` whose ``fk_batch`` gives
+    the tool poses.
+
+    Args:
+        model: The parameterised model.
+        gamma: Parameter vector where Phi is evaluated.
+        Q: Active joint values (l, nq).
+        orientation: Also the orientation rows.
+        columns: Parameter indices to differentiate (default: all); the
+            other columns are left zero.
+        step: Central-difference step [m or rad].
+
+    Returns:
+        ``Phi`` (l, k, P) as :func:`phi_analytic`.
+    """
+    from robokin.description.urdf import urdf_from_table
+    from robokin.kinematics.robot import Robot
+
+    def poses(g: np.ndarray) -> np.ndarray:
+        table = model.table_from_gamma(g)
+        return Robot(urdf_from_table(table), table=table).fk_batch(Q, frame="tool0")
+
+    Q = np.atleast_2d(np.asarray(Q, dtype=float))
+    k = 6 if orientation else 3
+    J = np.zeros((len(Q), k, model.size))
+    for col in range(model.size) if columns is None else columns:
+        plus, minus = gamma.copy(), gamma.copy()
+        plus[col] += step
+        minus[col] -= step
+        Tp, Tm = poses(plus), poses(minus)
+        J[:, :3, col] = (Tp[:, :3, 3] - Tm[:, :3, 3]) / (2 * step)
+        if orientation:
+            dR = Tp[:, :3, :3] @ np.transpose(Tm[:, :3, :3], (0, 2, 1))
+            J[:, 3:, col] = log3_batch(dR) / (2 * step)
+    return J

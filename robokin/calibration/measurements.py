@@ -1,0 +1,227 @@
+"""Measurement files (contract section 5): reading, validating, writing.
+
+A measurement file is CSV with one header line, then one line per measured
+pose: ``q1..qn`` (active joints, SI: rad or m), then ``x,y,z`` (position of
+tool0 in base_link [m]) or ``x,y,z,qx,qy,qz,qw`` (full pose; unit quaternion,
+Hamilton convention, scalar last). Blank lines and lines starting with ``#``
+are ignored. Every problem raises :class:`~robokin.errors.MeasurementError`
+naming the file, the line (and column) and what is wrong.
+
+A quaternion whose norm differs from 1 by more than :data:`QUATERNION_TOL`
+is rejected (it is not a rotation, or it was written with too few digits);
+within the tolerance it is normalised.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from robokin.errors import MeasurementError
+
+QUATERNION_TOL = 1e-6
+MAX_FILE_BYTES = 200_000_000
+POSITION_COLUMNS = ("x", "y", "z")
+QUATERNION_COLUMNS = ("qx", "qy", "qz", "qw")
+
+
+@dataclass(frozen=True)
+class Measurements:
+    """Measured tool poses at known joint values.
+
+    Attributes:
+        Q: Joint values (l, nq), SI.
+        p: Measured tool0 positions in base_link (l, 3) [m].
+        R: Measured tool0 orientations (l, 3, 3), or None for position-only data.
+        source: File the data came from, for messages.
+    """
+
+    Q: np.ndarray
+    p: np.ndarray
+    R: np.ndarray | None = None
+    source: str = "<measurements>"
+
+    @property
+    def n(self) -> int:
+        """Number of measured poses l."""
+        return len(self.Q)
+
+    @property
+    def nq(self) -> int:
+        """Number of joint columns."""
+        return self.Q.shape[1]
+
+    @property
+    def has_orientation(self) -> bool:
+        """Whether the data are full poses."""
+        return self.R is not None
+
+    @property
+    def rows_per_pose(self) -> int:
+        """Scalar equations per pose: 3 (position) or 6 (pose)."""
+        return 6 if self.has_orientation else 3
+
+
+def header(nq: int, orientation: bool) -> list[str]:
+    """The column names of a measurement file."""
+    cols = [f"q{k}" for k in range(1, nq + 1)] + list(POSITION_COLUMNS)
+    return cols + list(QUATERNION_COLUMNS) if orientation else cols
+
+
+def R_from_quaternion(quat: np.ndarray) -> np.ndarray:
+    """Rotation matrices (l, 3, 3) of unit quaternions (l, 4) ordered x, y, z, w."""
+    x, y, z, w = (quat[:, k] for k in range(4))
+    R = np.empty((len(quat), 3, 3))
+    R[:, 0, 0] = 1 - 2 * (y * y + z * z)
+    R[:, 0, 1] = 2 * (x * y - z * w)
+    R[:, 0, 2] = 2 * (x * z + y * w)
+    R[:, 1, 0] = 2 * (x * y + z * w)
+    R[:, 1, 1] = 1 - 2 * (x * x + z * z)
+    R[:, 1, 2] = 2 * (y * z - x * w)
+    R[:, 2, 0] = 2 * (x * z - y * w)
+    R[:, 2, 1] = 2 * (y * z + x * w)
+    R[:, 2, 2] = 1 - 2 * (x * x + y * y)
+    return R
+
+
+def quaternion_from_R(R: np.ndarray) -> np.ndarray:
+    """Unit quaternions (l, 4), x, y, z, w with w >= 0, of rotations (l, 3, 3)."""
+    import pinocchio as pin
+
+    out = np.empty((len(R), 4))
+    for k, Rk in enumerate(R):
+        out[k] = pin.Quaternion(np.asarray(Rk)).normalized().coeffs()
+    out[out[:, 3] < 0] *= -1.0
+    return out
+
+
+def read_measurements(path: str | Path, nq: int | None = None) -> Measurements:
+    """Read and validate a measurement file.
+
+    Args:
+        path: The CSV file.
+        nq: Expected number of joint columns (the table's active joints), or
+            None to accept any.
+
+    Raises:
+        MeasurementError: Missing/unreadable file, wrong header, wrong number
+            of values on a line, a value that is not a finite number, a
+            non-unit quaternion, or no data lines.
+    """
+    source = str(path)
+    try:
+        raw = Path(path).read_bytes()
+    except FileNotFoundError as err:
+        raise MeasurementError("no such file", source=source) from err
+    except OSError as err:
+        raise MeasurementError(f"cannot read the file ({err.strerror})", source=source) from err
+    if len(raw) > MAX_FILE_BYTES:
+        raise MeasurementError(f"file larger than {MAX_FILE_BYTES} bytes", source=source)
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as err:
+        raise MeasurementError(f"not UTF-8 text (byte {err.start})", source=source) from err
+    return measurements_from_text(text, source=source, nq=nq)
+
+
+def measurements_from_text(
+    text: str, source: str = "<measurements>", nq: int | None = None
+) -> Measurements:
+    """Parse measurement CSV text (see :func:`read_measurements`)."""
+    lines = [
+        (k, line)
+        for k, line in enumerate(text.splitlines(), 1)
+        if line.strip() and not line.lstrip().startswith("#")
+    ]
+    if not lines:
+        raise MeasurementError(
+            "empty file: expected a header line q1..qn,x,y,z[,qx,qy,qz,qw]", source=source
+        )
+    head_line, head_text = lines[0]
+    names = [c.strip() for c in next(csv.reader([head_text]))]
+    where = f"line {head_line}"
+    n_q = sum(1 for c in names if c.startswith("q") and c[1:].isdigit())
+    orientation = len(names) - n_q == 7
+    expected = header(n_q, orientation)
+    if names != expected or n_q == 0:
+        kinds = "x,y,z or x,y,z,qx,qy,qz,qw"
+        raise MeasurementError(
+            f"bad header {','.join(names)[:120]!r}; expected q1..qn then {kinds}",
+            source=source,
+            where=where,
+        )
+    if nq is not None and n_q != nq:
+        raise MeasurementError(
+            f"{n_q} joint columns, but the table has {nq} active joints "
+            f"(expected {','.join(header(nq, orientation))})",
+            source=source,
+            where=where,
+        )
+    width = len(names)
+    data = np.empty((len(lines) - 1, width))
+    for r, (line_no, line) in enumerate(lines[1:]):
+        cells = next(csv.reader([line]))
+        if len(cells) != width:
+            raise MeasurementError(
+                f"{len(cells)} values, expected {width} ({','.join(names)})",
+                source=source,
+                where=f"line {line_no}",
+            )
+        for c, cell in enumerate(cells):
+            try:
+                value = float(cell)
+            except ValueError as err:
+                raise MeasurementError(
+                    f"not a number: {cell.strip()[:40]!r}",
+                    source=source,
+                    where=f"line {line_no}, column {names[c]}",
+                ) from err
+            if not math.isfinite(value):
+                raise MeasurementError(
+                    f"value must be finite, got {cell.strip()!r}",
+                    source=source,
+                    where=f"line {line_no}, column {names[c]}",
+                )
+            data[r, c] = value
+    if len(data) == 0:
+        raise MeasurementError("no measurements after the header", source=source)
+    Q, p = data[:, :n_q], data[:, n_q : n_q + 3]
+    R = None
+    if orientation:
+        quat = data[:, n_q + 3 :]
+        norm = np.linalg.norm(quat, axis=1)
+        bad = np.flatnonzero(np.abs(norm - 1.0) > QUATERNION_TOL)
+        if bad.size:
+            k = bad[0]
+            raise MeasurementError(
+                f"quaternion norm {norm[k]:.9g} is not 1 (tolerance {QUATERNION_TOL:g})",
+                source=source,
+                where=f"line {lines[k + 1][0]}, columns qx,qy,qz,qw",
+            )
+        R = R_from_quaternion(quat / norm[:, None])
+    return Measurements(Q=Q, p=p, R=R, source=source)
+
+
+def text_from_measurements(meas: Measurements) -> str:
+    """CSV text of measurements (17 significant digits: exact round trip)."""
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(header(meas.nq, meas.has_orientation))
+    cols = [meas.Q, meas.p]
+    if meas.has_orientation:
+        cols.append(quaternion_from_R(meas.R))
+    for row in np.hstack(cols):
+        writer.writerow([repr(float(v)) for v in row])
+    return buf.getvalue()
+
+
+def write_measurements(path: str | Path, meas: Measurements) -> None:
+    """Write a measurement file atomically."""
+    from robokin.description.urdf import write_atomic
+
+    write_atomic(path, text_from_measurements(meas))
