@@ -1,0 +1,190 @@
+"""A live meshcat server bound to 127.0.0.1 only, in a background thread.
+
+meshcat's own server (``meshcat.servers.zmqserver``) listens on every
+interface and runs as a subprocess fed over zmq. This one serves the same
+viewer JavaScript and websocket protocol with tornado, in-process, bound to
+the loopback address: no zmq, no child process to orphan.
+
+Routes: ``/`` the page (scene replayed, camera framed, then a websocket for
+live updates), ``/ws`` the websocket, ``/static/main.min.js`` is not needed
+(the page inlines it).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import errno
+import socket
+import threading
+
+from robokin.errors import RobokinError
+from robokin.viewer.scene import Scene
+from robokin.viewer.window import page_from_messages
+
+HOST = "127.0.0.1"
+DEFAULT_PORT = 7000
+PORT_ATTEMPTS = 100
+
+
+class PortInUse(RobokinError):
+    """The port asked for with ``--port`` is taken."""
+
+
+def _bind(port: int) -> socket.socket:
+    sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    try:
+        sock.bind((HOST, port))
+        sock.listen(128)
+    except OSError:
+        sock.close()
+        raise
+    sock.setblocking(False)
+    return sock
+
+
+def bind_socket(port: int | None = None) -> socket.socket:
+    """A listening socket on 127.0.0.1.
+
+    Args:
+        port: Exactly this port (error if taken), or None for the first free
+            port from 7000 up (then any free port).
+
+    Raises:
+        PortInUse: ``port`` was given and is in use (or not allowed).
+    """
+    if port is not None:
+        try:
+            return _bind(port)
+        except OSError as err:
+            what = "is in use" if err.errno == errno.EADDRINUSE else f"cannot be used: {err}"
+            raise PortInUse(f"port {port} on {HOST} {what}; choose another with --port, "
+                            "or leave --port out for a free one", source="--port") from err
+    for candidate in range(DEFAULT_PORT, DEFAULT_PORT + PORT_ATTEMPTS):
+        try:
+            return _bind(candidate)
+        except OSError:
+            continue
+    return _bind(0)
+
+
+class ViewerServer:
+    """Serve a :class:`Scene` on http://127.0.0.1:PORT/ until :meth:`close`.
+
+    Attributes:
+        scene: The scene; later changes (``arm.display(q)``) reach open pages.
+        port: The bound port.
+        url: ``http://127.0.0.1:PORT/``.
+    """
+
+    def __init__(self, scene: Scene, port: int | None = None):
+        import tornado.httpserver  # meshcat depends on tornado
+        import tornado.web
+        import tornado.websocket
+
+        self.scene = scene
+        self._sock = bind_socket(port)
+        self.port = self._sock.getsockname()[1]
+        self.url = f"http://{HOST}:{self.port}/"
+        self._clients: set = set()
+        self._ready = threading.Event()
+        self._loop: asyncio.AbstractEventLoop | None = None
+        server = self
+
+        class Page(tornado.web.RequestHandler):
+            def get(self):
+                self.set_header("Cache-Control", "no-store")
+                self.write(page_from_messages(server.scene.window.messages(),
+                                              title=server.scene.title,
+                                              caption=server.scene.caption(),
+                                              extra_js=server.scene.camera_js(),
+                                              live=True, ws_path="/ws"))
+
+        class Socket(tornado.websocket.WebSocketHandler):
+            def check_origin(self, origin):  # only pages served from this host
+                return origin in (f"http://{HOST}:{server.port}",
+                                  f"http://localhost:{server.port}")
+
+            def open(self):
+                server._clients.add(self)
+
+            def on_close(self):
+                server._clients.discard(self)
+
+            def on_message(self, message):
+                pass
+
+        self._app = tornado.web.Application([(r"/", Page), (r"/ws", Socket)])
+        self._tornado_http = tornado.httpserver.HTTPServer
+        self._thread = threading.Thread(target=self._run, name="robokin-viewer", daemon=True)
+        self._thread.start()
+        self._ready.wait(10)
+        scene.window.add_listener(self._broadcast)
+
+    def _run(self) -> None:
+        loop = asyncio.new_event_loop()
+        asyncio.set_event_loop(loop)
+        self._loop = loop
+        self._http = self._tornado_http(self._app)
+        self._http.add_sockets([self._sock])
+        loop.call_soon(self._ready.set)
+        try:
+            loop.run_forever()
+        finally:
+            loop.run_until_complete(loop.shutdown_asyncgens())
+            loop.close()
+
+    def _broadcast(self, packed: bytes) -> None:
+        def send():
+            for client in list(self._clients):
+                try:
+                    client.write_message(packed, binary=True)
+                except Exception:  # a closing client
+                    self._clients.discard(client)
+
+        if self._loop is not None and not self._loop.is_closed():
+            self._loop.call_soon_threadsafe(send)
+
+    def close(self) -> None:
+        """Stop serving and release the port (idempotent)."""
+        self.scene.window.remove_listener(self._broadcast)
+        loop = self._loop
+        if loop is None or loop.is_closed() or not self._thread.is_alive():
+            return
+
+        def stop():
+            self._http.stop()
+            for client in list(self._clients):
+                client.close()
+            loop.stop()
+
+        loop.call_soon_threadsafe(stop)
+        self._thread.join(5)
+        self._sock.close()
+
+    def __enter__(self) -> ViewerServer:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def serve_forever(self, quiet: bool = False) -> None:
+        """Block until Ctrl-C (SIGINT) or SIGTERM, then close; no traceback."""
+        import signal
+
+        def on_term(signum, frame):
+            raise KeyboardInterrupt
+
+        previous = None
+        if threading.current_thread() is threading.main_thread():
+            previous = signal.signal(signal.SIGTERM, on_term)
+        try:
+            while self._thread.is_alive():
+                self._thread.join(0.5)
+        except KeyboardInterrupt:
+            if not quiet:
+                print("\nviewer stopped", flush=True)
+        finally:
+            self.close()
+            if previous is not None:
+                signal.signal(signal.SIGTERM, previous)
