@@ -1,0 +1,129 @@
+"""Occupancy grids: the area/volume of a set known only through sample points.
+
+A cell of side ``h`` is *occupied* when at least one sample falls in it. With
+dense sampling the occupied cells are the cells meeting the set S, so (Steiner
+formula for the Minkowski sum with a cell)
+
+    m(h) = sum over occupied cells of w(centre) h^d = |S| + c h + O(h^2),
+
+c > 0 proportional to the boundary size. Richardson extrapolation over the
+resolutions h and 2h (same grid origin) cancels the first-order term:
+
+    R(h) = 2 m(h) - m(2h) = |S| + O(h^2).
+
+Sampling too sparsely leaves interior cells empty (m too small); the
+resolution is therefore tied to the sample density (``cells_per_sample``).
+``w`` is 1 for areas and volumes, or 2 pi rho for a solid of revolution
+described by its (rho, z) section (Pappus).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class Occupancy:
+    """A boolean occupancy grid over a chart (2-D or 3-D coordinates).
+
+    Attributes:
+        origin: Corner of cell (0, ..., 0) in chart coordinates.
+        h: Cell side [m].
+        occupied: Boolean array, one entry per cell.
+        radial: True when chart coordinate 0 is a radius rho and cells weigh
+            2 pi rho (solid of revolution).
+    """
+
+    origin: np.ndarray
+    h: float
+    occupied: np.ndarray
+    radial: bool = False
+
+    @classmethod
+    def from_points(
+        cls,
+        X: np.ndarray,
+        h: float,
+        origin: np.ndarray,
+        radial: bool = False,
+        shape: tuple[int, ...] | None = None,
+    ) -> Occupancy:
+        """Mark the cells that hold at least one of the points X (n, d)."""
+        idx = np.floor((X - origin) / h).astype(np.int64)
+        if shape is None:
+            shape = tuple(int(v) for v in (idx.max(axis=0) + 1)) if len(idx) else (1,) * X.shape[1]
+        keep = np.all((idx >= 0) & (idx < np.array(shape)), axis=1)
+        occ = np.zeros(shape, dtype=bool)
+        occ[tuple(idx[keep].T)] = True
+        return cls(np.asarray(origin, float), float(h), occ, radial)
+
+    def centres(self, mask: np.ndarray | None = None) -> np.ndarray:
+        """Chart coordinates (k, d) of the centres of the cells where ``mask`` is set."""
+        idx = np.argwhere(self.occupied if mask is None else mask)
+        return self.origin + (idx + 0.5) * self.h
+
+    def weights(self, mask: np.ndarray | None = None) -> np.ndarray:
+        """Measure of each selected cell [m^d or m^3 for a radial chart]."""
+        mask = self.occupied if mask is None else mask
+        cell = self.h**self.occupied.ndim
+        if not self.radial:
+            return np.full(int(mask.sum()), cell)
+        rho = self.centres(mask)[:, 0]
+        return 2.0 * np.pi * np.abs(rho) * cell
+
+    def measure(self, mask: np.ndarray | None = None) -> float:
+        """Area, volume, or (radial) volume of revolution of the selected cells."""
+        return float(self.weights(mask).sum())
+
+    def contains(self, X: np.ndarray) -> np.ndarray:
+        """Whether each chart point of X (n, d) lies in an occupied cell."""
+        X = np.atleast_2d(X)
+        idx = np.floor((X - self.origin) / self.h).astype(np.int64)
+        shape = np.array(self.occupied.shape)
+        inside = np.all((idx >= 0) & (idx < shape), axis=1)
+        out = np.zeros(len(X), dtype=bool)
+        out[inside] = self.occupied[tuple(idx[inside].T)]
+        return out
+
+
+def grid_origin(X: np.ndarray, h: float, radial: bool = False) -> np.ndarray:
+    """A grid origin below every point, offset by irrational fractions of ``h``.
+
+    For a radial chart coordinate 0 starts at rho = 0 exactly (the axis is not a
+    boundary of the section, so no cell straddles it).
+    """
+    frac = np.array([0.3819660112501051, 0.6180339887498949, 0.2360679774997897])[: X.shape[1]]
+    origin = X.min(axis=0) - (1.0 + frac) * 2.0 * h
+    if radial:
+        origin[0] = 0.0
+    return origin
+
+
+def resolution_for(X: np.ndarray, samples_per_cell: float, radial: bool = False) -> float:
+    """Cell side h giving about ``samples_per_cell`` samples per occupied cell.
+
+    A coarse pilot grid (64 cells along the longest side) estimates the
+    occupied (chart) measure M0; then h = (samples_per_cell * M0 / n) ** (1/d).
+    """
+    n, d = X.shape
+    span = float(np.max(X.max(axis=0) - X.min(axis=0)))
+    if n < 2 or span <= 0.0:
+        return max(span, 1e-9)
+    h0 = span / 64.0
+    pilot = Occupancy.from_points(X, h0, grid_origin(X, h0, radial))
+    m0 = pilot.occupied.sum() * h0**d
+    return float((samples_per_cell * m0 / n) ** (1.0 / d))
+
+
+def richardson(X: np.ndarray, h: float, radial: bool = False) -> tuple[float, float, Occupancy]:
+    """(R(h), m(h), occupancy at h): the extrapolated and the raw measure."""
+    origin = grid_origin(X, 2.0 * h, radial)
+    fine = Occupancy.from_points(X, h, origin, radial)
+    coarse = Occupancy.from_points(X, 2.0 * h, origin, radial)
+    m1, m2 = fine.measure(), coarse.measure()
+    return 2.0 * m1 - m2, m1, fine
+
+
+__all__ = ["Occupancy", "grid_origin", "resolution_for", "richardson"]
