@@ -25,8 +25,10 @@ def robots_dir() -> Path:
     try:
         dist = importlib.metadata.distribution(DISTRIBUTION)
     except importlib.metadata.PackageNotFoundError as err:
-        raise DescriptionError("example-robot-data is not installed (pip install "
-                               "example-robot-data)", source=DISTRIBUTION) from err
+        raise DescriptionError(
+            "example-robot-data is not installed (pip install example-robot-data)",
+            source=DISTRIBUTION,
+        ) from err
     for f in dist.files or ():
         text = str(f).replace("\\", "/")
         if MARKER in text and text.endswith(".urdf"):

@@ -33,8 +33,9 @@ def _published(relative):
 def _published_pose(model, data, frame, q_arm, rng):
     q = np.zeros(model.nq)
     q[: len(q_arm)] = q_arm  # the arm joints come first (chain order), then fingers
-    q[len(q_arm):] = rng.uniform(model.lowerPositionLimit[len(q_arm):],
-                                 model.upperPositionLimit[len(q_arm):])
+    q[len(q_arm) :] = rng.uniform(
+        model.lowerPositionLimit[len(q_arm) :], model.upperPositionLimit[len(q_arm) :]
+    )
     pin.framesForwardKinematics(model, data, q)
     return data.oMf[model.getFrameId(frame)].homogeneous.copy()
 
@@ -69,15 +70,17 @@ def test_committed_urdf_matches_published_urdf(name):
     robot = robokin.load(str(ROOT / "urdf" / f"{name}.urdf"))
     rng = np.random.default_rng(80)
     for q in _samples(robot, model, 50, rng):
-        np.testing.assert_allclose(robot.fk(q, frame=ours),
-                                   _published_pose(model, data, frame, q, rng), atol=TOL)
+        np.testing.assert_allclose(
+            robot.fk(q, frame=ours), _published_pose(model, data, frame, q, rng), atol=TOL
+        )
 
 
 def test_ur5_needs_the_pi_rotation_of_its_base():
     """Without base rpy [0, 0, pi] the UR5 check fails: the test can see a wrong frame."""
     table = catalog.load_table("ur5")
-    wrong = robokin.load(type(table)(name="ur5", convention="dh", rows=table.rows,
-                                     base=Pose(), tool=table.tool))
+    wrong = robokin.load(
+        type(table)(name="ur5", convention="dh", rows=table.rows, base=Pose(), tool=table.tool)
+    )
     model, data = _published(CASES["ur5"][0])
     rng = np.random.default_rng(3)
     q = _samples(wrong, model, 1, rng)[0]
@@ -95,8 +98,9 @@ def test_ur5_and_panda_joint_order_is_the_urdf_order():
         for k in range(robot.nq):
             q = q0.copy()
             q[k] += 0.3
-            np.testing.assert_allclose(robot.fk(q, frame=ours),
-                                       _published_pose(model, data, frame, q, rng), atol=TOL)
+            np.testing.assert_allclose(
+                robot.fk(q, frame=ours), _published_pose(model, data, frame, q, rng), atol=TOL
+            )
 
 
 def test_puma560_matches_corke_published_poses():
@@ -106,8 +110,10 @@ def test_puma560_matches_corke_published_poses():
     robot = robokin.load("puma560")
     T_base_0 = robot.fk(np.zeros(6), frame="link_0")
     np.testing.assert_allclose(T_base_0[:3, 3], [0, 0, 0.672], atol=1e-12)
-    for q, p in [([0, 0, 0, 0, 0, 0], [0.4521, -0.15005, 0.4318]),
-                 ([0, np.pi / 2, -np.pi / 2, 0, 0, 0], [0.0203, -0.15005, 0.8636])]:
+    for q, p in [
+        ([0, 0, 0, 0, 0, 0], [0.4521, -0.15005, 0.4318]),
+        ([0, np.pi / 2, -np.pi / 2, 0, 0, 0], [0.0203, -0.15005, 0.8636]),
+    ]:
         T = np.linalg.inv(T_base_0) @ robot.fk(np.array(q, dtype=float))
         np.testing.assert_allclose(T[:3, :3], np.eye(3), atol=1e-12)
         np.testing.assert_allclose(T[:3, 3], p, atol=1e-12)

@@ -1,0 +1,49 @@
+"""``robokin dh-from-urdf``: extract a DH table from a serial chain of a URDF."""
+
+from __future__ import annotations
+
+import sys
+
+from robokin.cli.common import write_output
+from robokin.dh.parse import yaml_from_table
+from robokin.extract import table_from_urdf
+
+NAME = "dh-from-urdf"
+HELP = "extract a DH table (with base and tool frames) from a serial chain in a URDF"
+
+
+def add_arguments(parser) -> None:  # noqa: D103
+    parser.add_argument("source", metavar="URDF", help="URDF file")
+    parser.add_argument("--base", metavar="LINK", help="base link (default: the root link)")
+    parser.add_argument(
+        "--tip",
+        metavar="LINK",
+        help="tip link (default: the deepest leaf below the base, if unique)",
+    )
+    parser.add_argument(
+        "--convention",
+        choices=("dh", "mdh"),
+        default="dh",
+        help="standard (dh, default) or modified/Craig (mdh) DH",
+    )
+    parser.add_argument("--name", help="table name (default: the URDF robot name)")
+    parser.add_argument(
+        "-o", "--output", metavar="TABLE.yaml", help="table file to write (stdout without -o)"
+    )
+
+
+def run(args) -> int:  # noqa: D103
+    table = table_from_urdf(
+        args.source, base=args.base, tip=args.tip, convention=args.convention, name=args.name
+    )
+    text = yaml_from_table(
+        table,
+        header=f"DH table extracted by robokin dh-from-urdf from "
+        f"{args.source}\nq = the URDF's moving joints on the chain, in order, "
+        f"same sign; SI units",
+    )
+    if args.output:
+        write_output(args.output, text)
+    else:
+        sys.stdout.write(text)
+    return 0
