@@ -24,7 +24,6 @@ any frame Jacobian of the closed chain is J_frame,a + J_frame,p (-pinv(J_p) J_a)
 
 from __future__ import annotations
 
-import math
 import re
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
@@ -42,8 +41,11 @@ TOL = 1e-10  # [m] closure residual accepted as closed
 RCOND = 1e-9  # relative singular-value cut-off of the constraint Jacobian
 MAX_ITER = 60
 MAX_STEP = 0.5  # [rad] or [m]: largest Newton step on the passive joints
-STEP_REVOLUTE = 0.25  # [rad] continuation step of the active joints
-STEP_PRISMATIC = 0.05  # [m]
+STEP_REVOLUTE = 1.0  # [rad] largest continuation step of the active joints
+STEP_PRISMATIC = 0.2  # [m]
+MAX_CORRECTION = 0.25  # [rad] or [m]: largest corrector move accepted on a continuation step
+MAX_CORRECTOR = 8  # Newton iterations per continuation step
+MIN_STEP = 1e-7  # [rad] or [m]: smallest continuation step before giving up the path
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
@@ -260,7 +262,7 @@ class LoopClosure:
         p = self.passive_idx
         e, J = self.residual_and_jacobian(q)
         norm = float(np.linalg.norm(e))
-        floor = 1e-15 * self.length_scale
+        floor = 1e-14 * self.length_scale
         for it in range(max_iter):
             if norm <= floor:
                 return q, norm, it, J
@@ -337,20 +339,34 @@ class LoopClosure:
         if start is None:
             start = self.reference()
         q, _, _, J = self.newton(start, max_iter=3)
-        delta = q_active - q[a]
-        n_steps = max(
-            1, int(math.ceil(float(np.max(np.abs(delta) / self.active_step, initial=0.0))))
+        q0 = q[a].copy()
+        delta = q_active - q0
+        t, h = (
+            0.0,
+            min(
+                1.0, 1.0 / max(float(np.max(np.abs(delta) / self.active_step, initial=0.0)), 1e-300)
+            ),
         )
-        step = delta / n_steps
         ok = True
-        for _ in range(n_steps):
+        while t < 1.0:
+            h = min(h, 1.0 - t)
+            step = delta * h
+            trial = q.copy()
             if len(p):  # tangent predictor: dq_p = -pinv(J_p) J_a dq_a
-                q[p] -= np.linalg.lstsq(J[:, p], J[:, a] @ step, rcond=RCOND)[0]
-            q[a] += step
-            q, norm, _, J = self.newton(q)
-            if norm > TOL:
-                ok = False
-                break
+                trial[p] -= np.linalg.lstsq(J[:, p], J[:, a] @ step, rcond=RCOND)[0]
+            predicted = trial[p].copy()
+            trial[a] = q0 + delta * (t + h)
+            trial, norm, iterations, J_trial = self.newton(trial, max_iter=MAX_CORRECTOR)
+            correction = float(np.max(np.abs(trial[p] - predicted), initial=0.0))
+            if norm <= TOL and correction <= MAX_CORRECTION:
+                q, J, t = trial, J_trial, t + h
+                if iterations <= 3:
+                    h *= 2.0
+            else:
+                h *= 0.5
+                if h * float(np.max(np.abs(delta), initial=0.0)) < MIN_STEP:
+                    ok = False  # the path reaches a singular or unassemblable configuration
+                    break
         if not ok:  # the straight path left the assemblable region: Newton straight from the start
             q = np.array(start, dtype=float)
             q[a] = q_active
