@@ -108,6 +108,7 @@ class WorkspaceResult:
         points: A subsample (<= 20000) of tool points in chart coordinates.
         Q: The joint samples (not serialised).
         X: Every tool point in chart coordinates (not serialised).
+        world: A subsample (<= 50000) of tool points in world coordinates.
     """
 
     samples: int
@@ -124,6 +125,7 @@ class WorkspaceResult:
     points: np.ndarray
     Q: np.ndarray | None = None
     X: np.ndarray | None = None
+    world: np.ndarray | None = None
 
     @property
     def unit(self) -> str:
@@ -285,6 +287,7 @@ def workspace(
         points=X[:: max(1, len(X) // 20000)],
         Q=Q,
         X=X,
+        world=P[:: max(1, len(P) // 50000)],
     )
 
 

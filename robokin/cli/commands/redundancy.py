@@ -1,0 +1,68 @@
+"""``robokin redundancy``: degree of redundancy, rank, null space for a task."""
+
+from __future__ import annotations
+
+from robokin.cli.common import print_json, q_from_text
+
+NAME = "redundancy"
+HELP = "kinematic redundancy for a task: degree N - m, rank, singularity, null space"
+
+
+def add_arguments(parser) -> None:  # noqa: D103
+    parser.add_argument("source", help="catalog name, table file or URDF file")
+    parser.add_argument(
+        "--task",
+        required=True,
+        help="position | pose | planar | planar_pose | comma list of x,y,z,wx,wy,wz",
+    )
+    parser.add_argument(
+        "--q", help="joint values, comma-separated SI (default: seeded random, non-singular)"
+    )
+    parser.add_argument(
+        "--self-motion", metavar="OUT.png", help="also integrate a self-motion from q and plot it"
+    )
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def run(args) -> int:  # noqa: D103
+    import robokin
+    from robokin.analysis.redundancy import redundancy, task_rows
+
+    task_rows(args.task)  # validate before loading
+    q = q_from_text(args.q)
+    robot = robokin.load(args.source)
+    res = redundancy(robot, args.task, q)
+    out = res.to_dict()
+    if args.self_motion:
+        from robokin.analysis.plots import plot_self_motion, require_matplotlib
+        from robokin.analysis.redundancy import self_motion
+
+        require_matplotlib()
+        sm = self_motion(robot, res.q, args.task)
+        plot_self_motion(robot, sm, args.self_motion)
+        out["self_motion"] = {
+            "steps": len(sm.Q) - 1,
+            "max_drift": float(sm.drift.max()),
+            "plot": args.self_motion,
+        }
+    if args.json:
+        print_json(out)
+        return 0
+    print(
+        f"{robot.name}, task {args.task}: N = {res.joints}, m = {res.task_dimension}, "
+        f"degree of redundancy {res.degree_of_redundancy}"
+    )
+    print(f"q = {res.q.round(6).tolist()}")
+    print(
+        f"rank {res.rank}{' (singular)' if res.singular else ''}, manipulability "
+        f"{res.manipulability:.6g}"
+    )
+    print(f"null space ({res.null_space.shape[0]} x {res.null_space.shape[1]}):")
+    for row in res.null_space:
+        print("  " + " ".join(f"{v:+.6f}" for v in row))
+    if args.self_motion:
+        print(
+            f"self-motion: {out['self_motion']['steps']} steps, max drift "
+            f"{out['self_motion']['max_drift']:.2e}, plot {args.self_motion}"
+        )
+    return 0

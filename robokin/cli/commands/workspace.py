@@ -1,0 +1,73 @@
+"""``robokin workspace``: area (planar arm) or volume of the reachable workspace."""
+
+from __future__ import annotations
+
+from robokin.cli.common import print_json
+
+NAME = "workspace"
+HELP = "reachable (and dexterous) workspace: area m^2 of a planar arm, else volume m^3"
+
+
+def add_arguments(parser) -> None:  # noqa: D103
+    from robokin.analysis.sampling import METHODS
+    from robokin.analysis.workspace import DEFAULT_SAMPLES
+
+    parser.add_argument("source", help="catalog name, table file or URDF file")
+    parser.add_argument(
+        "--samples",
+        type=int,
+        default=DEFAULT_SAMPLES,
+        help=f"joint-box samples (default {DEFAULT_SAMPLES})",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="sampling seed (default 0)")
+    parser.add_argument(
+        "--method",
+        choices=METHODS,
+        default="sobol",
+        help="joint-box sampling design (default sobol)",
+    )
+    parser.add_argument("--plot", metavar="OUT.png", help="write a plot of the workspace")
+    parser.add_argument("--no-dexterous", action="store_true", help="skip the dexterous workspace")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def run(args) -> int:  # noqa: D103
+    import robokin
+    from robokin.analysis.dexterous import dexterous
+    from robokin.analysis.sampling import SamplingError
+    from robokin.analysis.workspace import workspace
+
+    if args.samples < 16:
+        raise SamplingError(
+            f"--samples must be at least 16, got {args.samples}",
+            source=args.source,
+            where="--samples",
+        )
+    if args.plot:  # fail early, before the work, if plotting is impossible
+        from robokin.analysis.plots import require_matplotlib
+
+        require_matplotlib()
+    robot = robokin.load(args.source)
+    ws = workspace(robot, samples=args.samples, seed=args.seed, method=args.method)
+    dex = None if args.no_dexterous else dexterous(robot, ws)
+    if args.plot:
+        from robokin.analysis.plots import plot_workspace
+
+        plot_workspace(ws, args.plot, dex=dex, title=robot.name)
+    out = ws.to_dict()
+    if dex is not None:
+        out["dexterous"] = dex.to_dict()
+    if args.json:
+        print_json(out)
+        return 0
+    print(
+        f"{robot.name}: {ws.samples} samples, dimension {ws.dimension}, "
+        f"measure {ws.measure:.6g} {ws.unit} (+- {ws.error_estimate:.2g}, chart {ws.chart.kind})"
+    )
+    print(f"bounds min {ws.bounds[0].round(4).tolist()} max {ws.bounds[1].round(4).tolist()}")
+    if dex is not None:
+        m = "n/a" if dex.measure is None else f"{dex.measure:.6g} {ws.unit}"
+        print(f"dexterous: {m} ({dex.reason})")
+    if args.plot:
+        print(f"plot: {args.plot}")
+    return 0
