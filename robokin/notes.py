@@ -47,10 +47,14 @@ def planar_3r_mdh(t: DHTable, q) -> tuple[str, np.ndarray]:
 
 
 def parallelogram(t: DHTable, q) -> tuple[str, np.ndarray]:
-    """Eq (69): T_4^0 of the parallelogram arm (Tablica 3), q = (theta_1', theta_1'')."""
+    """Eq (69): T_4^0 of the parallelogram arm (Tablica 3).
+
+    The active joints are theta_1' = theta + q_1 and theta_1'' = theta + q_2 (the
+    table's constant offsets plus q).
+    """
     by_label = {r.label: r for r in t.rows}
     a1pp, a4 = by_label["1''"].a, by_label["4"].a
-    q1p, q1pp = q
+    q1p, q1pp = by_label["1'"].theta + q[0], by_label["1''"].theta + q[1]
     c1p, s1p = np.cos(q1p), np.sin(q1p)
     R = [[-c1p, s1p, 0], [-s1p, -c1p, 0], [0, 0, 1]]
     p = [a1pp * np.cos(q1pp) - a4 * c1p, a1pp * np.sin(q1pp) - a4 * s1p, 0]

@@ -22,16 +22,22 @@ def run(args) -> int:  # noqa: D103
         return 0
     print(f"{table.name} ({'standard DH' if table.convention == 'dh' else 'modified DH (ZDH)'})")
     a_name = "alpha" if table.convention == "dh" else "alpha_{i-1}"
-    header = f"{'row':>4} {a_name:>12} {'a [m]':>10} {'d [m]':>10} {'theta [rad]':>12}"
-    print(f"{header}  joint      limits")
-    for i, r in enumerate(table.rows, 1):
+    labels = [r.label or str(i) for i, r in enumerate(table.rows, 1)]
+    w = max(4, *(len(label) for label in labels))
+    header = f"{'row':>{w}} {a_name:>12} {'a [m]':>10} {'d [m]':>10} {'theta [rad]':>12}"
+    print(f"{header}  {'joint':<20} limits")
+    for label, r in zip(labels, table.rows, strict=True):
         limits = "" if r.lower is None else f"[{r.lower:.4g}, {r.upper:.4g}]"
-        label = r.label or str(i)
         kind = r.joint + (" (passive)" if r.passive else "")
+        if r.parent != labels.index(label):
+            kind += f" on {'base' if r.parent == 0 else labels[r.parent - 1]}"
         print(
-            f"{label:>4} {r.alpha:>12.6g} {r.a:>10.6g} {r.d:>10.6g} {r.theta:>12.6g}  "
-            f"{kind:<10} {limits}"
+            f"{label:>{w}} {r.alpha:>12.6g} {r.a:>10.6g} {r.d:>10.6g} {r.theta:>12.6g}  "
+            f"{kind:<20} {limits}"
         )
+    for loop in table.loops:
+        a, b = (("base" if k == 0 else labels[k - 1]) for k in loop.frames)
+        print(f"loop: origins of frames {a} and {b} coincide")
     if not table.base.is_identity:
         print(f"base: xyz {list(table.base.xyz)} rpy {list(table.base.rpy)}")
     if not table.tool.is_identity:
