@@ -14,9 +14,18 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 
-def scene_for(source, q=None, sweep: bool = False, trajectory=None, fps: int = 30,
-              frames: bool = True, labels: bool = True, points=None, package_dirs=None,
-              q_map=None):
+def scene_for(
+    source,
+    q=None,
+    sweep: bool = False,
+    trajectory=None,
+    fps: int = 30,
+    frames: bool = True,
+    labels: bool = True,
+    points=None,
+    package_dirs=None,
+    q_map=None,
+):
     """A scene with one arm (a Robot or anything :func:`robokin.load` accepts).
 
     Args:
@@ -39,8 +48,9 @@ def scene_for(source, q=None, sweep: bool = False, trajectory=None, fps: int = 3
     from robokin.viewer.scene import Scene
 
     scene = Scene()
-    arm = scene.add_robot(source, show_frames=frames, labels=labels,
-                          package_dirs=package_dirs, q_map=q_map)
+    arm = scene.add_robot(
+        source, show_frames=frames, labels=labels, package_dirs=package_dirs, q_map=q_map
+    )
     if q is not None:
         arm.display(q)
     if points is not None:
@@ -81,8 +91,9 @@ def serve(scene, port: int | None = None, announce=print, block: bool = True):
     return server
 
 
-def serve_catalog(robots: Iterable, port: int | None = None, announce=print,
-                  block: bool = True, **kwargs):
+def serve_catalog(
+    robots: Iterable, port: int | None = None, announce=print, block: bool = True, **kwargs
+):
     """Serve every arm side by side (the end of ``robokin demo``); blocks until Ctrl-C."""
     from robokin.viewer.scene import catalog_scene
 
@@ -110,5 +121,11 @@ def q_rows_from_csv(path) -> "np.ndarray":  # noqa: F821, UP037
     return _read(path)
 
 
-__all__ = ["q_rows_from_csv", "scene_for", "serve", "serve_catalog", "write_catalog_html",
-           "write_html"]
+__all__ = [
+    "q_rows_from_csv",
+    "scene_for",
+    "serve",
+    "serve_catalog",
+    "write_catalog_html",
+    "write_html",
+]

@@ -51,8 +51,12 @@ def label_png(text: str, px: int = 64) -> tuple[bytes, float]:
     img = Image.new("RGBA", (w, h), (255, 255, 255, 0))
     draw = ImageDraw.Draw(img)
     draw.rounded_rectangle((0, 0, w - 1, h - 1), radius=px // 6, fill=(255, 255, 255, 190))
-    draw.text(((w - (right - left)) / 2 - left, (h - (bottom - top)) / 2 - top), text,
-              fill=(20, 20, 20, 255), font=font)
+    draw.text(
+        ((w - (right - left)) / 2 - left, (h - (bottom - top)) / 2 - top),
+        text,
+        fill=(20, 20, 20, 255),
+        font=font,
+    )
     buf = io.BytesIO()
     img.save(buf, format="PNG")
     return buf.getvalue(), w / h
@@ -67,16 +71,30 @@ def _sprite(png: bytes, width: float, height: float):
             mg.SceneElement.__init__(self)
 
         def lower(self):
-            data = {"metadata": {"version": 4.5, "type": "Object"},
-                    "geometries": [], "materials": [], "textures": [], "images": []}
+            data = {
+                "metadata": {"version": 4.5, "type": "Object"},
+                "geometries": [],
+                "materials": [],
+                "textures": [],
+                "images": [],
+            }
             texture = mg.ImageTexture(mg.PngImage(png))
-            material = {"uuid": self.uuid + "-m", "type": "SpriteMaterial", "color": 0xFFFFFF,
-                        "transparent": True, "depthTest": False,
-                        "map": texture.lower_in_object(data)}
+            material = {
+                "uuid": self.uuid + "-m",
+                "type": "SpriteMaterial",
+                "color": 0xFFFFFF,
+                "transparent": True,
+                "depthTest": False,
+                "map": texture.lower_in_object(data),
+            }
             data["materials"].append(material)
-            data["object"] = {"uuid": self.uuid, "type": "Sprite", "material": material["uuid"],
-                              "renderOrder": 10,
-                              "matrix": list(np.diag([width, height, 1.0, 1.0]).flatten())}
+            data["object"] = {
+                "uuid": self.uuid,
+                "type": "Sprite",
+                "material": material["uuid"],
+                "renderOrder": 10,
+                "matrix": list(np.diag([width, height, 1.0, 1.0]).flatten()),
+            }
             return data
 
     return Sprite()
@@ -105,9 +123,18 @@ class ArmView:
         axis_length: Triad length [m].
     """
 
-    def __init__(self, scene: Scene, robot, name: str, offset=None, frames=None,
-                 labels: bool = True, show_frames: bool = True, package_dirs=None,
-                 q_map: Callable | None = None):
+    def __init__(
+        self,
+        scene: Scene,
+        robot,
+        name: str,
+        offset=None,
+        frames=None,
+        labels: bool = True,
+        show_frames: bool = True,
+        package_dirs=None,
+        q_map: Callable | None = None,
+    ):
         mc = require_meshcat()
         self.scene, self.robot, self.name = scene, robot, name
         self.model = robot.model
@@ -118,15 +145,18 @@ class ArmView:
         kwargs = {} if package_dirs is None else {"package_dirs": list(package_dirs)}
         try:
             self.visual_model = pin.buildGeomFromUrdfString(
-                self.model, robot.urdf, pin.GeometryType.VISUAL, **kwargs)
+                self.model, robot.urdf, pin.GeometryType.VISUAL, **kwargs
+            )
         except Exception as err:  # missing meshes / package:// without package_dirs
-            raise DescriptionError(f"cannot load the visual geometry: {err}",
-                                   source=getattr(robot, "source", None)) from err
+            raise DescriptionError(
+                f"cannot load the visual geometry: {err}", source=getattr(robot, "source", None)
+            ) from err
         self.visual_data = self.visual_model.createData()
         from pinocchio.visualize import MeshcatVisualizer
 
-        self.viz = MeshcatVisualizer(self.model, None, self.visual_model,
-                                                   data=self.data, visual_data=self.visual_data)
+        self.viz = MeshcatVisualizer(
+            self.model, None, self.visual_model, data=self.data, visual_data=self.visual_data
+        )
         self.viz.initViewer(viewer=scene.vis)
         self.viz.loadViewerModel(rootNodeName=self.path)
         scene.vis[self.path].set_transform(self.offset)
@@ -135,8 +165,11 @@ class ArmView:
         if frames is None:
             frames = sorted((n for n in names if DH_FRAME.match(n)), key=_frame_sort_key)
             if not frames:  # a foreign URDF: its links
-                frames = [f.name for f in self.model.frames
-                          if f.type == pin.FrameType.BODY and f.name != "universe"]
+                frames = [
+                    f.name
+                    for f in self.model.frames
+                    if f.type == pin.FrameType.BODY and f.name != "universe"
+                ]
         self.frames = list(frames)
         self.frame_ids = [self.model.getFrameId(f) for f in self.frames]
         q0 = self.home()
@@ -173,11 +206,15 @@ class ArmView:
         if self.q_map is not None:
             q = np.asarray(self.q_map(q), dtype=float).reshape(-1)
         if q.shape != (self.model.nq,):
-            raise JointError(f"expected {self.model.nq} joint values, got {q.size}",
-                             source=getattr(self.robot, "source", None))
+            raise JointError(
+                f"expected {self.model.nq} joint values, got {q.size}",
+                source=getattr(self.robot, "source", None),
+            )
         if not np.all(np.isfinite(q)):
-            raise JointError(f"joint values must be finite, got {q.tolist()}",
-                             source=getattr(self.robot, "source", None))
+            raise JointError(
+                f"joint values must be finite, got {q.tolist()}",
+                source=getattr(self.robot, "source", None),
+            )
         return q
 
     def _origins(self, q) -> np.ndarray:
@@ -193,8 +230,9 @@ class ArmView:
         pin.updateGeometryPlacements(self.model, self.data, self.visual_model, self.visual_data)
         out = {}
         for k, obj in enumerate(self.visual_model.geometryObjects):
-            T = applyScalingOnHomegeneousTransform(self.visual_data.oMg[k].homogeneous,
-                                                   obj.meshScale)
+            T = applyScalingOnHomegeneousTransform(
+                self.visual_data.oMg[k].homogeneous, obj.meshScale
+            )
             out[f"visuals/{obj.name}"] = T
         for name, fid in zip(self.frames, self.frame_ids, strict=True):
             out[f"frames/{name}"] = self.data.oMf[fid].homogeneous.copy()
@@ -226,8 +264,9 @@ class ArmView:
                 h = 0.35 * L
                 sprite = node["label"]
                 sprite.set_object(_sprite(png, h * aspect, h))
-                sprite.set_transform(pin.SE3(np.eye(3), np.array([0.25, 0.25, 0.3]) * L)
-                                     .homogeneous)
+                sprite.set_transform(
+                    pin.SE3(np.eye(3), np.array([0.25, 0.25, 0.3]) * L).homogeneous
+                )
 
     def show_frames(self, visible: bool = True) -> None:
         """Show or hide every triad and label of this arm."""
@@ -236,11 +275,13 @@ class ArmView:
     def show_labels(self, visible: bool = True) -> None:
         """Show or hide the frame labels only."""
         for name in self.frames:
-            self.scene.vis[f"{self.path}/frames/{name}/label"].set_property("visible",
-                                                                            bool(visible))
+            self.scene.vis[f"{self.path}/frames/{name}/label"].set_property(
+                "visible", bool(visible)
+            )
 
-    def add_points(self, points, name: str = "workspace", color=(0.2, 0.5, 0.9),
-                   size: float | None = None) -> None:
+    def add_points(
+        self, points, name: str = "workspace", color=(0.2, 0.5, 0.9), size: float | None = None
+    ) -> None:
         """Overlay a point cloud (N, 3) given in the arm's base frame [m].
 
         Args:
@@ -256,15 +297,16 @@ class ArmView:
         C = np.broadcast_to(np.asarray(color, dtype=float), P.shape)
         size = 0.06 * self.axis_length if size is None else size
         self.scene.vis[f"{self.path}/points/{name}"].set_object(
-            mg.PointCloud(P.T.astype(np.float32), C.T.astype(np.float32), size=size))
+            mg.PointCloud(P.T.astype(np.float32), C.T.astype(np.float32), size=size)
+        )
 
     def add_path(self, points, name: str = "tool_path", color: int = 0xD02090) -> None:
         """Draw a polyline through (N, 3) points in the arm's base frame [m]."""
         mg = require_meshcat().geometry
         P = np.asarray(points, dtype=float).reshape(-1, 3)
         self.scene.vis[f"{self.path}/paths/{name}"].set_object(
-            mg.Line(mg.PointsGeometry(P.T.astype(np.float32)),
-                    mg.LineBasicMaterial(color=color)))
+            mg.Line(mg.PointsGeometry(P.T.astype(np.float32)), mg.LineBasicMaterial(color=color))
+        )
 
     def sweep_q(self, seconds_per_joint: float = 2.0, fps: int = 30) -> np.ndarray:
         """Configurations (N, nq): each joint in turn home -> lower -> upper -> home."""
@@ -317,8 +359,9 @@ class Scene:
         self.arms.append(arm)
         return arm
 
-    def animate(self, motions: dict[ArmView, np.ndarray] | Sequence, fps: int = 30,
-                repetitions: int = 1000) -> None:
+    def animate(
+        self, motions: dict[ArmView, np.ndarray] | Sequence, fps: int = 30, repetitions: int = 1000
+    ) -> None:
         """Play configurations as a meshcat animation (works in the static page too).
 
         Args:
@@ -374,8 +417,12 @@ viewer.set_dirty();
 
     def html(self) -> str:
         """The scene as one standalone HTML page (works from file://, no server)."""
-        return page_from_messages(self.window.messages(), title=self.title,
-                                  caption=self.caption(), extra_js=self.camera_js())
+        return page_from_messages(
+            self.window.messages(),
+            title=self.title,
+            caption=self.caption(),
+            extra_js=self.camera_js(),
+        )
 
 
 def catalog_scene(robots: Iterable, columns: int | None = None, **kwargs) -> Scene:
@@ -407,7 +454,8 @@ def catalog_scene(robots: Iterable, columns: int | None = None, **kwargs) -> Sce
         h = 0.08 * cell
         title = scene.vis[f"{arm.path}/title"]
         title.set_object(_sprite(png, h * aspect, h))
-        title.set_transform(pin.SE3(np.eye(3), np.array([*centre, hi[2] + 0.6 * h + 0.1]))
-                            .homogeneous)
+        title.set_transform(
+            pin.SE3(np.eye(3), np.array([*centre, hi[2] + 0.6 * h + 0.1])).homogeneous
+        )
     scene.frame_camera(direction=(1.0, 0.5, 0.8))
     return scene

@@ -58,8 +58,11 @@ def bind_socket(port: int | None = None) -> socket.socket:
             return _bind(port)
         except OSError as err:
             what = "is in use" if err.errno == errno.EADDRINUSE else f"cannot be used: {err}"
-            raise PortInUse(f"port {port} on {HOST} {what}; choose another with --port, "
-                            "or leave --port out for a free one", source="--port") from err
+            raise PortInUse(
+                f"port {port} on {HOST} {what}; choose another with --port, "
+                "or leave --port out for a free one",
+                source="--port",
+            ) from err
     for candidate in range(DEFAULT_PORT, DEFAULT_PORT + PORT_ATTEMPTS):
         try:
             return _bind(candidate)
@@ -94,16 +97,20 @@ class ViewerServer:
         class Page(tornado.web.RequestHandler):
             def get(self):
                 self.set_header("Cache-Control", "no-store")
-                self.write(page_from_messages(server.scene.window.messages(),
-                                              title=server.scene.title,
-                                              caption=server.scene.caption(),
-                                              extra_js=server.scene.camera_js(),
-                                              live=True, ws_path="/ws"))
+                self.write(
+                    page_from_messages(
+                        server.scene.window.messages(),
+                        title=server.scene.title,
+                        caption=server.scene.caption(),
+                        extra_js=server.scene.camera_js(),
+                        live=True,
+                        ws_path="/ws",
+                    )
+                )
 
         class Socket(tornado.websocket.WebSocketHandler):
             def check_origin(self, origin):  # only pages served from this host
-                return origin in (f"http://{HOST}:{server.port}",
-                                  f"http://localhost:{server.port}")
+                return origin in (f"http://{HOST}:{server.port}", f"http://localhost:{server.port}")
 
             def open(self):
                 server._clients.add(self)

@@ -24,8 +24,9 @@ def q_rows_from_csv(path: str | Path) -> np.ndarray:
         with open(path, newline="", encoding="utf-8") as fh:
             rows = [r for r in csv.reader(fh) if r and any(c.strip() for c in r)]
     except OSError as err:
-        raise JointError(f"cannot read the trajectory: {err.strerror or err}",
-                         source=source) from err
+        raise JointError(
+            f"cannot read the trajectory: {err.strerror or err}", source=source
+        ) from err
     if not rows:
         raise JointError("no rows", source=source)
     cols = None
@@ -43,8 +44,9 @@ def q_rows_from_csv(path: str | Path) -> np.ndarray:
         try:
             out.append([float(v) for v in values])
         except (ValueError, IndexError) as err:
-            raise JointError(f"not a row of numbers: {row[:8]}", source=source,
-                             where=f"line {line}") from err
+            raise JointError(
+                f"not a row of numbers: {row[:8]}", source=source, where=f"line {line}"
+            ) from err
     widths = {len(r) for r in out}
     if not out or len(widths) != 1:
         raise JointError("rows must all have the same number of values", source=source)

@@ -113,18 +113,21 @@ class SceneWindow:
         """The scene as one self-contained HTML page (viewer JavaScript inlined)."""
         return page_from_messages(self.messages(), title=title, caption=caption)
 
-    def open(self):  # meshcat API; the CLI prints the URL instead of opening a browser
+    def open(self):
+        """Part of the meshcat window API; does nothing (the CLI prints the URL instead of opening a browser)."""
         return self
 
     def wait(self) -> str:
+        """Part of the meshcat window API; there is nothing to wait for in-process."""
         return "ok"
 
 
 def viewer_js() -> str:
-    """meshcat's bundled viewer JavaScript (ships in the meshcat wheel)."""
+    """The bundled meshcat viewer JavaScript (ships in the meshcat wheel)."""
     meshcat = require_meshcat()
     return (Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js").read_text(
-        encoding="utf-8")
+        encoding="utf-8"
+    )
 
 
 PAGE = """<!DOCTYPE html>
@@ -160,9 +163,14 @@ robokin_commands.forEach(function (b64) {{
 """
 
 
-def page_from_messages(messages: list[bytes], title: str = "robokin viewer",
-                       caption: str = "", extra_js: str = "", live: bool = False,
-                       ws_path: str = "/") -> str:
+def page_from_messages(
+    messages: list[bytes],
+    title: str = "robokin viewer",
+    caption: str = "",
+    extra_js: str = "",
+    live: bool = False,
+    ws_path: str = "/",
+) -> str:
     """A page that replays packed meshcat commands synchronously, in order.
 
     Args:
@@ -175,7 +183,11 @@ def page_from_messages(messages: list[bytes], title: str = "robokin viewer",
     """
     commands = ",\n".join(f'"{base64.b64encode(m).decode("ascii")}"' for m in messages)
     cap = f'<div id="robokin-caption">{html.escape(caption)}</div>' if caption else ""
-    return PAGE.format(title=html.escape(title), caption=cap, js=viewer_js(),
-                       commands=commands, extra_js=extra_js,
-                       connect=(f'viewer.connect("ws://" + location.host + "{ws_path}");'
-                                if live else ""))
+    return PAGE.format(
+        title=html.escape(title),
+        caption=cap,
+        js=viewer_js(),
+        commands=commands,
+        extra_js=extra_js,
+        connect=(f'viewer.connect("ws://" + location.host + "{ws_path}");' if live else ""),
+    )

@@ -13,20 +13,34 @@ HELP = "show the arm with its DH frames in meshcat (127.0.0.1) or write a standa
 def add_arguments(parser) -> None:  # noqa: D103
     parser.add_argument("source", help="catalog name, table file or URDF file")
     parser.add_argument("--q", metavar="Q", help="joint values, comma-separated, SI")
-    parser.add_argument("--sweep", action="store_true",
-                        help="animate each joint through its range")
-    parser.add_argument("--trajectory", metavar="Q.csv",
-                        help="animate a CSV of q rows (header q1..qn optional)")
-    parser.add_argument("--html", metavar="OUT.html",
-                        help="write a standalone page (works from file://) instead of serving")
-    parser.add_argument("--port", type=int, metavar="P",
-                        help="serve on this port of 127.0.0.1 (error if taken; default: "
-                             "the first free port from 7000)")
-    parser.add_argument("--no-frames", action="store_true",
-                        help="hide the DH frame triads (toggle them in meshcat's scene tree)")
+    parser.add_argument("--sweep", action="store_true", help="animate each joint through its range")
+    parser.add_argument(
+        "--trajectory", metavar="Q.csv", help="animate a CSV of q rows (header q1..qn optional)"
+    )
+    parser.add_argument(
+        "--html",
+        metavar="OUT.html",
+        help="write a standalone page (works from file://) instead of serving",
+    )
+    parser.add_argument(
+        "--port",
+        type=int,
+        metavar="P",
+        help="serve on this port of 127.0.0.1 (error if taken; default: "
+        "the first free port from 7000)",
+    )
+    parser.add_argument(
+        "--no-frames",
+        action="store_true",
+        help="hide the DH frame triads (toggle them in meshcat's scene tree)",
+    )
     parser.add_argument("--no-labels", action="store_true", help="no frame-name labels")
-    parser.add_argument("--package-dir", action="append", metavar="DIR",
-                        help="folder for package:// meshes of a foreign URDF (repeatable)")
+    parser.add_argument(
+        "--package-dir",
+        action="append",
+        metavar="DIR",
+        help="folder for package:// meshes of a foreign URDF (repeatable)",
+    )
 
 
 def run(args) -> int:  # noqa: D103
@@ -34,15 +48,22 @@ def run(args) -> int:  # noqa: D103
 
     q = q_from_text(args.q)
     trajectory = viewer.q_rows_from_csv(args.trajectory) if args.trajectory else None
-    scene, _ = viewer.scene_for(args.source, q=q, sweep=args.sweep, trajectory=trajectory,
-                                frames=not args.no_frames, labels=not args.no_labels,
-                                package_dirs=args.package_dir)
+    scene, _ = viewer.scene_for(
+        args.source,
+        q=q,
+        sweep=args.sweep,
+        trajectory=trajectory,
+        frames=not args.no_frames,
+        labels=not args.no_labels,
+        package_dirs=args.package_dir,
+    )
     if args.html:
         viewer.write_html(scene, args.html)
         print(f"wrote {args.html}")
         return 0
-    server = viewer.serve(scene, port=args.port, block=False,
-                          announce=lambda line: print(line, flush=True))
+    server = viewer.serve(
+        scene, port=args.port, block=False, announce=lambda line: print(line, flush=True)
+    )
     server.serve_forever()
     sys.stdout.flush()
     return 0
