@@ -1,0 +1,143 @@
+"""Workspace and dexterous workspace against exact answers."""
+
+import numpy as np
+import pytest
+
+import robokin
+from robokin.analysis import dexterous, planar_3r_dexterous_radii, workspace
+from robokin.analysis.sampling import SamplingError, unit_samples
+from robokin.dh.parse import table_from_dict
+from robokin.kinematics import Robot
+
+
+@pytest.fixture(scope="module")
+def planar_2r():
+    return robokin.load("planar_2r")
+
+
+def _planar_2r(lim1, lim2):
+    return Robot.from_table(
+        table_from_dict(
+            {
+                "name": "p2r_limited",
+                "convention": "dh",
+                "links": [
+                    {"alpha": 0, "a": 0.5, "d": 0, "theta": 0, "limits": list(lim1)},
+                    {"alpha": 0, "a": 0.3, "d": 0, "theta": 0, "limits": list(lim2)},
+                ],
+            }
+        )
+    )
+
+
+def test_planar_2r_annulus_area(planar_2r):
+    ws = workspace(planar_2r)
+    exact = 4 * np.pi * 0.5 * 0.3
+    assert ws.dimension == 2 and ws.chart.kind == "plane"
+    assert abs(ws.measure / exact - 1) < 0.02
+    assert np.allclose(ws.bounds[:, :2], [[-0.8, -0.8], [0.8, 0.8]], atol=5e-3)
+
+
+def test_anthropomorphic_3r_shell_volume():
+    ws = workspace(robokin.load("anthropomorphic_3r"))
+    exact = 4 / 3 * np.pi * ((0.4 + 0.35) ** 3 - abs(0.4 - 0.35) ** 3)
+    assert ws.dimension == 3
+    assert abs(ws.measure / exact - 1) < 0.02
+
+
+def test_limited_2r_single_elbow_change_of_variables():
+    # q2 in [0.3, 2.5] (one elbow sign): the FK map is injective, so the area is
+    # the integral of |det J| = a1 a2 |sin q2| over the joint box.
+    lo1, hi1, lo2, hi2 = -np.pi / 2, np.pi / 2, 0.3, 2.5
+    ws = workspace(_planar_2r((lo1, hi1), (lo2, hi2)))
+    exact = 0.5 * 0.3 * (hi1 - lo1) * (np.cos(lo2) - np.cos(hi2))
+    assert abs(ws.measure / exact - 1) < 0.02
+
+
+def _ik_reachable(P, lim1, lim2, a1=0.5, a2=0.3):
+    """Membership by inverse kinematics: some IK solution lies within the limits."""
+    x, y = P[:, 0], P[:, 1]
+    c2 = (x**2 + y**2 - a1**2 - a2**2) / (2 * a1 * a2)
+    ok = np.abs(c2) <= 1
+    out = np.zeros(len(P), bool)
+    for sign in (1, -1):
+        q2 = sign * np.arccos(np.clip(c2, -1, 1))
+        q1 = np.arctan2(y, x) - np.arctan2(a2 * np.sin(q2), a1 + a2 * np.cos(q2))
+        q1 = (q1 + np.pi) % (2 * np.pi) - np.pi
+        out |= ok & (q1 >= lim1[0]) & (q1 <= lim1[1]) & (q2 >= lim2[0]) & (q2 <= lim2[1])
+    return out
+
+
+def test_limited_2r_both_elbows_against_ik_membership():
+    lim1, lim2 = (-1.0, 2.0), (-2.0, 2.5)
+    ws = workspace(_planar_2r(lim1, lim2))
+    rng = np.random.default_rng(3)
+    P = rng.uniform(-0.8, 0.8, (2_000_000, 2))
+    inside = _ik_reachable(P, lim1, lim2)
+    exact = inside.mean() * 1.6**2  # MC std ~ 0.1 %
+    assert abs(ws.measure / exact - 1) < 0.02
+    # membership away from the boundary agrees with IK
+    Pm = np.column_stack([P[:20000], np.zeros(20000)])
+    got = ws.contains(Pm)
+    assert np.mean(got == inside[:20000]) > 0.98
+
+
+def test_estimator_converges_with_samples(planar_2r):
+    exact = 4 * np.pi * 0.5 * 0.3
+    errs = [
+        abs(workspace(planar_2r, samples=n, seed=1).measure / exact - 1) for n in (2**12, 2**16)
+    ]
+    assert errs[1] < errs[0]
+
+
+def test_planar_3r_reachable_disk_and_dexterous_rings():
+    robot = robokin.load("planar_3r")
+    ws = workspace(robot)
+    assert abs(ws.measure / (np.pi * 1.1**2) - 1) < 0.02
+    dx = dexterous(robot, ws)
+    assert dx.criterion == "circle" and dx.radius == pytest.approx(0.2)
+    rings = planar_3r_dexterous_radii(0.5, 0.4, 0.2)
+    assert rings == [(pytest.approx(0.3), pytest.approx(0.7)), (0.0, pytest.approx(0.1))]
+    exact = sum(np.pi * (b**2 - a**2) for a, b in rings)
+    assert abs(dx.measure / exact - 1) < 0.02
+    # cell-wise: centres well inside / outside the predicted rings are classified right
+    centres = ws.occupancy.centres(ws.occupancy.occupied)
+    rho = np.hypot(centres[:, 0], centres[:, 1])
+    pred = np.zeros(len(rho), bool)
+    margin = 2 * ws.resolution
+    far = np.ones(len(rho), bool)
+    for a, b in rings:
+        pred |= (rho >= a) & (rho <= b)
+        far &= (np.abs(rho - a) > margin) | (a == 0.0)
+        far &= np.abs(rho - b) > margin
+    got = dx.mask[ws.occupancy.occupied]
+    assert np.array_equal(got[far], pred[far])
+
+
+def test_planar_2r_has_no_dexterous_area(planar_2r):
+    dx = dexterous(planar_2r, workspace(planar_2r, samples=2**16))
+    assert dx.criterion == "circle" and dx.measure < 1e-3
+
+
+def test_anthropomorphic_6r_dexterous_ball():
+    # wrist centres fill the ball |c| <= a2 + d4 = 0.8; tool offset d6 = 0.1 -> ball 0.7
+    robot = robokin.load("anthropomorphic_6r")
+    ws = workspace(robot, samples=2**17)
+    dx = dexterous(robot, ws)
+    assert dx.criterion == "sphere" and dx.radius == pytest.approx(0.1)
+    assert abs(dx.measure / (4 / 3 * np.pi * 0.7**3) - 1) < 0.03
+
+
+def test_three_joint_spatial_arm_has_no_dexterous_criterion():
+    robot = robokin.load("anthropomorphic_3r")
+    dx = dexterous(robot, workspace(robot, samples=2**12))
+    assert dx.criterion == "none" and dx.measure is None
+
+
+def test_sampling_methods_fill_unit_cube():
+    for method in ("sobol", "halton", "random", "grid"):
+        U = unit_samples(1000, 3, method, seed=0)
+        assert U.shape[1] == 3 and U.min() >= 0 and U.max() <= 1
+        assert abs(U.mean() - 0.5) < 0.05
+    with pytest.raises(SamplingError):
+        unit_samples(10, 2, "bogus")
