@@ -19,6 +19,12 @@ Identifiability (:func:`select_identifiable`), at the current estimate:
      a combination of them and is held at its nominal value. Later
      parameters are the ones held: e.g. for consecutive parallel axes the
      second row's d, and base/tool components redundant with DH parameters.
+  The selection is repeated at every iteration (the linearisation point
+  moves: a parameter without first-order effect at the nominal geometry, e.g.
+  theta_6 while a_6 = 0, can act at the estimate); the columns kept in the
+  previous iteration are pivoted first, so a parameter once estimated stays
+  estimated, and a held parameter stays at its nominal value. Held
+  parameters are reported by name.
   The numerical rank of the scaled matrix (SVD, singular values above
   ``rank_tol * s_max``) is reported next to the count kept.
 
@@ -85,13 +91,18 @@ def whitening(meas: Measurements, weights: Weights) -> np.ndarray:
     return np.array(w)
 
 
-def jacobian(model: ParamModel, gamma: np.ndarray, meas: Measurements, method: str = "analytic"):
-    """Phi (l, k, P) and the tool poses at ``gamma`` (``analytic`` or ``fd``)."""
+def jacobian(
+    model: ParamModel, gamma: np.ndarray, meas: Measurements, method: str = "analytic", columns=None
+):
+    """Phi (l, k, P) and the tool poses at ``gamma`` (``analytic`` or ``fd``).
+
+    ``columns`` limits the (slow) ``fd`` method to those parameters.
+    """
     if method == "analytic":
         return phi_analytic(model, gamma, meas.Q, meas.has_orientation)
     if method == "fd":
         return (
-            phi_rebuild(model, gamma, meas.Q, meas.has_orientation),
+            phi_rebuild(model, gamma, meas.Q, meas.has_orientation, columns),
             model.tool_poses(gamma, meas.Q),
         )
     raise ValueError(f"unknown jacobian method {method!r}; valid: analytic, fd")
@@ -123,11 +134,17 @@ class Identifiability:
 
 
 def select_identifiable(
-    Phi_w: np.ndarray, candidates: np.ndarray, n_poses: int, rank_tol: float = 1e-8
+    Phi_w: np.ndarray,
+    candidates: np.ndarray,
+    n_poses: int,
+    rank_tol: float = 1e-8,
+    prefer=None,
 ) -> Identifiability:
     """Split the candidates of a whitened Phi (m, P) into kept and held columns.
 
-    See the module docstring for the rules.
+    See the module docstring for the rules. Columns in ``prefer`` (those kept
+    in the previous iteration) are pivoted first, so that a parameter once
+    estimated is not swapped for an equivalent one later.
     """
     cand = np.flatnonzero(candidates)
     norms = np.linalg.norm(Phi_w[:, cand], axis=0)
@@ -138,17 +155,21 @@ def select_identifiable(
     # farthest from the span of those already kept (ties: the earlier one)
     V = Phi_w[:, live] / norms[live_mask]
     kept: list[int] = []
-    remaining = list(range(live.size))
-    while remaining:
-        res = np.linalg.norm(V[:, remaining], axis=0)
-        k = int(np.argmax(res >= res.max() * (1 - 1e-12)))
-        if res[k] <= rank_tol:
-            break
-        col = remaining.pop(k)
-        b = V[:, col] / res[k]
-        kept.append(int(live[col]))
-        for _ in range(2):  # re-orthogonalise the rest against b, twice for accuracy
-            V[:, remaining] -= np.outer(b, b @ V[:, remaining])
+    preferred = set() if prefer is None else {int(j) for j in prefer}
+    first = [c for c in range(live.size) if int(live[c]) in preferred]
+    for pool in (first, [c for c in range(live.size) if c not in first]):
+        remaining = list(pool)
+        while remaining:
+            res = np.linalg.norm(V[:, remaining], axis=0)
+            k = int(np.argmax(res >= res.max() * (1 - 1e-12)))
+            if res[k] <= rank_tol:
+                break
+            col = remaining.pop(k)
+            b = V[:, col] / res[k]
+            kept.append(int(live[col]))
+            rest = [c for c in range(live.size) if int(live[c]) not in kept]
+            for _ in range(2):  # re-orthogonalise the rest against b, twice for accuracy
+                V[:, rest] -= np.outer(b, b @ V[:, rest])
     kept.sort()
     kept_arr = np.array(kept, dtype=int)
     held = np.array([j for j in cand if j not in set(kept)], dtype=int)
@@ -222,15 +243,16 @@ def solve(
         r = residuals(model, g, meas) * w
         return r.reshape(-1), float(np.sum(r * r))
 
-    Phi, T_tool = jacobian(model, gamma, meas, method)
+    Phi, T_tool = jacobian(model, gamma, meas, method, np.flatnonzero(candidates))
     r = (residuals(model, gamma, meas, T_tool) * w).reshape(-1)
     cost = float(r @ r)
     history = [cost]
-    lam, converged, message, iterations = 1e-4, False, "", 0
+    lam, converged, message, iterations, prefer = 1e-4, False, "", 0, None
     while iterations < max_iter:
         iterations += 1
         Phi_w = (Phi * w[None, :, None]).reshape(-1, model.size)
-        ident = select_identifiable(Phi_w, candidates, meas.n, rank_tol)
+        ident = select_identifiable(Phi_w, candidates, meas.n, rank_tol, prefer)
+        prefer = ident.kept
         if ident.kept.size == 0:
             converged, message = True, "no identifiable parameter"
             break
@@ -260,7 +282,7 @@ def solve(
         gamma, r, cost = trial, r_new, cost_new
         history.append(cost)
         lam = max(lam / 10.0, 1e-12)
-        Phi, _ = jacobian(model, gamma, meas, method)
+        Phi, _ = jacobian(model, gamma, meas, method, np.flatnonzero(candidates))
         if change <= xtol * (1.0 + rnorm):
             converged, message = True, "step below tolerance"
             break
@@ -272,7 +294,7 @@ def solve(
         message = f"not converged after {max_iter} iterations"
 
     Phi_w = (Phi * w[None, :, None]).reshape(-1, model.size)
-    ident = select_identifiable(Phi_w, candidates, meas.n, rank_tol)
+    ident = select_identifiable(Phi_w, candidates, meas.n, rank_tol, prefer)
     m, p = r.size, ident.kept.size
     scale2 = cost / (m - p) if m > p else float("nan")
     if p:

@@ -1,0 +1,99 @@
+"""``robokin simulate``: synthetic calibration measurements of a perturbed arm."""
+
+from __future__ import annotations
+
+from robokin.cli.common import write_output
+from robokin.errors import RobokinError
+from robokin.sources import table_from_source
+
+NAME = "simulate"
+HELP = "simulate noisy tool measurements of a randomly perturbed copy of an arm"
+
+
+def add_arguments(parser) -> None:  # noqa: D103
+    parser.add_argument("source", help="catalog name or table file")
+    parser.add_argument(
+        "--poses", type=int, required=True, metavar="L", help="number of measured configurations"
+    )
+    parser.add_argument(
+        "--noise",
+        type=float,
+        required=True,
+        metavar="SIGMA",
+        help="position noise sigma [m] per coordinate",
+    )
+    parser.add_argument(
+        "--perturb",
+        type=float,
+        default=1e-3,
+        metavar="S",
+        help="sigma of the parameter errors of the truth: S m for lengths, "
+        "S rad for angles (default 1e-3)",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    parser.add_argument(
+        "-o", "--output", metavar="MEAS.csv", required=True, help="measurement file to write"
+    )
+    parser.add_argument("--truth", metavar="TRUE.yaml", help="also write the true table")
+    parser.add_argument(
+        "--pose",
+        action="store_true",
+        help="full-pose measurements (x,y,z,qx,qy,qz,qw); default position",
+    )
+    parser.add_argument(
+        "--noise-angle",
+        type=float,
+        metavar="RAD",
+        help="orientation noise sigma [rad] (default: the --noise number)",
+    )
+    parser.add_argument(
+        "--perturb-frames",
+        action="store_true",
+        help="also perturb the base and tool frames of the truth",
+    )
+
+
+def _check(name: str, value: float | None, minimum: float = 0.0) -> None:
+    import math
+
+    if value is not None and (not math.isfinite(value) or value < minimum):
+        raise RobokinError(f"must be a finite number >= {minimum:g}, got {value!r}", source=name)
+
+
+def run(args) -> int:  # noqa: D103
+    from robokin.calibration import simulate, text_from_measurements
+    from robokin.dh.parse import yaml_from_table
+
+    if args.poses < 1:
+        raise RobokinError(f"must be at least 1, got {args.poses}", source="--poses")
+    _check("--noise", args.noise)
+    _check("--perturb", args.perturb)
+    _check("--noise-angle", args.noise_angle)
+    table = table_from_source(args.source)
+    from robokin.calibration.model import check_calibratable
+
+    check_calibratable(table)
+    meas, truth = simulate(
+        table,
+        args.poses,
+        args.noise,
+        perturb=args.perturb,
+        seed=args.seed,
+        orientation=args.pose,
+        noise_angle=args.noise_angle,
+        perturb_frames=args.perturb_frames,
+    )
+    outputs = [(args.output, text_from_measurements(meas))]
+    if args.truth:
+        header = (
+            f"simulated truth: {table.name} perturbed by sigma {args.perturb:g} m/rad, "
+            f"seed {args.seed}"
+        )
+        outputs.append((args.truth, yaml_from_table(truth, header=header)))
+    for path, text in outputs:
+        write_output(path, text)
+    print(
+        f"{args.poses} {'pose' if args.pose else 'position'} measurements of a perturbed "
+        f"{table.name} written to {args.output}"
+    )
+    return 0
