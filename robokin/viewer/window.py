@@ -114,7 +114,7 @@ class SceneWindow:
         return page_from_messages(self.messages(), title=title, caption=caption)
 
     def open(self):
-        """Part of the meshcat window API; does nothing (the CLI prints the URL instead of opening a browser)."""
+        """Part of the meshcat window API; does nothing (the CLI prints the URL)."""
         return self
 
     def wait(self) -> str:
