@@ -13,7 +13,7 @@ from robokin.cli.common import write_output
 from robokin.description import urdf_from_xacro_text, xacro_from_table
 from robokin.description.xacro_model import MACROS_FILE
 from robokin.dh.transforms import frames_from_table
-from robokin.errors import RobokinError
+from robokin.errors import OptionalDependencyError, RobokinError
 from robokin.notes import CLOSED_FORMS
 
 NAME = "demo"
@@ -139,8 +139,7 @@ def run(args) -> int:  # noqa: D103
     for section in _sections():
         print()
         section(out)
-    if not args.no_view:
-        _view(names, out)
+    _view(names, out, serve=not args.no_view)
     return status
 
 
@@ -159,10 +158,20 @@ def _sections():
     return found
 
 
-def _view(names, out: Path) -> None:
+def _view(names, out: Path, serve: bool) -> None:
+    """Write every arm into one standalone page; then serve it live unless told not to."""
+    import robokin
+    from robokin import viewer
+
+    robots = [robokin.load(name) for name in names]
+    page = out / "catalog.html"
+    print()
     try:
-        from robokin import viewer
-    except ImportError:
+        viewer.write_catalog_html(robots, page)
+    except OptionalDependencyError as err:
+        print(f"viewer skipped: {err.what}")
         return
-    if hasattr(viewer, "serve_catalog"):
-        viewer.serve_catalog(names, out=out)
+    print(f"viewer: every arm in one standalone page: {page} (open it from file://)")
+    if serve:
+        print("viewer: serving live on 127.0.0.1; Ctrl-C stops (robokin demo --no-view skips this)")
+        viewer.serve_catalog(robots)
