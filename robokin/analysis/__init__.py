@@ -15,3 +15,45 @@ __all__ = [
     "planar_3r_dexterous_radii",
     "workspace",
 ]
+
+
+def demo_section(out_dir) -> str:
+    """Write the planar_2r / planar_3r workspace plots and a self-motion plot.
+
+    Returns:
+        A short multi-line summary (measures vs exact values, self-motion drift).
+    """
+    from pathlib import Path
+
+    import numpy as np
+
+    import robokin
+    from robokin.analysis.plots import plot_self_motion, plot_workspace
+    from robokin.analysis.redundancy import redundancy, self_motion
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    lines = []
+    exact = {"planar_2r": 4 * np.pi * 0.5 * 0.3, "planar_3r": np.pi * 1.1**2}
+    for name in ("planar_2r", "planar_3r"):
+        robot = robokin.load(name)
+        ws = workspace(robot)
+        dx = dexterous(robot, ws)
+        path = out / f"workspace_{name}.png"
+        plot_workspace(ws, path, dex=dx, title=name)
+        lines.append(
+            f"{name}: reachable {ws.measure:.4f} m^2 (exact {exact[name]:.4f}), "
+            f"dexterous {dx.measure:.4f} m^2 -> {path}"
+        )
+    robot = robokin.load("planar_3r")
+    res = redundancy(robot, "planar")
+    sm = self_motion(robot, res.q, "planar")
+    path = out / "self_motion_planar_3r.png"
+    plot_self_motion(robot, sm, path)
+    lines.append(
+        f"planar_3r self-motion: {len(sm.Q) - 1} steps, tool drift {sm.drift.max():.1e} m -> {path}"
+    )
+    return "\n".join(lines)
+
+
+__all__ += ["demo_section"]
