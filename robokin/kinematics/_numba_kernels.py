@@ -1,7 +1,8 @@
 """Numba kernels for batch FK (imported lazily: numba is the optional ``fast`` extra).
 
-Compiled once and cached on disk (``cache=True``), parallel over configurations.
-Each configuration keeps its pose in scalars: nothing is allocated per row.
+Compiled once and cached on disk (``cache=True``), parallel over blocks of
+configurations (``prange``). A block keeps its poses in a (14, BLOCK) scratch
+array (structure of arrays, so the updates vectorise); nothing else is allocated.
 """
 
 from __future__ import annotations
@@ -13,91 +14,6 @@ import numpy as np
 from numba import prange
 
 REVOLUTE, PRISMATIC, REV_X, REV_Y, REV_Z = 0, 1, 2, 3, 4
-
-
-@numba.njit(parallel=True, cache=True, nogil=True)
-def fk_chain(Q, PR, Pp, kind, axis, column, FR, Fp, out):  # noqa: D103
-    N = Q.shape[0]
-    K = kind.shape[0]
-    for n in prange(N):
-        r00, r01, r02 = 1.0, 0.0, 0.0
-        r10, r11, r12 = 0.0, 1.0, 0.0
-        r20, r21, r22 = 0.0, 0.0, 1.0
-        p0, p1, p2 = 0.0, 0.0, 0.0
-        for k in range(K):
-            # T <- T * placement_k
-            x, y, z = Pp[k, 0], Pp[k, 1], Pp[k, 2]
-            p0 += r00 * x + r01 * y + r02 * z
-            p1 += r10 * x + r11 * y + r12 * z
-            p2 += r20 * x + r21 * y + r22 * z
-            a00, a01, a02 = PR[k, 0, 0], PR[k, 0, 1], PR[k, 0, 2]
-            a10, a11, a12 = PR[k, 1, 0], PR[k, 1, 1], PR[k, 1, 2]
-            a20, a21, a22 = PR[k, 2, 0], PR[k, 2, 1], PR[k, 2, 2]
-            b00 = r00 * a00 + r01 * a10 + r02 * a20
-            b01 = r00 * a01 + r01 * a11 + r02 * a21
-            b02 = r00 * a02 + r01 * a12 + r02 * a22
-            b10 = r10 * a00 + r11 * a10 + r12 * a20
-            b11 = r10 * a01 + r11 * a11 + r12 * a21
-            b12 = r10 * a02 + r11 * a12 + r12 * a22
-            b20 = r20 * a00 + r21 * a10 + r22 * a20
-            b21 = r20 * a01 + r21 * a11 + r22 * a21
-            b22 = r20 * a02 + r21 * a12 + r22 * a22
-            r00, r01, r02 = b00, b01, b02
-            r10, r11, r12 = b10, b11, b12
-            r20, r21, r22 = b20, b21, b22
-            q = Q[n, column[k]]
-            kk = kind[k]
-            if kk == PRISMATIC:
-                ux, uy, uz = axis[k, 0] * q, axis[k, 1] * q, axis[k, 2] * q
-                p0 += r00 * ux + r01 * uy + r02 * uz
-                p1 += r10 * ux + r11 * uy + r12 * uz
-                p2 += r20 * ux + r21 * uy + r22 * uz
-                continue
-            c = math.cos(q)
-            s = math.sin(q)
-            if kk == REV_Z:  # columns 0, 1 rotate
-                r00, r01 = c * r00 + s * r01, c * r01 - s * r00
-                r10, r11 = c * r10 + s * r11, c * r11 - s * r10
-                r20, r21 = c * r20 + s * r21, c * r21 - s * r20
-            elif kk == REV_Y:  # columns 2, 0 rotate
-                r00, r02 = c * r00 - s * r02, c * r02 + s * r00
-                r10, r12 = c * r10 - s * r12, c * r12 + s * r10
-                r20, r22 = c * r20 - s * r22, c * r22 + s * r20
-            elif kk == REV_X:  # columns 1, 2 rotate
-                r01, r02 = c * r01 + s * r02, c * r02 - s * r01
-                r11, r12 = c * r11 + s * r12, c * r12 - s * r11
-                r21, r22 = c * r21 + s * r22, c * r22 - s * r21
-            else:  # Rodrigues about a unit axis
-                ux, uy, uz = axis[k, 0], axis[k, 1], axis[k, 2]
-                t = 1.0 - c
-                m00, m01, m02 = t * ux * ux + c, t * ux * uy - s * uz, t * ux * uz + s * uy
-                m10, m11, m12 = t * ux * uy + s * uz, t * uy * uy + c, t * uy * uz - s * ux
-                m20, m21, m22 = t * ux * uz - s * uy, t * uy * uz + s * ux, t * uz * uz + c
-                b00 = r00 * m00 + r01 * m10 + r02 * m20
-                b01 = r00 * m01 + r01 * m11 + r02 * m21
-                b02 = r00 * m02 + r01 * m12 + r02 * m22
-                b10 = r10 * m00 + r11 * m10 + r12 * m20
-                b11 = r10 * m01 + r11 * m11 + r12 * m21
-                b12 = r10 * m02 + r11 * m12 + r12 * m22
-                b20 = r20 * m00 + r21 * m10 + r22 * m20
-                b21 = r20 * m01 + r21 * m11 + r22 * m21
-                b22 = r20 * m02 + r21 * m12 + r22 * m22
-                r00, r01, r02 = b00, b01, b02
-                r10, r11, r12 = b10, b11, b12
-                r20, r21, r22 = b20, b21, b22
-        # frame placement in its parent joint
-        x, y, z = Fp[0], Fp[1], Fp[2]
-        out[n, 0, 3] = p0 + r00 * x + r01 * y + r02 * z
-        out[n, 1, 3] = p1 + r10 * x + r11 * y + r12 * z
-        out[n, 2, 3] = p2 + r20 * x + r21 * y + r22 * z
-        for j in range(3):
-            out[n, 0, j] = r00 * FR[0, j] + r01 * FR[1, j] + r02 * FR[2, j]
-            out[n, 1, j] = r10 * FR[0, j] + r11 * FR[1, j] + r12 * FR[2, j]
-            out[n, 2, j] = r20 * FR[0, j] + r21 * FR[1, j] + r22 * FR[2, j]
-        out[n, 3, 0] = 0.0
-        out[n, 3, 1] = 0.0
-        out[n, 3, 2] = 0.0
-        out[n, 3, 3] = 1.0
 
 
 @numba.njit(parallel=True, cache=True, nogil=True)
@@ -123,3 +39,166 @@ def count_bad(Q, lower, upper):
         elif code[i] == 1:
             outside += 1
     return nonfinite, outside
+
+
+# ---------------------------------------------------------------------------
+# Blocked kernel: structure-of-arrays over BLOCK configurations, so that LLVM
+# vectorises the pose updates and a polynomial sincos (fdlibm's kernels with a
+# Cody-Waite reduction; within 1 ulp of libm for |q| < 1e5 rad, libm beyond).
+
+BLOCK = 128
+_PIO2_1 = 1.57079632673412561417e00  # first 33 bits of pi/2
+_PIO2_2 = 6.07710050630396597660e-11  # next 33 bits
+_PIO2_2T = 2.02226624879595063154e-21  # pi/2 - _PIO2_1 - _PIO2_2
+_TWO_OVER_PI = 6.36619772367581382433e-01
+_S1, _S2, _S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04
+_S4, _S5, _S6 = 2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10
+_C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05
+_C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
+_BIG = 1.0e5
+
+
+@numba.njit(inline="always")
+def _sincos(x):
+    n = math.floor(x * _TWO_OVER_PI + 0.5)
+    y = ((x - n * _PIO2_1) - n * _PIO2_2) - n * _PIO2_2T
+    z = y * y
+    sy = y + z * y * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))))
+    r = z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))
+    hz = 0.5 * z
+    w = 1.0 - hz
+    cy = w + (((1.0 - w) - hz) + r)
+    i = np.int64(n) & 3
+    s = cy if (i & 1) else sy
+    c = sy if (i & 1) else cy
+    s = -s if (i & 2) else s
+    c = -c if ((i + 1) & 2) else c
+    return s, c
+
+
+@numba.njit(parallel=True, cache=True, nogil=True)
+def fk_chain(Q, PR, Pp, kind, axis, column, FR, Fp, out):  # noqa: D103
+    N = Q.shape[0]
+    K = kind.shape[0]
+    nblocks = (N + BLOCK - 1) // BLOCK
+    for blk in prange(nblocks):
+        start = blk * BLOCK
+        m = min(BLOCK, N - start)
+        W = np.empty((14, BLOCK))
+        r00, r01, r02, r10, r11, r12 = W[0], W[1], W[2], W[3], W[4], W[5]
+        r20, r21, r22, p0, p1, p2 = W[6], W[7], W[8], W[9], W[10], W[11]
+        C, S = W[12], W[13]
+        for b in range(m):
+            r00[b], r01[b], r02[b] = 1.0, 0.0, 0.0
+            r10[b], r11[b], r12[b] = 0.0, 1.0, 0.0
+            r20[b], r21[b], r22[b] = 0.0, 0.0, 1.0
+            p0[b], p1[b], p2[b] = 0.0, 0.0, 0.0
+        for k in range(K):
+            x, y, z = Pp[k, 0], Pp[k, 1], Pp[k, 2]
+            a00, a01, a02 = PR[k, 0, 0], PR[k, 0, 1], PR[k, 0, 2]
+            a10, a11, a12 = PR[k, 1, 0], PR[k, 1, 1], PR[k, 1, 2]
+            a20, a21, a22 = PR[k, 2, 0], PR[k, 2, 1], PR[k, 2, 2]
+            for b in range(m):
+                u0, u1, u2 = r00[b], r01[b], r02[b]
+                p0[b] += u0 * x + u1 * y + u2 * z
+                r00[b] = u0 * a00 + u1 * a10 + u2 * a20
+                r01[b] = u0 * a01 + u1 * a11 + u2 * a21
+                r02[b] = u0 * a02 + u1 * a12 + u2 * a22
+                u0, u1, u2 = r10[b], r11[b], r12[b]
+                p1[b] += u0 * x + u1 * y + u2 * z
+                r10[b] = u0 * a00 + u1 * a10 + u2 * a20
+                r11[b] = u0 * a01 + u1 * a11 + u2 * a21
+                r12[b] = u0 * a02 + u1 * a12 + u2 * a22
+                u0, u1, u2 = r20[b], r21[b], r22[b]
+                p2[b] += u0 * x + u1 * y + u2 * z
+                r20[b] = u0 * a00 + u1 * a10 + u2 * a20
+                r21[b] = u0 * a01 + u1 * a11 + u2 * a21
+                r22[b] = u0 * a02 + u1 * a12 + u2 * a22
+            col = column[k]
+            kk = kind[k]
+            if kk == PRISMATIC:
+                ux, uy, uz = axis[k, 0], axis[k, 1], axis[k, 2]
+                for b in range(m):
+                    q = Q[start + b, col]
+                    p0[b] += (r00[b] * ux + r01[b] * uy + r02[b] * uz) * q
+                    p1[b] += (r10[b] * ux + r11[b] * uy + r12[b] * uz) * q
+                    p2[b] += (r20[b] * ux + r21[b] * uy + r22[b] * uz) * q
+                continue
+            for b in range(m):
+                S[b], C[b] = _sincos(Q[start + b, col])
+            for b in range(m):  # libm for huge angles (rare; keeps the loop above branch-free)
+                q = Q[start + b, col]
+                if abs(q) > _BIG:
+                    S[b], C[b] = math.sin(q), math.cos(q)
+            if kk == REV_Z:
+                for b in range(m):
+                    c, s = C[b], S[b]
+                    u0, u1 = r00[b], r01[b]
+                    r00[b], r01[b] = c * u0 + s * u1, c * u1 - s * u0
+                    u0, u1 = r10[b], r11[b]
+                    r10[b], r11[b] = c * u0 + s * u1, c * u1 - s * u0
+                    u0, u1 = r20[b], r21[b]
+                    r20[b], r21[b] = c * u0 + s * u1, c * u1 - s * u0
+            elif kk == REV_Y:
+                for b in range(m):
+                    c, s = C[b], S[b]
+                    u0, u2 = r00[b], r02[b]
+                    r00[b], r02[b] = c * u0 - s * u2, c * u2 + s * u0
+                    u0, u2 = r10[b], r12[b]
+                    r10[b], r12[b] = c * u0 - s * u2, c * u2 + s * u0
+                    u0, u2 = r20[b], r22[b]
+                    r20[b], r22[b] = c * u0 - s * u2, c * u2 + s * u0
+            elif kk == REV_X:
+                for b in range(m):
+                    c, s = C[b], S[b]
+                    u1, u2 = r01[b], r02[b]
+                    r01[b], r02[b] = c * u1 + s * u2, c * u2 - s * u1
+                    u1, u2 = r11[b], r12[b]
+                    r11[b], r12[b] = c * u1 + s * u2, c * u2 - s * u1
+                    u1, u2 = r21[b], r22[b]
+                    r21[b], r22[b] = c * u1 + s * u2, c * u2 - s * u1
+            else:
+                ux, uy, uz = axis[k, 0], axis[k, 1], axis[k, 2]
+                for b in range(m):
+                    c, s = C[b], S[b]
+                    t = 1.0 - c
+                    m00, m01, m02 = t * ux * ux + c, t * ux * uy - s * uz, t * ux * uz + s * uy
+                    m10, m11, m12 = t * ux * uy + s * uz, t * uy * uy + c, t * uy * uz - s * ux
+                    m20, m21, m22 = t * ux * uz - s * uy, t * uy * uz + s * ux, t * uz * uz + c
+                    u0, u1, u2 = r00[b], r01[b], r02[b]
+                    r00[b] = u0 * m00 + u1 * m10 + u2 * m20
+                    r01[b] = u0 * m01 + u1 * m11 + u2 * m21
+                    r02[b] = u0 * m02 + u1 * m12 + u2 * m22
+                    u0, u1, u2 = r10[b], r11[b], r12[b]
+                    r10[b] = u0 * m00 + u1 * m10 + u2 * m20
+                    r11[b] = u0 * m01 + u1 * m11 + u2 * m21
+                    r12[b] = u0 * m02 + u1 * m12 + u2 * m22
+                    u0, u1, u2 = r20[b], r21[b], r22[b]
+                    r20[b] = u0 * m00 + u1 * m10 + u2 * m20
+                    r21[b] = u0 * m01 + u1 * m11 + u2 * m21
+                    r22[b] = u0 * m02 + u1 * m12 + u2 * m22
+        x, y, z = Fp[0], Fp[1], Fp[2]
+        f00, f01, f02 = FR[0, 0], FR[0, 1], FR[0, 2]
+        f10, f11, f12 = FR[1, 0], FR[1, 1], FR[1, 2]
+        f20, f21, f22 = FR[2, 0], FR[2, 1], FR[2, 2]
+        for b in range(m):
+            o = out[start + b]
+            u0, u1, u2 = r00[b], r01[b], r02[b]
+            o[0, 0] = u0 * f00 + u1 * f10 + u2 * f20
+            o[0, 1] = u0 * f01 + u1 * f11 + u2 * f21
+            o[0, 2] = u0 * f02 + u1 * f12 + u2 * f22
+            o[0, 3] = p0[b] + u0 * x + u1 * y + u2 * z
+            u0, u1, u2 = r10[b], r11[b], r12[b]
+            o[1, 0] = u0 * f00 + u1 * f10 + u2 * f20
+            o[1, 1] = u0 * f01 + u1 * f11 + u2 * f21
+            o[1, 2] = u0 * f02 + u1 * f12 + u2 * f22
+            o[1, 3] = p1[b] + u0 * x + u1 * y + u2 * z
+            u0, u1, u2 = r20[b], r21[b], r22[b]
+            o[2, 0] = u0 * f00 + u1 * f10 + u2 * f20
+            o[2, 1] = u0 * f01 + u1 * f11 + u2 * f21
+            o[2, 2] = u0 * f02 + u1 * f12 + u2 * f22
+            o[2, 3] = p2[b] + u0 * x + u1 * y + u2 * z
+            o[3, 0] = 0.0
+            o[3, 1] = 0.0
+            o[3, 2] = 0.0
+            o[3, 3] = 1.0

@@ -40,6 +40,9 @@ REFERENCES = {
     "local_world_aligned": pin.ReferenceFrame.LOCAL_WORLD_ALIGNED,
 }
 
+_NDARRAY = np.ndarray
+_F64 = np.dtype(np.float64)
+
 #: Slack [rad or m] allowed on joint limits before warning/raising.
 LIMIT_TOL = 1e-9
 
@@ -270,10 +273,15 @@ class Robot:
         )
 
     def _q(self, q) -> np.ndarray:
-        """Fast path of check_q for a valid float64 (nq,) array inside the limits."""
-        if type(q) is np.ndarray and q.dtype == np.float64 and q.shape == self._shape:
-            for v, a, b in zip(q.tolist(), self._lol, self._hil, strict=True):
-                if not a <= v <= b:  # also False for NaN
+        """Fast path of check_q: a float64 (nq,) array inside the limits passes as is.
+
+        Kept to a few cheap calls (the per-call overhead of ``fk`` matters): one
+        chained comparison per joint (False for NaN too); anything else, or any
+        doubt, goes through :meth:`check_q`. ``fk`` inlines the same test.
+        """
+        if q.__class__ is _NDARRAY and q.dtype is _F64 and q.shape == self._shape:
+            for v, a, b in zip(q.tolist(), self._lol, self._hil):  # noqa: B905 (same length)
+                if not a <= v <= b:
                     return self.check_q(q)
             return q
         return self.check_q(q)
@@ -312,11 +320,23 @@ class Robot:
         fid = self._fids.get(frame)
         if fid is None:
             fid = self.frame_id(frame)
-        q = self._q(q) if strict is None else self.check_q(q, strict)
+        if (
+            strict is None
+            and q.__class__ is _NDARRAY
+            and q.dtype is _F64
+            and q.shape == self._shape
+        ):
+            for v, a, b in zip(q.tolist(), self._lol, self._hil):  # noqa: B905 (inlined _q)
+                if not a <= v <= b:
+                    q = self.check_q(q)
+                    break
+        else:
+            q = self.check_q(q, strict)
         if not self._identity_q:
             q = self.full_q(q)
-        pin.forwardKinematics(self.model, self.data, q)
-        return pin.updateFramePlacement(self.model, self.data, fid).homogeneous
+        data = self.data
+        pin.forwardKinematics(self.model, data, q)
+        return pin.updateFramePlacement(self.model, data, fid).homogeneous
 
     def _pose(self, q: np.ndarray, fid: int) -> np.ndarray:
         """(4, 4) pose of frame ``fid`` at an already checked q."""

@@ -441,6 +441,18 @@ def test_fk_batch_equals_per_call(engine, robots):
             np.testing.assert_allclose(out, ref, atol=1e-12, rtol=0, err_msg=f"{robot} {frame}")
 
 
+@pytest.mark.parametrize("engine", ["numba", "numpy"])
+def test_fk_batch_angles_of_any_size(engine, robots):
+    """Continuous joints: multiples of pi/2, tiny and huge angles (libm beyond 1e5 rad)."""
+    robot = robots(erd_urdf("double_pendulum_continuous.urdf"))
+    k = np.arange(-8, 9) * (math.pi / 2)
+    values = np.r_[k, k + 1e-9, k - 1e-9, 1e-300, -0.0, 9.9e4, 1.2e5, -3e6, 1e15]
+    Q = np.c_[values, values[::-1]]
+    out = robot.fk_batch(Q, robot.default_frame, engine=engine)
+    ref = robot.fk_batch(Q, robot.default_frame, engine="pinocchio")
+    np.testing.assert_allclose(out, ref, atol=1e-12, rtol=0)
+
+
 def test_fk_batch_edge_cases(robots):
     robot = robots("stanford")
     assert robot.fk_batch(np.zeros((0, 6))).shape == (0, 4, 4)
