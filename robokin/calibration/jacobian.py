@@ -145,12 +145,11 @@ def phi_rebuild(
     Returns:
         ``Phi`` (l, k, P) as :func:`phi_analytic`.
     """
-    from robokin.description.urdf import urdf_from_table
     from robokin.kinematics.robot import Robot
 
     def poses(g: np.ndarray) -> np.ndarray:
         table = model.table_from_gamma(g)
-        return Robot(urdf_from_table(table), table=table).fk_batch(Q, frame="tool0")
+        return Robot.from_table(table).fk_batch(Q, frame="tool0")
 
     Q = np.atleast_2d(np.asarray(Q, dtype=float))
     k = 6 if orientation else 3
