@@ -34,15 +34,17 @@ def demo_section(out_dir) -> str:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     lines = []
-    exact = {"planar_2r": 4 * np.pi * 0.5 * 0.3, "planar_3r": np.pi * 1.1**2}
     for name in ("planar_2r", "planar_3r"):
         robot = robokin.load(name)
+        a = [row.a for row in robot.table.rows]
+        # full range: 2R an annulus 4 pi a1 a2; 3R (a3 < a1 - a2) a disk of radius sum(a)
+        exact = 4 * np.pi * a[0] * a[1] if len(a) == 2 else np.pi * sum(a) ** 2
         ws = workspace(robot)
         dx = dexterous(robot, ws)
         path = out / f"workspace_{name}.png"
         plot_workspace(ws, path, dex=dx, title=name)
         lines.append(
-            f"{name}: reachable {ws.measure:.4f} m^2 (exact {exact[name]:.4f}), "
+            f"{name}: reachable {ws.measure:.4f} m^2 (exact {exact:.4f}), "
             f"dexterous {dx.measure:.4f} m^2 -> {path}"
         )
     robot = robokin.load("planar_3r")

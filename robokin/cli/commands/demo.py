@@ -138,7 +138,9 @@ def run(args) -> int:  # noqa: D103
     status = 0 if worst < 1e-12 and not failed else 1
     for section in _sections():
         print()
-        section(out)
+        summary = section(out)
+        if isinstance(summary, str):
+            print(summary)
     _view(names, out, serve=not args.no_view)
     return status
 
