@@ -77,13 +77,31 @@ def _sincos(x):
 
 
 @numba.njit(parallel=True, cache=True, nogil=True)
-def fk_chain(Q, PR, Pp, kind, axis, column, FR, Fp, out):  # noqa: D103
-    N = Q.shape[0]
+def fk_chain(Q, PR, Pp, kind, axis, column, FR, Fp, lower, upper, out):
+    """Fill out (N, 4, 4); return (rows with NaN/inf, finite rows outside [lower, upper])."""
+    N, n = Q.shape
     K = kind.shape[0]
     nblocks = (N + BLOCK - 1) // BLOCK
+    counts = np.zeros((nblocks, 2), dtype=np.int64)
     for blk in prange(nblocks):
         start = blk * BLOCK
         m = min(BLOCK, N - start)
+        nonfinite = 0
+        outside = 0
+        for b in range(m):  # the input check, while the rows are in cache
+            code = 0
+            for j in range(n):
+                v = Q[start + b, j]
+                if not math.isfinite(v):
+                    code = 2
+                elif code == 0 and (v < lower[j] or v > upper[j]):
+                    code = 1
+            if code == 2:
+                nonfinite += 1
+            elif code == 1:
+                outside += 1
+        counts[blk, 0] = nonfinite
+        counts[blk, 1] = outside
         W = np.empty((14, BLOCK))
         r00, r01, r02, r10, r11, r12 = W[0], W[1], W[2], W[3], W[4], W[5]
         r20, r21, r22, p0, p1, p2 = W[6], W[7], W[8], W[9], W[10], W[11]
@@ -202,3 +220,4 @@ def fk_chain(Q, PR, Pp, kind, axis, column, FR, Fp, out):  # noqa: D103
             o[3, 1] = 0.0
             o[3, 2] = 0.0
             o[3, 3] = 1.0
+    return counts[:, 0].sum(), counts[:, 1].sum()

@@ -148,11 +148,29 @@ def _kernels():
     return _NUMBA["fk"], _NUMBA["count"]
 
 
-def fk_numba(Q: np.ndarray, chain: Chain, out: np.ndarray) -> np.ndarray:
-    """Fill ``out`` (N, 4, 4) with the chain's poses for Q (N, ncols), compiled."""
+def fk_numba(
+    Q: np.ndarray, chain: Chain, out: np.ndarray, lower: np.ndarray, upper: np.ndarray
+) -> tuple[int, int]:
+    """Fill ``out`` (N, 4, 4) with the chain's poses for Q (N, ncols), compiled.
+
+    The input check runs in the same pass: returns (rows with NaN/inf, finite
+    rows outside [lower, upper]); ``out`` is meaningless for rows with NaN/inf.
+    """
     fk, _ = _kernels()
-    fk(Q, chain.R, chain.p, chain.kind, chain.axis, chain.column, chain.R_frame, chain.p_frame, out)
-    return out
+    nonfinite, outside = fk(
+        Q,
+        chain.R,
+        chain.p,
+        chain.kind,
+        chain.axis,
+        chain.column,
+        chain.R_frame,
+        chain.p_frame,
+        lower,
+        upper,
+        out,
+    )
+    return int(nonfinite), int(outside)
 
 
 def count_bad(Q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> tuple[int, int]:

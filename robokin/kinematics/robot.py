@@ -41,6 +41,9 @@ REFERENCES = {
 }
 
 _NDARRAY = np.ndarray
+_forward = pin.forwardKinematics
+_frame_placement = pin.updateFramePlacement
+_frame_jacobian = pin.computeFrameJacobian
 _F64 = np.dtype(np.float64)
 
 #: Slack [rad or m] allowed on joint limits before warning/raising.
@@ -93,7 +96,35 @@ class Robot:
         self.name = table.name if table is not None else self.model.name
         self._setup_joints()
         self._setup_frames()
+        self._refresh_fast()
         self._chains: dict[int, _batch.Chain] = {}
+
+    # model and data are properties so that the cached tuple used by the per-call
+    # fast path (fk, jacobian) follows a reassignment
+    @property
+    def model(self) -> pin.Model:
+        """The ``pinocchio.Model``."""
+        return self._model
+
+    @model.setter
+    def model(self, value: pin.Model) -> None:
+        self._model = value
+        self._refresh_fast()
+
+    @property
+    def data(self) -> pin.Data:
+        """The ``pinocchio.Data`` (scratch space, overwritten by every call)."""
+        return self._data
+
+    @data.setter
+    def data(self, value: pin.Data) -> None:
+        self._data = value
+        self._refresh_fast()
+
+    def _refresh_fast(self) -> None:
+        d = self.__dict__
+        if all(k in d for k in ("_model", "_data", "_lol", "_hil", "_shape")):
+            self._fast = (self._model, self._data, self._lol, self._hil, self._shape)
 
     # ------------------------------------------------------------------ building
 
@@ -170,6 +201,7 @@ class Robot:
         self._upper = np.asarray(upper, dtype=float)
         self._lol = (self._lower - LIMIT_TOL).tolist()
         self._hil = (self._upper + LIMIT_TOL).tolist()
+        self._refresh_fast()
         self._n = len(jids)
         self._shape = (self._n,)
         self._iq_scalar = np.array([m.idx_qs[j] for j in jids if m.nqs[j] == 1], dtype=int)
@@ -320,13 +352,9 @@ class Robot:
         fid = self._fids.get(frame)
         if fid is None:
             fid = self.frame_id(frame)
-        if (
-            strict is None
-            and q.__class__ is _NDARRAY
-            and q.dtype is _F64
-            and q.shape == self._shape
-        ):
-            for v, a, b in zip(q.tolist(), self._lol, self._hil):  # noqa: B905 (inlined _q)
+        model, data, lol, hil, shape = self._fast
+        if strict is None and q.__class__ is _NDARRAY and q.dtype is _F64 and q.shape == shape:
+            for v, a, b in zip(q.tolist(), lol, hil):  # noqa: B905 (inlined _q)
                 if not a <= v <= b:
                     q = self.check_q(q)
                     break
@@ -334,9 +362,8 @@ class Robot:
             q = self.check_q(q, strict)
         if not self._identity_q:
             q = self.full_q(q)
-        data = self.data
-        pin.forwardKinematics(self.model, data, q)
-        return pin.updateFramePlacement(self.model, data, fid).homogeneous
+        _forward(model, data, q)
+        return _frame_placement(model, data, fid).homogeneous
 
     def _pose(self, q: np.ndarray, fid: int) -> np.ndarray:
         """(4, 4) pose of frame ``fid`` at an already checked q."""
@@ -389,12 +416,19 @@ class Robot:
         fid = self._fids.get(frame)
         if fid is None:
             fid = self.frame_id(frame)
-        q = self._q(q) if strict is None else self.check_q(q, strict)
+        model, data, lol, hil, shape = self._fast
+        if strict is None and q.__class__ is _NDARRAY and q.dtype is _F64 and q.shape == shape:
+            for v, a, b in zip(q.tolist(), lol, hil):  # noqa: B905 (inlined _q)
+                if not a <= v <= b:
+                    q = self.check_q(q)
+                    break
+        else:
+            q = self.check_q(q, strict)
         if not self._identity_q:
             q = self.full_q(q)
-        J = pin.computeFrameJacobian(self.model, self.data, q, fid, ref)
-        if J.ndim == 1 or J.shape[1] != self.model.nv:
-            J = J.reshape(6, self.model.nv)
+        J = _frame_jacobian(model, data, q, fid, ref)
+        if J.ndim == 1:  # Pinocchio returns (6,) when nv == 1
+            J = J.reshape(6, 1)
         if not self._identity_v:
             J = self.reduce_jacobian(J, q)
         return J
@@ -474,8 +508,8 @@ class Robot:
                 ) from err
         return self._chains[fid]
 
-    def check_Q(self, Q, strict: bool | None = None) -> np.ndarray:
-        """Validate many configurations Q (N, nq); returns a C-contiguous float array."""
+    def _as_Q(self, Q) -> np.ndarray:
+        """Q as a C-contiguous float (N, nq) array (shape checked, values not)."""
         try:
             Q = np.ascontiguousarray(Q, dtype=np.float64)
         except (TypeError, ValueError) as err:
@@ -485,14 +519,29 @@ class Robot:
                 f"expected an (N, {self._n}) array of configurations, got shape {Q.shape}",
                 source=self.source,
             )
-        nonfinite, outside = _batch.count_bad(Q, self._lower - LIMIT_TOL, self._upper + LIMIT_TOL)
+        return Q
+
+    def _report_Q(self, Q: np.ndarray, nonfinite: int, outside: int, strict: bool | None):
         if nonfinite:
             row = int(np.flatnonzero(~np.isfinite(Q).all(axis=1))[0])
             raise JointError(
-                f"{nonfinite} configuration(s) with NaN/inf, first at row {row}", source=self.source
+                f"{nonfinite} configuration(s) with NaN/inf, first at row {row}",
+                source=self.source,
             )
         if outside:
             self._limit_violation(f"{outside} of {len(Q)} configurations", strict)
+
+    def check_Q(self, Q, strict: bool | None = None) -> np.ndarray:
+        """Validate many configurations Q (N, nq); returns a C-contiguous float array.
+
+        Raises:
+            JointError: Not (N, nq), NaN/inf, or (strict) values out of limits
+                (otherwise one JointLimitWarning for all rows).
+
+        """
+        Q = self._as_Q(Q)
+        bad = _batch.count_bad(Q, self._lower - LIMIT_TOL, self._upper + LIMIT_TOL)
+        self._report_Q(Q, *bad, strict)
         return Q
 
     def fk_batch(
@@ -523,19 +572,23 @@ class Robot:
                 f"unknown engine {engine!r}; valid: {', '.join(_batch.ENGINES)}", source=self.source
             )
         fid = self.frame_id(frame)
-        Q = self.check_Q(Q, strict)
-        out = np.empty((len(Q), 4, 4))
         if engine == "auto":
             engine = "numba" if _batch.numba_available() else "numpy"
+        if engine == "numba":  # checks the input in the same compiled pass
+            Q = self._as_Q(Q)
+            chain = self.chain(frame)
+            out = np.empty((len(Q), 4, 4))
+            bad = _batch.fk_numba(Q, chain, out, self._lower - LIMIT_TOL, self._upper + LIMIT_TOL)
+            self._report_Q(Q, *bad, strict)
+            return out
+        Q = self.check_Q(Q, strict)
+        out = np.empty((len(Q), 4, 4))
         if engine == "pinocchio":
             for k, q in enumerate(Q):
                 pin.forwardKinematics(self.model, self.data, self.full_q(q))
                 out[k] = pin.updateFramePlacement(self.model, self.data, fid).homogeneous
             return out
-        chain = self.chain(frame)
-        if engine == "numba":
-            return _batch.fk_numba(Q, chain, out)
-        return _batch.fk_numpy(Q, chain, out, chunk=max(1, int(chunk)))
+        return _batch.fk_numpy(Q, self.chain(frame), out, chunk=max(1, int(chunk)))
 
     def __repr__(self) -> str:
         return f"Robot({self.name!r}, nq={self.nq}, source={self.source!r})"
