@@ -58,7 +58,7 @@ _C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.1359
 _BIG = 1.0e5
 
 
-@numba.njit(inline="always")
+@numba.njit(inline="always", fastmath={"contract"})
 def _sincos(x):
     n = math.floor(x * _TWO_OVER_PI + 0.5)
     y = ((x - n * _PIO2_1) - n * _PIO2_2) - n * _PIO2_2T
@@ -76,7 +76,7 @@ def _sincos(x):
     return s, c
 
 
-@numba.njit(parallel=True, cache=True, nogil=True)
+@numba.njit(parallel=True, cache=True, nogil=True, fastmath={"contract"})
 def fk_chain(Q, PR, Pp, kind, axis, column, FR, Fp, lower, upper, out):
     """Fill out (N, 4, 4); return (rows with NaN/inf, finite rows outside [lower, upper])."""
     N, n = Q.shape
