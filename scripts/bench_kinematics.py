@@ -49,8 +49,10 @@ def main() -> None:
     rng = np.random.default_rng(0)
     Q = rng.uniform(robot.lower, robot.upper, (args.n, robot.nq))
     qs = Q[: args.calls].copy()
-    print(f"arm {args.arm}, nq {robot.nq}, cores {os.cpu_count()}, "
-          f"numba {'yes' if batch.numba_available() else 'no'}, load {os.getloadavg()[0]:.2f}")
+    print(
+        f"arm {args.arm}, nq {robot.nq}, cores {os.cpu_count()}, "
+        f"numba {'yes' if batch.numba_available() else 'no'}, load {os.getloadavg()[0]:.2f}"
+    )
 
     # ------------------------------------------------------------ per call
     def raw_fk():
@@ -78,16 +80,26 @@ def main() -> None:
 
     n = len(qs)
     loop = best(empty_loop, args.repeat) / n
-    t = {name: best(f, args.repeat) / n for name, f in
-         [("raw_fk", raw_fk), ("robot_fk", robot_fk), ("raw_jac", raw_jac),
-          ("robot_jac", robot_jac)]}
-    print(f"\nper call ({n} calls, best of {args.repeat}; the bare loop costs {loop * 1e6:.2f} us):")
+    # interleaved rounds, so that raw and robokin calls see the same machine load
+    fns = {"raw_fk": raw_fk, "robot_fk": robot_fk, "raw_jac": raw_jac, "robot_jac": robot_jac}
+    t = dict.fromkeys(fns, np.inf)
+    for _ in range(args.repeat):
+        for name, f in fns.items():
+            t[name] = min(t[name], best(f, 1) / n)
+    print(
+        f"\nper call ({n} calls, best of {args.repeat} interleaved rounds; the bare loop costs "
+        f"{loop * 1e6:.2f} us):"
+    )
     print(f"  raw Pinocchio FK           {t['raw_fk'] * 1e6:7.2f} us")
-    print(f"  Robot.fk                   {t['robot_fk'] * 1e6:7.2f} us   "
-          f"ratio {t['robot_fk'] / t['raw_fk']:.2f}x (target <= 2)")
+    print(
+        f"  Robot.fk                   {t['robot_fk'] * 1e6:7.2f} us   "
+        f"ratio {t['robot_fk'] / t['raw_fk']:.2f}x (target <= 2)"
+    )
     print(f"  raw computeFrameJacobian   {t['raw_jac'] * 1e6:7.2f} us")
-    print(f"  Robot.jacobian             {t['robot_jac'] * 1e6:7.2f} us   "
-          f"ratio {t['robot_jac'] / t['raw_jac']:.2f}x")
+    print(
+        f"  Robot.jacobian             {t['robot_jac'] * 1e6:7.2f} us   "
+        f"ratio {t['robot_jac'] / t['raw_jac']:.2f}x"
+    )
 
     # ------------------------------------------------------------ batch
     Ql = Q[: args.loop_n]
@@ -104,22 +116,28 @@ def main() -> None:
     first = time.perf_counter() - t0
     loop_per = best(python_loop, max(1, args.repeat // 2)) / len(Ql)
     print(f"\nbatch FK, full 4x4 poses (first call incl. numba load/compile: {first:.2f} s):")
-    print(f"  Python loop over Pinocchio  {1 / loop_per:12.3e} configs/s  (timed on "
-          f"{len(Ql)} configs, extrapolated to {args.n}: {loop_per * args.n:.2f} s)")
+    print(
+        f"  Python loop over Pinocchio  {1 / loop_per:12.3e} configs/s  (timed on "
+        f"{len(Ql)} configs, extrapolated to {args.n}: {loop_per * args.n:.2f} s)"
+    )
     engines = ["numba", "numpy"] if batch.numba_available() else ["numpy"]
     results = {}
     for engine in engines:
         dt = best(lambda e=engine: robot.fk_batch(Q, engine=e), args.repeat)
         results[engine] = dt
-        print(f"  fk_batch engine={engine:<6}    {args.n / dt:12.3e} configs/s  "
-              f"({dt:.3f} s for {args.n})  ratio {loop_per * args.n / dt:6.1f}x vs loop")
+        print(
+            f"  fk_batch engine={engine:<6}    {args.n / dt:12.3e} configs/s  "
+            f"({dt:.3f} s for {args.n})  ratio {loop_per * args.n / dt:6.1f}x vs loop"
+        )
     ref = python_loop()
     got = robot.fk_batch(Ql)
     print(f"  max |fk_batch - loop| on {len(Ql)} configs: {np.abs(got - ref).max():.2e}")
     dt = results[engines[0]]
-    print(f"\nsummary: fk_batch {loop_per * args.n / dt:.1f}x the Python loop (target >= 15); "
-          f"Robot.fk {t['robot_fk'] / t['raw_fk']:.2f}x raw Pinocchio (target <= 2); "
-          f"Robot.jacobian {t['robot_jac'] / t['raw_jac']:.2f}x raw")
+    print(
+        f"\nsummary: fk_batch {loop_per * args.n / dt:.1f}x the Python loop (target >= 15); "
+        f"Robot.fk {t['robot_fk'] / t['raw_fk']:.2f}x raw Pinocchio (target <= 2); "
+        f"Robot.jacobian {t['robot_jac'] / t['raw_jac']:.2f}x raw"
+    )
 
 
 if __name__ == "__main__":

@@ -192,44 +192,46 @@ def count_bad(Q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> tuple[int,
 # --------------------------------------------------------------------------- numpy
 
 
-def _rotations(axis: np.ndarray, kind: int, angle: np.ndarray) -> np.ndarray:
-    """(C, 3, 3) rotations about a unit axis by angles (C,)."""
-    c, s = np.cos(angle), np.sin(angle)
-    M = np.zeros((len(angle), 3, 3))
-    if kind == REV_Z:
-        M[:, 0, 0], M[:, 0, 1], M[:, 1, 0], M[:, 1, 1], M[:, 2, 2] = c, -s, s, c, 1.0
-        return M
-    if kind == REV_X:
-        M[:, 0, 0], M[:, 1, 1], M[:, 1, 2], M[:, 2, 1], M[:, 2, 2] = 1.0, c, -s, s, c
-        return M
-    if kind == REV_Y:
-        M[:, 0, 0], M[:, 0, 2], M[:, 1, 1], M[:, 2, 0], M[:, 2, 2] = c, s, 1.0, -s, c
-        return M
-    u = axis
-    K = np.array([[0.0, -u[2], u[1]], [u[2], 0.0, -u[0]], [-u[1], u[0], 0.0]])
-    M[:] = np.eye(3)
-    M += s[:, None, None] * K + (1.0 - c)[:, None, None] * (K @ K)
-    return M
-
-
 def fk_numpy(Q: np.ndarray, chain: Chain, out: np.ndarray, chunk: int = CHUNK) -> np.ndarray:
-    """Fill ``out`` (N, 4, 4) with the chain's poses, vectorised per chunk."""
+    """Fill ``out`` (N, 4, 4) with the chain's poses, vectorised per chunk.
+
+    Fixed placements are one matrix product over the whole chunk (the (C, 3, 3)
+    rotations seen as a (3C, 3) matrix); the joint rotations mix two columns
+    elementwise (axis x, y, z) or use Rodrigues' formula (any other axis).
+    Temporaries: a few (C, 3, 3) arrays.
+    """
     for start in range(0, len(Q), chunk):
         Qc = Q[start : start + chunk]
         C = len(Qc)
         R = np.broadcast_to(np.eye(3), (C, 3, 3)).copy()
         p = np.zeros((C, 3))
         for k in range(len(chain.kind)):
-            p = p + R @ chain.p[k]
-            R = R @ chain.R[k]
+            flat = R.reshape(3 * C, 3)
+            p += (flat @ chain.p[k]).reshape(C, 3)
+            R = (flat @ chain.R[k]).reshape(C, 3, 3)
             q = Qc[:, chain.column[k]]
-            if chain.kind[k] == PRISMATIC:
-                p = p + (R @ chain.axis[k]) * q[:, None]
+            kind = chain.kind[k]
+            if kind == PRISMATIC:
+                p += (R.reshape(3 * C, 3) @ chain.axis[k]).reshape(C, 3) * q[:, None]
+                continue
+            c, s = np.cos(q)[:, None], np.sin(q)[:, None]
+            if kind in (REV_X, REV_Y, REV_Z):
+                # R Rz: (col0, col1) <- (c col0 + s col1, c col1 - s col0); likewise (1, 2)
+                # for Rx and (2, 0) for Ry
+                i, j = {REV_Z: (0, 1), REV_X: (1, 2), REV_Y: (2, 0)}[int(kind)]
+                ci, cj = R[:, :, i].copy(), R[:, :, j]
+                R[:, :, i] = c * ci + s * cj
+                R[:, :, j] = c * cj - s * ci
             else:
-                R = R @ _rotations(chain.axis[k], chain.kind[k], q)
+                u = chain.axis[k]
+                K = np.array([[0.0, -u[2], u[1]], [u[2], 0.0, -u[0]], [-u[1], u[0], 0.0]])
+                c3, s3 = c[:, :, None], s[:, :, None]
+                M = np.eye(3) + s3 * K + (1.0 - c3) * (K @ K)
+                R = np.matmul(R, M)
         block = out[start : start + C]
-        block[:, :3, 3] = p + R @ chain.p_frame
-        block[:, :3, :3] = R @ chain.R_frame
+        flat = R.reshape(3 * C, 3)
+        block[:, :3, 3] = p + (flat @ chain.p_frame).reshape(C, 3)
+        block[:, :3, :3] = (flat @ chain.R_frame).reshape(C, 3, 3)
         block[:, 3, :3] = 0.0
         block[:, 3, 3] = 1.0
     return out
