@@ -58,7 +58,7 @@ def main() -> None:
     def raw_fk():
         for q in qs:
             pin.forwardKinematics(model, data, q)
-            pin.updateFramePlacement(model, data, fid).homogeneous
+            _ = pin.updateFramePlacement(model, data, fid).homogeneous
 
     def robot_fk():
         fk = robot.fk
@@ -75,7 +75,7 @@ def main() -> None:
             jac(q)
 
     def empty_loop():
-        for q in qs:
+        for _q in qs:
             pass
 
     n = len(qs)
