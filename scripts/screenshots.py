@@ -1,5 +1,8 @@
 """Regenerate the README screenshots (docs/img/*.png) with headless Chromium.
 
+stanford.png, anthropomorphic_6r.png (one arm, DH frames labelled) and
+catalog.png (the page ``robokin demo`` ends with: every catalog arm).
+
 python scripts/screenshots.py [--out docs/img]
 """
 
@@ -7,7 +10,8 @@ import argparse
 import tempfile
 from pathlib import Path
 
-from robokin.viewer import scene_for
+from robokin import catalog
+from robokin.viewer import scene_for, write_catalog_html
 from robokin.viewer.screenshot import screenshot
 
 SHOTS = {
@@ -29,6 +33,8 @@ def main():
             html = Path(tmp) / f"{name}.html"
             html.write_text(scene.html(), encoding="utf-8")
             print(screenshot(html, out / f"{name}.png", size=(1024, 768)))
+        html = write_catalog_html(catalog.names(), Path(tmp) / "catalog.html")
+        print(screenshot(html, out / "catalog.png", size=(1280, 800)))
 
 
 if __name__ == "__main__":

@@ -9,8 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
+from robokin.viewer.scene import FOV_DEG
+
 CHROMIUM_NAMES = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
-FOV_DEG = 75.0  # meshcat's default camera
 
 
 def find_chromium() -> str | None:

@@ -136,9 +136,10 @@ PAGE = """<!DOCTYPE html>
 <style>
 body {{ margin: 0; }}
 #meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
-#robokin-caption {{ position: absolute; left: 10px; top: 8px; font: 14px sans-serif;
-  color: #222; background: rgba(255,255,255,0.7); padding: 3px 6px; border-radius: 3px;
-  pointer-events: none; }}
+#robokin-caption {{ position: absolute; left: 12px; bottom: 12px; max-width: calc(100% - 24px);
+  font: 600 17px/1.35 system-ui, -apple-system, "Segoe UI", sans-serif; color: #1d2330;
+  background: rgba(255,255,255,0.78); padding: 5px 10px; border-radius: 5px;
+  box-shadow: 0 1px 3px rgba(0,0,0,0.15); pointer-events: none; }}
 </style></head>
 <body>
 <div id="meshcat-pane"></div>
@@ -176,7 +177,7 @@ def page_from_messages(
     Args:
         messages: Packed meshcat commands.
         title: Page title.
-        caption: One line shown at the top left.
+        caption: One line shown at the bottom left (clear of the controls).
         extra_js: JavaScript run after the replay (``viewer`` is defined).
         live: Also connect to the serving host's websocket for later updates.
         ws_path: The websocket path on the serving host.

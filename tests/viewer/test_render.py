@@ -33,7 +33,8 @@ def images(tmp_path_factory):
     pts_a = {f: arm.origins_in_scene(QA)[k] for k, f in enumerate(arm.frames)}
     scene_b, arm_b = scene_for("anthropomorphic_6r", q=QB, labels=False)
     pts_b = {f: arm_b.origins_in_scene(QB)[k] for k, f in enumerate(arm_b.frames)}
-    empty = Scene()
+    empty = Scene()  # the same floor, no arm
+    empty.draw_floor(scene_a.floor_points)
     return {
         "a": _render(scene_a, camera, tmp, "a"),
         "b": _render(scene_b, camera, tmp, "b"),
