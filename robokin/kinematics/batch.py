@@ -11,7 +11,8 @@ Engines (``fk_batch(engine=...)``):
 
 - ``numba``: a compiled kernel, parallel over configurations (``prange``),
   cached on disk (``cache=True``); no temporaries per configuration. Chosen by
-  ``auto`` when numba is installed (``pip install 'robokin[fast]'``).
+  ``auto`` when numba is installed (``pip install 'robokin[fast]'``) and the
+  batch has at least AUTO_NUMBA_MIN configurations.
 - ``numpy``: the same product vectorised over chunks of configurations, so
   temporaries stay bounded (``chunk`` rows at a time).
 - ``pinocchio``: a Python loop over ``pin.forwardKinematics`` (reference).
@@ -27,6 +28,9 @@ import pinocchio as pin
 from robokin.errors import OptionalDependencyError
 
 ENGINES: tuple[str, ...] = ("auto", "numba", "numpy", "pinocchio")
+#: ``auto`` uses numba from this many configurations on (below, numpy is as quick
+#: and a process need not import numba at all).
+AUTO_NUMBA_MIN = 2048
 #: Configurations per chunk for the numpy engine and for input checks.
 CHUNK = 32768
 
@@ -175,7 +179,7 @@ def fk_numba(
 
 def count_bad(Q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> tuple[int, int]:
     """(non-finite rows, out-of-limit rows) of Q, compiled if numba is there."""
-    if numba_available():
+    if len(Q) >= AUTO_NUMBA_MIN and numba_available():
         _, count = _kernels()
         nonfinite, outside = count(Q, lower, upper)
         return int(nonfinite), int(outside)

@@ -557,7 +557,7 @@ class Robot:
         Args:
             Q: Configurations, one per row, SI.
             frame: Frame name.
-            engine: ``auto`` (numba if installed, else numpy), ``numba``,
+            engine: ``auto`` (numba if installed and N >= 2048, else numpy), ``numba``,
                 ``numpy`` or ``pinocchio`` (a Python loop; the reference).
             strict: Out-of-limit rows raise instead of one warning.
             chunk: Rows per chunk of the numpy engine (bounds its temporaries).
@@ -573,7 +573,8 @@ class Robot:
             )
         fid = self.frame_id(frame)
         if engine == "auto":
-            engine = "numba" if _batch.numba_available() else "numpy"
+            big = np.shape(Q)[0] >= _batch.AUTO_NUMBA_MIN if np.ndim(Q) else False
+            engine = "numba" if big and _batch.numba_available() else "numpy"
         if engine == "numba":  # checks the input in the same compiled pass
             Q = self._as_Q(Q)
             chain = self.chain(frame)

@@ -472,6 +472,17 @@ def test_fk_batch_edge_cases(robots):
         robot.fk_batch(Q[:1], engine="cuda")
 
 
+def test_fk_batch_auto_engine_large_batch(robots):
+    robot = robots("puma560" if "puma560" in OPEN_ARMS else "anthropomorphic_6r")
+    Q = np.random.default_rng(2).uniform(robot.lower, robot.upper, (3000, robot.nq))
+    np.testing.assert_allclose(
+        robot.fk_batch(Q, "link_4"),
+        robot.fk_batch(Q, "link_4", engine="pinocchio"),
+        atol=1e-12,
+        rtol=0,
+    )
+
+
 def test_fk_batch_without_numba(monkeypatch, robots):
     robot = robots("anthropomorphic_6r")
     monkeypatch.setattr(batch_module, "_NUMBA", {"ok": False})
