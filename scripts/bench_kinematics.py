@@ -112,7 +112,8 @@ def main() -> None:
         return out
 
     t0 = time.perf_counter()
-    robot.fk_batch(Q[:10])  # loads numba and the cached kernels
+    if batch.numba_available():
+        robot.fk_batch(Q[:10], engine="numba")  # loads numba and the cached kernels
     first = time.perf_counter() - t0
     loop_per = best(python_loop, max(1, args.repeat // 2)) / len(Ql)
     print(f"\nbatch FK, full 4x4 poses (first call incl. numba load/compile: {first:.2f} s):")
