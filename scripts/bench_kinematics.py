@@ -21,6 +21,7 @@ import numpy as np
 import pinocchio as pin
 
 import robokin
+import robokin.kinematics.robot as robot_module
 from robokin.kinematics import batch
 
 
@@ -94,6 +95,11 @@ def main() -> None:
     print(
         f"  Robot.fk                   {t['robot_fk'] * 1e6:7.2f} us   "
         f"ratio {t['robot_fk'] / t['raw_fk']:.2f}x (target <= 2)"
+    )
+    check = "numba" if robot._in_limits else "Python"
+    print(
+        f"  (Robot's per-call limit test after warm-up: {check}; robots switch to numba's "
+        f"after {robot_module.COMPILED_CHECK_AFTER} calls when it is installed)"
     )
     print(f"  raw computeFrameJacobian   {t['raw_jac'] * 1e6:7.2f} us")
     print(

@@ -221,3 +221,12 @@ def fk_chain(Q, PR, Pp, kind, axis, column, FR, Fp, lower, upper, out):
             o[3, 2] = 0.0
             o[3, 3] = 1.0
     return counts[:, 0].sum(), counts[:, 1].sum()
+
+
+@numba.njit(cache=True, nogil=True)
+def in_limits(q, lower, upper):
+    """Whether lower <= q <= upper everywhere (False for NaN): the per-call fast path."""
+    for i in range(q.shape[0]):
+        if not (lower[i] <= q[i] <= upper[i]):
+            return False
+    return True

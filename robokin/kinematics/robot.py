@@ -46,6 +46,9 @@ _frame_placement = pin.updateFramePlacement
 _frame_jacobian = pin.computeFrameJacobian
 _F64 = np.dtype(np.float64)
 
+#: Fast-path calls of fk/jacobian after which a robot uses numba's limit test.
+COMPILED_CHECK_AFTER = 2000
+
 #: Slack [rad or m] allowed on joint limits before warning/raising.
 LIMIT_TOL = 1e-9
 
@@ -97,6 +100,8 @@ class Robot:
         self._setup_joints()
         self._setup_frames()
         self._refresh_fast()
+        self._in_limits = None  # None: count calls; False: Python test; else compiled
+        self._fast_calls = 0
         self._chains: dict[int, _batch.Chain] = {}
 
     # model and data are properties so that the cached tuple used by the per-call
@@ -120,6 +125,24 @@ class Robot:
     def data(self, value: pin.Data) -> None:
         self._data = value
         self._refresh_fast()
+
+    def _count_fast_call(self) -> None:
+        """After COMPILED_CHECK_AFTER fast-path calls, switch to the compiled check.
+
+        The per-call limit test in Python costs about as much as Pinocchio's FK;
+        numba's is a fraction of it, but importing numba takes ~0.5 s, so only
+        robots that are called many times switch (numba is the ``fast`` extra:
+        without it the Python test stays).
+        """
+        self._fast_calls += 1
+        if self._fast_calls < COMPILED_CHECK_AFTER:
+            return
+        self._in_limits = False
+        if _batch.numba_available():
+            from robokin.kinematics._numba_kernels import in_limits
+
+            self._lo_arr, self._hi_arr = np.array(self._lol), np.array(self._hil)
+            self._in_limits = in_limits
 
     def _refresh_fast(self) -> None:
         d = self.__dict__
@@ -354,10 +377,17 @@ class Robot:
             fid = self.frame_id(frame)
         model, data, lol, hil, shape = self._fast
         if strict is None and q.__class__ is _NDARRAY and q.dtype is _F64 and q.shape == shape:
-            for v, a, b in zip(q.tolist(), lol, hil):  # noqa: B905 (inlined _q)
-                if not a <= v <= b:
+            ok = self._in_limits
+            if ok:
+                if not ok(q, self._lo_arr, self._hi_arr):
                     q = self.check_q(q)
-                    break
+            else:
+                for v, a, b in zip(q.tolist(), lol, hil):  # noqa: B905 (inlined _q)
+                    if not a <= v <= b:
+                        q = self.check_q(q)
+                        break
+                if ok is None:
+                    self._count_fast_call()
         else:
             q = self.check_q(q, strict)
         if not self._identity_q:
@@ -418,10 +448,17 @@ class Robot:
             fid = self.frame_id(frame)
         model, data, lol, hil, shape = self._fast
         if strict is None and q.__class__ is _NDARRAY and q.dtype is _F64 and q.shape == shape:
-            for v, a, b in zip(q.tolist(), lol, hil):  # noqa: B905 (inlined _q)
-                if not a <= v <= b:
+            ok = self._in_limits
+            if ok:
+                if not ok(q, self._lo_arr, self._hi_arr):
                     q = self.check_q(q)
-                    break
+            else:
+                for v, a, b in zip(q.tolist(), lol, hil):  # noqa: B905 (inlined _q)
+                    if not a <= v <= b:
+                        q = self.check_q(q)
+                        break
+                if ok is None:
+                    self._count_fast_call()
         else:
             q = self.check_q(q, strict)
         if not self._identity_q:

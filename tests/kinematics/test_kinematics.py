@@ -530,6 +530,24 @@ def test_joint_vector_errors(robots):
         robot.fk(np.r_[robot.lower[:1], good[1:]])  # exactly on a limit is inside
 
 
+def test_compiled_fast_path_still_checks(monkeypatch):
+    import robokin.kinematics.robot as robot_module
+
+    monkeypatch.setattr(robot_module, "COMPILED_CHECK_AFTER", 3)
+    robot = Robot.load("stanford")
+    good = np.array([0.1, 0.2, 0.5, 0.3, 0.4, 0.5])
+    ref = [robot.fk(good + 0.01 * k) for k in range(5)]
+    assert robot._in_limits not in (None, False)  # switched to the compiled test
+    np.testing.assert_allclose(ref[4], reference_fk(robot.table, good + 0.04)["tool0"], atol=1e-12)
+    for call in (robot.fk, robot.jacobian):
+        with pytest.raises(JointError):
+            call(np.r_[good[:5], np.nan])
+        with pytest.warns(JointLimitWarning, match="joint_3"):
+            call(np.r_[good[:2], 1.5, good[3:]])
+        with pytest.raises(JointError):
+            call(np.r_[good[:2], 1.5, good[3:]], strict=True)
+
+
 def test_frame_reference_representation_errors(robots):
     robot = robots("planar_2r")
     with pytest.raises(FrameNotFound, match="tool0") as info:
