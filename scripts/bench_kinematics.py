@@ -122,7 +122,7 @@ def main() -> None:
         robot.fk_batch(Q[:10], engine="numba")  # loads numba and the cached kernels
     first = time.perf_counter() - t0
     loop_per = best(python_loop, max(1, args.repeat // 2)) / len(Ql)
-    print(f"\nbatch FK, full 4x4 poses (first call incl. numba load/compile: {first:.2f} s):")
+    print(f"\nbatch FK, full 4x4 poses (first numba call, kernel load or compile: {first:.2f} s):")
     print(
         f"  Python loop over Pinocchio  {1 / loop_per:12.3e} configs/s  (timed on "
         f"{len(Ql)} configs, extrapolated to {args.n}: {loop_per * args.n:.2f} s)"
