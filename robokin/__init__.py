@@ -5,6 +5,7 @@
 """
 
 from robokin.errors import (
+    ChoiceError,
     ConvergenceError,
     DescriptionError,
     FrameNotFound,
@@ -31,6 +32,7 @@ def load(source):
 
 
 __all__ = [
+    "ChoiceError",
     "ConvergenceError",
     "DescriptionError",
     "FrameNotFound",

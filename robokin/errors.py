@@ -47,6 +47,18 @@ class JointError(RobokinError):
     """A joint vector has the wrong length, a NaN, or a value out of limits."""
 
 
+class ChoiceError(RobokinError):
+    """An option has a value outside its finite set of choices."""
+
+
+class ReferenceNotFound(ChoiceError):
+    """Unknown Jacobian reference frame (valid: world, local, local_world_aligned)."""
+
+
+class RepresentationNotFound(ChoiceError):
+    """Unknown orientation representation (valid: zyz, rpy)."""
+
+
 class ConvergenceError(RobokinError):
     """An iterative solver (loop closure, calibration, IK) did not converge."""
 

@@ -26,24 +26,17 @@ import math
 
 import numpy as np
 
-from robokin.errors import RobokinError, SingularityError
+from robokin.errors import (  # noqa: F401 - re-exported for robokin.kinematics
+    ChoiceError,
+    ReferenceNotFound,
+    RepresentationNotFound,
+    SingularityError,
+)
 
 REPRESENTATIONS: tuple[str, ...] = ("zyz", "rpy")
 
 #: |det T(Omega)| below which the analytical Jacobian is refused.
 SINGULAR_TOL = 1e-9
-
-
-class ChoiceError(RobokinError):
-    """An option has a value outside its finite set of choices."""
-
-
-class ReferenceNotFound(ChoiceError):
-    """Unknown Jacobian reference frame (valid: world, local, local_world_aligned)."""
-
-
-class RepresentationNotFound(ChoiceError):
-    """Unknown orientation representation (valid: zyz, rpy)."""
 
 
 def check_representation(representation: str, source: str | None = None) -> str:
