@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from robokin.errors import MeasurementError
+from robokin.textfile import read_text
 
 QUATERNION_TOL = 1e-6
 MAX_FILE_BYTES = 200_000_000
@@ -113,20 +114,8 @@ def read_measurements(path: str | Path, nq: int | None = None) -> Measurements:
             of values on a line, a value that is not a finite number, a
             non-unit quaternion, or no data lines.
     """
-    source = str(path)
-    try:
-        raw = Path(path).read_bytes()
-    except FileNotFoundError as err:
-        raise MeasurementError("no such file", source=source) from err
-    except OSError as err:
-        raise MeasurementError(f"cannot read the file ({err.strerror})", source=source) from err
-    if len(raw) > MAX_FILE_BYTES:
-        raise MeasurementError(f"file larger than {MAX_FILE_BYTES} bytes", source=source)
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as err:
-        raise MeasurementError(f"not UTF-8 text (byte {err.start})", source=source) from err
-    return measurements_from_text(text, source=source, nq=nq)
+    text = read_text(path, MeasurementError, MAX_FILE_BYTES)
+    return measurements_from_text(text, source=str(path), nq=nq)
 
 
 def measurements_from_text(

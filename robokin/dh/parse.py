@@ -19,6 +19,7 @@ import yaml
 from robokin.dh.expr import MAX_MAGNITUDE, ExpressionError, number_from_text
 from robokin.dh.table import CONVENTIONS, JOINT_TYPES, DHRow, DHTable, Loop, Pose
 from robokin.errors import TableError
+from robokin.textfile import read_text
 
 NAME_PATTERN = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,63}")
 LABEL_PATTERN = re.compile(r"[A-Za-z0-9_'\"\-+.]{1,32}")
@@ -68,21 +69,8 @@ def table_from_file(path: str | Path) -> DHTable:
         TableError: The file is missing, unreadable, not YAML, or not a valid table.
 
     """
-    path = Path(path)
-    source = str(path)
-    try:
-        raw = path.read_bytes()
-    except FileNotFoundError as err:
-        raise TableError("no such file", source=source) from err
-    except OSError as err:
-        raise TableError(f"cannot read the file ({err.strerror})", source=source) from err
-    if len(raw) > MAX_FILE_BYTES:
-        raise TableError(f"file larger than {MAX_FILE_BYTES} bytes", source=source)
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as err:
-        raise TableError(f"not UTF-8 text (byte {err.start})", source=source) from err
-    return table_from_yaml(text, source=source)
+    text = read_text(path, TableError, MAX_FILE_BYTES)
+    return table_from_yaml(text, source=str(path))
 
 
 def table_from_yaml(text: str, source: str = "<string>") -> DHTable:

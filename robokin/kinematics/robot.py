@@ -99,32 +99,9 @@ class Robot:
         self.name = table.name if table is not None else self.model.name
         self._setup_joints()
         self._setup_frames()
-        self._refresh_fast()
         self._in_limits = None  # None: count calls; False: Python test; else compiled
         self._fast_calls = 0
         self._chains: dict[int, _batch.Chain] = {}
-
-    # model and data are properties so that the cached tuple used by the per-call
-    # fast path (fk, jacobian) follows a reassignment
-    @property
-    def model(self) -> pin.Model:
-        """The ``pinocchio.Model``."""
-        return self._model
-
-    @model.setter
-    def model(self, value: pin.Model) -> None:
-        self._model = value
-        self._refresh_fast()
-
-    @property
-    def data(self) -> pin.Data:
-        """The ``pinocchio.Data`` (scratch space, overwritten by every call)."""
-        return self._data
-
-    @data.setter
-    def data(self, value: pin.Data) -> None:
-        self._data = value
-        self._refresh_fast()
 
     def _count_fast_call(self) -> None:
         """After COMPILED_CHECK_AFTER fast-path calls, switch to the compiled check.
@@ -143,11 +120,6 @@ class Robot:
 
             self._lo_arr, self._hi_arr = np.array(self._lol), np.array(self._hil)
             self._in_limits = in_limits
-
-    def _refresh_fast(self) -> None:
-        d = self.__dict__
-        if all(k in d for k in ("_model", "_data", "_lol", "_hil", "_shape")):
-            self._fast = (self._model, self._data, self._lol, self._hil, self._shape)
 
     # ------------------------------------------------------------------ building
 
@@ -224,7 +196,6 @@ class Robot:
         self._upper = np.asarray(upper, dtype=float)
         self._lol = (self._lower - LIMIT_TOL).tolist()
         self._hil = (self._upper + LIMIT_TOL).tolist()
-        self._refresh_fast()
         self._n = len(jids)
         self._shape = (self._n,)
         self._iq_scalar = np.array([m.idx_qs[j] for j in jids if m.nqs[j] == 1], dtype=int)
@@ -375,14 +346,30 @@ class Robot:
         fid = self._fids.get(frame)
         if fid is None:
             fid = self.frame_id(frame)
-        model, data, lol, hil, shape = self._fast
-        if strict is None and q.__class__ is _NDARRAY and q.dtype is _F64 and q.shape == shape:
+        q = self._model_q(q, strict)
+        model, data = self.model, self.data
+        _forward(model, data, q)
+        return _frame_placement(model, data, fid).homogeneous
+
+    def _model_q(self, q, strict: bool | None) -> np.ndarray:
+        """Check q (fast path for a float64 vector of the right shape) and expand it.
+
+        The hot path of :meth:`fk` and :meth:`jacobian`: a plain range test of
+        every value (which also catches NaN), compiled after a warm-up, and the
+        full validation of :meth:`check_q` only when that test fails.
+        """
+        if (
+            strict is None
+            and q.__class__ is _NDARRAY
+            and q.dtype is _F64
+            and q.shape == self._shape
+        ):
             ok = self._in_limits
             if ok:
                 if not ok(q, self._lo_arr, self._hi_arr):
                     q = self.check_q(q)
             else:
-                for v, a, b in zip(q.tolist(), lol, hil):  # noqa: B905 (inlined _q)
+                for v, a, b in zip(q.tolist(), self._lol, self._hil):  # noqa: B905
                     if not a <= v <= b:
                         q = self.check_q(q)
                         break
@@ -390,10 +377,7 @@ class Robot:
                     self._count_fast_call()
         else:
             q = self.check_q(q, strict)
-        if not self._identity_q:
-            q = self.full_q(q)
-        _forward(model, data, q)
-        return _frame_placement(model, data, fid).homogeneous
+        return q if self._identity_q else self.full_q(q)
 
     def _pose(self, q: np.ndarray, fid: int) -> np.ndarray:
         """(4, 4) pose of frame ``fid`` at an already checked q."""
@@ -446,23 +430,8 @@ class Robot:
         fid = self._fids.get(frame)
         if fid is None:
             fid = self.frame_id(frame)
-        model, data, lol, hil, shape = self._fast
-        if strict is None and q.__class__ is _NDARRAY and q.dtype is _F64 and q.shape == shape:
-            ok = self._in_limits
-            if ok:
-                if not ok(q, self._lo_arr, self._hi_arr):
-                    q = self.check_q(q)
-            else:
-                for v, a, b in zip(q.tolist(), lol, hil):  # noqa: B905 (inlined _q)
-                    if not a <= v <= b:
-                        q = self.check_q(q)
-                        break
-                if ok is None:
-                    self._count_fast_call()
-        else:
-            q = self.check_q(q, strict)
-        if not self._identity_q:
-            q = self.full_q(q)
+        q = self._model_q(q, strict)
+        model, data = self.model, self.data
         J = _frame_jacobian(model, data, q, fid, ref)
         if J.ndim == 1:  # Pinocchio returns (6,) when nv == 1
             J = J.reshape(6, 1)
