@@ -42,7 +42,7 @@
     <shapes>
       <xacro:robokin_sphere xyz="0 0 0" radius="0.0313425" material="robokin_link_b"/>
       <xacro:robokin_cylinder xyz="0 0 0" rpy="0 0 0" radius="0.04179" length="0.108654" material="robokin_joint"/>
-      <xacro:robokin_cylinder xyz="0 -0.158 9.67470971326409e-18" rpy="1.5707963267948966 1.5707963267948966 0" radius="0.0229845" length="0.316" material="robokin_link_a"/>
+      <xacro:robokin_cylinder xyz="0 -0.158 9.67470971326409e-18" rpy="6.123233995736766e-17 1.5707963267948966 -1.5707963267948966" radius="0.0229845" length="0.316" material="robokin_link_a"/>
     </shapes>
   </xacro:robokin_link>
   <xacro:robokin_joint name="joint_2" type="revolute" parent="link_1" child="link_2" xyz="0 0 0" rpy="-1.5707963267948966 0 0" lower="-1.7628" upper="1.7628" effort="100.0" velocity="2.0"/>
@@ -59,7 +59,7 @@
       <xacro:robokin_sphere xyz="0 0 0" radius="0.0313425" material="robokin_link_b"/>
       <xacro:robokin_cylinder xyz="0 0 0" rpy="0 0 0" radius="0.04179" length="0.108654" material="robokin_joint"/>
       <xacro:robokin_cylinder xyz="-0.04125 0 0" rpy="0 -1.5707963267948966 0" radius="0.0229845" length="0.0825" material="robokin_link_a"/>
-      <xacro:robokin_cylinder xyz="-0.0825 0.192 1.1756609271814591e-17" rpy="-1.5707963267948966 -1.5707963267948966 0" radius="0.0229845" length="0.384" material="robokin_link_a"/>
+      <xacro:robokin_cylinder xyz="-0.0825 0.192 1.1756609271814591e-17" rpy="-6.123233995736766e-17 -1.5707963267948966 -1.5707963267948966" radius="0.0229845" length="0.384" material="robokin_link_a"/>
     </shapes>
   </xacro:robokin_link>
   <xacro:robokin_joint name="joint_4" type="revolute" parent="link_3" child="link_4" xyz="0.0825 0 0" rpy="1.5707963267948966 0 0" lower="-3.0718" upper="-0.0698" effort="100.0" velocity="2.0"/>

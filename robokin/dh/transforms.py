@@ -46,22 +46,21 @@ def T_from_xyz_rpy(xyz: Sequence[float], rpy: Sequence[float]) -> np.ndarray:
     return T
 
 
-def rpy_from_R(R: np.ndarray) -> tuple[float, float, float]:
+def rpy_from_R(R: np.ndarray, lock_tol: float = 0.0) -> tuple[float, float, float]:
     """URDF roll, pitch, yaw [rad] of a rotation matrix, R = Rz(y) Ry(p) Rx(r).
 
-    Exact to rounding for every rotation, including pitch = +-pi/2 (where the
-    split between roll and yaw is arbitrary and yaw is set to 0).
+    pitch in [-pi/2, pi/2]. At pitch = +-pi/2 only roll -+ yaw is defined and
+    yaw = 0 is returned (also when cos(pitch) <= ``lock_tol``). Roll is solved
+    last, from Rx(roll) = Ry(-p) Rz(-y) R, so Rz(y) Ry(p) Rx(r) reproduces R to
+    rounding also near pitch = +-pi/2, where yaw and roll taken separately from
+    R's entries lose their precision.
     """
     R = np.asarray(R, dtype=float)[:3, :3]
-    sp = -R[2, 0]
-    cp = np.hypot(R[0, 0], R[1, 0])
-    pitch = float(np.arctan2(sp, cp))
-    if cp > 1e-9:
-        roll = float(np.arctan2(R[2, 1], R[2, 2]))
-        yaw = float(np.arctan2(R[1, 0], R[0, 0]))
-    else:  # gimbal lock: R = Rz(yaw) Ry(+-pi/2) Rx(roll) depends on roll -+ yaw only
-        yaw = 0.0
-        roll = float(np.arctan2(-R[1, 2], R[1, 1]))
+    cp = float(np.hypot(R[0, 0], R[1, 0]))
+    pitch = float(np.arctan2(-R[2, 0], cp))
+    yaw = float(np.arctan2(R[1, 0], R[0, 0])) if cp > lock_tol else 0.0
+    M = (rot_y(-pitch) @ rot_z(-yaw))[:3, :3] @ R
+    roll = float(np.arctan2(M[2, 1], M[1, 1]))
     return roll, pitch, yaw
 
 

@@ -26,6 +26,7 @@ import math
 
 import numpy as np
 
+from robokin.dh.transforms import rpy_from_R as rpy_of_R
 from robokin.errors import (  # noqa: F401 - re-exported for robokin.kinematics
     ChoiceError,
     ReferenceNotFound,
@@ -76,16 +77,7 @@ def rpy_from_R(R: np.ndarray) -> np.ndarray:
     pitch in [-pi/2, pi/2]. At pitch = +-pi/2 (cos pitch < 1e-12) only
     roll -+ yaw is defined; yaw = 0 is returned then.
     """
-    R = np.asarray(R, dtype=float)
-    cp = math.hypot(R[0, 0], R[1, 0])
-    pitch = math.atan2(-R[2, 0], cp)
-    if cp > 1e-12:
-        roll = math.atan2(R[2, 1], R[2, 2])
-        yaw = math.atan2(R[1, 0], R[0, 0])
-    else:
-        yaw = 0.0
-        roll = math.atan2(-R[1, 2], R[1, 1])
-    return np.array([roll, pitch, yaw])
+    return np.array(rpy_of_R(R, lock_tol=1e-12))
 
 
 def angles_from_R(R: np.ndarray, representation: str) -> np.ndarray:

@@ -190,3 +190,35 @@ def test_committed_urdf_equals_in_memory_conversion():
         committed = (ROOT / "urdf" / f"{name}.urdf").read_text()
         fresh = urdf_from_table(catalog.load_table(name))
         assert _strip_banner(committed) == _strip_banner(fresh)
+
+
+@pytest.mark.parametrize("convention", ["dh", "mdh"])
+def test_near_gimbal_lock_origins_stay_exact(convention):
+    """Rounded +-pi/2 (as in calibration reports) puts URDF origins next to pitch = pi/2."""
+    table = table_from_dict(
+        {
+            "name": "near_lock",
+            "convention": convention,
+            "links": [
+                {"alpha": -1.5707963, "a": 0.1, "d": 0.2, "theta": 1.5707963},
+                {"alpha": 1.57079632679, "a": 0.3, "d": 0, "theta": -1.5707963, "joint": "fixed"},
+                {
+                    "alpha": -1.5707963,
+                    "a": 0,
+                    "d": 0.1,
+                    "theta": 1.5707963267,
+                    "sigma": 1,
+                    "limits": [0, 0.5],
+                },
+            ],
+            "tool": {"xyz": [0, 0, 0.1], "rpy": [0.3, 1.5707963, 0.2]},
+        }
+    )
+    rng = np.random.default_rng(5)
+    urdf = urdf_from_table(table)
+    for _ in range(5):
+        q = random_q(rng, table)
+        expected = reference_frames(table, q)
+        got = pin_frames(urdf, table, q)
+        for name, T in expected.items():
+            assert np.abs(got[name] - T).max() < 1e-12, name
