@@ -11,6 +11,7 @@ import zlib
 
 import numpy as np
 import pytest
+from conftest import reference_frames as reference_fk
 
 import robokin
 from robokin import catalog
@@ -30,51 +31,7 @@ OPEN_ARMS = [n for n in catalog.names() if not catalog.load_table(n).is_closed_c
 
 
 # ----------------------------------------------------------------- independent references
-
-
-def Rx(t):
-    c, s = math.cos(t), math.sin(t)
-    return np.array([[1, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1.0]])
-
-
-def Ry(t):
-    c, s = math.cos(t), math.sin(t)
-    return np.array([[c, 0, s, 0], [0, 1, 0, 0], [-s, 0, c, 0], [0, 0, 0, 1.0]])
-
-
-def Rz(t):
-    c, s = math.cos(t), math.sin(t)
-    return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
-
-
-def Tr(x, y, z):
-    T = np.eye(4)
-    T[:3, 3] = (x, y, z)
-    return T
-
-
-def pose(xyz, rpy):
-    return Tr(*xyz) @ Rz(rpy[2]) @ Ry(rpy[1]) @ Rx(rpy[0])
-
-
-def reference_fk(table, q):
-    """link_0..link_N and tool0 from the table's numbers (q: active joints, row order)."""
-    values = iter(q)
-    frames = [pose(table.base.xyz, table.base.rpy)]
-    for row in table.rows:
-        theta, d = row.theta, row.d
-        if row.joint == "revolute":
-            theta += next(values)
-        elif row.joint == "prismatic":
-            d += next(values)
-        if table.convention == "dh":
-            A = Rz(theta) @ Tr(0, 0, d) @ Tr(row.a, 0, 0) @ Rx(row.alpha)
-        else:
-            A = Rx(row.alpha) @ Tr(row.a, 0, 0) @ Rz(theta) @ Tr(0, 0, d)
-        frames.append(frames[row.parent] @ A)
-    out = {f"link_{i}": T for i, T in enumerate(frames)}
-    out["tool0"] = frames[-1] @ pose(table.tool.xyz, table.tool.rpy)
-    return out
+# reference_fk: the tests' own DH product (tests/conftest.py), not robokin.dh's
 
 
 def log_SO3(R):
