@@ -42,6 +42,16 @@ def random_q(rng, table):
     return np.array([rng.uniform(r.lower, r.upper) for r in rows])
 
 
+def assert_frames_match(urdf, table, rng, samples=5):
+    """Every frame of the URDF (in Pinocchio) equals the reference DH product."""
+    for _ in range(samples):
+        q = random_q(rng, table)
+        expected = reference_frames(table, q)
+        got = pin_frames(urdf, table, q)
+        for name, T in expected.items():
+            assert np.abs(got[name] - T).max() < 1e-12, name
+
+
 TABLES = [catalog.load_table(n) for n in catalog.names()] + random_tables()
 IDS = [t.name for t in TABLES]
 
@@ -49,13 +59,7 @@ IDS = [t.name for t in TABLES]
 @pytest.mark.parametrize("table", TABLES, ids=IDS)
 def test_every_frame_equals_independent_dh_product(table):
     rng = np.random.default_rng(zlib.crc32(table.name.encode()))
-    urdf = urdf_from_table(table)
-    for _ in range(5):
-        q = random_q(rng, table)
-        expected = reference_frames(table, q)
-        got = pin_frames(urdf, table, q)
-        for name, T in expected.items():
-            assert np.abs(got[name] - T).max() < 1e-12, name
+    assert_frames_match(urdf_from_table(table), table, rng)
 
 
 @pytest.mark.parametrize("table", TABLES[:12], ids=IDS[:12])
@@ -215,10 +219,4 @@ def test_near_gimbal_lock_origins_stay_exact(convention):
         }
     )
     rng = np.random.default_rng(5)
-    urdf = urdf_from_table(table)
-    for _ in range(5):
-        q = random_q(rng, table)
-        expected = reference_frames(table, q)
-        got = pin_frames(urdf, table, q)
-        for name, T in expected.items():
-            assert np.abs(got[name] - T).max() < 1e-12, name
+    assert_frames_match(urdf_from_table(table), table, rng)
