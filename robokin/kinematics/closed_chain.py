@@ -46,6 +46,7 @@ STEP_PRISMATIC = 0.2  # [m]
 MAX_CORRECTION = 0.25  # [rad] or [m]: largest corrector move accepted on a continuation step
 MAX_CORRECTOR = 8  # Newton iterations per continuation step
 MIN_STEP = 1e-7  # [rad] or [m]: smallest continuation step before giving up the path
+BATCH_CHUNK = 65536  # configurations per chunk of the vectorised fk_batch
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
@@ -432,6 +433,7 @@ class ClosedChainRobot(Robot):
         )
         self._identity_q = False
         self._identity_v = False
+        self._solver_cache = False  # False: not built yet; None: not available
 
     def _setup_joints(self) -> None:
         if self.table is not None:
@@ -510,31 +512,63 @@ class ClosedChainRobot(Robot):
     ) -> np.ndarray:
         """Poses (N, 4, 4) for active configurations Q (N, nq).
 
-        The loop is solved per row (``engine`` and ``chunk`` are accepted for
-        the interface and ignored).
+        By default every row is solved from the reference configuration,
+        exactly as :meth:`fk` (same assembly branch), but vectorised over the
+        rows (:mod:`robokin.kinematics.closed_chain_batch`), ``chunk`` rows at
+        a time. Rows whose batched continuation fails are solved by the per-row
+        solver, so its fallbacks and errors are unchanged.
 
         Args:
             Q: Active configurations.
             frame: Frame name.
-            engine: Ignored (the loop closure is solved by Pinocchio).
+            engine: ``pinocchio``: the per-row loop (the reference); any other
+                engine: the vectorised solver.
             strict: Out-of-limit rows raise instead of one warning.
-            chunk: Ignored.
+            chunk: Rows per chunk of the vectorised solver (bounds its
+                temporaries; 0: BATCH_CHUNK).
             continuous: Treat Q as a path: each row continues from the previous
-                row's assembly (warm start). Default: every row from the
-                reference configuration, exactly as :meth:`fk`.
+                row's assembly (warm start), one row at a time.
+
+        Raises:
+            ConvergenceError: The loop cannot close for some row (the first
+                such row, as :meth:`fk` would report it).
 
         """
-        del engine, chunk
         fid = self.frame_id(frame)
         Q = self.check_Q(Q, strict)
         out = np.empty((len(Q), 4, 4))
-        previous = None
-        for k, q in enumerate(Q):
-            full = self.full_q(q, start=previous)
-            previous = full if continuous else None
-            pin.forwardKinematics(self.model, self.data, full)
-            out[k] = pin.updateFramePlacement(self.model, self.data, fid).homogeneous
+        solver = None if continuous or engine == "pinocchio" else self._batch_solver()
+        if solver is None:
+            previous = None
+            for k, q in enumerate(Q):
+                full = self.full_q(q, start=previous)
+                previous = full if continuous else None
+                pin.forwardKinematics(self.model, self.data, full)
+                out[k] = pin.updateFramePlacement(self.model, self.data, fid).homogeneous
+            return out
+        from robokin.kinematics import batch as _batch
+
+        step = int(chunk) if chunk and int(chunk) > 0 else BATCH_CHUNK
+        column = {j: int(self.model.idx_qs[j]) for j in range(1, self.model.njoints)}
+        chain = _batch.chain_from_model(self.model, fid, column)
+        for start in range(0, len(Q), step):
+            Qc = Q[start : start + step]
+            full, done = solver.solve(Qc)
+            for k in np.flatnonzero(~done):  # the per-row solver: its fallbacks and errors
+                full[k] = self.full_q(Qc[k])
+            _batch.fk_numpy(full, chain, out[start : start + len(Qc)], chunk=len(Qc) or 1)
         return out
+
+    def _batch_solver(self):
+        """The vectorised solver (cached), or None if the model is outside its scope."""
+        if self._solver_cache is False:
+            from robokin.kinematics.closed_chain_batch import BatchSolver
+
+            try:
+                self._solver_cache = BatchSolver(self.closure)
+            except ValueError:
+                self._solver_cache = None
+        return self._solver_cache
 
     def __repr__(self) -> str:
         return (
