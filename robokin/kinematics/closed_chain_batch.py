@@ -69,6 +69,12 @@ class TreeBatch:
             else:
                 raise ValueError(f"joint {model.names[j]!r} is neither revolute nor prismatic")
             self.col[j] = model.idx_qs[j]
+        # revolute joints about +x, +y, +z: the columns (a, b) that R Rx/Ry/Rz(q) mixes
+        self.planes = {}
+        for j in np.flatnonzero(self.revolute):
+            for e, pair in ((0, (1, 2)), (1, (2, 0)), (2, (0, 1))):
+                if self.axis[j, e] == 1.0:
+                    self.planes[int(j)] = pair
         self.support = {}  # joint id -> joints from the root to it (inclusive)
         for j in range(1, n):
             path, k = [], j
@@ -91,18 +97,24 @@ class TreeBatch:
         R[0] = np.eye(3)
         o[0] = 0.0
         for j in range(1, n):
-            Rp, op = R[self.parent[j]], o[self.parent[j]]
-            Rj = Rp @ self.R[j]
-            oj = op + Rp @ self.p[j]
+            flat = R[self.parent[j]].reshape(3 * N, 3)
+            o[j] = o[self.parent[j]] + (flat @ self.p[j]).reshape(N, 3)
+            Rj = (flat @ self.R[j]).reshape(N, 3, 3)
             q = Q[:, self.col[j]]
             u = self.axis[j]
-            if self.revolute[j]:
+            if not self.revolute[j]:
+                o[j] += (Rj.reshape(3 * N, 3) @ u).reshape(N, 3) * q[:, None]
+            elif j in self.planes:  # about a coordinate axis: mix two columns
+                a, b = self.planes[j]
+                c, s = np.cos(q)[:, None], np.sin(q)[:, None]
+                ca, cb = Rj[:, :, a].copy(), Rj[:, :, b]
+                Rj[:, :, a] = c * ca + s * cb
+                Rj[:, :, b] = c * cb - s * ca
+            else:  # Rodrigues
                 c, s = np.cos(q)[:, None, None], np.sin(q)[:, None, None]
                 K = np.array([[0.0, -u[2], u[1]], [u[2], 0.0, -u[0]], [-u[1], u[0], 0.0]])
                 Rj = Rj @ (np.eye(3) + s * K + (1.0 - c) * (K @ K))
-            else:
-                oj = oj + (Rj @ u) * q[:, None]
-            R[j], o[j] = Rj, oj
+            R[j] = Rj
         return R, o
 
     def closure(
@@ -124,19 +136,31 @@ class TreeBatch:
         L = len(frames)
         e = np.empty((N, 3 * L))
         J = np.zeros((N, 3 * L, self.model.nv))
+        z = {}  # world joint axes, by joint
         for k, pair in enumerate(frames):
+            rows = slice(3 * k, 3 * k + 3)
             for sign, fid in zip((1.0, -1.0), pair):  # noqa: B905
                 frame = self.model.frames[fid]
                 j = frame.parentJoint
-                point = o[j] + R[j] @ np.asarray(frame.placement.translation)
+                offset = np.asarray(frame.placement.translation)
+                point = o[j] + (R[j].reshape(3 * N, 3) @ offset).reshape(N, 3)
                 if sign > 0:
-                    e[:, 3 * k : 3 * k + 3] = point
+                    e[:, rows] = point
                 else:
-                    e[:, 3 * k : 3 * k + 3] -= point
+                    e[:, rows] -= point
                 for i in self.support.get(j, []):
-                    z = R[i] @ self.axis[i]
-                    column = np.cross(z, point - o[i]) if self.revolute[i] else z
-                    J[:, 3 * k : 3 * k + 3, self.col[i]] += sign * column
+                    if i not in z:
+                        z[i] = (R[i].reshape(3 * N, 3) @ self.axis[i]).reshape(N, 3)
+                    zi = z[i]
+                    if self.revolute[i]:
+                        r = point - o[i]
+                        column = np.empty((N, 3))
+                        column[:, 0] = zi[:, 1] * r[:, 2] - zi[:, 2] * r[:, 1]
+                        column[:, 1] = zi[:, 2] * r[:, 0] - zi[:, 0] * r[:, 2]
+                        column[:, 2] = zi[:, 0] * r[:, 1] - zi[:, 1] * r[:, 0]
+                    else:
+                        column = zi
+                    J[:, rows, self.col[i]] += sign * column
         return e, J
 
 

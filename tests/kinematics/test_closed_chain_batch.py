@@ -119,9 +119,13 @@ def test_inline_fourbar_random_reference():
 def test_impossible_loop_raises_as_per_row():
     # non-Grashof: closes only while |crank| <= acos(0.2) = 1.369 rad; reference at pi/3
     robot = robokin.load(fourbar_table(0.6, 0.5, 0.4, 0.3, math.pi / 3, source="nongrashof"))
-    cranks = np.array([0.5, 1.0, 1.3, 1.36, -1.2, 0.0])
+    cranks = np.array([0.5, 1.0, 1.3, 1.36, -0.5, -1.2])  # -1.2: the path passes the fold at 0
     Q = (cranks - math.pi / 3)[:, None]
     assert np.max(np.abs(robot.fk_batch(Q) - per_row(robot, Q))) <= 1e-12
+    # at the fold itself (crank 0: |O4 - B| = r3 - r4, a double root) a closure residual
+    # of ~1e-15 m leaves the assembly determined only to ~1e-11: both agree to that
+    fold = np.array([[-math.pi / 3]])
+    assert np.max(np.abs(robot.fk_batch(fold) - per_row(robot, fold))) <= 1e-9
     bad = np.array([[1.4 - math.pi / 3], [math.pi - math.pi / 3]])
     _, done = BatchSolver(robot.closure).solve(bad)
     assert not done.any()  # left to the per-row solver
