@@ -39,6 +39,21 @@ TITLE_HEIGHT = 0.04  # catalog name labels
 COINCIDENT = 0.2  # frames closer than this many axis lengths share one label
 
 
+def default_package_dirs() -> list[str]:
+    """Folders that ``package://`` URIs resolve against by default.
+
+    example-robot-data's share folder (so its URDFs show their meshes), when
+    that package is installed; Pinocchio adds ``ROS_PACKAGE_PATH`` itself.
+    """
+    from robokin.errors import DescriptionError
+    from robokin.extract.example_robots import robots_dir
+
+    try:
+        return [str(robots_dir().parents[1])]
+    except DescriptionError:
+        return []
+
+
 def _frame_sort_key(name: str):
     m = re.match(r"^link_(\d+)$", name)
     return (0, int(m.group(1))) if m else (1, 0)
@@ -241,7 +256,7 @@ class ArmView:
         self.path = f"{ROOT}/{name}"
         self.offset = np.eye(4) if offset is None else np.asarray(offset, dtype=float)
         self.q_map = q_map if q_map is not None else getattr(robot, "full_q", None)
-        kwargs = {} if package_dirs is None else {"package_dirs": list(package_dirs)}
+        kwargs = {"package_dirs": [*(package_dirs or []), *default_package_dirs()]}
         try:
             self.visual_model = pin.buildGeomFromUrdfString(
                 self.model, robot.urdf, pin.GeometryType.VISUAL, **kwargs

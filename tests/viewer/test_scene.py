@@ -1,5 +1,7 @@
 """Scene building without a browser: labels, catalog layout, animation tracks, camera."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import umsgpack
@@ -95,3 +97,16 @@ def test_camera_frames_the_arm(name):
     lo, hi, _ = scene.floor
     base = arm.offset[:2, 3]
     assert np.all(lo < base) and np.all(base < hi)  # the floor is under the arm
+
+
+def test_example_robot_data_meshes_resolve_by_default(tmp_path):
+    """A foreign URDF with package:// meshes (example-robot-data's UR5) gets its visuals."""
+    from robokin import viewer
+    from robokin.extract.example_robots import urdf_path
+
+    path = urdf_path("ur_description/urdf/ur5_robot.urdf")
+    scene, arm = viewer.scene_for(str(path), q=[0.1, -1.2, 1.5, 0.4, 0.5, 0.6])
+    meshes = [o for o in arm.visual_model.geometryObjects if o.meshPath]
+    assert meshes and all(Path(o.meshPath).exists() for o in meshes)
+    page = viewer.write_html(scene, tmp_path / "ur5.html")
+    assert Path(page).stat().st_size > 100_000  # the meshes are embedded in the page
