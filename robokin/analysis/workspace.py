@@ -136,13 +136,28 @@ class WorkspaceResult:
         """Whether world points (n, 3) fall in an occupied cell (resolution h)."""
         return self.occupancy.contains(self.chart.to_chart(np.atleast_2d(P)))
 
+    @property
+    def measured_bounds(self) -> np.ndarray:
+        """(2, dimension) bounds [min, max] of the measured set, in its own coordinates.
+
+        3-D: the world box (x, y, z). Planar arm: the two in-plane coordinates;
+        for a plane spanned by world axes (the usual xy plane) these are the
+        world coordinates (x, y), else the chart's in-plane axes e1, e2 measured
+        from the foot of the plane's normal through the world origin.
+        """
+        if self.dimension == 3:
+            return self.bounds
+        X = self.X if self.X is not None else self.chart.to_chart(self.world)
+        return np.vstack([X.min(axis=0), X.max(axis=0)])
+
     def to_dict(self) -> dict:
         """The contract's JSON object plus the estimator's details."""
         return {
             "samples": self.samples,
             "dimension": self.dimension,
             "measure": self.measure,
-            "bounds": self.bounds.tolist(),
+            "bounds": self.measured_bounds.tolist(),
+            "bounds_world": self.bounds.tolist(),
             "unit": self.unit,
             "estimator": {
                 "name": "occupancy grid + Richardson extrapolation (h, 2h)",

@@ -34,9 +34,9 @@ def test_workspace_json_planar(capsys, tmp_path):
     data = json.loads(out)
     assert data["samples"] == 65536 and data["dimension"] == 2
     assert data["measure"] == pytest.approx(4 * np.pi * 0.5 * 0.3, rel=0.02)
-    lo, hi = np.array(data["bounds"])
-    assert np.allclose(hi[:2], [0.8, 0.8], atol=0.01)
-    assert np.allclose(lo[:2], [-0.8, -0.8], atol=0.01)
+    lo, hi = np.array(data["bounds"])  # one entry per dimension: x, y of the plane
+    assert np.allclose(hi, [0.8, 0.8], atol=0.01) and np.allclose(lo, [-0.8, -0.8], atol=0.01)
+    assert np.array(data["bounds_world"]).shape == (2, 3)
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
@@ -47,6 +47,8 @@ def test_workspace_json_spatial(capsys):
     a2, a3 = 0.4, 0.35
     exact = 4 / 3 * np.pi * ((a2 + a3) ** 3 - abs(a2 - a3) ** 3)
     assert data["dimension"] == 3 and data["measure"] == pytest.approx(exact, rel=0.02)
+    lo, hi = np.array(data["bounds"])
+    assert np.allclose(hi, [0.75] * 3, atol=0.02) and np.allclose(lo, [-0.75] * 3, atol=0.02)
 
 
 def test_redundancy_planar_3r(capsys):
