@@ -95,7 +95,7 @@ def serve_catalog(
     robots: Iterable, port: int | None = None, announce=print, block: bool = True, **kwargs
 ):
     """Serve every arm side by side (the end of ``robokin demo``); blocks until Ctrl-C."""
-    from robokin.viewer.scene import catalog_scene
+    from robokin.viewer.catalog import catalog_scene
 
     return serve(catalog_scene(robots, **kwargs), port=port, announce=announce, block=block)
 

@@ -6,7 +6,8 @@ from collections.abc import Iterable
 from pathlib import Path
 
 from robokin.description.urdf import write_atomic
-from robokin.viewer.scene import Scene, catalog_scene
+from robokin.viewer.catalog import catalog_scene
+from robokin.viewer.scene import Scene
 
 
 def write_html(scene: Scene, path: str | Path) -> Path:
@@ -22,6 +23,6 @@ def write_catalog_html(robots: Iterable, path: str | Path, **kwargs) -> Path:
     Args:
         robots: Robots or sources (catalog names, table or URDF files).
         path: Output ``.html`` file.
-        **kwargs: For :func:`robokin.viewer.scene.catalog_scene`.
+        **kwargs: For :func:`robokin.viewer.catalog.catalog_scene`.
     """
     return write_html(catalog_scene(robots, **kwargs), path)

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from robokin.viewer.scene import FOV_DEG
+from robokin.viewer.camera import FOV_DEG
 
 CHROMIUM_NAMES = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
 

@@ -1,0 +1,95 @@
+"""Text labels: PNG pictures of text and camera-facing meshcat sprites showing them.
+
+The frame labels and the catalog's name labels are :func:`label_png` pictures
+drawn by :func:`text_sprite`; with ``screen=True`` a sprite keeps its size on
+screen at any zoom, sized by :func:`screen_size` as a fraction of the picture.
+"""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+
+from robokin.viewer._deps import require_meshcat
+from robokin.viewer.camera import FOV_DEG
+
+LABEL_HEIGHT = 0.028  # frame labels: fraction of the picture height, at any zoom
+TITLE_HEIGHT = 0.04  # catalog name labels
+
+
+def label_png(text: str, px: int = 64) -> tuple[bytes, float]:
+    """A PNG of ``text`` (dark on a translucent white box); returns (png, width/height)."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    try:
+        font = ImageFont.load_default(size=int(px * 0.8))
+    except TypeError:  # Pillow < 10.1: fixed-size bitmap font
+        font = ImageFont.load_default()
+    probe = ImageDraw.Draw(Image.new("RGBA", (1, 1)))
+    left, top, right, bottom = probe.textbbox((0, 0), text, font=font)
+    w, h = right - left + px // 3, px
+    img = Image.new("RGBA", (w, h), (255, 255, 255, 0))
+    draw = ImageDraw.Draw(img)
+    draw.rounded_rectangle((0, 0, w - 1, h - 1), radius=px // 6, fill=(255, 255, 255, 190))
+    draw.text(
+        ((w - (right - left)) / 2 - left, (h - (bottom - top)) / 2 - top),
+        text,
+        fill=(20, 20, 20, 255),
+        font=font,
+    )
+    buf = io.BytesIO()
+    img.save(buf, format="PNG")
+    return buf.getvalue(), w / h
+
+
+def text_sprite(png: bytes, width: float, height: float, screen: bool = False):
+    """A camera-facing text sprite (three.js Sprite + SpriteMaterial).
+
+    Args:
+        png: The picture.
+        width: Width [m], or with ``screen`` a fraction of the picture height
+            (times 2 tan(fov/2), three.js' unit for such sprites).
+        height: Height, in the same unit.
+        screen: Keep the same size on screen whatever the zoom.
+    """
+    mg = require_meshcat().geometry
+
+    class Sprite(mg.Object):
+        def __init__(self):
+            mg.SceneElement.__init__(self)
+
+        def lower(self):
+            data = {
+                "metadata": {"version": 4.5, "type": "Object"},
+                "geometries": [],
+                "materials": [],
+                "textures": [],
+                "images": [],
+            }
+            texture = mg.ImageTexture(mg.PngImage(png))
+            material = {
+                "uuid": self.uuid + "-m",
+                "type": "SpriteMaterial",
+                "color": 0xFFFFFF,
+                "transparent": True,
+                "depthTest": False,
+                "sizeAttenuation": not screen,
+                "map": texture.lower_in_object(data),
+            }
+            data["materials"].append(material)
+            data["object"] = {
+                "uuid": self.uuid,
+                "type": "Sprite",
+                "material": material["uuid"],
+                "renderOrder": 10,
+                "matrix": list(np.diag([width, height, 1.0, 1.0]).flatten()),
+            }
+            return data
+
+    return Sprite()
+
+
+def screen_size(fraction: float) -> float:
+    """Sprite scale (screen-fixed sprites) for a height of ``fraction`` of the picture."""
+    return fraction * 2.0 * np.tan(np.radians(FOV_DEG) / 2.0)
