@@ -90,6 +90,15 @@ def test_close_releases_the_port():
     assert not srv._thread.is_alive()
 
 
+def _as_in_a_terminal():
+    """Ctrl-C reaches a terminal's foreground job: undo an inherited SIG_IGN.
+
+    A test run started in the background (CI harnesses, ``cmd &``) passes SIGINT
+    ignored to its children, and Python then never raises KeyboardInterrupt.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_cli_ctrl_c_exits_cleanly(tmp_path):
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     proc = subprocess.Popen(
@@ -99,6 +108,7 @@ def test_cli_ctrl_c_exits_cleanly(tmp_path):
         text=True,
         env=env,
         start_new_session=True,
+        preexec_fn=_as_in_a_terminal,
     )
     try:
         line = proc.stdout.readline()
