@@ -19,25 +19,15 @@ untimed call warms up imports and caches.
 from __future__ import annotations
 
 import argparse
-import time
 from pathlib import Path
 
 import numpy as np
+from _timing import best
 
 import robokin
 
 ROOT = Path(__file__).resolve().parents[1]
 SOURCES = ("parallelogram", str(ROOT / "tests" / "data" / "fourbar.yaml"))
-
-
-def best(fn, repeat: int) -> float:
-    """Smallest wall time [s] of ``repeat`` calls of ``fn``."""
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return min(times)
 
 
 def main() -> None:

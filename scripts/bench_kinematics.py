@@ -19,19 +19,11 @@ import time
 
 import numpy as np
 import pinocchio as pin
+from _timing import best
 
 import robokin
 import robokin.kinematics.robot as robot_module
 from robokin.kinematics import batch
-
-
-def best(fn, repeat):
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return min(times)
 
 
 def main() -> None:
