@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from test_closed_chain import fourbar_analytic
 
 import robokin
 from robokin.dh import table_from_dict
@@ -23,13 +24,7 @@ def per_row(robot, Q, frame="tool0"):
 
 def circle_tip(crank, r1=0.6, r2=0.2, r3=0.7, r4=0.5):
     """Upper-branch coupler tip of a four-bar (circle intersection)."""
-    B = np.array([r2 * math.cos(crank), r2 * math.sin(crank)])
-    O4 = np.array([r1, 0.0])
-    d = np.linalg.norm(O4 - B)
-    u = (O4 - B) / d
-    x = (d * d + r3 * r3 - r4 * r4) / (2 * d)
-    h = math.sqrt(r3 * r3 - x * x)
-    return B + x * u + h * np.array([-u[1], u[0]])
+    return fourbar_analytic(crank, r1, r2, r3, r4, upper=True)[0]
 
 
 def fourbar_table(r1, r2, r3, r4, crank0, source="inline"):
