@@ -44,7 +44,33 @@ class FrameNotFound(RobokinError):
 
 
 class JointError(RobokinError):
-    """A joint vector has the wrong length, a NaN, or a value out of limits."""
+    """A joint vector has the wrong length, a NaN, or a value out of limits.
+
+    Attributes:
+        joints: Names of the offending joints (empty when the whole vector is
+            wrong, e.g. its length).
+        values: Their values [rad or m], in the order of ``joints``.
+        lower: Their lower limits [rad or m] (empty if not a limit problem).
+        upper: Their upper limits [rad or m] (empty if not a limit problem).
+
+    """
+
+    def __init__(
+        self,
+        what: str,
+        *,
+        source: str | None = None,
+        where: str | None = None,
+        joints=(),
+        values=(),
+        lower=(),
+        upper=(),
+    ):
+        self.joints = tuple(joints)
+        self.values = tuple(float(v) for v in values)
+        self.lower = tuple(float(v) for v in lower)
+        self.upper = tuple(float(v) for v in upper)
+        super().__init__(what, source=source, where=where)
 
 
 class ChoiceError(RobokinError):
@@ -79,3 +105,26 @@ class OptionalDependencyError(RobokinError, ImportError):
             f"{purpose} needs the optional package '{package}'; "
             f"install it with: pip install 'robokin[{extra}]'"
         )
+
+
+# issue 11: every error class lives here (the modules that raise them re-export them)
+
+
+class SamplingError(RobokinError):
+    """Bad sampling request (unknown method, no samples, infinite joint range)."""
+
+
+class TaskError(RobokinError):
+    """An unknown task or task coordinate."""
+
+
+class PortInUse(RobokinError):
+    """The port asked for with ``--port`` is taken."""
+
+
+class ExpressionError(RobokinError, ValueError):
+    """The text is not an allowed numeric expression (also a ValueError, as before)."""
+
+
+class EngineNotFound(ChoiceError):
+    """Unknown batch engine (the message lists the valid ones)."""

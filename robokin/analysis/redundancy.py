@@ -25,7 +25,7 @@ import numpy as np
 import pinocchio as pin
 
 from robokin.analysis.manipulability import manipulability
-from robokin.errors import RobokinError, SingularityError
+from robokin.errors import RobokinError, SingularityError, TaskError  # noqa: F401 (re-exported)
 
 COORDINATES: tuple[str, ...] = ("x", "y", "z", "wx", "wy", "wz")
 TASKS: dict[str, tuple[str, ...]] = {
@@ -35,10 +35,6 @@ TASKS: dict[str, tuple[str, ...]] = {
     "planar_pose": ("x", "y", "wz"),
 }
 RTOL = 1e-9
-
-
-class TaskError(RobokinError):
-    """An unknown task or task coordinate."""
 
 
 def task_rows(task: str) -> list[int]:

@@ -16,13 +16,9 @@ import warnings
 
 import numpy as np
 
-from robokin.errors import RobokinError
+from robokin.errors import RobokinError, SamplingError  # noqa: F401 (re-exported)
 
 METHODS: tuple[str, ...] = ("sobol", "halton", "random", "grid")
-
-
-class SamplingError(RobokinError):
-    """Bad sampling request (unknown method, no samples, infinite joint range)."""
 
 
 def joint_box(robot) -> tuple[np.ndarray, np.ndarray]:

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from robokin import names
 from robokin.description.geometry import (
     MATERIALS,
     body_link,
@@ -134,15 +135,15 @@ def xacro_from_table(table: DHTable, include: str | None = None) -> str:
             f'  <xacro:robokin_material name="{name}" rgba="{fmt3(rgba[:3])} {fmt(rgba[3])}"/>'
         )
     lines.append("  <xacro:robokin_mujoco/>")
-    _link(lines, "base_link", shapes.get("base_link", []))
-    _link(lines, "link_0", shapes.get("link_0", []))
-    _fixed(lines, "base_joint", "base_link", "link_0", table.base.matrix())
+    _link(lines, names.BASE_LINK, shapes.get(names.BASE_LINK, []))
+    _link(lines, names.link(0), shapes.get(names.link(0), []))
+    _fixed(lines, names.BASE_JOINT, names.BASE_LINK, names.link(0), table.base.matrix())
     for i, row in enumerate(table.rows, 1):
-        parent, link = f"link_{row.parent}", f"link_{i}"
+        parent, link = names.link(row.parent), names.link(i)
         pre, post = split_row(row, table.convention)
         if not row.is_moving:
             _link(lines, link, shapes.get(link, []))
-            _fixed(lines, f"joint_{i}", parent, link, pre @ post)
+            _fixed(lines, names.joint(i), parent, link, pre @ post)
             continue
         body = body_link(table, i)
         if body != link:
@@ -150,18 +151,20 @@ def xacro_from_table(table: DHTable, include: str | None = None) -> str:
         _link(lines, link, shapes.get(link, []))
         xyz, rpy = _origin(pre)
         lines.append(
-            f'  <xacro:robokin_joint name="joint_{i}" type="{row.joint}" parent="{parent}"'
+            f'  <xacro:robokin_joint name="{names.joint(i)}" type="{row.joint}" parent="{parent}"'
             f' child="{body}" xyz="{xyz}" rpy="{rpy}" lower="{fmt(row.lower)}"'
             f' upper="{fmt(row.upper)}" effort="{fmt(EFFORT)}" velocity="{fmt(VELOCITY)}"/>'
         )
         if body != link:
-            _fixed(lines, f"dh_{i}", body, link, post)
-    _link(lines, "tool0", shapes.get("tool0", []))
-    _fixed(lines, "tool_joint", f"link_{table.n_rows}", "tool0", table.tool.matrix())
-    for loop in table.loops:  # closed chains: records read back by robokin.kinematics.closed_chain
+            _fixed(lines, names.dh_joint(i), body, link, post)
+    _link(lines, names.TOOL, shapes.get(names.TOOL, []))
+    _fixed(lines, names.TOOL_JOINT, names.link(table.n_rows), names.TOOL, table.tool.matrix())
+    for loop in table.loops:  # closed chains: records read back by robokin.kinematics.loops
         a, b = (int(f) for f in loop.frames)
-        lines.append(f'  <xacro:robokin_loop frame_a="link_{a}" frame_b="link_{b}"/>')
+        lines.append(
+            f'  <xacro:{names.LOOP_TAG} frame_a="{names.link(a)}" frame_b="{names.link(b)}"/>'
+        )
     for i in table.passive_rows:
-        lines.append(f'  <xacro:robokin_passive joint="joint_{int(i)}"/>')
+        lines.append(f'  <xacro:{names.PASSIVE_TAG} joint="{names.joint(i)}"/>')
     lines.append("</robot>")
     return "\n".join(lines) + "\n"

@@ -12,6 +12,8 @@ import ast
 import math
 import operator
 
+from robokin.errors import ExpressionError  # noqa: F401 (re-exported)
+
 MAX_LENGTH = 200
 MAX_NODES = 64
 MAX_MAGNITUDE = 1e12
@@ -25,10 +27,6 @@ _BINARY = {
 }
 _UNARY = {ast.UAdd: operator.pos, ast.USub: operator.neg}
 _NAMES = {"pi": math.pi}
-
-
-class ExpressionError(ValueError):
-    """The text is not an allowed numeric expression."""
 
 
 def number_from_text(text: str) -> float:

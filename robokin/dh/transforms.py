@@ -12,56 +12,15 @@ from collections.abc import Sequence
 import numpy as np
 
 from robokin.dh.table import DHRow, DHTable
-
-
-def rot_x(angle: float) -> np.ndarray:
-    """(4, 4) rotation about x by ``angle`` [rad]."""
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([[1, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1.0]])
-
-
-def rot_y(angle: float) -> np.ndarray:
-    """(4, 4) rotation about y by ``angle`` [rad]."""
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([[c, 0, s, 0], [0, 1, 0, 0], [-s, 0, c, 0], [0, 0, 0, 1.0]])
-
-
-def rot_z(angle: float) -> np.ndarray:
-    """(4, 4) rotation about z by ``angle`` [rad]."""
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
-
-
-def trans(x: float = 0.0, y: float = 0.0, z: float = 0.0) -> np.ndarray:
-    """(4, 4) translation by (x, y, z) [m]."""
-    T = np.eye(4)
-    T[:3, 3] = (x, y, z)
-    return T
-
-
-def T_from_xyz_rpy(xyz: Sequence[float], rpy: Sequence[float]) -> np.ndarray:
-    """URDF origin to a (4, 4) matrix: Trans(xyz) Rz(yaw) Ry(pitch) Rx(roll)."""
-    T = rot_z(rpy[2]) @ rot_y(rpy[1]) @ rot_x(rpy[0])
-    T[:3, 3] = xyz
-    return T
-
-
-def rpy_from_R(R: np.ndarray, lock_tol: float = 0.0) -> tuple[float, float, float]:
-    """URDF roll, pitch, yaw [rad] of a rotation matrix, R = Rz(y) Ry(p) Rx(r).
-
-    pitch in [-pi/2, pi/2]. At pitch = +-pi/2 only roll -+ yaw is defined and
-    yaw = 0 is returned (also when cos(pitch) <= ``lock_tol``). Roll is solved
-    last, from Rx(roll) = Ry(-p) Rz(-y) R, so Rz(y) Ry(p) Rx(r) reproduces R to
-    rounding also near pitch = +-pi/2, where yaw and roll taken separately from
-    R's entries lose their precision.
-    """
-    R = np.asarray(R, dtype=float)[:3, :3]
-    cp = float(np.hypot(R[0, 0], R[1, 0]))
-    pitch = float(np.arctan2(-R[2, 0], cp))
-    yaw = float(np.arctan2(R[1, 0], R[0, 0])) if cp > lock_tol else 0.0
-    M = (rot_y(-pitch) @ rot_z(-yaw))[:3, :3] @ R
-    roll = float(np.arctan2(M[2, 1], M[1, 1]))
-    return roll, pitch, yaw
+from robokin.errors import JointError
+from robokin.spatial import (  # noqa: F401 (re-exported: the old home of these helpers)
+    T_from_xyz_rpy,
+    rot_x,
+    rot_y,
+    rot_z,
+    rpy_from_R,
+    trans,
+)
 
 
 def dh_matrix(alpha: float, a: float, d: float, theta: float, convention: str) -> np.ndarray:
@@ -129,7 +88,10 @@ def frames_from_table(table: DHTable, q_moving: Sequence[float]) -> dict[str, np
     """
     q_moving = list(q_moving)
     if len(q_moving) != len(table.moving_rows):
-        raise ValueError(f"expected {len(table.moving_rows)} joint values, got {len(q_moving)}")
+        raise JointError(
+            f"expected {len(table.moving_rows)} joint values, got {len(q_moving)}",
+            source=table.source or table.name,
+        )
     values = dict(zip(table.moving_rows, q_moving, strict=True))
     poses = [table.base.matrix()]
     for i, row in enumerate(table.rows, 1):

@@ -1,5 +1,7 @@
 """Numba kernels for batch FK (imported lazily: numba is the optional ``fast`` extra).
 
+They evaluate the arrays of a :class:`robokin.kinematics.tree.Chain`.
+
 Compiled once and cached on disk (``cache=True``), parallel over blocks of
 configurations (``prange``). A block keeps its poses in a (14, BLOCK) scratch
 array (structure of arrays, so the updates vectorise); nothing else is allocated.
@@ -13,7 +15,7 @@ import numba
 import numpy as np
 from numba import prange
 
-REVOLUTE, PRISMATIC, REV_X, REV_Y, REV_Z = 0, 1, 2, 3, 4
+from robokin.kinematics.tree import PRISMATIC, REV_X, REV_Y, REV_Z
 
 
 @numba.njit(parallel=True, cache=True, nogil=True)
@@ -76,6 +78,102 @@ def _sincos(x):
     return s, c
 
 
+@numba.njit(inline="always", fastmath={"contract"})
+def _apply_joint(W, m, PR, Pp, kind, axis, column, k, Q, start):
+    """Joint k of a chain for the m poses of a block: pose <- pose * placement * motion(q).
+
+    The one joint-application helper of the compiled side (the numpy side's is
+    :func:`robokin.kinematics.tree.apply_joint`). W (14, BLOCK) holds the
+    block's rotations, origins and a sin/cos scratch, structure of arrays.
+    """
+    r00, r01, r02, r10, r11, r12 = W[0], W[1], W[2], W[3], W[4], W[5]
+    r20, r21, r22, p0, p1, p2 = W[6], W[7], W[8], W[9], W[10], W[11]
+    C, S = W[12], W[13]
+    x, y, z = Pp[k, 0], Pp[k, 1], Pp[k, 2]
+    a00, a01, a02 = PR[k, 0, 0], PR[k, 0, 1], PR[k, 0, 2]
+    a10, a11, a12 = PR[k, 1, 0], PR[k, 1, 1], PR[k, 1, 2]
+    a20, a21, a22 = PR[k, 2, 0], PR[k, 2, 1], PR[k, 2, 2]
+    for b in range(m):
+        u0, u1, u2 = r00[b], r01[b], r02[b]
+        p0[b] += u0 * x + u1 * y + u2 * z
+        r00[b] = u0 * a00 + u1 * a10 + u2 * a20
+        r01[b] = u0 * a01 + u1 * a11 + u2 * a21
+        r02[b] = u0 * a02 + u1 * a12 + u2 * a22
+        u0, u1, u2 = r10[b], r11[b], r12[b]
+        p1[b] += u0 * x + u1 * y + u2 * z
+        r10[b] = u0 * a00 + u1 * a10 + u2 * a20
+        r11[b] = u0 * a01 + u1 * a11 + u2 * a21
+        r12[b] = u0 * a02 + u1 * a12 + u2 * a22
+        u0, u1, u2 = r20[b], r21[b], r22[b]
+        p2[b] += u0 * x + u1 * y + u2 * z
+        r20[b] = u0 * a00 + u1 * a10 + u2 * a20
+        r21[b] = u0 * a01 + u1 * a11 + u2 * a21
+        r22[b] = u0 * a02 + u1 * a12 + u2 * a22
+    col = column[k]
+    kk = kind[k]
+    if kk == PRISMATIC:
+        ux, uy, uz = axis[k, 0], axis[k, 1], axis[k, 2]
+        for b in range(m):
+            q = Q[start + b, col]
+            p0[b] += (r00[b] * ux + r01[b] * uy + r02[b] * uz) * q
+            p1[b] += (r10[b] * ux + r11[b] * uy + r12[b] * uz) * q
+            p2[b] += (r20[b] * ux + r21[b] * uy + r22[b] * uz) * q
+        return
+    for b in range(m):
+        S[b], C[b] = _sincos(Q[start + b, col])
+    for b in range(m):  # libm for huge angles (rare; keeps the loop above branch-free)
+        q = Q[start + b, col]
+        if abs(q) > _BIG:
+            S[b], C[b] = math.sin(q), math.cos(q)
+    if kk == REV_Z:
+        for b in range(m):
+            c, s = C[b], S[b]
+            u0, u1 = r00[b], r01[b]
+            r00[b], r01[b] = c * u0 + s * u1, c * u1 - s * u0
+            u0, u1 = r10[b], r11[b]
+            r10[b], r11[b] = c * u0 + s * u1, c * u1 - s * u0
+            u0, u1 = r20[b], r21[b]
+            r20[b], r21[b] = c * u0 + s * u1, c * u1 - s * u0
+    elif kk == REV_Y:
+        for b in range(m):
+            c, s = C[b], S[b]
+            u0, u2 = r00[b], r02[b]
+            r00[b], r02[b] = c * u0 - s * u2, c * u2 + s * u0
+            u0, u2 = r10[b], r12[b]
+            r10[b], r12[b] = c * u0 - s * u2, c * u2 + s * u0
+            u0, u2 = r20[b], r22[b]
+            r20[b], r22[b] = c * u0 - s * u2, c * u2 + s * u0
+    elif kk == REV_X:
+        for b in range(m):
+            c, s = C[b], S[b]
+            u1, u2 = r01[b], r02[b]
+            r01[b], r02[b] = c * u1 + s * u2, c * u2 - s * u1
+            u1, u2 = r11[b], r12[b]
+            r11[b], r12[b] = c * u1 + s * u2, c * u2 - s * u1
+            u1, u2 = r21[b], r22[b]
+            r21[b], r22[b] = c * u1 + s * u2, c * u2 - s * u1
+    else:
+        ux, uy, uz = axis[k, 0], axis[k, 1], axis[k, 2]
+        for b in range(m):
+            c, s = C[b], S[b]
+            t = 1.0 - c
+            m00, m01, m02 = t * ux * ux + c, t * ux * uy - s * uz, t * ux * uz + s * uy
+            m10, m11, m12 = t * ux * uy + s * uz, t * uy * uy + c, t * uy * uz - s * ux
+            m20, m21, m22 = t * ux * uz - s * uy, t * uy * uz + s * ux, t * uz * uz + c
+            u0, u1, u2 = r00[b], r01[b], r02[b]
+            r00[b] = u0 * m00 + u1 * m10 + u2 * m20
+            r01[b] = u0 * m01 + u1 * m11 + u2 * m21
+            r02[b] = u0 * m02 + u1 * m12 + u2 * m22
+            u0, u1, u2 = r10[b], r11[b], r12[b]
+            r10[b] = u0 * m00 + u1 * m10 + u2 * m20
+            r11[b] = u0 * m01 + u1 * m11 + u2 * m21
+            r12[b] = u0 * m02 + u1 * m12 + u2 * m22
+            u0, u1, u2 = r20[b], r21[b], r22[b]
+            r20[b] = u0 * m00 + u1 * m10 + u2 * m20
+            r21[b] = u0 * m01 + u1 * m11 + u2 * m21
+            r22[b] = u0 * m02 + u1 * m12 + u2 * m22
+
+
 @numba.njit(parallel=True, cache=True, nogil=True, fastmath={"contract"})
 def fk_chain(Q, PR, Pp, kind, axis, column, FR, Fp, lower, upper, out):
     """Fill out (N, 4, 4); return (rows with NaN/inf, finite rows outside [lower, upper])."""
@@ -105,96 +203,13 @@ def fk_chain(Q, PR, Pp, kind, axis, column, FR, Fp, lower, upper, out):
         W = np.empty((14, BLOCK))
         r00, r01, r02, r10, r11, r12 = W[0], W[1], W[2], W[3], W[4], W[5]
         r20, r21, r22, p0, p1, p2 = W[6], W[7], W[8], W[9], W[10], W[11]
-        C, S = W[12], W[13]
         for b in range(m):
             r00[b], r01[b], r02[b] = 1.0, 0.0, 0.0
             r10[b], r11[b], r12[b] = 0.0, 1.0, 0.0
             r20[b], r21[b], r22[b] = 0.0, 0.0, 1.0
             p0[b], p1[b], p2[b] = 0.0, 0.0, 0.0
         for k in range(K):
-            x, y, z = Pp[k, 0], Pp[k, 1], Pp[k, 2]
-            a00, a01, a02 = PR[k, 0, 0], PR[k, 0, 1], PR[k, 0, 2]
-            a10, a11, a12 = PR[k, 1, 0], PR[k, 1, 1], PR[k, 1, 2]
-            a20, a21, a22 = PR[k, 2, 0], PR[k, 2, 1], PR[k, 2, 2]
-            for b in range(m):
-                u0, u1, u2 = r00[b], r01[b], r02[b]
-                p0[b] += u0 * x + u1 * y + u2 * z
-                r00[b] = u0 * a00 + u1 * a10 + u2 * a20
-                r01[b] = u0 * a01 + u1 * a11 + u2 * a21
-                r02[b] = u0 * a02 + u1 * a12 + u2 * a22
-                u0, u1, u2 = r10[b], r11[b], r12[b]
-                p1[b] += u0 * x + u1 * y + u2 * z
-                r10[b] = u0 * a00 + u1 * a10 + u2 * a20
-                r11[b] = u0 * a01 + u1 * a11 + u2 * a21
-                r12[b] = u0 * a02 + u1 * a12 + u2 * a22
-                u0, u1, u2 = r20[b], r21[b], r22[b]
-                p2[b] += u0 * x + u1 * y + u2 * z
-                r20[b] = u0 * a00 + u1 * a10 + u2 * a20
-                r21[b] = u0 * a01 + u1 * a11 + u2 * a21
-                r22[b] = u0 * a02 + u1 * a12 + u2 * a22
-            col = column[k]
-            kk = kind[k]
-            if kk == PRISMATIC:
-                ux, uy, uz = axis[k, 0], axis[k, 1], axis[k, 2]
-                for b in range(m):
-                    q = Q[start + b, col]
-                    p0[b] += (r00[b] * ux + r01[b] * uy + r02[b] * uz) * q
-                    p1[b] += (r10[b] * ux + r11[b] * uy + r12[b] * uz) * q
-                    p2[b] += (r20[b] * ux + r21[b] * uy + r22[b] * uz) * q
-                continue
-            for b in range(m):
-                S[b], C[b] = _sincos(Q[start + b, col])
-            for b in range(m):  # libm for huge angles (rare; keeps the loop above branch-free)
-                q = Q[start + b, col]
-                if abs(q) > _BIG:
-                    S[b], C[b] = math.sin(q), math.cos(q)
-            if kk == REV_Z:
-                for b in range(m):
-                    c, s = C[b], S[b]
-                    u0, u1 = r00[b], r01[b]
-                    r00[b], r01[b] = c * u0 + s * u1, c * u1 - s * u0
-                    u0, u1 = r10[b], r11[b]
-                    r10[b], r11[b] = c * u0 + s * u1, c * u1 - s * u0
-                    u0, u1 = r20[b], r21[b]
-                    r20[b], r21[b] = c * u0 + s * u1, c * u1 - s * u0
-            elif kk == REV_Y:
-                for b in range(m):
-                    c, s = C[b], S[b]
-                    u0, u2 = r00[b], r02[b]
-                    r00[b], r02[b] = c * u0 - s * u2, c * u2 + s * u0
-                    u0, u2 = r10[b], r12[b]
-                    r10[b], r12[b] = c * u0 - s * u2, c * u2 + s * u0
-                    u0, u2 = r20[b], r22[b]
-                    r20[b], r22[b] = c * u0 - s * u2, c * u2 + s * u0
-            elif kk == REV_X:
-                for b in range(m):
-                    c, s = C[b], S[b]
-                    u1, u2 = r01[b], r02[b]
-                    r01[b], r02[b] = c * u1 + s * u2, c * u2 - s * u1
-                    u1, u2 = r11[b], r12[b]
-                    r11[b], r12[b] = c * u1 + s * u2, c * u2 - s * u1
-                    u1, u2 = r21[b], r22[b]
-                    r21[b], r22[b] = c * u1 + s * u2, c * u2 - s * u1
-            else:
-                ux, uy, uz = axis[k, 0], axis[k, 1], axis[k, 2]
-                for b in range(m):
-                    c, s = C[b], S[b]
-                    t = 1.0 - c
-                    m00, m01, m02 = t * ux * ux + c, t * ux * uy - s * uz, t * ux * uz + s * uy
-                    m10, m11, m12 = t * ux * uy + s * uz, t * uy * uy + c, t * uy * uz - s * ux
-                    m20, m21, m22 = t * ux * uz - s * uy, t * uy * uz + s * ux, t * uz * uz + c
-                    u0, u1, u2 = r00[b], r01[b], r02[b]
-                    r00[b] = u0 * m00 + u1 * m10 + u2 * m20
-                    r01[b] = u0 * m01 + u1 * m11 + u2 * m21
-                    r02[b] = u0 * m02 + u1 * m12 + u2 * m22
-                    u0, u1, u2 = r10[b], r11[b], r12[b]
-                    r10[b] = u0 * m00 + u1 * m10 + u2 * m20
-                    r11[b] = u0 * m01 + u1 * m11 + u2 * m21
-                    r12[b] = u0 * m02 + u1 * m12 + u2 * m22
-                    u0, u1, u2 = r20[b], r21[b], r22[b]
-                    r20[b] = u0 * m00 + u1 * m10 + u2 * m20
-                    r21[b] = u0 * m01 + u1 * m11 + u2 * m21
-                    r22[b] = u0 * m02 + u1 * m12 + u2 * m22
+            _apply_joint(W, m, PR, Pp, kind, axis, column, k, Q, start)
         x, y, z = Fp[0], Fp[1], Fp[2]
         f00, f01, f02 = FR[0, 0], FR[0, 1], FR[0, 2]
         f10, f11, f12 = FR[1, 0], FR[1, 1], FR[1, 2]
@@ -221,12 +236,3 @@ def fk_chain(Q, PR, Pp, kind, axis, column, FR, Fp, lower, upper, out):
             o[3, 2] = 0.0
             o[3, 3] = 1.0
     return counts[:, 0].sum(), counts[:, 1].sum()
-
-
-@numba.njit(cache=True, nogil=True)
-def in_limits(q, lower, upper):
-    """Whether lower <= q <= upper everywhere (False for NaN): the per-call fast path."""
-    for i in range(q.shape[0]):
-        if not (lower[i] <= q[i] <= upper[i]):
-            return False
-    return True

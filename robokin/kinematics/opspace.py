@@ -26,13 +26,14 @@ import math
 
 import numpy as np
 
-from robokin.dh.transforms import rpy_from_R as rpy_of_R
 from robokin.errors import (  # noqa: F401 - re-exported for robokin.kinematics
     ChoiceError,
     ReferenceNotFound,
     RepresentationNotFound,
     SingularityError,
 )
+from robokin.spatial import R_from_rpy, R_from_zyz, zyz_from_R  # noqa: F401 (re-exported)
+from robokin.spatial import rpy_from_R as rpy_of_R
 
 REPRESENTATIONS: tuple[str, ...] = ("zyz", "rpy")
 
@@ -51,26 +52,6 @@ def check_representation(representation: str, source: str | None = None) -> str:
     return representation
 
 
-def zyz_from_R(R: np.ndarray) -> np.ndarray:
-    """ZYZ Euler angles (phi, theta, psi) [rad] with R = Rz(phi) Ry(theta) Rz(psi).
-
-    theta in [0, pi]. At theta = 0 or pi (sin theta < 1e-12) only phi + psi
-    (theta = 0) or psi - phi (theta = pi) is defined; phi = 0 is returned then.
-    """
-    R = np.asarray(R, dtype=float)
-    r13, r23, r33 = R[0, 2], R[1, 2], R[2, 2]
-    st = math.hypot(r13, r23)
-    theta = math.atan2(st, r33)
-    if st > 1e-12:
-        phi = math.atan2(r23, r13)
-        psi = math.atan2(R[2, 1], -R[2, 0])
-    elif r33 > 0:  # theta = 0: R = Rz(phi + psi)
-        phi, psi = 0.0, math.atan2(R[1, 0], R[0, 0])
-    else:  # theta = pi: R = Rz(phi) Ry(pi) Rz(psi) = Ry(pi) Rz(psi - phi)
-        phi, psi = 0.0, math.atan2(R[0, 1], R[1, 1])
-    return np.array([phi, theta, psi])
-
-
 def rpy_from_R(R: np.ndarray) -> np.ndarray:
     """URDF (roll, pitch, yaw) [rad] with R = Rz(yaw) Ry(pitch) Rx(roll).
 
@@ -84,16 +65,6 @@ def angles_from_R(R: np.ndarray, representation: str) -> np.ndarray:
     """Omega (3,) [rad] of a rotation matrix in ``zyz`` or ``rpy``."""
     check_representation(representation)
     return zyz_from_R(R) if representation == "zyz" else rpy_from_R(R)
-
-
-def R_from_zyz(phi: float, theta: float, psi: float) -> np.ndarray:
-    """(3, 3) rotation Rz(phi) Ry(theta) Rz(psi)."""
-    return _rz(phi) @ _ry(theta) @ _rz(psi)
-
-
-def R_from_rpy(roll: float, pitch: float, yaw: float) -> np.ndarray:
-    """(3, 3) rotation Rz(yaw) Ry(pitch) Rx(roll)."""
-    return _rz(yaw) @ _ry(pitch) @ _rx(roll)
 
 
 def R_from_angles(omega: np.ndarray, representation: str) -> np.ndarray:
@@ -147,18 +118,3 @@ def T_inverse(
             source=source,
         )
     return np.array([[cy / cp, sy / cp, 0.0], [-sy, cy, 0.0], [cy * sp / cp, sy * sp / cp, 1.0]])
-
-
-def _rx(a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
-
-
-def _ry(a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
-
-
-def _rz(a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])

@@ -1,38 +1,42 @@
-"""The :class:`Robot`: a Pinocchio model and data behind the contract's API.
+"""The :class:`Robot`: a Pinocchio model, a joint map and a q-map behind the contract's API.
 
 Joint vectors ``q`` are in SI units: [rad] for revolute joints, [m] for
 prismatic ones. For a robot built from a DH table, q lists the active joints
 in row order (row i's joint is the URDF joint ``joint_i``); for a foreign URDF,
 q lists its one-DoF joints in Pinocchio's (depth-first) order, one angle per
-continuous joint (Pinocchio stores those as cos/sin: :meth:`Robot.full_q`
-expands). :attr:`Robot.joint_names` says which joint each entry drives.
+continuous joint. :attr:`Robot.joint_names` says which joint each entry drives.
+
+Composition: the :class:`~robokin.kinematics.joints.JointMap` (names, ids,
+limits, q/v indices; the q checks) and the q-map
+(:class:`~robokin.kinematics.qmap.OpenChain` or
+:class:`~robokin.kinematics.loops.LoopClosure`: q -> Pinocchio's q, and
+Jacobians back) are chosen by :mod:`robokin.kinematics.factory`; batch FK
+runs the engines of :mod:`robokin.kinematics.engines` on the kinematic tree
+(:mod:`robokin.kinematics.tree`).
 
 Joint limits: a value outside ``[lower, upper]`` (by more than 1e-9) gives a
 :class:`JointLimitWarning` by default and a :class:`~robokin.errors.JointError`
-when ``strict=True`` (per robot, or per call). Wrong length, NaN or inf always
-raise JointError.
+when ``strict=True`` (per robot, or per call). Wrong length, NaN, inf or
+``|q| > MAX_ABS_Q`` (1e15) always raise JointError.
 
-Extension point for closed chains: a subclass overrides :meth:`full_q` (active
-q -> the full Pinocchio q, solving the passive joints), :meth:`reduce_jacobian`
-(full-model Jacobian -> columns of the active joints) and :meth:`fk_batch`, and
-sets ``self._identity_q = False``.
+``frame=None`` (the default everywhere) is :attr:`Robot.default_frame`:
+``tool0`` if the model has it, else its last body frame.
 """
 
 from __future__ import annotations
 
-import warnings
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
-from robokin.description.urdf import urdf_from_table
+from robokin import names
 from robokin.dh.table import DHTable
-from robokin.errors import DescriptionError, FrameNotFound, JointError, RobokinError
-from robokin.kinematics import batch as _batch
-from robokin.kinematics import opspace
+from robokin.errors import FrameNotFound, RobokinError
+from robokin.kinematics import engines, opspace
+from robokin.kinematics.joints import LIMIT_TOL, MAX_ABS_Q, JointLimitWarning  # noqa: F401
 from robokin.kinematics.opspace import ChoiceError, ReferenceNotFound
-from robokin.sources import is_urdf, table_from_source
+from robokin.kinematics.tree import Chain
 
 REFERENCES = {
     "world": pin.ReferenceFrame.WORLD,
@@ -40,40 +44,30 @@ REFERENCES = {
     "local_world_aligned": pin.ReferenceFrame.LOCAL_WORLD_ALIGNED,
 }
 
-_NDARRAY = np.ndarray
 _forward = pin.forwardKinematics
 _frame_placement = pin.updateFramePlacement
 _frame_jacobian = pin.computeFrameJacobian
-_F64 = np.dtype(np.float64)
-
-#: Fast-path calls of fk/jacobian after which a robot uses numba's limit test.
-COMPILED_CHECK_AFTER = 2000
-
-#: Slack [rad or m] allowed on joint limits before warning/raising.
-LIMIT_TOL = 1e-9
-
-
-class JointLimitWarning(UserWarning):
-    """A joint value lies outside its limits (raised as JointError when strict)."""
-
-
-def _robot_class(cls: type, table: DHTable | None = None, urdf: str | None = None) -> type:
-    """The class to build: a closed chain (table loops, URDF loop record) gets ClosedChainRobot."""
-    from robokin.kinematics.closed_chain import robot_class_for  # imports this module
-
-    return robot_class_for(cls, table=table, urdf=urdf)
+_LWA = REFERENCES["local_world_aligned"]
 
 
 class Robot:
-    """A kinematic model: Pinocchio model + data, and the DH table if known.
+    """A kinematic model: Pinocchio model + data, joint map, q-map, and the DH table if known.
+
+    Args:
+        urdf: The URDF text.
+        table: The DH table it was written from, if any.
+        source: Where it came from (catalog name or path), for error messages.
+        strict: Whether out-of-limit joint values raise (True) or warn (False).
 
     Attributes:
         model: The ``pinocchio.Model``.
         data: Its ``pinocchio.Data`` (scratch space, overwritten by every call).
-        table: The DH table it was built from, or None for a foreign URDF.
+        joints: The :class:`~robokin.kinematics.joints.JointMap`.
+        qmap: The q-map (``OpenChain`` or ``LoopClosure``).
+        table: The DH table, or None for a foreign URDF.
         urdf: The URDF text.
         name: The robot name.
-        source: Where it came from (catalog name or path), for error messages.
+        source: Where it came from, for error messages.
         strict: Whether out-of-limit joint values raise (True) or warn (False).
         joint_names: The joint driven by each entry of q.
         default_frame: ``tool0`` if the model has it, else its last body frame.
@@ -87,159 +81,68 @@ class Robot:
         source: str | None = None,
         strict: bool = False,
     ):
+        from robokin.kinematics import factory
+
+        self.model, self.joints, self.qmap, self.table = factory.assemble(urdf, table, source)
         self.urdf = urdf
-        self.table = table
         self.source = source
         self.strict = strict
-        try:
-            self.model = pin.buildModelFromXML(urdf)
-        except Exception as err:  # Pinocchio raises RuntimeError/ValueError on bad URDF
-            raise DescriptionError(f"Pinocchio cannot read the URDF: {err}", source=source) from err
         self.data = self.model.createData()
         self.name = table.name if table is not None else self.model.name
-        self._setup_joints()
-        self._setup_frames()
-        self._in_limits = None  # None: count calls; False: Python test; else compiled
-        self._fast_calls = 0
-        self._chains: dict[int, _batch.Chain] = {}
-
-    def _count_fast_call(self) -> None:
-        """After COMPILED_CHECK_AFTER fast-path calls, switch to the compiled check.
-
-        The per-call limit test in Python costs about as much as Pinocchio's FK;
-        numba's is a fraction of it, but importing numba takes ~0.5 s, so only
-        robots that are called many times switch (numba is the ``fast`` extra:
-        without it the Python test stays).
-        """
-        self._fast_calls += 1
-        if self._fast_calls < COMPILED_CHECK_AFTER:
-            return
-        self._in_limits = False
-        if _batch.numba_available():
-            from robokin.kinematics._numba_kernels import in_limits
-
-            self._lo_arr, self._hi_arr = np.array(self._lol), np.array(self._hil)
-            self._in_limits = in_limits
+        self.joint_names: list[str] = list(self.joints.names)
+        self._fids: dict[str, int] = {}
+        for i, f in enumerate(self.model.frames):
+            if i > 0 and f.name not in self._fids:
+                self._fids[f.name] = i
+        if names.TOOL in self._fids:
+            self.default_frame = names.TOOL
+        else:
+            bodies = [f.name for f in self.model.frames if f.type == pin.FrameType.BODY]
+            self.default_frame = bodies[-1] if bodies else self.model.frames[-1].name
+        # the per-call fast path: frame name (or None) -> id, the one q test, no q-map work
+        self._fid_of = {**self._fids, None: self._fids.get(self.default_frame, 0)}
+        self._inside = self.joints.inside
+        self._plain = self.qmap.identity
 
     # ------------------------------------------------------------------ building
 
     @classmethod
     def from_table(cls, table: DHTable, strict: bool = False) -> Robot:
         """Build from a DH table (via its xacro model and URDF)."""
-        cls = _closed_chain_class(cls, table=table)  # issue 4: tables with loops
-        klass = _robot_class(cls, table=table)
-        return klass(
-            urdf_from_table(table), table=table, source=table.source or table.name, strict=strict
-        )
+        from robokin.kinematics import factory
+
+        return factory.from_table(table, strict=strict)
 
     @classmethod
     def from_urdf(cls, path: str | Path, strict: bool = False) -> Robot:
         """Build from any URDF file (also ones robokin did not write)."""
-        path = Path(path)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except FileNotFoundError as err:
-            raise DescriptionError("no such file", source=str(path)) from err
-        except (OSError, UnicodeDecodeError) as err:
-            raise DescriptionError(f"cannot read the file: {err}", source=str(path)) from err
-        cls = _closed_chain_class(cls, urdf=text)  # issue 4: URDFs with <robokin_loop>
-        return _robot_class(cls, urdf=text)(text, source=str(path), strict=strict)
+        from robokin.kinematics import factory
+
+        return factory.from_urdf(path, strict=strict)
 
     @classmethod
     def load(cls, source, strict: bool = False) -> Robot:
-        """Build from a catalog name, a table file, a URDF file or a DHTable.
+        """Build from a catalog name, a table file, a URDF file or a DHTable."""
+        from robokin.kinematics import factory
 
-        ``robot.source`` (used in error messages) is then SOURCE as given.
-        """
-        if isinstance(source, DHTable):
-            return cls.from_table(source, strict=strict)
-        if is_urdf(source):
-            return cls.from_urdf(source, strict=strict)
-        robot = cls.from_table(table_from_source(source), strict=strict)
-        robot.source = str(source)
-        return robot
-
-    def _setup_joints(self) -> None:
-        """Map the entries of q to Pinocchio joints (idx_q, idx_v)."""
-        m = self.model
-        if self.table is not None:
-            names = [f"joint_{i}" for i in self.table.active_rows]
-            jids = []
-            for name in names:
-                if not m.existJointName(name):
-                    raise DescriptionError(f"the URDF has no joint {name!r}", source=self.source)
-                jids.append(m.getJointId(name))
-            lower, upper = self.table.lower_limits(), self.table.upper_limits()
-        else:
-            jids, lower, upper = [], [], []
-            for j in range(1, m.njoints):
-                nq, nv = m.nqs[j], m.nvs[j]
-                if nv == 0:  # mimic joints: driven by another joint
-                    continue
-                if nv != 1 or nq not in (1, 2):
-                    raise DescriptionError(
-                        f"joint {m.names[j]!r} ({m.joints[j].shortname()}) has {nv} DoF; "
-                        "only revolute, continuous and prismatic joints are supported",
-                        source=self.source,
-                    )
-                jids.append(j)
-                if nq == 1:
-                    lower.append(m.lowerPositionLimit[m.idx_qs[j]])
-                    upper.append(m.upperPositionLimit[m.idx_qs[j]])
-                else:  # continuous: one angle, no limits
-                    lower.append(-np.inf)
-                    upper.append(np.inf)
-            names = [m.names[j] for j in jids]
-        self.joint_names: list[str] = names
-        self._jids = jids
-        self._lower = np.asarray(lower, dtype=float)
-        self._upper = np.asarray(upper, dtype=float)
-        self._lol = (self._lower - LIMIT_TOL).tolist()
-        self._hil = (self._upper + LIMIT_TOL).tolist()
-        self._n = len(jids)
-        self._shape = (self._n,)
-        self._iq_scalar = np.array([m.idx_qs[j] for j in jids if m.nqs[j] == 1], dtype=int)
-        self._col_scalar = np.array([k for k, j in enumerate(jids) if m.nqs[j] == 1], dtype=int)
-        self._iq_circle = np.array([m.idx_qs[j] for j in jids if m.nqs[j] == 2], dtype=int)
-        self._col_circle = np.array([k for k, j in enumerate(jids) if m.nqs[j] == 2], dtype=int)
-        self._iv = np.array([m.idx_vs[j] for j in jids], dtype=int)
-        self._q_neutral = pin.neutral(m)
-        # q is Pinocchio's q as is: same order, no cos/sin joints, nothing else
-        self._identity_q = (
-            m.nq == self._n
-            and len(self._iq_circle) == 0
-            and np.array_equal(self._iq_scalar, np.arange(self._n))
-        )
-        self._identity_v = m.nv == self._n and np.array_equal(self._iv, np.arange(self._n))
-        self._column_of_joint = {j: k for k, j in enumerate(jids)}
-
-    def _setup_frames(self) -> None:
-        self._fids: dict[str, int] = {}
-        for i, f in enumerate(self.model.frames):
-            if i > 0 and f.name not in self._fids:
-                self._fids[f.name] = i
-        if "tool0" in self._fids:
-            self.default_frame = "tool0"
-        else:
-            bodies = [f.name for f in self.model.frames if f.type == pin.FrameType.BODY]
-            self.default_frame = bodies[-1] if bodies else self.model.frames[-1].name
+        return factory.load(source, strict=strict)
 
     # ------------------------------------------------------------------ joints and frames
 
     @property
     def nq(self) -> int:
         """Number of joint values in q (active joints)."""
-        return self._n
+        return self.joints.n
 
     @property
     def lower(self) -> np.ndarray:
         """Lower joint limits (nq,) [rad or m] (-inf for a continuous joint)."""
-        return self._lower.copy()
+        return self.joints.lower.copy()
 
     @property
     def upper(self) -> np.ndarray:
         """Upper joint limits (nq,) [rad or m] (+inf for a continuous joint)."""
-        return self._upper.copy()
+        return self.joints.upper.copy()
 
     @property
     def frame_names(self) -> list[str]:
@@ -247,7 +150,7 @@ class Robot:
         return list(self._fids)
 
     def frame_id(self, frame: str | None = None) -> int:
-        """Pinocchio id of a frame; raises FrameNotFound listing the valid ones."""
+        """Pinocchio id of a frame (None: the default); FrameNotFound lists the valid ones."""
         fid = self._fids.get(self.default_frame if frame is None else frame)
         if fid is None:
             raise FrameNotFound(
@@ -264,137 +167,110 @@ class Robot:
                 otherwise a JointLimitWarning is issued.
 
         Raises:
-            JointError: Wrong length, NaN/inf, or (strict) a value out of limits.
+            JointError: Wrong length, NaN/inf, |q| > MAX_ABS_Q, or (strict) a
+                value out of limits (its ``joints`` and ``values`` name them).
 
         """
-        try:
-            q = np.array(q, dtype=float).reshape(-1)
-        except (TypeError, ValueError) as err:
-            raise JointError(f"joint values must be numbers: {err}", source=self.source) from err
-        if q.shape != self._shape:
-            raise JointError(
-                f"expected {self._n} joint values ({', '.join(self.joint_names)}), got {q.size}",
-                source=self.source,
-            )
-        if not np.all(np.isfinite(q)):
-            bad = [self.joint_names[k] for k in np.flatnonzero(~np.isfinite(q))]
-            raise JointError(
-                f"joint values must be finite; not finite: {', '.join(bad)}", source=self.source
-            )
-        outside = np.flatnonzero((q < self._lower - LIMIT_TOL) | (q > self._upper + LIMIT_TOL))
-        if outside.size:
-            parts = [
-                f"{self.joint_names[k]} = {q[k]:.6g} not in [{self._lower[k]:.6g}, "
-                f"{self._upper[k]:.6g}]"
-                for k in outside
-            ]
-            self._limit_violation("; ".join(parts), strict)
-        return q
+        return self.joints.check(q, self.strict if strict is None else strict)
 
-    def _limit_violation(self, what: str, strict: bool | None) -> None:
-        if self.strict if strict is None else strict:
-            raise JointError(f"outside the joint limits: {what}", source=self.source)
-        warnings.warn(
-            f"{self.source}: outside the joint limits: {what}", JointLimitWarning, stacklevel=4
-        )
+    def check_Q(self, Q, strict: bool | None = None) -> np.ndarray:
+        """Validate many configurations Q (N, nq); returns a C-contiguous float array.
 
-    def _q(self, q) -> np.ndarray:
-        """Fast path of check_q: a float64 (nq,) array inside the limits passes as is.
+        Raises:
+            JointError: Not (N, nq), NaN/inf, |q| > MAX_ABS_Q, or (strict)
+                values out of limits (otherwise one JointLimitWarning for all rows).
 
-        Kept to a few cheap calls (the per-call overhead of ``fk`` matters): one
-        chained comparison per joint (False for NaN too); anything else, or any
-        doubt, goes through :meth:`check_q`. ``fk`` inlines the same test.
         """
-        if q.__class__ is _NDARRAY and q.dtype is _F64 and q.shape == self._shape:
-            for v, a, b in zip(q.tolist(), self._lol, self._hil):  # noqa: B905 (same length)
-                if not a <= v <= b:
-                    return self.check_q(q)
-            return q
-        return self.check_q(q)
+        return self.joints.check_batch(Q, self.strict if strict is None else strict)
 
-    def full_q(self, q: np.ndarray) -> np.ndarray:
-        """Expand a (checked) active q (nq,) into Pinocchio's configuration (model.nq,).
+    def full_q(self, q: np.ndarray, start: np.ndarray | None = None) -> np.ndarray:
+        """Expand a (checked) q (nq,) into Pinocchio's configuration (model.nq,).
 
-        Continuous joints become (cos, sin); a closed-chain subclass also solves
-        the passive joints here.
+        Continuous joints become (cos, sin); a closed chain solves its passive
+        joints, continuing from ``start`` (a closed full configuration, e.g. the
+        previous solution of a path; default: the reference configuration).
         """
-        if self._identity_q:
-            return q
-        full = self._q_neutral.copy()
-        full[self._iq_scalar] = q[self._col_scalar]
-        if len(self._iq_circle):
-            angles = q[self._col_circle]
-            full[self._iq_circle] = np.cos(angles)
-            full[self._iq_circle + 1] = np.sin(angles)
-        return full
+        if start is None:
+            return self.qmap.expand(q)
+        return self.qmap.expand(q, start=start)
 
     def reduce_jacobian(self, J_full: np.ndarray, q_full: np.ndarray) -> np.ndarray:
         """Columns of a full-model Jacobian (6, model.nv) for the entries of q."""
-        return J_full[:, self._iv]
+        return self.qmap.reduce(J_full, q_full)
+
+    # ------------------------------------------------------------------ closed chains
+
+    @property
+    def is_closed_chain(self) -> bool:
+        """Whether q drives a closed chain (a loop-closure q-map)."""
+        return self.qmap.closed
+
+    @property
+    def closure(self):
+        """The :class:`~robokin.kinematics.loops.LoopClosure` q-map, or None for an open chain."""
+        return self.qmap if self.qmap.closed else None
+
+    @property
+    def active_joints(self) -> list[str]:
+        """Names of the active joints, in the order of q."""
+        return list(self.joint_names)
+
+    @property
+    def passive_joints(self) -> list[str]:
+        """Names of the passive joints of a closed chain (empty for an open chain)."""
+        return list(self.qmap.passive_names) if self.qmap.closed else []
+
+    def _closed(self):
+        if not self.qmap.closed:
+            raise RobokinError("not a closed chain (no loop closures)", source=self.source)
+        return self.qmap
+
+    def q_passive(self, q, start: np.ndarray | None = None) -> np.ndarray:
+        """Passive joint values [rad or m] (offsets from the table's theta/d, as in the URDF)."""
+        closure = self._closed()
+        return self.full_q(self.check_q(q), start=start)[closure.passive_idx]
+
+    def closure_error(self, q_full) -> np.ndarray:
+        """Loop closure error (3 L,) [m] at a full Pinocchio configuration."""
+        return self._closed().residual(np.asarray(q_full, dtype=float))
 
     # ------------------------------------------------------------------ kinematics
 
-    def fk(self, q, frame: str | None = "tool0", strict: bool | None = None) -> np.ndarray:
+    def fk(self, q, frame: str | None = None, strict: bool | None = None) -> np.ndarray:
         """(4, 4) pose of ``frame`` in the world (``base_link``) at ``q``.
 
         Args:
             q: Joint values (nq,), SI.
-            frame: Frame name (default ``tool0``; None: :attr:`default_frame`).
+            frame: Frame name (None: :attr:`default_frame`).
             strict: Out-of-limit values raise instead of warning.
 
         """
-        fid = self._fids.get(frame)
-        if fid is None:
-            fid = self.frame_id(frame)
-        q = self._model_q(q, strict)
-        model, data = self.model, self.data
-        _forward(model, data, q)
-        return _frame_placement(model, data, fid).homogeneous
-
-    def _model_q(self, q, strict: bool | None) -> np.ndarray:
-        """Check q (fast path for a float64 vector of the right shape) and expand it.
-
-        The hot path of :meth:`fk` and :meth:`jacobian`: a plain range test of
-        every value (which also catches NaN), compiled after a warm-up, and the
-        full validation of :meth:`check_q` only when that test fails.
-        """
-        if (
-            strict is None
-            and q.__class__ is _NDARRAY
-            and q.dtype is _F64
-            and q.shape == self._shape
-        ):
-            ok = self._in_limits
-            if ok:
-                if not ok(q, self._lo_arr, self._hi_arr):
-                    q = self.check_q(q)
-            else:
-                for v, a, b in zip(q.tolist(), self._lol, self._hil):  # noqa: B905
-                    if not a <= v <= b:
-                        q = self.check_q(q)
-                        break
-                if ok is None:
-                    self._count_fast_call()
-        else:
-            q = self.check_q(q, strict)
-        return q if self._identity_q else self.full_q(q)
+        try:  # fast path: a float vector inside the limits, a known frame, an identity q-map
+            if self._plain and strict is None and self._inside(q):
+                fid = self._fid_of[frame]
+                model, data = self.model, self.data
+                _forward(model, data, q)
+                return _frame_placement(model, data, fid).homogeneous
+        except Exception:  # noqa: BLE001 - anything unusual is the full path's to report
+            pass
+        return self._pose(self.check_q(q, strict), self.frame_id(frame))
 
     def _pose(self, q: np.ndarray, fid: int) -> np.ndarray:
         """(4, 4) pose of frame ``fid`` at an already checked q."""
-        pin.forwardKinematics(self.model, self.data, self.full_q(q))
-        return pin.updateFramePlacement(self.model, self.data, fid).homogeneous
+        _forward(self.model, self.data, self.qmap.expand(q))
+        return _frame_placement(self.model, self.data, fid).homogeneous
 
     def _jacobian(self, q: np.ndarray, fid: int, ref) -> np.ndarray:
         """(6, nq) Jacobian of frame ``fid`` at an already checked q."""
-        q = self.full_q(q)
-        J = pin.computeFrameJacobian(self.model, self.data, q, fid, ref)
-        if J.ndim == 1 or J.shape[1] != self.model.nv:
-            J = J.reshape(6, self.model.nv)
-        return J if self._identity_v else self.reduce_jacobian(J, q)
+        full = self.qmap.expand(q)
+        J = _frame_jacobian(self.model, self.data, full, fid, ref)
+        if J.ndim == 1:  # Pinocchio returns (6,) when nv == 1
+            J = J.reshape(6, 1)
+        return self.qmap.reduce(J, full)
 
     def frames(self, q, names=None, strict: bool | None = None) -> dict[str, np.ndarray]:
         """Poses (4, 4) in the world of every frame (or of ``names``) at ``q``."""
-        q = self.full_q(self.check_q(q, strict))
+        q = self.qmap.expand(self.check_q(q, strict))
         fids = self._fids if names is None else {n: self.frame_id(n) for n in names}
         pin.framesForwardKinematics(self.model, self.data, q)
         return {name: self.data.oMf[fid].homogeneous for name, fid in fids.items()}
@@ -402,7 +278,7 @@ class Robot:
     def jacobian(
         self,
         q,
-        frame: str | None = "tool0",
+        frame: str | None = None,
         reference: str = "local_world_aligned",
         strict: bool | None = None,
     ) -> np.ndarray:
@@ -410,7 +286,7 @@ class Robot:
 
         Args:
             q: Joint values (nq,), SI.
-            frame: Frame name.
+            frame: Frame name (None: :attr:`default_frame`).
             reference: ``local_world_aligned`` (v = d/dt of the frame origin,
                 omega, both in world axes), ``local`` (both in the frame's
                 axes) or ``world`` (spatial velocity: v of the point at the
@@ -421,30 +297,29 @@ class Robot:
             ReferenceNotFound: Unknown reference (a RobokinError).
 
         """
+        try:  # fast path, as fk's
+            if self._plain and strict is None and self._inside(q):
+                J = _frame_jacobian(
+                    self.model, self.data, q, self._fid_of[frame], REFERENCES[reference]
+                )
+                return J if J.ndim == 2 else J.reshape(6, 1)
+        except Exception:  # noqa: BLE001 - anything unusual is the full path's to report
+            pass
         ref = REFERENCES.get(reference)
         if ref is None:
             raise ReferenceNotFound(
                 f"unknown reference {reference!r}; valid: {', '.join(REFERENCES)}",
                 source=self.source,
             )
-        fid = self._fids.get(frame)
-        if fid is None:
-            fid = self.frame_id(frame)
-        q = self._model_q(q, strict)
-        model, data = self.model, self.data
-        J = _frame_jacobian(model, data, q, fid, ref)
-        if J.ndim == 1:  # Pinocchio returns (6,) when nv == 1
-            J = J.reshape(6, 1)
-        if not self._identity_v:
-            J = self.reduce_jacobian(J, q)
-        return J
+        fid = self.frame_id(frame)
+        return self._jacobian(self.check_q(q, strict), fid, ref)
 
     # ------------------------------------------------------------------ operational space
 
     def operational(
         self,
         q,
-        frame: str | None = "tool0",
+        frame: str | None = None,
         representation: str = "zyz",
         strict: bool | None = None,
     ) -> np.ndarray:
@@ -464,7 +339,7 @@ class Robot:
     def analytic_jacobian(
         self,
         q,
-        frame: str | None = "tool0",
+        frame: str | None = None,
         representation: str = "zyz",
         order: str = "p_omega",
         tol: float = opspace.SINGULAR_TOL,
@@ -474,7 +349,7 @@ class Robot:
 
         Args:
             q: Joint values (nq,), SI.
-            frame: Frame name.
+            frame: Frame name (None: :attr:`default_frame`).
             representation: ``zyz`` or ``rpy``.
             order: ``p_omega`` (rows [p; Omega], the CLI's ``--analytic``) or
                 ``omega_p`` (rows [Omega; p], d x / d q for the notes' x).
@@ -496,113 +371,97 @@ class Robot:
         T = self._pose(q, fid)
         omega = opspace.angles_from_R(T[:3, :3], representation)
         Tinv = opspace.T_inverse(omega, representation, tol, source=self.source)
-        J = self._jacobian(q, fid, REFERENCES["local_world_aligned"])
+        J = self._jacobian(q, fid, _LWA)
         JA = np.vstack([J[:3], Tinv @ J[3:]])
         return JA if order == "p_omega" else np.vstack([JA[3:], JA[:3]])
 
     # ------------------------------------------------------------------ batch
 
-    def chain(self, frame: str | None = "tool0") -> _batch.Chain:
-        """The world-to-frame product of ``frame`` as flat arrays (cached)."""
-        fid = self.frame_id(frame)
-        if fid not in self._chains:
-            try:
-                self._chains[fid] = _batch.chain_from_model(self.model, fid, self._column_of_joint)
-            except (KeyError, ValueError) as err:
-                raise RobokinError(
-                    f"batch FK cannot follow the chain of {frame!r}: {err}", source=self.source
-                ) from err
-        return self._chains[fid]
+    def chain(self, frame: str | None = None) -> Chain:
+        """The world-to-frame product of ``frame`` as flat arrays (cached).
 
-    def _as_Q(self, Q) -> np.ndarray:
-        """Q as a C-contiguous float (N, nq) array (shape checked, values not)."""
-        try:
-            Q = np.ascontiguousarray(Q, dtype=np.float64)
-        except (TypeError, ValueError) as err:
-            raise JointError(f"joint values must be numbers: {err}", source=self.source) from err
-        if Q.ndim != 2 or Q.shape[1] != self._n:
-            raise JointError(
-                f"expected an (N, {self._n}) array of configurations, got shape {Q.shape}",
-                source=self.source,
-            )
-        return Q
-
-    def _report_Q(self, Q: np.ndarray, nonfinite: int, outside: int, strict: bool | None):
-        if nonfinite:
-            row = int(np.flatnonzero(~np.isfinite(Q).all(axis=1))[0])
-            raise JointError(
-                f"{nonfinite} configuration(s) with NaN/inf, first at row {row}",
-                source=self.source,
-            )
-        if outside:
-            self._limit_violation(f"{outside} of {len(Q)} configurations", strict)
-
-    def check_Q(self, Q, strict: bool | None = None) -> np.ndarray:
-        """Validate many configurations Q (N, nq); returns a C-contiguous float array.
+        Its ``column`` indexes q for an open chain, Pinocchio's full q for a
+        closed chain (the output of ``qmap.tree_batch``). See
+        :class:`~robokin.kinematics.tree.Chain`.
 
         Raises:
-            JointError: Not (N, nq), NaN/inf, or (strict) values out of limits
-                (otherwise one JointLimitWarning for all rows).
+            RobokinError: A joint on the path is not a one-DoF revolute or
+                prismatic joint driven by q.
 
         """
-        Q = self._as_Q(Q)
-        bad = _batch.count_bad(Q, self._lower - LIMIT_TOL, self._upper + LIMIT_TOL)
-        self._report_Q(Q, *bad, strict)
-        return Q
+        fid = self.frame_id(frame)
+        try:
+            return self.qmap.tree.chain(fid)
+        except RobokinError as err:
+            raise RobokinError(err.what, source=self.source) from err
 
     def fk_batch(
         self,
         Q,
-        frame: str | None = "tool0",
+        frame: str | None = None,
         engine: str = "auto",
         strict: bool | None = None,
-        chunk: int = _batch.CHUNK,
+        chunk: int = engines.CHUNK,
+        continuous: bool = False,
     ) -> np.ndarray:
         """Poses (N, 4, 4) of ``frame`` for configurations Q (N, nq).
 
         Args:
             Q: Configurations, one per row, SI.
-            frame: Frame name.
+            frame: Frame name (None: :attr:`default_frame`).
             engine: ``auto`` (numba if installed and N >= 2048, else numpy), ``numba``,
                 ``numpy`` or ``pinocchio`` (a Python loop; the reference).
             strict: Out-of-limit rows raise instead of one warning.
             chunk: Rows per chunk of the numpy engine (bounds its temporaries).
+            continuous: Closed chains: treat Q as a path, each row continuing
+                from the previous row's assembly (rows solved one by one and
+                posed by Pinocchio); otherwise every row is solved from the
+                reference configuration, as :meth:`fk` does.
 
         Raises:
             JointError: Q is not (N, nq), or has NaN/inf (or strict limits).
+            EngineNotFound: Unknown engine (a ChoiceError listing the valid ones).
             OptionalDependencyError: ``engine="numba"`` without numba.
+            ConvergenceError: A closed chain cannot close for some row.
 
         """
-        if engine not in _batch.ENGINES:
-            raise ChoiceError(
-                f"unknown engine {engine!r}; valid: {', '.join(_batch.ENGINES)}", source=self.source
-            )
+        rows = np.shape(Q)[0] if np.ndim(Q) else 0
+        run = engines.engine_named(engine, rows, source=self.source)
         fid = self.frame_id(frame)
-        if engine == "auto":
-            big = np.shape(Q)[0] >= _batch.AUTO_NUMBA_MIN if np.ndim(Q) else False
-            engine = "numba" if big and _batch.numba_available() else "numpy"
-        if engine == "numba":  # checks the input in the same compiled pass
-            Q = self._as_Q(Q)
-            chain = self.chain(frame)
-            out = np.empty((len(Q), 4, 4))
-            bad = _batch.fk_numba(Q, chain, out, self._lower - LIMIT_TOL, self._upper + LIMIT_TOL)
-            self._report_Q(Q, *bad, strict)
-            return out
-        Q = self.check_Q(Q, strict)
+        Q = self.joints.as_batch(Q)
+        strict = self.strict if strict is None else strict
+        if continuous and self.qmap.closed:
+            run = engines.fk_pinocchio
+        joints = self.joints
+
+        def poses(Qc: np.ndarray, out: np.ndarray) -> None:
+            previous = None
+            for k, q in enumerate(Qc):
+                full = self.full_q(q, start=previous)
+                previous = full if continuous and self.qmap.closed else None
+                _forward(self.model, self.data, full)
+                out[k] = _frame_placement(self.model, self.data, fid).homogeneous
+
+        job = engines.BatchJob(
+            chain=lambda: self.chain(frame),
+            lower=joints.fast_lower,
+            upper=joints.fast_upper,
+            check=lambda Qc: joints.report_batch(Qc, *joints.count_bad(Qc), strict),
+            report=lambda Qc, nonfinite, outside: joints.report_batch(
+                Qc, nonfinite, outside, strict
+            ),
+            tree_batch=self.qmap.tree_batch,
+            fused=self.qmap.tree_is_q,
+            poses=poses,
+            chunk=chunk,
+        )
         out = np.empty((len(Q), 4, 4))
-        if engine == "pinocchio":
-            for k, q in enumerate(Q):
-                pin.forwardKinematics(self.model, self.data, self.full_q(q))
-                out[k] = pin.updateFramePlacement(self.model, self.data, fid).homogeneous
-            return out
-        return _batch.fk_numpy(Q, self.chain(frame), out, chunk=max(1, int(chunk)))
+        run(job, Q, out)
+        return out
 
     def __repr__(self) -> str:
-        return f"Robot({self.name!r}, nq={self.nq}, source={self.source!r})"
+        kind = f", passive={self.passive_joints}" if self.qmap.closed else ""
+        return f"Robot({self.name!r}, nq={self.nq}{kind}, source={self.source!r})"
 
 
-def _closed_chain_class(cls: type, table: DHTable | None = None, urdf: str | None = None) -> type:
-    """``ClosedChainRobot`` for a closed chain (table loops, URDF loop record), else ``cls``."""
-    from robokin.kinematics.closed_chain import robot_class_for
-
-    return robot_class_for(cls, table=table, urdf=urdf)
+__all__ = ["REFERENCES", "JointLimitWarning", "Robot"]

@@ -17,17 +17,13 @@ import errno
 import socket
 import threading
 
-from robokin.errors import RobokinError
+from robokin.errors import PortInUse, RobokinError  # noqa: F401 (re-exported)
 from robokin.viewer.scene import Scene
 from robokin.viewer.window import page_from_messages
 
 HOST = "127.0.0.1"
 DEFAULT_PORT = 7000
 PORT_ATTEMPTS = 100
-
-
-class PortInUse(RobokinError):
-    """The port asked for with ``--port`` is taken."""
 
 
 def _bind(port: int) -> socket.socket:

@@ -17,7 +17,7 @@ from robokin import catalog
 from robokin.description import urdf_from_table
 from robokin.dh import table_from_dict
 from robokin.errors import ConvergenceError, SingularityError
-from robokin.kinematics.closed_chain import ClosedChainRobot
+from robokin.kinematics import LoopClosure
 
 ROOT = Path(__file__).resolve().parents[2]
 FOURBAR = ROOT / "tests" / "data" / "fourbar.yaml"
@@ -98,7 +98,7 @@ def check_parallelogram(robot, Q):
 
 def test_catalog_parallelogram_matches_eq69(rng):
     robot = robokin.load("parallelogram")
-    assert isinstance(robot, ClosedChainRobot)
+    assert robot.is_closed_chain and isinstance(robot.qmap, LoopClosure)
     assert robot.nq == 2 and robot.joint_names == ["joint_1", "joint_4"]
     assert robot.passive_joints == ["joint_2", "joint_3"]
     Q = rng.uniform(robot.lower, robot.upper, (25, 2))
@@ -327,7 +327,7 @@ def test_urdf_round_trip_is_the_same_closed_chain(tmp_path, rng):
         path = tmp_path / f"{robot.name}.urdf"
         path.write_text(urdf_from_table(robot.table))
         back = robokin.load(path)
-        assert isinstance(back, ClosedChainRobot) and back.table is None
+        assert back.is_closed_chain and back.table is None
         assert back.nq == robot.nq and back.joint_names == robot.joint_names
         assert back.passive_joints == robot.passive_joints
         np.testing.assert_allclose(back.lower, robot.lower)

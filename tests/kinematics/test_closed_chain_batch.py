@@ -12,7 +12,7 @@ from test_closed_chain import fourbar_analytic
 import robokin
 from robokin.dh import table_from_dict
 from robokin.errors import ConvergenceError
-from robokin.kinematics.closed_chain_batch import BatchSolver, pinv_solve
+from robokin.kinematics.loops import pinv_solve
 
 ROOT = Path(__file__).resolve().parents[2]
 FOURBAR = ROOT / "tests" / "data" / "fourbar.yaml"
@@ -69,9 +69,8 @@ def test_batch_equals_per_row_fk(source):
     batch = robot.fk_batch(Q)
     assert batch.shape == (len(Q), 4, 4)
     assert np.max(np.abs(batch - per_row(robot, Q))) <= 1e-12
-    # every row solved by the vectorised path (no per-row fallback), loop closed
-    full, done = BatchSolver(robot.closure).solve(Q)
-    assert done.all()
+    # the stacked solver closes every row, as the single-row one (N = 1) does
+    full = robot.qmap.expand_batch(Q)
     for k in range(0, len(Q), 37):
         assert np.linalg.norm(robot.closure_error(full[k])) < 1e-12
         np.testing.assert_allclose(full[k], robot.full_q(Q[k]), rtol=0, atol=1e-12)
@@ -122,8 +121,6 @@ def test_impossible_loop_raises_as_per_row():
     fold = np.array([[-math.pi / 3]])
     assert np.max(np.abs(robot.fk_batch(fold) - per_row(robot, fold))) <= 1e-9
     bad = np.array([[1.4 - math.pi / 3], [math.pi - math.pi / 3]])
-    _, done = BatchSolver(robot.closure).solve(bad)
-    assert not done.any()  # left to the per-row solver
     with pytest.raises(ConvergenceError) as per_row_error:
         robot.fk(bad[0])
     with pytest.raises(ConvergenceError) as batch_error:

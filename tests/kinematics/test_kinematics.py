@@ -24,8 +24,13 @@ from robokin.errors import (
     RobokinError,
     SingularityError,
 )
-from robokin.kinematics import JointLimitWarning, ReferenceNotFound, RepresentationNotFound, Robot
-from robokin.kinematics import batch as batch_module
+from robokin.kinematics import (
+    JointLimitWarning,
+    ReferenceNotFound,
+    RepresentationNotFound,
+    Robot,
+    engines,
+)
 
 OPEN_ARMS = [n for n in catalog.names() if not catalog.load_table(n).is_closed_chain]
 
@@ -442,7 +447,7 @@ def test_fk_batch_auto_engine_large_batch(robots):
 
 def test_fk_batch_without_numba(monkeypatch, robots):
     robot = robots("anthropomorphic_6r")
-    monkeypatch.setattr(batch_module, "_NUMBA", {"ok": False})
+    monkeypatch.setattr(engines, "numba_available", lambda: False)
     Q = np.random.default_rng(1).uniform(-3, 3, (50, 6))
     np.testing.assert_allclose(robot.fk_batch(Q), robot.fk_batch(Q, engine="pinocchio"), atol=1e-12)
     with pytest.raises(OptionalDependencyError, match="robokin\\[fast\\]"):
@@ -487,14 +492,10 @@ def test_joint_vector_errors(robots):
         robot.fk(np.r_[robot.lower[:1], good[1:]])  # exactly on a limit is inside
 
 
-def test_compiled_fast_path_still_checks(monkeypatch):
-    import robokin.kinematics.robot as robot_module
-
-    monkeypatch.setattr(robot_module, "COMPILED_CHECK_AFTER", 3)
+def test_fast_path_still_checks():
     robot = Robot.load("stanford")
     good = np.array([0.1, 0.2, 0.5, 0.3, 0.4, 0.5])
     ref = [robot.fk(good + 0.01 * k) for k in range(5)]
-    assert robot._in_limits not in (None, False)  # switched to the compiled test
     np.testing.assert_allclose(ref[4], reference_fk(robot.table, good + 0.04)["tool0"], atol=1e-12)
     for call in (robot.fk, robot.jacobian):
         with pytest.raises(JointError):
