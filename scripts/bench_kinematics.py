@@ -4,7 +4,8 @@
 
 In one run, on one 6-joint arm:
 - per call: Robot.fk vs pin.forwardKinematics + updateFramePlacement + .homogeneous,
-  Robot.jacobian vs pin.computeFrameJacobian (same q, same frame);
+  Robot.jacobian vs pin.computeFrameJacobian (same q, same frame), on a freshly
+  loaded robot (no warm-up: the first --first calls are timed on their own too);
 - batch: Robot.fk_batch on N configurations (full 4x4 poses) vs a Python loop over
   Pinocchio FK. The loop runs on a subset (--loop-n) and is extrapolated per
   configuration; the output says so.
@@ -22,8 +23,7 @@ import pinocchio as pin
 from _timing import best
 
 import robokin
-import robokin.kinematics.robot as robot_module
-from robokin.kinematics import batch
+from robokin.kinematics import engines
 
 
 def main() -> None:
@@ -32,6 +32,7 @@ def main() -> None:
     parser.add_argument("--n", type=int, default=1_000_000, help="configurations for fk_batch")
     parser.add_argument("--loop-n", type=int, default=50_000, help="configurations, Python loop")
     parser.add_argument("--calls", type=int, default=50_000, help="per-call repetitions")
+    parser.add_argument("--first", type=int, default=1000, help="first calls, timed alone")
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
 
@@ -44,8 +45,20 @@ def main() -> None:
     qs = Q[: args.calls].copy()
     print(
         f"arm {args.arm}, nq {robot.nq}, cores {os.cpu_count()}, "
-        f"numba {'yes' if batch.numba_available() else 'no'}, load {os.getloadavg()[0]:.2f}"
+        f"numba {'yes' if engines.numba_available() else 'no'}, load {os.getloadavg()[0]:.2f}"
     )
+
+    # ------------------------------------------------------------ the first calls
+    q_first = qs[: args.first]
+    t0 = time.perf_counter()
+    for q in q_first:
+        robot.fk(q)
+    first_fk = (time.perf_counter() - t0) / len(q_first)
+    t0 = time.perf_counter()
+    for q in q_first:
+        pin.forwardKinematics(model, data, q)
+        _ = pin.updateFramePlacement(model, data, fid).homogeneous
+    first_raw = (time.perf_counter() - t0) / len(q_first)
 
     # ------------------------------------------------------------ per call
     def raw_fk():
@@ -86,17 +99,16 @@ def main() -> None:
     print(f"  raw Pinocchio FK           {t['raw_fk'] * 1e6:7.2f} us")
     print(
         f"  Robot.fk                   {t['robot_fk'] * 1e6:7.2f} us   "
-        f"ratio {t['robot_fk'] / t['raw_fk']:.2f}x (target <= 2)"
+        f"ratio {t['robot_fk'] / t['raw_fk']:.2f}x (target <= 1.5)"
     )
-    check = "numba" if robot._in_limits else "Python"
     print(
-        f"  (Robot's per-call limit test after warm-up: {check}; robots switch to numba's "
-        f"after {robot_module.COMPILED_CHECK_AFTER} calls when it is installed)"
+        f"  first {len(q_first)} calls of a fresh robot: Robot.fk {first_fk * 1e6:.2f} us, raw "
+        f"{first_raw * 1e6:.2f} us, ratio {first_fk / first_raw:.2f}x (one sample, no best-of)"
     )
     print(f"  raw computeFrameJacobian   {t['raw_jac'] * 1e6:7.2f} us")
     print(
         f"  Robot.jacobian             {t['robot_jac'] * 1e6:7.2f} us   "
-        f"ratio {t['robot_jac'] / t['raw_jac']:.2f}x"
+        f"ratio {t['robot_jac'] / t['raw_jac']:.2f}x (target <= 1.5)"
     )
 
     # ------------------------------------------------------------ batch
@@ -110,7 +122,7 @@ def main() -> None:
         return out
 
     t0 = time.perf_counter()
-    if batch.numba_available():
+    if engines.numba_available():
         robot.fk_batch(Q[:10], engine="numba")  # loads numba and the cached kernels
     first = time.perf_counter() - t0
     loop_per = best(python_loop, max(1, args.repeat // 2)) / len(Ql)
@@ -119,9 +131,9 @@ def main() -> None:
         f"  Python loop over Pinocchio  {1 / loop_per:12.3e} configs/s  (timed on "
         f"{len(Ql)} configs, extrapolated to {args.n}: {loop_per * args.n:.2f} s)"
     )
-    engines = ["numba", "numpy"] if batch.numba_available() else ["numpy"]
+    names = ["numba", "numpy"] if engines.numba_available() else ["numpy"]
     results = {}
-    for engine in engines:
+    for engine in names:
         dt = best(lambda e=engine: robot.fk_batch(Q, engine=e), args.repeat)
         results[engine] = dt
         print(
@@ -131,11 +143,12 @@ def main() -> None:
     ref = python_loop()
     got = robot.fk_batch(Ql)
     print(f"  max |fk_batch - loop| on {len(Ql)} configs: {np.abs(got - ref).max():.2e}")
-    dt = results[engines[0]]
+    dt = results[names[0]]
     print(
-        f"\nsummary: fk_batch {loop_per * args.n / dt:.1f}x the Python loop (target >= 15); "
-        f"Robot.fk {t['robot_fk'] / t['raw_fk']:.2f}x raw Pinocchio (target <= 2); "
-        f"Robot.jacobian {t['robot_jac'] / t['raw_jac']:.2f}x raw"
+        f"\nsummary: fk_batch ({names[0]}) {loop_per * args.n / dt:.1f}x the Python loop "
+        f"(target >= 30), {args.n / dt:.3e} poses/s (target >= 2e7); "
+        f"Robot.fk {t['robot_fk'] / t['raw_fk']:.2f}x raw Pinocchio (target <= 1.5); "
+        f"Robot.jacobian {t['robot_jac'] / t['raw_jac']:.2f}x raw (target <= 1.5)"
     )
 
 

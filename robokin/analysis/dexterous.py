@@ -88,7 +88,7 @@ def _full_turn(robot, joints) -> bool:
     return all(robot.upper[k] - robot.lower[k] >= FULL_TURN for k in joints)
 
 
-def wrist_offset(robot, chart: Chart, frame: str = "tool0", seed: int = 0):
+def wrist_offset(robot, chart: Chart, frame: str | None = None, seed: int = 0):
     """(criterion, reason, t_local): tool -> wrist offset in the tool frame, or None.
 
     The premise is checked at three seeded random configurations.
@@ -211,7 +211,7 @@ def dexterous(
     robot,
     ws: WorkspaceResult,
     Q: np.ndarray | None = None,
-    frame: str = "tool0",
+    frame: str | None = None,
     max_directions: int = 20000,
 ) -> DexterousResult:
     """The dexterous workspace of ``robot`` beside its reachable one ``ws``.

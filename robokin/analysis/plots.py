@@ -174,7 +174,7 @@ def _arm_points(robot, q) -> np.ndarray:
     names = sorted(
         (f for f in robot.frame_names if f.startswith("link_")), key=lambda f: int(f.split("_")[1])
     )
-    return np.array([robot.fk(q, f)[:3, 3] for f in [*names, "tool0"]])
+    return np.array([robot.fk(q, f)[:3, 3] for f in [*names, robot.default_frame]])
 
 
 def plot_self_motion(robot, sm, path, every: int | None = None) -> None:

@@ -55,12 +55,12 @@ def task_rows(task: str) -> list[int]:
     return [COORDINATES.index(n) for n in names]
 
 
-def task_jacobian(robot, q, task: str, frame: str = "tool0") -> np.ndarray:
+def task_jacobian(robot, q, task: str, frame: str | None = None) -> np.ndarray:
     """(m, n) rows of the LOCAL_WORLD_ALIGNED tool Jacobian selected by ``task``."""
     return robot.jacobian(q, frame, "local_world_aligned")[task_rows(task)]
 
 
-def task_error(robot, q, q_ref_pose: np.ndarray, task: str, frame: str = "tool0") -> np.ndarray:
+def task_error(robot, q, q_ref_pose: np.ndarray, task: str, frame: str | None = None) -> np.ndarray:
     """Task-coordinate error of pose fk(q) from a reference pose (4, 4).
 
     Position rows: p - p_ref [m]; angular rows: log3(R R_ref^T) [rad] (world).
@@ -118,14 +118,14 @@ def default_q(robot, task: str, seed: int = 0, tries: int = 100) -> np.ndarray:
     q = None
     for _ in range(tries):
         q = robot.lower + rng.random(robot.nq) * (robot.upper - robot.lower)
-        J = robot.jacobian(q, "tool0", "local_world_aligned")[rows]
+        J = robot.jacobian(q, None, "local_world_aligned")[rows]
         rank, _, _ = rank_and_null_space(J)
         if rank == min(len(rows), robot.nq):
             return q
     return q
 
 
-def redundancy(robot, task: str, q=None, frame: str = "tool0") -> RedundancyResult:
+def redundancy(robot, task: str, q=None, frame: str | None = None) -> RedundancyResult:
     """Degree of redundancy, rank, singularity, null space and manipulability.
 
     Args:
@@ -175,7 +175,7 @@ def self_motion(
     task: str = "planar",
     step: float = 0.02,
     steps: int = 300,
-    frame: str = "tool0",
+    frame: str | None = None,
     corrections: int = 3,
     direction: int = 1,
 ) -> SelfMotion:

@@ -172,7 +172,11 @@ class WorkspaceResult:
 
 
 def tool_positions(
-    robot, Q: np.ndarray, frame: str = "tool0", offset: np.ndarray | None = None, chunk: int = CHUNK
+    robot,
+    Q: np.ndarray,
+    frame: str | None = None,
+    offset: np.ndarray | None = None,
+    chunk: int = CHUNK,
 ) -> np.ndarray:
     """Positions (n, 3) of ``frame`` (plus ``R @ offset`` if given) over Q, in chunks."""
     out = np.empty((len(Q), 3))
@@ -210,7 +214,7 @@ def plane_chart(P: np.ndarray, tol: float = 1e-9) -> Chart | None:
 def first_axis(robot) -> tuple[np.ndarray, np.ndarray] | None:
     """(point, unit direction) of joint 1's axis if it is revolute, else None."""
     q = 0.5 * (np.asarray(robot.lower) + np.asarray(robot.upper))
-    J = robot.jacobian(q, "tool0", "world")
+    J = robot.jacobian(q, None, "world")
     v, w = J[:3, 0], J[3:, 0]
     nw = np.linalg.norm(w)
     if nw < 1e-9:
@@ -263,7 +267,7 @@ def workspace(
     samples: int = DEFAULT_SAMPLES,
     seed: int | None = 0,
     method: str = "sobol",
-    frame: str = "tool0",
+    frame: str | None = None,
     symmetry: bool = True,
     samples_per_cell: float | None = None,
 ) -> WorkspaceResult:

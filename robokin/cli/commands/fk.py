@@ -25,7 +25,11 @@ def add_source_q_frame(parser) -> None:
         metavar="Q",
         help="comma-separated joint values, SI (rad, m), e.g. --q -0.5,1.2",
     )
-    parser.add_argument("--frame", default=None, help="frame name (default: tool0)")
+    parser.add_argument(
+        "--frame",
+        default=None,
+        help="frame name (default: the robot's default frame, tool0 for robokin's models)",
+    )
     parser.add_argument(
         "--strict", action="store_true", help="joint values outside the limits are an error"
     )
