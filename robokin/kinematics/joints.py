@@ -9,8 +9,8 @@ built. Its checks are the only place joint values are validated:
   :class:`~robokin.errors.JointError`; a value outside ``[lower, upper]``
   (by more than LIMIT_TOL) warns (:class:`JointLimitWarning`) or, strict,
   raises.
-- :attr:`JointMap.inside`: the fast test the per-call hot paths use
-  (``Robot.fk``, ``Robot.jacobian``): True only for a float vector of the
+- :attr:`JointMap.inside`: the fast test of the per-call hot paths
+  (:mod:`robokin.kinematics.fastpath`): True only for a float vector of the
   right length inside the limits and the bound; anything else goes through
   :meth:`check`.
 """
@@ -25,6 +25,7 @@ import numpy as np
 import pinocchio as pin
 
 from robokin.errors import DescriptionError, JointError
+from robokin.kinematics.fastpath import inside_function
 
 #: Slack [rad or m] allowed on joint limits before warning/raising.
 LIMIT_TOL = 1e-9
@@ -40,26 +41,6 @@ COMPILED_CHECK_MIN = 2048
 
 class JointLimitWarning(UserWarning):
     """A joint value lies outside its limits (raised as JointError when strict)."""
-
-
-def _fast_test(lower: np.ndarray, upper: np.ndarray) -> Callable[[np.ndarray], bool]:
-    """A function q -> bool: lower <= q <= upper for a vector of exactly len(lower) floats.
-
-    Written out per robot (one chained comparison per joint on ``q.tolist()``,
-    the bounds as literals): about a quarter of a Pinocchio FK call, where a
-    numpy test costs more than the FK itself. NaN fails every comparison; a
-    vector of another length fails the unpacking (ValueError), nested lists
-    the comparison (TypeError): the callers treat an exception as False.
-    """
-    n = len(lower)
-    if n == 0:
-        return lambda q: q.tolist() == []
-    names = ", ".join(f"v{k}" for k in range(n))
-    test = " and ".join(f"{lower[k]!r} <= v{k} <= {upper[k]!r}" for k in range(n))
-    code = f"def inside(q):\n    ({names},) = q.tolist()\n    return {test}\n"
-    namespace: dict = {}
-    exec(compile(code, "<robokin joint limits>", "exec"), {"__builtins__": {}}, namespace)  # noqa: S102 (only float literals)
-    return namespace["inside"]
 
 
 @dataclass(frozen=True)
@@ -101,7 +82,11 @@ class JointMap:
         hi.setflags(write=False)
         object.__setattr__(self, "fast_lower", lo)
         object.__setattr__(self, "fast_upper", hi)
-        object.__setattr__(self, "inside", _fast_test(lo.tolist(), hi.tolist()))
+        object.__setattr__(self, "inside", inside_function(lo.tolist(), hi.tolist()))
+
+    def __reduce__(self):
+        fields = ("names", "ids", "lower", "upper", "idx_q", "idx_v", "continuous", "source")
+        return (JointMap, tuple(getattr(self, f) for f in fields))
 
     # ------------------------------------------------------------------ building
 

@@ -14,6 +14,11 @@ Jacobians back) are chosen by :mod:`robokin.kinematics.factory`; batch FK
 runs the engines of :mod:`robokin.kinematics.engines` on the kinematic tree
 (:mod:`robokin.kinematics.tree`).
 
+Per call, ``fk`` and ``jacobian`` of a robot whose q-map is the identity are
+per-robot functions written out when it is built (one limit test, then the
+raw Pinocchio call; :mod:`robokin.kinematics.fastpath`); anything unusual
+goes through the methods below, which validate and report.
+
 Joint limits: a value outside ``[lower, upper]`` (by more than 1e-9) gives a
 :class:`JointLimitWarning` by default and a :class:`~robokin.errors.JointError`
 when ``strict=True`` (per robot, or per call). Wrong length, NaN, inf or
@@ -33,7 +38,7 @@ import pinocchio as pin
 from robokin import names
 from robokin.dh.table import DHTable
 from robokin.errors import FrameNotFound, RobokinError
-from robokin.kinematics import engines, opspace
+from robokin.kinematics import engines, fastpath, opspace
 from robokin.kinematics.joints import LIMIT_TOL, MAX_ABS_Q, JointLimitWarning  # noqa: F401
 from robokin.kinematics.opspace import ChoiceError, ReferenceNotFound
 from robokin.kinematics.tree import Chain
@@ -99,10 +104,30 @@ class Robot:
         else:
             bodies = [f.name for f in self.model.frames if f.type == pin.FrameType.BODY]
             self.default_frame = bodies[-1] if bodies else self.model.frames[-1].name
-        # the per-call fast path: frame name (or None) -> id, the one q test, no q-map work
+        # the per-call fast paths: frame name (or None) -> id, the one q test, no q-map work
         self._fid_of = {**self._fids, None: self._fids.get(self.default_frame, 0)}
+        self._install_fast_paths()
+
+    def _install_fast_paths(self) -> None:
+        """Per-robot ``fk``/``jacobian`` entry points (:mod:`robokin.kinematics.fastpath`)."""
         self._inside = self.joints.inside
-        self._plain = self.qmap.identity
+        cls = type(self)
+        for name, fast in (
+            ("fk", fastpath.fk_function(self, cls.fk.__get__(self))),
+            ("jacobian", fastpath.jacobian_function(self, cls.jacobian.__get__(self), REFERENCES)),
+        ):
+            if fast is not None:
+                setattr(self, name, fast)
+
+    def __getstate__(self) -> dict:
+        state = dict(self.__dict__)
+        for name in ("fk", "jacobian", "_inside"):  # generated code: rebuilt on unpickling
+            state.pop(name, None)
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._install_fast_paths()
 
     # ------------------------------------------------------------------ building
 
@@ -245,13 +270,10 @@ class Robot:
             strict: Out-of-limit values raise instead of warning.
 
         """
-        try:  # fast path: a float vector inside the limits, a known frame, an identity q-map
-            if self._plain and strict is None and self._inside(q):
-                fid = self._fid_of[frame]
-                model, data = self.model, self.data
-                _forward(model, data, q)
-                return _frame_placement(model, data, fid).homogeneous
-        except Exception:  # noqa: BLE001 - anything unusual is the full path's to report
+        try:  # a float vector inside the limits and a known frame: no further checks
+            if strict is None and self._inside(q):
+                return self._pose(q, self._fid_of[frame])
+        except (KeyError, ValueError, TypeError, AttributeError):  # the full path reports
             pass
         return self._pose(self.check_q(q, strict), self.frame_id(frame))
 
@@ -297,13 +319,10 @@ class Robot:
             ReferenceNotFound: Unknown reference (a RobokinError).
 
         """
-        try:  # fast path, as fk's
-            if self._plain and strict is None and self._inside(q):
-                J = _frame_jacobian(
-                    self.model, self.data, q, self._fid_of[frame], REFERENCES[reference]
-                )
-                return J if J.ndim == 2 else J.reshape(6, 1)
-        except Exception:  # noqa: BLE001 - anything unusual is the full path's to report
+        try:  # as fk's
+            if strict is None and self._inside(q):
+                return self._jacobian(q, self._fid_of[frame], REFERENCES[reference])
+        except (KeyError, ValueError, TypeError, AttributeError):
             pass
         ref = REFERENCES.get(reference)
         if ref is None:
