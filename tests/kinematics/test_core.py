@@ -264,3 +264,33 @@ def test_commands_take_the_default_frame_of_a_urdf_without_tool0(two_r, two_r_li
     assert np.all(np.abs(bounds) <= reach + 1e-9) and bounds[1][0] > 0.9 * reach
     for call in (robot.fk, robot.jacobian, robot.operational):
         np.testing.assert_allclose(call(q), call(q, "hand"), atol=0)
+
+
+# ----------------------------------------------------------------- per-call paths
+
+
+def test_per_call_paths_agree_on_every_kind_of_input():
+    """The per-robot fast path and the full path give the same result for any valid q."""
+    import pickle
+
+    robot = robokin.load("anthropomorphic_6r")
+    q = np.array([1.0, 0.0, -1.0, 0.5, 1.0, -0.5])
+    T, J = robot.fk(q), robot.jacobian(q)
+    inputs = [
+        q.tolist(),
+        tuple(q),
+        q.astype(np.float32).astype(float),
+        np.array([1, 0, -1, 0, 1, 0]),
+        np.c_[q, q].ravel()[::2],  # a strided view of the same values
+        q.reshape(6, 1),
+    ]
+    for value in inputs:
+        ref = np.asarray(value, dtype=float).reshape(-1)
+        np.testing.assert_allclose(robot.fk(value), robot.fk(ref, strict=False), atol=0)
+        np.testing.assert_allclose(robot.jacobian(value), robot.jacobian(ref, strict=False), atol=0)
+    np.testing.assert_allclose(robot.fk(q, strict=False), T, atol=0)  # the full path
+    again = pickle.loads(pickle.dumps(robot))
+    np.testing.assert_allclose(again.fk(q), T, atol=0)
+    np.testing.assert_allclose(again.jacobian(q), J, atol=0)
+    with pytest.raises(JointError):
+        again.fk(q[:5])
