@@ -47,6 +47,7 @@ from robokin.kinematics.joints import JointMap
 from robokin.kinematics.tree import PRISMATIC, UNSUPPORTED, Tree
 
 LOOP_TAG, PASSIVE_TAG = names.LOOP_TAG, names.PASSIVE_TAG
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
 @dataclass(frozen=True)
@@ -69,6 +70,8 @@ class LoopSettings:
         well_conditioned: Condition number below which a least-squares step
             uses the normal equations (else an SVD).
         chunk: Configurations per chunk of a batch.
+        pinocchio_rows: Up to this many configurations, the closure error and
+            its Jacobian are evaluated by Pinocchio row by row (else numpy).
 
     """
 
@@ -85,6 +88,7 @@ class LoopSettings:
     line_search: int = 30
     well_conditioned: float = 1e3
     chunk: int = 65536
+    pinocchio_rows: int = 4
 
 
 SETTINGS = LoopSettings()
@@ -281,6 +285,7 @@ class LoopClosure:
                     )
             self.frame_ids.append((model.getFrameId(loop.frame_a), model.getFrameId(loop.frame_b)))
         self.q_reference = pin.neutral(model)
+        self._data = model.createData()
         self._reference: np.ndarray | None = None
         self.length_scale = max(1.0, float(np.abs(model.jointPlacements[1].translation).sum()))
 
@@ -308,8 +313,31 @@ class LoopClosure:
         """Closure errors (N, 3 L) [m] and their Jacobians (N, 3 L, nv) at full configurations Q.
 
         e = p_a - p_b per loop; de/dq are the linear rows of the
-        ``LOCAL_WORLD_ALIGNED`` frame Jacobians of a minus those of b.
+        ``LOCAL_WORLD_ALIGNED`` frame Jacobians of a minus those of b. A few
+        rows are evaluated by Pinocchio row by row (quicker than numpy's
+        per-call overhead), more by a numpy pass over the kinematic tree; the
+        two agree to rounding (the tests compare them).
         """
+        if len(Q) <= self.settings.pinocchio_rows:
+            return self._closure_pinocchio(Q)
+        return self._closure_tree(Q)
+
+    def _closure_pinocchio(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        model, data, nv = self.model, self._data, self.model.nv
+        N, L = len(Q), len(self.frame_ids)
+        e = np.empty((N, 3 * L))
+        J = np.empty((N, 3 * L, nv))
+        for n, q in enumerate(Q):
+            pin.computeJointJacobians(model, data, q)
+            pin.updateFramePlacements(model, data)
+            for k, (fa, fb) in enumerate(self.frame_ids):
+                e[n, 3 * k : 3 * k + 3] = data.oMf[fa].translation - data.oMf[fb].translation
+                Ja = pin.getFrameJacobian(model, data, fa, _LWA).reshape(6, nv)
+                Jb = pin.getFrameJacobian(model, data, fb, _LWA).reshape(6, nv)
+                J[n, 3 * k : 3 * k + 3] = Ja[:3] - Jb[:3]
+        return e, J
+
+    def _closure_tree(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         tree = self.tree
         R, o = tree.joint_poses(Q)
         N, L = len(Q), len(self.frame_ids)
@@ -332,7 +360,11 @@ class LoopClosure:
                         z[i] = (R[i].reshape(3 * N, 3) @ tree.axis[i]).reshape(N, 3)
                     zi = z[i]
                     if tree.kind[i] != PRISMATIC:
-                        column = np.cross(zi, point - o[i])
+                        r = point - o[i]
+                        column = np.empty((N, 3))
+                        column[:, 0] = zi[:, 1] * r[:, 2] - zi[:, 2] * r[:, 1]
+                        column[:, 1] = zi[:, 2] * r[:, 0] - zi[:, 0] * r[:, 2]
+                        column[:, 2] = zi[:, 0] * r[:, 1] - zi[:, 1] * r[:, 0]
                     else:
                         column = zi
                     J[:, rows, tree.column[i]] += sign * column

@@ -294,3 +294,28 @@ def test_per_call_paths_agree_on_every_kind_of_input():
     np.testing.assert_allclose(again.jacobian(q), J, atol=0)
     with pytest.raises(JointError):
         again.fk(q[:5])
+
+
+def test_closure_evaluations_agree():
+    """The loop closure's two evaluations of e and de/dq: Pinocchio row by row, numpy tree."""
+    rng = np.random.default_rng(5)
+    for source in ("parallelogram", str(FOURBAR)):
+        robot = robokin.load(source)
+        c = robot.closure
+        by_row, by_tree = (
+            LoopClosure(
+                c.model,
+                robot.joints,
+                c.passive_names,
+                c.loops,
+                settings=dataclasses.replace(c.settings, pinocchio_rows=rows),
+            )
+            for rows in (100, 0)
+        )
+        Q = rng.uniform(-math.pi, math.pi, (12, c.model.nq))  # any configuration, closed or not
+        e_pin, J_pin = by_row.residual_and_jacobian(Q)
+        e_tree, J_tree = by_tree.residual_and_jacobian(Q)
+        np.testing.assert_allclose(e_tree, e_pin, rtol=0, atol=1e-14)
+        np.testing.assert_allclose(J_tree, J_pin, rtol=0, atol=1e-14)
+        q = np.array([0.2] * robot.nq)
+        np.testing.assert_allclose(by_row.expand(q), by_tree.expand(q), rtol=0, atol=1e-12)
