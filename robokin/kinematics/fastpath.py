@@ -33,6 +33,21 @@ def _build(code: str, name: str, env: dict) -> Callable:
     return namespace[name]
 
 
+def _entry(code: str, name: str, robot, full: Callable, env: dict) -> Callable:
+    """Build an entry point of ``robot`` whose full path is ``full``."""
+    env = {
+        **env,
+        "_fid_of": robot._fid_of,
+        "_model": robot.model,
+        "_data": robot.data,
+        "_full": full,
+        "Exception": Exception,
+    }
+    function = _build(code, name, env)
+    function.__doc__ = full.__doc__
+    return function
+
+
 def inside_function(lower: list[float], upper: list[float]) -> Callable:
     """A test q -> bool: q is a float vector of len(lower) values in [lower, upper] (may raise)."""
     if not lower:
@@ -58,18 +73,8 @@ def fk_function(robot, full: Callable) -> Callable | None:
         pass
     return _full(q, frame, strict)
 """
-    env = {
-        "_fid_of": robot._fid_of,
-        "_forward": pin.forwardKinematics,
-        "_placement": pin.updateFramePlacement,
-        "_model": robot.model,
-        "_data": robot.data,
-        "_full": full,
-        "Exception": Exception,
-    }
-    fk = _build(code, "fk", env)
-    fk.__doc__ = full.__doc__
-    return fk
+    env = {"_forward": pin.forwardKinematics, "_placement": pin.updateFramePlacement}
+    return _entry(code, "fk", robot, full, env)
 
 
 def jacobian_function(robot, full: Callable, references: dict) -> Callable | None:
@@ -88,18 +93,8 @@ def jacobian_function(robot, full: Callable, references: dict) -> Callable | Non
         pass
     return _full(q, frame, reference, strict)
 """
-    env = {
-        "_fid_of": robot._fid_of,
-        "_jacobian": pin.computeFrameJacobian,
-        "_references": references,
-        "_model": robot.model,
-        "_data": robot.data,
-        "_full": full,
-        "Exception": Exception,
-    }
-    jacobian = _build(code, "jacobian", env)
-    jacobian.__doc__ = full.__doc__
-    return jacobian
+    env = {"_jacobian": pin.computeFrameJacobian, "_references": references}
+    return _entry(code, "jacobian", robot, full, env)
 
 
 __all__ = ["fk_function", "inside_function", "inside_test", "jacobian_function"]
