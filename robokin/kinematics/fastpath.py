@@ -38,6 +38,7 @@ def _entry(code: str, name: str, robot, full: Callable, env: dict) -> Callable:
     env = {
         **env,
         "_fid_of": robot._fid_of,
+        "_default": robot._fid_of[None],
         "_model": robot.model,
         "_data": robot.data,
         "_full": full,
@@ -66,7 +67,7 @@ def fk_function(robot, full: Callable) -> Callable | None:
     try:
         {target} = q.tolist()
         if {test} and strict is None:
-            fid = _fid_of[frame]
+            fid = _default if frame is None else _fid_of[frame]
             _forward(_model, _data, q)
             return _placement(_model, _data, fid).homogeneous
     except Exception:
@@ -87,13 +88,19 @@ def jacobian_function(robot, full: Callable, references: dict) -> Callable | Non
     try:
         {target} = q.tolist()
         if {test} and strict is None:
-            J = _jacobian(_model, _data, q, _fid_of[frame], _references[reference])
+            fid = _default if frame is None else _fid_of[frame]
+            ref = _lwa if reference == "local_world_aligned" else _references[reference]
+            J = _jacobian(_model, _data, q, fid, ref)
             return {result}
     except Exception:
         pass
     return _full(q, frame, reference, strict)
 """
-    env = {"_jacobian": pin.computeFrameJacobian, "_references": references}
+    env = {
+        "_jacobian": pin.computeFrameJacobian,
+        "_references": references,
+        "_lwa": references["local_world_aligned"],
+    }
     return _entry(code, "jacobian", robot, full, env)
 
 
