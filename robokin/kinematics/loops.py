@@ -192,11 +192,17 @@ def pinv_solve(A: np.ndarray, b: np.ndarray, rcond: float, well_conditioned: flo
     (condition number below ``well_conditioned``, so no singular value is
     dropped) are solved from the normal equations with a stacked symmetric
     eigendecomposition, several times quicker than a stacked SVD; the others
-    with the SVD.
+    with the SVD (as is a single system, N = 1).
     """
     N, _, n = A.shape
     if N == 0 or n == 0:
         return np.zeros((N, n))
+    if N == 1:  # one system: one SVD is quicker than the stacked machinery
+        U, S, Vt = np.linalg.svd(A[0], full_matrices=False)
+        if S[0] == 0.0:
+            return np.zeros((1, n))
+        r = int(np.sum(S > rcond * S[0]))
+        return (Vt[:r].T @ ((U[:, :r].T @ b[0]) / S[:r]))[None, :]
     M = np.einsum("nki,nkj->nij", A, A)
     g = np.einsum("nki,nk->ni", A, b)
     lam, V = np.linalg.eigh(M)  # ascending; lam = singular values squared
