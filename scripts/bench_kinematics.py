@@ -140,13 +140,24 @@ def main() -> None:
             f"  fk_batch engine={engine:<6}    {args.n / dt:12.3e} configs/s  "
             f"({dt:.3f} s for {args.n})  ratio {loop_per * args.n / dt:6.1f}x vs loop"
         )
+    if "numba" in names:  # the same into a reused output: no allocation, no first touch
+        buffer = np.empty((args.n, 4, 4))
+        robot.fk_batch(Q, engine="numba", out=buffer)
+        dt = best(lambda: robot.fk_batch(Q, engine="numba", out=buffer), args.repeat)
+        results["numba, out="] = dt
+        print(
+            f"  fk_batch numba, out=buffer   {args.n / dt:12.3e} configs/s  "
+            f"({dt:.3f} s for {args.n})  ratio {loop_per * args.n / dt:6.1f}x vs loop"
+        )
     ref = python_loop()
     got = robot.fk_batch(Ql)
     print(f"  max |fk_batch - loop| on {len(Ql)} configs: {np.abs(got - ref).max():.2e}")
     dt = results[names[0]]
+    reused = results.get("numba, out=", dt)
     print(
         f"\nsummary: fk_batch ({names[0]}) {loop_per * args.n / dt:.1f}x the Python loop "
-        f"(target >= 30), {args.n / dt:.3e} poses/s (target >= 2e7); "
+        f"(target >= 30), {args.n / dt:.3e} poses/s (target >= 2e7); into a reused out= "
+        f"{loop_per * args.n / reused:.1f}x, {args.n / reused:.3e} poses/s; "
         f"Robot.fk {t['robot_fk'] / t['raw_fk']:.2f}x raw Pinocchio (target <= 1.5); "
         f"Robot.jacobian {t['robot_jac'] / t['raw_jac']:.2f}x raw (target <= 1.5)"
     )

@@ -422,6 +422,7 @@ class Robot:
         strict: bool | None = None,
         chunk: int = engines.CHUNK,
         continuous: bool = False,
+        out: np.ndarray | None = None,
     ) -> np.ndarray:
         """Poses (N, 4, 4) of ``frame`` for configurations Q (N, nq).
 
@@ -436,6 +437,9 @@ class Robot:
                 from the previous row's assembly (rows solved one by one and
                 posed by Pinocchio); otherwise every row is solved from the
                 reference configuration, as :meth:`fk` does.
+            out: A C-contiguous float64 (N, 4, 4) array to fill and return
+                (reusing one spares the allocation and first touch of fresh
+                memory, which costs about as much as the compiled FK itself).
 
         Raises:
             JointError: Q is not (N, nq), or has NaN/inf (or strict limits).
@@ -474,7 +478,20 @@ class Robot:
             poses=poses,
             chunk=chunk,
         )
-        out = np.empty((len(Q), 4, 4))
+        if out is None:
+            out = np.empty((len(Q), 4, 4))
+        elif not (
+            isinstance(out, np.ndarray)
+            and out.dtype == np.float64
+            and out.shape == (len(Q), 4, 4)
+            and out.flags.c_contiguous
+            and out.flags.writeable
+        ):
+            raise RobokinError(
+                f"out must be a writeable C-contiguous float64 ({len(Q)}, 4, 4) array, got "
+                f"{getattr(out, 'dtype', type(out).__name__)} {np.shape(out)}",
+                source=self.source,
+            )
         run(job, Q, out)
         return out
 

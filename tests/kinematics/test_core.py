@@ -336,3 +336,17 @@ def test_old_batch_names_still_work():
         out[:] = 0.0
         assert batch.fk_numba(Q, chain, out, robot.lower, robot.upper) == (0, 0)
         np.testing.assert_allclose(out, ref, atol=1e-12)
+
+
+def test_fk_batch_fills_a_given_out():
+    robot = robokin.load("anthropomorphic_6r")
+    Q = np.random.default_rng(4).uniform(robot.lower, robot.upper, (3000, robot.nq))
+    ref = robot.fk_batch(Q, engine="pinocchio")
+    for engine in ("numpy", "numba", "pinocchio"):
+        out = np.full((3000, 4, 4), np.nan)
+        got = robot.fk_batch(Q, engine=engine, out=out)
+        assert got is out
+        np.testing.assert_allclose(out, ref, atol=1e-12)
+    for bad in (np.empty((2999, 4, 4)), np.empty((3000, 4, 4), dtype=np.float32), [[0.0]]):
+        with pytest.raises(robokin.RobokinError, match="out must be"):
+            robot.fk_batch(Q, out=bad)
