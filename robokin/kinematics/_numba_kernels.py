@@ -93,7 +93,13 @@ def _apply_joint(W, m, PR, Pp, kind, axis, column, k, Q, start):
     a00, a01, a02 = PR[k, 0, 0], PR[k, 0, 1], PR[k, 0, 2]
     a10, a11, a12 = PR[k, 1, 0], PR[k, 1, 1], PR[k, 1, 2]
     a20, a21, a22 = PR[k, 2, 0], PR[k, 2, 1], PR[k, 2, 2]
-    for b in range(m):
+    if k == 0:  # R = I, p = 0: the product is the placement itself (bit-identical)
+        for b in range(m):
+            p0[b], p1[b], p2[b] = x, y, z
+            r00[b], r01[b], r02[b] = a00, a01, a02
+            r10[b], r11[b], r12[b] = a10, a11, a12
+            r20[b], r21[b], r22[b] = a20, a21, a22
+    for b in range(m if k > 0 else 0):
         u0, u1, u2 = r00[b], r01[b], r02[b]
         p0[b] += u0 * x + u1 * y + u2 * z
         r00[b] = u0 * a00 + u1 * a10 + u2 * a20
