@@ -1,0 +1,79 @@
+"""Spatial arms by Pieper's reduction: 3-joint positioning, 6-joint with a spherical wrist.
+
+A 6-joint arm whose last three axes meet in the wrist centre c: joints 4-6
+do not move c, so joints 1-3 place it (:class:`ThreeJointPosition`, up to 4
+branches), target c_t = T M^-1 c; then the wrist gives the rotation
+(R1 R2 R3)^T R_T R_M^T (:class:`Wrist`, 2 branches each): 8 in all.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from robokin.ik.analytic.base import AnalyticSolver
+from robokin.ik.analytic.chain import Chain, parallel
+from robokin.ik.analytic.position import ThreeJointPosition
+from robokin.ik.analytic.wrist import Wrist
+
+
+def position_structure(chain: Chain, position: ThreeJointPosition) -> str:
+    """Name of a 3-joint positioning structure."""
+    w = chain.w
+    if chain.prismatic[2]:
+        return "spherical_rrp" if position.kind == "intersect" else "general_rrp"
+    perpendicular = abs(w[0] @ w[1]) < 1e-9
+    if position.kind == "intersect" and perpendicular and parallel(w[1], w[2]):
+        return "elbow_3r"
+    return "general_3r"
+
+
+class PositionArm(AnalyticSolver):
+    """A 3-joint arm (RRR or RRP), task ``position`` of the tool0 origin (4 branches)."""
+
+    task = "position"
+    branches = 4
+
+    def __init__(self, table, chain):
+        super().__init__(table, chain)
+        self.position = ThreeJointPosition(chain, chain.M[:3, 3], self.ref)
+        self.structure = position_structure(chain, self.position)
+
+    def _candidates(self, Ts):
+        return self.position.solve(Ts[:, :3, 3])
+
+
+class Decoupled(AnalyticSolver):
+    """A 6-joint arm with a spherical wrist, task ``pose`` (8 branches)."""
+
+    task = "pose"
+    branches = 8
+
+    def __init__(self, table, chain, centre: np.ndarray):
+        super().__init__(table, chain)
+        self.centre = centre
+        self.position = ThreeJointPosition(chain, centre, self.ref)
+        self.wrist = Wrist(chain, 3, self.ref)
+        arm = position_structure(chain, self.position)
+        self.structure = {
+            "spherical_rrp": "stanford",
+            "elbow_3r": "elbow_spherical_wrist",
+        }.get(arm, "general_spherical_wrist")
+        if (
+            arm == "general_3r"
+            and self.position.kind == "intersect"
+            and parallel(chain.w[1], chain.w[2])
+        ):
+            self.structure = "elbow_spherical_wrist"  # shoulder not at a right angle
+        self.c_tool = chain.M[:3, :3].T @ (centre - chain.M[:3, 3])  # centre in tool0
+
+    def _candidates(self, Ts):
+        chain = self.chain
+        N = Ts.shape[0]
+        C = Ts[:, :3, :3] @ self.c_tool + Ts[:, :3, 3]
+        Q3, ok3 = self.position.solve(C)  # (N, 4, 3)
+        R3 = chain.rotation(0, Q3[..., 0]) @ chain.rotation(1, Q3[..., 1])
+        R3 = R3 @ chain.rotation(2, Q3[..., 2])
+        Rd = np.swapaxes(R3, -1, -2) @ (Ts[:, None, :3, :3] @ chain.M[:3, :3].T)
+        Qw, okw = self.wrist.solve(Rd)  # (N, 4, 2, 3)
+        Q = np.concatenate([np.broadcast_to(Q3[:, :, None, :], Qw.shape), Qw], axis=-1)
+        return Q.reshape(N, -1, 6), (ok3[..., None] & okw).reshape(N, -1)

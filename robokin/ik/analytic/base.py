@@ -1,0 +1,148 @@
+"""What every closed-form solver shares: limits, 2 pi copies, checks, duplicates.
+
+A structure's solver only writes :meth:`AnalyticSolver._candidates`: for N
+targets, S branch candidates (N, S, nq) and a flag per candidate. This class
+then, in one vectorised pass,
+
+- brings each revolute angle to the copy nearest the middle of its limits
+  (the copy inside the limits whenever one exists) and drops candidates
+  outside the limits (with a rounding slack of ``LIMIT_TOL``, then clipped);
+- checks every candidate against its target by the chain's forward
+  kinematics on the task's coordinates (``VERIFY_TOL``), so a root that is
+  not a solution (an unreachable target's complex pair) is never returned;
+- drops duplicates (branches that meet at a singular target).
+
+:meth:`solve` is :meth:`solve_batch` with N = 1, plus every further 2 pi copy
+of a revolute angle inside limits wider than 2 pi.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from robokin.dh.table import DHTable
+from robokin.ik.analytic.chain import Chain, perpendicular_unit
+
+LIMIT_TOL = 1e-10  # [rad] or [m]: rounding slack at a joint limit
+VERIFY_TOL = 1e-9  # [m] and [rad]: a candidate's task error must be below this
+DUPLICATE_TOL = 1e-7  # [rad] or [m]: candidates this close are one solution
+TWO_PI = 2.0 * np.pi
+
+
+class AnalyticSolver:
+    """Every inverse-kinematics solution of one arm, in closed form.
+
+    Attributes:
+        structure: The recognised structure (``planar_2r``, ``elbow_3r``, ...).
+        task: The natural task the targets are matched on (``pose``,
+            ``position``, ``planar``, ``planar_pose``, ``wx,wy,wz``).
+        table: The DH table.
+        chain: Its joint axes at q = 0.
+        branches: S, the most solutions one target can have (before 2 pi copies).
+
+    """
+
+    structure: str = ""
+    task: str = ""
+    branches: int = 0
+
+    def __init__(self, table: DHTable, chain: Chain):
+        self.table = table
+        self.chain = chain
+        self.nq = chain.n
+        self._revolute = ~np.array(chain.prismatic, dtype=bool)
+        self._lo, self._hi = chain.lower, chain.upper
+        self._mid = 0.5 * (self._lo + self._hi)
+        #: a free joint (continuum) takes its middle of limits
+        self.ref = np.where(self._revolute, wrap(self._mid, 0.0), self._mid)
+        self.normal = chain.w[0]  # plane normal of the planar tasks
+
+    def __repr__(self) -> str:
+        return f"<{type(self).__name__} {self.structure} of {self.table.name!r}, task {self.task}>"
+
+    def _candidates(self, Ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        raise NotImplementedError
+
+    def solve_batch(self, Ts) -> tuple[np.ndarray, np.ndarray]:
+        """Every solution for many targets at once.
+
+        Args:
+            Ts: (N, 4, 4) targets of tool0 in base_link [m].
+
+        Returns:
+            (Q (N, S, nq), valid (N, S)): one entry per branch; entries that
+            are not solutions (unreachable, outside the limits, duplicates)
+            have valid False and q = 0. Revolute angles are the 2 pi copy
+            nearest the middle of the limits.
+
+        """
+        Ts = np.asarray(Ts, dtype=float)
+        if Ts.ndim != 3 or Ts.shape[1:] != (4, 4):
+            raise ValueError(f"expected targets of shape (N, 4, 4), got {Ts.shape}")
+        Q, ok = self._candidates(Ts)
+        Q = np.where(self._revolute, wrap(Q, self._mid), Q)
+        ok = ok & np.all(np.isfinite(Q), axis=-1)
+        ok &= np.all((Q >= self._lo - LIMIT_TOL) & (Q <= self._hi + LIMIT_TOL), axis=-1)
+        Q = np.clip(np.where(ok[..., None], Q, 0.0), self._lo, self._hi)
+        Q = np.where(ok[..., None], Q, 0.0)
+        ok &= self.task_error(self.chain.fk(Q), Ts[:, None]) <= VERIFY_TOL
+        for i, j in itertools.combinations(range(Q.shape[1]), 2):
+            same = ok[:, i] & np.all(np.abs(Q[:, i] - Q[:, j]) < DUPLICATE_TOL, axis=-1)
+            ok[:, j] &= ~same
+        Q = np.where(ok[..., None], Q, 0.0)
+        return Q, ok
+
+    def solve(self, T) -> list[np.ndarray]:
+        """Every solution inside the limits for one target (4, 4) of tool0.
+
+        Returns:
+            A list of (nq,) arrays (empty when the target is unreachable),
+            with each 2 pi copy of a revolute angle that fits in its limits.
+
+        """
+        Q, ok = self.solve_batch(np.asarray(T, dtype=float)[None])
+        out = []
+        for q in Q[0][ok[0]]:
+            out.extend(self._copies(q))
+        return out
+
+    def _copies(self, q: np.ndarray) -> list[np.ndarray]:
+        choices = []
+        for i, v in enumerate(q):
+            if not self._revolute[i] or self._hi[i] - self._lo[i] <= TWO_PI + LIMIT_TOL:
+                choices.append([v])
+                continue
+            k0 = int(np.ceil((self._lo[i] - LIMIT_TOL - v) / TWO_PI))
+            k1 = int(np.floor((self._hi[i] + LIMIT_TOL - v) / TWO_PI))
+            vals = np.clip(v + TWO_PI * np.arange(k0, k1 + 1), self._lo[i], self._hi[i])
+            choices.append(list(vals))
+        return [np.array(c) for c in itertools.product(*choices)]
+
+    def task_error(self, T: np.ndarray, Tt: np.ndarray) -> np.ndarray:
+        """Largest error [m] or [rad] of poses T against targets Tt on the task."""
+        dp = T[..., :3, 3] - Tt[..., :3, 3]
+        n = self.normal
+        if self.task in ("planar", "planar_pose"):
+            dp = dp - np.multiply.outer(dp @ n, n)
+        err_p = np.linalg.norm(dp, axis=-1)
+        if self.task in ("position", "planar"):
+            return err_p
+        if self.task == "planar_pose":
+            e = perpendicular_unit(n)
+            a = T[..., :3, :3] @ (self.chain.M[:3, :3].T @ e)
+            b = Tt[..., :3, :3] @ (self.chain.M[:3, :3].T @ e)
+            b = b - np.multiply.outer(b @ n, n)
+            err_r = np.abs(np.arctan2(np.cross(a, b) @ n, np.sum(a * b, axis=-1)))
+        else:
+            dR = T[..., :3, :3] - Tt[..., :3, :3]
+            err_r = np.sqrt(np.sum(dR * dR, axis=(-1, -2)) / 2.0)
+        if self.task == "wx,wy,wz":
+            return err_r
+        return np.maximum(err_p, err_r)
+
+
+def wrap(q: np.ndarray, centre) -> np.ndarray:
+    """Angles brought into [centre - pi, centre + pi)."""
+    return centre + np.mod(q - centre + np.pi, TWO_PI) - np.pi

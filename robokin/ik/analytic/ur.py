@@ -1,0 +1,111 @@
+"""UR-type arms: axes 2, 3, 4 parallel (direction n), axes 5 and 6 meeting.
+
+The closed form of Hawkins' UR solution, written for any such axis layout:
+
+1. Joints 2-4 move in planes normal to n, so a point P on axes 5 and 6 (fixed
+   by joints 5, 6) keeps its height along n above axis 1:
+   (R1(q1) n) . (P_t - o1) = n . (P0 - o1): two q1 (shoulder left/right).
+2. Axis 6's direction w6' = R_T R_M^T w6 keeps its n-component too:
+   n . R5(q5) w6 = (R1 n) . w6': two q5 (wrist up/down).
+3. R6 (R_d^T R1 n) = R5^T n gives q6 (subproblem 1); at q5 where w6 is along n
+   (the wrist singularity) q6 is free and takes its representative.
+4. R2 R3 R4 = R1^T R_d R6^T R5^T is a rotation about n by s2 q2 + s3 q3 + s4 q4.
+5. A point on axis 4, Q_t = T M^-1 e6^-1 e5^-1 Q0 (e5^-1 first), brought back by e1^-1, is
+   placed by the planar pair 2, 3 (cosine law: elbow up/down), and q4 is
+   the rest of the sum. 2 x 2 x 2 = 8 branches.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from robokin.ik.analytic.base import AnalyticSolver
+from robokin.ik.analytic.chain import Chain, closest_points, parallel, perpendicular_unit
+from robokin.ik.analytic.planar import TwoParallel
+from robokin.ik.analytic.position import Unsolvable
+from robokin.ik.analytic.subproblems import angle_to, solve_cos_sin
+
+
+class ThreeParallel(AnalyticSolver):
+    """A 6R arm with three consecutive parallel axes 2-4 (UR3/5/10...), task ``pose``."""
+
+    structure = "ur_parallel"
+    task = "pose"
+    branches = 8
+
+    def __init__(self, table, chain: Chain):
+        super().__init__(table, chain)
+        w, p = chain.w, chain.p
+        if parallel(w[4], w[5]) or parallel(w[3], w[4]):
+            raise Unsolvable("axes 4, 5, 6 must not be parallel in pairs")
+        a5, a6 = closest_points(p[4], w[4], p[5], w[5])
+        if np.linalg.norm(a5 - a6) > 1e-9:
+            raise Unsolvable("axes 5 and 6 do not meet")
+        self.n0 = w[1]
+        self.s = w[1:4] @ self.n0  # +-1
+        self.P0 = a5
+        self.delta = float(self.n0 @ (self.P0 - p[0]))
+        self.pair = TwoParallel(chain, 1, 2, p[3], self.ref)
+        self.e = perpendicular_unit(self.n0)
+        w1, n0 = w[0], self.n0
+        self.q1A = n0 - w1 * (w1 @ n0)
+        self.q1B = np.cross(w1, n0)
+        self.k5 = np.array([n0 @ w[5] - (n0 @ w[4]) * (w[4] @ w[5]), n0 @ np.cross(w[4], w[5])])
+        if np.hypot(*self.k5) < 1e-9:
+            raise Unsolvable("joint 5 does not tilt axis 6 out of the parallel planes")
+
+    def _candidates(self, Ts):
+        chain, n0, w = self.chain, self.n0, self.chain.w
+        N = Ts.shape[0]
+        Minv = np.linalg.inv(chain.M)
+        TM = Ts @ Minv  # T M^-1 = e1 ... e6
+        Rd = TM[:, :3, :3]
+        # 1. q1
+        P = TM[:, :3, :3] @ self.P0 + TM[:, :3, 3]
+        x = P - chain.p[0]
+        w1n = w[0] @ n0
+        q1, ok1, _ = solve_cos_sin(x @ self.q1A, x @ self.q1B, self.delta - w1n * (x @ w[0]))
+        # 2. q5, for each q1: n(q1) = R1 n0
+        R1 = chain.rotation(0, q1)  # (N, 2, 3, 3)
+        n1 = R1 @ n0
+        w6t = Rd @ w[5]  # (N, 3)
+        rhs = np.sum(n1 * w6t[:, None, :], axis=-1) - (n0 @ w[4]) * (w[4] @ w[5])
+        q5, ok5, _ = solve_cos_sin(self.k5[0], self.k5[1], rhs)  # (N, 2, 2)
+        q1 = np.broadcast_to(q1[..., None], q5.shape)
+        ok = ok1[..., None] & ok5
+        R1 = np.broadcast_to(R1[:, :, None], q5.shape + (3, 3))
+        n1 = np.broadcast_to(n1[:, :, None], q5.shape + (3,))
+        Rd4 = np.broadcast_to(Rd[:, None, None], q5.shape + (3, 3))
+        # 3. q6: R6 (Rd^T n1) = R5^T n0
+        R5 = chain.rotation(4, q5)
+        u = np.einsum("...ji,...j->...i", Rd4, n1)
+        v = np.einsum("...ji,j->...i", R5, n0)
+        q6, free6 = angle_to(w[5], u, v)
+        q6 = np.where(free6, self.ref[5], q6)
+        R6 = chain.rotation(5, q6)
+        # 4. the sum about n0
+        R234 = np.swapaxes(R1, -1, -2) @ Rd4 @ np.swapaxes(R6, -1, -2) @ np.swapaxes(R5, -1, -2)
+        theta, _ = angle_to(n0, np.broadcast_to(self.e, u.shape), R234 @ self.e)
+        # 5. the planar pair 2, 3 places a point on axis 4
+        Q0 = chain.p[3]
+        Qb = chain.move(5, -q6, chain.move(4, -q5, Q0))
+        TM4 = np.broadcast_to(TM[:, None, None], q5.shape + (4, 4))
+        Qt = np.einsum("...ij,...j->...i", TM4[..., :3, :3], Qb) + TM4[..., :3, 3]
+        Qt = chain.move(0, -q1, Qt)
+        Q23, ok23 = self.pair.solve(Qt)  # (N, 2, 2, 2, 2)
+        s2, s3, s4 = self.s
+        shape = ok23.shape
+        q2, q3 = Q23[..., 0], Q23[..., 1]
+        q4 = s4 * (theta[..., None] - s2 * q2 - s3 * q3)
+        Q = np.stack(
+            [
+                np.broadcast_to(q1[..., None], shape),
+                q2,
+                q3,
+                q4,
+                np.broadcast_to(q5[..., None], shape),
+                np.broadcast_to(q6[..., None], shape),
+            ],
+            axis=-1,
+        )
+        return Q.reshape(N, -1, 6), (ok[..., None] & ok23).reshape(N, -1)
