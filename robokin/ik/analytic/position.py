@@ -156,6 +156,8 @@ class ThreeJointPosition:
             zeta = D @ self.Uinv.T
             zeta = zeta[..., None, :]  # one branch per root
             okz = ok3[..., None]
+            q3, v3 = q3[..., None], v3[..., None, :]
+            Wa, Wb = Wa[..., None], Wb[..., None]
         else:
             d = D[..., 1 - self.j] / self.Unorm
             h2 = Wa**2 + Wb**2 - d**2
