@@ -3,7 +3,9 @@
 R4 R5 R6 = Rd. Axis 6's direction is kept by R6, so R4 R5 w6 = Rd w6:
 subproblem 2 (two rotations about intersecting axes take one vector to
 another) gives two (q4, q5), the wrist's flip; then q6 by subproblem 1 on a
-vector normal to w6. When the wrist is aligned (R5 w6 along w4) only
+vector normal to w6. The third coordinate of the intersection comes from
+the part of Rd w6 normal to w4 (kept by R4), not from 1 - |...|^2, so it
+keeps full precision near the aligned wrist. When the wrist is aligned (R5 w6 along w4) only
 q4 + q6 is defined: q4 takes its representative and q6 the rest.
 """
 
@@ -44,8 +46,11 @@ class Wrist:
         c = self.c45
         a = (y @ w4 - c * (w6 @ w5)) / (1 - c * c)
         b = (w6 @ w5 - c * (y @ w4)) / (1 - c * c)
-        g2 = (1.0 - a * a - b * b - 2 * a * b * c) / (self.w45 @ self.w45)
-        ok = g2 >= -1e-12
+        # |z| = 1 fixes gamma; rotations about w4 keep |y_perp|, the precise way to
+        # say it when the wrist is nearly aligned (y, z close to w4)
+        y_perp = y - np.multiply.outer(y @ w4, w4)
+        g2 = np.sum(y_perp * y_perp, axis=-1) / (1 - c * c) - b * b
+        ok = (1.0 - a * a - b * b - 2 * a * b * c) / (self.w45 @ self.w45) >= -1e-12
         g = np.sqrt(np.maximum(g2, 0.0))
         z = (
             a[..., None, None] * w4

@@ -111,7 +111,7 @@ def brute_force(table, task, Tt, rng, starts=300, iterations=150, tol=1e-9):
         q = np.where(better[:, None], qn, q)
         r = np.where(better[:, None], rn, r)
         cost = np.where(better, cn, cost)
-        lam = np.where(better, lam / 3, np.minimum(lam * 4, 1e8))
+        lam = np.where(better, np.maximum(lam / 3, 1e-10), np.minimum(lam * 4, 1e8))
     found = q[np.sqrt(cost) < tol]
     return dedupe(table, found)
 
