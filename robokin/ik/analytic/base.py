@@ -19,6 +19,8 @@ of a revolute angle inside limits wider than 2 pi.
 from __future__ import annotations
 
 import itertools
+import os
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -29,6 +31,7 @@ LIMIT_TOL = 1e-10  # [rad] or [m]: rounding slack at a joint limit
 VERIFY_TOL = 1e-9  # [m] and [rad]: a candidate's task error must be below this
 DUPLICATE_TOL = 1e-7  # [rad] or [m]: candidates this close are one solution
 TWO_PI = 2.0 * np.pi
+CHUNK = 2048  # targets per vectorised pass (kept in cache, one per thread)
 
 
 class AnalyticSolver:
@@ -81,6 +84,15 @@ class AnalyticSolver:
         Ts = np.asarray(Ts, dtype=float)
         if Ts.ndim != 3 or Ts.shape[1:] != (4, 4):
             raise ValueError(f"expected targets of shape (N, 4, 4), got {Ts.shape}")
+        if len(Ts) <= CHUNK:
+            return self._solve_chunk(Ts)
+        # chunks stay in cache; numpy releases the GIL, so threads share the cores
+        chunks = [Ts[i : i + CHUNK] for i in range(0, len(Ts), CHUNK)]
+        with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+            parts = list(pool.map(self._solve_chunk, chunks))
+        return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+
+    def _solve_chunk(self, Ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         Q, ok = self._candidates(Ts)
         Q = np.where(self._revolute, wrap(Q, self._mid), Q)
         ok = ok & np.all(np.isfinite(Q), axis=-1)

@@ -91,25 +91,36 @@ class Chain:
         return rotation_about(self.w[i], np.cos(q), np.sin(q))
 
     def fk(self, Q: np.ndarray) -> np.ndarray:
-        """(..., 4, 4) poses of tool0 in base_link at Q (..., n)."""
+        """(..., 4, 4) poses of tool0 in base_link at Q (..., n).
+
+        Computed with the batch as the last (contiguous) axis, so every numpy
+        loop runs over the batch rather than over 3 x 3 entries.
+        """
         Q = np.asarray(Q, dtype=float)
         lead = Q.shape[:-1]
-        R = np.broadcast_to(np.eye(3), lead + (3, 3)).copy()
-        t = np.zeros(lead + (3,))
+        q_all = Q.reshape(-1, self.n).T  # (n, m)
+        m = q_all.shape[1]
+        R = np.broadcast_to(np.eye(3)[:, :, None], (3, 3, m))
+        t = np.zeros((3, m))
         for i in range(self.n):  # T <- T exp(xi_i q_i)
-            q = Q[..., i]
+            q = q_all[i]
             if self.prismatic[i]:
-                t = t + np.einsum("...ij,j->...i", R, self.w[i]) * q[..., None]
+                t = t + np.einsum("ijm,j->im", R, self.w[i]) * q
                 continue
-            Ri = rotation_about(self.w[i], np.cos(q), np.sin(q))
-            ti = self.p[i] - np.einsum("...ij,j->...i", Ri, self.p[i])
-            t = t + np.einsum("...ij,...j->...i", R, ti)
-            R = R @ Ri
-        T = np.zeros(lead + (4, 4))
-        T[..., :3, :3] = R @ self.M[:3, :3]
-        T[..., :3, 3] = np.einsum("...ij,j->...i", R, self.M[:3, 3]) + t
-        T[..., 3, 3] = 1.0
-        return T
+            K = skew(self.w[i])
+            Ri = (
+                np.eye(3)[:, :, None]
+                + K[:, :, None] * np.sin(q)
+                + (K @ K)[:, :, None] * (1.0 - np.cos(q))
+            )
+            ti = self.p[i][:, None] - np.einsum("ijm,j->im", Ri, self.p[i])
+            t = t + np.einsum("ijm,jm->im", R, ti)
+            R = np.einsum("ijm,jkm->ikm", R, Ri)
+        T = np.zeros((m, 4, 4))
+        T[:, :3, :3] = np.einsum("ijm,jk->mik", R, self.M[:3, :3])
+        T[:, :3, 3] = (np.einsum("ijm,j->im", R, self.M[:3, 3]) + t).T
+        T[:, 3, 3] = 1.0
+        return T.reshape(lead + (4, 4))
 
 
 def rotate(w: np.ndarray, v: np.ndarray, c: np.ndarray, s: np.ndarray) -> np.ndarray:
