@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from robokin.ik.analytic.base import AnalyticSolver
-from robokin.ik.analytic.chain import Chain, parallel
+from robokin.ik.analytic.chain import Chain, parallel, rotate
 from robokin.ik.analytic.position import ThreeJointPosition
 from robokin.ik.analytic.wrist import Wrist
 
@@ -71,9 +71,18 @@ class Decoupled(AnalyticSolver):
         N = Ts.shape[0]
         C = Ts[:, :3, :3] @ self.c_tool + Ts[:, :3, 3]
         Q3, ok3 = self.position.solve(C)  # (N, 4, 3)
-        R3 = chain.rotation(0, Q3[..., 0]) @ chain.rotation(1, Q3[..., 1])
-        R3 = R3 @ chain.rotation(2, Q3[..., 2])
-        Rd = np.swapaxes(R3, -1, -2) @ (Ts[:, None, :3, :3] @ chain.M[:3, :3].T)
-        Qw, okw = self.wrist.solve(Rd)  # (N, 4, 2, 3)
+        # the wrist needs Rd w6 and Rd x6 only, Rd = (R1 R2 R3)^T R_T R_M^T
+        RT = Ts[:, :3, :3] @ chain.M[:3, :3].T
+        vecs = np.stack([RT @ chain.w[5], RT @ self.wrist.x6], axis=1)[:, None]  # (N, 1, 2, 3)
+        for k in range(3):
+            vecs = unmove(chain, k, Q3[..., k, None], vecs)
+        Qw, okw = self.wrist.solve_vectors(vecs[..., 0, :], vecs[..., 1, :])  # (N, 4, 2, 3)
         Q = np.concatenate([np.broadcast_to(Q3[:, :, None, :], Qw.shape), Qw], axis=-1)
         return Q.reshape(N, -1, 6), (ok3[..., None] & okw).reshape(N, -1)
+
+
+def unmove(chain: Chain, k: int, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Directions v rotated back by joint k at q (unchanged by a prismatic joint)."""
+    if chain.prismatic[k]:
+        return v
+    return rotate(chain.w[k], v, np.cos(q), -np.sin(q))

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from robokin.ik.analytic.base import AnalyticSolver
-from robokin.ik.analytic.chain import Chain, parallel, perpendicular_unit
+from robokin.ik.analytic.chain import Chain, parallel, perpendicular_unit, rotate
 from robokin.ik.analytic.position import Unsolvable
 from robokin.ik.analytic.subproblems import angle_to
 
@@ -40,9 +40,13 @@ class Wrist:
 
     def solve(self, Rd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(Q (..., 2, 3), ok (..., 2)) for rotations Rd (..., 3, 3) = R_i R_i+1 R_i+2."""
+        w6 = self.chain.w[self.i + 2]
+        return self.solve_vectors(Rd @ w6, Rd @ self.x6)
+
+    def solve_vectors(self, y: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """As :meth:`solve`, given only y = Rd w6 and u = Rd x6 (..., 3)."""
         i, chain = self.i, self.chain
         w4, w5, w6 = chain.w[i : i + 3]
-        y = Rd @ w6
         c = self.c45
         a = (y @ w4 - c * (w6 @ w5)) / (1 - c * c)
         b = (w6 @ w5 - c * (y @ w4)) / (1 - c * c)
@@ -60,8 +64,10 @@ class Wrist:
         q5, _ = angle_to(w5, np.broadcast_to(w6, z.shape), z)
         q4, free4 = angle_to(w4, z, y[..., None, :])
         q4 = np.where(free4, self.ref[i], q4)
-        R45 = chain.rotation(i, q4) @ chain.rotation(i + 1, q5)
-        y6 = np.einsum("...ji,...jk,k->...i", R45, Rd[..., None, :, :], self.x6)
+        # R6 x6 = R5^T R4^T u
+        y6 = rotate(
+            w5, rotate(w4, u[..., None, :], np.cos(q4), -np.sin(q4)), np.cos(q5), -np.sin(q5)
+        )
         q6, _ = angle_to(w6, np.broadcast_to(self.x6, y6.shape), y6)
         return np.stack([q4, q5, q6], axis=-1), np.broadcast_to(ok[..., None], q4.shape)
 
