@@ -10,7 +10,7 @@ kinds and which axes are parallel or meet, computed from the DH parameters at
 q = 0), never from its name; see :mod:`robokin.ik.analytic.detect`.
 """
 
-from robokin.ik.analytic.base import AnalyticSolver
+from robokin.ik.analytic.base import AnalyticSolver, TargetError
 from robokin.ik.analytic.detect import solver_for
 
-__all__ = ["AnalyticSolver", "solver_for"]
+__all__ = ["AnalyticSolver", "TargetError", "solver_for"]

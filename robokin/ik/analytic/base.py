@@ -25,12 +25,19 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from robokin.dh.table import DHTable
+from robokin.errors import RobokinError
 from robokin.ik.analytic.chain import Chain, perpendicular_unit
 
 LIMIT_TOL = 1e-10  # [rad] or [m]: rounding slack at a joint limit
 VERIFY_TOL = 1e-9  # [m] and [rad]: a candidate's task error must be below this
 DUPLICATE_TOL = 1e-7  # [rad] or [m]: candidates this close are one solution
 TWO_PI = 2.0 * np.pi
+
+
+class TargetError(RobokinError):
+    """A target pose is not a finite (4, 4) matrix (or (N, 4, 4) for a batch)."""
+
+
 CHUNK = 2048  # targets per vectorised pass (kept in cache, one per thread)
 
 
@@ -80,10 +87,15 @@ class AnalyticSolver:
             have valid False and q = 0. Revolute angles are the 2 pi copy
             nearest the middle of the limits.
 
+        Raises:
+            TargetError: Ts is not (N, 4, 4) or not finite.
+
         """
         Ts = np.asarray(Ts, dtype=float)
         if Ts.ndim != 3 or Ts.shape[1:] != (4, 4):
-            raise ValueError(f"expected targets of shape (N, 4, 4), got {Ts.shape}")
+            raise TargetError(f"expected targets of shape (N, 4, 4), got {Ts.shape}")
+        if not np.all(np.isfinite(Ts)):
+            raise TargetError("a target has NaN or inf entries")
         if len(Ts) <= CHUNK:
             return self._solve_chunk(Ts)
         # chunks stay in cache; numpy releases the GIL, so threads share the cores
@@ -113,8 +125,14 @@ class AnalyticSolver:
             A list of (nq,) arrays (empty when the target is unreachable),
             with each 2 pi copy of a revolute angle that fits in its limits.
 
+        Raises:
+            TargetError: T is not (4, 4) or not finite.
+
         """
-        Q, ok = self.solve_batch(np.asarray(T, dtype=float)[None])
+        T = np.asarray(T, dtype=float)
+        if T.shape != (4, 4):
+            raise TargetError(f"expected a target of shape (4, 4), got {T.shape}")
+        Q, ok = self.solve_batch(T[None])
         out = []
         for q in Q[0][ok[0]]:
             out.extend(self._copies(q))

@@ -217,3 +217,29 @@ def test_batch_equals_solve_per_target(name, rng):
         assert len(single) == len(copies)
         assert all(np.array_equal(a, b) for a, b in zip(single, copies, strict=True))
         assert (far and i % 7 == 0) == (not ok[i].any())
+
+
+def test_bad_targets_raise_a_robokin_error():
+    s = solver_for(load_table("puma560"))
+    with pytest.raises(robokin.RobokinError, match="shape"):
+        s.solve(np.eye(3))
+    with pytest.raises(robokin.RobokinError, match="shape"):
+        s.solve_batch(np.eye(4))
+    T = np.eye(4)
+    T[0, 3] = np.nan
+    with pytest.raises(robokin.RobokinError, match="NaN"):
+        s.solve(T)
+
+
+def test_large_batches_are_chunked_like_small_ones(rng):
+    from robokin.ik.analytic.base import CHUNK
+
+    table = load_table("planar_3r")
+    s = solver_for(table)
+    Q = rng.uniform(-np.pi, np.pi, (2 * CHUNK + 5, 3))
+    Ts = fk_many(table, Q)
+    QB, ok = s.solve_batch(Ts)
+    for i in range(0, len(Ts), 997):
+        Qi, oki = s.solve_batch(Ts[i : i + 1])
+        assert np.array_equal(QB[i], Qi[0]) and np.array_equal(ok[i], oki[0])
+    assert ok.any(axis=1).all()
