@@ -5,15 +5,16 @@ subproblem 2 (two rotations about intersecting axes take one vector to
 another) gives two (q4, q5), the wrist's flip; then q6 by subproblem 1 on a
 vector normal to w6. The third coordinate of the intersection comes from
 the part of Rd w6 normal to w4 (kept by R4), not from 1 - |...|^2, so it
-keeps full precision near the aligned wrist. When the wrist is aligned (R5 w6 along w4) only
-q4 + q6 is defined: q4 takes its representative and q6 the rest.
+keeps full precision near the aligned wrist. When the wrist is aligned (R5 w6 along +-w4) only
+q4 +- q6 is defined: q4 takes its representative and q6 the rest, then both
+slide along that continuum until q6 is inside its limits (when it can).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from robokin.ik.analytic.base import AnalyticSolver
+from robokin.ik.analytic.base import AnalyticSolver, wrap
 from robokin.ik.analytic.chain import Chain, parallel, perpendicular_unit, rotate
 from robokin.ik.analytic.position import Unsolvable
 from robokin.ik.analytic.subproblems import angle_to
@@ -69,6 +70,13 @@ class Wrist:
             w5, rotate(w4, u[..., None, :], np.cos(q4), -np.sin(q4)), np.cos(q5), -np.sin(q5)
         )
         q6, _ = angle_to(w6, np.broadcast_to(self.x6, y6.shape), y6)
+        if np.any(free4):  # on the continuum q4 + sigma q6 = const, bring q6 into its limits
+            lo, hi = chain.lower[i + 2], chain.upper[i + 2]
+            q6w = wrap(q6, 0.5 * (lo + hi))
+            q6c = np.clip(q6w, lo, hi)
+            sigma = np.sign(z @ w4)
+            q4 = np.where(free4, q4 - sigma * (q6c - q6w), q4)
+            q6 = np.where(free4, q6c, q6)
         return np.stack([q4, q5, q6], axis=-1), np.broadcast_to(ok[..., None], q4.shape)
 
 

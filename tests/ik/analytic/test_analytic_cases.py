@@ -243,3 +243,18 @@ def test_large_batches_are_chunked_like_small_ones(rng):
         Qi, oki = s.solve_batch(Ts[i : i + 1])
         assert np.array_equal(QB[i], Qi[0]) and np.array_equal(ok[i], oki[0])
     assert ok.any(axis=1).all()
+
+
+def test_aligned_wrist_representative_respects_coupled_limits():
+    table = load_table("anthropomorphic_6r")
+    rows = list(table.rows)
+    rows[5] = replace(rows[5], lower=-0.3, upper=0.3)  # q6 tight, q4 free in [-pi, pi]
+    table = table.with_rows(rows)
+    s = solver_for(table)
+    q = np.array([0.3, 0.8, -0.6, 1.0, 0.0, 0.2])
+    Tt = fk_many(table, q)[0]
+    sols = s.solve(Tt)
+    assert_solutions(table, s, Tt, sols)
+    mine = [a for a in sols if np.abs(a[:3] - q[:3]).max() < 1e-9 and abs(a[4]) < 1e-9]
+    assert len(mine) == 1
+    assert on_continuum(mine[0], q, (3, 5))
