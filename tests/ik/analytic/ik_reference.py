@@ -175,6 +175,7 @@ STRUCTURES = (
     "elbow_3r",
     "general_3r",
     "spherical_rrp",
+    "general_rrp",
     "spherical_wrist",
     "stanford",
     "elbow_spherical_wrist",
@@ -225,6 +226,22 @@ def random_table(rng, structure: str, tight: float | None = None) -> DHTable:
                 upper=p.upper,
             )
         rows = [R(_sign90(rng), 0.0, off()), R(_sign90(rng), _len(rng, 0, 0.3), off()), p]
+    elif structure == "general_rrp":
+        lo = float(rng.uniform(-0.2, 0.2))
+        p = DHRow(
+            alpha=float(rng.uniform(-3, 3)),
+            a=_len(rng, 0, 0.2),
+            d=off(),
+            theta=0.0,
+            joint="prismatic",
+            lower=lo,
+            upper=lo + float(rng.uniform(0.3, 0.8)),
+        )
+        rows = [
+            R(float(rng.uniform(0.3, 1.3)) * rng.choice([-1, 1]), _len(rng), off()),
+            R(float(rng.uniform(0.3, 1.3)) * rng.choice([-1, 1]), _len(rng), off()),
+            p,
+        ]
     elif structure == "spherical_wrist":
         rows = [
             R(_sign90(rng), 0.0, off()),

@@ -28,7 +28,11 @@ TASKS = {"planar_2r": "planar", "planar_3r": "planar_pose", "spherical_wrist": "
 def expected_task(structure):
     if structure in TASKS:
         return TASKS[structure]
-    return "position" if structure in ("elbow_3r", "general_3r", "spherical_rrp") else "pose"
+    return (
+        "position"
+        if structure in ("elbow_3r", "general_3r", "spherical_rrp", "general_rrp")
+        else "pose"
+    )
 
 
 def check_target(table, s, Tt, rng, starts=300):
