@@ -124,19 +124,19 @@ class Chain:
 
 
 def rotate(w: np.ndarray, v: np.ndarray, c: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """Vectors v (..., 3) rotated about the unit axis w (3,) by the angle (cos c, sin s)."""
-    c = np.asarray(c)[..., None]
-    s = np.asarray(s)[..., None]
-    wx = np.stack(
-        [
-            w[1] * v[..., 2] - w[2] * v[..., 1],
-            w[2] * v[..., 0] - w[0] * v[..., 2],
-            w[0] * v[..., 1] - w[1] * v[..., 0],
-        ],
-        axis=-1,
+    """Vectors v (..., 3) rotated about the unit axis w (3,) by the angle (cos c, sin s).
+
+    Written per component, so numpy's loops run over the batch, not over 3 entries.
+    """
+    c, s = np.asarray(c), np.asarray(s)
+    x, y, z = v[..., 0], v[..., 1], v[..., 2]
+    k = (w[0] * x + w[1] * y + w[2] * z) * (1.0 - c)
+    out = (
+        x * c + (w[1] * z - w[2] * y) * s + w[0] * k,
+        y * c + (w[2] * x - w[0] * z) * s + w[1] * k,
+        z * c + (w[0] * y - w[1] * x) * s + w[2] * k,
     )
-    wv = (v @ w)[..., None]
-    return v * c + wx * s + w * wv * (1.0 - c)
+    return np.stack(np.broadcast_arrays(*out), axis=-1)
 
 
 def skew(w: np.ndarray) -> np.ndarray:

@@ -20,11 +20,14 @@ def angle_to(w: np.ndarray, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, n
     Only the components perpendicular to w count. Returns (angle, free): free
     where u or v has no perpendicular component (any angle does).
     """
-    uw = u - np.multiply.outer(u @ w, w)
-    vw = v - np.multiply.outer(v @ w, w)
-    cross = np.cross(uw, vw) @ w
-    dot = np.sum(uw * vw, axis=-1)
-    free = (np.linalg.norm(uw, axis=-1) < ZERO_TOL) | (np.linalg.norm(vw, axis=-1) < ZERO_TOL)
+    au = u[..., 0] * w[0] + u[..., 1] * w[1] + u[..., 2] * w[2]
+    av = v[..., 0] * w[0] + v[..., 1] * w[1] + v[..., 2] * w[2]
+    ux, uy, uz = (u[..., k] - au * w[k] for k in range(3))  # perpendicular parts
+    vx, vy, vz = (v[..., k] - av * w[k] for k in range(3))
+    cross = w[0] * (uy * vz - uz * vy) + w[1] * (uz * vx - ux * vz) + w[2] * (ux * vy - uy * vx)
+    dot = ux * vx + uy * vy + uz * vz
+    tol2 = ZERO_TOL * ZERO_TOL
+    free = (ux * ux + uy * uy + uz * uz < tol2) | (vx * vx + vy * vy + vz * vz < tol2)
     return np.where(free, 0.0, np.arctan2(cross, dot)), free
 
 

@@ -20,7 +20,13 @@ from __future__ import annotations
 import numpy as np
 
 from robokin.ik.analytic.base import AnalyticSolver
-from robokin.ik.analytic.chain import Chain, closest_points, parallel, perpendicular_unit
+from robokin.ik.analytic.chain import (
+    Chain,
+    closest_points,
+    parallel,
+    perpendicular_unit,
+    rotate,
+)
 from robokin.ik.analytic.planar import TwoParallel
 from robokin.ik.analytic.position import Unsolvable
 from robokin.ik.analytic.subproblems import angle_to, solve_cos_sin
@@ -66,31 +72,27 @@ class ThreeParallel(AnalyticSolver):
         w1n = w[0] @ n0
         q1, ok1, _ = solve_cos_sin(x @ self.q1A, x @ self.q1B, self.delta - w1n * (x @ w[0]))
         # 2. q5, for each q1: n(q1) = R1 n0
-        R1 = chain.rotation(0, q1)  # (N, 2, 3, 3)
-        n1 = R1 @ n0
+        c1, s1 = np.cos(q1), np.sin(q1)
+        n1 = rotate(w[0], n0, c1, s1)  # (N, 2, 3)
         w6t = Rd @ w[5]  # (N, 3)
         rhs = np.sum(n1 * w6t[:, None, :], axis=-1) - (n0 @ w[4]) * (w[4] @ w[5])
         q5, ok5, _ = solve_cos_sin(self.k5[0], self.k5[1], rhs)  # (N, 2, 2)
-        q1 = np.broadcast_to(q1[..., None], q5.shape)
         ok = ok1[..., None] & ok5
-        R1 = np.broadcast_to(R1[:, :, None], q5.shape + (3, 3))
-        n1 = np.broadcast_to(n1[:, :, None], q5.shape + (3,))
-        Rd4 = np.broadcast_to(Rd[:, None, None], q5.shape + (3, 3))
+        c5, s5 = np.cos(q5), np.sin(q5)
         # 3. q6: R6 (Rd^T n1) = R5^T n0
-        R5 = chain.rotation(4, q5)
-        u = np.einsum("...ji,...j->...i", Rd4, n1)
-        v = np.einsum("...ji,j->...i", R5, n0)
-        q6, free6 = angle_to(w[5], u, v)
+        u = np.einsum("nji,naj->nai", Rd, n1)[:, :, None, :]
+        v = rotate(w[4], n0, c5, -s5)
+        q6, free6 = angle_to(w[5], np.broadcast_to(u, v.shape), v)
         q6 = np.where(free6, self.ref[5], q6)
-        R6 = chain.rotation(5, q6)
-        # 4. the sum about n0
-        R234 = np.swapaxes(R1, -1, -2) @ Rd4 @ np.swapaxes(R6, -1, -2) @ np.swapaxes(R5, -1, -2)
-        theta, _ = angle_to(n0, np.broadcast_to(self.e, u.shape), R234 @ self.e)
+        # 4. the sum about n0: R2 R3 R4 e = R1^T Rd R6^T R5^T e
+        e = rotate(w[5], rotate(w[4], self.e, c5, -s5), np.cos(q6), -np.sin(q6))
+        e = rotate(w[0], np.einsum("nij,nabj->nabi", Rd, e), c1[..., None], -s1[..., None])
+        theta, _ = angle_to(n0, np.broadcast_to(self.e, e.shape), e)
+        q1 = np.broadcast_to(q1[..., None], q5.shape)
         # 5. the planar pair 2, 3 places a point on axis 4
         Q0 = chain.p[3]
         Qb = chain.move(5, -q6, chain.move(4, -q5, Q0))
-        TM4 = np.broadcast_to(TM[:, None, None], q5.shape + (4, 4))
-        Qt = np.einsum("...ij,...j->...i", TM4[..., :3, :3], Qb) + TM4[..., :3, 3]
+        Qt = np.einsum("nij,nabj->nabi", TM[:, :3, :3], Qb) + TM[:, None, None, :3, 3]
         Qt = chain.move(0, -q1, Qt)
         Q23, ok23 = self.pair.solve(Qt)  # (N, 2, 2, 2, 2)
         s2, s3, s4 = self.s
