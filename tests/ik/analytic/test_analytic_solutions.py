@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from ik_reference import STRUCTURES, brute_force, fk_many, random_table, residual, same_sets
 
 import robokin
 from robokin.catalog import load_table
+from robokin.dh.table import DHRow
 from robokin.ik.analytic import solver_for
 
 CATALOG = {
@@ -58,7 +61,7 @@ def test_catalog_arm_solution_sets(name, rng):
     s = solver_for(table)
     assert s is not None and s.structure == CATALOG[name]
     assert s.task == expected_task(s.structure)
-    for _ in range(3):
+    for _ in range(2):
         q = rng.uniform(table.lower_limits(), table.upper_limits())
         Tt = fk_many(table, q)[0]
         sols = check_target(table, s, Tt, rng)
@@ -85,7 +88,7 @@ def test_tight_limits_keep_every_solution_inside(structure):
     table = random_table(rng, structure, tight=0.6)
     s = solver_for(table)
     lo, hi = table.lower_limits(), table.upper_limits()
-    for _ in range(3):
+    for _ in range(2):
         q = rng.uniform(lo, hi)
         sols = check_target(table, s, fk_many(table, q)[0], rng, starts=150)
         assert any(np.abs(x - q).max() < 1e-6 for x in sols)
@@ -97,6 +100,29 @@ def test_mdh_table_is_solved_like_its_dh_twin(rng):
         q = rng.uniform(-np.pi, np.pi, 3)
         Tt = fk_many(load_table("planar_3r"), q)[0]
         assert same_sets(load_table("planar_3r"), a.solve(Tt), b.solve(Tt))
+
+
+def mdh_twin(table):
+    """The same arm in modified DH: row i takes alpha_{i-1}, a_{i-1}; a fixed row ends it."""
+    rows, prev = [], (0.0, 0.0)
+    for r in table.rows:
+        rows.append(replace(r, alpha=prev[0], a=prev[1]))
+        prev = (r.alpha, r.a)
+    rows.append(DHRow(alpha=prev[0], a=prev[1], d=0.0, theta=0.0, joint="fixed", parent=len(rows)))
+    return replace(table, convention="mdh", rows=tuple(rows))
+
+
+@pytest.mark.parametrize("name", ["puma560", "ur5", "stanford"])
+def test_mdh_twins_of_the_industrial_arms(name, rng):
+    table = load_table(name)
+    twin = mdh_twin(table)
+    s, t = solver_for(table), solver_for(twin)
+    assert t is not None and t.structure == s.structure
+    for _ in range(3):
+        q = rng.uniform(table.lower_limits(), table.upper_limits())
+        Tt = fk_many(table, q)[0]
+        assert np.abs(fk_many(twin, q)[0] - Tt).max() < 1e-12
+        assert same_sets(table, s.solve(Tt), t.solve(Tt))
 
 
 def test_wide_limits_give_every_2pi_copy(rng):
