@@ -61,13 +61,18 @@ class Chain:
             p.append(frame[:3, 3].copy())
             prismatic.append(row.joint == "prismatic")
             pose = frame @ post
+        lower, upper = table.lower_limits(), table.upper_limits()
+        # a revolute joint without finite limits turns freely: one copy, in [-pi, pi]
+        unbounded = ~np.array(prismatic, dtype=bool) & ~(np.isfinite(lower) & np.isfinite(upper))
+        lower = np.where(unbounded, -np.pi, lower)
+        upper = np.where(unbounded, np.pi, upper)
         return cls(
             prismatic=tuple(prismatic),
             w=np.array(w, dtype=float).reshape(-1, 3),
             p=np.array(p, dtype=float).reshape(-1, 3),
             M=pose @ table.tool.matrix(),
-            lower=table.lower_limits(),
-            upper=table.upper_limits(),
+            lower=lower,
+            upper=upper,
         )
 
     @property

@@ -258,3 +258,14 @@ def test_aligned_wrist_representative_respects_coupled_limits():
     mine = [a for a in sols if np.abs(a[:3] - q[:3]).max() < 1e-9 and abs(a[4]) < 1e-9]
     assert len(mine) == 1
     assert on_continuum(mine[0], q, (3, 5))
+
+
+def test_revolute_joints_without_finite_limits_turn_freely(rng):
+    table = load_table("anthropomorphic_3r")
+    table = table.with_rows([replace(r, lower=-np.inf, upper=np.inf) for r in table.rows])
+    s = solver_for(table)
+    q = rng.uniform(-np.pi, np.pi, 3)
+    Tt = fk_many(table, q)[0]
+    sols = s.solve(Tt)
+    assert len(sols) == 4 and all(np.all(np.abs(x) <= np.pi) for x in sols)
+    assert min(np.abs(x - q).max() for x in sols) < 1e-9
