@@ -111,7 +111,8 @@ class AnalyticSolver:
         ok &= np.all((Q >= self._lo - LIMIT_TOL) & (Q <= self._hi + LIMIT_TOL), axis=-1)
         Q = np.clip(np.where(ok[..., None], Q, 0.0), self._lo, self._hi)
         Q = np.where(ok[..., None], Q, 0.0)
-        ok &= self.task_error(self.chain.fk(Q), Ts[:, None]) <= VERIFY_TOL
+        n, b = np.nonzero(ok)  # check only the candidates still standing
+        ok[n, b] = self.task_error(self.chain.fk(Q[n, b]), Ts[n]) <= VERIFY_TOL
         for i, j in itertools.combinations(range(Q.shape[1]), 2):
             same = ok[:, i] & np.all(np.abs(Q[:, i] - Q[:, j]) < DUPLICATE_TOL, axis=-1)
             ok[:, j] &= ~same

@@ -98,32 +98,38 @@ class Chain:
     def fk(self, Q: np.ndarray) -> np.ndarray:
         """(..., 4, 4) poses of tool0 in base_link at Q (..., n).
 
-        Computed with the batch as the last (contiguous) axis, so every numpy
+        Written per matrix entry (lists of arrays over the batch), so every numpy
         loop runs over the batch rather than over 3 x 3 entries.
         """
         Q = np.asarray(Q, dtype=float)
         lead = Q.shape[:-1]
-        q_all = Q.reshape(-1, self.n).T  # (n, m)
-        m = q_all.shape[1]
-        R = np.broadcast_to(np.eye(3)[:, :, None], (3, 3, m))
-        t = np.zeros((3, m))
+        qa = Q.reshape(-1, self.n)
+        R = [[float(r == k) for k in range(3)] for r in range(3)]
+        t = [0.0, 0.0, 0.0]
         for i in range(self.n):  # T <- T exp(xi_i q_i)
-            q = q_all[i]
+            q, w = qa[:, i], self.w[i]
             if self.prismatic[i]:
-                t = t + np.einsum("ijm,j->im", R, self.w[i]) * q
+                t = [
+                    t[r] + (R[r][0] * w[0] + R[r][1] * w[1] + R[r][2] * w[2]) * q for r in range(3)
+                ]
                 continue
-            K = skew(self.w[i])
-            Ri = (
-                np.eye(3)[:, :, None]
-                + K[:, :, None] * np.sin(q)
-                + (K @ K)[:, :, None] * (1.0 - np.cos(q))
-            )
-            ti = self.p[i][:, None] - np.einsum("ijm,j->im", Ri, self.p[i])
-            t = t + np.einsum("ijm,jm->im", R, ti)
-            R = np.einsum("ijm,jkm->ikm", R, Ri)
-        T = np.zeros((m, 4, 4))
-        T[:, :3, :3] = np.einsum("ijm,jk->mik", R, self.M[:3, :3])
-        T[:, :3, 3] = (np.einsum("ijm,j->im", R, self.M[:3, 3]) + t).T
+            K = skew(w)
+            K2 = K @ K
+            s, c1 = np.sin(q), 1.0 - np.cos(q)
+            E = [[float(j == k) + s * K[j, k] + c1 * K2[j, k] for k in range(3)] for j in range(3)]
+            p = self.p[i]
+            e = [p[j] - (E[j][0] * p[0] + E[j][1] * p[1] + E[j][2] * p[2]) for j in range(3)]
+            t = [t[r] + R[r][0] * e[0] + R[r][1] * e[1] + R[r][2] * e[2] for r in range(3)]
+            R = [
+                [R[r][0] * E[0][k] + R[r][1] * E[1][k] + R[r][2] * E[2][k] for k in range(3)]
+                for r in range(3)
+            ]
+        T = np.zeros((qa.shape[0], 4, 4))
+        Mr, mp = self.M[:3, :3], self.M[:3, 3]
+        for r in range(3):
+            for k in range(3):
+                T[:, r, k] = R[r][0] * Mr[0, k] + R[r][1] * Mr[1, k] + R[r][2] * Mr[2, k]
+            T[:, r, 3] = R[r][0] * mp[0] + R[r][1] * mp[1] + R[r][2] * mp[2] + t[r]
         T[:, 3, 3] = 1.0
         return T.reshape(lead + (4, 4))
 
