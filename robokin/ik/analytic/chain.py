@@ -99,7 +99,8 @@ class Chain:
         """(..., 4, 4) poses of tool0 in base_link at Q (..., n).
 
         Written per matrix entry (lists of arrays over the batch), so every numpy
-        loop runs over the batch rather than over 3 x 3 entries.
+        loop runs over the batch rather than over 3 x 3 entries; constant zero
+        and unit entries (axes along a frame axis) cost nothing.
         """
         Q = np.asarray(Q, dtype=float)
         lead = Q.shape[:-1]
@@ -109,29 +110,50 @@ class Chain:
         for i in range(self.n):  # T <- T exp(xi_i q_i)
             q, w = qa[:, i], self.w[i]
             if self.prismatic[i]:
-                t = [
-                    t[r] + (R[r][0] * w[0] + R[r][1] * w[1] + R[r][2] * w[2]) * q for r in range(3)
-                ]
+                t = [_sum(t[r], *(_mul(R[r][j], w[j] * q) for j in range(3))) for r in range(3)]
                 continue
             K = skew(w)
             K2 = K @ K
             s, c1 = np.sin(q), 1.0 - np.cos(q)
-            E = [[float(j == k) + s * K[j, k] + c1 * K2[j, k] for k in range(3)] for j in range(3)]
+            E = [
+                [_sum(float(j == k), _mul(K[j, k], s), _mul(K2[j, k], c1)) for k in range(3)]
+                for j in range(3)
+            ]
             p = self.p[i]
-            e = [p[j] - (E[j][0] * p[0] + E[j][1] * p[1] + E[j][2] * p[2]) for j in range(3)]
-            t = [t[r] + R[r][0] * e[0] + R[r][1] * e[1] + R[r][2] * e[2] for r in range(3)]
+            e = [_sum(p[j], *(_mul(-p[k], E[j][k]) for k in range(3))) for j in range(3)]
+            t = [_sum(t[r], *(_mul(R[r][j], e[j]) for j in range(3))) for r in range(3)]
             R = [
-                [R[r][0] * E[0][k] + R[r][1] * E[1][k] + R[r][2] * E[2][k] for k in range(3)]
+                [_sum(*(_mul(R[r][j], E[j][k]) for j in range(3))) for k in range(3)]
                 for r in range(3)
             ]
         T = np.zeros((qa.shape[0], 4, 4))
         Mr, mp = self.M[:3, :3], self.M[:3, 3]
         for r in range(3):
             for k in range(3):
-                T[:, r, k] = R[r][0] * Mr[0, k] + R[r][1] * Mr[1, k] + R[r][2] * Mr[2, k]
-            T[:, r, 3] = R[r][0] * mp[0] + R[r][1] * mp[1] + R[r][2] * mp[2] + t[r]
+                T[:, r, k] = _sum(*(_mul(R[r][j], Mr[j, k]) for j in range(3)))
+            T[:, r, 3] = _sum(t[r], *(_mul(R[r][j], mp[j]) for j in range(3)))
         T[:, 3, 3] = 1.0
         return T.reshape(lead + (4, 4))
+
+
+def _mul(a, b):
+    """A * b, skipping the work when either is a constant 0 or 1 (|x| < 1e-14 is 0)."""
+    for x, y in ((a, b), (b, a)):
+        if not isinstance(x, np.ndarray):
+            if abs(x) < 1e-14:
+                return 0.0
+            if x == 1.0:
+                return y
+    return a * b
+
+
+def _sum(*terms):
+    """Sum of terms, skipping constant zeros."""
+    out = 0.0
+    for x in terms:
+        if isinstance(x, np.ndarray) or x != 0.0:
+            out = x if (not isinstance(out, np.ndarray) and out == 0.0) else out + x
+    return out
 
 
 def rotate(w: np.ndarray, v: np.ndarray, c: np.ndarray, s: np.ndarray) -> np.ndarray:
