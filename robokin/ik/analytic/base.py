@@ -34,6 +34,10 @@ DUPLICATE_TOL = 1e-7  # [rad] or [m]: candidates this close are one solution
 TWO_PI = 2.0 * np.pi
 
 
+class Unsolvable(ValueError):
+    """The geometry is degenerate for a method (a detection answer, not user input)."""
+
+
 class TargetError(RobokinError):
     """A target pose is not a finite (4, 4) matrix (or (N, 4, 4) for a batch)."""
 
@@ -96,6 +100,8 @@ class AnalyticSolver:
             raise TargetError(f"expected targets of shape (N, 4, 4), got {Ts.shape}")
         if not np.all(np.isfinite(Ts)):
             raise TargetError("a target has NaN or inf entries")
+        if len(Ts) == 0:
+            return np.zeros((0, self.branches, self.nq)), np.zeros((0, self.branches), bool)
         if len(Ts) <= CHUNK:
             return self._solve_chunk(Ts)
         # chunks stay in cache; numpy releases the GIL, so threads share the cores

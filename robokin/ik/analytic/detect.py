@@ -22,10 +22,9 @@ from __future__ import annotations
 
 from robokin.dh.table import DHTable
 from robokin.ik.analytic.arms import Decoupled, PositionArm
-from robokin.ik.analytic.base import AnalyticSolver
+from robokin.ik.analytic.base import AnalyticSolver, Unsolvable
 from robokin.ik.analytic.chain import Chain, common_point, parallel
 from robokin.ik.analytic.planar import Planar
-from robokin.ik.analytic.position import Unsolvable
 from robokin.ik.analytic.ur import ThreeParallel
 from robokin.ik.analytic.wrist import SphericalWrist
 

@@ -15,9 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from robokin.ik.analytic.base import AnalyticSolver
+from robokin.ik.analytic.base import AnalyticSolver, Unsolvable
 from robokin.ik.analytic.chain import Chain, perpendicular_unit, rotate
-from robokin.ik.analytic.position import Unsolvable
 from robokin.ik.analytic.subproblems import angle_to, solve_cos_sin
 
 

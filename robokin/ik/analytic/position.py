@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from robokin.ik.analytic.base import Unsolvable
 from robokin.ik.analytic.chain import Chain, closest_points, perpendicular_unit
 from robokin.ik.analytic.subproblems import (
     ZERO_TOL,
@@ -39,10 +40,6 @@ from robokin.ik.analytic.subproblems import (
 )
 
 BRANCHES = 4
-
-
-class Unsolvable(ValueError):
-    """The geometry is degenerate for this method (a detection answer, not user input)."""
 
 
 class ThreeJointPosition:

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from robokin.ik.analytic.base import AnalyticSolver
+from robokin.ik.analytic.base import AnalyticSolver, Unsolvable
 from robokin.ik.analytic.chain import (
     Chain,
     closest_points,
@@ -28,7 +28,6 @@ from robokin.ik.analytic.chain import (
     rotate,
 )
 from robokin.ik.analytic.planar import TwoParallel
-from robokin.ik.analytic.position import Unsolvable
 from robokin.ik.analytic.subproblems import angle_to, solve_cos_sin
 
 

@@ -14,9 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from robokin.ik.analytic.base import AnalyticSolver, wrap
+from robokin.ik.analytic.base import AnalyticSolver, Unsolvable, wrap
 from robokin.ik.analytic.chain import Chain, parallel, perpendicular_unit, rotate
-from robokin.ik.analytic.position import Unsolvable
 from robokin.ik.analytic.subproblems import angle_to
 
 

@@ -269,3 +269,10 @@ def test_revolute_joints_without_finite_limits_turn_freely(rng):
     sols = s.solve(Tt)
     assert len(sols) == 4 and all(np.all(np.abs(x) <= np.pi) for x in sols)
     assert min(np.abs(x - q).max() for x in sols) < 1e-9
+
+
+@pytest.mark.parametrize("name", ["planar_3r", "spherical", "puma560", "ur5"])
+def test_an_empty_batch_gives_empty_arrays(name):
+    s = solver_for(load_table(name))
+    Q, ok = s.solve_batch(np.zeros((0, 4, 4)))
+    assert Q.shape == (0, s.branches, s.nq) and ok.shape == (0, s.branches)

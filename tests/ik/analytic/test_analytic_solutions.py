@@ -151,3 +151,18 @@ def test_eight_solutions_for_generic_poses(rng):
             Q, ok = s.solve_batch(fk_many(table, q))
             counts.append(int(ok.sum()))
         assert max(counts) == 8
+
+
+@pytest.mark.parametrize("seed", [3, 4])
+def test_first_two_axes_parallel_third_not(seed):
+    """Pieper's other special case: the height along w1 is the equation in q3 alone."""
+    rng = np.random.default_rng(seed)
+    table = random_table(rng, "general_3r")
+    rows = list(table.rows)
+    rows[0] = replace(rows[0], alpha=0.0)  # axes 1 and 2 parallel, a1 != 0 apart
+    table = table.with_rows(rows)
+    s = solver_for(table)
+    assert s.structure == "general_3r" and s.position.kind == "parallel"
+    for _ in range(2):
+        q = rng.uniform(table.lower_limits(), table.upper_limits())
+        check_target(table, s, fk_many(table, q)[0], rng)
