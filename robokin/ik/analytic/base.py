@@ -163,7 +163,7 @@ class AnalyticSolver:
         n = self.normal
         if self.task in ("planar", "planar_pose"):
             dp = dp - np.multiply.outer(dp @ n, n)
-        err_p = np.linalg.norm(dp, axis=-1)
+        err_p = np.sqrt(dp[..., 0] ** 2 + dp[..., 1] ** 2 + dp[..., 2] ** 2)
         if self.task in ("position", "planar"):
             return err_p
         if self.task == "planar_pose":
@@ -173,8 +173,9 @@ class AnalyticSolver:
             b = b - np.multiply.outer(b @ n, n)
             err_r = np.abs(np.arctan2(np.cross(a, b) @ n, np.sum(a * b, axis=-1)))
         else:
-            dR = T[..., :3, :3] - Tt[..., :3, :3]
-            err_r = np.sqrt(np.sum(dR * dR, axis=(-1, -2)) / 2.0)
+            # per entry: numpy's loops then run over the batch, not over 3 x 3
+            sq = sum((T[..., r, k] - Tt[..., r, k]) ** 2 for r in range(3) for k in range(3))
+            err_r = np.sqrt(sq / 2.0)
         if self.task == "wx,wy,wz":
             return err_r
         return np.maximum(err_p, err_r)
