@@ -88,13 +88,6 @@ class Chain:
         c, s = np.cos(q), np.sin(q)
         return rotate(self.w[i], x - self.p[i], c, s) + self.p[i]
 
-    def rotation(self, i: int, q: np.ndarray) -> np.ndarray:
-        """(..., 3, 3) rotation of joint i at q (identity for a prismatic joint)."""
-        q = np.asarray(q, dtype=float)
-        if self.prismatic[i]:
-            return np.broadcast_to(np.eye(3), q.shape + (3, 3)).copy()
-        return rotation_about(self.w[i], np.cos(q), np.sin(q))
-
     def fk(self, Q: np.ndarray) -> np.ndarray:
         """(..., 4, 4) poses of tool0 in base_link at Q (..., n).
 
@@ -175,14 +168,6 @@ def rotate(w: np.ndarray, v: np.ndarray, c: np.ndarray, s: np.ndarray) -> np.nda
 def skew(w: np.ndarray) -> np.ndarray:
     """(3, 3) cross-product matrix of w."""
     return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
-
-
-def rotation_about(w: np.ndarray, c: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """(..., 3, 3) rotations about the unit axis w by angles given by cos c, sin s."""
-    K = skew(w)
-    c = np.asarray(c)[..., None, None]
-    s = np.asarray(s)[..., None, None]
-    return np.eye(3) + s * K + (1.0 - c) * (K @ K)
 
 
 def parallel(w1: np.ndarray, w2: np.ndarray, tol: float = GEOMETRY_TOL) -> bool:
