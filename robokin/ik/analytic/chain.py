@@ -1,0 +1,215 @@
+"""A serial DH table as a product of exponentials, and its geometry.
+
+Every serial table (standard or modified DH, fixed rows, theta/d offsets, base
+and tool poses) reads, at q = 0, as
+
+    T_base_tool(q) = exp(xi_1 q_1) ... exp(xi_n q_n) M,
+
+with joint i's axis a line (point ``p[i]``, unit direction ``w[i]``) in
+``base_link`` and M the pose of ``tool0`` at q = 0. The closed forms work on
+these lines, so what they see is the geometry (which axes are parallel, which
+intersect), whatever the table's convention or numbering.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from robokin.dh.table import DHTable
+from robokin.dh.transforms import row_matrix, split_row
+
+GEOMETRY_TOL = 1e-9  # [m] and [rad]: how exactly axes must be parallel or meet
+
+
+@dataclass(frozen=True)
+class Chain:
+    """Joint axes of a serial table at q = 0, in ``base_link``.
+
+    Attributes:
+        prismatic: Per active joint, True for a prismatic joint.
+        w: (n, 3) unit axis directions.
+        p: (n, 3) a point on each axis [m].
+        M: (4, 4) pose of tool0 at q = 0.
+        lower: (n,) lower limits [rad] or [m].
+        upper: (n,) upper limits.
+
+    """
+
+    prismatic: tuple[bool, ...]
+    w: np.ndarray
+    p: np.ndarray
+    M: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+
+    @classmethod
+    def from_table(cls, table: DHTable) -> Chain | None:
+        """The chain of a serial table; None for a tree or a closed chain."""
+        if not table.is_serial or table.is_closed_chain or table.passive_rows:
+            return None
+        pose = table.base.matrix()
+        w, p, prismatic = [], [], []
+        for row in table.rows:
+            if not row.is_moving:
+                pose = pose @ row_matrix(row, 0.0, table.convention)
+                continue
+            pre, post = split_row(row, table.convention)
+            frame = pose @ pre
+            w.append(frame[:3, 2] / np.linalg.norm(frame[:3, 2]))
+            p.append(frame[:3, 3].copy())
+            prismatic.append(row.joint == "prismatic")
+            pose = frame @ post
+        lower, upper = table.lower_limits(), table.upper_limits()
+        # a revolute joint without finite limits turns freely: one copy, in [-pi, pi]
+        unbounded = ~np.array(prismatic, dtype=bool) & ~(np.isfinite(lower) & np.isfinite(upper))
+        lower = np.where(unbounded, -np.pi, lower)
+        upper = np.where(unbounded, np.pi, upper)
+        return cls(
+            prismatic=tuple(prismatic),
+            w=np.array(w, dtype=float).reshape(-1, 3),
+            p=np.array(p, dtype=float).reshape(-1, 3),
+            M=pose @ table.tool.matrix(),
+            lower=lower,
+            upper=upper,
+        )
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return len(self.prismatic)
+
+    def move(self, i: int, q: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """Points x (..., 3) moved by joint i at q (...) [m]."""
+        q = np.asarray(q, dtype=float)
+        if self.prismatic[i]:
+            return x + q[..., None] * self.w[i]
+        c, s = np.cos(q), np.sin(q)
+        return rotate(self.w[i], x - self.p[i], c, s) + self.p[i]
+
+    def fk(self, Q: np.ndarray) -> np.ndarray:
+        """(..., 4, 4) poses of tool0 in base_link at Q (..., n).
+
+        Written per matrix entry (lists of arrays over the batch), so every numpy
+        loop runs over the batch rather than over 3 x 3 entries; constant zero
+        and unit entries (axes along a frame axis) cost nothing.
+        """
+        Q = np.asarray(Q, dtype=float)
+        lead = Q.shape[:-1]
+        qa = Q.reshape(-1, self.n)
+        R = [[float(r == k) for k in range(3)] for r in range(3)]
+        t = [0.0, 0.0, 0.0]
+        for i in range(self.n):  # T <- T exp(xi_i q_i)
+            q, w = qa[:, i], self.w[i]
+            if self.prismatic[i]:
+                t = [_sum(t[r], *(_mul(R[r][j], w[j] * q) for j in range(3))) for r in range(3)]
+                continue
+            K = skew(w)
+            K2 = K @ K
+            s, c1 = np.sin(q), 1.0 - np.cos(q)
+            E = [
+                [_sum(float(j == k), _mul(K[j, k], s), _mul(K2[j, k], c1)) for k in range(3)]
+                for j in range(3)
+            ]
+            p = self.p[i]
+            e = [_sum(p[j], *(_mul(-p[k], E[j][k]) for k in range(3))) for j in range(3)]
+            t = [_sum(t[r], *(_mul(R[r][j], e[j]) for j in range(3))) for r in range(3)]
+            R = [
+                [_sum(*(_mul(R[r][j], E[j][k]) for j in range(3))) for k in range(3)]
+                for r in range(3)
+            ]
+        T = np.zeros((qa.shape[0], 4, 4))
+        Mr, mp = self.M[:3, :3], self.M[:3, 3]
+        for r in range(3):
+            for k in range(3):
+                T[:, r, k] = _sum(*(_mul(R[r][j], Mr[j, k]) for j in range(3)))
+            T[:, r, 3] = _sum(t[r], *(_mul(R[r][j], mp[j]) for j in range(3)))
+        T[:, 3, 3] = 1.0
+        return T.reshape(lead + (4, 4))
+
+
+def _mul(a, b):
+    """A * b, skipping the work when either is a constant 0 or 1 (|x| < 1e-14 is 0)."""
+    for x, y in ((a, b), (b, a)):
+        if not isinstance(x, np.ndarray):
+            if abs(x) < 1e-14:
+                return 0.0
+            if x == 1.0:
+                return y
+    return a * b
+
+
+def _sum(*terms):
+    """Sum of terms, skipping constant zeros."""
+    out = 0.0
+    for x in terms:
+        if isinstance(x, np.ndarray) or x != 0.0:
+            out = x if (not isinstance(out, np.ndarray) and out == 0.0) else out + x
+    return out
+
+
+def rotate(w: np.ndarray, v: np.ndarray, c: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Vectors v (..., 3) rotated about the unit axis w (3,) by the angle (cos c, sin s).
+
+    Written per component, so numpy's loops run over the batch, not over 3 entries.
+    """
+    c, s = np.asarray(c), np.asarray(s)
+    x, y, z = v[..., 0], v[..., 1], v[..., 2]
+    k = (w[0] * x + w[1] * y + w[2] * z) * (1.0 - c)
+    out = (
+        x * c + (w[1] * z - w[2] * y) * s + w[0] * k,
+        y * c + (w[2] * x - w[0] * z) * s + w[1] * k,
+        z * c + (w[0] * y - w[1] * x) * s + w[2] * k,
+    )
+    return np.stack(np.broadcast_arrays(*out), axis=-1)
+
+
+def skew(w: np.ndarray) -> np.ndarray:
+    """(3, 3) cross-product matrix of w."""
+    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+
+
+def parallel(w1: np.ndarray, w2: np.ndarray, tol: float = GEOMETRY_TOL) -> bool:
+    """Whether two unit directions are parallel (or anti-parallel)."""
+    return bool(np.linalg.norm(np.cross(w1, w2)) < tol)
+
+
+def perpendicular_unit(w: np.ndarray) -> np.ndarray:
+    """A unit vector perpendicular to the unit vector w."""
+    e = np.eye(3)[int(np.argmin(np.abs(w)))]
+    e = e - w * (e @ w)
+    return e / np.linalg.norm(e)
+
+
+def closest_points(p1, w1, p2, w2) -> tuple[np.ndarray, np.ndarray]:
+    """Closest points on two lines (for parallel lines, p1 and its foot on line 2)."""
+    n = np.cross(w1, w2)
+    if np.linalg.norm(n) < GEOMETRY_TOL:
+        return p1, p2 + w2 * ((p1 - p2) @ w2)
+    d = p2 - p1
+    nn = n @ n
+    t1 = np.cross(d, w2) @ n / nn
+    t2 = np.cross(d, w1) @ n / nn
+    return p1 + t1 * w1, p2 + t2 * w2
+
+
+def common_point(ps, ws, tol: float = GEOMETRY_TOL) -> np.ndarray | None:
+    """The point where all the lines (p, w) meet, or None.
+
+    Lines that are pairwise parallel have no single common point (None).
+    """
+    A = np.zeros((3, 3))
+    b = np.zeros(3)
+    for p, w in zip(ps, ws, strict=True):
+        P = np.eye(3) - np.outer(w, w)
+        A += P
+        b += P @ p
+    if np.linalg.svd(A, compute_uv=False)[-1] < 1e-6:
+        return None
+    x = np.linalg.solve(A, b)
+    for p, w in zip(ps, ws, strict=True):
+        r = x - p
+        if np.linalg.norm(r - w * (r @ w)) > tol * max(1.0, np.linalg.norm(r)):
+            return None
+    return x
