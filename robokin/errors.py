@@ -79,3 +79,10 @@ class OptionalDependencyError(RobokinError, ImportError):
             f"{purpose} needs the optional package '{package}'; "
             f"install it with: pip install 'robokin[{extra}]'"
         )
+
+
+# issue 12: inverse kinematics
+
+
+class NotSupported(RobokinError):
+    """The request has no answer of the asked kind (e.g. ``ik_all`` without a closed form)."""

@@ -600,6 +600,26 @@ class Robot:
     def __repr__(self) -> str:
         return f"Robot({self.name!r}, nq={self.nq}, source={self.source!r})"
 
+    # ------------------------------------------------------------ inverse kinematics (issue 12)
+
+    def ik(self, T, frame: str | None = None, q0=None, task: str = "pose", **options):
+        """Numerical IK of ``frame`` for one target T (4, 4): :func:`robokin.ik.ik`."""
+        from robokin.ik import ik
+
+        return ik(self, T, frame, q0, task, **options)
+
+    def ik_batch(self, Ts, frame: str | None = None, q0=None, task: str = "pose", **options):
+        """Numerical IK for targets Ts (N, 4, 4): :func:`robokin.ik.ik_batch`."""
+        from robokin.ik import ik_batch
+
+        return ik_batch(self, Ts, frame, q0, task, **options)
+
+    def ik_all(self, T, frame: str | None = None, task: str = "pose"):
+        """Every closed-form solution inside the limits: :func:`robokin.ik.ik_all`."""
+        from robokin.ik import ik_all
+
+        return ik_all(self, T, frame, task)
+
 
 def _closed_chain_class(cls: type, table: DHTable | None = None, urdf: str | None = None) -> type:
     """``ClosedChainRobot`` for a closed chain (table loops, URDF loop record), else ``cls``."""

@@ -1,0 +1,314 @@
+"""The numba engine: :mod:`robokin.ik.lm`'s algorithm compiled, one target per prange iteration.
+
+Imported lazily (numba is the optional ``fast`` extra). Each target runs its
+own Levenberg-Marquardt with its own FK + Jacobian evaluated from the chain
+arrays of ``robot.chain(frame)`` (kind codes of :mod:`robokin.kinematics.batch`),
+a Cholesky solve of the m x m damped system, and the restart draws of
+:mod:`robokin.ik.restarts` (the same splitmix64 keys). Scratch arrays are
+allocated once per target. Cached on disk (``cache=True``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+from numba import prange
+
+from robokin.ik import lm
+from robokin.ik import restarts as _r
+
+PRISMATIC = 1
+_U = np.uint64
+_GOLDEN, _KI, _KA, _KJ = _U(_r.GOLDEN), _U(_r.K_INDEX), _U(_r.K_ATTEMPT), _U(_r.K_JOINT)
+_M1, _M2 = _U(0xBF58476D1CE4E5B9), _U(0x94D049BB133111EB)
+_S30, _S27, _S31, _S11 = _U(30), _U(27), _U(31), _U(11)
+
+
+@numba.njit(cache=True, inline="always")
+def _uniform(base, index, attempt, j):
+    z = base + _U(index) * _KI + _U(attempt) * _KA + _U(j) * _KJ
+    z = (z ^ (z >> _S30)) * _M1
+    z = (z ^ (z >> _S27)) * _M2
+    z = z ^ (z >> _S31)
+    return np.float64(z >> _S11) * (1.0 / 9007199254740992.0)
+
+
+@numba.njit(cache=True)
+def _evaluate(q, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, J):
+    """Pose T (4, 4) and LOCAL_WORLD_ALIGNED Jacobian J (6, n) of the chain at q."""
+    K = kind.shape[0]
+    R = np.eye(3)
+    p = np.zeros(3)
+    tmp = np.empty((3, 3))
+    for k in range(K):
+        for i in range(3):
+            p[i] += R[i, 0] * Pp[k, 0] + R[i, 1] * Pp[k, 1] + R[i, 2] * Pp[k, 2]
+        for i in range(3):
+            for j in range(3):
+                tmp[i, j] = R[i, 0] * PR[k, 0, j] + R[i, 1] * PR[k, 1, j] + R[i, 2] * PR[k, 2, j]
+        R[:, :] = tmp
+        ux, uy, uz = axis[k, 0], axis[k, 1], axis[k, 2]
+        for i in range(3):
+            Z[k, i] = R[i, 0] * ux + R[i, 1] * uy + R[i, 2] * uz
+            Org[k, i] = p[i]
+        v = q[column[k]]
+        if kind[k] == PRISMATIC:
+            for i in range(3):
+                p[i] += Z[k, i] * v
+            continue
+        c, s = math.cos(v), math.sin(v)
+        t = 1.0 - c
+        m00, m01, m02 = t * ux * ux + c, t * ux * uy - s * uz, t * ux * uz + s * uy
+        m10, m11, m12 = t * ux * uy + s * uz, t * uy * uy + c, t * uy * uz - s * ux
+        m20, m21, m22 = t * ux * uz - s * uy, t * uy * uz + s * ux, t * uz * uz + c
+        for i in range(3):
+            a0, a1, a2 = R[i, 0], R[i, 1], R[i, 2]
+            R[i, 0] = a0 * m00 + a1 * m10 + a2 * m20
+            R[i, 1] = a0 * m01 + a1 * m11 + a2 * m21
+            R[i, 2] = a0 * m02 + a1 * m12 + a2 * m22
+    for i in range(3):
+        T[i, 3] = p[i] + R[i, 0] * Fp[0] + R[i, 1] * Fp[1] + R[i, 2] * Fp[2]
+        for j in range(3):
+            T[i, j] = R[i, 0] * FR[0, j] + R[i, 1] * FR[1, j] + R[i, 2] * FR[2, j]
+    T[3, 0] = T[3, 1] = T[3, 2] = 0.0
+    T[3, 3] = 1.0
+    J[:, :] = 0.0
+    for k in range(K):
+        col = column[k]
+        zx, zy, zz = Z[k, 0], Z[k, 1], Z[k, 2]
+        if kind[k] == PRISMATIC:
+            J[0, col] += zx
+            J[1, col] += zy
+            J[2, col] += zz
+        else:
+            rx, ry, rz = T[0, 3] - Org[k, 0], T[1, 3] - Org[k, 1], T[2, 3] - Org[k, 2]
+            J[0, col] += zy * rz - zz * ry
+            J[1, col] += zz * rx - zx * rz
+            J[2, col] += zx * ry - zy * rx
+            J[3, col] += zx
+            J[4, col] += zy
+            J[5, col] += zz
+
+
+@numba.njit(cache=True)
+def _task_error(T, Tt, mask, e):
+    """E (6,) = mask * [p - p*; log3(R R*^T)]; returns (|e|^2, |e_pos|, |e_rot|)."""
+    E = np.empty((3, 3))
+    for i in range(3):
+        e[i] = T[i, 3] - Tt[i, 3]
+        for j in range(3):
+            E[i, j] = T[i, 0] * Tt[j, 0] + T[i, 1] * Tt[j, 1] + T[i, 2] * Tt[j, 2]
+    wx, wy, wz = E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]
+    s = 0.5 * math.sqrt(wx * wx + wy * wy + wz * wz)
+    c = 0.5 * (E[0, 0] + E[1, 1] + E[2, 2] - 1.0)
+    theta = math.atan2(s, c)
+    if c < -0.99:  # near pi: the axis from the symmetric part
+        k = 0
+        for i in range(1, 3):
+            if E[i, i] > E[k, k]:
+                k = i
+        ax = np.empty(3)
+        for i in range(3):
+            ax[i] = 0.5 * (E[i, k] + E[k, i]) - (c if i == k else 0.0)
+        nrm = math.sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2])
+        if ax[0] * wx + ax[1] * wy + ax[2] * wz < 0.0:
+            nrm = -nrm
+        e[3], e[4], e[5] = theta * ax[0] / nrm, theta * ax[1] / nrm, theta * ax[2] / nrm
+    else:
+        f = 0.5 * (1.0 + theta * theta / 6.0) if theta < 1e-4 else 0.5 * theta / s
+        e[3], e[4], e[5] = f * wx, f * wy, f * wz
+    pe = 0.0
+    oe = 0.0
+    for i in range(6):
+        e[i] *= mask[i]
+    for i in range(3):
+        pe += e[i] * e[i]
+        oe += e[i + 3] * e[i + 3]
+    total = pe + oe
+    if not math.isfinite(total):
+        total = np.inf
+    return total, math.sqrt(pe), math.sqrt(oe)
+
+
+@numba.njit(cache=True)
+def _damped_step(J, e, rows, lam, free, A, y, dq):
+    """Dq = -J_f^T (J_f J_f^T + lam I)^-1 e_r by Cholesky; J_f: task rows, free columns."""
+    m, n = rows.shape[0], J.shape[1]
+    for a in range(m):
+        for b in range(a + 1):
+            s = 0.0
+            for j in range(n):
+                s += J[rows[a], j] * J[rows[b], j] * free[j]
+            A[a, b] = s + (lam if a == b else 0.0)
+    for a in range(m):  # Cholesky, lower triangle in place
+        for b in range(a + 1):
+            s = A[a, b]
+            for k in range(b):
+                s -= A[a, k] * A[b, k]
+            if a == b:
+                A[a, a] = math.sqrt(max(s, 1e-300))
+            else:
+                A[a, b] = s / A[b, b]
+    for a in range(m):
+        s = e[rows[a]]
+        for k in range(a):
+            s -= A[a, k] * y[k]
+        y[a] = s / A[a, a]
+    for a in range(m - 1, -1, -1):
+        s = y[a]
+        for k in range(a + 1, m):
+            s -= A[k, a] * y[k]
+        y[a] = s / A[a, a]
+    for j in range(n):
+        s = 0.0
+        for a in range(m):
+            s -= J[rows[a], j] * y[a]
+        s *= free[j]
+        dq[j] = s if math.isfinite(s) else 0.0
+
+
+@numba.njit(cache=True)
+def _step(J, e, rows, lam, q, lower, upper, free, A, y, dq, max_step):
+    """The damped step with the joints that sit on a limit and push outward held still."""
+    n = J.shape[1]
+    free[:] = 1.0
+    for _ in range(3):
+        _damped_step(J, e, rows, lam, free, A, y, dq)
+        blocked = False
+        for j in range(n):
+            if free[j] > 0.0 and (
+                (q[j] <= lower[j] and dq[j] < 0.0) or (q[j] >= upper[j] and dq[j] > 0.0)
+            ):
+                free[j] = 0.0
+                blocked = True
+        if not blocked:
+            break
+    big = 0.0
+    for j in range(n):
+        big = max(big, abs(dq[j]))
+    if big > max_step:
+        for j in range(n):
+            dq[j] *= max_step / big
+
+
+@numba.njit(parallel=True, cache=True)
+def solve_kernel(
+    PR, Pp, kind, axis, column, FR, Fp, Ts, seeds, lower, upper, box_lo, box_hi, mask, tol_p,
+    tol_o, max_iter, max_restarts, base, index, params, Q, PE, OE, IT, OK,
+):  # fmt: skip
+    """Solve every target; fill Q, PE, OE, IT, OK (one row per target).
+
+    ``params`` holds :mod:`robokin.ik.lm`'s constants (an argument, not a
+    global: numba's disk cache would keep a stale global).
+    """
+    LAMBDA_INIT, LAMBDA_DOWN, LAMBDA_UP, LAMBDA_MIN = params[0], params[1], params[2], params[3]
+    LAMBDA_MAX, MAX_STEP, PROGRESS, MAX_WINDOWS = params[4], params[5], params[6], params[7]
+    N, n = seeds.shape
+    K = kind.shape[0]
+    m = 0
+    for i in range(6):
+        m += mask[i]
+    for t in prange(N):
+        rows = np.empty(m, dtype=np.int64)
+        r = 0
+        for i in range(6):
+            if mask[i]:
+                rows[r] = i
+                r += 1
+        Z, Org = np.empty((K, 3)), np.empty((K, 3))
+        T, Tt = np.empty((4, 4)), Ts[t]
+        J, Jt = np.empty((6, n)), np.empty((6, n))
+        e, et = np.empty(6), np.empty(6)
+        A, y, dq = np.empty((m, m)), np.empty(m), np.empty(n)
+        q, qt, best, free = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+        for j in range(n):
+            q[j] = min(max(seeds[t, j], lower[j]), upper[j])
+        _evaluate(q, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, J)
+        E, pe, oe = _task_error(T, Tt, mask, e)
+        best[:] = q
+        best_E, best_pe, best_oe = E, pe, oe
+        lam = LAMBDA_INIT
+        attempt, it_attempt, its, windows = 0, 0, 0, 0
+        E_mark = E
+        solved = pe <= tol_p and oe <= tol_o
+        while not solved:
+            _step(J, e, rows, lam, q, lower, upper, free, A, y, dq, MAX_STEP)
+            for j in range(n):
+                qt[j] = min(max(q[j] + dq[j], lower[j]), upper[j])
+            _evaluate(qt, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, Jt)
+            Et, pet, oet = _task_error(T, Tt, mask, et)
+            its += 1
+            it_attempt += 1
+            if Et < E:
+                q[:] = qt
+                J[:, :] = Jt
+                e[:] = et
+                E, pe, oe = Et, pet, oet
+                lam = max(lam * LAMBDA_DOWN, LAMBDA_MIN)
+                if E < best_E:
+                    best[:] = q
+                    best_E, best_pe, best_oe = E, pe, oe
+                if pe <= tol_p and oe <= tol_o:
+                    solved = True
+                    break
+            else:
+                lam *= LAMBDA_UP
+            if it_attempt >= max_iter and lam <= LAMBDA_MAX and E < PROGRESS * E_mark:
+                if windows < MAX_WINDOWS:  # still converging (slowly, near a singularity)
+                    windows += 1
+                    it_attempt = 0
+                    E_mark = E
+            if lam > LAMBDA_MAX or it_attempt >= max_iter:
+                attempt += 1
+                windows = 0
+                if attempt > max_restarts:
+                    break
+                for j in range(n):
+                    u = _uniform(base, index[t], attempt, j)
+                    q[j] = box_lo[j] + u * (box_hi[j] - box_lo[j])
+                _evaluate(q, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, J)
+                E, pe, oe = _task_error(T, Tt, mask, e)
+                lam = LAMBDA_INIT
+                it_attempt = 0
+                E_mark = E
+                if E < best_E:
+                    best[:] = q
+                    best_E, best_pe, best_oe = E, pe, oe
+                if pe <= tol_p and oe <= tol_o:
+                    solved = True
+        if solved:
+            Q[t, :] = q
+            PE[t], OE[t] = pe, oe
+        else:
+            Q[t, :] = best
+            PE[t], OE[t] = best_pe, best_oe
+        IT[t] = its
+        OK[t] = solved
+
+
+def _params() -> np.ndarray:
+    return np.array(
+        [lm.LAMBDA_INIT, lm.LAMBDA_DOWN, lm.LAMBDA_UP, lm.LAMBDA_MIN, lm.LAMBDA_MAX, lm.MAX_STEP,
+         lm.PROGRESS, lm.MAX_WINDOWS], dtype=np.float64,
+    )  # fmt: skip
+
+
+def solve_numba(chain, Ts, seeds, lower, upper, mask, opts: lm.Options, index=None) -> lm.Raw:
+    """Run :func:`solve_kernel` on targets Ts (N, 4, 4) from seeds (N, nq)."""
+    N, n = seeds.shape
+    index = np.arange(N, dtype=np.int64) if index is None else np.asarray(index, dtype=np.int64)
+    box_lo, box_hi = _r.sampling_box(lower, upper)
+    base = np.uint64((int(opts.seed) * _r.GOLDEN) & 0xFFFFFFFFFFFFFFFF)
+    Q = np.empty((N, n))
+    PE, OE = np.empty(N), np.empty(N)
+    IT = np.empty(N, dtype=np.int64)
+    OK = np.empty(N, dtype=np.bool_)
+    solve_kernel(
+        chain.R, chain.p, chain.kind, chain.axis, chain.column, chain.R_frame, chain.p_frame,
+        np.ascontiguousarray(Ts), np.ascontiguousarray(seeds), lower, upper, box_lo, box_hi,
+        np.asarray(mask, dtype=np.int64), opts.tol_position, opts.tol_orientation,
+        opts.max_iterations, opts.restarts, base, index, _params(), Q, PE, OE, IT, OK,
+    )  # fmt: skip
+    return lm.Raw(Q, PE, OE, IT, OK)

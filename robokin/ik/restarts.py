@@ -1,0 +1,51 @@
+"""Restart seeds: uniform random q inside the limits, reproducible per target.
+
+Restart ``a`` (1, 2, ...) of target ``i`` under ``seed`` draws joint j from a
+counter-based generator (splitmix64 of a key mixing seed, i, a and j), so a
+target gets the same restarts whatever the batch around it and whichever
+engine solves it (the numba kernel has the same function, compiled). A joint
+without finite limits (continuous) draws in [-pi, pi].
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+_M = 0xFFFFFFFFFFFFFFFF
+GOLDEN = 0x9E3779B97F4A7C15
+K_INDEX = 0xD1B54A32D192ED03
+K_ATTEMPT = 0xABC98388FB8FAC03
+K_JOINT = 0x8CB92BA72F3D8DD7
+
+
+def _mix(z: np.ndarray) -> np.ndarray:
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return z ^ (z >> np.uint64(31))
+
+
+def uniform(seed: int, index: np.ndarray, attempt: np.ndarray, n: int) -> np.ndarray:
+    """(len(index), n) numbers in [0, 1) for targets ``index`` at restarts ``attempt``."""
+    base = np.uint64((int(seed) * GOLDEN) & _M)
+    with np.errstate(over="ignore"):
+        key = (
+            base
+            + np.asarray(index, dtype=np.uint64)[:, None] * np.uint64(K_INDEX)
+            + np.asarray(attempt, dtype=np.uint64)[:, None] * np.uint64(K_ATTEMPT)
+            + np.arange(n, dtype=np.uint64)[None, :] * np.uint64(K_JOINT)
+        )
+        z = _mix(key)
+    return (z >> np.uint64(11)).astype(np.float64) * (1.0 / 9007199254740992.0)
+
+
+def sampling_box(lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(lower, upper) of the restart draws: the limits, [-pi, pi] where infinite."""
+    lo = np.where(np.isfinite(lower), lower, -np.pi)
+    hi = np.where(np.isfinite(upper), upper, np.pi)
+    return lo, hi
+
+
+def restart_q(seed, index, attempt, lower, upper) -> np.ndarray:
+    """(len(index), nq) restart configurations inside the limits."""
+    lo, hi = sampling_box(lower, upper)
+    return lo + uniform(seed, index, attempt, len(lo)) * (hi - lo)

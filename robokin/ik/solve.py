@@ -1,0 +1,149 @@
+"""The public IK entry points: ``ik_batch`` (the one algorithm) and ``ik`` (N = 1).
+
+Engines, chosen by name (``engine=``):
+
+- ``numba``: the compiled Levenberg-Marquardt kernel, parallel over targets,
+  on the chain arrays of ``robot.chain(frame)`` (``pip install 'robokin[fast]'``);
+- ``numpy``: the same algorithm vectorised over targets (:mod:`robokin.ik.lm`);
+- ``auto``: numba when installed, else numpy.
+
+Closed chains (no chain arrays: passive joints) always run the numpy engine
+over ``robot.fk`` / ``robot.jacobian``, which solve the loop closure.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from robokin.errors import ChoiceError
+from robokin.ik import lm
+from robokin.ik.evaluate import chain_evaluator, robot_evaluator
+from robokin.ik.nullspace import refine_toward
+from robokin.ik.result import IKBatchResult, IKResult
+from robokin.ik.target import TargetError, check_seeds, check_targets, task_mask
+from robokin.kinematics import batch as _batch
+
+ENGINES: tuple[str, ...] = ("auto", "numba", "numpy")
+#: Iterations of the correction after each null-space step (no restarts).
+CORRECTION_ITERATIONS = 30
+
+
+def _engine(robot, frame: str, engine: str):
+    """(name, chain or None) of the engine that will run."""
+    if engine not in ENGINES:
+        raise ChoiceError(
+            f"unknown IK engine {engine!r}; valid: {', '.join(ENGINES)}",
+            source=robot.source,
+            where="engine",
+        )
+    if getattr(robot, "closure", None) is not None:  # closed chain: fk/jacobian close the loop
+        return "robot", None
+    chain = robot.chain(frame)
+    if engine == "auto":
+        engine = "numba" if _batch.numba_available() else "numpy"
+    return engine, chain
+
+
+def run_engine(robot, frame, name, chain, Ts, seeds, mask, opts, index=None) -> lm.Raw:
+    """Run one engine on targets Ts (N, 4, 4) from seeds (N, nq)."""
+    lower, upper = robot.lower, robot.upper
+    if name == "numba":
+        from robokin.ik._lm_numba import solve_numba
+
+        return solve_numba(chain, Ts, seeds, lower, upper, mask, opts, index)
+    evaluate = (
+        chain_evaluator(chain, robot.nq) if name == "numpy" else robot_evaluator(robot, frame)
+    )
+    return lm.solve(evaluate, Ts, seeds, lower, upper, mask, opts, index)
+
+
+def ik_batch(
+    robot,
+    Ts,
+    frame: str | None = None,
+    q0=None,
+    task: str = "pose",
+    *,
+    tol_position: float = 1e-6,
+    tol_orientation: float = 1e-6,
+    max_iterations: int = 30,
+    restarts: int = 100,
+    seed: int = 0,
+    q_preferred=None,
+    engine: str = "auto",
+) -> IKBatchResult:
+    """Solve the IK of ``frame`` for many targets.
+
+    Args:
+        robot: A :class:`robokin.kinematics.Robot`.
+        Ts: Targets (N, 4, 4) (or one (4, 4)): poses of ``frame`` in base_link [m].
+        frame: The frame (None: ``robot.default_frame``, tool0 for robokin's models).
+        q0: Seeds (nq,) or (N, nq), SI; default mid-limits.
+        task: ``pose``, ``position``, ``planar``, ``planar_pose`` or a comma list
+            of x,y,z,wx,wy,wz (as for ``redundancy``).
+        tol_position: Success tolerance [m] on the task's position rows.
+        tol_orientation: Success tolerance [rad] on its orientation rows.
+        max_iterations: Iterations per attempt before a restart.
+        restarts: Random restarts (inside the limits) after the seed fails.
+        seed: Seed of the restart draws (per target, reproducible).
+        q_preferred: Optional preferred q (nq,) or (N, nq): for a redundant
+            task, solved targets are then moved toward it in the null space of
+            the task (the task stays within the tolerances).
+        engine: ``auto``, ``numba`` or ``numpy``.
+
+    Returns:
+        An :class:`IKBatchResult`; unreachable targets are reported as not
+        solved, with the best q found and its errors (nothing raises).
+
+    Raises:
+        TargetError: Malformed targets or seeds.
+        TaskError: Unknown task.
+        FrameNotFound: Unknown frame.
+        ChoiceError: Unknown engine.
+
+    """
+    frame = robot.default_frame if frame is None else frame
+    robot.frame_id(frame)
+    mask = task_mask(task)
+    Ts = check_targets(Ts, source=robot.source)
+    N = len(Ts)
+    lower, upper = robot.lower, robot.upper
+    seeds = check_seeds(q0, N, lower, upper, source=robot.source)
+    opts = lm.Options(
+        float(tol_position), float(tol_orientation), int(max_iterations), int(restarts), int(seed)
+    )
+    name, chain = _engine(robot, frame, engine)
+    raw = run_engine(robot, frame, name, chain, Ts, seeds, mask, opts)
+    if q_preferred is not None:
+        preferred = check_seeds(q_preferred, N, lower, upper, source=robot.source)
+
+        quick = replace(opts, restarts=0, max_iterations=CORRECTION_ITERATIONS)
+
+        def correct(Ts_, seeds_, index_):
+            return run_engine(robot, frame, name, chain, Ts_, seeds_, mask, quick, index_)
+
+        evaluate = chain_evaluator(chain, robot.nq) if chain is not None else None
+        evaluate = evaluate or robot_evaluator(robot, frame)
+        raw = refine_toward(raw, preferred, Ts, mask, evaluate, correct, lower, upper)
+    return IKBatchResult(
+        raw.success, raw.q, raw.position_error, raw.orientation_error, raw.iterations, frame, task
+    )
+
+
+def ik(robot, T, frame: str | None = None, q0=None, task: str = "pose", **options) -> IKResult:
+    """Solve the IK of ``frame`` for one target T (4, 4): :func:`ik_batch` with N = 1.
+
+    ``q0`` is (nq,); the keyword options are those of :func:`ik_batch`.
+    """
+    Ts = check_targets(T, source=robot.source)
+    if np.ndim(T) != 2:
+        raise TargetError(
+            f"a target is a (4, 4) matrix, got shape {np.shape(T)}", source=robot.source
+        )
+    for name in ("q0", "q_preferred"):
+        value = q0 if name == "q0" else options.get(name)
+        if value is not None and np.ndim(value) != 1:
+            raise TargetError(f"{name} must be ({robot.nq},)", source=robot.source, where=name)
+    return ik_batch(robot, Ts, frame, q0, task, **options)[0]

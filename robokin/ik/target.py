@@ -1,0 +1,130 @@
+"""Inputs of the IK solvers: targets, seeds, task masks, and the task error.
+
+The task error of a pose T from a target T* is the 6-vector, world axes,
+
+    e = [p - p*; log3(R R*^T)]        ([m], [rad])
+
+of which a task keeps some rows (:func:`robokin.analysis.redundancy.task_rows`,
+the parser of the ``redundancy`` command: ``pose``, ``position``, ``planar``,
+``planar_pose`` or a comma list of x,y,z,wx,wy,wz). The rows of the
+LOCAL_WORLD_ALIGNED Jacobian are its derivative at e = 0 (exactly for the
+position rows; the angular rows to first order in |e|).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from robokin.analysis.redundancy import task_rows
+from robokin.errors import RobokinError
+
+#: Largest deviation of R^T R from I [-] accepted in a target.
+ORTHONORMAL_TOL = 1e-6
+
+
+class TargetError(RobokinError):
+    """A target pose or a seed is malformed (shape, NaN/inf, not a rotation)."""
+
+
+def task_mask(task: str) -> np.ndarray:
+    """(6,) int64 0/1 mask over [x y z wx wy wz] for a task (the redundancy parser)."""
+    mask = np.zeros(6, dtype=np.int64)
+    mask[task_rows(task)] = 1
+    return mask
+
+
+def check_targets(Ts, source: str | None = None) -> np.ndarray:
+    """Targets as a C-contiguous float (N, 4, 4) array of rigid transforms.
+
+    Raises:
+        TargetError: Not (4, 4) or (N, 4, 4), NaN/inf, a last row other than
+            [0 0 0 1], or a rotation block that is not orthonormal with det +1.
+
+    """
+    try:
+        Ts = np.array(Ts, dtype=np.float64)
+    except (TypeError, ValueError) as err:
+        raise TargetError(f"target must be numbers: {err}", source=source) from err
+    if Ts.ndim == 2:
+        Ts = Ts[None]
+    if Ts.ndim != 3 or Ts.shape[1:] != (4, 4):
+        raise TargetError(
+            f"a target is a (4, 4) matrix (or (N, 4, 4)), got shape {Ts.shape}", source=source
+        )
+    if not np.all(np.isfinite(Ts)):
+        raise TargetError("target has NaN/inf", source=source)
+    if np.any(np.abs(Ts[:, 3] - [0.0, 0.0, 0.0, 1.0]) > 1e-12):
+        raise TargetError("target's last row must be [0, 0, 0, 1]", source=source)
+    R = Ts[:, :3, :3]
+    off = np.abs(np.einsum("nji,njk->nik", R, R) - np.eye(3)).max(axis=(1, 2))
+    bad = np.flatnonzero((off > ORTHONORMAL_TOL) | (np.linalg.det(R) < 0))
+    if bad.size:
+        raise TargetError(
+            f"target {int(bad[0])}: rotation block is not a rotation (R^T R = I, det R = +1)",
+            source=source,
+        )
+    return np.ascontiguousarray(Ts)
+
+
+def check_seeds(q0, N: int, lower: np.ndarray, upper: np.ndarray, source=None) -> np.ndarray:
+    """Seeds (N, nq) from q0 (None: mid-limits; (nq,): the same for all; (N, nq)).
+
+    Values outside the limits are moved onto them (the solver never leaves
+    them). A continuous joint (infinite limits) seeds at 0.
+
+    Raises:
+        TargetError: Wrong shape or NaN/inf.
+
+    """
+    n = len(lower)
+    if q0 is None:
+        mid = np.where(np.isfinite(lower) & np.isfinite(upper), 0.5 * (lower + upper), 0.0)
+        return np.ascontiguousarray(np.broadcast_to(mid, (N, n)))
+    try:
+        q0 = np.array(q0, dtype=np.float64)
+    except (TypeError, ValueError) as err:
+        raise TargetError(f"q0 must be numbers: {err}", source=source, where="q0") from err
+    if q0.shape == (n,):
+        q0 = np.broadcast_to(q0, (N, n))
+    if q0.shape != (N, n):
+        raise TargetError(
+            f"q0 must be ({n},) or ({N}, {n}), got shape {q0.shape}", source=source, where="q0"
+        )
+    if not np.all(np.isfinite(q0)):
+        raise TargetError("q0 has NaN/inf", source=source, where="q0")
+    return np.ascontiguousarray(np.clip(q0, lower, upper))
+
+
+def log3_batch(R: np.ndarray) -> np.ndarray:
+    """(N, 3) rotation vectors of rotations R (N, 3, 3) [rad], valid up to angle pi."""
+    w = np.stack([R[:, 2, 1] - R[:, 1, 2], R[:, 0, 2] - R[:, 2, 0], R[:, 1, 0] - R[:, 0, 1]], 1)
+    s = 0.5 * np.linalg.norm(w, axis=1)  # sin(theta)
+    c = 0.5 * (np.trace(R, axis1=1, axis2=2) - 1.0)  # cos(theta)
+    theta = np.arctan2(s, c)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        factor = np.where(theta < 1e-4, 0.5 * (1.0 + theta**2 / 6.0), 0.5 * theta / s)
+    out = factor[:, None] * w
+    near_pi = np.flatnonzero(c < -0.99)
+    for i in near_pi:  # axis from the symmetric part: a a^T = (sym(R) - c I) / (1 - c)
+        B = 0.5 * (R[i] + R[i].T) - c[i] * np.eye(3)
+        k = int(np.argmax(np.diag(B)))
+        a = B[:, k] / np.sqrt(max(B[k, k] * (1.0 - c[i]), 1e-300))
+        a = a / np.linalg.norm(a)
+        if a @ w[i] < 0:
+            a = -a
+        out[i] = theta[i] * a
+    return out
+
+
+def pose_errors(T: np.ndarray, Ts: np.ndarray) -> np.ndarray:
+    """(N, 6) task errors [p - p*; log3(R R*^T)] of poses T from targets Ts, (N, 4, 4) each."""
+    e = np.empty((len(T), 6))
+    e[:, :3] = T[:, :3, 3] - Ts[:, :3, 3]
+    e[:, 3:] = log3_batch(np.einsum("nij,nkj->nik", T[:, :3, :3], Ts[:, :3, :3]))
+    return e
+
+
+def error_norms(e: np.ndarray, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(position error [m], orientation error [rad]) norms of e (N, 6) on the mask's rows."""
+    em = e * mask
+    return np.linalg.norm(em[:, :3], axis=1), np.linalg.norm(em[:, 3:], axis=1)
