@@ -1,0 +1,130 @@
+"""``robokin ik``: inverse kinematics of one frame for one target pose."""
+
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+
+from robokin.cli.common import print_json, q_from_text
+from robokin.errors import RobokinError
+
+NAME = "ik"
+HELP = "inverse kinematics: joint values that put a frame at a target pose"
+VALUE_OPTIONS = ("--T", "--xyz", "--rpy", "--q0")
+
+
+class TargetTextError(RobokinError):
+    """A --T, --xyz or --rpy value is malformed."""
+
+
+def _numbers(text: str, count: int, option: str) -> np.ndarray:
+    values = []
+    for k, part in enumerate(text.split(","), 1):
+        try:
+            value = float(part.strip())
+        except ValueError as err:
+            raise TargetTextError(
+                f"value {k} is not a number: {part.strip()[:40]!r}", where=option
+            ) from err
+        if not math.isfinite(value):
+            raise TargetTextError(f"value {k} is not finite: {part.strip()!r}", where=option)
+        values.append(value)
+    if len(values) != count:
+        raise TargetTextError(
+            f"expected {count} comma-separated numbers, got {len(values)}", where=option
+        )
+    return np.array(values)
+
+
+def target_from_args(args) -> np.ndarray:
+    """The (4, 4) target from --T (16 numbers, row-major) or --xyz [--rpy] (URDF rpy)."""
+    from robokin.dh.transforms import T_from_xyz_rpy
+
+    if args.T is not None:
+        if args.xyz is not None or args.rpy is not None:
+            raise TargetTextError("give either --T or --xyz [--rpy], not both", where="--T")
+        return _numbers(args.T, 16, "--T").reshape(4, 4)
+    if args.xyz is None:
+        raise TargetTextError(
+            "a target is needed: --T T16 or --xyz X,Y,Z [--rpy R,P,Y]", where="--T"
+        )
+    rpy = [0.0, 0.0, 0.0] if args.rpy is None else _numbers(args.rpy, 3, "--rpy")
+    return np.asarray(T_from_xyz_rpy(_numbers(args.xyz, 3, "--xyz"), rpy), dtype=float)
+
+
+def add_arguments(parser) -> None:  # noqa: D103
+    # values such as "-0.5,1.2" are values, not options (argparse only knows "-0.5")
+    parser._negative_number_matcher = re.compile(r"^-\.?\d")
+    parser.add_argument("source", help="catalog name, table file or URDF file")
+    parser.add_argument("--T", metavar="T16", help="target 4x4 pose, 16 numbers, row-major (m)")
+    parser.add_argument("--xyz", metavar="X,Y,Z", help="target position (m)")
+    parser.add_argument(
+        "--rpy", metavar="R,P,Y", help="target orientation, URDF roll-pitch-yaw (rad)"
+    )
+    parser.add_argument("--frame", default=None, help="frame to place (default: tool0)")
+    parser.add_argument("--q0", metavar="Q", help="seed, comma-separated SI (default: mid-limits)")
+    parser.add_argument(
+        "--task",
+        default="pose",
+        help="pose | position | planar | planar_pose | comma list of x,y,z,wx,wy,wz",
+    )
+    parser.add_argument(
+        "--all", action="store_true", help="also every closed-form solution inside the limits"
+    )
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def _solutions(robot, T, frame, task, result):
+    """(closed-form solutions, result); a failed numerical result becomes the nearest one.
+
+    Raises:
+        NotSupported: No closed form for this robot, frame or task.
+    """
+    from robokin.ik.target import error_norms, pose_errors, task_mask
+
+    solutions = robot.ik_all(T, frame, task)
+    if result.success or not solutions:
+        return solutions, result
+    q = min(solutions, key=lambda s: float(np.linalg.norm(s - result.q)))
+    pe, oe = error_norms(pose_errors(robot.fk(q, frame)[None], T[None]), task_mask(task))
+    result.q, result.success = q, True
+    result.position_error, result.orientation_error = float(pe[0]), float(oe[0])
+    return solutions, result
+
+
+def run(args) -> int:  # noqa: D103
+    import robokin
+    from robokin.analysis.redundancy import task_rows
+
+    task_rows(args.task)  # validate before loading
+    T = target_from_args(args)
+    q0 = q_from_text(args.q0, source="--q0")
+    robot = robokin.load(args.source)
+    frame = robot.default_frame if args.frame is None else args.frame
+    robot.frame_id(frame)
+    if q0 is not None and q0.shape != (robot.nq,):
+        raise TargetTextError(f"expected {robot.nq} joint values, got {q0.size}", where="--q0")
+    result = robot.ik(T, frame, q0, args.task)
+    out = None
+    if args.all:
+        solutions, result = _solutions(robot, T, frame, args.task, result)
+        out = result.to_dict()
+        out["solutions"] = [s.tolist() for s in solutions]
+    out = result.to_dict() if out is None else out
+    if args.json:
+        print_json(out)
+        return 0 if result.success else 1
+    state = "solved" if result.success else "NOT solved"
+    print(f"{robot.name}: {frame} at the target ({args.task}): {state}")
+    print(f"q = [{', '.join(f'{v:.9g}' for v in result.q)}]")
+    print(
+        f"position error {result.position_error:.3g} m, orientation error "
+        f"{result.orientation_error:.3g} rad, {result.iterations} iterations"
+    )
+    if args.all:
+        print(f"{len(out['solutions'])} closed-form solution(s) inside the limits:")
+        for s in out["solutions"]:
+            print("  [" + ", ".join(f"{v:.9g}" for v in s) + "]")
+    return 0 if result.success else 1
