@@ -295,10 +295,10 @@ def _params() -> np.ndarray:
     )  # fmt: skip
 
 
-def solve_numba(chain, Ts, seeds, lower, upper, mask, opts: lm.Options, index=None) -> lm.Raw:
+def solve_numba(chain, Ts, seeds, lower, upper, mask, opts: lm.Options) -> lm.Raw:
     """Run :func:`solve_kernel` on targets Ts (N, 4, 4) from seeds (N, nq)."""
     N, n = seeds.shape
-    index = np.arange(N, dtype=np.int64) if index is None else np.asarray(index, dtype=np.int64)
+    index = _r.target_keys(Ts)
     box_lo, box_hi = _r.sampling_box(lower, upper)
     base = np.uint64((int(opts.seed) * _r.GOLDEN) & 0xFFFFFFFFFFFFFFFF)
     Q = np.empty((N, n))

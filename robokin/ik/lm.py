@@ -105,11 +105,11 @@ def step(J, e, lam, q, lower, upper):
     return dq
 
 
-def solve(evaluate, Ts, seeds, lower, upper, mask, opts: Options, index=None) -> Raw:
-    """Solve every target; ``index`` (N,) numbers the targets for the restart draws."""
+def solve(evaluate, Ts, seeds, lower, upper, mask, opts: Options) -> Raw:
+    """Solve every target Ts (N, 4, 4) from seeds (N, nq) inside [lower, upper]."""
     N, n = seeds.shape
     rows = np.flatnonzero(mask)
-    index = np.arange(N) if index is None else np.asarray(index)
+    index = _restarts.target_keys(Ts)
     q = np.clip(seeds, lower, upper).astype(float)
     e, J, E = _errors(evaluate, q, Ts, mask)
     lam = np.full(N, LAMBDA_INIT)

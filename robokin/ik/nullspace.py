@@ -38,7 +38,7 @@ def refine_toward(raw: Raw, q_pref, Ts, mask, evaluate, correct, lower, upper) -
         Ts: Targets (N, 4, 4).
         mask: (6,) task mask.
         evaluate: Q (M, nq) -> (T (M, 4, 4), J (M, 6, nq)).
-        correct: (Ts (M, 4, 4), seeds (M, nq), index (M,)) -> Raw, a solve without restarts.
+        correct: (Ts (M, 4, 4), seeds (M, nq)) -> Raw, a solve without restarts.
         lower: Lower joint limits (nq,).
         upper: Upper joint limits (nq,).
 
@@ -60,7 +60,7 @@ def refine_toward(raw: Raw, q_pref, Ts, mask, evaluate, correct, lower, upper) -
         if idx.size == 0:
             break
         trial = np.clip(q[idx] + alpha[idx, None] * step, lower, upper)
-        fixed = correct(Ts[idx], trial, idx)
+        fixed = correct(Ts[idx], trial)
         closer = np.linalg.norm(fixed.q - q_pref[idx], axis=1) < np.linalg.norm(
             q[idx] - q_pref[idx], axis=1
         )

@@ -1,9 +1,11 @@
 """Restart seeds: uniform random q inside the limits, reproducible per target.
 
-Restart ``a`` (1, 2, ...) of target ``i`` under ``seed`` draws joint j from a
-counter-based generator (splitmix64 of a key mixing seed, i, a and j), so a
-target gets the same restarts whatever the batch around it and whichever
-engine solves it (the numba kernel has the same function, compiled). A joint
+Restart ``a`` (1, 2, ...) of a target under ``seed`` draws joint j from a
+counter-based generator (splitmix64 of a key mixing seed, the target's own
+key, a and j). The target's key is a hash of its 12 pose numbers
+(:func:`target_keys`), so a target gets the same restarts whatever the batch
+around it (``ik(T)`` equals row k of ``ik_batch`` for the same T and seed) and
+whichever engine solves it (the numba kernel has the same function, compiled). A joint
 without finite limits (continuous) draws in [-pi, pi].
 """
 
@@ -24,8 +26,19 @@ def _mix(z: np.ndarray) -> np.ndarray:
     return z ^ (z >> np.uint64(31))
 
 
+def target_keys(Ts: np.ndarray) -> np.ndarray:
+    """(N,) uint64 keys: a splitmix64 hash of the 12 numbers of each target's top rows."""
+    bits = np.ascontiguousarray(Ts[:, :3, :], dtype=np.float64).reshape(len(Ts), 12)
+    bits = bits.view(np.uint64)
+    key = np.zeros(len(Ts), dtype=np.uint64)
+    with np.errstate(over="ignore"):
+        for j in range(12):
+            key = _mix(key ^ (bits[:, j] + np.uint64(GOLDEN)))
+    return key
+
+
 def uniform(seed: int, index: np.ndarray, attempt: np.ndarray, n: int) -> np.ndarray:
-    """(len(index), n) numbers in [0, 1) for targets ``index`` at restarts ``attempt``."""
+    """(len(index), n) numbers in [0, 1) for target keys ``index`` at restarts ``attempt``."""
     base = np.uint64((int(seed) * GOLDEN) & _M)
     with np.errstate(over="ignore"):
         key = (

@@ -46,17 +46,17 @@ def _engine(robot, frame: str, engine: str):
     return engine, chain
 
 
-def run_engine(robot, frame, name, chain, Ts, seeds, mask, opts, index=None) -> lm.Raw:
+def run_engine(robot, frame, name, chain, Ts, seeds, mask, opts) -> lm.Raw:
     """Run one engine on targets Ts (N, 4, 4) from seeds (N, nq)."""
     lower, upper = robot.lower, robot.upper
     if name == "numba":
         from robokin.ik._lm_numba import solve_numba
 
-        return solve_numba(chain, Ts, seeds, lower, upper, mask, opts, index)
+        return solve_numba(chain, Ts, seeds, lower, upper, mask, opts)
     evaluate = (
         chain_evaluator(chain, robot.nq) if name == "numpy" else robot_evaluator(robot, frame)
     )
-    return lm.solve(evaluate, Ts, seeds, lower, upper, mask, opts, index)
+    return lm.solve(evaluate, Ts, seeds, lower, upper, mask, opts)
 
 
 def ik_batch(
@@ -121,8 +121,8 @@ def ik_batch(
 
         quick = replace(opts, restarts=0, max_iterations=CORRECTION_ITERATIONS)
 
-        def correct(Ts_, seeds_, index_):
-            return run_engine(robot, frame, name, chain, Ts_, seeds_, mask, quick, index_)
+        def correct(Ts_, seeds_):
+            return run_engine(robot, frame, name, chain, Ts_, seeds_, mask, quick)
 
         evaluate = chain_evaluator(chain, robot.nq) if chain is not None else None
         evaluate = evaluate or robot_evaluator(robot, frame)
