@@ -20,6 +20,8 @@ from robokin.ik import lm
 from robokin.ik import restarts as _r
 
 PRISMATIC = 1
+#: Batches from this many targets on run in parallel (below, thread start-up dominates).
+PARALLEL_MIN = 16
 _U = np.uint64
 _GOLDEN, _KI, _KA, _KJ = _U(_r.GOLDEN), _U(_r.K_INDEX), _U(_r.K_ATTEMPT), _U(_r.K_JOINT)
 _M1, _M2 = _U(0xBF58476D1CE4E5B9), _U(0x94D049BB133111EB)
@@ -193,99 +195,124 @@ def _step(J, e, rows, lam, q, lower, upper, free, A, y, dq, max_step):
             dq[j] *= max_step / big
 
 
-@numba.njit(parallel=True, cache=True)
-def solve_kernel(
-    PR, Pp, kind, axis, column, FR, Fp, Ts, seeds, lower, upper, box_lo, box_hi, mask, tol_p,
+@numba.njit(cache=True)
+def _solve_one(
+    t, PR, Pp, kind, axis, column, FR, Fp, Ts, seeds, lower, upper, box_lo, box_hi, mask, tol_p,
     tol_o, max_iter, max_restarts, base, index, params, Q, PE, OE, IT, OK,
 ):  # fmt: skip
-    """Solve every target; fill Q, PE, OE, IT, OK (one row per target).
+    """Solve target t; fill row t of Q, PE, OE, IT, OK.
 
     ``params`` holds :mod:`robokin.ik.lm`'s constants (an argument, not a
     global: numba's disk cache would keep a stale global).
     """
     LAMBDA_INIT, LAMBDA_DOWN, LAMBDA_UP, LAMBDA_MIN = params[0], params[1], params[2], params[3]
     LAMBDA_MAX, MAX_STEP, PROGRESS, MAX_WINDOWS = params[4], params[5], params[6], params[7]
-    N, n = seeds.shape
+    n = seeds.shape[1]
     K = kind.shape[0]
     m = 0
     for i in range(6):
         m += mask[i]
-    for t in prange(N):
-        rows = np.empty(m, dtype=np.int64)
-        r = 0
-        for i in range(6):
-            if mask[i]:
-                rows[r] = i
-                r += 1
-        Z, Org = np.empty((K, 3)), np.empty((K, 3))
-        T, Tt = np.empty((4, 4)), Ts[t]
-        J, Jt = np.empty((6, n)), np.empty((6, n))
-        e, et = np.empty(6), np.empty(6)
-        A, y, dq = np.empty((m, m)), np.empty(m), np.empty(n)
-        q, qt, best, free = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    rows = np.empty(m, dtype=np.int64)
+    r = 0
+    for i in range(6):
+        if mask[i]:
+            rows[r] = i
+            r += 1
+    Z, Org = np.empty((K, 3)), np.empty((K, 3))
+    T, Tt = np.empty((4, 4)), Ts[t]
+    J, Jt = np.empty((6, n)), np.empty((6, n))
+    e, et = np.empty(6), np.empty(6)
+    A, y, dq = np.empty((m, m)), np.empty(m), np.empty(n)
+    q, qt, best, free = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    for j in range(n):
+        q[j] = min(max(seeds[t, j], lower[j]), upper[j])
+    _evaluate(q, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, J)
+    E, pe, oe = _task_error(T, Tt, mask, e)
+    best[:] = q
+    best_E, best_pe, best_oe = E, pe, oe
+    lam = LAMBDA_INIT
+    attempt, it_attempt, its, windows = 0, 0, 0, 0
+    E_mark = E
+    solved = pe <= tol_p and oe <= tol_o
+    while not solved:
+        _step(J, e, rows, lam, q, lower, upper, free, A, y, dq, MAX_STEP)
         for j in range(n):
-            q[j] = min(max(seeds[t, j], lower[j]), upper[j])
-        _evaluate(q, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, J)
-        E, pe, oe = _task_error(T, Tt, mask, e)
-        best[:] = q
-        best_E, best_pe, best_oe = E, pe, oe
-        lam = LAMBDA_INIT
-        attempt, it_attempt, its, windows = 0, 0, 0, 0
-        E_mark = E
-        solved = pe <= tol_p and oe <= tol_o
-        while not solved:
-            _step(J, e, rows, lam, q, lower, upper, free, A, y, dq, MAX_STEP)
-            for j in range(n):
-                qt[j] = min(max(q[j] + dq[j], lower[j]), upper[j])
-            _evaluate(qt, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, Jt)
-            Et, pet, oet = _task_error(T, Tt, mask, et)
-            its += 1
-            it_attempt += 1
-            if Et < E:
-                q[:] = qt
-                J[:, :] = Jt
-                e[:] = et
-                E, pe, oe = Et, pet, oet
-                lam = max(lam * LAMBDA_DOWN, LAMBDA_MIN)
-                if E < best_E:
-                    best[:] = q
-                    best_E, best_pe, best_oe = E, pe, oe
-                if pe <= tol_p and oe <= tol_o:
-                    solved = True
-                    break
-            else:
-                lam *= LAMBDA_UP
-            if it_attempt >= max_iter and lam <= LAMBDA_MAX and E < PROGRESS * E_mark:
-                if windows < MAX_WINDOWS:  # still converging (slowly, near a singularity)
-                    windows += 1
-                    it_attempt = 0
-                    E_mark = E
-            if lam > LAMBDA_MAX or it_attempt >= max_iter:
-                attempt += 1
-                windows = 0
-                if attempt > max_restarts:
-                    break
-                for j in range(n):
-                    u = _uniform(base, index[t], attempt, j)
-                    q[j] = box_lo[j] + u * (box_hi[j] - box_lo[j])
-                _evaluate(q, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, J)
-                E, pe, oe = _task_error(T, Tt, mask, e)
-                lam = LAMBDA_INIT
+            qt[j] = min(max(q[j] + dq[j], lower[j]), upper[j])
+        _evaluate(qt, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, Jt)
+        Et, pet, oet = _task_error(T, Tt, mask, et)
+        its += 1
+        it_attempt += 1
+        if Et < E:
+            q[:] = qt
+            J[:, :] = Jt
+            e[:] = et
+            E, pe, oe = Et, pet, oet
+            lam = max(lam * LAMBDA_DOWN, LAMBDA_MIN)
+            if E < best_E:
+                best[:] = q
+                best_E, best_pe, best_oe = E, pe, oe
+            if pe <= tol_p and oe <= tol_o:
+                solved = True
+                break
+        else:
+            lam *= LAMBDA_UP
+        if it_attempt >= max_iter and lam <= LAMBDA_MAX and E < PROGRESS * E_mark:
+            if windows < MAX_WINDOWS:  # still converging (slowly, near a singularity)
+                windows += 1
                 it_attempt = 0
                 E_mark = E
-                if E < best_E:
-                    best[:] = q
-                    best_E, best_pe, best_oe = E, pe, oe
-                if pe <= tol_p and oe <= tol_o:
-                    solved = True
-        if solved:
-            Q[t, :] = q
-            PE[t], OE[t] = pe, oe
-        else:
-            Q[t, :] = best
-            PE[t], OE[t] = best_pe, best_oe
-        IT[t] = its
-        OK[t] = solved
+        if lam > LAMBDA_MAX or it_attempt >= max_iter:
+            attempt += 1
+            windows = 0
+            if attempt > max_restarts:
+                break
+            for j in range(n):
+                u = _uniform(base, index[t], attempt, j)
+                q[j] = box_lo[j] + u * (box_hi[j] - box_lo[j])
+            _evaluate(q, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, J)
+            E, pe, oe = _task_error(T, Tt, mask, e)
+            lam = LAMBDA_INIT
+            it_attempt = 0
+            E_mark = E
+            if E < best_E:
+                best[:] = q
+                best_E, best_pe, best_oe = E, pe, oe
+            if pe <= tol_p and oe <= tol_o:
+                solved = True
+    if solved:
+        Q[t, :] = q
+        PE[t], OE[t] = pe, oe
+    else:
+        Q[t, :] = best
+        PE[t], OE[t] = best_pe, best_oe
+    IT[t] = its
+    OK[t] = solved
+
+
+@numba.njit(parallel=True, cache=True)
+def solve_parallel(
+    PR, Pp, kind, axis, column, FR, Fp, Ts, seeds, lower, upper, box_lo, box_hi, mask, tol_p,
+    tol_o, max_iter, max_restarts, base, index, params, Q, PE, OE, IT, OK,
+):  # fmt: skip
+    """Every target, in parallel (prange)."""
+    for t in prange(seeds.shape[0]):
+        _solve_one(
+            t, PR, Pp, kind, axis, column, FR, Fp, Ts, seeds, lower, upper, box_lo, box_hi, mask,
+            tol_p, tol_o, max_iter, max_restarts, base, index, params, Q, PE, OE, IT, OK,
+        )  # fmt: skip
+
+
+@numba.njit(cache=True)
+def solve_serial(
+    PR, Pp, kind, axis, column, FR, Fp, Ts, seeds, lower, upper, box_lo, box_hi, mask, tol_p,
+    tol_o, max_iter, max_restarts, base, index, params, Q, PE, OE, IT, OK,
+):  # fmt: skip
+    """Every target, one after the other (small batches: no thread start-up)."""
+    for t in range(seeds.shape[0]):
+        _solve_one(
+            t, PR, Pp, kind, axis, column, FR, Fp, Ts, seeds, lower, upper, box_lo, box_hi, mask,
+            tol_p, tol_o, max_iter, max_restarts, base, index, params, Q, PE, OE, IT, OK,
+        )  # fmt: skip
 
 
 def _params() -> np.ndarray:
@@ -296,7 +323,7 @@ def _params() -> np.ndarray:
 
 
 def solve_numba(chain, Ts, seeds, lower, upper, mask, opts: lm.Options) -> lm.Raw:
-    """Run :func:`solve_kernel` on targets Ts (N, 4, 4) from seeds (N, nq)."""
+    """Solve targets Ts (N, 4, 4) from seeds (N, nq): parallel, or serial for a small batch."""
     N, n = seeds.shape
     index = _r.target_keys(Ts)
     box_lo, box_hi = _r.sampling_box(lower, upper)
@@ -305,7 +332,8 @@ def solve_numba(chain, Ts, seeds, lower, upper, mask, opts: lm.Options) -> lm.Ra
     PE, OE = np.empty(N), np.empty(N)
     IT = np.empty(N, dtype=np.int64)
     OK = np.empty(N, dtype=np.bool_)
-    solve_kernel(
+    kernel = solve_parallel if N >= PARALLEL_MIN else solve_serial
+    kernel(
         chain.R, chain.p, chain.kind, chain.axis, chain.column, chain.R_frame, chain.p_frame,
         np.ascontiguousarray(Ts), np.ascontiguousarray(seeds), lower, upper, box_lo, box_hi,
         np.asarray(mask, dtype=np.int64), opts.tol_position, opts.tol_orientation,
