@@ -8,8 +8,10 @@ the limits. Solvers:
 - numerical single: ``robot.ik(T)`` in a Python loop (N = 1 each call);
 - numerical batch: ``robot.ik_batch(Ts)`` (the numba kernel, prange over targets);
 - closed form: ``solver.solve_batch(Ts)`` when ``robokin.ik.analytic.solver_for``
-  gives one; success = some returned solution reaches the target, "all found" =
-  the generating q is among the solutions (up to 1e-6);
+  gives one; success = some returned solution reaches the target; "generating q
+  found" = the q that made the target is among the solutions (up to 1e-6, revolute
+  joints modulo 2 pi: ``solve_batch`` returns one solution per branch, while
+  ``ik_all`` also lists the 2 pi shifts that fit in wide limits);
 - Pinocchio CLIK: the Python loop of Pinocchio's inverse-kinematics example
   (damped pseudo-inverse through Jlog6, DT = 0.1, damp = 1e-12, IT_MAX = 1000),
   with eps = 1e-7 instead of 1e-4 so that it aims at the same 1e-6 criterion;
@@ -119,6 +121,8 @@ def bench(name: str, n: int, n_clik: int, rng) -> None:
         print(f"  {label:<26}{100 * ok.mean():>9.2f}%{dt * 1e3:>16.4f} ms")
     if closed is not None:
         S, valid, dt = closed
+        active = [robot.table.rows[i - 1] for i in robot.table.active_rows]
+        revolute = np.array([row.joint == "revolute" for row in active])
         hit = np.zeros(n, bool)
         found = np.zeros(n, bool)
         for k in range(n):
@@ -126,7 +130,9 @@ def bench(name: str, n: int, n_clik: int, rng) -> None:
             if len(sols):
                 pe, oe = errors(robot, sols, np.broadcast_to(Ts[k], (len(sols), 4, 4)))
                 hit[k] = np.any((pe <= TOL) & (oe <= TOL))
-                found[k] = np.min(np.abs(sols - Q[k]).max(axis=1)) < 1e-6
+                d = sols - Q[k]
+                d[:, revolute] = np.angle(np.exp(1j * d[:, revolute]))  # modulo 2 pi
+                found[k] = np.min(np.abs(d).max(axis=1)) < 1e-6
         print(
             f"  {'closed form (' + solver.structure + ')':<26}{100 * hit.mean():>9.2f}%"
             f"{dt * 1e3:>16.4f} ms   generating q found: {100 * found.mean():.2f}%, "
