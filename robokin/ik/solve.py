@@ -17,7 +17,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from robokin.errors import ChoiceError
+from robokin.errors import ChoiceError, OptionalDependencyError
 from robokin.ik import lm
 from robokin.ik.evaluate import chain_evaluator, robot_evaluator
 from robokin.ik.nullspace import refine_toward
@@ -50,6 +50,8 @@ def run_engine(robot, frame, name, chain, Ts, seeds, mask, opts) -> lm.Raw:
     """Run one engine on targets Ts (N, 4, 4) from seeds (N, nq)."""
     lower, upper = robot.lower, robot.upper
     if name == "numba":
+        if not _batch.numba_available():
+            raise OptionalDependencyError("numba", "fast", "the compiled IK engine")
         from robokin.ik._lm_numba import solve_numba
 
         return solve_numba(chain, Ts, seeds, lower, upper, mask, opts)

@@ -78,7 +78,10 @@ def check_seeds(q0, N: int, lower: np.ndarray, upper: np.ndarray, source=None) -
     """
     n = len(lower)
     if q0 is None:
-        mid = np.where(np.isfinite(lower) & np.isfinite(upper), 0.5 * (lower + upper), 0.0)
+        finite = np.isfinite(lower) & np.isfinite(upper)
+        mid = np.where(
+            finite, 0.5 * (np.where(finite, lower, 0.0) + np.where(finite, upper, 0.0)), 0.0
+        )
         return np.ascontiguousarray(np.broadcast_to(mid, (N, n)))
     try:
         q0 = np.array(q0, dtype=np.float64)
