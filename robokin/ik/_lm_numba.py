@@ -38,12 +38,15 @@ def _uniform(base, index, attempt, j):
 
 
 @numba.njit(cache=True)
-def _evaluate(q, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, J):
-    """Pose T (4, 4) and LOCAL_WORLD_ALIGNED Jacobian J (6, n) of the chain at q."""
+def _evaluate(q, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, J, R, p, tmp):
+    """Pose T (4, 4) and LOCAL_WORLD_ALIGNED Jacobian J (6, n) of the chain at q.
+
+    Z, Org (K, 3), R, tmp (3, 3) and p (3,) are scratch space.
+    """
     K = kind.shape[0]
-    R = np.eye(3)
-    p = np.zeros(3)
-    tmp = np.empty((3, 3))
+    R[:, :] = 0.0
+    R[0, 0] = R[1, 1] = R[2, 2] = 1.0
+    p[:] = 0.0
     for k in range(K):
         for i in range(3):
             p[i] += R[i, 0] * Pp[k, 0] + R[i, 1] * Pp[k, 1] + R[i, 2] * Pp[k, 2]
@@ -95,9 +98,11 @@ def _evaluate(q, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, J):
 
 
 @numba.njit(cache=True)
-def _task_error(T, Tt, mask, e):
-    """E (6,) = mask * [p - p*; log3(R R*^T)]; returns (|e|^2, |e_pos|, |e_rot|)."""
-    E = np.empty((3, 3))
+def _task_error(T, Tt, mask, e, E):
+    """Fill e (6,) = mask * [p - p*; log3(R R*^T)]; return (|e|^2, |e_pos|, |e_rot|).
+
+    E (3, 3) is scratch space.
+    """
     for i in range(3):
         e[i] = T[i, 3] - Tt[i, 3]
         for j in range(3):
@@ -111,13 +116,13 @@ def _task_error(T, Tt, mask, e):
         for i in range(1, 3):
             if E[i, i] > E[k, k]:
                 k = i
-        ax = np.empty(3)
-        for i in range(3):
-            ax[i] = 0.5 * (E[i, k] + E[k, i]) - (c if i == k else 0.0)
-        nrm = math.sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2])
-        if ax[0] * wx + ax[1] * wy + ax[2] * wz < 0.0:
+        a0 = 0.5 * (E[0, k] + E[k, 0]) - (c if k == 0 else 0.0)
+        a1 = 0.5 * (E[1, k] + E[k, 1]) - (c if k == 1 else 0.0)
+        a2 = 0.5 * (E[2, k] + E[k, 2]) - (c if k == 2 else 0.0)
+        nrm = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
+        if a0 * wx + a1 * wy + a2 * wz < 0.0:
             nrm = -nrm
-        e[3], e[4], e[5] = theta * ax[0] / nrm, theta * ax[1] / nrm, theta * ax[2] / nrm
+        e[3], e[4], e[5] = theta * a0 / nrm, theta * a1 / nrm, theta * a2 / nrm
     else:
         f = 0.5 * (1.0 + theta * theta / 6.0) if theta < 1e-4 else 0.5 * theta / s
         e[3], e[4], e[5] = f * wx, f * wy, f * wz
@@ -220,14 +225,15 @@ def _solve_one(
             r += 1
     Z, Org = np.empty((K, 3)), np.empty((K, 3))
     T, Tt = np.empty((4, 4)), Ts[t]
+    Rs, ps, tmp, Es = np.empty((3, 3)), np.empty(3), np.empty((3, 3)), np.empty((3, 3))
     J, Jt = np.empty((6, n)), np.empty((6, n))
     e, et = np.empty(6), np.empty(6)
     A, y, dq = np.empty((m, m)), np.empty(m), np.empty(n)
     q, qt, best, free = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     for j in range(n):
         q[j] = min(max(seeds[t, j], lower[j]), upper[j])
-    _evaluate(q, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, J)
-    E, pe, oe = _task_error(T, Tt, mask, e)
+    _evaluate(q, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, J, Rs, ps, tmp)
+    E, pe, oe = _task_error(T, Tt, mask, e, Es)
     best[:] = q
     best_E, best_pe, best_oe = E, pe, oe
     lam = LAMBDA_INIT
@@ -238,8 +244,8 @@ def _solve_one(
         _step(J, e, rows, lam, q, lower, upper, free, A, y, dq, MAX_STEP)
         for j in range(n):
             qt[j] = min(max(q[j] + dq[j], lower[j]), upper[j])
-        _evaluate(qt, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, Jt)
-        Et, pet, oet = _task_error(T, Tt, mask, et)
+        _evaluate(qt, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, Jt, Rs, ps, tmp)
+        Et, pet, oet = _task_error(T, Tt, mask, et, Es)
         its += 1
         it_attempt += 1
         if Et < E:
@@ -269,8 +275,8 @@ def _solve_one(
             for j in range(n):
                 u = _uniform(base, index[t], attempt, j)
                 q[j] = box_lo[j] + u * (box_hi[j] - box_lo[j])
-            _evaluate(q, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, J)
-            E, pe, oe = _task_error(T, Tt, mask, e)
+            _evaluate(q, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, J, Rs, ps, tmp)
+            E, pe, oe = _task_error(T, Tt, mask, e, Es)
             lam = LAMBDA_INIT
             it_attempt = 0
             E_mark = E
