@@ -29,12 +29,9 @@ def _mix(z: np.ndarray) -> np.ndarray:
 def target_keys(Ts: np.ndarray) -> np.ndarray:
     """(N,) uint64 keys: a splitmix64 hash of the 12 numbers of each target's top rows."""
     bits = np.ascontiguousarray(Ts[:, :3, :], dtype=np.float64).reshape(len(Ts), 12)
-    bits = bits.view(np.uint64)
-    key = np.zeros(len(Ts), dtype=np.uint64)
     with np.errstate(over="ignore"):
-        for j in range(12):
-            key = _mix(key ^ (bits[:, j] + np.uint64(GOLDEN)))
-    return key
+        words = _mix(bits.view(np.uint64) + np.arange(1, 13, dtype=np.uint64) * np.uint64(GOLDEN))
+        return _mix(np.bitwise_xor.reduce(words * np.uint64(K_JOINT), axis=1))
 
 
 def uniform(seed: int, index: np.ndarray, attempt: np.ndarray, n: int) -> np.ndarray:

@@ -106,10 +106,10 @@ def ik_batch(
         ChoiceError: Unknown engine.
 
     """
+    Ts = check_targets(Ts, source=robot.source)
     frame = robot.default_frame if frame is None else frame
     robot.frame_id(frame)
     mask = task_mask(task)
-    Ts = check_targets(Ts, source=robot.source)
     N = len(Ts)
     lower, upper = robot.lower, robot.upper
     seeds = check_seeds(q0, N, lower, upper, source=robot.source)
@@ -139,13 +139,15 @@ def ik(robot, T, frame: str | None = None, q0=None, task: str = "pose", **option
 
     ``q0`` is (nq,); the keyword options are those of :func:`ik_batch`.
     """
-    Ts = check_targets(T, source=robot.source)
-    if np.ndim(T) != 2:
-        raise TargetError(
-            f"a target is a (4, 4) matrix, got shape {np.shape(T)}", source=robot.source
-        )
+    try:
+        shape = np.shape(T)
+    except ValueError:  # ragged nested lists
+        shape = None
+    if shape != (4, 4):
+        raise TargetError(f"a target is a (4, 4) matrix, got shape {shape}", source=robot.source)
     for name in ("q0", "q_preferred"):
         value = q0 if name == "q0" else options.get(name)
         if value is not None and np.ndim(value) != 1:
             raise TargetError(f"{name} must be ({robot.nq},)", source=robot.source, where=name)
+    Ts = T[None] if isinstance(T, np.ndarray) else [T]
     return ik_batch(robot, Ts, frame, q0, task, **options)[0]
