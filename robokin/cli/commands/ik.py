@@ -12,7 +12,6 @@ from robokin.errors import RobokinError
 
 NAME = "ik"
 HELP = "inverse kinematics: joint values that put a frame at a target pose"
-VALUE_OPTIONS = ("--T", "--xyz", "--rpy", "--q0")
 
 
 class TargetTextError(RobokinError):
