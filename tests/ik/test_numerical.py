@@ -121,7 +121,7 @@ def test_unreachable_target_fails_cleanly():
     assert r.position_error == pytest.approx(pe, abs=1e-9)
     assert r.orientation_error == pytest.approx(oe, abs=1e-9)
     assert pe > 1.5  # honest: the best reach is still ~2 m short
-    assert r.iterations == 4 * 30 or r.iterations > 0
+    assert r.iterations >= 4  # the seed's attempt and 3 restarts, each at least one step
 
 
 def test_masked_tasks_solve_only_their_coordinates():
