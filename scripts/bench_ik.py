@@ -82,6 +82,12 @@ def clik(robot: Robot, T: np.ndarray, q0: np.ndarray, eps=1e-7, it_max=1000, dt=
     return q
 
 
+def threads() -> int:
+    import numba
+
+    return numba.get_num_threads()
+
+
 def bench(name: str, n: int, n_clik: int, rng) -> None:
     robot = load(name)
     Q = robot.lower + rng.random((n, robot.nq)) * (robot.upper - robot.lower)
@@ -93,9 +99,10 @@ def bench(name: str, n: int, n_clik: int, rng) -> None:
     single = np.array([robot.ik(T).q for T in Ts])
     rows.append(("numerical single", single, (time.perf_counter() - t) / n))
 
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     batch = robot.ik_batch(Ts)
     rows.append(("numerical batch", batch.q, (time.perf_counter() - t) / n))
+    cpu = (time.process_time() - c) / n  # CPU seconds per solve, all threads
 
     from robokin.ik.all_solutions import solver_of
 
@@ -119,6 +126,10 @@ def bench(name: str, n: int, n_clik: int, rng) -> None:
         pe, oe = errors(robot, Qs, Ts)
         ok = (pe <= TOL) & (oe <= TOL) & inside(robot, Qs)
         print(f"  {label:<26}{100 * ok.mean():>9.2f}%{dt * 1e3:>16.4f} ms")
+    print(
+        f"  {'':<26}{'':>10}{cpu * 1e3 / threads():>16.4f} ms   (batch CPU time / solve / "
+        f"{threads()} threads: the wall time on idle cores, if the machine is loaded)"
+    )
     if closed is not None:
         S, valid, dt = closed
         active = [robot.table.rows[i - 1] for i in robot.table.active_rows]
