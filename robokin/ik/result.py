@@ -7,6 +7,12 @@ from dataclasses import dataclass
 import numpy as np
 
 
+def _number(value) -> float | None:
+    """A float for JSON, None where it is not finite (a loop that never closed)."""
+    value = float(value)
+    return value if np.isfinite(value) else None
+
+
 @dataclass
 class IKResult:
     """One solve: ``robot.ik(T)``.
@@ -34,13 +40,13 @@ class IKResult:
     task: str
 
     def to_dict(self) -> dict:
-        """The contract's JSON object of ``robokin ik``."""
+        """The contract's JSON object of ``robokin ik`` (a non-finite error becomes null)."""
         return {
             "frame": self.frame,
             "success": bool(self.success),
             "q": np.asarray(self.q, float).tolist(),
-            "position_error": float(self.position_error),
-            "orientation_error": float(self.orientation_error),
+            "position_error": _number(self.position_error),
+            "orientation_error": _number(self.orientation_error),
             "iterations": int(self.iterations),
         }
 

@@ -128,6 +128,10 @@ def pose_errors(T: np.ndarray, Ts: np.ndarray) -> np.ndarray:
 
 
 def error_norms(e: np.ndarray, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(position error [m], orientation error [rad]) norms of e (N, 6) on the mask's rows."""
+    """(position error [m], orientation error [rad]) norms of e (N, 6) on the mask's rows.
+
+    NaN (a pose that could not be evaluated) becomes inf.
+    """
     em = e * mask
-    return np.linalg.norm(em[:, :3], axis=1), np.linalg.norm(em[:, 3:], axis=1)
+    pe, oe = np.linalg.norm(em[:, :3], axis=1), np.linalg.norm(em[:, 3:], axis=1)
+    return np.where(np.isnan(pe), np.inf, pe), np.where(np.isnan(oe), np.inf, oe)
