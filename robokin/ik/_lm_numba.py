@@ -201,15 +201,19 @@ def _step(J, e, rows, lam, q, lower, upper, free, A, y, dq, max_step):
 
 
 @numba.njit(cache=True)
-def _solve_one(
-    t, PR, Pp, kind, axis, column, FR, Fp, Ts, seeds, lower, upper, box_lo, box_hi, mask, tol_p,
-    tol_o, max_iter, max_restarts, base, index, params, Q, PE, OE, IT, OK,
-):  # fmt: skip
-    """Solve target t; fill row t of Q, PE, OE, IT, OK.
+def _solve_one(t, chain, Ts, seeds, limits, mask, settings, index, params, out):
+    """Solve target t; fill row t of ``out`` = (Q, PE, OE, IT, OK).
 
-    ``params`` holds :mod:`robokin.ik.lm`'s constants (an argument, not a
-    global: numba's disk cache would keep a stale global).
+    ``chain`` = (PR, Pp, kind, axis, column, FR, Fp), the chain arrays;
+    ``limits`` = (lower, upper, box_lo, box_hi); ``settings`` = (tol_p, tol_o,
+    max_iter, max_restarts, base); ``params`` holds :mod:`robokin.ik.lm`'s
+    constants (an argument, not a global: numba's disk cache would keep a
+    stale global).
     """
+    PR, Pp, kind, axis, column, FR, Fp = chain
+    lower, upper, box_lo, box_hi = limits
+    tol_p, tol_o, max_iter, max_restarts, base = settings
+    Q, PE, OE, IT, OK = out
     LAMBDA_INIT, LAMBDA_DOWN, LAMBDA_UP, LAMBDA_MIN = params[0], params[1], params[2], params[3]
     LAMBDA_MAX, MAX_STEP, PROGRESS, MAX_WINDOWS = params[4], params[5], params[6], params[7]
     n = seeds.shape[1]
@@ -296,29 +300,17 @@ def _solve_one(
 
 
 @numba.njit(parallel=True, cache=True)
-def solve_parallel(
-    PR, Pp, kind, axis, column, FR, Fp, Ts, seeds, lower, upper, box_lo, box_hi, mask, tol_p,
-    tol_o, max_iter, max_restarts, base, index, params, Q, PE, OE, IT, OK,
-):  # fmt: skip
-    """Every target, in parallel (prange)."""
+def solve_parallel(chain, Ts, seeds, limits, mask, settings, index, params, out):
+    """Every target, in parallel (prange); arguments as for :func:`_solve_one`."""
     for t in prange(seeds.shape[0]):
-        _solve_one(
-            t, PR, Pp, kind, axis, column, FR, Fp, Ts, seeds, lower, upper, box_lo, box_hi, mask,
-            tol_p, tol_o, max_iter, max_restarts, base, index, params, Q, PE, OE, IT, OK,
-        )  # fmt: skip
+        _solve_one(t, chain, Ts, seeds, limits, mask, settings, index, params, out)
 
 
 @numba.njit(cache=True)
-def solve_serial(
-    PR, Pp, kind, axis, column, FR, Fp, Ts, seeds, lower, upper, box_lo, box_hi, mask, tol_p,
-    tol_o, max_iter, max_restarts, base, index, params, Q, PE, OE, IT, OK,
-):  # fmt: skip
+def solve_serial(chain, Ts, seeds, limits, mask, settings, index, params, out):
     """Every target, one after the other (small batches: no thread start-up)."""
     for t in range(seeds.shape[0]):
-        _solve_one(
-            t, PR, Pp, kind, axis, column, FR, Fp, Ts, seeds, lower, upper, box_lo, box_hi, mask,
-            tol_p, tol_o, max_iter, max_restarts, base, index, params, Q, PE, OE, IT, OK,
-        )  # fmt: skip
+        _solve_one(t, chain, Ts, seeds, limits, mask, settings, index, params, out)
 
 
 def _params() -> np.ndarray:
@@ -339,10 +331,16 @@ def solve_numba(chain, Ts, seeds, lower, upper, mask, opts: lm.Options) -> lm.Ra
     IT = np.empty(N, dtype=np.int64)
     OK = np.empty(N, dtype=np.bool_)
     kernel = solve_parallel if N >= PARALLEL_MIN else solve_serial
+    arrays = (chain.R, chain.p, chain.kind, chain.axis, chain.column, chain.R_frame, chain.p_frame)
     kernel(
-        chain.R, chain.p, chain.kind, chain.axis, chain.column, chain.R_frame, chain.p_frame,
-        np.ascontiguousarray(Ts), np.ascontiguousarray(seeds), lower, upper, box_lo, box_hi,
-        np.asarray(mask, dtype=np.int64), opts.tol_position, opts.tol_orientation,
-        opts.max_iterations, opts.restarts, base, index, _params(), Q, PE, OE, IT, OK,
-    )  # fmt: skip
+        arrays,
+        np.ascontiguousarray(Ts),
+        np.ascontiguousarray(seeds),
+        (lower, upper, box_lo, box_hi),
+        np.asarray(mask, dtype=np.int64),
+        (opts.tol_position, opts.tol_orientation, opts.max_iterations, opts.restarts, base),
+        index,
+        _params(),
+        (Q, PE, OE, IT, OK),
+    )
     return lm.Raw(Q, PE, OE, IT, OK)
