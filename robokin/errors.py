@@ -128,3 +128,10 @@ class ExpressionError(RobokinError, ValueError):
 
 class EngineNotFound(ChoiceError):
     """Unknown batch engine (the message lists the valid ones)."""
+
+
+# issue 12: inverse kinematics
+
+
+class NotSupported(RobokinError):
+    """The request has no answer of the asked kind (e.g. ``ik_all`` without a closed form)."""
