@@ -29,7 +29,7 @@ MATCH_TOL = 1e-9
 
 def solver_of(robot):
     """The closed-form solver of ``robot`` (None: no closed form)."""
-    if robot.table is None or getattr(robot, "closure", None) is not None:
+    if robot.table is None or robot.is_closed_chain:
         return None
     try:
         from robokin.ik.analytic import solver_for

@@ -23,7 +23,7 @@ from robokin.ik.evaluate import chain_evaluator, robot_evaluator
 from robokin.ik.nullspace import refine_toward
 from robokin.ik.result import IKBatchResult, IKResult
 from robokin.ik.target import TargetError, check_seeds, check_targets, task_mask
-from robokin.kinematics import batch as _batch
+from robokin.kinematics import engines as _engines
 
 ENGINES: tuple[str, ...] = ("auto", "numba", "numpy")
 #: Iterations of the correction after each null-space step (no restarts).
@@ -38,11 +38,11 @@ def _engine(robot, frame: str, engine: str):
             source=robot.source,
             where="engine",
         )
-    if getattr(robot, "closure", None) is not None:  # closed chain: fk/jacobian close the loop
+    if robot.is_closed_chain:  # closed chain: fk/jacobian close the loop
         return "robot", None
     chain = robot.chain(frame)
     if engine == "auto":
-        engine = "numba" if _batch.numba_available() else "numpy"
+        engine = "numba" if _engines.numba_available() else "numpy"
     return engine, chain
 
 
@@ -50,7 +50,7 @@ def run_engine(robot, frame, name, chain, Ts, seeds, mask, opts) -> lm.Raw:
     """Run one engine on targets Ts (N, 4, 4) from seeds (N, nq)."""
     lower, upper = robot.lower, robot.upper
     if name == "numba":
-        if not _batch.numba_available():
+        if not _engines.numba_available():
             raise OptionalDependencyError("numba", "fast", "the compiled IK engine")
         from robokin.ik._lm_numba import solve_numba
 

@@ -6,7 +6,7 @@ import pytest
 import robokin
 from robokin.extract.example_robots import robots_dir
 from robokin.kinematics import Robot
-from robokin.kinematics import batch as _batch
+from robokin.kinematics import engines as _engines
 
 
 def test_foreign_urdf_with_continuous_joints():
@@ -40,7 +40,7 @@ def test_numpy_fallback_without_numba(monkeypatch):
     rng = np.random.default_rng(32)
     Q = robot.lower + rng.random((6, robot.nq)) * (robot.upper - robot.lower)
     Ts = robot.fk_batch(Q)
-    monkeypatch.setattr(_batch, "_NUMBA", {"ok": False})
+    monkeypatch.setattr(_engines, "numba_available", lambda: False)
     R = robot.ik_batch(Ts)  # auto -> numpy
     assert R.success.all()
     with pytest.raises(robokin.RobokinError, match="numba"):
