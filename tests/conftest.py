@@ -8,8 +8,11 @@ import numpy as np
 import pytest
 
 
-def dh_reference(alpha, a, d, theta, convention):
-    """Independent DH product, built from elementary rotations and translations."""
+def dh_reference(alpha, a, d, theta, convention, beta=0.0):
+    """Independent DH product, built from elementary rotations and translations.
+
+    beta: Hayati's twist about y (dh: after Rx(alpha); mdh: after Rx(alpha)).
+    """
 
     def Rz(t):
         return np.array(
@@ -31,14 +34,24 @@ def dh_reference(alpha, a, d, theta, convention):
             ]
         )
 
+    def Ry(t):
+        return np.array(
+            [
+                [math.cos(t), 0, math.sin(t), 0],
+                [0, 1, 0, 0],
+                [-math.sin(t), 0, math.cos(t), 0],
+                [0, 0, 0, 1],
+            ]
+        )
+
     def Tr(x, y, z):
         T = np.eye(4)
         T[:3, 3] = [x, y, z]
         return T
 
     if convention == "dh":
-        return Rz(theta) @ Tr(0, 0, d) @ Tr(a, 0, 0) @ Rx(alpha)
-    return Rx(alpha) @ Tr(a, 0, 0) @ Rz(theta) @ Tr(0, 0, d)
+        return Rz(theta) @ Tr(0, 0, d) @ Tr(a, 0, 0) @ Rx(alpha) @ Ry(beta)
+    return Rx(alpha) @ Ry(beta) @ Tr(a, 0, 0) @ Rz(theta) @ Tr(0, 0, d)
 
 
 def rpy_reference(xyz, rpy):
@@ -62,7 +75,9 @@ def reference_frames(table, q_moving):
             theta += next(values)
         elif row.joint == "prismatic":
             d += next(values)
-        poses.append(poses[row.parent] @ dh_reference(row.alpha, row.a, d, theta, table.convention))
+        poses.append(
+            poses[row.parent] @ dh_reference(row.alpha, row.a, d, theta, table.convention, row.beta)
+        )
     frames = {f"link_{i}": T for i, T in enumerate(poses)}
     frames["tool0"] = poses[-1] @ rpy_reference(table.tool.xyz, table.tool.rpy)
     return frames

@@ -93,9 +93,10 @@ def _table_comment(table: DHTable) -> list[str]:
     out = [f"  DH table ({table.convention}), SI units: alpha [rad], a [m], d [m], theta [rad]"]
     for i, r in enumerate(table.rows, 1):
         limits = "" if r.lower is None else f" limits [{fmt(r.lower)}, {fmt(r.upper)}]"
+        beta = f" beta {fmt(r.beta)}" if r.beta else ""  # Hayati row
         out.append(
             f"  row {i}: alpha {fmt(r.alpha)} a {fmt(r.a)} d {fmt(r.d)} theta {fmt(r.theta)}"
-            f" {r.joint} parent frame {r.parent}{' passive' if r.passive else ''}{limits}"
+            f"{beta} {r.joint} parent frame {r.parent}{' passive' if r.passive else ''}{limits}"
         )
     return out
 

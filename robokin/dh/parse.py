@@ -27,7 +27,19 @@ MAX_FILE_BYTES = 1_000_000
 MAX_ROWS = 256
 MAX_NESTING = 64
 TOP_KEYS = ("name", "convention", "units", "links", "base", "tool", "loops", "description")
-ROW_KEYS = ("alpha", "a", "d", "theta", "joint", "sigma", "limits", "name", "parent", "passive")
+ROW_KEYS = (
+    "alpha",
+    "a",
+    "d",
+    "theta",
+    "joint",
+    "sigma",
+    "limits",
+    "name",
+    "parent",
+    "passive",
+    "beta",
+)
 POSE_KEYS = ("xyz", "rpy")
 LENGTH_UNITS = {"m": 1.0, "mm": 1e-3}
 ANGLE_UNITS = {"rad": 1.0, "deg": math.pi / 180.0}
@@ -265,6 +277,8 @@ def table_from_dict(data: Any, source: str = "<table>") -> DHTable:
             "d": _number(link["d"], source, f"{where}, key 'd'", length),
             "theta": _number(link["theta"], source, f"{where}, key 'theta'", angle),
         }
+        if "beta" in link:  # issue 13: Hayati rows
+            values["beta"] = _number(link["beta"], source, f"{where}, key 'beta'", angle)
         lower, upper = _limits(link, joint, source, where, length, angle)
         parent = i - 1
         if "parent" in link:
@@ -382,6 +396,8 @@ def dict_from_table(table: DHTable) -> dict[str, Any]:
             "theta": row.theta,
             "joint": row.joint,
         }
+        if row.beta:  # issue 13: a Hayati row keeps its beta
+            entry["beta"] = row.beta
         if row.is_moving:
             entry["limits"] = [row.lower, row.upper]
         if row.label:

@@ -6,10 +6,12 @@ notes; row ``i`` places DH frame ``i`` relative to the frame of its parent row
 (frame 0 for the first row, or for any row whose parent is ``base``).
 
 Standard DH (``convention="dh"``), one row:
-    A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i), joint axis z_{i-1}.
+    A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i) Ry(beta_i), joint axis z_{i-1}.
 Modified DH (``convention="mdh"``, the notes' ZDH), one row:
-    A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i), joint axis z_i.
+    A_i = Rx(alpha_{i-1}) Ry(beta_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i), joint axis z_i.
 For a revolute row theta_i = theta + q_i, for a prismatic row d_i = d + q_i.
+beta is Hayati's parameter for (nearly) parallel consecutive axes (default 0:
+the plain conventions); a row with a nonzero beta is a Hayati row.
 """
 
 from __future__ import annotations
@@ -65,6 +67,7 @@ class DHRow:
         label: The row's name in the table (e.g. ``"1'"``), or None.
         parent: Frame index this row hangs on (0 = frame 0, k = row k's frame).
         passive: True for a joint solved from loop closures, not given in q.
+        beta: Hayati's twist about y [rad] (0 for a plain DH row).
 
     """
 
@@ -78,6 +81,7 @@ class DHRow:
     label: str | None = None
     parent: int = 0
     passive: bool = False
+    beta: float = 0.0
 
     @property
     def is_moving(self) -> bool:

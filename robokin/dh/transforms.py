@@ -64,7 +64,9 @@ def rpy_from_R(R: np.ndarray, lock_tol: float = 0.0) -> tuple[float, float, floa
     return roll, pitch, yaw
 
 
-def dh_matrix(alpha: float, a: float, d: float, theta: float, convention: str) -> np.ndarray:
+def dh_matrix(
+    alpha: float, a: float, d: float, theta: float, convention: str, beta: float = 0.0
+) -> np.ndarray:
     """(4, 4) transform of one DH row with given (total) parameters.
 
     Args:
@@ -72,10 +74,15 @@ def dh_matrix(alpha: float, a: float, d: float, theta: float, convention: str) -
         a: Length [m].
         d: Offset [m].
         theta: Angle [rad].
-        convention: ``dh``: Rz(theta) Tz(d) Tx(a) Rx(alpha); ``mdh``:
-            Rx(alpha) Tx(a) Rz(theta) Tz(d).
+        convention: ``dh``: Rz(theta) Tz(d) Tx(a) Rx(alpha) Ry(beta); ``mdh``:
+            Rx(alpha) Ry(beta) Tx(a) Rz(theta) Tz(d).
+        beta: Hayati's twist about y [rad] (0: the plain convention).
 
     """
+    if beta:
+        if convention == "dh":
+            return dh_matrix(alpha, a, d, theta, convention) @ rot_y(beta)
+        return rot_x(alpha) @ rot_y(beta) @ trans(x=a) @ rot_z(theta) @ trans(z=d)
     ca, sa = np.cos(alpha), np.sin(alpha)
     ct, st = np.cos(theta), np.sin(theta)
     if convention == "dh":
@@ -101,19 +108,21 @@ def row_matrix(row: DHRow, q: float, convention: str) -> np.ndarray:
     """(4, 4) transform of a row at joint value ``q`` ([rad] or [m])."""
     theta = row.theta + (q if row.joint == "revolute" else 0.0)
     d = row.d + (q if row.joint == "prismatic" else 0.0)
-    return dh_matrix(row.alpha, row.a, d, theta, convention)
+    return dh_matrix(row.alpha, row.a, d, theta, convention, row.beta)
 
 
 def split_row(row: DHRow, convention: str) -> tuple[np.ndarray, np.ndarray]:
     """Split a row into the constant parts before and after its joint motion.
 
     ``A_i(q) = pre @ M(q) @ post`` where M is Rz(q) or Tz(q) about the joint
-    frame's z axis. Standard DH: pre = Rz(theta) Tz(d), post = Tx(a) Rx(alpha).
-    Modified DH: pre = Rx(alpha) Tx(a) Rz(theta) Tz(d), post = I.
+    frame's z axis. Standard DH: pre = Rz(theta) Tz(d), post = Tx(a) Rx(alpha)
+    Ry(beta). Modified DH: pre = Rx(alpha) Ry(beta) Tx(a) Rz(theta) Tz(d), post = I.
     """
     if convention == "dh":
-        return rot_z(row.theta) @ trans(z=row.d), trans(x=row.a) @ rot_x(row.alpha)
-    return rot_x(row.alpha) @ trans(x=row.a) @ rot_z(row.theta) @ trans(z=row.d), np.eye(4)
+        post = trans(x=row.a) @ rot_x(row.alpha)
+        return rot_z(row.theta) @ trans(z=row.d), post @ rot_y(row.beta) if row.beta else post
+    pre = rot_x(row.alpha) @ rot_y(row.beta) if row.beta else rot_x(row.alpha)
+    return pre @ trans(x=row.a) @ rot_z(row.theta) @ trans(z=row.d), np.eye(4)
 
 
 def frames_from_table(table: DHTable, q_moving: Sequence[float]) -> dict[str, np.ndarray]:

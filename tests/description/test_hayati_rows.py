@@ -1,0 +1,122 @@
+"""Hayati rows (issue 13): tables with beta give URDFs whose frames equal an independent product."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from conftest import random_table_dict, reference_frames
+
+import robokin
+from robokin.description import urdf_from_table, xacro_from_table
+from robokin.dh import table_from_dict
+from robokin.dh.parse import dict_from_table, table_from_yaml, yaml_from_table
+from robokin.errors import TableError
+from robokin.kinematics.robot import Robot
+
+
+def hayati_tables(count=24, seed=13):
+    """Random tables (both conventions, units, frames) with beta on about half the rows."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for k in range(count):
+        data = random_table_dict(rng, name=f"hay{k}", n=int(rng.integers(2, 8)))
+        deg = data["units"]["angle"] == "deg"
+        for j, row in enumerate(data["links"]):
+            if j == 0 or rng.random() < 0.5:
+                beta = float(rng.choice([rng.uniform(-0.05, 0.05), rng.uniform(-3, 3)]))
+                row["beta"] = math.degrees(beta) if deg else beta
+        out.append(table_from_dict(data))
+    return out
+
+
+TABLES = hayati_tables()
+
+
+def _pin_frames(urdf, table, q_moving):
+    import pinocchio as pin
+
+    model = pin.buildModelFromXML(urdf)
+    data = model.createData()
+    q = np.zeros(model.nq)
+    for i, value in zip(table.moving_rows, q_moving, strict=True):
+        q[model.joints[model.getJointId(f"joint_{i}")].idx_q] = value
+    pin.framesForwardKinematics(model, data, q)
+    return {f.name: data.oMf[k].homogeneous for k, f in enumerate(model.frames)}
+
+
+def _random_q(rng, table):
+    return np.array(
+        [rng.uniform(table.rows[i - 1].lower, table.rows[i - 1].upper) for i in table.moving_rows]
+    )
+
+
+@pytest.mark.parametrize("table", TABLES, ids=[t.name for t in TABLES])
+def test_hayati_urdf_frames_equal_independent_product(table, rng):
+    assert any(r.beta for r in table.rows)
+    urdf = urdf_from_table(table)
+    for _ in range(4):
+        q = _random_q(rng, table)
+        expected = reference_frames(table, q)
+        got = _pin_frames(urdf, table, q)
+        for name, T in expected.items():
+            assert np.abs(got[name] - T).max() < 1e-12, name
+
+
+def test_hayati_xacro_processes_to_the_same_frames(rng):
+    import xacro
+
+    table = TABLES[0]
+    doc = xacro.parse(xacro_from_table(table))
+    xacro.process_doc(doc)
+    urdf = doc.toprettyxml(indent="  ")
+    q = _random_q(rng, table)
+    got = _pin_frames(urdf, table, q)
+    for name, T in reference_frames(table, q).items():
+        assert np.abs(got[name] - T).max() < 1e-12, name
+
+
+def test_beta_round_trips_and_is_written_only_when_nonzero():
+    for table in TABLES:
+        again = table_from_yaml(yaml_from_table(table))
+        assert again == table
+        for row, entry in zip(table.rows, dict_from_table(table)["links"], strict=True):
+            assert ("beta" in entry) == bool(row.beta)
+    plain = robokin.catalog.load_table("puma560")
+    assert all("beta" not in e for e in dict_from_table(plain)["links"])
+
+
+def test_beta_in_degrees_and_bad_beta():
+    text = (
+        "name: h\nconvention: dh\nunits: {length: mm, angle: deg}\n"
+        "links:\n  - {alpha: 0, a: 400, d: 0, theta: 0, beta: 0.5}\n"
+    )
+    table = table_from_yaml(text)
+    assert table.rows[0].beta == pytest.approx(math.radians(0.5), rel=1e-15)
+    with pytest.raises(TableError, match="beta"):
+        table_from_yaml(text.replace("beta: 0.5", "beta: lots"))
+
+
+def test_robot_fk_and_jacobian_with_beta(rng):
+    """FK, batch FK and the Jacobian of a Hayati table: reference product, finite differences."""
+    for table in TABLES[:8]:
+        robot = Robot.from_table(table)
+        if table.nq == 0:
+            continue
+        Q = np.array([_random_q(rng, table) for _ in range(5)])
+        Tb = robot.fk_batch(Q)
+        for q, T in zip(Q, Tb, strict=True):
+            ref = reference_frames(table, q)["tool0"]
+            assert np.abs(robot.fk(q) - ref).max() < 1e-12
+            assert np.abs(T - ref).max() < 1e-12
+        q, h = Q[0], 1e-6
+        J = robot.jacobian(q, "tool0", "local_world_aligned")
+        for k in range(table.nq):
+            e = np.zeros(table.nq)
+            e[k] = h
+            dp = (
+                reference_frames(table, q + e)["tool0"][:3, 3]
+                - reference_frames(table, q - e)["tool0"][:3, 3]
+            ) / (2 * h)
+            assert np.abs(J[:3, k] - dp).max() < 1e-6
