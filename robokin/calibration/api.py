@@ -6,10 +6,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from robokin.calibration.identify import Solution, Weights, residuals, select_identifiable, solve
+from robokin.calibration.identify import (
+    Plausible,
+    Solution,
+    Weights,
+    residuals,
+    select_identifiable,
+    solve,
+)
 from robokin.calibration.jacobian import phi_analytic
 from robokin.calibration.measurements import Measurements
-from robokin.calibration.model import ParamModel, parallel_axes, parse_identify
+from robokin.calibration.model import ParamModel, hayati_rows, parallel_axes, parse_identify
 from robokin.dh.table import DHTable
 from robokin.errors import ConvergenceError, MeasurementError
 
@@ -17,9 +24,16 @@ STRUCTURE_POSES = 200
 PARALLEL_TOL = 1e-2
 
 
-def errors(model: ParamModel, gamma: np.ndarray, meas: Measurements) -> dict[str, float]:
-    """RMS over poses of the position error norm [m] (and rotation angle [rad])."""
+def errors(
+    model: ParamModel, gamma: np.ndarray, meas: Measurements, poses=None
+) -> dict[str, float]:
+    """RMS over poses of the position error norm [m] (and rotation angle [rad]).
+
+    ``poses``: a boolean mask or indices of the poses to include (default all).
+    """
     r = residuals(model, gamma, meas)
+    if poses is not None:
+        r = r[poses]
     out = {
         "position_rms": float(np.sqrt(np.mean(np.sum(r[:, :3] ** 2, axis=1)))),
         "position_max": float(np.max(np.linalg.norm(r[:, :3], axis=1))),
@@ -72,6 +86,10 @@ class CalibrationResult:
         warnings: Human-readable warnings (parallel axes, held parameters...).
         weights: The noise sigmas used as weights.
         measurements: Number of fitting poses.
+        parameterization: ``auto``, ``dh`` or ``hayati`` (as asked).
+        hayati: Rows calibrated with beta instead of d.
+        plausible: The plausible errors used by the identifiability test.
+        pose_quality: Observability of the fitting poses and of random ones.
     """
 
     table: DHTable
@@ -88,6 +106,10 @@ class CalibrationResult:
     weights: Weights
     measurements: int
     warnings: list[str] = field(default_factory=list)
+    parameterization: str = "auto"
+    hayati: tuple[int, ...] = ()
+    plausible: Plausible = field(default_factory=Plausible)
+    pose_quality: dict | None = None
 
     @property
     def converged(self) -> bool:
@@ -121,6 +143,10 @@ def calibrate(
     rank_tol: float = 1e-8,
     method: str = "analytic",
     strict: bool = False,
+    parameterization: str = "auto",
+    loss: str = "l2",
+    plausible: Plausible | None = None,
+    criterion: str = "O1",
 ) -> CalibrationResult:
     """Identify DH (and base/tool) errors from measured tool poses.
 
@@ -136,6 +162,15 @@ def calibrate(
         method: Phi by ``analytic`` (default) or ``fd`` (finite differences
             through rebuilt URDF models; slow, for checking).
         strict: Raise ConvergenceError instead of returning converged=False.
+        parameterization: ``auto`` (default: beta instead of d for nearly
+            parallel consecutive axes), ``dh`` (never) or ``hayati`` (every
+            consecutive pair within 45 degrees of parallel); see
+            :func:`~robokin.calibration.model.hayati_rows`.
+        loss: ``l2`` (default), ``huber`` or ``cauchy`` (gross outliers).
+        plausible: Plausible parameter errors for the identifiability test
+            (default :class:`Plausible`).
+        criterion: Observability index reported for the poses against random
+            ones (``O1``, ``O3`` or ``D``).
 
     Raises:
         MeasurementError: Data do not match the table, or fewer poses than
@@ -144,7 +179,9 @@ def calibrate(
     """
     model = ParamModel(table)
     groups = parse_identify(identify)
+    hayati = hayati_rows(table, parameterization)
     weights = weights or Weights()
+    plausible = plausible or Plausible()
     for name, meas in (("measurements", measurements), ("validation data", validate)):
         if meas is not None and meas.nq != table.nq:
             raise MeasurementError(
@@ -152,7 +189,7 @@ def calibrate(
                 source=meas.source,
                 where=name,
             )
-    candidates = model.candidates(groups)
+    candidates = model.candidates(groups, hayati)
     needed = structural_identifiable(
         model, candidates, measurements.has_orientation, weights, rank_tol
     )
@@ -170,6 +207,8 @@ def calibrate(
         max_iter=max_iter,
         rank_tol=rank_tol,
         method=method,
+        prior=plausible.vector(model),
+        loss=loss,
     )
     if strict and not sol.converged:
         raise ConvergenceError(
@@ -180,8 +219,9 @@ def calibrate(
         f"joint axes of rows {i} and {j} are (nearly) parallel (angle {angle:.3g} rad): "
         f"standard DH parameters are ill-conditioned there (d_{j} and the common normal "
         "are not unique); a real misalignment about the common-normal axis cannot be "
-        "represented (Hayati's beta parameter would be needed)"
+        "represented: use --parameterization auto or hayati (beta instead of d)"
         for i, j, angle in parallel_axes(table, PARALLEL_TOL)
+        if (i if table.convention == "dh" else j) not in hayati
     ]
     if not sol.converged:
         warnings.append(f"not converged: {sol.message}")
@@ -189,15 +229,26 @@ def calibrate(
     if ident.held.size:
         held = ", ".join(model.names[j] for j in ident.held)
         warnings.append(f"not identifiable from these data, held at nominal: {held}")
-    # estimated noise: split the degrees of freedom in proportion to the rows
-    r = residuals(model, sol.gamma, measurements)
+    if sol.outliers.size:
+        warnings.append(
+            f"{sol.outliers.size} outlier poses rejected by the {loss} loss: "
+            + ", ".join(str(int(j) + 1) for j in sol.outliers[:20])
+            + (" ..." if sol.outliers.size > 20 else "")
+        )
+    # estimated noise (inlier poses): split the degrees of freedom in proportion to the rows
+    inl = sol.inliers
+    r = residuals(model, sol.gamma, measurements)[inl]
     k = measurements.rows_per_pose
     m, p = r.size, ident.kept.size
     noise = {}
     dof = (m - p) / m if m > p else float("nan")
-    noise["position"] = float(np.sqrt(np.sum(r[:, :3] ** 2) / (3 * measurements.n * dof)))
+    n_in = len(r)
+    noise["position"] = float(np.sqrt(np.sum(r[:, :3] ** 2) / (3 * n_in * dof)))
     if k == 6:
-        noise["orientation"] = float(np.sqrt(np.sum(r[:, 3:] ** 2) / (3 * measurements.n * dof)))
+        noise["orientation"] = float(np.sqrt(np.sum(r[:, 3:] ** 2) / (3 * n_in * dof)))
+    from robokin.calibration.planning import pose_quality
+
+    quality = pose_quality(model, measurements, candidates, weights, plausible, criterion)
     return CalibrationResult(
         table=calibrated,
         nominal=table,
@@ -206,11 +257,15 @@ def calibrate(
         identify=groups,
         candidates=candidates,
         fit_before=errors(model, model.gamma0, measurements),
-        fit_after=errors(model, sol.gamma, measurements),
+        fit_after=errors(model, sol.gamma, measurements, inl),
         validate_before=None if validate is None else errors(model, model.gamma0, validate),
         validate_after=None if validate is None else errors(model, sol.gamma, validate),
         noise_sigma=noise,
         weights=weights,
         measurements=measurements.n,
         warnings=warnings,
+        parameterization=parameterization,
+        hayati=hayati,
+        plausible=plausible,
+        pose_quality=quality,
     )

@@ -8,8 +8,8 @@ exp([Phi_r dgamma]) R.
 
 * :func:`phi_analytic` (the default) takes one FK pass and writes every column
   from the screw of the elementary motion the parameter drives: a DH row is
-  Rz(theta) Tz(d) Tx(a) Rx(alpha) (``dh``) or Rx(alpha) Tx(a) Rz(theta) Tz(d)
-  (``mdh``), so each parameter is a rotation about, or a translation along, a
+  Rz(theta) Tz(d) Tx(a) Rx(alpha) Ry(beta) (``dh``) or Rx(alpha) Ry(beta) Tx(a)
+  Rz(theta) Tz(d) (``mdh``), so each parameter is a rotation about, or a translation along, a
   known line of the chain. A rotation about unit axis u through point c gives
   dp = u x (p - c), dr = u; a translation along u gives dp = u, dr = 0. The base
   and tool xyz are translations along the base_link and link_N axes; their
@@ -67,7 +67,7 @@ def phi_analytic(
 
     Args:
         model: The parameterised model.
-        gamma: Parameter vector (4 N + 12,) where Phi is evaluated.
+        gamma: Parameter vector (5 N + 12,) where Phi is evaluated.
         Q: Active joint values (l, nq), SI.
         orientation: Also the orientation rows (full-pose data).
 
@@ -90,24 +90,34 @@ def phi_analytic(
     for i in model.chain:  # rows off the path to link_N do not move tool0
         parent = T[model.parents[i - 1]]
         frame = T[i]
-        ia, ial, idd, ith = (model.index(k, i) for k in ("a", "alpha", "d", "theta"))
-        if model.convention == "dh":  # Rz(theta) Tz(d) | Tx(a) Rx(alpha)
+        ia, ial, idd, ith, ibe = (model.index(k, i) for k in ("a", "alpha", "d", "theta", "beta"))
+        alpha, beta = gamma[ial], gamma[ibe]
+        if model.convention == "dh":  # Rz(theta) Tz(d) | Tx(a) Rx(alpha) Ry(beta)
             rotation(ith, parent[:, :3, 2], parent[:, :3, 3])
             translation(idd, parent[:, :3, 2])
-            translation(ia, frame[:, :3, 0])
-            rotation(ial, frame[:, :3, 0], frame[:, :3, 3])
-        else:  # Rx(alpha) Tx(a) | Rz(theta) Tz(d)
+            # x and y of frame i before Ry(beta): Ry(beta) turns about y_i itself
+            cb, sb = np.cos(beta), np.sin(beta)
+            x_before = frame[:, :3, 0] * cb + frame[:, :3, 2] * sb
+            translation(ia, x_before)
+            rotation(ial, x_before, frame[:, :3, 3])
+            rotation(ibe, frame[:, :3, 1], frame[:, :3, 3])
+        else:  # Rx(alpha) Ry(beta) Tx(a) | Rz(theta) Tz(d)
+            ca, sa = np.cos(alpha), np.sin(alpha)
+            y_mid = parent[:, :3, 1] * ca + parent[:, :3, 2] * sa  # y after Rx(alpha)
             rotation(ial, parent[:, :3, 0], parent[:, :3, 3])
-            translation(ia, parent[:, :3, 0])
+            rotation(ibe, y_mid, parent[:, :3, 3])
+            # Tx(a) along x after Rx(alpha) Ry(beta) = x_{i-1} cos(beta) - z_mid sin(beta)
+            z_mid = -parent[:, :3, 1] * sa + parent[:, :3, 2] * ca
+            translation(ia, parent[:, :3, 0] * np.cos(beta) - z_mid * np.sin(beta))
             rotation(ith, frame[:, :3, 2], frame[:, :3, 3])
             translation(idd, frame[:, :3, 2])
 
-    b = 4 * n
+    b = 5 * n
     base_axes = rpy_axes(gamma[b + 3 : b + 6])
     for k in range(3):
         J[:, k, b + k] = 1.0
         rotation(b + 3 + k, np.broadcast_to(base_axes[k], (n_poses, 3)), gamma[b : b + 3])
-    t = 4 * n + 6
+    t = 5 * n + 6
     R_N = T[n][:, :3, :3]
     tool_axes = rpy_axes(gamma[t + 3 : t + 6])
     for k in range(3):

@@ -1,11 +1,12 @@
 """The parameterised kinematic model: parameter vector <-> DH table, and its FK.
 
 The parameter vector follows the notes (section 2.11): gamma = [a^T alpha^T
-d^T theta^T] over every row of the table (fixed rows included), followed by
-the base pose (x, y, z, roll, pitch, yaw) of ``link_0`` in ``base_link`` and
-the tool pose (x, y, z, roll, pitch, yaw) of ``tool0`` in ``link_N``, exactly
-the numbers a table file stores. So the vector always has 4 N + 12 entries;
-``--identify`` chooses which of them are candidates for estimation.
+d^T theta^T] over every row of the table (fixed rows included), then Hayati's
+beta^T (issue 13), followed by the base pose (x, y, z, roll, pitch, yaw) of
+``link_0`` in ``base_link`` and the tool pose (x, y, z, roll, pitch, yaw) of
+``tool0`` in ``link_N``, exactly the numbers a table file stores. So the
+vector always has 5 N + 12 entries; ``--identify`` and the parameterisation
+(:func:`hayati_rows`) choose which of them are candidates for estimation.
 
 In an ``mdh`` table the ``a`` and ``alpha`` of row i are the notes' a_{i-1}
 and alpha_{i-1}; the parameter names (``a_2``, ``alpha_2``) use the row number.
@@ -25,7 +26,10 @@ from robokin.dh.table import DHTable, Pose
 from robokin.dh.transforms import T_from_xyz_rpy, rpy_from_R
 from robokin.errors import TableError
 
-KINDS = ("a", "alpha", "d", "theta")
+KINDS = ("a", "alpha", "d", "theta", "beta")
+PARAMETERIZATIONS = ("auto", "dh", "hayati")
+AUTO_SIN_TOL = 0.05  # auto: Hayati rows where |sin(angle between axes)| is below this
+HAYATI_SIN_TOL = 0.7071  # hayati: every consecutive pair within 45 degrees of parallel
 FRAME_KEYS = ("x", "y", "z", "roll", "pitch", "yaw")
 GROUPS = ("dh", "base", "tool")
 LENGTH_KINDS = ("a", "d", "x", "y", "z")
@@ -38,7 +42,8 @@ class Parameter:
     Attributes:
         name: ``a_3``, ``theta_1``, ``base.x``, ``tool.yaw`` ...
         group: ``dh``, ``base`` or ``tool``.
-        kind: ``a``, ``alpha``, ``d``, ``theta`` or one of x, y, z, roll, pitch, yaw.
+        kind: ``a``, ``alpha``, ``d``, ``theta``, ``beta`` or one of x, y, z, roll,
+            pitch, yaw.
         row: Row number (1-based) for a DH parameter, else 0.
         unit: ``m`` or ``rad``.
     """
@@ -122,29 +127,40 @@ class ParamModel:
 
     @property
     def size(self) -> int:
-        """Length of the parameter vector (4 N + 12)."""
+        """Length of the parameter vector (5 N + 12)."""
         return len(self.parameters)
 
     def index(self, kind: str, row: int = 0, group: str = "dh") -> int:
         """Index of a parameter in the vector."""
         if group == "dh":
             return KINDS.index(kind) * self.n_rows + row - 1
-        return 4 * self.n_rows + (0 if group == "base" else 6) + FRAME_KEYS.index(kind)
+        return 5 * self.n_rows + (0 if group == "base" else 6) + FRAME_KEYS.index(kind)
 
-    def candidates(self, groups: tuple[str, ...]) -> np.ndarray:
-        """Boolean mask of the parameters in the given groups."""
-        return np.array([p.group in groups for p in self.parameters])
+    def candidates(self, groups: tuple[str, ...], hayati: tuple[int, ...] = ()) -> np.ndarray:
+        """Boolean mask of the parameters in the given groups.
+
+        Args:
+            groups: ``dh``, ``base``, ``tool``.
+            hayati: Rows parameterised with beta instead of d (Hayati rows);
+                every other row's beta is not a candidate.
+        """
+        mask = np.array([p.group in groups for p in self.parameters])
+        for i in range(1, self.n_rows + 1):
+            hay = i in hayati
+            mask[self.index("beta", i)] &= hay
+            mask[self.index("d", i)] &= not hay or self.prismatic[i - 1]
+        return mask
 
     def gamma_from_table(self, table: DHTable) -> np.ndarray:
         """The parameter vector of a table with this model's structure."""
         n = self.n_rows
-        gamma = np.empty(4 * n + 12)
+        gamma = np.empty(5 * n + 12)
         for k, kind in enumerate(KINDS):
             gamma[k * n : (k + 1) * n] = [getattr(r, kind) for r in table.rows]
-        gamma[4 * n : 4 * n + 3] = table.base.xyz
-        gamma[4 * n + 3 : 4 * n + 6] = table.base.rpy
-        gamma[4 * n + 6 : 4 * n + 9] = table.tool.xyz
-        gamma[4 * n + 9 : 4 * n + 12] = table.tool.rpy
+        gamma[5 * n : 5 * n + 3] = table.base.xyz
+        gamma[5 * n + 3 : 5 * n + 6] = table.base.rpy
+        gamma[5 * n + 6 : 5 * n + 9] = table.tool.xyz
+        gamma[5 * n + 9 : 5 * n + 12] = table.tool.rpy
         return gamma
 
     def table_from_gamma(self, gamma: np.ndarray) -> DHTable:
@@ -154,26 +170,28 @@ class ParamModel:
         n = self.n_rows
         g = [float(v) for v in gamma]
         rows = [
-            replace(r, a=g[i], alpha=g[n + i], d=g[2 * n + i], theta=g[3 * n + i])
+            replace(
+                r, a=g[i], alpha=g[n + i], d=g[2 * n + i], theta=g[3 * n + i], beta=g[4 * n + i]
+            )
             for i, r in enumerate(self.table.rows)
         ]
-        base = Pose(xyz=tuple(g[4 * n : 4 * n + 3]), rpy=tuple(g[4 * n + 3 : 4 * n + 6]))
-        tool = Pose(xyz=tuple(g[4 * n + 6 : 4 * n + 9]), rpy=tuple(g[4 * n + 9 : 4 * n + 12]))
+        base = Pose(xyz=tuple(g[5 * n : 5 * n + 3]), rpy=tuple(g[5 * n + 3 : 5 * n + 6]))
+        tool = Pose(xyz=tuple(g[5 * n + 6 : 5 * n + 9]), rpy=tuple(g[5 * n + 9 : 5 * n + 12]))
         return replace(self.table, rows=tuple(rows), base=base, tool=tool)
 
     def split(self, gamma: np.ndarray):
-        """(a, alpha, d, theta) arrays (N,), base (4, 4), tool (4, 4) of ``gamma``."""
+        """(a, alpha, d, theta, beta) arrays (N,), base (4, 4), tool (4, 4) of ``gamma``."""
         n = self.n_rows
-        a, alpha, d, theta = (gamma[k * n : (k + 1) * n] for k in range(4))
-        base = T_from_xyz_rpy(gamma[4 * n : 4 * n + 3], gamma[4 * n + 3 : 4 * n + 6])
-        tool = T_from_xyz_rpy(gamma[4 * n + 6 : 4 * n + 9], gamma[4 * n + 9 : 4 * n + 12])
-        return a, alpha, d, theta, base, tool
+        a, alpha, d, theta, beta = (gamma[k * n : (k + 1) * n] for k in range(5))
+        base = T_from_xyz_rpy(gamma[5 * n : 5 * n + 3], gamma[5 * n + 3 : 5 * n + 6])
+        tool = T_from_xyz_rpy(gamma[5 * n + 6 : 5 * n + 9], gamma[5 * n + 9 : 5 * n + 12])
+        return a, alpha, d, theta, beta, base, tool
 
     def frames(self, gamma: np.ndarray, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """World poses of every DH frame and of ``tool0``.
 
         Args:
-            gamma: Parameter vector (4 N + 12,).
+            gamma: Parameter vector (5 N + 12,).
             Q: Active joint values (l, nq), SI.
 
         Returns:
@@ -182,7 +200,7 @@ class ParamModel:
         """
         Q = np.atleast_2d(np.asarray(Q, dtype=float))
         n_poses = Q.shape[0]
-        a, alpha, d, theta, base, tool = self.split(gamma)
+        a, alpha, d, theta, beta, base, tool = self.split(gamma)
         T = np.empty((self.n_rows + 1, n_poses, 4, 4))
         T[0] = base
         for i in range(self.n_rows):
@@ -193,7 +211,7 @@ class ParamModel:
                     th = th + Q[:, self.q_index[i]]
                 else:
                     di = di + Q[:, self.q_index[i]]
-            A = dh_batch(alpha[i], a[i], di, th, self.convention)
+            A = dh_batch(alpha[i], a[i], di, th, self.convention, beta[i])
             T[i + 1] = T[self.parents[i]] @ A
         return T, T[self.n_rows] @ tool
 
@@ -203,9 +221,16 @@ class ParamModel:
 
 
 def dh_batch(
-    alpha: float, a: float, d: np.ndarray, theta: np.ndarray, convention: str
+    alpha: float,
+    a: float,
+    d: np.ndarray,
+    theta: np.ndarray,
+    convention: str,
+    beta: float = 0.0,
 ) -> np.ndarray:
     """Vectorised :func:`robokin.dh.transforms.dh_matrix`: (l, 4, 4) for d, theta (l,)."""
+    if beta:
+        return _hayati_batch(alpha, a, d, theta, convention, beta)
     n_poses = len(theta)
     ca, sa = np.cos(alpha), np.sin(alpha)
     ct, st = np.cos(theta), np.sin(theta)
@@ -220,6 +245,18 @@ def dh_batch(
         A[:, 1, 0], A[:, 1, 1], A[:, 1, 2], A[:, 1, 3] = st * ca, ct * ca, -sa, -sa * d
         A[:, 2, 0], A[:, 2, 1], A[:, 2, 2], A[:, 2, 3] = st * sa, ct * sa, ca, ca * d
     return A
+
+
+def _hayati_batch(alpha, a, d, theta, convention, beta) -> np.ndarray:
+    """:func:`dh_batch` of a Hayati row (beta != 0)."""
+    cb, sb = np.cos(beta), np.sin(beta)
+    Ry = np.array([[cb, 0.0, sb, 0.0], [0.0, 1.0, 0.0, 0.0], [-sb, 0.0, cb, 0.0], [0, 0, 0, 1.0]])
+    if convention == "dh":  # Rz(theta) Tz(d) Tx(a) Rx(alpha) | Ry(beta)
+        return dh_batch(alpha, a, d, theta, "dh") @ Ry
+    # Rx(alpha) Ry(beta) | Tx(a) Rz(theta) Tz(d): the mdh product with alpha = 0 after B
+    ca, sa = np.cos(alpha), np.sin(alpha)
+    Rx = np.array([[1.0, 0, 0, 0], [0, ca, -sa, 0], [0, sa, ca, 0], [0, 0, 0, 1.0]])
+    return (Rx @ Ry) @ dh_batch(0.0, a, d, theta, "mdh")
 
 
 def rpy_axes(rpy) -> np.ndarray:
@@ -239,6 +276,38 @@ def rpy_axes(rpy) -> np.ndarray:
 def pose_from_T(T: np.ndarray) -> Pose:
     """A :class:`Pose` (xyz, rpy) from a (4, 4) matrix."""
     return Pose(xyz=tuple(float(v) for v in T[:3, 3]), rpy=rpy_from_R(T[:3, :3]))
+
+
+def hayati_rows(table: DHTable, parameterization: str = "auto") -> tuple[int, ...]:
+    """Rows calibrated with Hayati's beta instead of d (issue 13).
+
+    A pair of consecutive moving rows (i, j = i + 1, row j hanging on row i)
+    whose axes are (nearly) parallel is parameterised by the row that holds the
+    transform between the two axes: row i in ``dh`` (z_{i-1} -> z_i), row j in
+    ``mdh`` (z_i -> z_j). ``auto``: pairs with |sin angle| < AUTO_SIN_TOL, and
+    rows that are already Hayati rows in the nominal table; ``hayati``: every
+    such pair within 45 degrees of parallel, and the nominal Hayati rows;
+    ``dh``: none (a nominal beta is then held at its value).
+
+    Raises:
+        RobokinError: An unknown parameterisation (the valid names are listed).
+    """
+    from robokin.errors import RobokinError
+
+    if parameterization not in PARAMETERIZATIONS:
+        raise RobokinError(
+            f"unknown parameterization {parameterization!r}; valid: "
+            + ", ".join(PARAMETERIZATIONS),
+            source="--parameterization",
+        )
+    if parameterization == "dh":
+        return ()
+    tol = AUTO_SIN_TOL if parameterization == "auto" else HAYATI_SIN_TOL
+    rows = {i for i, r in enumerate(table.rows, 1) if r.beta}
+    for i, j, _angle in parallel_axes(table, tol):
+        if j == i + 1 and table.rows[j - 1].parent == i:
+            rows.add(i if table.convention == "dh" else j)
+    return tuple(sorted(rows))
 
 
 def parallel_axes(table: DHTable, tol: float = 1e-2) -> list[tuple[int, int, float]]:

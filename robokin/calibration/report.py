@@ -22,30 +22,51 @@ def report_from_result(result) -> dict:
     max_singular_value, noise_amplification, observability), ``residuals``
     (``fit`` and ``validate``: ``before``/``after`` RMS), ``iterations``,
     ``converged``, ``message``, ``noise_sigma`` (estimated), ``weights``
-    (sigmas used), ``warnings``.
+    (sigmas used), ``warnings``; issue 13: ``parameterization`` (``mode``,
+    ``hayati_rows``, ``parallel_pairs``), ``plausible`` (the identifiability
+    scale), ``loss``, ``outliers`` (1-based pose numbers of the fitting data),
+    ``correlations`` (``names``, ``matrix`` of the estimated parameters;
+    ``strong``: pairs with |rho| > 0.9), ``pose_quality`` (``criterion``,
+    ``index``, ``index_random``, ``gain``). A held parameter carries
+    ``held_because`` (``no effect``, ``dependent`` or ``noise``: it could not
+    be determined better than its plausible error) and ``predicted_std``, the
+    std it would have had if estimated next to the others (None: not at all).
     """
+    from robokin.calibration.model import parallel_axes
+
     model, sol = result.model, result.solution
     ident = sol.identifiability
-    std = dict(
-        zip(ident.kept.tolist(), np.sqrt(np.maximum(np.diag(sol.covariance), 0.0)), strict=True)
-    )
+    sd = np.sqrt(np.maximum(np.diag(sol.covariance), 0.0))
+    std = dict(zip(ident.kept.tolist(), sd, strict=True))
+    prior = result.plausible.vector(model)
     params = []
     for j in np.flatnonzero(result.candidates):
         p = model.parameters[j]
         nominal, estimated = float(model.gamma0[j]), float(sol.gamma[j])
-        params.append(
-            {
-                "name": p.name,
-                "group": p.group,
-                "row": p.row or None,
-                "unit": p.unit,
-                "nominal": nominal,
-                "estimated": estimated,
-                "delta": estimated - nominal,
-                "identifiable": int(j) in std,
-                "std": _finite(std[int(j)]) if int(j) in std else None,
-            }
-        )
+        entry = {
+            "name": p.name,
+            "group": p.group,
+            "row": p.row or None,
+            "unit": p.unit,
+            "nominal": nominal,
+            "estimated": estimated,
+            "delta": estimated - nominal,
+            "identifiable": int(j) in std,
+            "std": _finite(std[int(j)]) if int(j) in std else None,
+            "plausible_error": float(prior[j]),
+        }
+        if int(j) not in std:
+            entry["held_because"] = ident.reasons.get(int(j), "dependent")
+            entry["predicted_std"] = _finite(ident.predicted_std.get(int(j), math.inf))
+        params.append(entry)
+    names = [model.names[j] for j in ident.kept]
+    corr = sol.covariance / np.outer(sd, sd) if sd.size and np.all(sd > 0) else sol.covariance
+    strong = [
+        [names[a], names[b], float(corr[a, b])]
+        for a in range(len(names))
+        for b in range(a + 1, len(names))
+        if abs(corr[a, b]) > 0.9
+    ]
     s = ident.singular_values
     residuals = {"fit": {"before": result.fit_before, "after": result.fit_after}}
     if result.validate_before is not None:
@@ -78,6 +99,23 @@ def report_from_result(result) -> dict:
         "noise_sigma": {k: _finite(v) for k, v in result.noise_sigma.items()},
         "weights": weights,
         "warnings": list(result.warnings),
+        "parameterization": {
+            "mode": result.parameterization,
+            "hayati_rows": list(result.hayati),
+            "parallel_pairs": [
+                [i, j, angle] for i, j, angle in parallel_axes(result.nominal, 0.05)
+            ],
+        },
+        "plausible": {
+            "length": result.plausible.length,
+            "angle": result.plausible.angle,
+            "frame_length": result.plausible.frame_length,
+            "frame_angle": result.plausible.frame_angle,
+        },
+        "loss": sol.loss,
+        "outliers": [int(j) + 1 for j in sol.outliers],
+        "correlations": {"names": names, "matrix": corr.tolist(), "strong": strong},
+        "pose_quality": result.pose_quality,
     }
 
 
@@ -101,5 +139,17 @@ def summary_from_result(result) -> str:
         lines.append(line)
     noise = ", ".join(f"{k} {v:.3e}" for k, v in rep["noise_sigma"].items() if v is not None)
     lines.append(f"estimated noise sigma: {noise}")
+    hay = rep["parameterization"]["hayati_rows"]
+    if hay:
+        lines.append(
+            f"Hayati rows (beta instead of d): {', '.join(str(i) for i in hay)} "
+            f"(parameterization {rep['parameterization']['mode']})"
+        )
+    pq = rep["pose_quality"]
+    if pq and pq.get("gain") is not None:
+        lines.append(
+            f"poses: {pq['criterion']} {pq['index']:.4g} vs {pq['index_random']:.4g} for "
+            f"random poses of the same count (gain {pq['gain']:.3g}x)"
+        )
     lines += [f"warning: {w}" for w in rep["warnings"]]
     return "\n".join(lines)

@@ -4,7 +4,9 @@
   row) plus an independent normal error of standard deviation ``perturb``,
   read as metres for lengths and radians for angles (``perturb=1e-3``: 1 mm
   and 1 mrad). With ``perturb_frames`` the base and tool xyz/rpy are
-  perturbed the same way.
+  perturbed the same way; with ``perturb_beta`` the rows with (nearly)
+  parallel consecutive axes (:func:`~robokin.calibration.model.hayati_rows`)
+  also get a Hayati misalignment beta (a truth standard DH cannot represent).
 * Configurations: uniform within the joint limits (seeded).
 * Noise: each position coordinate gets normal noise of sigma ``noise`` [m];
   full-pose data also get a rotation exp([w]) R with w normal, sigma
@@ -22,15 +24,28 @@ from robokin.dh.table import DHTable
 
 
 def perturb_table(
-    table: DHTable, perturb: float, rng: np.random.Generator, frames: bool = False
+    table: DHTable,
+    perturb: float,
+    rng: np.random.Generator,
+    frames: bool = False,
+    beta: bool = False,
 ) -> DHTable:
-    """The nominal table with normal errors (sigma ``perturb`` m / rad) on its parameters."""
+    """The nominal table with normal errors (sigma ``perturb`` m / rad) on its parameters.
+
+    a, alpha, d, theta of every row; with ``frames`` base and tool; with
+    ``beta`` the beta of the rows :func:`hayati_rows` (auto) names.
+    """
+    from robokin.calibration.model import hayati_rows
+
     model = ParamModel(table)
     gamma = model.gamma0.copy()
-    n_dh = 4 * table.n_rows
-    gamma[:n_dh] += rng.normal(0.0, perturb, n_dh)
+    n = table.n_rows
+    gamma[: 4 * n] += rng.normal(0.0, perturb, 4 * n)
     if frames:
-        gamma[n_dh:] += rng.normal(0.0, perturb, 12)
+        gamma[5 * n :] += rng.normal(0.0, perturb, 12)
+    if beta:
+        for i in hayati_rows(table, "auto"):
+            gamma[model.index("beta", i)] += rng.normal(0.0, perturb)
     return model.table_from_gamma(gamma)
 
 
@@ -68,6 +83,8 @@ def simulate(
     orientation: bool = False,
     noise_angle: float | None = None,
     perturb_frames: bool = False,
+    perturb_beta: bool = False,
+    Q: np.ndarray | None = None,
 ) -> tuple[Measurements, DHTable]:
     """Simulated measurements of a perturbed copy of ``table``.
 
@@ -80,11 +97,14 @@ def simulate(
         orientation: Also measure orientation (full-pose data).
         noise_angle: Orientation noise sigma [rad] (default ``noise``).
         perturb_frames: Also perturb the base and tool frames.
+        perturb_beta: Also give (nearly) parallel pairs a Hayati misalignment.
+        Q: Configurations to measure at (L, nq), e.g. planned poses
+            (default ``poses`` uniform in the limits).
 
     Returns:
         (measurements, truth table).
     """
     rng = np.random.default_rng(seed)
-    truth = perturb_table(table, perturb, rng, frames=perturb_frames)
-    Q = random_configurations(table, poses, rng)
+    truth = perturb_table(table, perturb, rng, frames=perturb_frames, beta=perturb_beta)
+    Q = random_configurations(table, poses, rng) if Q is None else np.asarray(Q, dtype=float)
     return measure(truth, Q, noise, rng, orientation, noise_angle), truth

@@ -90,13 +90,19 @@ def test_unidentifiable_parameters_are_reported_and_held():
     for name in held:
         assert not by_name[name]["identifiable"]
         assert by_name[name]["delta"] == 0.0
-    assert any("parallel" in w and "rows 1 and 2" in w for w in result.warnings)
+    # auto parameterisation: beta instead of d on the parallel pairs, reported
+    assert rep["parameterization"]["hayati_rows"] == [1, 2]
+    assert {"beta_1", "beta_2"} <= set(by_name) and "d_1" not in by_name
+    assert not any("parallel" in w for w in result.warnings)
+    plain = calibrate(nominal, meas, identify="dh", parameterization="dh")
+    assert any("parallel" in w and "rows 1 and 2" in w for w in plain.warnings)
+    assert plain.report()["parameterization"]["hayati_rows"] == []
 
 
 def test_too_few_measurements():
     nominal = load_table("stanford")
     meas, _ = simulate(nominal, 10, 1e-5, seed=5)
-    with pytest.raises(MeasurementError, match="17 parameters are identifiable.*at least 17 poses"):
+    with pytest.raises(MeasurementError, match="18 parameters are identifiable.*at least 18 poses"):
         calibrate(nominal, meas)
 
 

@@ -37,12 +37,12 @@ def test_analytic_phi_equals_fd_rebuild(name):
     Q = rng.uniform(table.lower_limits(), table.upper_limits(), (4, table.nq))
     if name == "stanford":  # 48 rebuilds are slow: a seeded sample of every kind of column
         cols = sorted(
-            set(rng.choice(4 * table.n_rows, 8, replace=False).tolist())
-            | {model.index("d", 3), model.index("theta", 6)}
+            set(rng.choice(5 * table.n_rows, 10, replace=False).tolist())
+            | {model.index("d", 3), model.index("theta", 6), model.index("beta", 2)}
             | {model.index(k, group=g) for g in ("base", "tool") for k in ("x", "pitch", "yaw")}
         )
     else:  # every DH column, and base/tool columns of each kind
-        cols = list(range(4 * table.n_rows)) + [
+        cols = list(range(5 * table.n_rows)) + [
             model.index(k, group=g)
             for g, k in (("base", "y"), ("base", "roll"), ("tool", "z"), ("tool", "pitch"))
         ]
