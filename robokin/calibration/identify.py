@@ -36,8 +36,11 @@ Robust losses (``loss``): per pose u_j = ||r_j|| / s_rob with s_rob = 1.4826
 median |r| (whitened components); ``huber`` weights min(1, c / u), ``cauchy``
 1 / (1 + (u / c)^2), c = sqrt(chi2_0.99(k)) for k residual rows per pose
 (iteratively reweighted least squares). At convergence the poses with u > c
-are the outliers; the estimate is then polished by least squares on the
-other poses, whose residual scale gives the covariance.
+are set aside and the estimate is polished by least squares on the others;
+then a pose is an outlier when its residual, scaled by the inliers' residual
+scale, has P(chi^2_k > u^2) < 0.01 / l (Bonferroni: about a 1 % chance of
+naming any good pose), and the polish is repeated until that set is stable.
+The inliers' residual scale gives the covariance.
 """
 
 from __future__ import annotations
@@ -327,6 +330,30 @@ def _objective(u: np.ndarray, loss: str, c: float) -> float:
     return float(0.5 * np.sum(u**2))
 
 
+def chi2_sf(x: float, k: int) -> float:
+    """P(chi^2_k > x) for k = 3 or 6 (closed forms)."""
+    if k == 6:
+        return math.exp(-x / 2) * (1 + x / 2 + x * x / 8)
+    return math.erfc(math.sqrt(x / 2)) + math.sqrt(2 * x / math.pi) * math.exp(-x / 2)
+
+
+def outlier_threshold(n_poses: int, k: int, alpha: float = 0.01) -> float:
+    """U above which a pose is an outlier: P(chi^2_k > u^2) < alpha / n (Bonferroni)."""
+    lo, hi, target = 0.0, 1e4, alpha / max(n_poses, 1)
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if chi2_sf(mid, k) > target else (lo, mid)
+    return math.sqrt(hi)
+
+
+def _inliers(r: np.ndarray, mask: np.ndarray, p: int) -> np.ndarray:
+    """Poses within the outlier threshold, scaled by the inliers' residual scale."""
+    k = r.shape[1]
+    scale = math.sqrt(float(np.sum(r[mask] ** 2)) / max(int(mask.sum()) * k - p, 1))
+    u = np.linalg.norm(r, axis=1) / max(scale, 1e-300)
+    return u <= outlier_threshold(len(r), k)
+
+
 def _robust_scale(r: np.ndarray) -> float:
     return max(1.4826 * float(np.median(np.abs(r))), 1e-300)
 
@@ -479,10 +506,15 @@ def solve(
         if loss != "l2":  # outliers, then least squares on the other poses
             r = residuals(model, gamma, meas) * w
             mask = np.linalg.norm(r, axis=1) / fit.scale <= OUTLIER_C[k]
-            polish = _lm(model, meas, gamma, kept, w, "l2", mask, max_iter, xtol, ftol, method)
-            iterations += polish.iterations
-            history += polish.history
-            gamma = polish.gamma
+            for _ in range(3):
+                polish = _lm(model, meas, gamma, kept, w, "l2", mask, max_iter, xtol, ftol, method)
+                iterations += polish.iterations
+                history += polish.history
+                gamma = polish.gamma
+                new_mask = _inliers(residuals(model, gamma, meas) * w, mask, kept.size)
+                if np.array_equal(new_mask, mask):
+                    break
+                mask = new_mask
             fit = _Fit(
                 gamma,
                 fit.iterations,
