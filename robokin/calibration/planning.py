@@ -221,3 +221,51 @@ def pose_quality(model, meas, candidates, weights, plausible, criterion="O1") ->
         "index_random": rand,
         "gain": index / rand if rand > 0 else None,
     }
+
+
+def text_from_poses(Q: np.ndarray) -> str:
+    """CSV text of configurations: header q1..qn, 17 significant digits."""
+    lines = [",".join(f"q{k}" for k in range(1, Q.shape[1] + 1))]
+    lines += [",".join(repr(float(v)) for v in row) for row in Q]
+    return "\n".join(lines) + "\n"
+
+
+def read_poses(path, nq: int) -> np.ndarray:
+    """Configurations (L, nq) from a CSV file with the header q1..qn (``plan-poses`` output).
+
+    Raises:
+        MeasurementError: Missing file, wrong header, a value that is not a
+            finite number, or no configurations.
+    """
+    import math
+
+    from robokin.calibration.measurements import MAX_FILE_BYTES
+    from robokin.errors import MeasurementError
+    from robokin.textfile import read_text
+
+    text = read_text(path, MeasurementError, MAX_FILE_BYTES)
+    lines = [
+        (k, ln) for k, ln in enumerate(text.splitlines(), 1) if ln.strip() and ln.strip()[0] != "#"
+    ]
+    expected = [f"q{k}" for k in range(1, nq + 1)]
+    if not lines or [c.strip() for c in lines[0][1].split(",")] != expected:
+        raise MeasurementError(
+            f"expected the header {','.join(expected)}", source=str(path), where="line 1"
+        )
+    rows = []
+    for k, line in lines[1:]:
+        cells = line.split(",")
+        if len(cells) != nq:
+            raise MeasurementError(
+                f"{len(cells)} values, expected {nq}", source=str(path), where=f"line {k}"
+            )
+        try:
+            row = [float(c) for c in cells]
+        except ValueError as err:
+            raise MeasurementError("not a number", source=str(path), where=f"line {k}") from err
+        if not all(math.isfinite(v) for v in row):
+            raise MeasurementError("values must be finite", source=str(path), where=f"line {k}")
+        rows.append(row)
+    if not rows:
+        raise MeasurementError("no configurations after the header", source=str(path))
+    return np.array(rows)

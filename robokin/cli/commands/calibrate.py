@@ -62,15 +62,59 @@ def add_arguments(parser) -> None:  # noqa: D103
     parser.add_argument(
         "--max-iter",
         type=int,
-        default=50,
+        default=100,
         metavar="N",
-        help="Gauss-Newton iterations at most (default 50)",
+        help="Gauss-Newton iterations per solve at most (default 100)",
+    )
+    parser.add_argument(
+        "--parameterization",
+        choices=("auto", "dh", "hayati"),
+        default="auto",
+        help="per joint pair: auto (default) uses Hayati's beta instead of d where "
+        "consecutive axes are nearly parallel; dh never; hayati within 45 degrees of parallel",
+    )
+    parser.add_argument(
+        "--loss",
+        choices=("l2", "huber", "cauchy"),
+        default="l2",
+        help="l2 (default) or a robust loss for data with gross outliers (named in the report)",
+    )
+    parser.add_argument(
+        "--plausible",
+        metavar="M,RAD",
+        help="plausible DH parameter errors (length m, angle rad; default 5e-3,1e-2; base "
+        "and tool 10x): a parameter the data cannot determine better is held at nominal",
+    )
+    parser.add_argument(
+        "--criterion",
+        choices=("O1", "O3", "D"),
+        default="O1",
+        help="observability index reported for the poses against random ones (default O1)",
     )
     parser.add_argument(
         "--allow-unconverged",
         action="store_true",
         help="write the result even if the solver did not converge",
     )
+
+
+def _plausible(text: str | None):
+    import math
+
+    from robokin.calibration.identify import Plausible
+
+    if text is None:
+        return None
+    parts = text.split(",")
+    try:
+        length, angle = (float(v) for v in parts)
+    except ValueError as err:
+        raise RobokinError(
+            f"expected LENGTH,ANGLE (two positive numbers), got {text[:40]!r}", source="--plausible"
+        ) from err
+    if not all(math.isfinite(v) and v > 0 for v in (length, angle)):
+        raise RobokinError(f"values must be positive, got {text[:40]!r}", source="--plausible")
+    return Plausible(length, angle, 10 * length, 10 * angle)
 
 
 def run(args) -> int:  # noqa: D103
@@ -82,6 +126,7 @@ def run(args) -> int:  # noqa: D103
         raise RobokinError(f"must be at least 1, got {args.max_iter}", source="--max-iter")
     from robokin.calibration.model import check_calibratable
 
+    plausible = _plausible(args.plausible)
     table = table_from_source(args.source)
     check_calibratable(table)
     meas = read_measurements(args.measurements, nq=table.nq)
@@ -94,6 +139,10 @@ def run(args) -> int:  # noqa: D103
         validate=held,
         max_iter=args.max_iter,
         strict=not args.allow_unconverged,
+        parameterization=args.parameterization,
+        loss=args.loss,
+        plausible=plausible,
+        criterion=args.criterion,
     )
     # everything is computed before the first file is written
     header = (

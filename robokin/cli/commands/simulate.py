@@ -47,6 +47,17 @@ def add_arguments(parser) -> None:  # noqa: D103
         help="orientation noise sigma [rad] (default: the --noise number)",
     )
     parser.add_argument(
+        "--perturb-beta",
+        action="store_true",
+        help="also tilt (nearly) parallel consecutive axes (Hayati's beta; a truth that "
+        "standard DH cannot represent)",
+    )
+    parser.add_argument(
+        "--poses-file",
+        metavar="POSES.csv",
+        help="measure at these configurations (q1..qn, e.g. from plan-poses) instead of random",
+    )
+    parser.add_argument(
         "--perturb-frames",
         action="store_true",
         help="also perturb the base and tool frames of the truth",
@@ -73,6 +84,12 @@ def run(args) -> int:  # noqa: D103
     from robokin.calibration.model import check_calibratable
 
     check_calibratable(table)
+    Q = None
+    if args.poses_file:
+        from robokin.calibration.planning import read_poses
+
+        Q = read_poses(args.poses_file, table.nq)
+        args.poses = len(Q)
     meas, truth = simulate(
         table,
         args.poses,
@@ -82,6 +99,8 @@ def run(args) -> int:  # noqa: D103
         orientation=args.pose,
         noise_angle=args.noise_angle,
         perturb_frames=args.perturb_frames,
+        perturb_beta=args.perturb_beta,
+        Q=Q,
     )
     outputs = [(args.output, text_from_measurements(meas))]
     if args.truth:
