@@ -11,8 +11,8 @@ from robokin.calibration.identify import (
     Solution,
     Weights,
     residuals,
-    select_identifiable,
     solve,
+    structural_set,
 )
 from robokin.calibration.jacobian import phi_analytic
 from robokin.calibration.measurements import Measurements
@@ -50,10 +50,10 @@ def structural_identifiable(
     weights: Weights,
     rank_tol: float = 1e-8,
     seed: int = 0,
-) -> int:
-    """Identifiable count at the nominal model for many random configurations.
+) -> np.ndarray:
+    """Identifiable parameters at the nominal model for many random configurations.
 
-    This is the number a well-spread data set identifies; the measurement
+    Their number is what a well-spread data set identifies; the measurement
     count is checked against it before solving.
     """
     rng = np.random.default_rng(seed)
@@ -64,7 +64,7 @@ def structural_identifiable(
         [1 / weights.position] * 3 + ([1 / weights.orientation] * 3 if orientation else [])
     )
     Phi_w = (Phi * w[None, :, None]).reshape(-1, model.size)
-    return int(select_identifiable(Phi_w, candidates, STRUCTURE_POSES, rank_tol).kept.size)
+    return structural_set(Phi_w, candidates, rank_tol)
 
 
 @dataclass
@@ -190,9 +190,10 @@ def calibrate(
                 where=name,
             )
     candidates = model.candidates(groups, hayati)
-    needed = structural_identifiable(
+    structural = structural_identifiable(
         model, candidates, measurements.has_orientation, weights, rank_tol
     )
+    needed = structural.size
     if measurements.n < needed:
         raise MeasurementError(
             f"{measurements.n} measurements, but {needed} parameters are identifiable "
@@ -248,7 +249,7 @@ def calibrate(
         noise["orientation"] = float(np.sqrt(np.sum(r[:, 3:] ** 2) / (3 * n_in * dof)))
     from robokin.calibration.planning import pose_quality
 
-    quality = pose_quality(model, measurements, candidates, weights, plausible, criterion)
+    quality = pose_quality(model, measurements, structural, weights, plausible, criterion)
     return CalibrationResult(
         table=calibrated,
         nominal=table,

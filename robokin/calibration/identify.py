@@ -203,9 +203,19 @@ def _std_ratio(Phi_w, kept, prior, noise_scale):
     """The std / plausible error of each kept parameter (noise scale ``noise_scale``)."""
     J = Phi_w[:, kept] * prior[kept]
     D = np.linalg.norm(J, axis=0)
-    _, s, Vt = np.linalg.svd(J / D, full_matrices=False)
+    _, s, Vt = np.linalg.svd(np.linalg.qr(J / D, "r"))
     var = np.sum((Vt / s[:, None]) ** 2, axis=0) / D**2
     return noise_scale * np.sqrt(var)
+
+
+def structural_count(Phi_w: np.ndarray, candidates: np.ndarray, rank_tol: float = 1e-8) -> int:
+    """Number of structurally identifiable candidates (step 1 of the selection only)."""
+    return len(_structural(Phi_w, np.flatnonzero(candidates), rank_tol, None)[0])
+
+
+def structural_set(Phi_w: np.ndarray, candidates: np.ndarray, rank_tol: float = 1e-8):
+    """Indices of the structurally identifiable candidates."""
+    return np.array(_structural(Phi_w, np.flatnonzero(candidates), rank_tol, None)[0], int)
 
 
 def select_identifiable(
@@ -248,18 +258,17 @@ def describe(
         live = cand[norms > COLUMN_ZERO_TOL * norms.max()] if norms.size else cand
     reasons = dict(reasons or {})
     rank = 0
-    if live.size:
-        s_all = np.linalg.svd(
-            Phi_w[:, live] / np.linalg.norm(Phi_w[:, live], axis=0), compute_uv=False
-        )
+    if live.size:  # singular values from the small R factor of a QR (cheap for tall Phi)
+        R_live = np.linalg.qr(Phi_w[:, live] / np.linalg.norm(Phi_w[:, live], axis=0), "r")
+        s_all = np.linalg.svd(R_live, compute_uv=False)
         rank = int(np.sum(s_all > rank_tol * s_all[0]))
     predicted = {}
     if kept_arr.size:
         scaled = Phi_w[:, kept_arr] / np.linalg.norm(Phi_w[:, kept_arr], axis=0)
-        U, s, _ = np.linalg.svd(scaled, full_matrices=False)
+        Uk, R_kept = np.linalg.qr(scaled)
+        s = np.linalg.svd(R_kept, compute_uv=False)
         smin, smax = float(s[-1]), float(s[0])
         obs = float(np.exp(np.mean(np.log(s))) / np.sqrt(n_poses))
-        Uk = U[:, s > rank_tol * smax]
     else:
         s, smin, smax, obs = np.zeros(0), 0.0, 0.0, 0.0
         Uk = np.zeros((Phi_w.shape[0], 0))
@@ -368,7 +377,7 @@ class _Fit:
     scale: float  # robust scale of the whitened residuals at the end
 
 
-def _lm(model, meas, gamma, kept, w, loss, mask, max_iter, xtol, ftol, method) -> _Fit:
+def _lm(model, meas, gamma, kept, w, loss, mask, max_iter, xtol, ftol, jac, lam=1e-4) -> _Fit:
     """Damped Gauss-Newton on the ``kept`` parameters, reweighted for a robust loss."""
     c = OUTLIER_C[meas.rows_per_pose]
     m_in = max(int(mask.sum()) * meas.rows_per_pose - len(kept), 1)
@@ -378,11 +387,11 @@ def _lm(model, meas, gamma, kept, w, loss, mask, max_iter, xtol, ftol, method) -
 
     gamma = gamma.copy()
     r = whitened(gamma)
-    lam, history, message, converged, it = 1e-4, [], "", False, 0
+    history, message, converged, it = [], "", False, 0
     scale = _robust_scale(r[mask]) if loss != "l2" else 1.0
     while it < max_iter:
         it += 1
-        Phi, _ = jacobian(model, gamma, meas, method, kept)
+        Phi, _ = jac(gamma)
         u = np.linalg.norm(r, axis=1) / scale
         sq = np.sqrt(_pose_weights(u, loss, c) * mask)
         J = (Phi[:, :, kept] * w[None, :, None] * sq[:, None, None]).reshape(-1, len(kept))
@@ -391,8 +400,9 @@ def _lm(model, meas, gamma, kept, w, loss, mask, max_iter, xtol, ftol, method) -
         history.append(float(np.sum(r[mask] ** 2)))
         colscale = np.linalg.norm(J, axis=0)
         colscale[colscale == 0] = 1.0
-        U, s, Vt = np.linalg.svd(J / colscale, full_matrices=False)
-        g = U.T @ rr
+        Qf, Rf = np.linalg.qr(J / colscale)  # SVD of the small R factor: U = Qf Ur
+        Ur, s, Vt = np.linalg.svd(Rf)
+        g = Ur.T @ (Qf.T @ rr)
         sigma = float(np.sqrt(np.sum(rr**2) / m_in))  # residual scale (whitened)
         small = max(xtol * (1.0 + float(np.linalg.norm(rr))), STAT_TOL * sigma)
         accepted = False
@@ -472,6 +482,15 @@ def solve(
         from robokin.errors import RobokinError
 
         raise RobokinError(f"unknown loss {loss!r}; valid: {', '.join(LOSSES)}", source="--loss")
+    cache: dict = {}
+
+    def jac(g):  # the last Phi, reused while gamma has not moved
+        key = g.tobytes()
+        if key not in cache:
+            cache.clear()
+            cache[key] = jacobian(model, g, meas, method, np.flatnonzero(candidates))
+        return cache[key]
+
     start = model.gamma0.copy() if gamma0 is None else np.array(gamma0, dtype=float)
     gamma = start.copy()
     w = whitening(meas, weights)
@@ -480,7 +499,7 @@ def solve(
     noise_scale, kept_prev, seen = 1.0, None, []
     iterations, history, fit = 0, [], None
     for _ in range(MAX_ROUNDS):
-        Phi, _ = jacobian(model, gamma, meas, method, np.flatnonzero(candidates))
+        Phi, _ = jac(gamma)
         Phi_w = (Phi * w[None, :, None])[mask].reshape(-1, model.size)
         ident = select_identifiable(
             Phi_w, candidates, int(mask.sum()), rank_tol, kept_prev, prior, noise_scale
@@ -497,8 +516,19 @@ def solve(
             fit = _Fit(gamma, 0, True, "no identifiable parameter", [], 1.0)
             kept_prev = kept
             break
-        fit = _lm(
-            model, meas, gamma, kept, w, loss, np.ones(meas.n, bool), max_iter, xtol, ftol, method
+        fit = _lm(  # a later round starts near the minimum: hardly any damping
+            model,
+            meas,
+            gamma,
+            kept,
+            w,
+            loss,
+            np.ones(meas.n, bool),
+            max_iter,
+            xtol,
+            ftol,
+            jac,
+            1e-4 if fit is None else 1e-10,
         )
         iterations += fit.iterations
         history += fit.history
@@ -507,7 +537,9 @@ def solve(
             r = residuals(model, gamma, meas) * w
             mask = np.linalg.norm(r, axis=1) / fit.scale <= OUTLIER_C[k]
             for _ in range(3):
-                polish = _lm(model, meas, gamma, kept, w, "l2", mask, max_iter, xtol, ftol, method)
+                polish = _lm(
+                    model, meas, gamma, kept, w, "l2", mask, max_iter, xtol, ftol, jac, 1e-10
+                )
                 iterations += polish.iterations
                 history += polish.history
                 gamma = polish.gamma
@@ -530,12 +562,11 @@ def solve(
         if not fit.converged:  # re-selecting around an unconverged estimate means nothing
             break
 
-    Phi, _ = jacobian(model, gamma, meas, method, np.flatnonzero(candidates))
+    Phi, _ = jac(gamma)
     Phi_w = (Phi * w[None, :, None])[mask].reshape(-1, model.size)
     r = residuals(model, gamma, meas) * w
     m, p = int(mask.sum()) * k, kept_prev.size
     scale2 = float(np.sum(r[mask] ** 2)) / (m - p) if m > p else float("nan")
-    final = select_identifiable(Phi_w, candidates, int(mask.sum()), rank_tol, kept_prev, None, 1.0)
     ident = describe(
         Phi_w,
         candidates,
@@ -543,12 +574,12 @@ def solve(
         int(mask.sum()),
         rank_tol,
         math.sqrt(scale2) if math.isfinite(scale2) else 1.0,
-        {**final.reasons, **ident.reasons},
+        ident.reasons,
     )
     if p:
         Jk = Phi_w[:, ident.kept]
         colscale = np.linalg.norm(Jk, axis=0)
-        _, s, Vt = np.linalg.svd(Jk / colscale, full_matrices=False)
+        _, s, Vt = np.linalg.svd(np.linalg.qr(Jk / colscale, "r"))
         cov = scale2 * ((Vt.T / s**2) @ Vt) / np.outer(colscale, colscale)
     else:
         cov = np.zeros((0, 0))

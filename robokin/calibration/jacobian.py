@@ -81,7 +81,11 @@ def phi_analytic(
     J = np.zeros((n_poses, 6, model.size))
 
     def rotation(col: int, u: np.ndarray, c: np.ndarray) -> None:
-        J[:, :3, col] = np.cross(u, p - c)
+        v = p - c  # u x v, written out (np.cross costs more than the arithmetic here)
+        u = np.broadcast_to(u, v.shape)
+        J[:, 0, col] = u[:, 1] * v[:, 2] - u[:, 2] * v[:, 1]
+        J[:, 1, col] = u[:, 2] * v[:, 0] - u[:, 0] * v[:, 2]
+        J[:, 2, col] = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
         J[:, 3:, col] = u
 
     def translation(col: int, u: np.ndarray) -> None:

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robokin.calibration.identify import Plausible, Weights, select_identifiable
+from robokin.calibration.identify import Plausible, Weights, structural_set
 from robokin.calibration.jacobian import phi_analytic
 from robokin.calibration.model import ParamModel
 from robokin.errors import RobokinError
@@ -45,7 +45,10 @@ def check_criterion(criterion: str) -> str:
 def index_from_jacobian(J: np.ndarray, criterion: str) -> float:
     """Observability index of a scaled Jacobian J (L, k, p) (module docstring)."""
     n_poses, p = J.shape[0], J.shape[2]
-    s = np.linalg.svd(J.reshape(-1, p), compute_uv=False)
+    flat = J.reshape(-1, p)
+    if flat.shape[0] < p:
+        return 0.0
+    s = np.linalg.svd(np.linalg.qr(flat, "r"), compute_uv=False)
     if s.size < p or s[-1] <= 0:
         return 0.0
     if criterion == "O3":
@@ -74,7 +77,7 @@ class Design:
         )
         Phi, _ = phi_analytic(model, model.gamma0, Q_probe, orientation)
         Phi_w = (Phi * w[None, :, None]).reshape(-1, model.size)
-        kept = select_identifiable(Phi_w, candidates, len(Q_probe)).kept
+        kept = structural_set(Phi_w, candidates)
         return cls(model, kept, w, plausible.vector(model)[kept], orientation)
 
     def jacobian(self, Q: np.ndarray) -> np.ndarray:
@@ -132,14 +135,14 @@ def select_poses(J: np.ndarray, n: int, criterion: str) -> np.ndarray:
     return np.array(chosen, dtype=int)
 
 
-def random_index(design: Design, n: int, criterion: str, rng) -> float:
-    """Median index of ``RANDOM_DRAWS`` sets of ``n`` configurations uniform in the limits."""
+def random_index(design: Design, n: int, criterion: str, rng, draws: int = RANDOM_DRAWS) -> float:
+    """Median index of ``draws`` sets of ``n`` configurations uniform in the limits."""
     t = design.model.table
     values = [
         index_from_jacobian(
             design.jacobian(rng.uniform(t.lower_limits(), t.upper_limits(), (n, t.nq))), criterion
         )
-        for _ in range(RANDOM_DRAWS)
+        for _ in range(draws)
     ]
     return float(np.median(values))
 
@@ -206,15 +209,29 @@ def plan_poses(
     }
 
 
-def pose_quality(model, meas, candidates, weights, plausible, criterion="O1") -> dict:
-    """The index of the measured configurations against random ones of the same count."""
+def pose_quality(model, meas, columns, weights, plausible, criterion="O1") -> dict:
+    """The index of the measured configurations against random ones of the same count.
+
+    Args:
+        model: The parameterised model.
+        meas: The measurements (their configurations and kind are used).
+        columns: The structurally identifiable parameters (indices).
+        weights: Noise sigmas.
+        plausible: Plausible parameter errors.
+        criterion: ``O1``, ``O3`` or ``D``.
+
+    The random baseline is the median over RANDOM_DRAWS sets of the same count
+    (one set above 200 poses, where the index varies little between sets).
+    """
     check_criterion(criterion)
-    t = model.table
-    rng = np.random.default_rng(0)
-    probe = rng.uniform(t.lower_limits(), t.upper_limits(), (200, t.nq))
-    design = Design.build(model, candidates, meas.has_orientation, weights, plausible, probe)
+    w = np.array(
+        [1 / weights.position] * 3 + ([1 / weights.orientation] * 3 if meas.has_orientation else [])
+    )
+    cols = np.asarray(columns, dtype=int)
+    design = Design(model, cols, w, plausible.vector(model)[cols], meas.has_orientation)
     index = index_from_jacobian(design.jacobian(meas.Q), criterion)
-    rand = random_index(design, meas.n, criterion, rng)
+    draws = RANDOM_DRAWS if meas.n <= 200 else 1
+    rand = random_index(design, meas.n, criterion, np.random.default_rng(0), draws)
     return {
         "criterion": criterion,
         "index": index,
