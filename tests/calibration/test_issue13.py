@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -169,3 +171,46 @@ def test_plan_poses_index_beats_random(criterion):
     plan = plan_poses(load_table("stanford"), 25, candidates=300, criterion=criterion, seed=3)
     assert plan["Q"].shape == (25, 6)
     assert plan["index"] > plan["index_random"] > 0
+
+
+@pytest.mark.parametrize("name", ["puma560", "stanford", "ur5", "panda", "anthropomorphic_6r"])
+@pytest.mark.parametrize("pose", [False, True])
+@pytest.mark.parametrize("identify", ["dh", "dh,base,tool"])
+def test_solver_converges_on_every_case(name, pose, identify):
+    """Position-only and full pose, with and without base and tool: converged, at the floor."""
+    nominal = load_table(name)
+    frames = "base" in identify
+    rng = np.random.default_rng(len(name) + 2 * pose + frames)
+    from robokin.calibration.simulate import perturb_table
+
+    truth = perturb_table(nominal, 1e-3, rng, frames=frames, beta=True)
+    poses = 80
+    meas = measure(truth, random_configurations(nominal, poses, rng), SIGMA, rng, pose)
+    result = calibrate(nominal, meas, identify=identify, weights=Weights(SIGMA, SIGMA))
+    assert result.converged, result.solution.message
+    floor = noise_floor(len(result.identifiable), poses)
+    assert held_out(result.table, truth) < 2.5 * floor
+
+
+def test_mdh_hayati_rows_recover_a_parallel_misalignment():
+    """The same with a modified-DH PUMA (dh-from-urdf of the catalog arm): beta on row 3."""
+    from robokin.calibration.model import hayati_rows
+    from robokin.calibration.simulate import perturb_table
+    from robokin.description import urdf_from_table
+    from robokin.extract import table_from_urdf_text
+
+    mdh = table_from_urdf_text(urdf_from_table(load_table("puma560")), convention="mdh")
+    assert mdh.convention == "mdh" and hayati_rows(mdh) == (3,)
+    rng = np.random.default_rng(8)
+    truth = perturb_table(mdh, 1e-3, rng)
+    truth = truth.with_rows(
+        [replace(r, beta=1e-3) if i == 3 else r for i, r in enumerate(truth.rows, 1)]
+    )
+    meas = measure(truth, random_configurations(mdh, 120, rng), SIGMA, rng)
+    auto = calibrate(mdh, meas, weights=Weights(SIGMA))
+    plain = calibrate(mdh, meas, weights=Weights(SIGMA), parameterization="dh", max_iter=200)
+    floor = noise_floor(len(auto.identifiable), 120)
+    assert auto.converged
+    assert held_out(auto.table, truth) < 2.0 * floor
+    assert held_out(plain.table, truth) > 4.0 * floor
+    assert auto.table.rows[2].beta == pytest.approx(1e-3, abs=3e-5)
