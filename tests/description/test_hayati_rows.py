@@ -105,11 +105,12 @@ def test_robot_fk_and_jacobian_with_beta(rng):
         if table.nq == 0:
             continue
         Q = np.array([_random_q(rng, table) for _ in range(5)])
-        Tb = robot.fk_batch(Q)
-        for q, T in zip(Q, Tb, strict=True):
-            ref = reference_frames(table, q)["tool0"]
-            assert np.abs(robot.fk(q) - ref).max() < 1e-12
-            assert np.abs(T - ref).max() < 1e-12
+        for engine in ("numpy", "numba", "pinocchio"):
+            Tb = robot.fk_batch(Q, engine=engine)
+            for q, T in zip(Q, Tb, strict=True):
+                ref = reference_frames(table, q)["tool0"]
+                assert np.abs(robot.fk(q) - ref).max() < 1e-12
+                assert np.abs(T - ref).max() < 1e-12, engine
         q, h = Q[0], 1e-6
         J = robot.jacobian(q, "tool0", "local_world_aligned")
         for k in range(table.nq):
@@ -120,3 +121,25 @@ def test_robot_fk_and_jacobian_with_beta(rng):
                 - reference_frames(table, q - e)["tool0"][:3, 3]
             ) / (2 * h)
             assert np.abs(J[:3, k] - dp).max() < 1e-6
+
+
+def test_cli_fk_show_and_convert_of_a_hayati_table(tmp_path, capsys, rng):
+    import json
+
+    from robokin.cli.main import main
+
+    table = next(t for t in TABLES if t.nq >= 2)
+    path = tmp_path / "hayati.yaml"
+    path.write_text(yaml_from_table(table))
+    q = _random_q(rng, table)
+    text = ",".join(repr(float(v)) for v in q)
+    assert main(["fk", str(path), "--q", text, "--json"]) == 0
+    T = np.array(json.loads(capsys.readouterr().out)["T"])
+    assert np.abs(T - reference_frames(table, q)["tool0"]).max() < 1e-12
+    assert main(["show", str(path), "--json"]) == 0
+    shown = json.loads(capsys.readouterr().out)
+    assert [row.get("beta", 0.0) for row in shown["links"]] == [r.beta for r in table.rows]
+    urdf = tmp_path / "h.urdf"
+    assert main(["convert", str(path), "-o", str(urdf)]) == 0
+    got = _pin_frames(urdf.read_text(), table, q)
+    assert np.abs(got["tool0"] - reference_frames(table, q)["tool0"]).max() < 1e-12
