@@ -73,10 +73,10 @@ class Plausible:
         frame_angle: Base and tool roll, pitch, yaw [rad].
     """
 
-    length: float = 5e-3
-    angle: float = 1e-2
-    frame_length: float = 5e-2
-    frame_angle: float = 5e-2
+    length: float = 1e-3
+    angle: float = 2e-3
+    frame_length: float = 1e-2
+    frame_angle: float = 1e-2
 
     def vector(self, model: ParamModel) -> np.ndarray:
         """Plausible error per parameter of ``model`` (its vector's order)."""

@@ -82,7 +82,7 @@ def add_arguments(parser) -> None:  # noqa: D103
     parser.add_argument(
         "--plausible",
         metavar="M,RAD",
-        help="plausible DH parameter errors (length m, angle rad; default 5e-3,1e-2; base "
+        help="plausible DH parameter errors (length m, angle rad; default 1e-3,2e-3; base "
         "and tool 10x): a parameter the data cannot determine better is held at nominal",
     )
     parser.add_argument(
