@@ -13,12 +13,17 @@ says so.
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
-import numpy as np
+# tall, thin least-squares problems do not gain from BLAS threads, and on a shared
+# machine the threads fight the load: time the single-threaded path (set it to override)
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from robokin.calibration import ParamModel, calibrate, phi_rebuild, simulate
-from robokin.catalog import load_table
+import numpy as np  # noqa: E402
+
+from robokin.calibration import ParamModel, calibrate, phi_rebuild, simulate  # noqa: E402
+from robokin.catalog import load_table  # noqa: E402
 
 
 def main() -> None:
@@ -39,7 +44,8 @@ def main() -> None:
     evals = result.solution.iterations + 1  # Phi at the start and after each accepted step
     print(
         f"{args.arm}: {nominal.nq} joints, {args.poses} {'pose' if args.pose else 'position'} "
-        f"measurements, {len(result.identifiable)} identifiable parameters"
+        f"measurements, {len(result.identifiable)} identifiable parameters, "
+        f"Hayati rows {list(result.hayati)} (parameterization auto)"
     )
     print(
         f"analytic Phi: calibrate() {t_an * 1e3:.1f} ms (best of 3), "
