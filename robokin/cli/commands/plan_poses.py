@@ -8,6 +8,8 @@ from robokin.sources import table_from_source
 
 NAME = "plan-poses"
 HELP = "pick calibration poses inside the limits that maximise an observability index"
+MAX_CANDIDATES = 100_000
+MAX_WORK = 50_000_000  # poses x candidates: the greedy search costs about this many rank-k updates
 
 
 def add_arguments(parser) -> None:  # noqa: D103
@@ -58,8 +60,16 @@ def run(args) -> int:  # noqa: D103
     for name, value in (("--poses", args.poses), ("--candidates", args.candidates)):
         if value < 1:
             raise RobokinError(f"must be at least 1, got {value}", source=name)
-    if args.candidates > 1_000_000:
-        raise RobokinError(f"at most 1000000, got {args.candidates}", source="--candidates")
+    if args.candidates > MAX_CANDIDATES:  # the candidates' Jacobian is held in memory
+        raise RobokinError(
+            f"at most {MAX_CANDIDATES}, got {args.candidates}", source="--candidates"
+        )
+    if args.poses * args.candidates > MAX_WORK:
+        raise RobokinError(
+            f"--poses x --candidates must be at most {MAX_WORK:.0e} (the search would take "
+            f"hours), got {args.poses} x {args.candidates}",
+            source="--poses",
+        )
     table = table_from_source(args.source)
     check_calibratable(table)
     plan = plan_poses(
