@@ -8,23 +8,6 @@ angle differences). Each row is divided by its noise sigma (position
 ``sigma_position`` [m], orientation ``sigma_orientation`` [rad]), so metres and
 radians enter the cost as multiples of their own noise.
 
-Identifiability (:func:`select_identifiable`), on the whitened Phi:
-  1. structure: a candidate column whose norm is below ``1e-10 * max column
-     norm`` has no effect; the others are scaled to unit norm and chosen by
-     Gram-Schmidt with column pivoting (columns kept before first); a column
-     within ``rank_tol`` of the span of those kept is dependent;
-  2. noise (issue 13): with the noise scale s (the fitted residual scale), the
-     kept parameters' standard deviations are s sqrt(diag (J^T J)^-1); while
-     one of them exceeds its plausible error (:class:`Plausible`), the worst
-     is held at nominal. A parameter (or combination) the data cannot
-     determine better than its own plausible error is thus not estimated; the
-     report names it with the std it would have had next to the kept set,
-     s / ||(I - P_kept) J_j||.
-  The kept set is fixed during a solve (:func:`solve`); after it, the
-  selection is repeated at the estimate with the fitted noise scale, and the
-  solve is repeated (held parameters back at nominal) until the set is stable
-  (at most ``MAX_ROUNDS`` solves).
-
 Solver: Gauss-Newton on the kept, column-scaled parameters with
 Levenberg-Marquardt damping (step = V diag(s / (s^2 + lambda)) U^T r).
 Converged when an accepted step moves the whitened predictions by at most
@@ -32,15 +15,8 @@ Converged when an accepted step moves the whitened predictions by at most
 the estimate in any direction) or ``xtol * (1 + ||r||)`` (noise-free data), or
 when no damped step lowers the cost and the undamped step is as small.
 
-Robust losses (``loss``): per pose u_j = ||r_j|| / s_rob with s_rob = 1.4826
-median |r| (whitened components); ``huber`` weights min(1, c / u), ``cauchy``
-1 / (1 + (u / c)^2), c = sqrt(chi2_0.99(k)) for k residual rows per pose
-(iteratively reweighted least squares). At convergence the poses with u > c
-are set aside and the estimate is polished by least squares on the others;
-then a pose is an outlier when its residual, scaled by the inliers' residual
-scale, has P(chi^2_k > u^2) < 0.01 / l (Bonferroni: about a 1 % chance of
-naming any good pose), and the polish is repeated until that set is stable.
-The inliers' residual scale gives the covariance.
+Identifiability: :mod:`robokin.calibration.identifiability`; robust losses:
+:mod:`robokin.calibration.robust`.
 """
 
 from __future__ import annotations
@@ -50,44 +26,29 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from robokin.calibration.identifiability import (  # noqa: F401 - re-exported
+    COLUMN_ZERO_TOL,
+    Identifiability,
+    Plausible,
+    describe,
+    select_identifiable,
+    structural_count,
+    structural_set,
+)
 from robokin.calibration.jacobian import log3_batch, phi_analytic, phi_rebuild
 from robokin.calibration.measurements import Measurements
 from robokin.calibration.model import ParamModel
+from robokin.calibration.robust import (
+    LOSSES,
+    OUTLIER_C,
+    inliers,
+    objective,
+    pose_weights,
+    robust_scale,
+)
 
-COLUMN_ZERO_TOL = 1e-10
 STAT_TOL = 1e-2  # converged: a step below this fraction of one standard deviation
 MAX_ROUNDS = 4  # solves with re-selection of the identifiable set
-LOSSES = ("l2", "huber", "cauchy")
-#: sqrt of the 0.99 quantile of chi^2 with k = 3 and 6 degrees of freedom
-OUTLIER_C = {3: math.sqrt(11.344866730144373), 6: math.sqrt(16.811893829770927)}
-
-
-@dataclass
-class Plausible:
-    """Plausible size of each parameter's error: the scale for identifiability.
-
-    Attributes:
-        length: DH lengths a, d [m].
-        angle: DH angles alpha, theta, beta [rad].
-        frame_length: Base and tool x, y, z [m].
-        frame_angle: Base and tool roll, pitch, yaw [rad].
-    """
-
-    length: float = 1e-3
-    angle: float = 2e-3
-    frame_length: float = 1e-2
-    frame_angle: float = 1e-2
-
-    def vector(self, model: ParamModel) -> np.ndarray:
-        """Plausible error per parameter of ``model`` (its vector's order)."""
-        out = []
-        for p in model.parameters:
-            frame = p.group != "dh"
-            if p.unit == "m":
-                out.append(self.frame_length if frame else self.length)
-            else:
-                out.append(self.frame_angle if frame else self.angle)
-        return np.array(out)
 
 
 @dataclass
@@ -142,157 +103,6 @@ def jacobian(
 
 
 @dataclass
-class Identifiability:
-    """Which candidate parameters the data determine, and how well.
-
-    Attributes:
-        kept: Indices (into the parameter vector) estimated.
-        held: Candidate indices held at their value (not identifiable).
-        rank: Numerical rank of the column-scaled candidate matrix (SVD).
-        singular_values: Of the column-scaled kept columns, descending.
-        condition_number: s_max / s_min of the kept columns.
-        min_singular_value: s_min (column-scaled, dimensionless).
-        noise_amplification: s_min^2 / s_max (Nahvi and Hollerbach's O4).
-        observability: (prod s)^(1/r) / sqrt(l) (Borm and Menq's O1).
-        reasons: Held index -> ``no effect`` | ``dependent`` | ``noise``.
-        predicted_std: Held index -> the std it would have had estimated next
-            to the kept set [m or rad] (inf for a dependent one).
-    """
-
-    kept: np.ndarray
-    held: np.ndarray
-    rank: int
-    singular_values: np.ndarray = field(repr=False)
-    condition_number: float
-    min_singular_value: float
-    noise_amplification: float
-    observability: float
-    reasons: dict = field(default_factory=dict)
-    predicted_std: dict = field(default_factory=dict)
-
-
-def _structural(Phi_w, cand, rank_tol, prefer):
-    """(kept, no-effect, dependent) candidate indices by pivoted Gram-Schmidt."""
-    norms = np.linalg.norm(Phi_w[:, cand], axis=0)
-    top = norms.max() if norms.size else 0.0
-    live_mask = norms > COLUMN_ZERO_TOL * top if top > 0 else np.zeros(cand.size, bool)
-    live = cand[live_mask]
-    V = Phi_w[:, live] / norms[live_mask]
-    kept: list[int] = []
-    preferred = set() if prefer is None else {int(j) for j in prefer}
-    first = [c for c in range(live.size) if int(live[c]) in preferred]
-    for pool in (first, [c for c in range(live.size) if c not in first]):
-        remaining = list(pool)
-        while remaining:
-            res = np.linalg.norm(V[:, remaining], axis=0)
-            k = int(np.argmax(res >= res.max() * (1 - 1e-12)))
-            if res[k] <= rank_tol:
-                break
-            col = remaining.pop(k)
-            b = V[:, col] / res[k]
-            kept.append(int(live[col]))
-            rest = [c for c in range(live.size) if int(live[c]) not in kept]
-            for _ in range(2):  # re-orthogonalise the rest against b, twice for accuracy
-                V[:, rest] -= np.outer(b, b @ V[:, rest])
-    dead = [int(j) for j in cand[~live_mask]]
-    dependent = [int(j) for j in live if int(j) not in set(kept)]
-    return sorted(kept), dead, dependent, live
-
-
-def _std_ratio(Phi_w, kept, prior, noise_scale):
-    """The std / plausible error of each kept parameter (noise scale ``noise_scale``)."""
-    J = Phi_w[:, kept] * prior[kept]
-    D = np.linalg.norm(J, axis=0)
-    _, s, Vt = np.linalg.svd(np.linalg.qr(J / D, "r"))
-    var = np.sum((Vt / s[:, None]) ** 2, axis=0) / D**2
-    return noise_scale * np.sqrt(var)
-
-
-def structural_count(Phi_w: np.ndarray, candidates: np.ndarray, rank_tol: float = 1e-8) -> int:
-    """Number of structurally identifiable candidates (step 1 of the selection only)."""
-    return len(_structural(Phi_w, np.flatnonzero(candidates), rank_tol, None)[0])
-
-
-def structural_set(Phi_w: np.ndarray, candidates: np.ndarray, rank_tol: float = 1e-8):
-    """Indices of the structurally identifiable candidates."""
-    return np.array(_structural(Phi_w, np.flatnonzero(candidates), rank_tol, None)[0], int)
-
-
-def select_identifiable(
-    Phi_w: np.ndarray,
-    candidates: np.ndarray,
-    n_poses: int,
-    rank_tol: float = 1e-8,
-    prefer=None,
-    prior: np.ndarray | None = None,
-    noise_scale: float = 1.0,
-) -> Identifiability:
-    """Split the candidates of a whitened Phi (m, P) into kept and held columns.
-
-    See the module docstring. ``prior`` (P,) are the plausible errors; without
-    it only the structural test is made. ``noise_scale`` multiplies the
-    whitened noise (1: the weights are the noise sigmas).
-    """
-    cand = np.flatnonzero(candidates)
-    kept, dead, dependent, live = _structural(Phi_w, cand, rank_tol, prefer)
-    reasons = {j: "no effect" for j in dead} | {j: "dependent" for j in dependent}
-    if prior is not None and kept:
-        while kept:
-            ratio = _std_ratio(Phi_w, kept, prior, noise_scale)
-            worst = int(np.argmax(ratio))
-            if ratio[worst] <= 1.0:
-                break
-            reasons[kept.pop(worst)] = "noise"
-    return describe(Phi_w, candidates, kept, n_poses, rank_tol, noise_scale, reasons, live)
-
-
-def describe(
-    Phi_w, candidates, kept, n_poses, rank_tol=1e-8, noise_scale=1.0, reasons=None, live=None
-) -> Identifiability:
-    """Identifiability indices of a chosen kept set (see :class:`Identifiability`)."""
-    cand = np.flatnonzero(candidates)
-    kept_arr = np.array(sorted(int(j) for j in kept), dtype=int)
-    held = np.array([j for j in cand if j not in set(kept_arr.tolist())], dtype=int)
-    if live is None:
-        norms = np.linalg.norm(Phi_w[:, cand], axis=0)
-        live = cand[norms > COLUMN_ZERO_TOL * norms.max()] if norms.size else cand
-    reasons = dict(reasons or {})
-    rank = 0
-    if live.size:  # singular values from the small R factor of a QR (cheap for tall Phi)
-        R_live = np.linalg.qr(Phi_w[:, live] / np.linalg.norm(Phi_w[:, live], axis=0), "r")
-        s_all = np.linalg.svd(R_live, compute_uv=False)
-        rank = int(np.sum(s_all > rank_tol * s_all[0]))
-    predicted = {}
-    if kept_arr.size:
-        scaled = Phi_w[:, kept_arr] / np.linalg.norm(Phi_w[:, kept_arr], axis=0)
-        Uk, R_kept = np.linalg.qr(scaled)
-        s = np.linalg.svd(R_kept, compute_uv=False)
-        smin, smax = float(s[-1]), float(s[0])
-        obs = float(np.exp(np.mean(np.log(s))) / np.sqrt(n_poses))
-    else:
-        s, smin, smax, obs = np.zeros(0), 0.0, 0.0, 0.0
-        Uk = np.zeros((Phi_w.shape[0], 0))
-    for j in held.tolist():
-        col = Phi_w[:, j]
-        res = float(np.linalg.norm(col - Uk @ (Uk.T @ col)))
-        tiny = res <= rank_tol * max(float(np.linalg.norm(col)), 1e-300)
-        predicted[j] = float("inf") if tiny else noise_scale / res
-        reasons.setdefault(j, "dependent" if tiny else "noise")
-    return Identifiability(
-        kept=kept_arr,
-        held=held,
-        rank=rank,
-        singular_values=s,
-        condition_number=smax / smin if smin > 0 else float("inf"),
-        min_singular_value=smin,
-        noise_amplification=smin**2 / smax if smax > 0 else 0.0,
-        observability=obs,
-        reasons={j: reasons[j] for j in held.tolist()},
-        predicted_std=predicted,
-    )
-
-
-@dataclass
 class Solution:
     """Output of :func:`solve`.
 
@@ -323,50 +133,6 @@ class Solution:
     inliers: np.ndarray | None = None
 
 
-def _pose_weights(u: np.ndarray, loss: str, c: float) -> np.ndarray:
-    if loss == "huber":
-        return np.minimum(1.0, c / np.maximum(u, 1e-300))
-    if loss == "cauchy":
-        return 1.0 / (1.0 + (u / c) ** 2)
-    return np.ones_like(u)
-
-
-def _objective(u: np.ndarray, loss: str, c: float) -> float:
-    if loss == "huber":
-        return float(np.sum(np.where(u <= c, 0.5 * u**2, c * u - 0.5 * c**2)))
-    if loss == "cauchy":
-        return float(np.sum(0.5 * c**2 * np.log1p((u / c) ** 2)))
-    return float(0.5 * np.sum(u**2))
-
-
-def chi2_sf(x: float, k: int) -> float:
-    """P(chi^2_k > x) for k = 3 or 6 (closed forms)."""
-    if k == 6:
-        return math.exp(-x / 2) * (1 + x / 2 + x * x / 8)
-    return math.erfc(math.sqrt(x / 2)) + math.sqrt(2 * x / math.pi) * math.exp(-x / 2)
-
-
-def outlier_threshold(n_poses: int, k: int, alpha: float = 0.01) -> float:
-    """U above which a pose is an outlier: P(chi^2_k > u^2) < alpha / n (Bonferroni)."""
-    lo, hi, target = 0.0, 1e4, alpha / max(n_poses, 1)
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if chi2_sf(mid, k) > target else (lo, mid)
-    return math.sqrt(hi)
-
-
-def _inliers(r: np.ndarray, mask: np.ndarray, p: int) -> np.ndarray:
-    """Poses within the outlier threshold, scaled by the inliers' residual scale."""
-    k = r.shape[1]
-    scale = math.sqrt(float(np.sum(r[mask] ** 2)) / max(int(mask.sum()) * k - p, 1))
-    u = np.linalg.norm(r, axis=1) / max(scale, 1e-300)
-    return u <= outlier_threshold(len(r), k)
-
-
-def _robust_scale(r: np.ndarray) -> float:
-    return max(1.4826 * float(np.median(np.abs(r))), 1e-300)
-
-
 @dataclass
 class _Fit:
     gamma: np.ndarray
@@ -388,15 +154,15 @@ def _lm(model, meas, gamma, kept, w, loss, mask, max_iter, xtol, ftol, jac, lam=
     gamma = gamma.copy()
     r = whitened(gamma)
     history, message, converged, it = [], "", False, 0
-    scale = _robust_scale(r[mask]) if loss != "l2" else 1.0
+    scale = robust_scale(r[mask]) if loss != "l2" else 1.0
     while it < max_iter:
         it += 1
         Phi, _ = jac(gamma)
         u = np.linalg.norm(r, axis=1) / scale
-        sq = np.sqrt(_pose_weights(u, loss, c) * mask)
+        sq = np.sqrt(pose_weights(u, loss, c) * mask)
         J = (Phi[:, :, kept] * w[None, :, None] * sq[:, None, None]).reshape(-1, len(kept))
         rr = (r * sq[:, None]).reshape(-1)
-        obj = _objective(u[mask], loss, c)
+        obj = objective(u[mask], loss, c)
         history.append(float(np.sum(r[mask] ** 2)))
         colscale = np.linalg.norm(J, axis=0)
         colscale[colscale == 0] = 1.0
@@ -411,7 +177,7 @@ def _lm(model, meas, gamma, kept, w, loss, mask, max_iter, xtol, ftol, jac, lam=
             trial = gamma.copy()
             trial[kept] += dz / colscale
             r_new = whitened(trial)
-            obj_new = _objective(np.linalg.norm(r_new, axis=1)[mask] / scale, loss, c)
+            obj_new = objective(np.linalg.norm(r_new, axis=1)[mask] / scale, loss, c)
             if np.isfinite(obj_new) and obj_new < obj:
                 accepted = True
                 break
@@ -430,7 +196,7 @@ def _lm(model, meas, gamma, kept, w, loss, mask, max_iter, xtol, ftol, jac, lam=
         gamma, r = trial, r_new
         lam = max(lam / 10.0, 1e-12)
         if loss != "l2":
-            scale = _robust_scale(r[mask])
+            scale = robust_scale(r[mask])
         if change <= small:
             converged, message = True, "step below a hundredth of a standard deviation"
             break
@@ -543,7 +309,7 @@ def solve(
                 iterations += polish.iterations
                 history += polish.history
                 gamma = polish.gamma
-                new_mask = _inliers(residuals(model, gamma, meas) * w, mask, kept.size)
+                new_mask = inliers(residuals(model, gamma, meas) * w, mask, kept.size)
                 if np.array_equal(new_mask, mask):
                     break
                 mask = new_mask

@@ -23,7 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robokin.calibration.identify import Plausible, Weights, structural_set
+from robokin.calibration.identifiability import Plausible, structural_set
+from robokin.calibration.identify import Weights
 from robokin.calibration.jacobian import phi_analytic
 from robokin.calibration.model import ParamModel
 from robokin.errors import RobokinError
