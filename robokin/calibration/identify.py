@@ -1,4 +1,4 @@
-"""Identification: weighted residuals, identifiability, Gauss-Newton / LM.
+"""Identification: weighted residuals, noise-aware identifiability, robust LM.
 
 Residual of pose j (notes eq 88-89, Delta x = x_measured - k(gamma)):
     r_p = p_meas - p_model                       [m]
@@ -6,55 +6,49 @@ Residual of pose j (notes eq 88-89, Delta x = x_measured - k(gamma)):
 (the orientation error lives on SO(3) through the log map, never as Euler
 angle differences). Each row is divided by its noise sigma (position
 ``sigma_position`` [m], orientation ``sigma_orientation`` [rad]), so metres and
-radians enter the cost as multiples of their own noise and the weighted
-least squares solution is the maximum-likelihood one for Gaussian noise.
+radians enter the cost as multiples of their own noise.
 
-Identifiability (:func:`select_identifiable`), at the current estimate:
-  1. a candidate column of the whitened Phi whose norm is below
-     ``1e-10 * max column norm`` does not move the measured quantities at all;
-  2. the remaining columns are scaled to unit norm (so metres and radians are
-     comparable) and taken in the order of the parameter vector
-     ([a, alpha, d, theta] over rows, then base, then tool): a column that lies
-     within ``rank_tol`` (relative) of the span of the columns already kept is
-     a combination of them and is held at its nominal value. Later
-     parameters are the ones held: e.g. for consecutive parallel axes the
-     second row's d, and base/tool components redundant with DH parameters.
-  The selection is repeated at every iteration (the linearisation point
-  moves: a parameter without first-order effect at the nominal geometry, e.g.
-  theta_6 while a_6 = 0, can act at the estimate); the columns kept in the
-  previous iteration are pivoted first, so a parameter once estimated stays
-  estimated, and a held parameter stays at its nominal value. Held
-  parameters are reported by name.
-  The numerical rank of the scaled matrix (SVD, singular values above
-  ``rank_tol * s_max``) is reported next to the count kept.
+Solver: Gauss-Newton on the kept, column-scaled parameters with
+Levenberg-Marquardt damping (step = V diag(s / (s^2 + lambda)) U^T r).
+Converged when an accepted step moves the whitened predictions by at most
+``STAT_TOL`` times the residual scale (a hundredth of a standard deviation of
+the estimate in any direction) or ``xtol * (1 + ||r||)`` (noise-free data), or
+when no damped step lowers the cost and the undamped step is as small.
 
-Solver (:func:`solve`): Gauss-Newton on the kept, column-scaled columns with
-Levenberg-Marquardt damping (step = V diag(s / (s^2 + lambda)) U^T r; lambda
-divided by 10 after an accepted step, multiplied by 10 and the step retried
-after a rejected one). Stopping: converged when an accepted step changes the
-whitened predictions by ``||J dz|| <= xtol * (1 + ||r||)`` (xtol = 1e-9), or
-lowers the whitened cost F by less than ``ftol * F / (m - p)`` (ftol = 0.01:
-a hundredth of the residual variance, i.e. the fit moves by about a tenth of a
-standard deviation; with noisy data the estimate is then statistically
-converged even if weakly identifiable parameters still creep along a flat
-valley; with noise-free data F / (m - p) is tiny and this test only fires at
-rounding level), or when no damped step lowers the cost although the undamped Gauss-Newton step
-would change the predictions by less than ``1e-6 * (1 + ||r||)`` (the cost is
-at its minimum to rounding). Otherwise, after ``max_iter`` iterations or
-``lambda > 1e12``, ``converged`` is False.
+Identifiability: :mod:`robokin.calibration.identifiability`; robust losses:
+:mod:`robokin.calibration.robust`.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from robokin.calibration.identifiability import (  # noqa: F401 - re-exported
+    COLUMN_ZERO_TOL,
+    Identifiability,
+    Plausible,
+    describe,
+    select_identifiable,
+    structural_count,
+    structural_set,
+)
 from robokin.calibration.jacobian import log3_batch, phi_analytic, phi_rebuild
 from robokin.calibration.measurements import Measurements
 from robokin.calibration.model import ParamModel
+from robokin.calibration.robust import (
+    LOSSES,
+    OUTLIER_C,
+    inliers,
+    objective,
+    pose_weights,
+    robust_scale,
+)
 
-COLUMN_ZERO_TOL = 1e-10
+STAT_TOL = 1e-2  # converged: a step below this fraction of one standard deviation
+MAX_ROUNDS = 4  # solves with re-selection of the identifiable set
 
 
 @dataclass
@@ -109,108 +103,21 @@ def jacobian(
 
 
 @dataclass
-class Identifiability:
-    """Which candidate parameters the data determine, and how well.
-
-    Attributes:
-        kept: Indices (into the parameter vector) estimated.
-        held: Candidate indices held at their value (not identifiable).
-        rank: Numerical rank of the column-scaled candidate matrix (SVD).
-        singular_values: Of the column-scaled kept columns, descending.
-        condition_number: s_max / s_min of the kept columns.
-        min_singular_value: s_min (column-scaled, dimensionless).
-        noise_amplification: s_min^2 / s_max (Nahvi and Hollerbach's O4).
-        observability: (prod s)^(1/r) / sqrt(l) (Borm and Menq's O1).
-    """
-
-    kept: np.ndarray
-    held: np.ndarray
-    rank: int
-    singular_values: np.ndarray = field(repr=False)
-    condition_number: float
-    min_singular_value: float
-    noise_amplification: float
-    observability: float
-
-
-def select_identifiable(
-    Phi_w: np.ndarray,
-    candidates: np.ndarray,
-    n_poses: int,
-    rank_tol: float = 1e-8,
-    prefer=None,
-) -> Identifiability:
-    """Split the candidates of a whitened Phi (m, P) into kept and held columns.
-
-    See the module docstring for the rules. Columns in ``prefer`` (those kept
-    in the previous iteration) are pivoted first, so that a parameter once
-    estimated is not swapped for an equivalent one later.
-    """
-    cand = np.flatnonzero(candidates)
-    norms = np.linalg.norm(Phi_w[:, cand], axis=0)
-    top = norms.max() if norms.size else 0.0
-    live_mask = norms > COLUMN_ZERO_TOL * top if top > 0 else np.zeros(cand.size, bool)
-    live = cand[live_mask]
-    # Gram-Schmidt with column pivoting on the unit-norm columns: take the column
-    # farthest from the span of those already kept (ties: the earlier one)
-    V = Phi_w[:, live] / norms[live_mask]
-    kept: list[int] = []
-    preferred = set() if prefer is None else {int(j) for j in prefer}
-    first = [c for c in range(live.size) if int(live[c]) in preferred]
-    for pool in (first, [c for c in range(live.size) if c not in first]):
-        remaining = list(pool)
-        while remaining:
-            res = np.linalg.norm(V[:, remaining], axis=0)
-            k = int(np.argmax(res >= res.max() * (1 - 1e-12)))
-            if res[k] <= rank_tol:
-                break
-            col = remaining.pop(k)
-            b = V[:, col] / res[k]
-            kept.append(int(live[col]))
-            rest = [c for c in range(live.size) if int(live[c]) not in kept]
-            for _ in range(2):  # re-orthogonalise the rest against b, twice for accuracy
-                V[:, rest] -= np.outer(b, b @ V[:, rest])
-    kept.sort()
-    kept_arr = np.array(kept, dtype=int)
-    held = np.array([j for j in cand if j not in set(kept)], dtype=int)
-    rank = 0
-    if live.size:
-        s_all = np.linalg.svd(
-            Phi_w[:, live] / np.linalg.norm(Phi_w[:, live], axis=0), compute_uv=False
-        )
-        rank = int(np.sum(s_all > rank_tol * s_all[0]))
-    if kept_arr.size:
-        scaled = Phi_w[:, kept_arr] / np.linalg.norm(Phi_w[:, kept_arr], axis=0)
-        s = np.linalg.svd(scaled, compute_uv=False)
-        smin, smax = float(s[-1]), float(s[0])
-        obs = float(np.exp(np.mean(np.log(s))) / np.sqrt(n_poses))
-    else:
-        s, smin, smax, obs = np.zeros(0), 0.0, 0.0, 0.0
-    return Identifiability(
-        kept=kept_arr,
-        held=held,
-        rank=rank,
-        singular_values=s,
-        condition_number=smax / smin if smin > 0 else float("inf"),
-        min_singular_value=smin,
-        noise_amplification=smin**2 / smax if smax > 0 else 0.0,
-        observability=obs,
-    )
-
-
-@dataclass
 class Solution:
     """Output of :func:`solve`.
 
     Attributes:
         gamma: Estimated parameter vector.
         identifiability: At the estimate.
-        iterations: Gauss-Newton iterations taken (Phi evaluations).
+        iterations: Gauss-Newton iterations taken (Phi evaluations), all solves.
         converged: Whether the stopping criterion was met.
         cost_history: Whitened sum of squares after each iteration.
         covariance: Covariance (len(kept), len(kept)) of the kept parameters.
         residual_sigma_scale: sqrt(chi^2 / (m - p)): 1 when the weights match the noise.
         message: How the iteration ended.
+        loss: ``l2``, ``huber`` or ``cauchy``.
+        outliers: Indices (0-based) of the poses the robust loss rejected.
+        inliers: Boolean mask (l,) of the poses used for the covariance.
     """
 
     gamma: np.ndarray
@@ -221,6 +128,89 @@ class Solution:
     covariance: np.ndarray
     residual_sigma_scale: float
     message: str
+    loss: str = "l2"
+    outliers: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
+    inliers: np.ndarray | None = None
+
+
+@dataclass
+class _Fit:
+    gamma: np.ndarray
+    iterations: int
+    converged: bool
+    message: str
+    history: list[float]
+    scale: float  # robust scale of the whitened residuals at the end
+
+
+def _lm(model, meas, gamma, kept, w, loss, mask, max_iter, xtol, ftol, jac, lam=1e-4) -> _Fit:
+    """Damped Gauss-Newton on the ``kept`` parameters, reweighted for a robust loss."""
+    c = OUTLIER_C[meas.rows_per_pose]
+    m_in = max(int(mask.sum()) * meas.rows_per_pose - len(kept), 1)
+
+    def whitened(g):
+        return residuals(model, g, meas) * w
+
+    gamma = gamma.copy()
+    r = whitened(gamma)
+    history, message, converged, it = [], "", False, 0
+    scale = robust_scale(r[mask]) if loss != "l2" else 1.0
+    while it < max_iter:
+        it += 1
+        Phi, _ = jac(gamma)
+        u = np.linalg.norm(r, axis=1) / scale
+        sq = np.sqrt(pose_weights(u, loss, c) * mask)
+        J = (Phi[:, :, kept] * w[None, :, None] * sq[:, None, None]).reshape(-1, len(kept))
+        rr = (r * sq[:, None]).reshape(-1)
+        obj = objective(u[mask], loss, c)
+        history.append(float(np.sum(r[mask] ** 2)))
+        colscale = np.linalg.norm(J, axis=0)
+        colscale[colscale == 0] = 1.0
+        Qf, Rf = np.linalg.qr(J / colscale)  # SVD of the small R factor: U = Qf Ur
+        Ur, s, Vt = np.linalg.svd(Rf)
+        g = Ur.T @ (Qf.T @ rr)
+        sigma = float(np.sqrt(np.sum(rr**2) / m_in))  # residual scale (whitened)
+        small = max(xtol * (1.0 + float(np.linalg.norm(rr))), STAT_TOL * sigma)
+        accepted = False
+        while lam <= 1e12:
+            dz = Vt.T @ ((s / (s**2 + lam)) * g)
+            trial = gamma.copy()
+            trial[kept] += dz / colscale
+            r_new = whitened(trial)
+            obj_new = objective(np.linalg.norm(r_new, axis=1)[mask] / scale, loss, c)
+            if np.isfinite(obj_new) and obj_new < obj:
+                accepted = True
+                break
+            lam *= 10.0
+        if not accepted:
+            if float(np.linalg.norm(g)) <= max(small, 1e-6 * (1.0 + np.linalg.norm(rr))):
+                converged, message = True, "at the minimum: no step lowers the cost"
+            else:
+                message = (
+                    "no step lowers the cost although the linear model predicts one "
+                    "(damping exhausted): the residuals are not smooth in the parameters"
+                )
+            break
+        change = float(np.linalg.norm((s**2 / (s**2 + lam)) * g))  # ||J dz||
+        drop = obj - obj_new
+        gamma, r = trial, r_new
+        lam = max(lam / 10.0, 1e-12)
+        if loss != "l2":
+            scale = robust_scale(r[mask])
+        if change <= small:
+            converged, message = True, "step below a hundredth of a standard deviation"
+            break
+        if loss == "l2" and drop <= ftol * sigma**2:
+            converged, message = True, "cost reduction below tolerance"
+            break
+    else:
+        message = (
+            f"not converged after {max_iter} iterations: the last step still moved the "
+            f"predictions by {change / max(sigma, 1e-300):.3g} standard deviations "
+            f"(residual scale {sigma:.3g} x the weights)"
+        )
+    history.append(float(np.sum(r[mask] ** 2)))
+    return _Fit(gamma, it, converged, message, history, scale)
 
 
 def solve(
@@ -229,89 +219,146 @@ def solve(
     candidates: np.ndarray,
     weights: Weights,
     gamma0: np.ndarray | None = None,
-    max_iter: int = 50,
+    max_iter: int = 100,
     rank_tol: float = 1e-8,
     xtol: float = 1e-9,
-    ftol: float = 1e-2,
+    ftol: float = 1e-4,
     method: str = "analytic",
+    prior: np.ndarray | None = None,
+    loss: str = "l2",
 ) -> Solution:
-    """Weighted Gauss-Newton / Levenberg-Marquardt identification (notes eq 90, iterated)."""
-    gamma = model.gamma0.copy() if gamma0 is None else np.array(gamma0, dtype=float)
+    """Weighted, noise-aware Gauss-Newton / LM identification (notes eq 90, iterated).
+
+    Args:
+        model: The parameterised model.
+        meas: Fitting data.
+        candidates: Mask of the parameters that may be estimated.
+        weights: Noise sigmas used as weights.
+        gamma0: Start (default the nominal parameters); held parameters stay there.
+        max_iter: Gauss-Newton iterations per solve at most.
+        rank_tol: Structural identifiability tolerance (relative).
+        xtol: Step tolerance for noise-free data (relative to 1 + ||r||).
+        ftol: Cost-reduction tolerance in units of the residual variance.
+        method: Phi by ``analytic`` or ``fd``.
+        prior: Plausible parameter errors (P,) for the noise test, or None
+            for the structural test only.
+        loss: ``l2``, ``huber`` or ``cauchy``.
+    """
+    if loss not in LOSSES:
+        from robokin.errors import RobokinError
+
+        raise RobokinError(f"unknown loss {loss!r}; valid: {', '.join(LOSSES)}", source="--loss")
+    cache: dict = {}
+
+    def jac(g):  # the last Phi, reused while gamma has not moved
+        key = g.tobytes()
+        if key not in cache:
+            cache.clear()
+            cache[key] = jacobian(model, g, meas, method, np.flatnonzero(candidates))
+        return cache[key]
+
+    start = model.gamma0.copy() if gamma0 is None else np.array(gamma0, dtype=float)
+    gamma = start.copy()
     w = whitening(meas, weights)
+    k = meas.rows_per_pose
+    mask = np.ones(meas.n, bool)
+    noise_scale, kept_prev, seen = 1.0, None, []
+    iterations, history, fit = 0, [], None
+    for _ in range(MAX_ROUNDS):
+        Phi, _ = jac(gamma)
+        Phi_w = (Phi * w[None, :, None])[mask].reshape(-1, model.size)
+        ident = select_identifiable(
+            Phi_w, candidates, int(mask.sum()), rank_tol, kept_prev, prior, noise_scale
+        )
+        kept = ident.kept
+        if fit is not None and set(kept.tolist()) == set(kept_prev.tolist()):
+            break
+        if any(set(kept.tolist()) == s for s in seen):  # a cycle: keep the last solve
+            kept = kept_prev
+            break
+        seen.append(set(kept.tolist()))
+        gamma[ident.held] = start[ident.held]
+        if kept.size == 0:
+            fit = _Fit(gamma, 0, True, "no identifiable parameter", [], 1.0)
+            kept_prev = kept
+            break
+        fit = _lm(  # a later round starts near the minimum: hardly any damping
+            model,
+            meas,
+            gamma,
+            kept,
+            w,
+            loss,
+            np.ones(meas.n, bool),
+            max_iter,
+            xtol,
+            ftol,
+            jac,
+            1e-4 if fit is None else 1e-10,
+        )
+        iterations += fit.iterations
+        history += fit.history
+        gamma = fit.gamma
+        if loss != "l2":  # outliers, then least squares on the other poses
+            r = residuals(model, gamma, meas) * w
+            mask = np.linalg.norm(r, axis=1) / fit.scale <= OUTLIER_C[k]
+            for _ in range(3):
+                polish = _lm(
+                    model, meas, gamma, kept, w, "l2", mask, max_iter, xtol, ftol, jac, 1e-10
+                )
+                iterations += polish.iterations
+                history += polish.history
+                gamma = polish.gamma
+                new_mask = inliers(residuals(model, gamma, meas) * w, mask, kept.size)
+                if np.array_equal(new_mask, mask):
+                    break
+                mask = new_mask
+            fit = _Fit(
+                gamma,
+                fit.iterations,
+                fit.converged and polish.converged,
+                fit.message if not fit.converged else polish.message,
+                [],
+                fit.scale,
+            )
+        r = residuals(model, gamma, meas) * w
+        dof = max(int(mask.sum()) * k - kept.size, 1)
+        noise_scale = float(np.sqrt(np.sum(r[mask] ** 2) / dof))
+        kept_prev = kept
+        if not fit.converged:  # re-selecting around an unconverged estimate means nothing
+            break
 
-    def evaluate(g):
-        r = residuals(model, g, meas) * w
-        return r.reshape(-1), float(np.sum(r * r))
-
-    Phi, T_tool = jacobian(model, gamma, meas, method, np.flatnonzero(candidates))
-    r = (residuals(model, gamma, meas, T_tool) * w).reshape(-1)
-    cost = float(r @ r)
-    history = [cost]
-    lam, converged, message, iterations, prefer = 1e-4, False, "", 0, None
-    while iterations < max_iter:
-        iterations += 1
-        Phi_w = (Phi * w[None, :, None]).reshape(-1, model.size)
-        ident = select_identifiable(Phi_w, candidates, meas.n, rank_tol, prefer)
-        prefer = ident.kept
-        if ident.kept.size == 0:
-            converged, message = True, "no identifiable parameter"
-            break
-        scale = np.linalg.norm(Phi_w[:, ident.kept], axis=0)
-        U, s, Vt = np.linalg.svd(Phi_w[:, ident.kept] / scale, full_matrices=False)
-        g = U.T @ r
-        accepted = False
-        while lam <= 1e12:
-            filt = s / (s**2 + lam)
-            dz = Vt.T @ (filt * g)
-            trial = gamma.copy()
-            trial[ident.kept] += dz / scale
-            r_new, cost_new = evaluate(trial)
-            if np.isfinite(cost_new) and cost_new < cost:
-                accepted = True
-                break
-            lam *= 10.0
-        rnorm = float(np.sqrt(cost))
-        if not accepted:
-            gn_change = float(np.linalg.norm(g))  # ||U U^T r||: undamped GN change
-            if gn_change <= 1e-6 * (1.0 + rnorm):
-                converged, message = True, "at the minimum: no step lowers the cost"
-            else:
-                message = "no step lowers the cost (damping exhausted)"
-            break
-        change = float(np.linalg.norm((s**2 / (s**2 + lam)) * g))  # ||J dz||
-        gamma, r, cost = trial, r_new, cost_new
-        history.append(cost)
-        lam = max(lam / 10.0, 1e-12)
-        Phi, _ = jacobian(model, gamma, meas, method, np.flatnonzero(candidates))
-        if change <= xtol * (1.0 + rnorm):
-            converged, message = True, "step below tolerance"
-            break
-        dof = max(r.size - ident.kept.size, 1)
-        if history[-2] - cost <= ftol * cost / dof:
-            converged, message = True, "cost reduction below tolerance"
-            break
-    else:
-        message = f"not converged after {max_iter} iterations"
-
-    Phi_w = (Phi * w[None, :, None]).reshape(-1, model.size)
-    ident = select_identifiable(Phi_w, candidates, meas.n, rank_tol, prefer)
-    m, p = r.size, ident.kept.size
-    scale2 = cost / (m - p) if m > p else float("nan")
+    Phi, _ = jac(gamma)
+    Phi_w = (Phi * w[None, :, None])[mask].reshape(-1, model.size)
+    r = residuals(model, gamma, meas) * w
+    m, p = int(mask.sum()) * k, kept_prev.size
+    scale2 = float(np.sum(r[mask] ** 2)) / (m - p) if m > p else float("nan")
+    ident = describe(
+        Phi_w,
+        candidates,
+        kept_prev.tolist(),
+        int(mask.sum()),
+        rank_tol,
+        math.sqrt(scale2) if math.isfinite(scale2) else 1.0,
+        ident.reasons,
+    )
     if p:
         Jk = Phi_w[:, ident.kept]
-        scale = np.linalg.norm(Jk, axis=0)
-        _, s, Vt = np.linalg.svd(Jk / scale, full_matrices=False)
-        inv = (Vt.T / s**2) @ Vt
-        cov = scale2 * inv / np.outer(scale, scale)
+        colscale = np.linalg.norm(Jk, axis=0)
+        _, s, Vt = np.linalg.svd(np.linalg.qr(Jk / colscale, "r"))
+        cov = scale2 * ((Vt.T / s**2) @ Vt) / np.outer(colscale, colscale)
     else:
         cov = np.zeros((0, 0))
     return Solution(
         gamma=gamma,
         identifiability=ident,
         iterations=iterations,
-        converged=converged,
+        converged=fit.converged,
         cost_history=history,
         covariance=cov,
         residual_sigma_scale=float(np.sqrt(scale2)),
-        message=message,
+        message=fit.message,
+        loss=loss,
+        outliers=np.flatnonzero(~mask),
+        inliers=mask,
     )
