@@ -16,13 +16,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from robokin.calibration.model import KINDS, ParamModel
+from robokin.calibration.model import ParamModel
+
+#: The row parameters of the accuracy study, in this order per row (no Hayati beta).
+ROW_KINDS = ("a", "alpha", "d", "theta")
 
 
 def _row_major(model: ParamModel) -> np.ndarray:
     """Indices into the model's parameter vector of (a, alpha, d, theta) of row 1, row 2, ..."""
     rows = range(1, model.n_rows + 1)
-    return np.array([model.index(kind, row) for row in rows for kind in KINDS], dtype=int)
+    return np.array([model.index(kind, row) for row in rows for kind in ROW_KINDS], dtype=int)
 
 
 def _tool_p(model: ParamModel, gamma: np.ndarray, q) -> np.ndarray:
