@@ -79,3 +79,10 @@ class OptionalDependencyError(RobokinError, ImportError):
             f"{purpose} needs the optional package '{package}'; "
             f"install it with: pip install 'robokin[{extra}]'"
         )
+
+
+# issue 16: hostile input
+
+
+class OutputError(RobokinError):
+    """An output file cannot be written (it is an input, not a regular file, no folder)."""

@@ -1,4 +1,8 @@
-"""Reading a user's text file (table, measurements) with one clear error each way."""
+"""Reading a user's file (table, URDF, measurements) with a size bound and one clear error.
+
+:func:`read_bytes` never reads more than ``max_bytes + 1`` bytes, so
+``/dev/zero`` or a 200 MB file fails at once instead of being read whole.
+"""
 
 from __future__ import annotations
 
@@ -6,30 +10,49 @@ from pathlib import Path
 
 from robokin.errors import RobokinError
 
+CHUNK = 1 << 20
 
-def read_text(path: str | Path, error: type[RobokinError], max_bytes: int) -> str:
-    """The text of a UTF-8 file (a byte-order mark is dropped).
+
+def read_bytes(path: str | Path, error: type[RobokinError], max_bytes: int) -> bytes:
+    """The bytes of a file, read in chunks and stopped past ``max_bytes``.
 
     Args:
         path: The file.
         error: The RobokinError subclass to raise, with ``source=str(path)``.
-        max_bytes: Larger files are refused before decoding.
+        max_bytes: Largest accepted size [bytes].
 
     Raises:
-        error: Missing, unreadable, too large, or not UTF-8.
+        error: Missing, a folder, unreadable, or larger than ``max_bytes``.
     """
     source = str(path)
     try:
-        raw = Path(path).read_bytes()
+        with open(path, "rb") as handle:
+            chunks, total = [], 0
+            while total <= max_bytes:
+                chunk = handle.read(min(CHUNK, max_bytes + 1 - total))
+                if not chunk:
+                    break
+                chunks.append(chunk)
+                total += len(chunk)
     except FileNotFoundError as err:
         raise error("no such file", source=source) from err
     except IsADirectoryError as err:
         raise error("is a folder, not a file", source=source) from err
     except OSError as err:
-        raise error(f"cannot read the file ({err.strerror})", source=source) from err
-    if len(raw) > max_bytes:
-        raise error(f"file larger than {max_bytes} bytes", source=source)
+        raise error(f"cannot read the file ({err.strerror or err})", source=source) from err
+    if total > max_bytes:
+        raise error(f"file larger than the limit of {max_bytes} bytes", source=source)
+    return b"".join(chunks)
+
+
+def read_text(path: str | Path, error: type[RobokinError], max_bytes: int) -> str:
+    """The text of a UTF-8 file (a byte-order mark is dropped), at most ``max_bytes``.
+
+    Raises:
+        error: Missing, unreadable, too large, or not UTF-8.
+    """
+    raw = read_bytes(path, error, max_bytes)
     try:
         return raw.decode("utf-8-sig")
     except UnicodeDecodeError as err:
-        raise error(f"not UTF-8 text (byte {err.start})", source=source) from err
+        raise error(f"not UTF-8 text (byte {err.start})", source=str(path)) from err

@@ -10,14 +10,17 @@ from __future__ import annotations
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 
+from robokin.description.model_io import check_urdf_text
 from robokin.dh.transforms import T_from_xyz_rpy
 from robokin.errors import DescriptionError, FrameNotFound
+from robokin.limits import MAX_URDF_BYTES
+from robokin.textfile import read_text
 
-MAX_FILE_BYTES = 50_000_000
 JOINT_KINDS = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
 
 
@@ -74,16 +77,23 @@ class UrdfTree:
         """The root link (no parent joint)."""
         return next(link for link in self.links if link not in self.joints)
 
+    @cached_property
+    def _children(self) -> dict[str, list[UrdfJoint]]:
+        """Child joints of every link, in file order (built once: linear)."""
+        out: dict[str, list[UrdfJoint]] = {link: [] for link in self.links}
+        for joint in self.joints.values():
+            out[joint.parent].append(joint)
+        return out
+
     def children(self, link: str) -> list[UrdfJoint]:
         """Joints whose parent is ``link``, in file order."""
-        return [j for j in self.joints.values() if j.parent == link]
+        return list(self._children.get(link, ()))
 
     def check_link(self, link: str, option: str) -> None:
         """Raise FrameNotFound (listing the links) unless ``link`` exists."""
         if link not in self.links:
-            raise FrameNotFound(
-                f"no link {link!r} ({option}); valid: {', '.join(self.links)}", source=self.source
-            )
+            shown = ", ".join(self.links[:50]) + (" ..." if len(self.links) > 50 else "")
+            raise FrameNotFound(f"no link {link!r} ({option}); valid: {shown}", source=self.source)
 
     def path(self, base: str, tip: str) -> list[UrdfJoint]:
         """Joints from ``base`` down to ``tip`` (``base`` must be an ancestor of ``tip``)."""
@@ -91,10 +101,12 @@ class UrdfTree:
         link = tip
         while link != base:
             joint = self.joints.get(link)
-            if joint is None:
+            if joint is None or len(out) > len(self.links):
+                below = self.descendants(base)
+                shown = ", ".join(below[:50]) + (" ..." if len(below) > 50 else "")
                 raise DescriptionError(
                     f"no chain from {base!r} to {tip!r}: {tip!r} is not below {base!r} "
-                    f"(links below {base!r}: {', '.join(self.descendants(base)) or 'none'})",
+                    f"(links below {base!r}: {shown or 'none'})",
                     source=self.source,
                 )
             out.append(joint)
@@ -102,33 +114,44 @@ class UrdfTree:
         return out[::-1]
 
     def descendants(self, link: str) -> list[str]:
-        """Links below ``link``, depth first."""
-        out = []
-        for j in self.children(link):
-            out.append(j.child)
-            out.extend(self.descendants(j.child))
+        """Links below ``link``, depth first (an explicit stack: no recursion)."""
+        out: list[str] = []
+        seen = {link}
+        stack = list(reversed(self._children.get(link, ())))
+        while stack:
+            joint = stack.pop()
+            if joint.child in seen:  # a cycle: stop instead of looping
+                continue
+            seen.add(joint.child)
+            out.append(joint.child)
+            stack.extend(reversed(self._children.get(joint.child, ())))
         return out
 
     def default_tip(self, base: str) -> str:
         """The deepest leaf below ``base`` (most moving joints, then most joints).
 
+        One pass over the subtree (linear also for wide trees).
+
         Raises:
             DescriptionError: No link below ``base``, or several leaves tie (they are listed).
         """
-        leaves = [link for link in self.descendants(base) if not self.children(link)]
+        depth = {base: (0, 0)}
+        leaves = []
+        for link in self.descendants(base):  # parents come before their children
+            joint = self.joints[link]
+            moving, total = depth[joint.parent]
+            depth[link] = (moving + joint.is_moving, total + 1)
+            if not self._children.get(link):
+                leaves.append(link)
         if not leaves:
             raise DescriptionError(f"link {base!r} has no links below it", source=self.source)
-
-        def depth(leaf):
-            chain = self.path(base, leaf)
-            return (sum(j.is_moving for j in chain), len(chain))
-
-        best = max(depth(leaf) for leaf in leaves)
-        deepest = [leaf for leaf in leaves if depth(leaf) == best]
+        best = max(depth[leaf] for leaf in leaves)
+        deepest = [leaf for leaf in leaves if depth[leaf] == best]
         if len(deepest) > 1:
+            shown = ", ".join(leaves[:50]) + (" ..." if len(leaves) > 50 else "")
             raise DescriptionError(
-                f"the tree below {base!r} has several deepest leaves ({', '.join(deepest)}); "
-                f"choose one with --tip (all leaves: {', '.join(leaves)})",
+                f"the tree below {base!r} has several deepest leaves "
+                f"({', '.join(deepest[:20])}); choose one with --tip (all leaves: {shown})",
                 source=self.source,
             )
         return deepest[0]
@@ -161,6 +184,7 @@ def tree_from_urdf_text(text: str, source: str = "<urdf>") -> UrdfTree:
         DescriptionError: Not XML, not a ``<robot>``, a joint without parent or
             child, an unknown link, a link with two parents, a cycle, a zero axis.
     """
+    check_urdf_text(text, source)  # size, counts, axes and origins (issue 16)
     try:
         root = ET.fromstring(text)
     except ET.ParseError as err:
@@ -251,16 +275,6 @@ def tree_from_urdf_file(path: str | Path) -> UrdfTree:
     Raises:
         DescriptionError: Missing, unreadable, too large, or not a URDF.
     """
-    path = Path(path)
     source = str(path)
-    try:
-        if path.stat().st_size > MAX_FILE_BYTES:
-            raise DescriptionError(f"file larger than {MAX_FILE_BYTES} bytes", source=source)
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError as err:
-        raise DescriptionError("no such file", source=source) from err
-    except IsADirectoryError as err:
-        raise DescriptionError("is a directory, not a URDF file", source=source) from err
-    except (OSError, UnicodeDecodeError) as err:
-        raise DescriptionError(f"cannot read the file: {err}", source=source) from err
+    text = read_text(path, DescriptionError, MAX_URDF_BYTES)
     return tree_from_urdf_text(text, source=source)

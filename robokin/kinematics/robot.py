@@ -26,13 +26,16 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from robokin.description.model_io import model_from_urdf
 from robokin.description.urdf import urdf_from_table
 from robokin.dh.table import DHTable
 from robokin.errors import DescriptionError, FrameNotFound, JointError, RobokinError
 from robokin.kinematics import batch as _batch
 from robokin.kinematics import opspace
 from robokin.kinematics.opspace import ChoiceError, ReferenceNotFound
+from robokin.limits import MAX_URDF_BYTES
 from robokin.sources import is_urdf, table_from_source
+from robokin.textfile import read_text
 
 REFERENCES = {
     "world": pin.ReferenceFrame.WORLD,
@@ -91,10 +94,7 @@ class Robot:
         self.table = table
         self.source = source
         self.strict = strict
-        try:
-            self.model = pin.buildModelFromXML(urdf)
-        except Exception as err:  # Pinocchio raises RuntimeError/ValueError on bad URDF
-            raise DescriptionError(f"Pinocchio cannot read the URDF: {err}", source=source) from err
+        self.model = model_from_urdf(urdf, source=source)  # issue 16: checked, stderr summarised
         self.data = self.model.createData()
         self.name = table.name if table is not None else self.model.name
         self._setup_joints()
@@ -136,12 +136,7 @@ class Robot:
     def from_urdf(cls, path: str | Path, strict: bool = False) -> Robot:
         """Build from any URDF file (also ones robokin did not write)."""
         path = Path(path)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except FileNotFoundError as err:
-            raise DescriptionError("no such file", source=str(path)) from err
-        except (OSError, UnicodeDecodeError) as err:
-            raise DescriptionError(f"cannot read the file: {err}", source=str(path)) from err
+        text = read_text(path, DescriptionError, MAX_URDF_BYTES)  # issue 16: bounded read
         cls = _closed_chain_class(cls, urdf=text)  # issue 4: URDFs with <robokin_loop>
         return _robot_class(cls, urdf=text)(text, source=str(path), strict=strict)
 

@@ -1,0 +1,199 @@
+"""URDF text to a Pinocchio model, safely: the one place robokin calls Pinocchio's parser.
+
+:func:`model_from_urdf` checks the text before Pinocchio sees it (size, entity
+declarations, joint and link counts, every joint's axis and origin), builds the
+model with Pinocchio's C++ stderr captured at the file-descriptor level
+(summarised into the error's one line), and validates the built model (finite,
+bounded placements, non-zero axes). Every failure is a
+:class:`~robokin.errors.DescriptionError` naming the joint at fault.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import sys
+import tempfile
+import xml.etree.ElementTree as ET
+
+import numpy as np
+
+from robokin.errors import DescriptionError
+from robokin.limits import MAX_JOINTS, MAX_LENGTH, MAX_LINKS, MAX_MOVING_JOINTS, MAX_URDF_BYTES
+
+MOVING = ("revolute", "continuous", "prismatic")
+AXIS_EPS = 1e-12  # smallest accepted norm of a joint axis
+STDERR_KEEP = 65536  # bytes of captured stderr read back for the summary
+
+
+@contextlib.contextmanager
+def captured_stderr():
+    """Redirect file descriptor 2 (C++ std::cerr too) into a buffer; yields a list.
+
+    After the block the list holds the captured text (decoded, at most
+    STDERR_KEEP bytes). Not thread-safe: the process's fd 2 is redirected.
+    """
+    out: list[str] = []
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile() as tmp:
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield out
+        finally:
+            with contextlib.suppress(Exception):
+                sys.stderr.flush()
+            os.dup2(saved, 2)
+            os.close(saved)
+            tmp.seek(0)
+            out.append(tmp.read(STDERR_KEEP).decode("utf-8", "replace"))
+
+
+def summary_from_stderr(text: str, fallback: str) -> str:
+    """One line from a parser's multi-line stderr: its first error message."""
+    for line in text.splitlines():
+        line = line.strip()
+        if not line or line.startswith("at line"):
+            continue
+        if line.lower().startswith("error:"):
+            line = line[6:].strip()
+        return line[:200]
+    return fallback[:200]
+
+
+def _vector(text: str | None, default: tuple, where: str, source: str | None) -> np.ndarray:
+    if text is None:
+        return np.array(default, dtype=float)
+    try:
+        values = np.array([float(v) for v in text.split()], dtype=float)
+    except ValueError as err:
+        raise DescriptionError(f"not numbers: {text[:60]!r}", source=source, where=where) from err
+    if values.shape != (3,) or not np.all(np.isfinite(values)):
+        raise DescriptionError(
+            f"expected 3 finite numbers, got {text[:60]!r}", source=source, where=where
+        )
+    return values
+
+
+def check_urdf_text(text: str, source: str | None = None) -> None:
+    """The checks on the text, before any parser allocates for it.
+
+    Raises:
+        DescriptionError: Too large, entity declarations, not XML, too many
+            joints or links, a zero or non-finite axis, a non-finite or absurd
+            origin (|xyz| > MAX_LENGTH m).
+    """
+    if len(text) > MAX_URDF_BYTES or len(text.encode("utf-8")) > MAX_URDF_BYTES:
+        raise DescriptionError(
+            f"URDF larger than the limit of {MAX_URDF_BYTES} bytes", source=source
+        )
+    if "<!ENTITY" in text:
+        raise DescriptionError("XML entity declarations are not allowed in a URDF", source=source)
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as err:
+        raise DescriptionError(f"not XML: {err}", source=source) from err
+    links, joints = root.findall("link"), root.findall("joint")
+    if len(links) > MAX_LINKS:
+        raise DescriptionError(
+            f"{len(links)} links, more than the limit of {MAX_LINKS}", source=source
+        )
+    if len(joints) > MAX_JOINTS:
+        raise DescriptionError(
+            f"{len(joints)} joints, more than the limit of {MAX_JOINTS}", source=source
+        )
+    moving = 0
+    for el in joints:
+        where = f"joint {(el.get('name') or '?')[:64]!r}"
+        origin = el.find("origin")
+        for key in ("xyz", "rpy"):
+            value = _vector(
+                None if origin is None else origin.get(key),
+                (0, 0, 0),
+                f"{where} origin {key}",
+                source,
+            )
+            if key == "xyz" and np.abs(value).max() > MAX_LENGTH:
+                raise DescriptionError(
+                    f"origin xyz {origin.get(key)[:60]!r} is absurd (|x| > {MAX_LENGTH:g} m)",
+                    source=source,
+                    where=where,
+                )
+        if el.get("type") in MOVING:
+            moving += 1
+            axis_el = el.find("axis")
+            axis = _vector(
+                None if axis_el is None else axis_el.get("xyz"), (1, 0, 0), f"{where} axis", source
+            )
+            if float(np.linalg.norm(axis)) < AXIS_EPS:
+                raise DescriptionError("zero joint axis", source=source, where=where)
+    if moving > MAX_MOVING_JOINTS:
+        raise DescriptionError(
+            f"{moving} moving joints, more than the limit of {MAX_MOVING_JOINTS} "
+            "(Pinocchio's data grows with the cube of the joint count)",
+            source=source,
+        )
+
+
+def check_model(model, source: str | None = None) -> None:
+    """Validate a built model: finite, bounded placements and unit axes.
+
+    Raises:
+        DescriptionError: Naming the joint or frame at fault.
+    """
+    placements = [
+        (f"joint {model.names[i]!r}", model.jointPlacements[i]) for i in range(1, model.njoints)
+    ]
+    placements += [(f"frame {f.name!r}", f.placement) for f in model.frames]
+    for where, placement in placements:
+        p, R = np.asarray(placement.translation), np.asarray(placement.rotation)
+        if not (np.all(np.isfinite(p)) and np.all(np.isfinite(R))):
+            raise DescriptionError("non-finite placement", source=source, where=where)
+        bound = MAX_LENGTH if where.startswith("joint") else MAX_LENGTH * MAX_JOINTS
+        if np.abs(p).max() > bound:
+            raise DescriptionError(
+                f"placement {p.tolist()} is absurd (|x| > {bound:g} m)", source=source, where=where
+            )
+    for i in range(1, model.njoints):
+        joint = model.joints[i].extract()
+        axis = getattr(joint, "axis", None)
+        if axis is not None:
+            norm = float(np.linalg.norm(axis))
+            if not math.isfinite(norm) or abs(norm - 1.0) > 1e-9:
+                raise DescriptionError(
+                    f"joint axis {np.asarray(axis).tolist()} is not a unit vector",
+                    source=source,
+                    where=f"joint {model.names[i]!r}",
+                )
+
+
+def model_from_urdf(text: str, source: str | None = None):
+    """A ``pinocchio.Model`` from URDF text, checked before and after Pinocchio.
+
+    Args:
+        text: The URDF text.
+        source: Where it came from, for error messages.
+
+    Raises:
+        DescriptionError: The text or the model fails a check (see
+            :func:`check_urdf_text`, :func:`check_model`), or Pinocchio
+            rejects it (its stderr summarised into the message).
+    """
+    import pinocchio as pin
+
+    check_urdf_text(text, source)
+    with captured_stderr() as captured:
+        try:
+            model = pin.buildModelFromXML(text)
+        except Exception as err:  # Pinocchio raises RuntimeError/ValueError on a bad URDF
+            failure = err
+        else:
+            failure = None
+    if failure is not None:
+        what = summary_from_stderr(captured[0], str(failure))
+        raise DescriptionError(
+            f"Pinocchio cannot read the URDF: {what}", source=source
+        ) from failure
+    check_model(model, source)
+    return model

@@ -1,0 +1,64 @@
+"""Every input limit robokin enforces, in one place (docs/security.md lists them).
+
+A limit is checked before the work it protects starts: file sizes while the
+file is read (at most limit + 1 bytes are ever read), counts before anything
+is allocated for them. Each is chosen so that the largest accepted input runs
+in seconds and a few hundred MB at most on a small machine; docs/security.md
+gives the measured time and memory at each limit.
+"""
+
+from __future__ import annotations
+
+# ----------------------------------------------------------------- file sizes [bytes]
+MAX_TABLE_BYTES = 1_000_000
+"""A DH table file (YAML) [bytes]."""
+
+MAX_URDF_BYTES = 10_000_000
+"""A URDF file or URDF text handed to Pinocchio [bytes]."""
+
+MAX_CSV_BYTES = 32_000_000
+"""A measurement or trajectory CSV file [bytes]."""
+
+MAX_MESH_BYTES = 64_000_000
+"""One mesh (STL, OBJ, COLLADA) or texture file the viewer loads [bytes]."""
+
+# ----------------------------------------------------------------- model sizes [count]
+MAX_MOVING_JOINTS = 128
+"""Moving (non-fixed) joints of a model. Pinocchio's data grows with n^3:
+128 joints take ~0.2 GB, 256 ~1.2 GB, 1000 more than 24 GB."""
+
+MAX_JOINTS = 1024
+"""``<joint>`` elements of a URDF, fixed ones included [count]."""
+
+MAX_LINKS = 1025
+"""``<link>`` elements of a URDF [count]."""
+
+MAX_LENGTH = 1e4
+"""Largest coordinate of a joint origin or frame placement [m]; larger ones
+are rejected as absurd (1e308 would overflow to inf/NaN in the products)."""
+
+# ----------------------------------------------------------------- CSV [count, characters]
+MAX_CSV_ROWS = 200_000
+"""Data lines of a measurement or trajectory file [count]."""
+
+MAX_CSV_COLUMNS = MAX_MOVING_JOINTS + 7
+"""Columns of a measurement or trajectory file [count]."""
+
+MAX_CELL_CHARS = 64
+"""Characters in one CSV cell (a number needs at most ~25) [characters]."""
+
+MAX_MEASURED_VALUE = 1e6
+"""Largest |value| of a joint value [rad or m] or measured coordinate [m] in a CSV."""
+
+# ----------------------------------------------------------------- command options [count]
+MAX_SAMPLES = 10_000_000
+"""``workspace --samples`` [count of joint-space samples]."""
+
+MAX_POSES = 200_000
+"""``simulate --poses`` [count of measured configurations]."""
+
+MAX_SEED = 2**63 - 1
+"""Largest random seed; seeds are integers in [0, MAX_SEED]."""
+
+MIN_PORT, MAX_PORT = 1, 65535
+"""``view --port`` range [TCP port number]."""
