@@ -6,9 +6,11 @@
 
 from __future__ import annotations
 
+import csv
 from pathlib import Path
 
 from robokin.errors import RobokinError
+from robokin.limits import MAX_CELL_CHARS
 
 CHUNK = 1 << 20
 
@@ -56,3 +58,26 @@ def read_text(path: str | Path, error: type[RobokinError], max_bytes: int) -> st
         return raw.decode("utf-8-sig")
     except UnicodeDecodeError as err:
         raise error(f"not UTF-8 text (byte {err.start})", source=str(path)) from err
+
+
+def csv_cells(line: str, error: type[RobokinError], source: str, line_no: int) -> list[str]:
+    """The cells of one CSV line; over-long cells and CSV syntax errors raise ``error``.
+
+    Args:
+        line: One line of text (no newline).
+        error: The RobokinError subclass to raise.
+        source: The file, for the message.
+        line_no: The line's number (1-based), for the message.
+    """
+    try:
+        cells = next(csv.reader([line]), [])
+    except csv.Error as err:
+        raise error(f"not CSV: {err}", source=source, where=f"line {line_no}") from err
+    for k, cell in enumerate(cells, 1):
+        if len(cell) > MAX_CELL_CHARS:
+            raise error(
+                f"cell {k} is {len(cell)} characters long (limit {MAX_CELL_CHARS})",
+                source=source,
+                where=f"line {line_no}",
+            )
+    return cells

@@ -23,10 +23,16 @@ from pathlib import Path
 import numpy as np
 
 from robokin.errors import MeasurementError
-from robokin.textfile import read_text
+from robokin.limits import (
+    MAX_CSV_BYTES,
+    MAX_CSV_COLUMNS,
+    MAX_CSV_ROWS,
+    MAX_MEASURED_VALUE,
+)
+from robokin.textfile import csv_cells, read_text
 
 QUATERNION_TOL = 1e-6
-MAX_FILE_BYTES = 200_000_000
+MAX_FILE_BYTES = MAX_CSV_BYTES  # issue 16: limits in robokin.limits
 POSITION_COLUMNS = ("x", "y", "z")
 QUATERNION_COLUMNS = ("qx", "qy", "qz", "qw")
 
@@ -122,18 +128,28 @@ def measurements_from_text(
     text: str, source: str = "<measurements>", nq: int | None = None
 ) -> Measurements:
     """Parse measurement CSV text (see :func:`read_measurements`)."""
-    lines = [
-        (k, line)
-        for k, line in enumerate(text.splitlines(), 1)
-        if line.strip() and not line.lstrip().startswith("#")
-    ]
+    lines = []
+    for k, line in enumerate(io.StringIO(text, newline=None), 1):
+        line = line.rstrip("\n")
+        if line.strip() and not line.lstrip().startswith("#"):
+            lines.append((k, line))
+            if len(lines) > MAX_CSV_ROWS + 1:  # issue 16: stop before the rest is split
+                break
     if not lines:
         raise MeasurementError(
             "empty file: expected a header line q1..qn,x,y,z[,qx,qy,qz,qw]", source=source
         )
+    if len(lines) - 1 > MAX_CSV_ROWS:  # issue 16: before anything is allocated for them
+        raise MeasurementError(f"more than {MAX_CSV_ROWS} data lines (the limit)", source=source)
     head_line, head_text = lines[0]
-    names = [c.strip() for c in next(csv.reader([head_text]))]
+    names = [c.strip() for c in csv_cells(head_text, MeasurementError, source, head_line)]
     where = f"line {head_line}"
+    if len(names) > MAX_CSV_COLUMNS:
+        raise MeasurementError(
+            f"{len(names)} columns, more than the limit of {MAX_CSV_COLUMNS}",
+            source=source,
+            where=where,
+        )
     n_q = sum(1 for c in names if c.startswith("q") and c[1:].isdigit())
     orientation = len(names) - n_q == 7
     expected = header(n_q, orientation)
@@ -154,7 +170,7 @@ def measurements_from_text(
     width = len(names)
     data = np.empty((len(lines) - 1, width))
     for r, (line_no, line) in enumerate(lines[1:]):
-        cells = next(csv.reader([line]))
+        cells = csv_cells(line, MeasurementError, source, line_no)
         if len(cells) != width:
             raise MeasurementError(
                 f"{len(cells)} values, expected {width} ({','.join(names)})",
@@ -170,9 +186,10 @@ def measurements_from_text(
                     source=source,
                     where=f"line {line_no}, column {names[c]}",
                 ) from err
-            if not math.isfinite(value):
+            if not math.isfinite(value) or abs(value) > MAX_MEASURED_VALUE:
                 raise MeasurementError(
-                    f"value must be finite, got {cell.strip()!r}",
+                    f"value must be finite and at most {MAX_MEASURED_VALUE:g} in size, "
+                    f"got {cell.strip()!r}",
                     source=source,
                     where=f"line {line_no}, column {names[c]}",
                 )

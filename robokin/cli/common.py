@@ -1,17 +1,22 @@
-"""Helpers shared by the subcommands: joint vectors, JSON, output files."""
+"""Helpers shared by the subcommands: joint vectors, option values, JSON, output files."""
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
+import os
+import stat
 import sys
+import tempfile
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from robokin.description.urdf import write_atomic
-from robokin.errors import JointError, RobokinError
+from robokin.errors import JointError, OutputError, RobokinError
+from robokin.limits import MAX_PORT, MAX_SEED, MIN_PORT
 
 
 def q_from_text(text: str | None, source: str = "--q") -> np.ndarray | None:
@@ -26,9 +31,38 @@ def q_from_text(text: str | None, source: str = "--q") -> np.ndarray | None:
         except ValueError as err:
             raise JointError(f"value {k} is not a number: {part[:40]!r}", source=source) from err
         if not math.isfinite(value):
-            raise JointError(f"value {k} is not finite: {part!r}", source=source)
+            raise JointError(f"value {k} is not finite: {part[:40]!r}", source=source)
         values.append(value)
     return np.array(values)
+
+
+# ----------------------------------------------------------------- option types
+
+
+def bounded_int(lower: int, upper: int, what: str = "a whole number"):
+    """An argparse ``type`` accepting integers in [lower, upper] (errors are one line)."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text.strip(), 10)
+        except ValueError as err:
+            raise argparse.ArgumentTypeError(
+                f"expected {what} in [{lower}, {upper}], got {text[:40]!r}"
+            ) from err
+        if not lower <= value <= upper:
+            raise argparse.ArgumentTypeError(
+                f"expected {what} in [{lower}, {upper}], got {text[:40]}"
+            )
+        return value
+
+    return parse
+
+
+seed_value = bounded_int(0, MAX_SEED, "a seed")
+port_value = bounded_int(MIN_PORT, MAX_PORT, "a TCP port")
+
+
+# ----------------------------------------------------------------- JSON
 
 
 def jsonable(obj: Any) -> Any:
@@ -44,21 +78,144 @@ def jsonable(obj: Any) -> Any:
     return obj
 
 
-def print_json(obj: Any) -> None:
-    """Print one JSON object on stdout."""
-    json.dump(jsonable(obj), sys.stdout)
-    sys.stdout.write("\n")
-
-
-def write_output(path: str | Path, text: str) -> None:
-    """Write an output file atomically (no partial file on failure).
+def json_text(obj: Any, indent: int | None = None) -> str:
+    """Strict JSON text of ``obj``: NaN and infinities are an error, never printed.
 
     Raises:
-        RobokinError: The file cannot be written (missing folder, permissions).
+        RobokinError: A value is not finite (the input gave a degenerate result).
     """
     try:
-        write_atomic(path, text)
-    except OSError as err:
+        return json.dumps(jsonable(obj), allow_nan=False, indent=indent)
+    except ValueError as err:
         raise RobokinError(
-            f"cannot write the file ({err.strerror or err})", source=str(path)
+            "the result has a value that is not finite (NaN or infinity); not printed as JSON"
         ) from err
+
+
+def print_json(obj: Any) -> None:
+    """Print one JSON object on stdout (strict JSON, see :func:`json_text`)."""
+    sys.stdout.write(json_text(obj) + "\n")
+
+
+# ----------------------------------------------------------------- output files
+
+
+def _same_file(a: os.stat_result, b: os.stat_result) -> bool:
+    return (a.st_dev, a.st_ino) == (b.st_dev, b.st_ino)
+
+
+def check_outputs(paths: Iterable[str | Path | None], inputs: Iterable[Any] = ()) -> None:
+    """Refuse outputs that cannot be written safely, before any work or writing.
+
+    Args:
+        paths: The output files (None entries are ignored).
+        inputs: The command's input files (anything that is not an existing
+            file, e.g. a catalog name, is ignored).
+
+    Raises:
+        OutputError: An output's folder is missing, an output exists and is
+            not a regular file (folder, FIFO, device), an output is one of
+            the inputs, or two outputs are the same file.
+    """
+    input_stats = []
+    for item in inputs:
+        if item is None:
+            continue
+        try:
+            input_stats.append(os.stat(item))
+        except (OSError, ValueError, TypeError):
+            continue
+    seen: dict[str, str] = {}
+    for item in paths:
+        if item is None:
+            continue
+        path = Path(item)
+        source = str(item)
+        folder = path.parent if str(path.parent) else Path(".")
+        if not folder.is_dir():
+            raise OutputError(
+                f"cannot write the file (the folder {str(folder)!r} does not exist)", source=source
+            )
+        try:
+            st = os.stat(path)
+        except FileNotFoundError:
+            st = None
+        except OSError as err:
+            raise OutputError(
+                f"cannot use the file ({err.strerror or err})", source=source
+            ) from err
+        if st is not None:
+            if not stat.S_ISREG(st.st_mode):
+                kind = "a folder" if stat.S_ISDIR(st.st_mode) else "not a regular file"
+                raise OutputError(f"cannot write the file: it is {kind}; refused", source=source)
+            if any(_same_file(st, other) for other in input_stats):
+                raise OutputError(
+                    "cannot write the file: it is an input of this command; refused", source=source
+                )
+        key = os.path.realpath(path)
+        if key in seen:
+            raise OutputError(
+                f"cannot write the file: it is given twice as an output (also {seen[key]})",
+                source=source,
+            )
+        seen[key] = source
+
+
+def _new_mode(path: Path) -> int:
+    try:
+        return stat.S_IMODE(os.stat(path).st_mode)  # keep an overwritten file's mode
+    except OSError:
+        umask = os.umask(0)
+        os.umask(umask)
+        return 0o666 & ~umask
+
+
+def write_outputs(
+    outputs: Iterable[tuple[str | Path, str | bytes]], inputs: Iterable[Any] = ()
+) -> None:
+    """Write every output of a command, all or none.
+
+    All are checked (:func:`check_outputs`), then each is written to a
+    temporary file next to it, and only when every temporary file is complete
+    are they renamed into place. An overwritten file keeps its mode.
+
+    Args:
+        outputs: (path, text or bytes) pairs.
+        inputs: The command's input files (an output may not be one of them).
+
+    Raises:
+        OutputError: A check fails or a file cannot be written; then no
+            output is changed.
+    """
+    outputs = list(outputs)
+    check_outputs([path for path, _ in outputs], inputs)
+    staged: list[tuple[str, Path]] = []
+    current = "output"
+    try:
+        for item, data in outputs:
+            path = Path(item)
+            current = str(item)
+            folder = path.parent if str(path.parent) else Path(".")
+            fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")
+            staged.append((tmp, path))
+            with os.fdopen(fd, "wb") as handle:
+                handle.write(data.encode("utf-8") if isinstance(data, str) else data)
+            os.chmod(tmp, _new_mode(path))
+        for tmp, path in staged:
+            current = str(path)
+            os.replace(tmp, path)
+    except OSError as err:
+        for tmp, _ in staged:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+        raise OutputError(f"cannot write the file ({err.strerror or err})", source=current) from err
+    except BaseException:
+        for tmp, _ in staged:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+        raise
+
+
+def write_output(path: str | Path, data: str | bytes, inputs: Iterable[Any] = ()) -> None:
+    """Write one output file atomically (see :func:`write_outputs`)."""
+    write_outputs([(path, data)], inputs)

@@ -19,11 +19,12 @@ import yaml
 from robokin.dh.expr import MAX_MAGNITUDE, ExpressionError, number_from_text
 from robokin.dh.table import CONVENTIONS, JOINT_TYPES, DHRow, DHTable, Loop, Pose
 from robokin.errors import TableError
+from robokin.limits import MAX_TABLE_BYTES
 from robokin.textfile import read_text
 
 NAME_PATTERN = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,63}")
 LABEL_PATTERN = re.compile(r"[A-Za-z0-9_'\"\-+.]{1,32}")
-MAX_FILE_BYTES = 1_000_000
+MAX_FILE_BYTES = MAX_TABLE_BYTES  # issue 16: robokin.limits
 MAX_ROWS = 256
 MAX_NESTING = 64
 TOP_KEYS = ("name", "convention", "units", "links", "base", "tool", "loops", "description")
@@ -33,8 +34,19 @@ LENGTH_UNITS = {"m": 1.0, "mm": 1e-3}
 ANGLE_UNITS = {"rad": 1.0, "deg": math.pi / 180.0}
 
 
+_PLAIN_TAGS = {
+    f"tag:yaml.org,2002:{kind}" for kind in ("null", "bool", "int", "float", "str", "seq", "map")
+}  # issue 16: the only YAML types a table file may contain
+
+
 class _StrictLoader(yaml.SafeLoader):
-    """YAML safe loader that rejects duplicate keys and aliases."""
+    """YAML safe loader that rejects duplicate keys, aliases and non-plain types.
+
+    Only null, booleans, integers, floats, text, lists and mappings are
+    constructed; any other tag (``!!timestamp``, ``!!set``, ``!!binary``...)
+    and any value a constructor cannot convert (``!!int x``, a 5000-digit
+    integer) is a ConstructorError with its position.
+    """
 
     def compose_node(self, parent, index):  # noqa: D102
         if self.check_event(yaml.AliasEvent):
@@ -44,13 +56,35 @@ class _StrictLoader(yaml.SafeLoader):
             )
         return super().compose_node(parent, index)
 
+    def construct_object(self, node, deep=False):  # noqa: D102
+        if node.tag not in _PLAIN_TAGS:
+            raise yaml.constructor.ConstructorError(
+                None,
+                None,
+                f"the tag {node.tag[:60]!r} is not allowed in a table file",
+                node.start_mark,
+            )
+        try:
+            return super().construct_object(node, deep)
+        except yaml.YAMLError:
+            raise
+        except (ValueError, TypeError, KeyError, AttributeError, OverflowError) as err:
+            kind = node.tag.rsplit(":", 1)[-1]
+            raise yaml.constructor.ConstructorError(
+                None, None, f"not a valid {kind}: {str(err)[:80]}", node.start_mark
+            ) from err
+
     def construct_mapping(self, node, deep=False):  # noqa: D102
         seen = set()
         for key_node, _ in node.value:
             key = self.construct_object(key_node, deep=True)
-            if isinstance(key, str | int | float) and key in seen:
+            if not isinstance(key, str | int | float | bool) and key is not None:
                 raise yaml.constructor.ConstructorError(
-                    None, None, f"duplicate key {key!r}", key_node.start_mark
+                    None, None, "a key must be text or a number", key_node.start_mark
+                )
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key {key!r}"[:100], key_node.start_mark
                 )
             seen.add(key)
         return super().construct_mapping(node, deep)

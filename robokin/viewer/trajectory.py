@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
-import csv
+import io
 from pathlib import Path
 
 import numpy as np
 
 from robokin.errors import JointError
+from robokin.limits import MAX_CSV_BYTES, MAX_CSV_ROWS, MAX_MEASURED_VALUE
+from robokin.textfile import csv_cells, read_text
 
 
 def q_rows_from_csv(path: str | Path) -> np.ndarray:
@@ -20,13 +22,14 @@ def q_rows_from_csv(path: str | Path) -> np.ndarray:
         JointError: Missing file, non-numeric or ragged rows, no rows.
     """
     source = str(path)
-    try:
-        with open(path, newline="", encoding="utf-8") as fh:
-            rows = [r for r in csv.reader(fh) if r and any(c.strip() for c in r)]
-    except OSError as err:
-        raise JointError(
-            f"cannot read the trajectory: {err.strerror or err}", source=source
-        ) from err
+    text = read_text(path, JointError, MAX_CSV_BYTES)  # issue 16: bounded, UTF-8 checked
+    rows = []
+    for line_no, line in enumerate(io.StringIO(text, newline=None), 1):
+        row = csv_cells(line.rstrip("\n"), JointError, source, line_no)
+        if row and any(c.strip() for c in row):
+            rows.append(row)
+            if len(rows) > MAX_CSV_ROWS + 1:
+                raise JointError(f"more than {MAX_CSV_ROWS} rows (the limit)", source=source)
     if not rows:
         raise JointError("no rows", source=source)
     cols = None
@@ -40,8 +43,8 @@ def q_rows_from_csv(path: str | Path) -> np.ndarray:
         rows = rows[1:]
     out = []
     for line, row in enumerate(rows, 2 if cols is not None else 1):
-        values = [row[k] for k in cols] if cols else row
         try:
+            values = [row[k] for k in cols] if cols else row
             out.append([float(v) for v in values])
         except (ValueError, IndexError) as err:
             raise JointError(
@@ -51,6 +54,6 @@ def q_rows_from_csv(path: str | Path) -> np.ndarray:
     if not out or len(widths) != 1:
         raise JointError("rows must all have the same number of values", source=source)
     Q = np.array(out)
-    if not np.all(np.isfinite(Q)):
-        raise JointError("values must be finite", source=source)
+    if not np.all(np.isfinite(Q)) or np.abs(Q).max() > MAX_MEASURED_VALUE:
+        raise JointError(f"values must be finite and at most {MAX_MEASURED_VALUE:g}", source=source)
     return Q

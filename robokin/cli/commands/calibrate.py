@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import json
-
-from robokin.cli.common import jsonable, write_output
+from robokin.cli.common import check_outputs, json_text, write_outputs
 from robokin.errors import RobokinError
 from robokin.sources import table_from_source
 
@@ -82,6 +80,8 @@ def run(args) -> int:  # noqa: D103
         raise RobokinError(f"must be at least 1, got {args.max_iter}", source="--max-iter")
     from robokin.calibration.model import check_calibratable
 
+    inputs = [args.source, args.measurements, args.validate]
+    check_outputs([args.output, args.urdf, args.report], inputs=inputs)
     table = table_from_source(args.source)
     check_calibratable(table)
     meas = read_measurements(args.measurements, nq=table.nq)
@@ -107,8 +107,7 @@ def run(args) -> int:  # noqa: D103
 
         outputs.append((args.urdf, urdf_from_table(result.table)))
     if args.report:
-        outputs.append((args.report, json.dumps(jsonable(result.report()), indent=1) + "\n"))
-    for path, text in outputs:
-        write_output(path, text)
+        outputs.append((args.report, json_text(result.report(), indent=1) + "\n"))
+    write_outputs(outputs, inputs=inputs)
     print(summary_from_result(result))
     return 0

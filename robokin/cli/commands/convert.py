@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from robokin.cli.common import write_output
+from robokin.cli.common import check_outputs, write_outputs
 from robokin.description import urdf_from_xacro_text, xacro_from_table
 from robokin.sources import table_from_source
 
@@ -21,13 +21,14 @@ def add_arguments(parser) -> None:  # noqa: D103
 
 
 def run(args) -> int:  # noqa: D103
+    check_outputs([args.output, args.xacro], inputs=[args.source])
     table = table_from_source(args.source)
     xacro_text = xacro_from_table(table)
     urdf = urdf_from_xacro_text(xacro_text, source=args.source)
-    if args.xacro:
-        write_output(args.xacro, xacro_text)
+    outputs = [(args.xacro, xacro_text)] if args.xacro else []
     if args.output:
-        write_output(args.output, urdf)
-    else:
+        outputs.append((args.output, urdf))
+    write_outputs(outputs, inputs=[args.source])
+    if not args.output:
         sys.stdout.write(urdf)
     return 0

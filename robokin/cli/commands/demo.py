@@ -9,11 +9,11 @@ from pathlib import Path
 import numpy as np
 
 from robokin import catalog
-from robokin.cli.common import write_output
+from robokin.cli.common import write_output, write_outputs
 from robokin.description import urdf_from_xacro_text, xacro_from_table
 from robokin.description.xacro_model import MACROS_FILE
 from robokin.dh.transforms import frames_from_table
-from robokin.errors import OptionalDependencyError, RobokinError
+from robokin.errors import OptionalDependencyError, OutputError, RobokinError
 from robokin.notes import CLOSED_FORMS
 
 NAME = "demo"
@@ -44,10 +44,9 @@ def build_and_check(name: str, out: Path, rng: np.random.Generator) -> dict:
 
     table = catalog.load_table(name)
     xacro_text = xacro_from_table(table, include=MACROS_FILE.name)
-    write_output(out / "xacro" / f"{name}.urdf.xacro", xacro_text)
     urdf = urdf_from_xacro_text(xacro_from_table(table), source=name)
     urdf_path = out / "urdf" / f"{name}.urdf"
-    write_output(urdf_path, urdf)
+    write_outputs([(out / "xacro" / f"{name}.urdf.xacro", xacro_text), (urdf_path, urdf)])
     robot = robokin.load(urdf_path) if not table.is_closed_chain else robokin.load(name)
     if name in CLOSED_FORMS:
         equation, closed_form = CLOSED_FORMS[name]
@@ -96,8 +95,13 @@ def _print_table(rows: list[dict]) -> None:
 
 def run(args) -> int:  # noqa: D103
     out = Path(args.out)
-    (out / "xacro").mkdir(parents=True, exist_ok=True)
-    (out / "urdf").mkdir(parents=True, exist_ok=True)
+    try:
+        (out / "xacro").mkdir(parents=True, exist_ok=True)
+        (out / "urdf").mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise OutputError(
+            f"cannot make the folder ({err.strerror or err})", source=str(out)
+        ) from err
     write_output(out / "xacro" / MACROS_FILE.name, MACROS_FILE.read_text())
     rng = np.random.default_rng(0)
     names = catalog.names()

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import sys
 
-from robokin.cli.common import write_output
-from robokin.dh.parse import yaml_from_table
+from robokin.cli.common import check_outputs, write_output
+from robokin.dh.parse import table_from_yaml, yaml_from_table
+from robokin.errors import DescriptionError, TableError
 from robokin.extract import table_from_urdf
 
 NAME = "dh-from-urdf"
@@ -33,6 +34,7 @@ def add_arguments(parser) -> None:  # noqa: D103
 
 
 def run(args) -> int:  # noqa: D103
+    check_outputs([args.output], inputs=[args.source])
     table = table_from_urdf(
         args.source, base=args.base, tip=args.tip, convention=args.convention, name=args.name
     )
@@ -42,8 +44,16 @@ def run(args) -> int:  # noqa: D103
         f"{args.source}\nq = the URDF's moving joints on the chain, in order, "
         f"same sign; SI units",
     )
+    try:  # never write a table that robokin itself would refuse
+        table_from_yaml(text, source=args.output or "<stdout>")
+    except TableError as err:
+        raise DescriptionError(
+            f"the extracted table would not load ({err.where + ': ' if err.where else ''}"
+            f"{err.what}); nothing written",
+            source=args.source,
+        ) from err
     if args.output:
-        write_output(args.output, text)
+        write_output(args.output, text, inputs=[args.source])
     else:
         sys.stdout.write(text)
     return 0

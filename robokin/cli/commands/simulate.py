@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-from robokin.cli.common import write_output
+from robokin.cli.common import bounded_int, check_outputs, seed_value, write_outputs
 from robokin.errors import RobokinError
+from robokin.limits import MAX_POSES
 from robokin.sources import table_from_source
 
 NAME = "simulate"
@@ -13,7 +14,11 @@ HELP = "simulate noisy tool measurements of a randomly perturbed copy of an arm"
 def add_arguments(parser) -> None:  # noqa: D103
     parser.add_argument("source", help="catalog name or table file")
     parser.add_argument(
-        "--poses", type=int, required=True, metavar="L", help="number of measured configurations"
+        "--poses",
+        type=bounded_int(1, MAX_POSES, "a number of poses"),
+        required=True,
+        metavar="L",
+        help="number of measured configurations",
     )
     parser.add_argument(
         "--noise",
@@ -30,7 +35,7 @@ def add_arguments(parser) -> None:  # noqa: D103
         help="sigma of the parameter errors of the truth: S m for lengths, "
         "S rad for angles (default 1e-3)",
     )
-    parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    parser.add_argument("--seed", type=seed_value, default=0, help="random seed (default 0)")
     parser.add_argument(
         "-o", "--output", metavar="MEAS.csv", required=True, help="measurement file to write"
     )
@@ -69,6 +74,7 @@ def run(args) -> int:  # noqa: D103
     _check("--noise", args.noise)
     _check("--perturb", args.perturb)
     _check("--noise-angle", args.noise_angle)
+    check_outputs([args.output, args.truth], inputs=[args.source])
     table = table_from_source(args.source)
     from robokin.calibration.model import check_calibratable
 
@@ -90,8 +96,7 @@ def run(args) -> int:  # noqa: D103
             f"seed {args.seed}"
         )
         outputs.append((args.truth, yaml_from_table(truth, header=header)))
-    for path, text in outputs:
-        write_output(path, text)
+    write_outputs(outputs, inputs=[args.source])
     print(
         f"{args.poses} {'pose' if args.pose else 'position'} measurements of a perturbed "
         f"{table.name} written to {args.output}"

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from robokin.cli.common import q_from_text
+from robokin.cli.common import check_outputs, port_value, q_from_text, write_output
 
 NAME = "view"
 HELP = "show the arm with its DH frames in meshcat (127.0.0.1) or write a standalone page"
@@ -24,7 +24,7 @@ def add_arguments(parser) -> None:  # noqa: D103
     )
     parser.add_argument(
         "--port",
-        type=int,
+        type=port_value,
         metavar="P",
         help="serve on this port of 127.0.0.1 (error if taken; default: "
         "the first free port from 7000)",
@@ -46,6 +46,7 @@ def add_arguments(parser) -> None:  # noqa: D103
 def run(args) -> int:  # noqa: D103
     from robokin import viewer
 
+    check_outputs([args.html], inputs=[args.source, args.trajectory])
     q = q_from_text(args.q)
     trajectory = viewer.q_rows_from_csv(args.trajectory) if args.trajectory else None
     scene, _ = viewer.scene_for(
@@ -58,7 +59,7 @@ def run(args) -> int:  # noqa: D103
         package_dirs=args.package_dir,
     )
     if args.html:
-        viewer.write_html(scene, args.html)
+        write_output(args.html, scene.html(), inputs=[args.source, args.trajectory])
         print(f"wrote {args.html}")
         return 0
     server = viewer.serve(

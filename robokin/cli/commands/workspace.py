@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from robokin.cli.common import print_json
+from robokin.cli.common import bounded_int, check_outputs, print_json, seed_value, write_output
+from robokin.errors import RobokinError
+from robokin.limits import MAX_SAMPLES
 
 NAME = "workspace"
 HELP = "reachable (and dexterous) workspace: area m^2 of a planar arm, else volume m^3"
@@ -15,11 +17,11 @@ def add_arguments(parser) -> None:  # noqa: D103
     parser.add_argument("source", help="catalog name, table file or URDF file")
     parser.add_argument(
         "--samples",
-        type=int,
+        type=bounded_int(0, MAX_SAMPLES, "a number of samples"),
         default=DEFAULT_SAMPLES,
         help=f"joint-box samples (default {DEFAULT_SAMPLES})",
     )
-    parser.add_argument("--seed", type=int, default=0, help="sampling seed (default 0)")
+    parser.add_argument("--seed", type=seed_value, default=0, help="sampling seed (default 0)")
     parser.add_argument(
         "--method",
         choices=METHODS,
@@ -46,6 +48,7 @@ def run(args) -> int:  # noqa: D103
     if args.plot:  # fail early, before the work, if plotting is impossible
         from robokin.analysis.plots import require_matplotlib
 
+        check_outputs([args.plot], inputs=[args.source])
         require_matplotlib()
     robot = robokin.load(args.source)
     ws = workspace(robot, samples=args.samples, seed=args.seed, method=args.method)
@@ -53,7 +56,7 @@ def run(args) -> int:  # noqa: D103
     if args.plot:
         from robokin.analysis.plots import plot_workspace
 
-        plot_workspace(ws, args.plot, dex=dex, title=robot.name)
+        write_output(args.plot, _png(plot_workspace, ws, dex, robot.name), inputs=[args.source])
     out = ws.to_dict()
     if dex is not None:
         out["dexterous"] = dex.to_dict()
@@ -71,3 +74,22 @@ def run(args) -> int:  # noqa: D103
     if args.plot:
         print(f"plot: {args.plot}")
     return 0
+
+
+def _png(plot, ws, dex, title: str) -> bytes:
+    """The plot's PNG bytes, drawn in a private folder; matplotlib's errors are one line."""
+    import tempfile
+    from pathlib import Path
+
+    with tempfile.TemporaryDirectory(prefix="robokin-plot-") as folder:
+        path = Path(folder) / "plot.png"
+        try:
+            plot(ws, path, dex=dex, title=title)
+        except RobokinError:
+            raise
+        except Exception as err:  # matplotlib raises many types (ValueError, OverflowError...)
+            raise RobokinError(
+                f"matplotlib cannot draw the plot: {type(err).__name__}: {str(err)[:160]}",
+                where="--plot",
+            ) from err
+        return path.read_bytes()
