@@ -26,6 +26,23 @@ DEFAULT_PORT = 7000
 PORT_ATTEMPTS = 100
 
 
+LOOPBACK_NAMES = ("127.0.0.1", "localhost", "[::1]")
+
+
+def host_allowed(host: str | None, port: int) -> bool:
+    """Whether an HTTP ``Host`` value names this loopback server (DNS-rebinding guard).
+
+    Accepted: ``127.0.0.1``, ``localhost`` or ``[::1]``, bare or with ``:port``.
+    """
+    if not host:
+        return False
+    host = host.strip().lower()
+    for name in LOOPBACK_NAMES:
+        if host == name or host == f"{name}:{port}":
+            return True
+    return False
+
+
 class PortInUse(RobokinError):
     """The port asked for with ``--port`` is taken."""
 
@@ -95,6 +112,10 @@ class ViewerServer:
         server = self
 
         class Page(tornado.web.RequestHandler):
+            def prepare(self):  # issue 16: loopback Host values only
+                if not host_allowed(self.request.host, server.port):
+                    raise tornado.web.HTTPError(403)
+
             def get(self):
                 self.set_header("Cache-Control", "no-store")
                 self.write(
@@ -109,6 +130,10 @@ class ViewerServer:
                 )
 
         class Socket(tornado.websocket.WebSocketHandler):
+            def prepare(self):  # issue 16: loopback Host values only
+                if not host_allowed(self.request.host, server.port):
+                    raise tornado.web.HTTPError(403)
+
             def check_origin(self, origin):  # only pages served from this host
                 return origin in (f"http://{HOST}:{server.port}", f"http://localhost:{server.port}")
 

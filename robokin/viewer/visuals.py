@@ -1,7 +1,9 @@
 """An arm's URDF visuals: the geometry model, and meshcat objects for its shapes.
 
 :func:`visual_model_from_urdf` builds Pinocchio's visual geometry model
-(``package://`` URIs resolve against :func:`default_package_dirs` too);
+(``package://`` URIs resolve against :func:`default_package_dirs` too; every
+mesh and texture is confined to the allowed folders by
+:mod:`robokin.viewer.assets` first);
 :func:`load_visuals` puts it in the scene under ``<path>/visuals``: boxes,
 spheres and cylinders directly (:func:`load_primitives`, quick), anything else
 (meshes) through Pinocchio's MeshcatVisualizer. :func:`local_box` gives a
@@ -9,6 +11,8 @@ visual's bounding box for framing the camera.
 """
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -44,11 +48,36 @@ def visual_model_from_urdf(model, urdf: str, package_dirs=None, source=None):
     Raises:
         DescriptionError: A mesh is missing or cannot be read.
     """
+    from robokin.description.model_io import captured_stderr, summary_from_stderr
+    from robokin.viewer.assets import confine_urdf
+
+    urdf = confine_urdf(urdf, _urdf_file(source), package_dirs, source=source)  # issue 16
     kwargs = {"package_dirs": [*(package_dirs or []), *default_package_dirs()]}
-    try:
-        return pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.VISUAL, **kwargs)
-    except Exception as err:  # missing meshes / package:// without package_dirs
-        raise DescriptionError(f"cannot load the visual geometry: {err}", source=source) from err
+    with captured_stderr() as captured:
+        try:
+            geometry = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.VISUAL, **kwargs)
+        except Exception as err:  # an unreadable mesh
+            failure = err
+        else:
+            failure = None
+    if failure is not None:
+        what = summary_from_stderr(
+            captured[0], str(failure).splitlines()[0] if str(failure) else ""
+        )
+        raise DescriptionError(
+            f"cannot load the visual geometry: {what}", source=source
+        ) from failure
+    return geometry
+
+
+def _urdf_file(source) -> Path | None:
+    """The URDF file a robot came from (its folder is allowed for meshes), or None."""
+    from robokin.sources import is_urdf
+
+    if source is None or not is_urdf(source):
+        return None
+    path = Path(str(source))
+    return path if path.is_file() else None
 
 
 PRIMITIVES = ("Box", "Sphere", "Cylinder")

@@ -29,20 +29,91 @@ FUZZ = settings(
 # --- tables: YAML text built from fragments that matter, and plain data dumped as YAML
 SCALARS = st.sampled_from(
     [
-        "0", "1", "-pi/2", "pi", "1e308", "1e-308", "-0", ".nan", ".inf", "-.inf", "~", "null",
-        "true", "no", "0x1F", "0o17", "1_000", "2001-01-01", "!!int x", "!!float y",
-        "!!timestamp z", "!!set {a}", "!!binary AAAA", "!!omap [a: 1]", "!!pairs [a: 1]",
-        "!!str 1", "!!bool maybe", "!!null x", "!!python/tuple [1]", "'pi*2'", "'pi**pi**pi'",
-        "'(' * 1", "'1/0'", "'2**10000'", "[1, 2]", "{a: 1}", "[[[[1]]]]", "&a 1", "*a",
-        "'" + "9" * 5000 + "'", "9" * 5000, "'" + "(" * 500 + "'", "''", "'abc'", "revolute",
-        "prismatic", "fixed", "[-pi, pi]", "[1, 0]", "[0, 1, 2]", "base", "'1'''", "1.5e3",
+        "0",
+        "1",
+        "-pi/2",
+        "pi",
+        "1e308",
+        "1e-308",
+        "-0",
+        ".nan",
+        ".inf",
+        "-.inf",
+        "~",
+        "null",
+        "true",
+        "no",
+        "0x1F",
+        "0o17",
+        "1_000",
+        "2001-01-01",
+        "!!int x",
+        "!!float y",
+        "!!timestamp z",
+        "!!set {a}",
+        "!!binary AAAA",
+        "!!omap [a: 1]",
+        "!!pairs [a: 1]",
+        "!!str 1",
+        "!!bool maybe",
+        "!!null x",
+        "!!python/tuple [1]",
+        "'pi*2'",
+        "'pi**pi**pi'",
+        "'(' * 1",
+        "'1/0'",
+        "'2**10000'",
+        "[1, 2]",
+        "{a: 1}",
+        "[[[[1]]]]",
+        "&a 1",
+        "*a",
+        "'" + "9" * 5000 + "'",
+        "9" * 5000,
+        "'" + "(" * 500 + "'",
+        "''",
+        "'abc'",
+        "revolute",
+        "prismatic",
+        "fixed",
+        "[-pi, pi]",
+        "[1, 0]",
+        "[0, 1, 2]",
+        "base",
+        "'1'''",
+        "1.5e3",
     ]
 )
 KEYS = st.sampled_from(
     [
-        "name", "convention", "units", "links", "base", "tool", "loops", "description", "alpha",
-        "a", "d", "theta", "joint", "sigma", "limits", "parent", "passive", "frames", "xyz",
-        "rpy", "length", "angle", "[1]", "{a: 1}", "? [x]", "1", "null", "beta",
+        "name",
+        "convention",
+        "units",
+        "links",
+        "base",
+        "tool",
+        "loops",
+        "description",
+        "alpha",
+        "a",
+        "d",
+        "theta",
+        "joint",
+        "sigma",
+        "limits",
+        "parent",
+        "passive",
+        "frames",
+        "xyz",
+        "rpy",
+        "length",
+        "angle",
+        "[1]",
+        "{a: 1}",
+        "? [x]",
+        "1",
+        "null",
+        "beta",
     ]
 )
 
@@ -86,10 +157,26 @@ def test_table_parser_on_arbitrary_text(text):
 
 # --- URDFs: a small chain with fuzzed attribute values and edits
 NUMBERS = st.sampled_from(
-    ["0 0 1", "0 0 0", "1 0", "nan 0 1", "inf 0 0", "1e308 0 0", "1e-320 0 0", "a b c",
-     "0 0 1 0", "", "-1e4 0 0", "1e5 0 0", "0x10 0 0", "1e308 1e308 1e308"]
+    [
+        "0 0 1",
+        "0 0 0",
+        "1 0",
+        "nan 0 1",
+        "inf 0 0",
+        "1e308 0 0",
+        "1e-320 0 0",
+        "a b c",
+        "0 0 1 0",
+        "",
+        "-1e4 0 0",
+        "1e5 0 0",
+        "0x10 0 0",
+        "1e308 1e308 1e308",
+    ]
 )
-TYPES = st.sampled_from(["revolute", "continuous", "prismatic", "fixed", "floating", "planar", "x", ""])
+TYPES = st.sampled_from(
+    ["revolute", "continuous", "prismatic", "fixed", "floating", "planar", "x", ""]
+)
 
 
 @st.composite
@@ -98,8 +185,16 @@ def urdf_texts(draw):
     parts = ['<robot name="f">', '<link name="l0"/>']
     for i in range(1, n + 1):
         parent = draw(st.sampled_from([f"l{i - 1}", "l0", f"l{i}", "nope"]))
-        limit = draw(st.sampled_from(['<limit lower="-1" upper="1" effort="1" velocity="1"/>', "",
-                                      '<limit lower="1" upper="-1"/>', '<limit lower="x"/>']))
+        limit = draw(
+            st.sampled_from(
+                [
+                    '<limit lower="-1" upper="1" effort="1" velocity="1"/>',
+                    "",
+                    '<limit lower="1" upper="-1"/>',
+                    '<limit lower="x"/>',
+                ]
+            )
+        )
         parts.append(
             f'<link name="l{i}"/><joint name="j{i}" type="{draw(TYPES)}">'
             f'<parent link="{parent}"/><child link="l{i}"/>'
@@ -126,8 +221,31 @@ def test_urdf_readers_raise_only_robokin_errors(text):
 
 # --- measurement CSV
 CELLS = st.sampled_from(
-    ["0", "1.5", "-2", "nan", "inf", "1e300", "1e-300", "x", "", " ", '"1"', '"', "1,2",
-     "q1", "x", "y", "z", "qx", "qw", "9" * 500, "\x00", "1e6", "-1e7"]
+    [
+        "0",
+        "1.5",
+        "-2",
+        "nan",
+        "inf",
+        "1e300",
+        "1e-300",
+        "x",
+        "",
+        " ",
+        '"1"',
+        '"',
+        "1,2",
+        "q1",
+        "x",
+        "y",
+        "z",
+        "qx",
+        "qw",
+        "9" * 500,
+        "\x00",
+        "1e6",
+        "-1e7",
+    ]
 )
 
 
