@@ -123,7 +123,9 @@ def richardson(X: np.ndarray, h: float, radial: bool = False) -> tuple[float, fl
     fine = Occupancy.from_points(X, h, origin, radial)
     coarse = Occupancy.from_points(X, 2.0 * h, origin, radial)
     m1, m2 = fine.measure(), coarse.measure()
-    return 2.0 * m1 - m2, m1, fine
+    # issue 16: a set of measure zero (a 1-DOF arm's arc: m(h) ~ L h) extrapolates to
+    # 0 +- noise; a measure is never negative
+    return max(2.0 * m1 - m2, 0.0), m1, fine
 
 
 __all__ = ["Occupancy", "grid_origin", "resolution_for", "richardson"]

@@ -96,7 +96,9 @@ def main(argv: list[str] | None = None) -> int:
     except RobokinError as err:
         source = err.source or getattr(args, "source", None) or args.command
         parts = [str(source), err.where, err.what] if err.where else [str(source), err.what]
-        print("robokin: error: " + ": ".join(parts), file=sys.stderr)
+        line = ": ".join(str(p) for p in parts)
+        line = " ".join(part.strip() for part in line.splitlines() if part.strip())  # one line
+        print("robokin: error: " + line, file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("robokin: interrupted", file=sys.stderr)

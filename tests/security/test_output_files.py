@@ -1,0 +1,147 @@
+"""Outputs: all or none, never an input, never a FIFO or device, modes kept."""
+
+from __future__ import annotations
+
+import errno
+import os
+import stat
+import tempfile
+
+import pytest
+
+from robokin.cli import common
+from robokin.cli.main import main
+from robokin.errors import OutputError
+
+
+def run(capsys, *argv):
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def one_line_error(code, out, err):
+    assert code == 2, err
+    assert len(err.strip().splitlines()) == 1 and err.startswith("robokin: error: "), err
+
+
+@pytest.fixture()
+def table(tmp_path):
+    f = tmp_path / "arm.yaml"
+    f.write_text(
+        "name: arm\nconvention: dh\nlinks:\n"
+        "  - {alpha: 0, a: 0.4, d: 0, theta: 0}\n  - {alpha: 0, a: 0.3, d: 0, theta: 0}\n"
+    )
+    return f
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["convert", "{t}", "-o", "{d}/a.urdf", "--xacro", "{d}/missing/b.xacro"],
+        ["convert", "{t}", "-o", "{d}/missing/a.urdf", "--xacro", "{d}/b.xacro"],
+        [
+            "simulate",
+            "{t}",
+            "--poses",
+            "10",
+            "--noise",
+            "0",
+            "-o",
+            "{d}/a.csv",
+            "--truth",
+            "{d}/missing/b.yaml",
+        ],
+        ["calibrate", "{t}", "{d}/m.csv", "-o", "{d}/a.yaml", "--report", "{d}/missing/r.json"],
+        ["calibrate", "{t}", "{d}/m.csv", "-o", "{d}/a.yaml", "--urdf", "{d}/missing/u.urdf"],
+    ],
+)
+def test_a_failing_second_output_leaves_nothing(capsys, tmp_path, table, argv):
+    assert (
+        run(capsys, "simulate", table, "--poses", "30", "--noise", "0", "-o", tmp_path / "m.csv")[0]
+        == 0
+    )
+    before = set(os.listdir(tmp_path))
+    one_line_error(*run(capsys, *(a.format(t=table, d=tmp_path) for a in argv)))
+    assert set(os.listdir(tmp_path)) == before  # no output, no temporary file
+
+
+def test_a_write_failure_after_the_checks_leaves_nothing(capsys, tmp_path, table, monkeypatch):
+    real = tempfile.mkstemp
+    calls = []
+
+    def mkstemp(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 2:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(common.tempfile, "mkstemp", mkstemp)
+    before = set(os.listdir(tmp_path))
+    code, _, err = run(
+        capsys, "convert", table, "-o", tmp_path / "a.urdf", "--xacro", tmp_path / "b.xacro"
+    )
+    one_line_error(code, "", err)
+    assert "No space left" in err and set(os.listdir(tmp_path)) == before
+
+
+@pytest.mark.parametrize("how", ["same", "symlink", "hardlink"])
+def test_output_equal_to_the_input_is_refused(capsys, tmp_path, table, how):
+    original = table.read_text()
+    target = table
+    if how == "symlink":
+        target = tmp_path / "link.yaml"
+        target.symlink_to(table)
+    elif how == "hardlink":
+        target = tmp_path / "hard.yaml"
+        os.link(table, target)
+    code, out, err = run(capsys, "convert", table, "-o", target)
+    one_line_error(code, out, err)
+    assert "is an input" in err and table.read_text() == original
+
+
+def test_calibrate_output_equal_to_its_measurements_is_refused(capsys, tmp_path, table):
+    meas = tmp_path / "m.csv"
+    assert run(capsys, "simulate", table, "--poses", "30", "--noise", "0", "-o", meas)[0] == 0
+    original = meas.read_text()
+    one_line_error(*run(capsys, "calibrate", table, meas, "-o", meas))
+    assert meas.read_text() == original
+
+
+def test_dh_from_urdf_output_equal_to_its_input_is_refused(capsys, tmp_path, table):
+    urdf = tmp_path / "arm.urdf"
+    assert run(capsys, "convert", table, "-o", urdf)[0] == 0
+    original = urdf.read_text()
+    one_line_error(*run(capsys, "dh-from-urdf", urdf, "-o", urdf))
+    assert urdf.read_text() == original
+
+
+def test_fifo_and_device_outputs_are_refused(capsys, tmp_path, table):
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    one_line_error(*run(capsys, "convert", table, "-o", fifo))
+    assert stat.S_ISFIFO(os.stat(fifo).st_mode)
+    one_line_error(*run(capsys, "convert", table, "-o", "/dev/null"))
+    assert stat.S_ISCHR(os.stat("/dev/null").st_mode)
+    one_line_error(*run(capsys, "convert", table, "-o", tmp_path))  # a folder
+
+
+def test_modes_are_kept_and_new_files_follow_the_umask(capsys, tmp_path, table):
+    out = tmp_path / "a.urdf"
+    out.write_text("old")
+    out.chmod(0o600)
+    assert run(capsys, "convert", table, "-o", out)[0] == 0
+    assert stat.S_IMODE(os.stat(out).st_mode) == 0o600 and "<robot" in out.read_text()
+    new = tmp_path / "b.urdf"
+    umask = os.umask(0o027)
+    try:
+        assert run(capsys, "convert", table, "-o", new)[0] == 0
+    finally:
+        os.umask(umask)
+    assert stat.S_IMODE(os.stat(new).st_mode) == 0o640
+
+
+def test_the_same_output_twice_is_refused(tmp_path):
+    with pytest.raises(OutputError, match="given twice"):
+        common.write_outputs([(tmp_path / "a", "1"), (tmp_path / "a", "2")])
+    assert not (tmp_path / "a").exists()
