@@ -56,7 +56,8 @@ def collada(images: list[str]) -> str:
 
 def link(k: int, filename: str) -> str:
     return (
-        f'<link name="l{k}"><visual><geometry><mesh filename="{filename}"/></geometry></visual></link>'
+        f'<link name="l{k}"><visual><geometry><mesh filename="{filename}"/></geometry>'
+        "</visual></link>"
         f'<joint name="j{k}" type="fixed"><parent link="l{k - 1}"/><child link="l{k}"/></joint>'
     )
 

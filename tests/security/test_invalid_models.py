@@ -145,7 +145,8 @@ def test_workspace_of_an_arc_is_not_negative(capsys, tmp_path):
     """A 1-DOF arm reaches an arc: its area is exactly 0 (Richardson gave -8.5e-6 m^2)."""
     f = tmp_path / "one.yaml"
     f.write_text(
-        "name: one\nconvention: dh\nlinks:\n  - {alpha: 0, a: 0.5, d: 0, theta: 0, limits: [-1, 1]}\n"
+        "name: one\nconvention: dh\nlinks:\n"
+        "  - {alpha: 0, a: 0.5, d: 0, theta: 0, limits: [-1, 1]}\n"
     )
     code, out, _ = run(capsys, "workspace", f, "--json")
     assert code == 0 and strict_json(out)["measure"] == 0.0
