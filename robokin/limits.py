@@ -16,7 +16,7 @@ MAX_TABLE_BYTES = 1_000_000
 MAX_URDF_BYTES = 10_000_000
 """A URDF file or URDF text handed to Pinocchio [bytes]."""
 
-MAX_CSV_BYTES = 32_000_000
+MAX_CSV_BYTES = 16_000_000
 """A measurement or trajectory CSV file [bytes]."""
 
 MAX_MESH_BYTES = 64_000_000
@@ -38,7 +38,7 @@ MAX_LENGTH = 1e4
 are rejected as absurd (1e308 would overflow to inf/NaN in the products)."""
 
 # ----------------------------------------------------------------- CSV [count, characters]
-MAX_CSV_ROWS = 200_000
+MAX_CSV_ROWS = 20_000
 """Data lines of a measurement or trajectory file [count]."""
 
 MAX_CSV_COLUMNS = MAX_MOVING_JOINTS + 7
@@ -51,10 +51,10 @@ MAX_MEASURED_VALUE = 1e6
 """Largest |value| of a joint value [rad or m] or measured coordinate [m] in a CSV."""
 
 # ----------------------------------------------------------------- command options [count]
-MAX_SAMPLES = 10_000_000
-"""``workspace --samples`` [count of joint-space samples]."""
+MAX_SAMPLES = 2**21
+"""``workspace --samples`` [count of joint-space samples] (8 x the default 2**18)."""
 
-MAX_POSES = 200_000
+MAX_POSES = MAX_CSV_ROWS
 """``simulate --poses`` [count of measured configurations]."""
 
 MAX_SEED = 2**63 - 1

@@ -145,7 +145,7 @@ def test_csv_row_limit():
     row = "0,0,0,0,0\n"
     text = "q1,q2,x,y,z\n" + row * limits.MAX_CSV_ROWS
     assert measurements_from_text(text).n == limits.MAX_CSV_ROWS
-    with pytest.raises(MeasurementError, match="more than 200000 data lines"):
+    with pytest.raises(MeasurementError, match=f"more than {limits.MAX_CSV_ROWS} data lines"):
         measurements_from_text(text + row)
 
 
