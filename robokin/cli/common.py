@@ -177,7 +177,9 @@ def write_outputs(
 
     All are checked (:func:`check_outputs`), then each is written to a
     temporary file next to it, and only when every temporary file is complete
-    are they renamed into place. An overwritten file keeps its mode.
+    are they renamed into place; if a rename fails, the outputs already
+    renamed are put back as they were (through hard-link backups). An
+    overwritten file keeps its mode.
 
     Args:
         outputs: (path, text or bytes) pairs.
@@ -190,6 +192,7 @@ def write_outputs(
     outputs = list(outputs)
     check_outputs([path for path, _ in outputs], inputs)
     staged: list[tuple[str, Path]] = []
+    placed: list[tuple[Path, str | None]] = []  # (output, backup of what it replaced)
     current = "output"
     try:
         for item, data in outputs:
@@ -203,17 +206,43 @@ def write_outputs(
             os.chmod(tmp, _new_mode(path))
         for tmp, path in staged:
             current = str(path)
+            backup = _backup(path)
             os.replace(tmp, path)
-    except OSError as err:
-        for tmp, _ in staged:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-        raise OutputError(f"cannot write the file ({err.strerror or err})", source=current) from err
-    except BaseException:
-        for tmp, _ in staged:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
+            placed.append((path, backup))
+    except BaseException as err:
+        _roll_back(staged, placed)
+        if isinstance(err, OSError):
+            raise OutputError(
+                f"cannot write the file ({err.strerror or err})", source=current
+            ) from err
         raise
+    for _, backup in placed:
+        if backup is not None:
+            os.unlink(backup)
+
+
+def _backup(path: Path) -> str | None:
+    """A hard link to the file an output replaces (to restore it), or None."""
+    if not os.path.lexists(path):
+        return None
+    backup = f"{path.parent / ('.' + path.name)}.{os.getpid()}.{id(path)}.bak"
+    try:
+        os.link(path, backup, follow_symlinks=False)
+    except OSError:  # no hard links here: the earlier outputs cannot be restored
+        return None
+    return backup
+
+
+def _roll_back(staged: list[tuple[str, Path]], placed: list[tuple[Path, str | None]]) -> None:
+    """Undo a failed write_outputs: temporary files removed, placed outputs restored."""
+    for tmp, _ in staged:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    for path, backup in reversed(placed):
+        if backup is not None:
+            os.replace(backup, path)
+        elif os.path.lexists(path):
+            os.unlink(path)
 
 
 def write_output(path: str | Path, data: str | bytes, inputs: Iterable[Any] = ()) -> None:

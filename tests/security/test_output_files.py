@@ -145,3 +145,23 @@ def test_the_same_output_twice_is_refused(tmp_path):
     with pytest.raises(OutputError, match="given twice"):
         common.write_outputs([(tmp_path / "a", "1"), (tmp_path / "a", "2")])
     assert not (tmp_path / "a").exists()
+
+
+def test_a_failing_rename_restores_the_outputs_already_placed(tmp_path, monkeypatch):
+    first, second = tmp_path / "a.urdf", tmp_path / "b.urdf"
+    first.write_text("old a")
+    real = os.replace
+    calls = []
+
+    def replace(src, dst):
+        calls.append(dst)
+        if str(dst) == str(second):
+            raise OSError(errno.EIO, "Input/output error")
+        return real(src, dst)
+
+    monkeypatch.setattr(common.os, "replace", replace)
+    with pytest.raises(OutputError, match="Input/output error"):
+        common.write_outputs([(first, "new a"), (second, "new b")])
+    assert first.read_text() == "old a" and not second.exists()
+    assert sorted(os.listdir(tmp_path)) == ["a.urdf"]  # no temporary file or backup left
+    assert len(calls) >= 2
