@@ -19,8 +19,12 @@ MAX_URDF_BYTES = 10_000_000
 MAX_CSV_BYTES = 16_000_000
 """A measurement or trajectory CSV file [bytes]."""
 
-MAX_MESH_BYTES = 64_000_000
+MAX_MESH_BYTES = 16_000_000
 """One mesh (STL, OBJ, COLLADA) or texture file the viewer loads [bytes]."""
+
+MAX_MESH_TOTAL_BYTES = 32_000_000
+"""All mesh and texture files one arm's visuals load, each reference counted [bytes]
+(a 64 MB STL took 66 s and 1.5 GB to embed in a page)."""
 
 # ----------------------------------------------------------------- model sizes [count]
 MAX_MOVING_JOINTS = 128

@@ -11,6 +11,7 @@ assimp or meshcat see it, with one warning line. A COLLADA file's texture
 images (``<image><init_from>``) get the same treatment: one outside the
 folders, or one that is not an image (PNG, JPEG, GIF, BMP, WebP), is dropped
 from a sanitised copy of the file, which is what the viewer then loads.
+Files past MAX_MESH_TOTAL_BYTES in all (each reference counted) are skipped too.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from robokin.errors import RobokinError
-from robokin.limits import MAX_MESH_BYTES
+from robokin.limits import MAX_MESH_BYTES, MAX_MESH_TOTAL_BYTES
 from robokin.textfile import read_bytes
 
 IMAGE_MAGIC = (b"\x89PNG\r\n\x1a\n", b"\xff\xd8\xff", b"GIF87a", b"GIF89a", b"BM")
@@ -66,6 +67,21 @@ class AllowedFolders:
     def contains(self, path: Path) -> bool:
         """Whether a real path lies inside an allowed folder."""
         return any(path == f or f in path.parents for f in self.folders)
+
+
+class Budget:
+    """Bytes of mesh and texture files still allowed for one URDF (MAX_MESH_TOTAL_BYTES)."""
+
+    def __init__(self, total: int = MAX_MESH_TOTAL_BYTES):
+        self.left = total
+
+    def take(self, path: Path) -> bool:
+        """Charge a file's size; False (nothing charged) if it does not fit."""
+        size = os.stat(path).st_size
+        if size > self.left:
+            return False
+        self.left -= size
+        return True
 
 
 def _package_name(folder: Path) -> str:
@@ -172,7 +188,9 @@ def _temp_folder() -> Path:
     return Path(_TEMP[0])
 
 
-def sanitised_collada(path: Path, allowed: AllowedFolders, skipped: list[str]) -> Path | None:
+def sanitised_collada(
+    path: Path, allowed: AllowedFolders, skipped: list[str], budget: Budget | None = None
+) -> Path | None:
     """A COLLADA file whose texture images are all allowed images.
 
     Returns ``path`` itself when every ``<image>`` is fine, a sanitised copy
@@ -200,6 +218,8 @@ def sanitised_collada(path: Path, allowed: AllowedFolders, skipped: list[str]) -
             if not text:
                 continue
             real = resolve(text, allowed, path.parent, image=True)
+            if real is not None and budget is not None and not budget.take(real):
+                real = None
             if real is None:
                 skipped.append(text)
                 parents[image].remove(image)
@@ -242,14 +262,17 @@ def confine_urdf(
     allowed = allowed_folders(urdf_path, package_dirs)
     base = Path(os.path.realpath(urdf_path)).parent if urdf_path is not None else None
     skipped: list[str] = []
+    budget = Budget()
     for link in root.iter("link"):
         for visual in list(link.findall("visual")):
             mesh = visual.find("geometry/mesh")
             if mesh is not None:
                 uri = mesh.get("filename", "")
                 real = resolve(uri, allowed, base)
+                if real is not None and not budget.take(real):
+                    real = None
                 if real is not None and real.suffix.lower() == ".dae":
-                    real = sanitised_collada(real, allowed, skipped)
+                    real = sanitised_collada(real, allowed, skipped, budget)
                 elif real is None:
                     skipped.append(uri)
                 if real is None:
