@@ -22,9 +22,9 @@ MAX_CSV_BYTES = 16_000_000
 MAX_MESH_BYTES = 16_000_000
 """One mesh (STL, OBJ, COLLADA) or texture file the viewer loads [bytes]."""
 
-MAX_MESH_TOTAL_BYTES = 32_000_000
+MAX_MESH_TOTAL_BYTES = 80_000_000
 """All mesh and texture files one arm's visuals load, each reference counted [bytes]
-(a 64 MB STL took 66 s and 1.5 GB to embed in a page)."""
+(example-robot-data's largest, b1-z1, needs 65.5 MB)."""
 
 # ----------------------------------------------------------------- model sizes [count]
 MAX_MOVING_JOINTS = 128

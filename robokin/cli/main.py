@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import pkgutil
 import sys
 
@@ -105,6 +106,17 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     except BrokenPipeError:
         return 0
+    except Exception as err:  # issue 16: a bug on some input is still one line, exit 2
+        if os.environ.get("ROBOKIN_TRACEBACK"):
+            raise
+        source = getattr(args, "source", None) or args.command
+        what = " ".join(str(err).split())[:200]
+        print(
+            f"robokin: error: {source}: internal error ({type(err).__name__}: {what}); "
+            "set ROBOKIN_TRACEBACK=1 for the traceback and please report it",
+            file=sys.stderr,
+        )
+        return 2
 
 
 if __name__ == "__main__":

@@ -72,8 +72,8 @@ class AllowedFolders:
 class Budget:
     """Bytes of mesh and texture files still allowed for one URDF (MAX_MESH_TOTAL_BYTES)."""
 
-    def __init__(self, total: int = MAX_MESH_TOTAL_BYTES):
-        self.left = total
+    def __init__(self, total: int | None = None):
+        self.left = MAX_MESH_TOTAL_BYTES if total is None else total
 
     def take(self, path: Path) -> bool:
         """Charge a file's size; False (nothing charged) if it does not fit."""

@@ -190,21 +190,22 @@ def test_the_check_sees_a_leak_when_confinement_is_off(hostile, tmp_path, capsys
     assert MARKER + b"-stl" in blob and MARKER + b"-png" in blob
 
 
-def test_mesh_size_limits(tmp_path, capsys):
+def test_mesh_size_limits(tmp_path, capsys, monkeypatch):
     """One file over MAX_MESH_BYTES, and references past MAX_MESH_TOTAL_BYTES, are skipped."""
-    from robokin import limits
-    from robokin.viewer.assets import confine_urdf
+    import robokin.viewer.assets as assets
 
+    monkeypatch.setattr(assets, "MAX_MESH_BYTES", 400_000)  # small stand-ins for the limits
+    monkeypatch.setattr(assets, "MAX_MESH_TOTAL_BYTES", 1_000_000)
     part = tmp_path / "part.stl"
     with open(part, "wb") as handle:
-        handle.truncate(limits.MAX_MESH_TOTAL_BYTES // 3 + 1)  # 3 references do not fit
+        handle.truncate(340_000)  # 2 fit in the total, 3 do not
     huge = tmp_path / "huge.stl"
     with open(huge, "wb") as handle:
-        handle.truncate(limits.MAX_MESH_BYTES + 1)
+        handle.truncate(400_001)
     body = "".join(link(k, m) for k, m in enumerate(["part.stl"] * 3 + ["huge.stl"], 1))
     urdf = tmp_path / "r.urdf"
     urdf.write_text(f'<robot name="r"><link name="l0"/>{body}</robot>')
-    text = confine_urdf(urdf.read_text(), urdf)
+    text = assets.confine_urdf(urdf.read_text(), urdf)
     assert text.count(str(part.resolve())) == 2 and "huge" not in text
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "skipped 2 " in err

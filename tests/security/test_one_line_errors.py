@@ -120,3 +120,18 @@ def test_workspace_plot_is_written_through_the_output_helper(capsys, tmp_path):
     code, _, err = run(capsys, "workspace", "planar_2r", "--samples", "1000", "--plot", png)
     assert code == 0, err
     assert png.read_bytes().startswith(b"\x89PNG") and png.stat().st_mode & 0o777 == 0o600
+
+
+def test_an_unexpected_exception_is_still_one_line(capsys, monkeypatch):
+    import robokin.cli.commands.show as show
+
+    def broken(args):
+        raise ValueError("a bug\nover two lines")
+
+    monkeypatch.setattr(show, "run", broken)
+    code, out, err = run(capsys, "show", "planar_2r")
+    one_line_error(code, out, err)
+    assert "internal error (ValueError: a bug over two lines)" in err
+    monkeypatch.setenv("ROBOKIN_TRACEBACK", "1")
+    with pytest.raises(ValueError, match="a bug"):
+        main(["show", "planar_2r"])
