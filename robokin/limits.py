@@ -19,12 +19,13 @@ MAX_URDF_BYTES = 10_000_000
 MAX_CSV_BYTES = 16_000_000
 """A measurement or trajectory CSV file [bytes]."""
 
-MAX_MESH_BYTES = 16_000_000
-"""One mesh (STL, OBJ, COLLADA) or texture file the viewer loads [bytes]."""
+MAX_MESH_BYTES = 32_000_000
+"""One mesh (STL, OBJ, COLLADA) or texture file the viewer loads [bytes]
+(example-robot-data's largest, go1's, is 28.8 MB)."""
 
-MAX_MESH_TOTAL_BYTES = 80_000_000
+MAX_MESH_TOTAL_BYTES = 96_000_000
 """All mesh and texture files one arm's visuals load, each reference counted [bytes]
-(example-robot-data's largest, b1-z1, needs 65.5 MB)."""
+(example-robot-data's largest, b1-z1, needs 89.8 MB)."""
 
 # ----------------------------------------------------------------- model sizes [count]
 MAX_MOVING_JOINTS = 128
