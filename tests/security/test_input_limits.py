@@ -196,3 +196,38 @@ def test_option_limits(capsys, tmp_path, monkeypatch, argv):
     monkeypatch.chdir(tmp_path)
     one_line_error(*run(capsys, *argv))
     assert not (tmp_path / "x.csv").exists()
+
+
+def comb_urdf(n: int) -> str:
+    """A spine of n revolute joints, each spine link also carrying a fixed leaf."""
+    parts = ['<robot name="comb"><link name="s0"/>']
+    for i in range(1, n + 1):
+        parts.append(
+            f'<link name="s{i}"/><link name="leaf{i}"/>'
+            f'<joint name="j{i}" type="revolute"><parent link="s{i - 1}"/><child link="s{i}"/>'
+            '<origin xyz="0 0 0.1"/><axis xyz="0 0 1"/>'
+            '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+            f'<joint name="f{i}" type="fixed"><parent link="s{i - 1}"/><child link="leaf{i}"/>'
+            "</joint>"
+        )
+    return "".join(parts) + "</robot>"
+
+
+def test_chain_extraction_is_linear_and_not_recursive():
+    """A comb of 128 spine joints and 128 leaves: 256 leaves-to-root walks were quadratic;
+    a chain of 1000 links recursed in descendants(). Both now take one pass."""
+    import sys
+
+    from robokin.extract.urdf_chain import tree_from_urdf_text
+
+    tree = tree_from_urdf_text(comb_urdf(limits.MAX_MOVING_JOINTS))
+    assert tree.default_tip(tree.root) == f"s{limits.MAX_MOVING_JOINTS}"
+    assert len(tree.path("s0", f"s{limits.MAX_MOVING_JOINTS}")) == limits.MAX_MOVING_JOINTS
+    limit = sys.getrecursionlimit()
+    sys.setrecursionlimit(200)  # far below the tree depth: recursion would fail
+    try:
+        chain = tree_from_urdf_text(chain_urdf(100, limits.MAX_JOINTS - 100))
+        assert len(chain.descendants(chain.root)) == limits.MAX_JOINTS
+        assert chain.default_tip(chain.root) == f"l{limits.MAX_JOINTS}"
+    finally:
+        sys.setrecursionlimit(limit)
