@@ -7,6 +7,8 @@
 from __future__ import annotations
 
 import csv
+import os
+import stat
 from pathlib import Path
 
 from robokin.errors import RobokinError
@@ -24,9 +26,16 @@ def read_bytes(path: str | Path, error: type[RobokinError], max_bytes: int) -> b
         max_bytes: Largest accepted size [bytes].
 
     Raises:
-        error: Missing, a folder, unreadable, or larger than ``max_bytes``.
+        error: Missing, a folder, a FIFO or socket, unreadable, or larger
+            than ``max_bytes``.
     """
     source = str(path)
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        mode = 0  # open() below reports it
+    if stat.S_ISFIFO(mode) or stat.S_ISSOCK(mode):
+        raise error("is a FIFO or socket, not a file (opening it could block)", source=source)
     try:
         with open(path, "rb") as handle:
             chunks, total = [], 0

@@ -231,3 +231,13 @@ def test_chain_extraction_is_linear_and_not_recursive():
         assert chain.default_tip(chain.root) == f"l{limits.MAX_JOINTS}"
     finally:
         sys.setrecursionlimit(limit)
+
+
+def test_a_fifo_as_input_is_refused_without_blocking(capsys, tmp_path):
+    import os
+
+    fifo = tmp_path / "t.yaml"
+    os.mkfifo(fifo)  # no writer: opening it would block forever
+    code, out, err = run(capsys, "show", fifo)
+    one_line_error(code, out, err)
+    assert "FIFO" in err
