@@ -50,16 +50,29 @@ def captured_stderr():
             out.append(tmp.read(STDERR_KEEP).decode("utf-8", "replace"))
 
 
+NOISE_PREFIXES = ("at line", "from file:", "in function:", "hint:")
+
+
 def summary_from_stderr(text: str, fallback: str) -> str:
-    """One line from a parser's multi-line stderr: its first error message."""
-    for line in text.splitlines():
-        line = line.strip()
-        if not line or line.startswith("at line"):
-            continue
-        if line.lower().startswith("error:"):
-            line = line[6:].strip()
-        return line[:200]
-    return fallback[:200]
+    """One line from a C++ library's multi-line report (stderr or exception text).
+
+    Prefers a ``message:`` line (coal/assimp), else the first line that is not
+    a source location (``at line``, ``From file:``, ``in function:``), with an
+    ``Error:`` prefix dropped; ``fallback`` is summarised the same way when
+    ``text`` has nothing.
+    """
+    for source in (text, fallback):
+        lines = [ln.strip() for ln in source.splitlines() if ln.strip()]
+        for line in lines:
+            if line.lower().startswith("message:"):
+                return line[8:].strip()[:200]
+        for line in lines:
+            if line.lower().startswith(NOISE_PREFIXES):
+                continue
+            if line.lower().startswith("error:"):
+                line = line[6:].strip()
+            return line[:200]
+    return "unknown error"
 
 
 def _vector(text: str | None, default: tuple, where: str, source: str | None) -> np.ndarray:

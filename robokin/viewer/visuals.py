@@ -61,9 +61,7 @@ def visual_model_from_urdf(model, urdf: str, package_dirs=None, source=None):
         else:
             failure = None
     if failure is not None:
-        what = summary_from_stderr(
-            captured[0], str(failure).splitlines()[0] if str(failure) else ""
-        )
+        what = summary_from_stderr(str(failure), captured[0])
         raise DescriptionError(
             f"cannot load the visual geometry: {what}", source=source
         ) from failure

@@ -135,3 +135,17 @@ def test_an_unexpected_exception_is_still_one_line(capsys, monkeypatch):
     monkeypatch.setenv("ROBOKIN_TRACEBACK", "1")
     with pytest.raises(ValueError, match="a bug"):
         main(["show", "planar_2r"])
+
+
+def test_a_corrupt_mesh_is_one_line(capsys, tmp_path):
+    """coal/assimp report over several lines; the error is one, without source locations."""
+    pytest.importorskip("meshcat")
+    (tmp_path / "bad.stl").write_text("solid x\nthis is not an stl\n")
+    f = tmp_path / "m.urdf"
+    f.write_text(
+        '<robot name="m"><link name="a"><visual><geometry><mesh filename="bad.stl"/>'
+        "</geometry></visual></link></robot>"
+    )
+    code, out, err = run(capsys, "view", f, "--html", tmp_path / "o.html")
+    one_line_error(code, out, err)
+    assert "Could not load resource" in err and "assimp.cpp" not in err
