@@ -139,8 +139,13 @@ def check_urdf_text(text: str, source: str | None = None) -> None:
             axis = _vector(
                 None if axis_el is None else axis_el.get("xyz"), (1, 0, 0), f"{where} axis", source
             )
-            if float(np.linalg.norm(axis)) < AXIS_EPS:
+            norm = math.sqrt(math.fsum(float(a) * float(a) for a in axis))  # inf, no warning
+            if norm < AXIS_EPS:
                 raise DescriptionError("zero joint axis", source=source, where=where)
+            if not math.isfinite(norm):
+                raise DescriptionError(
+                    "joint axis too large (its norm overflows)", source=source, where=where
+                )
     if moving > MAX_MOVING_JOINTS:
         raise DescriptionError(
             f"{moving} moving joints, more than the limit of {MAX_MOVING_JOINTS} "

@@ -63,6 +63,7 @@ def strict_json(text: str):
         ({"axis": "0 0 0", "kind": "continuous"}, "joint 'j1': zero joint axis"),
         ({"axis": "1e-300 0 0"}, "joint 'j1': zero joint axis"),
         ({"axis": "nan 0 1"}, "joint 'j1' axis: expected 3 finite numbers"),
+        ({"axis": "1e308 1e308 0"}, "joint 'j1': joint axis too large"),
         ({"xyz": "1e308 0 0"}, "joint 'j1': origin xyz '1e308 0 0' is absurd"),
         ({"xyz": "0 -2e4 0"}, "is absurd"),
         ({"xyz": "inf 0 0"}, "expected 3 finite numbers"),
