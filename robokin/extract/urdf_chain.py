@@ -239,7 +239,7 @@ def tree_from_urdf_text(text: str, source: str = "<urdf>") -> UrdfTree:
         axis = _floats(
             None if axis_el is None else axis_el.get("xyz"), 3, (1, 0, 0), f"{where} axis", source
         )
-        norm = float(np.linalg.norm(axis))
+        norm = math.sqrt(math.fsum(float(a) * float(a) for a in axis))  # no overflow warning
         if kind in ("revolute", "continuous", "prismatic") and norm < 1e-12:
             raise DescriptionError("zero joint axis", source=source, where=where)
         limit_el = el.find("limit")
@@ -250,7 +250,7 @@ def tree_from_urdf_text(text: str, source: str = "<urdf>") -> UrdfTree:
             parent=parent,
             child=child,
             origin=T_from_xyz_rpy(xyz, rpy),
-            axis=axis / norm if norm else axis,
+            axis=axis / norm if 0 < norm < math.inf else axis,
             lower=_limit(limit_el, "lower", where, source),
             upper=_limit(limit_el, "upper", where, source),
             mimic=None if mimic_el is None else (mimic_el.get("joint") or "?"),
