@@ -135,3 +135,10 @@ class EngineNotFound(ChoiceError):
 
 class NotSupported(RobokinError):
     """The request has no answer of the asked kind (e.g. ``ik_all`` without a closed form)."""
+
+
+# issue 16: hostile input
+
+
+class OutputError(RobokinError):
+    """An output file cannot be written (it is an input, not a regular file, no folder)."""

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import pkgutil
 import sys
 
@@ -96,13 +97,26 @@ def main(argv: list[str] | None = None) -> int:
     except RobokinError as err:
         source = err.source or getattr(args, "source", None) or args.command
         parts = [str(source), err.where, err.what] if err.where else [str(source), err.what]
-        print("robokin: error: " + ": ".join(parts), file=sys.stderr)
+        line = ": ".join(str(p) for p in parts)
+        line = " ".join(part.strip() for part in line.splitlines() if part.strip())  # one line
+        print("robokin: error: " + line, file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("robokin: interrupted", file=sys.stderr)
         return 130
     except BrokenPipeError:
         return 0
+    except Exception as err:  # issue 16: a bug on some input is still one line, exit 2
+        if os.environ.get("ROBOKIN_TRACEBACK"):
+            raise
+        source = getattr(args, "source", None) or args.command
+        what = " ".join(str(err).split())[:200]
+        print(
+            f"robokin: error: {source}: internal error ({type(err).__name__}: {what}); "
+            "set ROBOKIN_TRACEBACK=1 for the traceback and please report it",
+            file=sys.stderr,
+        )
+        return 2
 
 
 if __name__ == "__main__":

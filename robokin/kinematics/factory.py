@@ -15,13 +15,15 @@ from __future__ import annotations
 from pathlib import Path
 
 from robokin import names
+from robokin.description.model_io import model_from_urdf
 from robokin.description.urdf import urdf_from_table
 from robokin.dh.table import DHTable
 from robokin.errors import DescriptionError
-from robokin.kinematics.build import model_from_urdf
 from robokin.kinematics.joints import JointMap
 from robokin.kinematics.qmap import OpenChain
+from robokin.limits import MAX_URDF_BYTES
 from robokin.sources import is_urdf, table_from_source
+from robokin.textfile import read_text
 
 
 def assemble(urdf: str, table: DHTable | None = None, source: str | None = None):
@@ -84,12 +86,7 @@ def from_urdf(path: str | Path, strict: bool = False):
     from robokin.kinematics.robot import Robot
 
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError as err:
-        raise DescriptionError("no such file", source=str(path)) from err
-    except (OSError, UnicodeDecodeError) as err:
-        raise DescriptionError(f"cannot read the file: {err}", source=str(path)) from err
+    text = read_text(path, DescriptionError, MAX_URDF_BYTES)  # bounded while reading
     return Robot(text, source=str(path), strict=strict)
 
 
