@@ -1,7 +1,7 @@
 """Kinematics through Pinocchio: the Robot, FK, Jacobians, operational space, batch FK.
 
 Layout: ``robot.py`` (:class:`Robot`), ``factory.py`` (loading: picks the joint
-map and q-map), ``build.py`` (URDF -> Pinocchio model), ``joints.py``
+map and q-map; models come from :mod:`robokin.description.model_io`), ``joints.py``
 (:class:`JointMap`, the q checks), ``qmap.py`` (:class:`QMap`,
 :class:`OpenChain`), ``loops.py`` (:class:`LoopClosure`, :class:`LoopSettings`),
 ``tree.py`` (:class:`Tree`, :class:`Chain`, the kind codes), ``engines.py``
