@@ -15,6 +15,7 @@ from robokin.errors import (
     RobokinError,
     SingularityError,
     TableError,
+    TargetError,
 )
 
 __version__ = "0.1.0"
@@ -40,6 +41,7 @@ __all__ = [
     "JointError",
     "MeasurementError",
     "NotSupported",
+    "TargetError",
     "RobokinError",
     "SingularityError",
     "TableError",

@@ -133,6 +133,10 @@ class EngineNotFound(ChoiceError):
 # issue 12: inverse kinematics
 
 
+class TargetError(RobokinError):
+    """An IK target pose or seed is malformed (shape, NaN/inf, not a rotation)."""
+
+
 class NotSupported(RobokinError):
     """The request has no answer of the asked kind (e.g. ``ik_all`` without a closed form)."""
 

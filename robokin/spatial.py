@@ -154,29 +154,32 @@ def exp3(w: np.ndarray) -> np.ndarray:
 def log3(R: np.ndarray) -> np.ndarray:
     """Rotation vectors (..., 3) [rad], angle in [0, pi], of rotations R (..., 3, 3).
 
-    Near an angle of pi, where the antisymmetric part vanishes, the axis is
-    taken from the symmetric part (the largest diagonal entry of R + I).
+    The angle is atan2(sin, cos) of the antisymmetric part and the trace, so it
+    keeps full precision near 0; near pi, where the antisymmetric part
+    vanishes, the axis comes from the symmetric part, (R + R^T)/2 - cos I =
+    (1 - cos) u u^T.
     """
     R = np.asarray(R, dtype=float)
-    cos = np.clip((np.trace(R, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0)
-    angle = np.arccos(cos)
     v = np.stack(
         [R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]], -1
     )
-    sin = np.sin(angle)
-    small = sin < 1e-6
-    scale = np.where(small, 0.5 + angle**2 / 12.0, angle / (2.0 * np.where(small, 1.0, sin)))
-    w = v * scale[..., None]
-    near_pi = small & (cos < 0.0)
+    sin = 0.5 * np.linalg.norm(v, axis=-1)
+    cos = 0.5 * (np.trace(R, axis1=-2, axis2=-1) - 1.0)
+    angle = np.arctan2(sin, cos)
+    small = angle < 1e-4
+    safe = np.where(small | (sin <= 0.0), 1.0, sin)
+    factor = np.where(small, 0.5 * (1.0 + angle**2 / 6.0), 0.5 * angle / safe)
+    w = v * factor[..., None]
+    near_pi = cos < -0.99
     if np.any(near_pi):
-        B = (R[near_pi] + np.eye(3)) / 2.0  # = u u^T at angle pi
+        Rn, c, vn, an = R[near_pi], cos[near_pi], v[near_pi], angle[near_pi]
+        B = 0.5 * (Rn + np.swapaxes(Rn, -1, -2)) - c[:, None, None] * np.eye(3)
         k = np.argmax(np.diagonal(B, axis1=-2, axis2=-1), axis=-1)
-        u = (
-            B[np.arange(len(B)), k]
-            / np.sqrt(np.maximum(B[np.arange(len(B)), k, k], 1e-300))[:, None]
-        )
-        sign = np.where(np.sum(u * v[near_pi], axis=-1) < 0.0, -1.0, 1.0)
-        w[near_pi] = u * (sign * angle[near_pi])[:, None]
+        rows = np.arange(len(B))
+        u = B[rows, :, k]
+        u = u / np.linalg.norm(u, axis=-1, keepdims=True)
+        sign = np.where(np.sum(u * vn, axis=-1) < 0.0, -1.0, 1.0)
+        w[near_pi] = u * (sign * an)[:, None]
     return w
 
 

@@ -35,7 +35,7 @@ from robokin.calibration.identifiability import (  # noqa: F401 - re-exported
     structural_count,
     structural_set,
 )
-from robokin.calibration.jacobian import log3_batch, phi_analytic, phi_rebuild
+from robokin.calibration.jacobian import phi_analytic, phi_rebuild
 from robokin.calibration.measurements import Measurements
 from robokin.calibration.model import ParamModel
 from robokin.calibration.robust import (
@@ -46,6 +46,8 @@ from robokin.calibration.robust import (
     pose_weights,
     robust_scale,
 )
+from robokin.errors import ChoiceError
+from robokin.spatial import log3
 
 STAT_TOL = 1e-2  # converged: a step below this fraction of one standard deviation
 MAX_ROUNDS = 4  # solves with re-selection of the identifiable set
@@ -73,7 +75,7 @@ def residuals(
     r_p = meas.p - T_tool[:, :3, 3]
     if not meas.has_orientation:
         return r_p
-    r_R = log3_batch(meas.R @ np.transpose(T_tool[:, :3, :3], (0, 2, 1)))
+    r_R = log3(meas.R @ np.transpose(T_tool[:, :3, :3], (0, 2, 1)))
     return np.hstack([r_p, r_R])
 
 
@@ -99,7 +101,7 @@ def jacobian(
             phi_rebuild(model, gamma, meas.Q, meas.has_orientation, columns),
             model.tool_poses(gamma, meas.Q),
         )
-    raise ValueError(f"unknown jacobian method {method!r}; valid: analytic, fd")
+    raise ChoiceError(f"unknown jacobian method {method!r}; valid: analytic, fd")
 
 
 @dataclass

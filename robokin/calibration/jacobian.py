@@ -25,39 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 from robokin.calibration.model import ParamModel, rpy_axes
-
-
-def log3_batch(R: np.ndarray) -> np.ndarray:
-    """Rotation vectors (l, 3) of rotation matrices (l, 3, 3) (the SO(3) log map)."""
-    R = np.asarray(R, dtype=float)
-    cos = np.clip((np.einsum("...ii", R) - 1.0) / 2.0, -1.0, 1.0)
-    angle = np.arccos(cos)
-    w = np.stack([R[:, 2, 1] - R[:, 1, 2], R[:, 0, 2] - R[:, 2, 0], R[:, 1, 0] - R[:, 0, 1]], 1)
-    sin = np.sin(angle)
-    small = angle < 1e-6
-    factor = np.where(small, 0.5 + angle**2 / 12.0, angle / (2.0 * np.where(small, 1.0, sin)))
-    out = w * factor[:, None]
-    near_pi = angle > np.pi - 1e-4
-    if np.any(near_pi):  # the formula above loses accuracy there: use Pinocchio's log3
-        import pinocchio as pin
-
-        for k in np.flatnonzero(near_pi):
-            out[k] = pin.log3(R[k])
-    return out
-
-
-def exp3_batch(w: np.ndarray) -> np.ndarray:
-    """Rotation matrices (l, 3, 3) of rotation vectors (l, 3) (Rodrigues)."""
-    w = np.atleast_2d(np.asarray(w, dtype=float))
-    angle = np.linalg.norm(w, axis=1)
-    K = np.zeros((len(w), 3, 3))
-    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -w[:, 2], w[:, 1], -w[:, 0]
-    K[:, 1, 0], K[:, 2, 0], K[:, 2, 1] = w[:, 2], -w[:, 1], w[:, 0]
-    small = angle < 1e-8
-    safe = np.where(small, 1.0, angle)
-    a = np.where(small, 1.0 - angle**2 / 6.0, np.sin(safe) / safe)
-    b = np.where(small, 0.5 - angle**2 / 24.0, (1.0 - np.cos(safe)) / safe**2)
-    return np.eye(3) + a[:, None, None] * K + b[:, None, None] * (K @ K)
+from robokin.spatial import log3
 
 
 def phi_analytic(
@@ -176,5 +144,5 @@ def phi_rebuild(
         J[:, :3, col] = (Tp[:, :3, 3] - Tm[:, :3, 3]) / (2 * step)
         if orientation:
             dR = Tp[:, :3, :3] @ np.transpose(Tm[:, :3, :3], (0, 2, 1))
-            J[:, 3:, col] = log3_batch(dR) / (2 * step)
+            J[:, 3:, col] = log3(dR) / (2 * step)
     return J

@@ -17,10 +17,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from robokin.calibration.jacobian import exp3_batch
 from robokin.calibration.measurements import Measurements
 from robokin.calibration.model import ParamModel
 from robokin.dh.table import DHTable
+from robokin.spatial import exp3
 
 
 def perturb_table(
@@ -70,7 +70,7 @@ def measure(
     R = None
     if orientation:
         sigma = noise if noise_angle is None else noise_angle
-        R = exp3_batch(rng.normal(0.0, sigma, (len(Q), 3))) @ T[:, :3, :3]
+        R = exp3(rng.normal(0.0, sigma, (len(Q), 3))) @ T[:, :3, :3]
     return Measurements(Q=np.array(Q, dtype=float), p=p, R=R, source=source)
 
 

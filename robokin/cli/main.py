@@ -16,7 +16,7 @@ import sys
 import robokin.cli.commands as commands_package
 from robokin.errors import RobokinError
 
-VALUE_OPTIONS = ("--q",)  # options whose value may start with '-'
+VALUE_OPTIONS = ("--q", "--q0", "--T", "--xyz", "--rpy")  # options whose value may start with "-"
 
 
 class _Parser(argparse.ArgumentParser):

@@ -21,6 +21,7 @@ from robokin.description.geometry import (
 )
 from robokin.dh.table import DHTable
 from robokin.dh.transforms import rpy_from_R, split_row
+from robokin.errors import DescriptionError, TableError
 
 MACROS_FILE = Path(__file__).parent / "robokin_macros.xacro"
 MACROS_NAME = MACROS_FILE.name
@@ -33,7 +34,7 @@ def fmt(value: float) -> str:
     """A float as the shortest text that reads back to the same float."""
     value = float(value)
     if not np.isfinite(value):
-        raise ValueError(f"non-finite value {value!r} cannot be written")
+        raise DescriptionError(f"non-finite value {value!r} cannot be written")
     if value == 0.0:
         return "0"
     return repr(value)
@@ -116,7 +117,7 @@ def xacro_from_table(table: DHTable, include: str | None = None) -> str:
 
     """
     if not re.fullmatch(r"[A-Za-z][A-Za-z0-9_]*", table.name):
-        raise ValueError(f"invalid robot name {table.name!r}")
+        raise TableError(f"invalid robot name {table.name!r}", source=table.source, where="name")
     shapes = shapes_from_table(table)
     lines = [
         '<?xml version="1.0"?>',

@@ -19,7 +19,7 @@ import warnings
 import numpy as np
 
 from robokin.errors import RobokinError
-from robokin.kinematics.batch import PRISMATIC
+from robokin.kinematics import PRISMATIC
 
 
 def chain_evaluator(chain, n: int):

@@ -16,14 +16,11 @@ from __future__ import annotations
 import numpy as np
 
 from robokin.analysis.redundancy import task_rows
-from robokin.errors import RobokinError
+from robokin.errors import RobokinError, TargetError  # noqa: F401 (re-exported)
+from robokin.spatial import log3
 
 #: Largest deviation of R^T R from I [-] accepted in a target.
 ORTHONORMAL_TOL = 1e-6
-
-
-class TargetError(RobokinError):
-    """A target pose or a seed is malformed (shape, NaN/inf, not a rotation)."""
 
 
 def task_mask(task: str) -> np.ndarray:
@@ -98,32 +95,11 @@ def check_seeds(q0, N: int, lower: np.ndarray, upper: np.ndarray, source=None) -
     return np.ascontiguousarray(np.clip(q0, lower, upper))
 
 
-def log3_batch(R: np.ndarray) -> np.ndarray:
-    """(N, 3) rotation vectors of rotations R (N, 3, 3) [rad], valid up to angle pi."""
-    w = np.stack([R[:, 2, 1] - R[:, 1, 2], R[:, 0, 2] - R[:, 2, 0], R[:, 1, 0] - R[:, 0, 1]], 1)
-    s = 0.5 * np.linalg.norm(w, axis=1)  # sin(theta)
-    c = 0.5 * (np.trace(R, axis1=1, axis2=2) - 1.0)  # cos(theta)
-    theta = np.arctan2(s, c)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        factor = np.where(theta < 1e-4, 0.5 * (1.0 + theta**2 / 6.0), 0.5 * theta / s)
-    out = factor[:, None] * w
-    near_pi = np.flatnonzero(c < -0.99)
-    for i in near_pi:  # axis from the symmetric part: a a^T = (sym(R) - c I) / (1 - c)
-        B = 0.5 * (R[i] + R[i].T) - c[i] * np.eye(3)
-        k = int(np.argmax(np.diag(B)))
-        a = B[:, k] / np.sqrt(max(B[k, k] * (1.0 - c[i]), 1e-300))
-        a = a / np.linalg.norm(a)
-        if a @ w[i] < 0:
-            a = -a
-        out[i] = theta[i] * a
-    return out
-
-
 def pose_errors(T: np.ndarray, Ts: np.ndarray) -> np.ndarray:
     """(N, 6) task errors [p - p*; log3(R R*^T)] of poses T from targets Ts, (N, 4, 4) each."""
     e = np.empty((len(T), 6))
     e[:, :3] = T[:, :3, 3] - Ts[:, :3, 3]
-    e[:, 3:] = log3_batch(np.einsum("nij,nkj->nik", T[:, :3, :3], Ts[:, :3, :3]))
+    e[:, 3:] = log3(np.einsum("nij,nkj->nik", T[:, :3, :3], Ts[:, :3, :3]))
     return e
 
 

@@ -7,11 +7,11 @@ evaluation) for every returned q; the known q that generated each target.
 import warnings
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 import robokin
 from robokin.ik import TargetError
-from robokin.ik.target import log3_batch
 
 ARMS = ["planar_3r", "anthropomorphic_3r", "stanford", "puma560", "ur5", "panda"]
 
@@ -52,9 +52,7 @@ def test_batch_solutions_reach_the_targets(name, engine):
             assert pe <= 1e-6 and oe <= 1e-6
             assert abs(pe - R.position_error[k]) < 1e-9 and abs(oe - R.orientation_error[k]) < 1e-9
         A = robot.fk(R.q[k])
-        e = np.concatenate(
-            [A[:3, 3] - Ts[k][:3, 3], log3_batch((A[:3, :3] @ Ts[k][:3, :3].T)[None])[0]]
-        )
+        e = np.concatenate([A[:3, 3] - Ts[k][:3, 3], pin.log3(A[:3, :3] @ Ts[k][:3, :3].T)])
         assert np.linalg.norm(e[rows][: 3 if task != "planar_pose" else 2]) <= 1e-6
 
 
@@ -136,7 +134,7 @@ def test_masked_tasks_solve_only_their_coordinates():
     assert np.linalg.norm(robot.fk(r.q)[:3, 3] - T[:3, 3]) <= 1e-6
     r = robot.ik(T, task="x,z,wz")
     A = robot.fk(r.q)
-    e = np.concatenate([A[:3, 3] - T[:3, 3], log3_batch((A[:3, :3] @ T[:3, :3].T)[None])[0]])
+    e = np.concatenate([A[:3, 3] - T[:3, 3], pin.log3(A[:3, :3] @ T[:3, :3].T)])
     assert r.success and abs(e[0]) <= 1e-6 and abs(e[2]) <= 1e-6 and abs(e[5]) <= 1e-6
     # planar arm, planar task
     planar = robokin.load("planar_3r")

@@ -3,19 +3,14 @@
 from __future__ import annotations
 
 import math
-import re
 
 import numpy as np
 
 from robokin.cli.common import print_json, q_from_text
-from robokin.errors import RobokinError
+from robokin.errors import TargetError
 
 NAME = "ik"
 HELP = "inverse kinematics: joint values that put a frame at a target pose"
-
-
-class TargetTextError(RobokinError):
-    """A --T, --xyz or --rpy value is malformed."""
 
 
 def _numbers(text: str, count: int, option: str) -> np.ndarray:
@@ -24,14 +19,14 @@ def _numbers(text: str, count: int, option: str) -> np.ndarray:
         try:
             value = float(part.strip())
         except ValueError as err:
-            raise TargetTextError(
+            raise TargetError(
                 f"value {k} is not a number: {part.strip()[:40]!r}", where=option
             ) from err
         if not math.isfinite(value):
-            raise TargetTextError(f"value {k} is not finite: {part.strip()!r}", where=option)
+            raise TargetError(f"value {k} is not finite: {part.strip()!r}", where=option)
         values.append(value)
     if len(values) != count:
-        raise TargetTextError(
+        raise TargetError(
             f"expected {count} comma-separated numbers, got {len(values)}", where=option
         )
     return np.array(values)
@@ -43,19 +38,15 @@ def target_from_args(args) -> np.ndarray:
 
     if args.T is not None:
         if args.xyz is not None or args.rpy is not None:
-            raise TargetTextError("give either --T or --xyz [--rpy], not both", where="--T")
+            raise TargetError("give either --T or --xyz [--rpy], not both", where="--T")
         return _numbers(args.T, 16, "--T").reshape(4, 4)
     if args.xyz is None:
-        raise TargetTextError(
-            "a target is needed: --T T16 or --xyz X,Y,Z [--rpy R,P,Y]", where="--T"
-        )
+        raise TargetError("a target is needed: --T T16 or --xyz X,Y,Z [--rpy R,P,Y]", where="--T")
     rpy = [0.0, 0.0, 0.0] if args.rpy is None else _numbers(args.rpy, 3, "--rpy")
     return np.asarray(T_from_xyz_rpy(_numbers(args.xyz, 3, "--xyz"), rpy), dtype=float)
 
 
 def add_arguments(parser) -> None:  # noqa: D103
-    # values such as "-0.5,1.2" are values, not options (argparse only knows "-0.5")
-    parser._negative_number_matcher = re.compile(r"^-\.?\d")
     parser.add_argument("source", help="catalog name, table file or URDF file")
     parser.add_argument("--T", metavar="T16", help="target 4x4 pose, 16 numbers, row-major (m)")
     parser.add_argument("--xyz", metavar="X,Y,Z", help="target position (m)")
@@ -104,7 +95,7 @@ def run(args) -> int:  # noqa: D103
     frame = robot.default_frame if args.frame is None else args.frame
     robot.frame_id(frame)
     if q0 is not None and q0.shape != (robot.nq,):
-        raise TargetTextError(f"expected {robot.nq} joint values, got {q0.size}", where="--q0")
+        raise TargetError(f"expected {robot.nq} joint values, got {q0.size}", where="--q0")
     result = robot.ik(T, frame, q0, args.task)
     out = None
     if args.all:

@@ -25,7 +25,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from robokin.dh.table import DHTable
-from robokin.errors import RobokinError
+from robokin.errors import RobokinError, TargetError  # noqa: F401 (re-exported)
 from robokin.ik.analytic.chain import Chain, perpendicular_unit
 
 LIMIT_TOL = 1e-10  # [rad] or [m]: rounding slack at a joint limit
@@ -36,10 +36,6 @@ TWO_PI = 2.0 * np.pi
 
 class Unsolvable(ValueError):
     """The geometry is degenerate for a method (a detection answer, not user input)."""
-
-
-class TargetError(RobokinError):
-    """A target pose is not a finite (4, 4) matrix (or (N, 4, 4) for a batch)."""
 
 
 CHUNK = 2048  # targets per vectorised pass (kept in cache, one per thread)
