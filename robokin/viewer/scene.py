@@ -207,11 +207,37 @@ class Scene:
         """One line for the page's corner: ``caption_text`` if set, else the arms' names."""
         return self.caption_text or ", ".join(a.name for a in self.arms)
 
-    def html(self) -> str:
-        """The scene as one standalone HTML page (works from file://, no server)."""
+    def teach_js(self, live_ws: str | None = None) -> str:
+        """The teach panel's JavaScript, or "" unless the scene has exactly one arm.
+
+        An arm with a joint the panel cannot drive gets no panel (the reason is
+        kept in ``teach_note``).
+
+        Args:
+            live_ws: The live server's jog websocket path (None: standalone page).
+        """
+        from robokin.viewer.teach import TeachNotSupported, teach_js, teach_spec
+
+        self.teach_note = None
+        if len(self.arms) != 1:
+            return ""
+        try:
+            spec = teach_spec(self.arms[0])
+        except TeachNotSupported as err:
+            self.teach_note = str(err)
+            return ""
+        return teach_js(spec, live_ws=live_ws)
+
+    def html(self, teach: bool = True) -> str:
+        """The scene as one standalone HTML page (works from file://, no server).
+
+        Args:
+            teach: Add the teach panel (joint sliders, tool pose, ``#q=``) when
+                the scene has one arm.
+        """
         return page_from_messages(
             self.window.messages(),
             title=self.title,
             caption=self.caption(),
-            extra_js=self.camera_js(),
+            extra_js=self.camera_js() + (self.teach_js() if teach else ""),
         )
