@@ -6,7 +6,8 @@ viewer JavaScript and websocket protocol with tornado, in-process, bound to
 the loopback address: no zmq, no child process to orphan.
 
 Routes: ``/`` the page (scene replayed, camera framed, then a websocket for
-live updates), ``/ws`` the websocket, ``/static/main.min.js`` is not needed
+live updates), ``/ws`` the websocket, ``/teach`` the teach panel's jog
+websocket (:mod:`robokin.viewer.teach_server`), ``/static/main.min.js`` is not needed
 (the page inlines it).
 """
 
@@ -19,6 +20,7 @@ import threading
 
 from robokin.errors import RobokinError
 from robokin.viewer.scene import Scene
+from robokin.viewer.teach_server import TEACH_WS, teach_routes
 from robokin.viewer.window import page_from_messages
 
 HOST = "127.0.0.1"
@@ -102,7 +104,7 @@ class ViewerServer:
                         server.scene.window.messages(),
                         title=server.scene.title,
                         caption=server.scene.caption(),
-                        extra_js=server.scene.camera_js(),
+                        extra_js=server.scene.camera_js() + server.scene.teach_js(TEACH_WS),
                         live=True,
                         ws_path="/ws",
                     )
@@ -121,7 +123,9 @@ class ViewerServer:
             def on_message(self, message):
                 pass
 
-        self._app = tornado.web.Application([(r"/", Page), (r"/ws", Socket)])
+        routes = [(r"/", Page), (r"/ws", Socket)]
+        routes += teach_routes(self)  # issue 15: the teach panel's jog websocket
+        self._app = tornado.web.Application(routes)
         self._tornado_http = tornado.httpserver.HTTPServer
         self._thread = threading.Thread(target=self._run, name="robokin-viewer", daemon=True)
         self._thread.start()

@@ -179,7 +179,8 @@ TEACH_CSS = """
 #robokin-teach .rk-joint input[type=number] { width: 62px; }
 #robokin-teach .rk-unit { width: 24px; color: #555; }
 #robokin-teach #rk-status { min-height: 1.3em; color: #a0301c; margin: 2px 0; }
-#robokin-teach .rk-jog-row input[type=number] { width: 44px; }
+#robokin-teach .rk-jog-row input[type=number] { width: 48px; }
+#robokin-teach .rk-keys { color: #555; font-size: 11px; }
 #robokin-teach .rk-jog-grid { display: grid; grid-template-columns: repeat(6, 1fr); gap: 3px;
   margin: 4px 0; }
 #robokin-teach .rk-jog-grid button { font: inherit; padding: 2px 0; }

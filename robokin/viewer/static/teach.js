@@ -346,9 +346,10 @@ function robokinTeach(viewer, spec, options) {
     var ui = document.createElement("div");
     ui.innerHTML =
       '<div class="rk-jog-row">jog in <label><input type="radio" name="rk-frame" value="base" checked> base</label>' +
-      '<label><input type="radio" name="rk-frame" value="tool"> tool</label>' +
-      ' step <input id="rk-step-mm" type="number" value="10" min="0" step="1"> mm' +
-      ' <input id="rk-step-deg" type="number" value="5" min="0" step="0.5"> deg</div>';
+      '<label><input type="radio" name="rk-frame" value="tool"> tool</label> axes</div>' +
+      '<div class="rk-jog-row">step <input id="rk-step-mm" type="number" value="10" min="0" step="1"> mm' +
+      ' <input id="rk-step-deg" type="number" value="5" min="0" step="0.5"> deg</div>' +
+      '<div class="rk-keys">keys: x y z move, a b c rotate, Shift: minus, t: base/tool</div>';
     jogBox.appendChild(ui);
     var AXES = ["x", "y", "z", "rx", "ry", "rz"], KEYS = { x: "x", y: "y", z: "z", a: "rx", b: "ry", c: "rz" };
     var grid = document.createElement("div");
