@@ -600,6 +600,23 @@ class Robot:
     def __repr__(self) -> str:
         return f"Robot({self.name!r}, nq={self.nq}, source={self.source!r})"
 
+    # ------------------------------------------------------------------ viewer (issue 15)
+
+    def show(self, q=None, **kwargs):
+        """Show the arm inline in a Jupyter notebook: the viewer page with its teach panel.
+
+        Args:
+            q: Joint values (nq,), SI (default: zero clipped into the limits).
+            **kwargs: For :func:`robokin.viewer.notebook.show` (``height`` [px],
+                ``frames``, ``labels``, ...).
+
+        Returns:
+            A :class:`robokin.viewer.notebook.NotebookView` (Jupyter shows it).
+        """
+        from robokin.viewer.notebook import show
+
+        return show(self, q=q, **kwargs)
+
 
 def _closed_chain_class(cls: type, table: DHTable | None = None, urdf: str | None = None) -> type:
     """``ClosedChainRobot`` for a closed chain (table loops, URDF loop record), else ``cls``."""

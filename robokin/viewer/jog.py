@@ -5,10 +5,11 @@ the current tool pose moved by ``step`` (translation [m] along x/y/z, or
 rotation [rad] about x/y/z through the tool origin), with the axes of
 ``base_link`` or of the tool. The joints come from the robot's inverse
 kinematics (``robot.ik``) when it has one, else from a damped least-squares
-step on ``robot.jacobian``; either way Newton polishes the result to 1e-9.
+step on ``robot.jacobian`` (``solver=`` picks one, :data:`SOLVERS`); either
+way Newton polishes the result to 1e-9.
 The jog stops (the joints stay where they were, and a message says why)
 instead of jumping: at a joint limit, near a singularity (smallest singular
-value of the task Jacobian below :data:`SINGULAR_TOL`), when the step would
+value of the task Jacobian below :data:`SINGULAR_TOL`), when a substep would
 move a joint by more than :data:`MAX_JOINT_STEP`, or when the arm cannot make
 that motion at all (a planar arm asked to move out of its plane).
 """
@@ -28,7 +29,9 @@ from robokin.kinematics.robot import JointLimitWarning
 AXES = ("x", "y", "z", "rx", "ry", "rz")
 FRAMES = ("base", "tool")
 SINGULAR_TOL = 1e-3  # smallest singular value [m/rad or rad/rad] of the task Jacobian
-MAX_JOINT_STEP = 0.35  # [rad] or [m]: largest joint motion one jog may make
+MAX_JOINT_STEP = 0.1  # [rad] or [m]: largest joint motion of one substep
+SUBSTEP_LENGTH = 0.002  # [m]: longest substep of a translation
+SUBSTEP_ANGLE = 0.02  # [rad]: largest substep of a rotation
 TOL = 1e-9  # [m] and [rad]: pose error the jog must reach
 DAMPING = 1e-2  # damping of the first least-squares step
 
@@ -82,21 +85,42 @@ def newton(robot, q, target, frame=None, task="pose", damping=0.0, max_iter=30):
             damping = 0.0  # only the first step is damped
         else:
             dq = np.linalg.lstsq(J, err, rcond=1e-12)[0]
-        trial = q + dq
-        e_trial = pose_error(robot.fk(trial, frame=frame), target)[rows]
-        if np.linalg.norm(e_trial) >= np.linalg.norm(err):
+        for _ in range(12):  # backtracking: a shorter step if the full one does not help
+            trial = q + dq
+            e_trial = pose_error(robot.fk(trial, frame=frame), target)[rows]
+            if np.linalg.norm(e_trial) < np.linalg.norm(err):
+                break
+            dq = dq / 2
+        else:
             break
         q, err = trial, e_trial
     return q, float(np.linalg.norm(err))
 
 
-def _solve(robot, q, target, frame, task):
-    """Joints for the target: ``robot.ik`` if the robot has it, else damped least squares."""
-    if hasattr(robot, "ik"):
-        result = robot.ik(target, frame=frame, q0=q, task=task)
-        q_new = np.asarray(result.q, dtype=float)
-        return newton(robot, q_new, target, frame=frame, task=task)
+def solve_ik(robot, q, target, frame=None, task="pose"):
+    """The robot's inverse kinematics seeded at q, polished by Newton: (q, error norm)."""
+    result = robot.ik(target, frame=frame, q0=q, task=task)
+    return newton(robot, np.asarray(result.q, dtype=float), target, frame=frame, task=task)
+
+
+def solve_dls(robot, q, target, frame=None, task="pose"):
+    """A damped least-squares step on the Jacobian, then Newton: (q, error norm)."""
     return newton(robot, q, target, frame=frame, task=task, damping=DAMPING)
+
+
+#: How a jog finds the joints, by name (``auto``: ``ik`` if the robot has ``ik``, else ``dls``).
+SOLVERS = {"ik": solve_ik, "dls": solve_dls}
+
+
+def _solver(robot, name: str):
+    if name == "auto":
+        name = "ik" if hasattr(robot, "ik") else "dls"
+    if name not in SOLVERS:
+        raise ChoiceError(
+            f"unknown jog solver {name!r}; valid: auto, {', '.join(SOLVERS)}",
+            source=getattr(robot, "source", None),
+        )
+    return SOLVERS[name]
 
 
 _GENERIC_RANK: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
@@ -133,8 +157,14 @@ def smallest_singular_value(robot, q, frame=None, task="pose") -> float:
     return float(S[generic_rank(robot, frame, task) - 1])
 
 
-def jog(robot, q, axis: str, step: float, frame: str = "base", tool=None, task=None):
+def jog(
+    robot, q, axis: str, step: float, frame: str = "base", tool=None, task=None, solver="auto"
+):
     """One Cartesian jog of the tool, or a message saying why it stopped.
+
+    The tool follows the straight path (or the rotation) in substeps of at
+    most :data:`SUBSTEP_LENGTH` / :data:`SUBSTEP_ANGLE`, each solved from the
+    last, and every substep is checked; the jog is all or nothing.
 
     Args:
         robot: A :class:`robokin.kinematics.Robot`.
@@ -146,6 +176,8 @@ def jog(robot, q, axis: str, step: float, frame: str = "base", tool=None, task=N
         task: ``pose`` or ``position``. Default: ``pose`` (the orientation is
             held), and for a translation the arm cannot make with its
             orientation held (a planar 2R), ``position`` (the orientation follows).
+        solver: ``auto``, ``ik`` (``robot.ik``) or ``dls`` (damped least
+            squares on ``robot.jacobian``); see :data:`SOLVERS`.
 
     Returns:
         (q_new, message): message is None when the tool moved; otherwise
@@ -160,49 +192,63 @@ def jog(robot, q, axis: str, step: float, frame: str = "base", tool=None, task=N
         raise ChoiceError(f"unknown jog axis {axis!r}; valid: {', '.join(AXES)}", source=source)
     if frame not in FRAMES:
         raise ChoiceError(f"unknown jog frame {frame!r}; valid: {', '.join(FRAMES)}", source=source)
+    solve = _solver(robot, solver)
     q = robot.check_q(q)
-    tasks = [task] if task else (["pose", "position"] if len(axis) == 1 else ["pose"])
+    step = float(step)
     what = f"{'+' if step >= 0 else '-'}{axis} ({frame})"
-    try:
-        with warnings.catch_warnings():  # trial joints may pass a limit: checked below
-            warnings.simplefilter("ignore", JointLimitWarning)
-            target = jog_target(robot.fk(q, frame=tool), axis, float(step), frame)
+    tasks = [task] if task else (["pose", "position"] if len(axis) == 1 else ["pose"])
+    size = SUBSTEP_LENGTH if len(axis) == 1 else SUBSTEP_ANGLE
+    n = max(1, int(np.ceil(abs(step) / size)))
+    message = None
+    with warnings.catch_warnings():  # trial joints may pass a limit: checked below
+        warnings.simplefilter("ignore", JointLimitWarning)
+        try:
+            T0 = robot.fk(q, frame=tool)
             for task in tasks:
-                q_new, residual = _solve(robot, q, target, tool, task)
-                if residual <= TOL:
+                q_new, message = _follow(robot, q, T0, axis, step, frame, tool, task, n, solve)
+                if message is None or not message.startswith("cannot"):
                     break
-        if residual > TOL:
-            sigma = smallest_singular_value(robot, q, frame=tool, task=task)
-            if sigma < SINGULAR_TOL:
-                return q, _singular(what, sigma)
-            return q, (
-                f"jog {what} stopped: the arm cannot make that motion here "
-                f"(pose error {residual:.2e} left)"
-            )
-        sigma = smallest_singular_value(robot, q_new, frame=tool, task=task)
-    except RobokinError as err:  # a loop that cannot close, a singular assembly...
-        return q, f"jog {what} stopped: {err}"
-    lower, upper = robot.lower, robot.upper
-    outside = [
-        f"{robot.joint_names[k]} = {q_new[k]:.4g} outside [{lower[k]:.4g}, {upper[k]:.4g}]"
-        for k in np.flatnonzero((q_new < lower) | (q_new > upper))
-    ]
-    if outside:
-        return q, f"jog {what} stopped at a joint limit: {'; '.join(outside)}"
-    if sigma < SINGULAR_TOL:
-        return q, _singular(what, sigma)
-    jump = float(np.max(np.abs(q_new - q)))
-    if jump > MAX_JOINT_STEP:
-        k = int(np.argmax(np.abs(q_new - q)))
-        return q, (
-            f"jog {what} stopped: {robot.joint_names[k]} would jump by {jump:.3g} "
-            f"(> {MAX_JOINT_STEP:g}; near a singularity? take a smaller step)"
-        )
+        except RobokinError as err:  # a loop that cannot close, a singular assembly...
+            return q, f"jog {what} stopped: {err}"
+    if message is not None:
+        return q, f"jog {what} stopped{' ' if message.startswith('at') else ': '}{message}"
     return q_new, None
 
 
-def _singular(what: str, sigma: float) -> str:
-    return (
-        f"jog {what} stopped at a singularity (smallest singular value {sigma:.2e} "
-        f"< {SINGULAR_TOL:g})"
-    )
+def _follow(robot, q, T0, axis, step, frame, tool, task, n, solve):
+    """The jog in n substeps: (q at the end, None) or (q, why it stopped)."""
+    lower, upper = robot.lower, robot.upper
+    for k in range(1, n + 1):
+        target = jog_target(T0, axis, step * k / n, frame)
+        q_new, residual = solve(robot, q, target, tool, task)
+        if residual > TOL:
+            sigma = smallest_singular_value(robot, q, frame=tool, task=task)
+            if sigma < SINGULAR_TOL:
+                return q, _singular(sigma)
+            return q, (
+                f"cannot make that motion here (pose error {residual:.2e} left; smallest "
+                f"singular value {sigma:.2e}: at the edge of the workspace?)"
+            )
+        outside = np.flatnonzero((q_new < lower) | (q_new > upper))
+        if outside.size:
+            parts = [
+                f"{robot.joint_names[i]} = {q_new[i]:.4g} outside [{lower[i]:.4g}, {upper[i]:.4g}]"
+                for i in outside
+            ]
+            return q, f"at a joint limit: {'; '.join(parts)}"
+        sigma = smallest_singular_value(robot, q_new, frame=tool, task=task)
+        if sigma < SINGULAR_TOL:
+            return q, _singular(sigma)
+        jump = np.abs(q_new - q)
+        if jump.max() > MAX_JOINT_STEP:
+            i = int(np.argmax(jump))
+            return q, (
+                f"{robot.joint_names[i]} would jump by {jump[i]:.3g} in a substep of "
+                f"{abs(step) / n:.3g} (> {MAX_JOINT_STEP:g}: near a singularity)"
+            )
+        q = q_new
+    return q, None
+
+
+def _singular(sigma: float) -> str:
+    return f"at a singularity (smallest singular value {sigma:.2e} < {SINGULAR_TOL:g})"

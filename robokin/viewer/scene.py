@@ -91,6 +91,8 @@ class Scene:
         self.fov = FOV_DEG
         self.caption_text: str | None = None
         self._animation = None
+        self.teach = True  # the teach panel on pages of a one-arm scene
+        self.teach_note: str | None = None  # why an arm got no teach panel
         self.vis["/Background"].set_property("top_color", [0.95, 0.96, 0.97])
         self.vis["/Background"].set_property("bottom_color", [0.80, 0.82, 0.86])
         # meshcat's 20 m grid and 0.5 m axes: replaced by a floor sized to the arms
@@ -210,8 +212,8 @@ class Scene:
     def teach_js(self, live_ws: str | None = None) -> str:
         """The teach panel's JavaScript, or "" unless the scene has exactly one arm.
 
-        An arm with a joint the panel cannot drive gets no panel (the reason is
-        kept in ``teach_note``).
+        "" too when ``self.teach`` is False, or for an arm with a joint the
+        panel cannot drive (the reason is kept in ``teach_note``).
 
         Args:
             live_ws: The live server's jog websocket path (None: standalone page).
@@ -219,7 +221,7 @@ class Scene:
         from robokin.viewer.teach import TeachNotSupported, teach_js, teach_spec
 
         self.teach_note = None
-        if len(self.arms) != 1:
+        if not self.teach or len(self.arms) != 1:
             return ""
         try:
             spec = teach_spec(self.arms[0])
@@ -228,16 +230,20 @@ class Scene:
             return ""
         return teach_js(spec, live_ws=live_ws)
 
-    def html(self, teach: bool = True) -> str:
+    def html(self, teach: bool | None = None) -> str:
         """The scene as one standalone HTML page (works from file://, no server).
 
         Args:
             teach: Add the teach panel (joint sliders, tool pose, ``#q=``) when
-                the scene has one arm.
+                the scene has one arm (default: ``self.teach``).
         """
+        keep = self.teach
+        if teach is not None:
+            self.teach = teach
+        try:
+            extra = self.camera_js() + self.teach_js()
+        finally:
+            self.teach = keep
         return page_from_messages(
-            self.window.messages(),
-            title=self.title,
-            caption=self.caption(),
-            extra_js=self.camera_js() + (self.teach_js() if teach else ""),
+            self.window.messages(), title=self.title, caption=self.caption(), extra_js=extra
         )

@@ -20,7 +20,7 @@ QB = [1.4, 1.2, -1.6, 0.8, -0.9, 0.0]
 def _render(scene, camera, tmp_path, name):
     scene.camera = camera
     html = tmp_path / f"{name}.html"
-    html.write_text(scene.html(), encoding="utf-8")
+    html.write_text(scene.html(teach=False), encoding="utf-8")
     png = screenshot(html, tmp_path / f"{name}.png", size=SIZE)
     return np.asarray(PIL.open(png).convert("RGB"), dtype=int)
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from robokin.cli.common import q_from_text
+from robokin.cli.common import q_from_text, write_output
 
 NAME = "view"
 HELP = "show the arm with its DH frames in meshcat (127.0.0.1) or write a standalone page"
@@ -36,6 +36,12 @@ def add_arguments(parser) -> None:  # noqa: D103
     )
     parser.add_argument("--no-labels", action="store_true", help="no frame-name labels")
     parser.add_argument(
+        "--no-teach",
+        action="store_true",
+        help="no teach panel (joint sliders, tool pose, jog); the page opens at "
+        "PAGE.html#q=v1,v2,... (SI) otherwise",
+    )
+    parser.add_argument(
         "--package-dir",
         action="append",
         metavar="DIR",
@@ -57,8 +63,9 @@ def run(args) -> int:  # noqa: D103
         labels=not args.no_labels,
         package_dirs=args.package_dir,
     )
+    scene.teach = not args.no_teach
     if args.html:
-        viewer.write_html(scene, args.html)
+        write_output(args.html, scene.html())
         print(f"wrote {args.html}")
         return 0
     server = viewer.serve(
