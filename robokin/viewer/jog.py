@@ -174,8 +174,9 @@ def jog(
         frame: ``base`` or ``tool``: whose axes the step is along.
         tool: The moving frame (default: the robot's default frame, tool0).
         task: ``pose`` or ``position``. Default: ``pose`` (the orientation is
-            held), and for a translation the arm cannot make with its
-            orientation held (a planar 2R), ``position`` (the orientation follows).
+            held); for a translation of an arm with fewer than 6 joints that
+            cannot hold its orientation (a planar 2R), ``position`` (the
+            orientation follows).
         solver: ``auto``, ``ik`` (``robot.ik``) or ``dls`` (damped least
             squares on ``robot.jacobian``); see :data:`SOLVERS`.
 
@@ -196,7 +197,8 @@ def jog(
     q = robot.check_q(q)
     step = float(step)
     what = f"{'+' if step >= 0 else '-'}{axis} ({frame})"
-    tasks = [task] if task else (["pose", "position"] if len(axis) == 1 else ["pose"])
+    few = robot.nq < 6 and len(axis) == 1  # too few joints to hold the orientation, maybe
+    tasks = [task] if task else (["pose", "position"] if few else ["pose"])
     size = SUBSTEP_LENGTH if len(axis) == 1 else SUBSTEP_ANGLE
     n = max(1, int(np.ceil(abs(step) / size)))
     message = None

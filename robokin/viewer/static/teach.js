@@ -252,11 +252,22 @@ function robokinTeach(viewer, spec, options) {
     pose.textContent = lines.join("\n");
     pose.setAttribute("data-T", T.map(String).join(","));
   }
-  function writeFragment(q) {
-    var h = "#q=" + q.map(String).join(",");
+  // the fragment follows the sliders off the slider's path, at most every 200 ms (the
+  // browser rate-limits history updates, and each costs a few ms)
+  var fragment = { pending: null, timer: null, last: -1e9 };
+  function flushFragment() {
+    fragment.timer = null;
+    fragment.last = performance.now();
+    var h = fragment.pending;
     if (location.hash === h) { return; }
     try { history.replaceState(null, "", h); } catch (err) {
       try { location.hash = h; } catch (err2) { /* about:srcdoc: no fragment */ }
+    }
+  }
+  function writeFragment(q) {
+    fragment.pending = "#q=" + q.map(String).join(",");
+    if (fragment.timer === null) {
+      fragment.timer = setTimeout(flushFragment, Math.max(0, 200 - (performance.now() - fragment.last)));
     }
   }
   function say(text) { state.message = text || ""; status.textContent = state.message; }

@@ -1,0 +1,209 @@
+"""The teach panel in real headless Chromium: the #q= page, sliders, loop closure, live jog.
+
+One Chromium for the module (driven over the DevTools protocol), a handful of
+page loads; the figures (page size, slider answer time) are printed (-s).
+"""
+
+import urllib.parse
+
+import numpy as np
+import pytest
+
+import robokin
+from robokin.viewer import scene_for, serve
+from robokin.viewer.screenshot import find_chromium
+
+pytest.importorskip("websocket", reason="websocket-client (the test extra) drives Chromium")
+PIL = pytest.importorskip("PIL.Image")
+pytestmark = pytest.mark.skipif(
+    find_chromium() is None, reason="chromium not installed (apt-get install -y chromium)"
+)
+
+from robokin.viewer.browser import Browser  # noqa: E402
+
+ARM = "anthropomorphic_6r"
+
+
+@pytest.fixture(scope="module")
+def browser():
+    with Browser(size=(1024, 768)) as b:
+        yield b
+
+
+@pytest.fixture(scope="module")
+def pages(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("teach")
+    out = {}
+    for name in (ARM, "parallelogram"):
+        path = tmp / f"{name}.html"
+        scene, _ = scene_for(name)
+        path.write_text(scene.html(), encoding="utf-8")
+        out[name] = path
+    return out
+
+
+def _url(path, q):
+    return path.resolve().as_uri() + "#q=" + ",".join(repr(float(v)) for v in q)
+
+
+def _random_q(robot, seed):
+    rng = np.random.default_rng(seed)
+    return rng.uniform(robot.lower, robot.upper)
+
+
+def _pose(browser):
+    T = np.array(browser.evaluate("window.robokin.toolPose()"), dtype=float).reshape(4, 4)
+    shown = browser.evaluate("document.getElementById('tool-pose').getAttribute('data-T')")
+    np.testing.assert_array_equal(np.array([float(v) for v in shown.split(",")]).reshape(4, 4), T)
+    return T
+
+
+def _displayed(browser, node):
+    """The three.js matrix of a node of the arm (relative to the arm), 4x4."""
+    js = f"window.robokin.displayed({node!r})"
+    return np.array(browser.evaluate(js), dtype=float).reshape(4, 4)
+
+
+def _fragment_after_write(browser):
+    """location.hash once the page has written it (it does so within 200 ms of a move)."""
+    return browser.evaluate(
+        "new Promise(function (r) { setTimeout(function () { r(location.hash); }, 450); })"
+    )
+
+
+def test_page_size_for_a_six_joint_arm(pages):
+    size = pages[ARM].stat().st_size
+    print(f"\n{ARM} page: {size / 1e6:.3f} MB")
+    assert size < 1.5e6
+
+
+def test_fragment_opens_that_configuration(browser, pages, tmp_path):
+    robot = robokin.load(ARM)
+    images = []
+    for seed in (1, 2):
+        q = _random_q(robot, seed)
+        browser.open(_url(pages[ARM], q))
+        np.testing.assert_allclose(browser.evaluate("window.robokin.q()"), q, rtol=0, atol=0)
+        np.testing.assert_allclose(_pose(browser), robot.fk(q), atol=1e-9)
+        # what is drawn: the tool0 triad's node sits at fk(q) (float64 through three.js)
+        np.testing.assert_allclose(_displayed(browser, "frames/tool0"), robot.fk(q), atol=1e-9)
+        png = browser.screenshot(tmp_path / f"q{seed}.png")
+        images.append(np.asarray(PIL.open(png).convert("RGB"), dtype=int))
+    changed = (np.abs(images[0] - images[1]).sum(axis=2) > 40).mean()
+    assert changed > 0.005, f"only {changed:.4f} of the pixels differ between two q"
+
+
+def test_slider_moves_the_arm_and_the_fragment(browser, pages):
+    robot = robokin.load(ARM)
+    q = _random_q(robot, 3)
+    browser.open(_url(pages[ARM], q))
+    before = _displayed(browser, "frames/link_4")
+    mid = (robot.lower[2] + robot.upper[2]) / 2
+    degrees = float(np.degrees(q[2])) + (20.0 if q[2] < mid else -20.0)  # inside the limits
+    browser.evaluate(
+        f"(function () {{ var s = document.getElementById('rk-slider-2'); s.value = '{degrees}';"
+        " s.dispatchEvent(new Event('input')); })()"
+    )
+    q[2] = np.radians(degrees)
+    np.testing.assert_allclose(browser.evaluate("window.robokin.q()"), q, atol=1e-12)
+    fragment = urllib.parse.unquote(_fragment_after_write(browser))
+    assert fragment.startswith("#q=")
+    np.testing.assert_allclose([float(v) for v in fragment[3:].split(",")], q, atol=1e-12)
+    np.testing.assert_allclose(_pose(browser), robot.fk(q), atol=1e-9)
+    after = _displayed(browser, "frames/link_4")
+    np.testing.assert_allclose(after, robot.frames(q, ["link_4"])["link_4"], atol=1e-9)
+    assert np.linalg.norm(after[:3, 3] - before[:3, 3]) > 0.01
+    # the typed-value box followed the slider, in degrees
+    box = float(browser.evaluate("document.getElementById('rk-value-2').value"))
+    assert box == pytest.approx(degrees, abs=1e-3)
+    # setJoints, then the page's answer time for slider moves (in the browser)
+    q2 = _random_q(robot, 4)
+    browser.evaluate(f"window.robokin.setJoints({list(map(float, q2))})")
+    np.testing.assert_allclose(_pose(browser), robot.fk(q2), atol=1e-9)
+    times = browser.evaluate(
+        """(function () {
+        var s = document.getElementById('rk-slider-1'), out = [];
+        for (var k = 0; k < 40; k++) {
+          var t0 = performance.now();
+          s.value = String(-30 + 1.5 * k);
+          s.dispatchEvent(new Event('input'));
+          document.getElementById('tool-pose').getBoundingClientRect();  // + style and layout
+          out.push(performance.now() - t0);
+        }
+        return out; })()"""
+    )
+    render_ms = browser.evaluate(
+        "(function () { var t0 = performance.now(); viewer.render();"
+        " viewer.renderer.getContext().finish(); return performance.now() - t0; })()"
+    )
+    median, worst = float(np.median(times)), float(np.max(times))
+    print(
+        f"\nslider move (handler + layout, {len(times)} moves): median {median:.2f} ms, "
+        f"max {worst:.2f} ms; then one WebGL frame (SwiftShader): {render_ms:.1f} ms"
+    )
+    assert median < 20.0
+
+
+def test_parallelogram_stays_closed(browser, pages):
+    robot = robokin.load("parallelogram")
+    for seed in (5, 6):
+        q = _random_q(robot, seed)
+        browser.open(_url(pages["parallelogram"], q))
+        assert browser.evaluate("window.robokin.message()") == ""
+        np.testing.assert_allclose(_pose(browser), robot.fk(q), atol=1e-9)
+        # the drawn frames of the loop (3' and 1'') meet, and the page's joints close it
+        a, b = _displayed(browser, "frames/link_3"), _displayed(browser, "frames/link_4")
+        assert np.linalg.norm(a[:3, 3] - b[:3, 3]) < 1e-9
+        full = np.array(browser.evaluate("window.robokin.jointValues()"))
+        assert np.abs(robot.closure_error(full)).max() < 1e-9
+        np.testing.assert_allclose(full, robot.full_q(q), atol=1e-9)
+    # a slider of an active joint drags the passive ones along
+    browser.evaluate(
+        "(function () { var s = document.getElementById('rk-slider-1'); s.value = '-30';"
+        " s.dispatchEvent(new Event('input')); })()"
+    )
+    q = np.array(browser.evaluate("window.robokin.q()"))
+    assert q[1] == pytest.approx(np.radians(-30), abs=1e-12)
+    full = np.array(browser.evaluate("window.robokin.jointValues()"))
+    assert np.abs(robot.closure_error(full)).max() < 1e-9
+    np.testing.assert_allclose(_pose(browser), robot.fk(q), atol=1e-9)
+
+
+def _well_conditioned_q(robot, seed):
+    rng = np.random.default_rng(seed)
+    while True:
+        q = rng.uniform(robot.lower, robot.upper)
+        if np.linalg.svd(robot.jacobian(q), compute_uv=False).min() > 0.05:
+            return q
+
+
+def test_live_viewer_jog(browser):
+    robot = robokin.load(ARM)
+    q = _well_conditioned_q(robot, 7)
+    scene, _ = scene_for(ARM, q=q)
+    server = serve(scene, block=False, announce=None)
+    try:
+        browser.open(server.url)
+        T0 = _pose(browser)
+        np.testing.assert_allclose(T0, robot.fk(q), atol=1e-9)
+        out = browser.evaluate(
+            "document.getElementById('rk-step-mm').value = '7'; window.robokin.jog('y', -1)"
+        )
+        assert out["message"] == ""
+        T1 = _pose(browser)
+        np.testing.assert_allclose(T1[:3, 3], T0[:3, 3] + [0, -0.007, 0], atol=1e-6)
+        np.testing.assert_allclose(T1[:3, :3], T0[:3, :3], atol=1e-6)
+        np.testing.assert_allclose(T1, robot.fk(np.array(out["q"])), atol=1e-9)
+        np.testing.assert_allclose(scene.arms[0].q, out["q"], atol=0)  # Python follows
+        # a key: z in the tool's axes moves along the tool's own z
+        browser.evaluate("document.querySelector('input[name=rk-frame][value=tool]').click()")
+        browser.send("Input.dispatchKeyEvent", type="keyDown", key="z", code="KeyZ", text="z")
+        browser.evaluate(
+            "new Promise(function (r) { (function wait() { if (window.robokin.q()[0] !== "
+            f"{out['q'][0]!r}) r(); else setTimeout(wait, 20); }})(); }})"
+        )
+        T2 = _pose(browser)
+        np.testing.assert_allclose(T2[:3, 3], T1[:3, 3] + 0.007 * T1[:3, 2], atol=1e-6)
+        np.testing.assert_allclose(T2[:3, :3], T1[:3, :3], atol=1e-6)
+    finally:
+        server.close()
