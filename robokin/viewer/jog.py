@@ -223,6 +223,10 @@ def _follow(robot, q, T0, axis, step, frame, tool, task, n, solve):
     for k in range(1, n + 1):
         target = jog_target(T0, axis, step * k / n, frame)
         q_new, residual = solve(robot, q, target, tool, task)
+        if solve is not solve_dls and (residual > TOL or np.abs(q_new - q).max() > MAX_JOINT_STEP):
+            # the IK found nothing near (it keeps to the limits, or took another branch):
+            # the local solution says why (a joint limit, a singularity) or is the answer
+            q_new, residual = solve_dls(robot, q, target, tool, task)
         if residual > TOL:
             sigma = smallest_singular_value(robot, q, frame=tool, task=task)
             if sigma < SINGULAR_TOL:
