@@ -85,6 +85,13 @@ class Browser:
         self._id = 0
         self.send("Page.enable")
         self.send("Runtime.enable")
+        self.send(  # the viewport exactly (a headless window's size includes its frame)
+            "Emulation.setDeviceMetricsOverride",
+            width=int(size[0]),
+            height=int(size[1]),
+            deviceScaleFactor=1,
+            mobile=False,
+        )
 
     def _devtools_port(self) -> int:
         deadline = time.monotonic() + self.timeout
