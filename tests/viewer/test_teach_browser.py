@@ -78,15 +78,17 @@ def test_page_size_for_a_six_joint_arm(pages):
 
 
 def test_fragment_opens_that_configuration(browser, pages, tmp_path):
-    robot = robokin.load(ARM)
+    _, arm = scene_for(ARM)
+    robot = arm.robot
     images = []
     for seed in (1, 2):
         q = _random_q(robot, seed)
         browser.open(_url(pages[ARM], q))
         np.testing.assert_allclose(browser.evaluate("window.robokin.q()"), q, rtol=0, atol=0)
         np.testing.assert_allclose(_pose(browser), robot.fk(q), atol=1e-9)
-        # what is drawn: the tool0 triad's node sits at fk(q) (float64 through three.js)
-        np.testing.assert_allclose(_displayed(browser, "frames/tool0"), robot.fk(q), atol=1e-9)
+        # what is drawn: every visual and triad node where Python puts it at q
+        for node, T in arm.transforms(q).items():
+            np.testing.assert_allclose(_displayed(browser, node), T, atol=1e-9, err_msg=node)
         png = browser.screenshot(tmp_path / f"q{seed}.png")
         images.append(np.asarray(PIL.open(png).convert("RGB"), dtype=int))
     changed = (np.abs(images[0] - images[1]).sum(axis=2) > 40).mean()

@@ -406,8 +406,9 @@ function robokinTeach(viewer, spec, options) {
       });
     };
     document.addEventListener("keydown", function (ev) {
-      var tag = (ev.target && ev.target.tagName) || "";
-      if (tag === "INPUT" || tag === "TEXTAREA" || ev.ctrlKey || ev.metaKey || ev.altKey) { return; }
+      var t = ev.target || {}, typing = t.tagName === "TEXTAREA" ||
+        (t.tagName === "INPUT" && (t.type === "number" || t.type === "text"));
+      if (typing || ev.ctrlKey || ev.metaKey || ev.altKey) { return; }
       var key = ev.key.toLowerCase();
       if (key === "t") {
         var other = document.querySelector('input[name="rk-frame"]:not(:checked)');
