@@ -137,7 +137,7 @@ class Browser:
         return result.get("result", {}).get("value")
 
     def open(self, url: str, ready: str = "window.robokin && window.robokin.ready") -> None:
-        """Load ``url`` afresh (via about:blank, so a new fragment reloads) and wait for ``ready``."""
+        """Load ``url`` afresh (via about:blank: a new fragment reloads), wait for ``ready``."""
         self.send("Page.navigate", url="about:blank")
         self.send("Page.navigate", url=url)
         deadline = time.monotonic() + self.timeout

@@ -157,9 +157,7 @@ def smallest_singular_value(robot, q, frame=None, task="pose") -> float:
     return float(S[generic_rank(robot, frame, task) - 1])
 
 
-def jog(
-    robot, q, axis: str, step: float, frame: str = "base", tool=None, task=None, solver="auto"
-):
+def jog(robot, q, axis: str, step: float, frame: str = "base", tool=None, task=None, solver="auto"):
     """One Cartesian jog of the tool, or a message saying why it stopped.
 
     The tool follows the straight path (or the rotation) in substeps of at

@@ -131,9 +131,13 @@ def teach_spec(arm, q=None) -> dict:
     frames = []
     for name in frame_names:
         f = model.frames[model.getFrameId(name)]
-        frames.append({"name": name, "joint": int(f.parentJoint) - 1, "M": _row_major(
-            f.placement.homogeneous
-        )})
+        frames.append(
+            {
+                "name": name,
+                "joint": int(f.parentJoint) - 1,
+                "M": _row_major(f.placement.homogeneous),
+            }
+        )
     nodes = []
     for obj, scale in zip(arm.visual_model.geometryObjects, arm._scales, strict=True):
         nodes.append(

@@ -1,4 +1,4 @@
-"""The teach panel's data (no browser): the embedded kinematic tree, the page, show(), jog requests."""
+"""The teach panel without a browser: the embedded tree, the page, show(), jog requests."""
 
 import html
 import json
@@ -82,9 +82,12 @@ def test_script_cannot_be_closed_by_names():
     spec["name"] = "</script><script>alert(1)</script>"
     js = teach_js(spec)
     assert "</script" not in js.lower()
-    assert json.loads(re.search(r"robokinTeach\(viewer, (.*), \{\}\);", js).group(1).replace(
-        "<\\/", "</"
-    ))["name"] == spec["name"]
+    assert (
+        json.loads(
+            re.search(r"robokinTeach\(viewer, (.*), \{\}\);", js).group(1).replace("<\\/", "</")
+        )["name"]
+        == spec["name"]
+    )
 
 
 def test_pages_with_and_without_the_panel():
@@ -100,7 +103,9 @@ def test_show_returns_the_page_in_an_iframe():
     robot = robokin.load("planar_3r")
     view = robot.show([0.1, 0.2, 0.3], height=400)
     out = view._repr_html_()
-    m = re.fullmatch(r'<iframe srcdoc="([^"]*)" style="[^"]*height: 400px;[^"]*" (.*)></iframe>', out)
+    m = re.fullmatch(
+        r'<iframe srcdoc="([^"]*)" style="[^"]*height: 400px;[^"]*" (.*)></iframe>', out
+    )
     assert m, out[:200]
     page = html.unescape(m.group(1))
     assert page == view.page and page.startswith("<!DOCTYPE html>")
