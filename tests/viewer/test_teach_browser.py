@@ -171,6 +171,17 @@ def test_parallelogram_stays_closed(browser, pages):
     np.testing.assert_allclose(_pose(browser), robot.fk(q), atol=1e-9)
 
 
+def test_animation_plays_until_a_slider_moves(browser, tmp_path):
+    scene, _ = scene_for("planar_2r", sweep=True, labels=False)
+    page = tmp_path / "sweep.html"
+    page.write_text(scene.html(), encoding="utf-8")
+    browser.open(page.resolve().as_uri())
+    assert browser.evaluate("viewer.animator.playing") is True
+    browser.evaluate("window.robokin.setJoints([0.4, -0.3])")
+    assert browser.evaluate("viewer.animator.playing") is False
+    np.testing.assert_allclose(_pose(browser), robokin.load("planar_2r").fk([0.4, -0.3]), atol=1e-9)
+
+
 def _well_conditioned_q(robot, seed):
     rng = np.random.default_rng(seed)
     while True:

@@ -67,6 +67,8 @@ def run(args) -> int:  # noqa: D103
     if args.html:
         write_output(args.html, scene.html())
         print(f"wrote {args.html}")
+        if scene.teach_note:
+            print(f"robokin: note: no teach panel: {scene.teach_note}", file=sys.stderr)
         return 0
     server = viewer.serve(
         scene, port=args.port, block=False, announce=lambda line: print(line, flush=True)

@@ -292,7 +292,8 @@ function robokinTeach(viewer, spec, options) {
       refreshInputs(null);
       return false;
     }
-    if (viewer.animator && viewer.animator.playing) { viewer.animator.pause(); }
+    // a user's move stops a playing animation (--sweep, --trajectory); opening the page does not
+    if (!opts.initial && viewer.animator && viewer.animator.playing) { viewer.animator.pause(); }
     var oMi = jointPoses(x);
     var F = frames.map(function (f) { return framePose(oMi, f); });
     nodes.forEach(function (n) {
@@ -382,6 +383,13 @@ function robokinTeach(viewer, spec, options) {
         socket = new WebSocket("ws://" + location.host + options.live);
         socket.onopen = function () { resolve(socket); };
         socket.onerror = function () { reject(new Error("no connection to the viewer")); };
+        socket.onclose = function () {  // answer what is pending: nothing blocks the next jog
+          Object.keys(pending).forEach(function (id) {
+            pending[id]({ q: state.q.slice(), message: "the viewer closed the connection" });
+            delete pending[id];
+          });
+          socket = null;
+        };
         socket.onmessage = function (msg) {
           var data = JSON.parse(msg.data);
           if (data.type === "jog" && pending[data.id]) {
@@ -393,6 +401,9 @@ function robokinTeach(viewer, spec, options) {
       });
     };
     api.jog = function (axis, sign) {
+      if (Object.keys(pending).length) {  // one jog at a time (a held key repeats)
+        return Promise.resolve({ q: state.q.slice(), message: "busy" });
+      }
       var frame = document.querySelector('input[name="rk-frame"]:checked').value;
       var rot = axis.length > 1;
       var step = parseFloat(document.getElementById(rot ? "rk-step-deg" : "rk-step-mm").value);
@@ -403,6 +414,9 @@ function robokinTeach(viewer, spec, options) {
           pending[id] = resolve;
           ws.send(JSON.stringify({ type: "jog", id: id, q: state.q, axis: axis, step: step, frame: frame }));
         });
+      }).catch(function (err) {
+        say(err.message);
+        return { q: state.q.slice(), message: err.message };
       });
     };
     document.addEventListener("keydown", function (ev) {
@@ -420,7 +434,9 @@ function robokinTeach(viewer, spec, options) {
   }
 
   var start = fromFragment();
-  if (!(start && apply(start, { fragment: false }))) { apply(spec.q0, { fragment: false, message: state.message }); }
+  if (!(start && apply(start, { fragment: false, initial: true }))) {
+    apply(spec.q0, { fragment: false, initial: true, message: state.message });
+  }
   api.ready = true;
   return api;
 }
