@@ -181,3 +181,32 @@ class Browser:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+SLIDER_TIMING_JS = """(function (id, n) {
+  var s = document.getElementById(id), lo = parseFloat(s.min), hi = parseFloat(s.max), out = [];
+  for (var k = 0; k < n; k++) {
+    var t0 = performance.now();
+    s.value = String(lo + (hi - lo) * (0.25 + 0.5 * k / Math.max(n - 1, 1)));
+    s.dispatchEvent(new Event('input'));
+    document.getElementById('tool-pose').getBoundingClientRect();  // + style and layout
+    out.push(performance.now() - t0);
+  }
+  var t1 = performance.now();
+  viewer.render();
+  viewer.renderer.getContext().finish();
+  return {moves: out, render: performance.now() - t1};
+})"""
+
+
+def slider_timing(browser: Browser, slider: int = 1, n: int = 40) -> dict:
+    """Answer times of n moves of a teach-panel slider, measured in the page.
+
+    Each move sets the slider and dispatches its ``input`` event, then forces
+    style and layout (``performance.now()`` around both); then one WebGL frame
+    is drawn and waited for.
+
+    Returns:
+        ``{"moves": [ms per move], "render": ms for the frame}``.
+    """
+    return browser.evaluate(f"{SLIDER_TIMING_JS}('rk-slider-{int(slider)}', {int(n)})")

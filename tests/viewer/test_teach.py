@@ -138,3 +138,25 @@ def test_cli_view_html(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.startswith("robokin: error: ") and err.count("\n") == 1
     assert not missing.parent.exists()
+
+
+def test_teach_socket_answers_only_its_own_pages():
+    websocket = pytest.importorskip("websocket", reason="websocket-client (the test extra)")
+    from robokin.viewer import serve
+
+    scene, _ = scene_for("planar_2r", q=[0.3, 0.8], labels=False)
+    server = serve(scene, block=False, announce=None)
+    url = f"ws://127.0.0.1:{server.port}/teach"
+    own = f"http://127.0.0.1:{server.port}"
+    try:
+        ws = websocket.create_connection(url, origin=own, timeout=10)
+        request = {"type": "jog", "id": 1, "q": [0.3, 0.8], "axis": "x", "step": 0.002}
+        ws.send(json.dumps({**request, "frame": "base"}))
+        reply = json.loads(ws.recv())
+        ws.close()
+        assert reply["id"] == 1 and reply["message"] is None and len(reply["q"]) == 2
+        for bad in ({"origin": "http://evil.example"}, {"origin": own, "host": "evil.example"}):
+            with pytest.raises(websocket.WebSocketBadStatusException, match="403"):
+                websocket.create_connection(url, timeout=10, **bad)
+    finally:
+        server.close()

@@ -19,7 +19,7 @@ pytestmark = pytest.mark.skipif(
     find_chromium() is None, reason="chromium not installed (apt-get install -y chromium)"
 )
 
-from robokin.viewer.browser import Browser  # noqa: E402
+from robokin.viewer.browser import Browser, slider_timing  # noqa: E402
 
 ARM = "anthropomorphic_6r"
 
@@ -122,22 +122,8 @@ def test_slider_moves_the_arm_and_the_fragment(browser, pages):
     q2 = _random_q(robot, 4)
     browser.evaluate(f"window.robokin.setJoints({list(map(float, q2))})")
     np.testing.assert_allclose(_pose(browser), robot.fk(q2), atol=1e-9)
-    times = browser.evaluate(
-        """(function () {
-        var s = document.getElementById('rk-slider-1'), out = [];
-        for (var k = 0; k < 40; k++) {
-          var t0 = performance.now();
-          s.value = String(-30 + 1.5 * k);
-          s.dispatchEvent(new Event('input'));
-          document.getElementById('tool-pose').getBoundingClientRect();  // + style and layout
-          out.push(performance.now() - t0);
-        }
-        return out; })()"""
-    )
-    render_ms = browser.evaluate(
-        "(function () { var t0 = performance.now(); viewer.render();"
-        " viewer.renderer.getContext().finish(); return performance.now() - t0; })()"
-    )
+    timing = slider_timing(browser, slider=1, n=40)
+    times, render_ms = timing["moves"], timing["render"]
     median, worst = float(np.median(times)), float(np.max(times))
     print(
         f"\nslider move (handler + layout, {len(times)} moves): median {median:.2f} ms, "
