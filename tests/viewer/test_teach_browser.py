@@ -34,7 +34,7 @@ def browser():
 def pages(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("teach")
     out = {}
-    for name in (ARM, "parallelogram"):
+    for name in (ARM, "parallelogram", "stanford"):
         path = tmp / f"{name}.html"
         scene, _ = scene_for(name)
         path.write_text(scene.html(), encoding="utf-8")
@@ -132,6 +132,35 @@ def test_slider_moves_the_arm_and_the_fragment(browser, pages):
     assert median < 20.0
 
 
+def test_prismatic_slider_in_mm_and_typed_values(browser, pages):
+    robot = robokin.load("stanford")
+    q = (robot.lower + robot.upper) / 2
+    browser.open(_url(pages["stanford"], q))
+    limits = browser.evaluate(
+        "Array.from(document.querySelectorAll('#robokin-teach .rk-joint')).map(function (r) {"
+        " var s = r.querySelector('input[type=range]');"
+        " return [parseFloat(s.min), parseFloat(s.max), r.querySelector('.rk-unit').textContent];"
+        " })"
+    )
+    assert len(limits) == robot.nq
+    for k, (lo, hi, unit) in enumerate(limits):
+        scale = 1000.0 if unit == "mm" else 180.0 / np.pi
+        assert lo == pytest.approx(robot.lower[k] * scale) and hi == pytest.approx(
+            robot.upper[k] * scale
+        )
+    assert [u for _, _, u in limits].count("mm") == 1 and limits[2][2] == "mm"  # d3 of Stanford
+    # typed values: 450 mm into the prismatic joint's box, -20 deg into joint 1's
+    browser.evaluate(
+        "(function () { var b = document.getElementById('rk-value-2'); b.value = '450';"
+        " b.dispatchEvent(new Event('change'));"
+        " b = document.getElementById('rk-value-0'); b.value = '-20';"
+        " b.dispatchEvent(new Event('change')); })()"
+    )
+    q[2], q[0] = 0.45, np.radians(-20)
+    np.testing.assert_allclose(browser.evaluate("window.robokin.q()"), q, atol=1e-12)
+    np.testing.assert_allclose(_pose(browser), robot.fk(q), atol=1e-9)
+
+
 def test_parallelogram_stays_closed(browser, pages):
     robot = robokin.load("parallelogram")
     for seed in (5, 6):
@@ -168,6 +197,15 @@ def test_animation_plays_until_a_slider_moves(browser, tmp_path):
     np.testing.assert_allclose(_pose(browser), robokin.load("planar_2r").fk([0.4, -0.3]), atol=1e-9)
 
 
+def _wait_for_new_q(browser, q):
+    """Wait (up to the browser's timeout) until the page's q is no longer q."""
+    browser.evaluate(
+        "new Promise(function (r) { var old = JSON.stringify(" + repr(list(map(float, q))) + ");"
+        " (function wait() { if (JSON.stringify(window.robokin.q()) !== old) r();"
+        " else setTimeout(wait, 20); })(); })"
+    )
+
+
 def _well_conditioned_q(robot, seed):
     rng = np.random.default_rng(seed)
     while True:
@@ -197,12 +235,18 @@ def test_live_viewer_jog(browser):
         # a key: z in the tool's axes moves along the tool's own z
         browser.evaluate("document.querySelector('input[name=rk-frame][value=tool]').click()")
         browser.send("Input.dispatchKeyEvent", type="keyDown", key="z", code="KeyZ", text="z")
-        browser.evaluate(
-            "new Promise(function (r) { (function wait() { if (window.robokin.q()[0] !== "
-            f"{out['q'][0]!r}) r(); else setTimeout(wait, 20); }})(); }})"
-        )
+        _wait_for_new_q(browser, out["q"])
         T2 = _pose(browser)
         np.testing.assert_allclose(T2[:3, 3], T1[:3, 3] + 0.007 * T1[:3, 2], atol=1e-6)
         np.testing.assert_allclose(T2[:3, :3], T1[:3, :3], atol=1e-6)
+        # a button: -Rx in the tool's axes, 5 deg about the tool's x through its origin
+        q2 = browser.evaluate("window.robokin.q()")
+        browser.evaluate("document.getElementById('rk-jog-rx-minus').click()")
+        _wait_for_new_q(browser, q2)
+        T3 = _pose(browser)
+        c, s = np.cos(np.radians(-5)), np.sin(np.radians(-5))
+        Rx = np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+        np.testing.assert_allclose(T3[:3, 3], T2[:3, 3], atol=1e-6)
+        np.testing.assert_allclose(T3[:3, :3], T2[:3, :3] @ Rx, atol=1e-6)
     finally:
         server.close()
