@@ -93,6 +93,11 @@ def test_fragment_opens_that_configuration(browser, pages, tmp_path):
         images.append(np.asarray(PIL.open(png).convert("RGB"), dtype=int))
     changed = (np.abs(images[0] - images[1]).sum(axis=2) > 40).mean()
     assert changed > 0.005, f"only {changed:.4f} of the pixels differ between two q"
+    # a fragment that is not nq numbers is ignored, with a message: the page opens at home
+    for bad in ("0.1,0.2", "0.1,0.2,0.3abc,0,0,0"):
+        browser.open(pages[ARM].resolve().as_uri() + "#q=" + bad)
+        assert browser.evaluate("window.robokin.message()").startswith("ignored #q=")
+        np.testing.assert_array_equal(browser.evaluate("window.robokin.q()"), arm.home())
 
 
 def test_slider_moves_the_arm_and_the_fragment(browser, pages):

@@ -320,7 +320,9 @@ function robokinTeach(viewer, spec, options) {
   function fromFragment() {
     var m = /^#q=(.*)$/.exec(location.hash || "");
     if (!m) { return null; }
-    var q = decodeURIComponent(m[1]).split(",").map(function (s) { return parseFloat(s); });
+    var q = decodeURIComponent(m[1]).split(",").map(function (s) {  // strict: "0.3abc" is no number
+      return s.trim() === "" ? NaN : Number(s);
+    });
     if (q.length !== nq || !q.every(isFinite)) {
       say("ignored " + location.hash + ": expected " + nq + " numbers (SI, active joints in row order)");
       return null;
