@@ -213,6 +213,8 @@ class ArmView:
         for rel, T in self.transforms(q).items():
             self.scene.vis[f"{self.path}/{rel}"].set_transform(T)
         self.q = np.asarray(q, dtype=float).reshape(-1)
+        for listener in list(self.scene.q_listeners):  # the live teach panels follow
+            listener(self, self.q)
 
     def origins_in_scene(self, q) -> np.ndarray:
         """(n, 3) origins of the drawn frames in scene coordinates [m]."""

@@ -87,6 +87,7 @@ class Scene:
         self.vis = mc.Visualizer(window=self.window)
         self.title = title
         self.arms: list[ArmView] = []
+        self.q_listeners: list = []  # called as f(arm, q) by ArmView.display (live teach panels)
         self.camera: tuple[np.ndarray, np.ndarray] | None = None  # (position, target)
         self.fov = FOV_DEG
         self.caption_text: str | None = None

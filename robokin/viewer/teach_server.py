@@ -1,11 +1,15 @@
-"""The live viewer's teach endpoint: a websocket that answers Cartesian jog requests.
+"""The live viewer's teach endpoint: a websocket for jog requests and the shared q.
 
-The page's teach panel (:mod:`robokin.viewer.teach`) moves the arm itself; only
-the jog needs Python (inverse kinematics): the page sends
-``{"type": "jog", "id", "q", "axis", "step", "frame"}`` (SI) to ``/teach`` and
-gets ``{"type": "jog", "id", "q", "message"}`` back, ``q`` the new joints
-(``null`` if the jog stopped) and ``message`` why it stopped (or ``null``).
-The arm's ``q`` on the Python side follows (``arm.q``).
+The page's teach panel (:mod:`robokin.viewer.teach`) moves the arm itself; the
+``/teach`` websocket adds what needs Python, in JSON messages (SI units):
+
+- page -> server ``{"type": "jog", "id", "q", "axis", "step", "frame"}``; the
+  answer ``{"type": "jog", "id", "q", "message"}`` has the new joints (``null``
+  if the jog stopped) and why it stopped (or ``null``);
+- page -> server ``{"type": "q", "q"}`` when its sliders move: the arm's ``q``
+  on the Python side follows (``arm.q``), and the other open pages too;
+- server -> pages ``{"type": "q", "q"}`` when Python shows a configuration
+  (``arm.display(q)``) or a jog moved the arm.
 """
 
 from __future__ import annotations
@@ -39,11 +43,46 @@ def answer(arm, request: dict) -> dict:
     return reply
 
 
+def taught_q(arm, request: dict) -> np.ndarray | None:
+    """The q a page reports (checked: nq finite values inside the limits), or None."""
+    try:
+        q = np.asarray(request["q"], dtype=float).reshape(-1)
+    except (KeyError, TypeError, ValueError):
+        return None
+    lower, upper = arm.limits()
+    if q.shape != (arm.nq,) or not np.all(np.isfinite(q)):
+        return None
+    if np.any(q < lower - 1e-9) or np.any(q > upper + 1e-9):
+        return None
+    return q
+
+
 def teach_routes(server) -> list:
     """Tornado routes of the teach endpoint for a :class:`~robokin.viewer.server.ViewerServer`."""
     import tornado.websocket
 
     allowed = {f"127.0.0.1:{server.port}", f"localhost:{server.port}"}
+    clients: set = set()
+
+    def send_q(q, skip=None) -> None:  # on the server's loop
+        text = json.dumps({"type": "q", "q": [float(v) for v in q]})
+        for client in list(clients):
+            if client is skip:
+                continue
+            try:
+                client.write_message(text)
+            except Exception:  # a closing client
+                clients.discard(client)
+
+    def on_display(arm, q) -> None:  # any thread (Python's arm.display)
+        loop = server._loop
+        if loop is None or loop.is_closed():  # the server is gone
+            if on_display in server.scene.q_listeners:
+                server.scene.q_listeners.remove(on_display)
+            return
+        loop.call_soon_threadsafe(send_q, np.array(q, dtype=float))
+
+    server.scene.q_listeners.append(on_display)
 
     class TeachSocket(tornado.websocket.WebSocketHandler):
         def prepare(self):  # only this host's own pages (no DNS rebinding)
@@ -54,16 +93,30 @@ def teach_routes(server) -> list:
         def check_origin(self, origin):
             return origin in {f"http://{h}" for h in allowed}
 
+        def open(self):
+            clients.add(self)
+
+        def on_close(self):
+            clients.discard(self)
+
         def on_message(self, message):
             try:
                 request = json.loads(message)
             except (TypeError, ValueError):
                 return
-            if not isinstance(request, dict) or request.get("type") != "jog":
-                return
             arms = server.scene.arms
-            if len(arms) != 1:
+            if not isinstance(request, dict) or len(arms) != 1:
                 return
-            self.write_message(json.dumps(answer(arms[0], request)))
+            arm = arms[0]
+            if request.get("type") == "jog":
+                reply = answer(arm, request)
+                self.write_message(json.dumps(reply))
+                if reply["q"] is not None:
+                    send_q(reply["q"], skip=self)
+            elif request.get("type") == "q":
+                q = taught_q(arm, request)
+                if q is not None:
+                    arm.q = q
+                    send_q(q, skip=self)
 
     return [(TEACH_WS, TeachSocket)]

@@ -4,6 +4,7 @@ One Chromium for the module (driven over the DevTools protocol), a handful of
 page loads; the figures (page size, slider answer time) are printed (-s).
 """
 
+import time
 import urllib.parse
 
 import numpy as np
@@ -253,5 +254,19 @@ def test_live_viewer_jog(browser):
         Rx = np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
         np.testing.assert_allclose(T3[:3, 3], T2[:3, 3], atol=1e-6)
         np.testing.assert_allclose(T3[:3, :3], T2[:3, :3] @ Rx, atol=1e-6)
+        # Python shows a configuration: the panel follows; the panel's sliders: arm.q follows
+        arm = scene.arms[0]
+        q4 = _well_conditioned_q(robot, 8)
+        q_before = browser.evaluate("window.robokin.q()")
+        arm.display(q4)
+        _wait_for_new_q(browser, q_before)
+        np.testing.assert_allclose(browser.evaluate("window.robokin.q()"), q4, atol=0)
+        np.testing.assert_allclose(_pose(browser), robot.fk(q4), atol=1e-9)
+        q5 = _well_conditioned_q(robot, 9)
+        browser.evaluate(f"window.robokin.setJoints({list(map(float, q5))})")
+        deadline = time.monotonic() + 10
+        while not np.array_equal(arm.q, q5) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        np.testing.assert_array_equal(arm.q, q5)
     finally:
         server.close()

@@ -305,6 +305,7 @@ function robokinTeach(viewer, spec, options) {
     refreshInputs(opts.from || null);
     showPose(state.T);
     if (opts.fragment !== false) { writeFragment(q); }
+    if (!opts.initial && !opts.remote && api.share) { api.share(q); }
     say(clipped.length ? "clipped to the joint limits: " + clipped.join(", ") : (opts.message || ""));
     api.lastUpdateMs = performance.now() - t0;
     return true;
@@ -379,9 +380,10 @@ function robokinTeach(viewer, spec, options) {
       });
     });
     jogBox.appendChild(grid);
+    var opening = null;  // the promise of the open (or opening) socket
     var connect = function () {
-      return new Promise(function (resolve, reject) {
-        if (socket && socket.readyState === 1) { resolve(socket); return; }
+      if (opening) { return opening; }
+      opening = new Promise(function (resolve, reject) {
         socket = new WebSocket("ws://" + location.host + options.live);
         socket.onopen = function () { resolve(socket); };
         socket.onerror = function () { reject(new Error("no connection to the viewer")); };
@@ -391,16 +393,32 @@ function robokinTeach(viewer, spec, options) {
             delete pending[id];
           });
           socket = null;
+          opening = null;
         };
         socket.onmessage = function (msg) {
           var data = JSON.parse(msg.data);
-          if (data.type === "jog" && pending[data.id]) {
-            if (data.q) { apply(data.q, { message: data.message }); } else { say(data.message); }
+          if (data.type === "q" && Array.isArray(data.q)) {  // Python or another page moved it
+            apply(data.q, { remote: true });
+          } else if (data.type === "jog" && pending[data.id]) {
+            if (data.q) { apply(data.q, { message: data.message, remote: true }); } else { say(data.message); }
             pending[data.id]({ q: state.q.slice(), message: data.message || "" });
             delete pending[data.id];
           }
         };
       });
+      return opening;
+    };
+    // the sliders' q goes to Python (arm.q) and the other pages, at most every 100 ms
+    var sharing = { q: null, timer: null };
+    api.share = function (q) {
+      sharing.q = q.slice();
+      if (sharing.timer !== null) { return; }
+      sharing.timer = setTimeout(function () {
+        sharing.timer = null;
+        connect().then(function (ws) {
+          ws.send(JSON.stringify({ type: "q", q: sharing.q }));
+        }).catch(function (err) { say(err.message); });
+      }, 100);
     };
     api.jog = function (axis, sign) {
       if (Object.keys(pending).length) {  // one jog at a time (a held key repeats)
@@ -421,6 +439,7 @@ function robokinTeach(viewer, spec, options) {
         return { q: state.q.slice(), message: err.message };
       });
     };
+    connect().catch(function (err) { say(err.message); });  // hear Python's arm.display(q)
     document.addEventListener("keydown", function (ev) {
       var t = ev.target || {}, typing = t.tagName === "TEXTAREA" ||
         (t.tagName === "INPUT" && (t.type === "number" || t.type === "text"));
