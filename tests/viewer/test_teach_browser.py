@@ -65,6 +65,14 @@ def _displayed(browser, node):
     return np.array(browser.evaluate(js), dtype=float).reshape(4, 4)
 
 
+def _type_fragment(browser, fragment):
+    """Change location.hash (as typing it in the address bar) and wait for hashchange."""
+    browser.evaluate(
+        "new Promise(function (r) { window.addEventListener('hashchange', function () {"
+        " setTimeout(r, 0); }, {once: true}); location.hash = " + repr(fragment) + "; })"
+    )
+
+
 def _fragment_after_write(browser):
     """location.hash once the page has written it (it does so within 200 ms of a move)."""
     return browser.evaluate(
@@ -95,10 +103,16 @@ def test_fragment_opens_that_configuration(browser, pages, tmp_path):
     changed = (np.abs(images[0] - images[1]).sum(axis=2) > 40).mean()
     assert changed > 0.005, f"only {changed:.4f} of the pixels differ between two q"
     # a fragment that is not nq numbers is ignored, with a message: the page opens at home
-    for bad in ("0.1,0.2", "0.1,0.2,0.3abc,0,0,0"):
-        browser.open(pages[ARM].resolve().as_uri() + "#q=" + bad)
-        assert browser.evaluate("window.robokin.message()").startswith("ignored #q=")
-        np.testing.assert_array_equal(browser.evaluate("window.robokin.q()"), arm.home())
+    browser.open(pages[ARM].resolve().as_uri() + "#q=0.1,0.2")
+    assert browser.evaluate("window.robokin.message()").startswith("ignored #q=")
+    np.testing.assert_array_equal(browser.evaluate("window.robokin.q()"), arm.home())
+    # a typed fragment (hashchange) moves the arm; a bad one is ignored
+    q = _random_q(robot, 3)
+    _type_fragment(browser, "#q=" + ",".join(repr(float(v)) for v in q))
+    np.testing.assert_allclose(_pose(browser), robot.fk(q), atol=1e-9)
+    _type_fragment(browser, "#q=0.1,0.2,0.3abc,0,0,0")
+    assert browser.evaluate("window.robokin.message()").startswith("ignored #q=")
+    np.testing.assert_allclose(_pose(browser), robot.fk(q), atol=1e-9)
 
 
 def test_slider_moves_the_arm_and_the_fragment(browser, pages):
