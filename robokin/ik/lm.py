@@ -39,8 +39,8 @@ LAMBDA_MAX = 1e8
 MAX_STEP = 1.0  # [rad or m] largest joint change per iteration (inf-norm)
 #: An attempt that cut E below PROGRESS times its value max_iterations ago goes on
 #: (a slow, linear convergence near a singularity), up to MAX_WINDOWS more times.
-PROGRESS = 1e-2
-MAX_WINDOWS = 10
+PROGRESS = 0.5
+MAX_WINDOWS = 40
 
 
 @dataclass(frozen=True)
@@ -105,11 +105,11 @@ def step(J, e, lam, q, lower, upper):
     return dq
 
 
-def solve(evaluate, Ts, seeds, lower, upper, mask, opts: Options, index=None) -> Raw:
-    """Solve every target; ``index`` (N,) numbers the targets for the restart draws."""
+def solve(evaluate, Ts, seeds, lower, upper, mask, opts: Options) -> Raw:
+    """Solve every target Ts (N, 4, 4) from seeds (N, nq) inside [lower, upper]."""
     N, n = seeds.shape
     rows = np.flatnonzero(mask)
-    index = np.arange(N) if index is None else np.asarray(index)
+    index = _restarts.target_keys(Ts)
     q = np.clip(seeds, lower, upper).astype(float)
     e, J, E = _errors(evaluate, q, Ts, mask)
     lam = np.full(N, LAMBDA_INIT)
