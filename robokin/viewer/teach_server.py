@@ -49,7 +49,7 @@ def taught_q(arm, request: dict) -> np.ndarray | None:
         q = np.asarray(request["q"], dtype=float).reshape(-1)
     except (KeyError, TypeError, ValueError):
         return None
-    lower, upper = arm.limits()
+    lower, upper = arm.robot.lower, arm.robot.upper
     if q.shape != (arm.nq,) or not np.all(np.isfinite(q)):
         return None
     if np.any(q < lower - 1e-9) or np.any(q > upper + 1e-9):

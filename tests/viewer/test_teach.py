@@ -48,7 +48,8 @@ def test_spec_reproduces_the_robot(name):
     spec = teach_spec(arm)
     robot = arm.robot
     assert [a["name"] for a in spec["active"]] == robot.joint_names
-    np.testing.assert_array_equal([a["lower"] for a in spec["active"]], arm.limits()[0])
+    np.testing.assert_array_equal([a["lower"] for a in spec["active"]], robot.lower)
+    np.testing.assert_array_equal([a["upper"] for a in spec["active"]], robot.upper)
     assert spec["frames"][spec["tool"]]["name"] == "tool0"
     assert {n["path"] for n in spec["nodes"]} == set(arm.node_paths())
     assert spec["loops"] == []
@@ -160,3 +161,31 @@ def test_teach_socket_answers_only_its_own_pages():
                 websocket.create_connection(url, timeout=10, **bad)
     finally:
         server.close()
+
+
+URDF = """<robot name="wheel_arm">
+  <link name="base_link"/>
+  <link name="a"><visual><geometry><box size="0.1 0.1 0.3"/></geometry></visual></link>
+  <link name="b"><visual><geometry><sphere radius="0.05"/></geometry></visual></link>
+  <joint name="spin" type="continuous"><parent link="base_link"/><child link="a"/>
+    <origin xyz="0 0 0.1" rpy="0.1 0 0"/><axis xyz="0 0.6 0.8"/></joint>
+  <joint name="slide" type="prismatic"><parent link="a"/><child link="b"/>
+    <origin xyz="0.2 0 0.3"/><axis xyz="1 0 0"/>
+    <limit lower="-0.1" upper="0.2" effort="1" velocity="1"/></joint>
+</robot>"""
+
+
+def test_spec_of_a_foreign_urdf_with_a_continuous_joint(tmp_path):
+    path = tmp_path / "wheel_arm.urdf"
+    path.write_text(URDF)
+    scene, arm = scene_for(str(path), labels=False)
+    spec = teach_spec(arm)
+    assert [a["kind"] for a in spec["active"]] == ["revolute", "prismatic"]
+    assert spec["active"][0]["lower"] == -np.inf and spec["active"][0]["upper"] == np.inf
+    assert "-Infinity" in teach_js(spec)  # a JavaScript literal in the page
+    robot = arm.robot
+    for q in ([0.0, 0.0], [2.5, 0.15], [-3.0, -0.05]):
+        frames = _spec_frames(spec, _joint_values(spec, np.array(q)))
+        want = robot.frames(np.array(q), list(frames))
+        for f, T in frames.items():
+            np.testing.assert_allclose(T, want[f], atol=1e-12, err_msg=f)
