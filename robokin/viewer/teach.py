@@ -107,9 +107,7 @@ def teach_spec(arm, q=None) -> dict:
         )
     undriven = [jt["name"] for jt in joints if jt["active"] is None and jt["passive"] is None]
     if undriven:
-        raise TeachNotSupported(
-            f"joints not driven by q: {', '.join(undriven)}", source=source
-        )
+        raise TeachNotSupported(f"joints not driven by q: {', '.join(undriven)}", source=source)
     # the robot's own limits (+-inf for a continuous joint: its slider spans +-180 deg)
     lower = np.asarray(getattr(robot, "lower", arm.limits()[0]), dtype=float)
     upper = np.asarray(getattr(robot, "upper", arm.limits()[1]), dtype=float)
