@@ -12,7 +12,9 @@ from __future__ import annotations
 
 import base64
 import json
+import os
 import re
+import signal
 import subprocess
 import tempfile
 import time
@@ -47,7 +49,9 @@ class Browser:
         if chromium is None:
             raise BrowserError("no chromium found (Debian: apt-get install -y chromium)")
         self.timeout = timeout
-        self._profile = tempfile.TemporaryDirectory(prefix="robokin-cdp-")
+        self._profile = tempfile.TemporaryDirectory(
+            prefix="robokin-cdp-", ignore_cleanup_errors=True
+        )
         cmd = [
             chromium,
             "--headless",
@@ -64,8 +68,13 @@ class Browser:
             f"--window-size={size[0]},{size[1]}",
             "about:blank",
         ]
+        # its own process group: close() ends chromium's helper processes with it
         self.proc = subprocess.Popen(
-            cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+            cmd,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            text=True,
+            start_new_session=True,
         )
         port = self._devtools_port()
         deadline = time.monotonic() + timeout
@@ -168,13 +177,20 @@ class Browser:
                 pass
             self.ws = None
         if self.proc.poll() is None:
-            self.proc.terminate()
+            self._signal_group(signal.SIGTERM)
             try:
                 self.proc.wait(10)
             except subprocess.TimeoutExpired:
-                self.proc.kill()
+                self._signal_group(signal.SIGKILL)
                 self.proc.wait()
+        self._signal_group(signal.SIGKILL)  # helpers still running after the browser
         self._profile.cleanup()
+
+    def _signal_group(self, sig) -> None:
+        try:
+            os.killpg(self.proc.pid, sig)  # the group started for this browser only
+        except (ProcessLookupError, PermissionError):
+            pass
 
     def __enter__(self) -> Browser:
         return self

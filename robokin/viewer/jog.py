@@ -229,9 +229,11 @@ def _follow(robot, q, T0, axis, step, frame, tool, task, n, solve):
             sigma = smallest_singular_value(robot, q, frame=tool, task=task)
             if sigma < SINGULAR_TOL:
                 return q, _singular(sigma)
+            if _unreachable_direction(robot, q, target, tool, task):
+                return q, "cannot make that motion: no joint motion moves the tool that way"
             return q, (
-                f"cannot make that motion here (pose error {residual:.2e} left; smallest "
-                f"singular value {sigma:.2e}: at the edge of the workspace?)"
+                f"cannot make that motion here (pose error {residual:.2e} left: too few "
+                "joints for it, or the edge of the workspace)"
             )
         outside = np.flatnonzero((q_new < lower) | (q_new > upper))
         if outside.size:
@@ -252,6 +254,15 @@ def _follow(robot, q, T0, axis, step, frame, tool, task, n, solve):
             )
         q = q_new
     return q, None
+
+
+def _unreachable_direction(robot, q, target, tool, task) -> bool:
+    """Whether the motion towards target is (nearly) outside the span of the Jacobian at q."""
+    rows = _rows(task)
+    dx = pose_error(robot.fk(q, frame=tool), target)[rows]
+    J = robot.jacobian(q, frame=tool, reference="local_world_aligned")[rows]
+    dq = np.linalg.lstsq(J, dx, rcond=1e-12)[0]
+    return bool(np.linalg.norm(dx - J @ dq) > 0.5 * np.linalg.norm(dx))
 
 
 def _singular(sigma: float) -> str:
