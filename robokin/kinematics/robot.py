@@ -519,5 +519,22 @@ class Robot:
 
         return ik_all(self, T, frame, task)
 
+    # ------------------------------------------------------------------ viewer (issue 15)
+
+    def show(self, q=None, **kwargs):
+        """Show the arm inline in a Jupyter notebook: the viewer page with its teach panel.
+
+        Args:
+            q: Joint values (nq,), SI (default: zero clipped into the limits).
+            **kwargs: For :func:`robokin.viewer.notebook.show` (``height`` [px],
+                ``frames``, ``labels``, ...).
+
+        Returns:
+            A :class:`robokin.viewer.notebook.NotebookView` (Jupyter shows it).
+        """
+        from robokin.viewer.notebook import show
+
+        return show(self, q=q, **kwargs)
+
 
 __all__ = ["REFERENCES", "JointLimitWarning", "Robot"]

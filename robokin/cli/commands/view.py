@@ -36,6 +36,12 @@ def add_arguments(parser) -> None:  # noqa: D103
     )
     parser.add_argument("--no-labels", action="store_true", help="no frame-name labels")
     parser.add_argument(
+        "--no-teach",
+        action="store_true",
+        help="no teach panel (joint sliders, tool pose, jog); the page opens at "
+        "PAGE.html#q=v1,v2,... (SI) otherwise",
+    )
+    parser.add_argument(
         "--package-dir",
         action="append",
         metavar="DIR",
@@ -58,9 +64,12 @@ def run(args) -> int:  # noqa: D103
         labels=not args.no_labels,
         package_dirs=args.package_dir,
     )
+    scene.teach = not args.no_teach
     if args.html:
         write_output(args.html, scene.html(), inputs=[args.source, args.trajectory])
         print(f"wrote {args.html}")
+        if scene.teach_note:
+            print(f"robokin: note: no teach panel: {scene.teach_note}", file=sys.stderr)
         return 0
     server = viewer.serve(
         scene, port=args.port, block=False, announce=lambda line: print(line, flush=True)
