@@ -45,6 +45,12 @@ def host_allowed(host: str | None, port: int) -> bool:
     return False
 
 
+def origin_allowed(origin: str | None, port: int) -> bool:
+    """Whether a WebSocket ``Origin`` is a page of this server (``http://`` + an allowed Host)."""
+    prefix = "http://"
+    return bool(origin) and origin.startswith(prefix) and host_allowed(origin[len(prefix) :], port)
+
+
 def _bind(port: int) -> socket.socket:
     sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
@@ -133,7 +139,7 @@ class ViewerServer:
                     raise tornado.web.HTTPError(403)
 
             def check_origin(self, origin):  # only pages served from this host
-                return origin in (f"http://{HOST}:{server.port}", f"http://localhost:{server.port}")
+                return origin_allowed(origin, server.port)
 
             def open(self):
                 server._clients.add(self)

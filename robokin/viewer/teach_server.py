@@ -61,7 +61,8 @@ def teach_routes(server) -> list:
     """Tornado routes of the teach endpoint for a :class:`~robokin.viewer.server.ViewerServer`."""
     import tornado.websocket
 
-    allowed = {f"127.0.0.1:{server.port}", f"localhost:{server.port}"}
+    from robokin.viewer.server import host_allowed, origin_allowed
+
     clients: set = set()
 
     def send_q(q, skip=None) -> None:  # on the server's loop
@@ -86,12 +87,12 @@ def teach_routes(server) -> list:
 
     class TeachSocket(tornado.websocket.WebSocketHandler):
         def prepare(self):  # only this host's own pages (no DNS rebinding)
-            if self.request.host not in allowed:
+            if not host_allowed(self.request.host, server.port):
                 self.set_status(403)
                 self.finish()
 
         def check_origin(self, origin):
-            return origin in {f"http://{h}" for h in allowed}
+            return origin_allowed(origin, server.port)
 
         def open(self):
             clients.add(self)
