@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from robokin.errors import JointError
+from robokin.errors import JointError, RobokinError
 from robokin.viewer._deps import require_meshcat
 from robokin.viewer.frames import COINCIDENT, coincident_groups, default_frames, draw_triad
 from robokin.viewer.labels import LABEL_HEIGHT, label_png, screen_size, text_sprite
@@ -80,7 +80,7 @@ class ArmView:
         if frames is None:
             frames = default_frames(self.model)
         self.frames = list(frames)
-        self.frame_ids = [self.model.getFrameId(f) for f in self.frames]
+        self.frame_ids = [self.robot.frame_id(f) for f in self.frames]  # first frame of a name
         q0 = self.home()
         P = self._origins(q0)
         reach = float(np.max(np.linalg.norm(P - P[:1], axis=1))) if len(P) else 0.5
@@ -261,7 +261,7 @@ class ArmView:
         mg = require_meshcat().geometry
         P = np.asarray(points, dtype=float)
         if P.ndim != 2 or P.shape[1] != 3 or len(P) == 0:
-            raise ValueError(f"points must be a non-empty (N, 3) array, got shape {P.shape}")
+            raise RobokinError(f"points must be a non-empty (N, 3) array, got shape {P.shape}")
         C = np.broadcast_to(np.asarray(color, dtype=float), P.shape)
         size = 0.06 * self.axis_length if size is None else size
         self.scene.vis[f"{self.path}/points/{name}"].set_object(

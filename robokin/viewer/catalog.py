@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
+from robokin.errors import RobokinError
 from robokin.viewer.labels import TITLE_HEIGHT, label_png, screen_size, text_sprite
 
 if TYPE_CHECKING:
@@ -36,7 +37,7 @@ def catalog_scene(robots: Iterable, columns: int | None = None, **kwargs) -> Sce
     scene = Scene(title="robokin catalog")
     arms = [scene.add_robot(r, **kwargs) for r in robots]
     if not arms:
-        raise ValueError("catalog_scene needs at least one robot")
+        raise RobokinError("catalog_scene needs at least one robot")
     columns = columns or int(np.ceil(np.sqrt(len(arms))))
     reach, top = [], []
     for arm in arms:

@@ -130,7 +130,7 @@ def teach_spec(arm, q=None) -> dict:
             frame_names.append(extra)
     frames = []
     for name in frame_names:
-        f = model.frames[model.getFrameId(name)]
+        f = model.frames[robot.frame_id(name)]
         frames.append(
             {
                 "name": name,

@@ -110,3 +110,27 @@ def test_example_robot_data_meshes_resolve_by_default(tmp_path):
     assert meshes and all(Path(o.meshPath).exists() for o in meshes)
     page = viewer.write_html(scene, tmp_path / "ur5.html")
     assert Path(page).stat().st_size > 100_000  # the meshes are embedded in the page
+
+
+def test_a_joint_and_a_link_of_the_same_name_are_viewed(tmp_path):
+    """URDFs where a joint and a link share a name (example-robot-data's anymal does) load.
+
+    Pinocchio then has two frames of that name; the viewer takes the robot's
+    frame (the first of the name), as ``robot.fk`` does.
+    """
+    from robokin import viewer
+
+    urdf = tmp_path / "same_name.urdf"
+    urdf.write_text(
+        """<robot name="same_name">
+  <link name="base_link"/>
+  <link name="arm"><visual><geometry><box size="0.1 0.1 0.3"/></geometry></visual></link>
+  <joint name="arm" type="revolute"><parent link="base_link"/><child link="arm"/>
+    <origin xyz="0 0 0.1"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>"""
+    )
+    scene, arm = viewer.scene_for(str(urdf), q=[0.3])
+    assert [arm.model.frames[f].name for f in arm.frame_ids] == list(arm.frames)
+    page = viewer.write_html(scene, tmp_path / "same_name.html")
+    assert Path(page).stat().st_size > 1000
