@@ -1,0 +1,189 @@
+"""Reachability of target poses by the inverse-kinematics solvers (an "oracle").
+
+``IKOracle(robot, task).reachable(Ts, rng)`` says, for each target (N, 4, 4)
+of tool0 in base_link, whether some configuration *inside the joint limits*
+puts tool0 there on the task's coordinates. Engines, chosen by name:
+
+- ``analytic``: the closed form (``robokin.ik.analytic.solver_for``) when the
+  arm has one for this task; every branch it returns is wrapped into the limits
+  (revolute joints, by multiples of 2 pi) and re-checked with forward
+  kinematics, so a solver slip cannot count as a reachable target.
+- ``numerical``: ``robot.ik_batch`` from mid-limits, then from ``restarts - 1``
+  seeded random configurations for the targets still unsolved; success is the
+  solver's (inside the limits, within 1e-6 m / 1e-6 rad). A numerical failure
+  can be a missed solution, so this engine can only under-count.
+- ``auto`` (default): ``analytic`` if available, else ``numerical``.
+
+Tasks: ``pose`` (all six coordinates), ``position`` (x, y, z), ``planar``
+(x, y) and ``planar_pose`` (x, y and the rotation about z), as in the contract.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from robokin.errors import RobokinError
+
+ENGINES: tuple[str, ...] = ("auto", "analytic", "numerical")
+TASKS: tuple[str, ...] = ("pose", "position", "planar", "planar_pose")
+TOL = 1e-6
+
+
+class IKUnavailable(RobokinError):
+    """No inverse-kinematics solver can answer this query for this robot."""
+
+
+def revolute_mask(robot) -> np.ndarray:
+    """(nq,) True where q_i is an angle (a revolute joint; wraps by 2 pi)."""
+    table = getattr(robot, "table", None)
+    if table is None:
+        return np.zeros(robot.nq, bool)
+    return np.array([table.rows[i - 1].joint == "revolute" for i in table.active_rows])
+
+
+def wrap_into_limits(Q: np.ndarray, lower, upper, revolute, tol: float = 1e-9):
+    """(inside (...,), Q wrapped): revolute angles shifted by 2 pi k towards [lower, upper]."""
+    Q = np.array(Q, float)
+    lower, upper = np.asarray(lower, float), np.asarray(upper, float)
+    if np.any(revolute):
+        r = np.asarray(revolute, bool)
+        shifted = lower[r] + np.mod(Q[..., r] - lower[r] + tol, 2 * np.pi) - tol
+        Q[..., r] = shifted
+    inside = np.all((Q >= lower - tol) & (Q <= upper + tol), axis=-1) & np.all(
+        np.isfinite(Q), axis=-1
+    )
+    return inside, Q
+
+
+def task_errors(T: np.ndarray, Ts: np.ndarray, task: str) -> tuple[np.ndarray, np.ndarray]:
+    """(position error [m], orientation error [rad]) of poses T against targets Ts.
+
+    Only the task's coordinates count: ``position`` ignores rotation,
+    ``planar`` uses x, y, ``planar_pose`` x, y and the angle about z.
+    """
+    dp = T[:, :3, 3] - Ts[:, :3, 3]
+    if task in ("planar", "planar_pose"):
+        pos = np.hypot(dp[:, 0], dp[:, 1])
+    else:
+        pos = np.linalg.norm(dp, axis=1)
+    if task in ("position", "planar"):
+        return pos, np.zeros(len(T))
+    if task == "planar_pose":
+        phi = np.arctan2(T[:, 1, 0], T[:, 0, 0]) - np.arctan2(Ts[:, 1, 0], Ts[:, 0, 0])
+        return pos, np.abs((phi + np.pi) % (2 * np.pi) - np.pi)
+    Rerr = np.einsum("nji,njk->nik", Ts[:, :3, :3], T[:, :3, :3])
+    c = np.clip((np.trace(Rerr, axis1=1, axis2=2) - 1) / 2, -1.0, 1.0)
+    return pos, np.arccos(c)
+
+
+def _analytic_solver(robot, task: str):
+    """The closed-form solver for ``task`` or None (IK package absent, no closed form)."""
+    table = getattr(robot, "table", None)
+    if table is None:
+        return None
+    try:
+        from robokin.ik.analytic import solver_for
+    except ImportError:
+        return None
+    solver = solver_for(table)
+    if solver is None or getattr(solver, "task", None) != task:
+        return None
+    return solver
+
+
+class IKOracle:
+    """Reachable-or-not for batches of targets, from the IK solvers.
+
+    Args:
+        robot: The robot (tool0 is the solved frame).
+        task: One of :data:`TASKS`.
+        engine: One of :data:`ENGINES`.
+        restarts: Numerical engine: IK starts per target (mid-limits + random).
+
+    Attributes:
+        kind: ``analytic`` or ``numerical`` (the engine actually used).
+        queries: IK queries answered so far (targets x starts tried).
+    """
+
+    def __init__(self, robot, task: str = "pose", engine: str = "auto", restarts: int = 4):
+        if task not in TASKS:
+            raise IKUnavailable(f"unknown task {task!r}; valid: {', '.join(TASKS)}")
+        if engine not in ENGINES:
+            raise IKUnavailable(f"unknown IK engine {engine!r}; valid: {', '.join(ENGINES)}")
+        self.robot, self.task, self.restarts = robot, task, max(1, int(restarts))
+        self.queries = 0
+        self.solver = None if engine == "numerical" else _analytic_solver(robot, task)
+        if self.solver is not None:
+            self.kind = "analytic"
+        elif engine == "analytic":
+            raise IKUnavailable(
+                f"no closed-form inverse kinematics for task {task!r}",
+                source=getattr(robot, "source", None),
+            )
+        elif hasattr(robot, "ik_batch"):
+            self.kind = "numerical"
+        else:
+            raise IKUnavailable(
+                "inverse kinematics is not available (no closed form, no robot.ik_batch)",
+                source=getattr(robot, "source", None),
+            )
+        self.revolute = revolute_mask(robot)
+
+    def reachable(self, Ts: np.ndarray, rng: np.random.Generator | None = None) -> np.ndarray:
+        """(N,) bool: target Ts[n] (4x4, tool0 in base_link) reachable inside the limits."""
+        Ts = np.asarray(Ts, float).reshape(-1, 4, 4)
+        if len(Ts) == 0:
+            return np.zeros(0, bool)
+        if self.kind == "analytic":
+            return self._analytic(Ts)
+        return self._numerical(Ts, rng if rng is not None else np.random.default_rng(0))
+
+    def _analytic(self, Ts: np.ndarray) -> np.ndarray:
+        Q, valid = self.solver.solve_batch(Ts)
+        self.queries += len(Ts)
+        Q, valid = np.asarray(Q, float), np.asarray(valid, bool)
+        n, s, nq = Q.shape
+        inside, Qw = wrap_into_limits(Q, self.robot.lower, self.robot.upper, self.revolute)
+        cand = valid & inside
+        ok = np.zeros((n, s), bool)
+        idx = np.argwhere(cand)
+        if len(idx):
+            T = self.robot.fk_batch(Qw[idx[:, 0], idx[:, 1]])
+            pe, oe = task_errors(T, Ts[idx[:, 0]], self.task)
+            ok[idx[:, 0], idx[:, 1]] = (pe <= TOL) & (oe <= TOL)
+        return ok.any(axis=1)
+
+    def _numerical(self, Ts: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        lo, hi = np.asarray(self.robot.lower, float), np.asarray(self.robot.upper, float)
+        ok = np.zeros(len(Ts), bool)
+        for k in range(self.restarts):
+            todo = np.flatnonzero(~ok)
+            if len(todo) == 0:
+                break
+            q0 = None if k == 0 else lo + rng.random((len(todo), len(lo))) * (hi - lo)
+            res = self.robot.ik_batch(Ts[todo], q0=q0, task=self.task)
+            self.queries += len(todo)
+            ok[todo] = np.asarray(res.success, bool)
+        return ok
+
+
+def targets(P: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """Poses (n * K, 4, 4): every point P (n, 3) with every rotation R (K, 3, 3), point-major."""
+    n, K = len(P), len(R)
+    T = np.zeros((n, K, 4, 4))
+    T[:, :, :3, :3] = R[None]
+    T[:, :, :3, 3] = P[:, None, :]
+    T[:, :, 3, 3] = 1.0
+    return T.reshape(n * K, 4, 4)
+
+
+__all__ = [
+    "ENGINES",
+    "TASKS",
+    "IKOracle",
+    "IKUnavailable",
+    "revolute_mask",
+    "targets",
+    "task_errors",
+    "wrap_into_limits",
+]

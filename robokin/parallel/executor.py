@@ -1,0 +1,219 @@
+"""Engines that run a job's tasks: local processes or a Dask distributed cluster."""
+
+from __future__ import annotations
+
+import os
+from collections import deque
+from collections.abc import Callable, Iterable, Iterator
+from typing import Any
+
+from robokin.errors import OptionalDependencyError, RobokinError
+from robokin.parallel.progress import Progress
+
+ENGINES: tuple[str, ...] = ("local", "dask")
+
+
+class ParallelError(RobokinError):
+    """Bad executor request (worker count, scheduler address, engine name)."""
+
+
+class Executor:
+    """The interface: ``imap(fn, tasks)`` yields ``fn(task)`` in task order.
+
+    Attributes:
+        name: ``local`` or ``dask`` (reported in the JSON of the commands).
+        workers: Number of worker processes the engine runs tasks on.
+    """
+
+    name = "base"
+    workers = 1
+
+    def _submit(self, fn: Callable, task: Any):  # -> a future with .result()
+        raise NotImplementedError
+
+    def imap(self, fn: Callable, tasks: Iterable, window: int | None = None) -> Iterator[Any]:
+        """Results of ``fn`` over ``tasks``, in order, with a bounded window in flight.
+
+        Args:
+            fn: A module-level (picklable) function of one task.
+            tasks: The tasks (picklable).
+            window: Tasks in flight at once (default 2 per worker).
+        """
+        window = max(1, window or 2 * self.workers)
+        pending: deque = deque()
+        it = iter(tasks)
+        try:
+            for task in it:
+                pending.append(self._submit(fn, task))
+                if len(pending) >= window:
+                    break
+            while pending:
+                result = pending.popleft().result()
+                for task in it:
+                    pending.append(self._submit(fn, task))
+                    break
+                yield result
+        finally:
+            for fut in pending:
+                fut.cancel()
+
+    def close(self) -> None:
+        """Release the workers / the connection."""
+
+    def __enter__(self) -> Executor:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+class _Done:
+    """A finished 'future' for in-process execution."""
+
+    def __init__(self, value):
+        self.value = value
+
+    def result(self):
+        return self.value
+
+    def cancel(self) -> None:
+        pass
+
+
+def _one_thread_per_worker() -> None:
+    """Worker initialiser: one compiled-kernel thread per process (no oversubscription)."""
+    try:
+        import numba
+
+        numba.set_num_threads(1)
+    except ImportError:
+        pass
+
+
+class LocalExecutor(Executor):
+    """Local worker processes (all cores by default); ``workers=1`` runs in-process.
+
+    Args:
+        workers: Number of processes (default ``os.cpu_count()``).
+    """
+
+    name = "local"
+
+    def __init__(self, workers: int | None = None):
+        if workers is not None and int(workers) < 1:
+            raise ParallelError(f"need at least one worker, got {workers}", where="--workers")
+        self.workers = int(workers or os.cpu_count() or 1)
+        self._pool = None
+
+    def _submit(self, fn, task):
+        if self.workers == 1:
+            return _Done(fn(task))
+        if self._pool is None:
+            import multiprocessing as mp
+            from concurrent.futures import ProcessPoolExecutor
+
+            # forkserver/spawn: fork() is unsafe once numba's OpenMP threads run here
+            methods = mp.get_all_start_methods()
+            ctx = mp.get_context("forkserver" if "forkserver" in methods else "spawn")
+            self._pool = ProcessPoolExecutor(
+                max_workers=self.workers, mp_context=ctx, initializer=_one_thread_per_worker
+            )
+        return self._pool.submit(fn, task)
+
+    def close(self) -> None:  # noqa: D102
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+
+
+def _import_distributed():
+    try:
+        import distributed
+    except ImportError as err:
+        raise OptionalDependencyError(
+            "dask[distributed]", "dask", "running jobs on a Dask cluster"
+        ) from err
+    return distributed
+
+
+class DaskExecutor(Executor):
+    """Tasks on a running Dask distributed scheduler.
+
+    Args:
+        address: Scheduler address, e.g. ``tcp://10.0.0.5:8786``.
+        timeout: Seconds to wait for the connection [s].
+    """
+
+    name = "dask"
+
+    def __init__(self, address: str, timeout: float = 10.0):
+        distributed = _import_distributed()
+        self.address = address
+        try:
+            self._client = distributed.Client(address, timeout=f"{timeout}s", set_as_default=False)
+        except (OSError, TimeoutError, ValueError) as err:
+            raise ParallelError(
+                f"cannot connect to the Dask scheduler ({type(err).__name__}: {err})"[:300],
+                source=address,
+                where="--dask",
+            ) from err
+        info = self._client.scheduler_info()
+        self.workers = max(1, sum(w.get("nthreads", 1) for w in info["workers"].values()))
+
+    def _submit(self, fn, task):
+        return self._client.submit(fn, task, pure=False)
+
+    def close(self) -> None:  # noqa: D102
+        self._client.close()
+
+
+def executor_for(workers: int | None = None, dask: str | None = None) -> Executor:
+    """The engine a user asked for: Dask at ``dask`` if given, else local processes."""
+    if dask:
+        return DaskExecutor(dask)
+    return LocalExecutor(workers)
+
+
+def run_job(
+    executor: Executor,
+    fn: Callable,
+    tasks: list,
+    reduce: Callable[[Any, Any], Any],
+    initial: Any,
+    label: str = "",
+    progress: bool | None = None,
+) -> Any:
+    """Fold ``reduce(state, fn(task))`` over the tasks in order, from ``initial``.
+
+    Args:
+        executor: An :class:`Executor`.
+        fn: Module-level function of one task -> partial result.
+        tasks: The tasks (their order fixes the reduction order).
+        reduce: ``reduce(state, partial) -> state`` (may update state in place).
+        initial: The starting state.
+        label: Progress-bar text.
+        progress: Show the bar (default: when stderr is a terminal).
+
+    Returns:
+        The final state.
+    """
+    bar = Progress(len(tasks), label or executor.name, enabled=progress)
+    state = initial
+    try:
+        for partial in executor.imap(fn, tasks):
+            state = reduce(state, partial)
+            bar.update()
+    finally:
+        bar.close()
+    return state
+
+
+__all__ = [
+    "ENGINES",
+    "DaskExecutor",
+    "Executor",
+    "LocalExecutor",
+    "ParallelError",
+    "executor_for",
+    "run_job",
+]

@@ -1,0 +1,105 @@
+"""The executor: same seeded result on every engine, reduction in task order."""
+
+import io
+import sys
+
+import numpy as np
+import pytest
+
+from robokin.parallel import (
+    DaskExecutor,
+    LocalExecutor,
+    chunk_seeds,
+    chunk_slices,
+    executor_for,
+    run_job,
+)
+from robokin.parallel.executor import ParallelError
+from robokin.parallel.progress import Progress
+
+
+def _partial_sum(task):
+    """A seeded Monte-Carlo chunk: (chunk number, sum of its uniforms, its count)."""
+    k, sl, seedseq = task
+    x = np.random.default_rng(seedseq).random(sl.stop - sl.start)
+    return k, float(x.sum()), len(x)
+
+
+def _tasks(seed=7, n=50_000):
+    slices = chunk_slices(n, cost_per_item=1.0, target_cost=4000)
+    return [(k, s, ss) for k, (s, ss) in enumerate(zip(slices, chunk_seeds(seed, len(slices))))]
+
+
+def _fold(state, part):
+    k, s, m = part
+    state["order"].append(k)
+    state["sum"] += s  # float addition: only the order makes this reproducible
+    state["n"] += m
+    return state
+
+
+def _run(ex, seed=7):
+    return run_job(ex, _partial_sum, _tasks(seed), _fold, {"order": [], "sum": 0.0, "n": 0})
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _by_value():
+    cloudpickle = pytest.importorskip("cloudpickle")
+    cloudpickle.register_pickle_by_value(sys.modules[__name__])  # dask workers get _partial_sum
+    yield
+    cloudpickle.unregister_pickle_by_value(sys.modules[__name__])
+
+
+def test_chunks_cover_the_job_in_order():
+    slices = chunk_slices(10_001, cost_per_item=3.0, target_cost=1000)
+    assert slices[0].start == 0 and slices[-1].stop == 10_001
+    assert all(a.stop == b.start for a, b in zip(slices[:-1], slices[1:]))
+    assert max(s.stop - s.start for s in slices) <= 334
+    assert chunk_slices(0) == []
+
+
+def test_seeds_are_independent_and_reproducible():
+    a = [np.random.default_rng(s).random() for s in chunk_seeds(3, 4)]
+    b = [np.random.default_rng(s).random() for s in chunk_seeds(3, 4)]
+    assert a == b and len(set(a)) == 4
+
+
+def test_in_process_and_process_pool_agree_bit_for_bit():
+    with LocalExecutor(1) as ex:
+        one = _run(ex)
+    with LocalExecutor(2) as ex:
+        two = _run(ex)
+    assert one["order"] == list(range(len(_tasks())))
+    assert one == two and one["n"] == 50_000
+    assert abs(one["sum"] / one["n"] - 0.5) < 0.01
+    with LocalExecutor(1) as ex:
+        assert _run(ex, seed=8)["sum"] != one["sum"]
+
+
+def test_dask_cluster_gives_the_same_result(dask_address):
+    with LocalExecutor(1) as ex:
+        local = _run(ex)
+    with executor_for(dask=dask_address) as ex:
+        assert ex.name == "dask" and ex.workers == 2
+        remote = _run(ex)
+    assert remote == local
+
+
+def test_bad_requests_raise_robokin_errors():
+    with pytest.raises(ParallelError, match="at least one worker"):
+        LocalExecutor(0)
+    with pytest.raises(ParallelError) as err:
+        DaskExecutor("tcp://127.0.0.1:9", timeout=1.0)
+    assert err.value.where == "--dask" and err.value.source == "tcp://127.0.0.1:9"
+
+
+def test_progress_bar_draws_on_a_terminal_only():
+    out = io.StringIO()
+    bar = Progress(4, "job", enabled=True, stream=out)
+    for _ in range(4):
+        bar.update()
+    bar.close()
+    assert "4/4" in out.getvalue() and "#" * 30 in out.getvalue()
+    quiet = io.StringIO()
+    Progress(4, "job", stream=quiet).update()  # StringIO is not a terminal
+    assert quiet.getvalue() == ""
