@@ -27,7 +27,10 @@ def _partial_sum(task):
 
 def _tasks(seed=7, n=50_000):
     slices = chunk_slices(n, cost_per_item=1.0, target_cost=4000)
-    return [(k, s, ss) for k, (s, ss) in enumerate(zip(slices, chunk_seeds(seed, len(slices))))]
+    return [
+        (k, s, ss)
+        for k, (s, ss) in enumerate(zip(slices, chunk_seeds(seed, len(slices)), strict=True))
+    ]
 
 
 def _fold(state, part):
@@ -53,7 +56,7 @@ def _by_value():
 def test_chunks_cover_the_job_in_order():
     slices = chunk_slices(10_001, cost_per_item=3.0, target_cost=1000)
     assert slices[0].start == 0 and slices[-1].stop == 10_001
-    assert all(a.stop == b.start for a, b in zip(slices[:-1], slices[1:]))
+    assert all(a.stop == b.start for a, b in zip(slices[:-1], slices[1:], strict=True))
     assert max(s.stop - s.start for s in slices) <= 334
     assert chunk_slices(0) == []
 
