@@ -32,6 +32,7 @@ DEFAULT_SAMPLES = 2**18
 SAMPLES_PER_CELL = {2: 16.0, 3: 16.0}
 CHUNK = 2**16
 FULL_TURN = 2.0 * np.pi - 1e-9
+REFINE: tuple[str, ...] = ("auto", "analytic", "numerical", "none")
 
 
 @dataclass
@@ -109,6 +110,8 @@ class WorkspaceResult:
         Q: The joint samples (not serialised).
         X: Every tool point in chart coordinates (not serialised).
         world: A subsample (<= 50000) of tool points in world coordinates.
+        refinement: The boundary refinement by IK membership, if one was made
+            (then ``measure`` and ``error_estimate`` are the refined ones).
     """
 
     samples: int
@@ -126,6 +129,7 @@ class WorkspaceResult:
     Q: np.ndarray | None = None
     X: np.ndarray | None = None
     world: np.ndarray | None = None
+    refinement: object | None = None
 
     @property
     def unit(self) -> str:
@@ -152,6 +156,18 @@ class WorkspaceResult:
 
     def to_dict(self) -> dict:
         """The contract's JSON object plus the estimator's details."""
+        est = {
+            "name": "occupancy grid + Richardson extrapolation (h, 2h)",
+            "chart": self.chart.kind,
+            "resolution": self.resolution,
+            "raw_measure": self.raw_measure,
+            "error_estimate": self.error_estimate,
+            "sampling": self.method,
+            "seed": self.seed,
+        }
+        if self.refinement is not None:
+            est["name"] = "occupancy grid + boundary refinement by IK membership"
+            est["refinement"] = self.refinement.to_dict()
         return {
             "samples": self.samples,
             "dimension": self.dimension,
@@ -159,15 +175,7 @@ class WorkspaceResult:
             "bounds": self.measured_bounds.tolist(),
             "bounds_world": self.bounds.tolist(),
             "unit": self.unit,
-            "estimator": {
-                "name": "occupancy grid + Richardson extrapolation (h, 2h)",
-                "chart": self.chart.kind,
-                "resolution": self.resolution,
-                "raw_measure": self.raw_measure,
-                "error_estimate": self.error_estimate,
-                "sampling": self.method,
-                "seed": self.seed,
-            },
+            "estimator": est,
         }
 
 
@@ -266,6 +274,8 @@ def workspace(
     frame: str = "tool0",
     symmetry: bool = True,
     samples_per_cell: float | None = None,
+    refine: str = "auto",
+    executor=None,
 ) -> WorkspaceResult:
     """Sample the joint box and measure the reachable workspace of ``frame``.
 
@@ -277,16 +287,34 @@ def workspace(
         frame: The frame whose origin is the tool point.
         symmetry: Use the solid-of-revolution chart when joint 1 turns fully.
         samples_per_cell: Resolution control (default 8 in 2-D charts, 16 in 3-D).
+        refine: Boundary refinement by an IK membership test
+            (:mod:`robokin.analysis.refine`): ``auto`` (closed form if the arm
+            has one, else numerical IK for <= 3 joints; plane and space charts
+            only), ``analytic``, ``numerical`` or ``none``.
+        executor: A :class:`robokin.parallel.Executor` for the membership queries.
 
     Returns:
         A :class:`WorkspaceResult` (area m^2 for a planar arm, else volume m^3).
     """
+    if refine not in REFINE:
+        from robokin.analysis.sampling import SamplingError
+
+        raise SamplingError(f"unknown refinement {refine!r}; valid: {', '.join(REFINE)}")
     Q = joint_samples(robot, samples, method, seed)
     P = tool_positions(robot, Q, frame)
     chart = choose_chart(robot, P, symmetry)
     X = chart.to_chart(P)
     radial = chart.kind == "axis"
     measure, raw, err, h, occ = measure_points(X, chart.dim, radial, samples_per_cell)
+    refinement = None
+    if refine != "none":
+        from robokin.analysis.refine import membership_oracle
+        from robokin.analysis.refine import refine as refine_measure
+
+        oracle = membership_oracle(robot, chart, refine)
+        if oracle is not None:
+            refinement = refine_measure(robot, occ, chart, oracle, seed, executor)
+            measure, err = refinement.measure, refinement.error_estimate
     return WorkspaceResult(
         samples=len(Q),
         dimension=2 if chart.kind == "plane" else 3,
@@ -303,6 +331,7 @@ def workspace(
         Q=Q,
         X=X,
         world=P[:: max(1, len(P) // 50000)],
+        refinement=refinement,
     )
 
 

@@ -32,8 +32,13 @@ def chunk_slices(
     return [slice(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:], strict=True) if b > a]
 
 
-def chunk_seeds(seed: int | None, n: int) -> list[np.random.SeedSequence]:
-    """``n`` independent child seeds of ``SeedSequence(seed)`` (one per chunk)."""
+def chunk_seeds(seed, n: int) -> list[np.random.SeedSequence]:
+    """``n`` independent child seeds of ``SeedSequence(seed)`` (one per chunk).
+
+    ``seed`` is an int, None, or a SeedSequence (whose children are spawned).
+    """
+    if isinstance(seed, np.random.SeedSequence):
+        return seed.spawn(int(n))
     return np.random.SeedSequence(seed).spawn(int(n))
 
 
