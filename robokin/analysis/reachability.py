@@ -117,6 +117,9 @@ class ReachabilityMap:
             fd, tmp = tempfile.mkstemp(dir=path.parent if str(path.parent) else ".", suffix=".tmp")
             with os.fdopen(fd, "wb") as f:
                 f.write(buf.getvalue())
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(tmp, 0o666 & ~umask)
             os.replace(tmp, path)
         except OSError as err:
             if "tmp" in locals() and os.path.exists(tmp):

@@ -1,0 +1,95 @@
+"""``robokin reachability``: a voxel map of the reachability index (contract section 7)."""
+
+from __future__ import annotations
+
+from robokin.cli.common import print_json
+
+NAME = "reachability"
+HELP = "reachability map: per voxel, the fraction of K tool orientations IK reaches in limits"
+
+
+def add_arguments(parser) -> None:  # noqa: D103
+    parser.add_argument("source", help="catalog name, table file or URDF file")
+    parser.add_argument("--voxel", type=float, default=0.05, help="voxel side [m] (default 0.05)")
+    parser.add_argument(
+        "--orientations", type=int, default=50, help="tool orientations per voxel (default 50)"
+    )
+    parser.add_argument("--seed", type=int, default=0, help="seed (default 0)")
+    parser.add_argument(
+        "--workers", type=int, default=None, help="local worker processes (default: all cores)"
+    )
+    parser.add_argument(
+        "--dask", metavar="ADDRESS", help="run on the Dask scheduler at ADDRESS (tcp://host:port)"
+    )
+    parser.add_argument(
+        "--ik",
+        choices=("auto", "analytic", "numerical"),
+        default="auto",
+        help="IK engine (default auto: closed form if the arm has one)",
+    )
+    parser.add_argument("-o", "--output", metavar="MAP.npz", help="write the map (.npz)")
+    parser.add_argument("--plot", metavar="OUT.png", help="plot slices of the map")
+    parser.add_argument(
+        "--html", metavar="OUT.html", help="a standalone meshcat page with the coloured voxels"
+    )
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def run(args) -> int:  # noqa: D103
+    import robokin
+    from robokin.analysis.reachability import ReachabilityError, reachability
+    from robokin.parallel import executor_for
+
+    if args.plot:
+        from robokin.analysis.plots import require_matplotlib
+
+        require_matplotlib()
+    if args.html:
+        from robokin.viewer._deps import require_meshcat
+
+        require_meshcat()
+    if args.orientations < 1:
+        raise ReachabilityError(
+            f"need at least one orientation, got {args.orientations}",
+            source=args.source,
+            where="--orientations",
+        )
+    if not args.voxel > 0:
+        raise ReachabilityError(
+            f"voxel must be > 0 m, got {args.voxel}", source=args.source, where="--voxel"
+        )
+    robot = robokin.load(args.source)
+    with executor_for(args.workers, args.dask) as ex:
+        m = reachability(
+            robot, args.voxel, args.orientations, args.seed, executor=ex, engine=args.ik
+        )
+    if args.output:
+        m.save(args.output)
+    if args.plot:
+        from robokin.analysis.reach_plots import plot_reachability
+
+        plot_reachability(m, args.plot, title=robot.name)
+    if args.html:
+        from robokin.viewer.voxels import write_voxel_page
+
+        write_voxel_page(robot, m, args.html)
+    out = m.to_dict()
+    if args.json:
+        print_json(out)
+        return 0
+    unit = "m^2" if m.planar else "m^3"
+    reach = out["area_reachable"] if m.planar else out["volume_reachable"]
+    dex = out["area_dexterous"] if m.planar else out["volume_dexterous"]
+    print(
+        f"{robot.name}: {out['reachable_voxels']}/{out['voxels']} voxels reachable "
+        f"(voxel {m.voxel} m, {out['orientations']} orientations), mean index "
+        f"{out['mean_index']:.3f}; reachable {reach:.4g} {unit}, dexterous {dex:.4g} {unit}"
+    )
+    print(
+        f"{out['ik_queries']} IK queries ({out['solver']}) in {out['seconds']:.2f} s on "
+        f"{out['engine']} ({out['workers']} workers): {out['queries_per_second']:.3g} queries/s"
+    )
+    for name in ("output", "plot", "html"):
+        if getattr(args, name):
+            print(f"{name}: {getattr(args, name)}")
+    return 0
