@@ -213,6 +213,9 @@ def dexterous(
     Q: np.ndarray | None = None,
     frame: str = "tool0",
     max_directions: int = 20000,
+    method: str = "auto",
+    orientations: int = 50,
+    executor=None,
 ) -> DexterousResult:
     """The dexterous workspace of ``robot`` beside its reachable one ``ws``.
 
@@ -222,8 +225,27 @@ def dexterous(
         Q: The joint samples ``ws`` used (regenerated from ws.method/seed if None).
         frame: The tool frame.
         max_directions: Cap on the circle/sphere discretisation.
+        method: Spatial arms: ``ik`` (the definition, by IK over ``orientations``
+            sampled orientations: :mod:`robokin.analysis.dexterous_ik`),
+            ``erosion`` (the wrist-centre criterion below), or ``auto`` (``ik``
+            when the arm has a closed-form pose IK, else ``erosion``). Planar
+            arms always use the exact circle criterion.
+        orientations: K for ``ik``.
+        executor: A :class:`robokin.parallel.Executor` for ``ik``.
     """
-    from robokin.analysis.sampling import joint_samples
+    from robokin.analysis.sampling import SamplingError, joint_samples
+
+    if method not in ("auto", "ik", "erosion"):
+        raise SamplingError(f"unknown dexterous method {method!r}; valid: auto, ik, erosion")
+    if ws.chart.kind != "plane" and method != "erosion" and frame == "tool0":
+        from robokin.analysis.dexterous_ik import dexterous_by_ik, pose_oracle
+
+        from robokin.analysis.ik_oracle import IKOracle
+
+        # auto: closed form only (speed); ik: the closed form if any, else numerical
+        oracle = pose_oracle(robot, "auto") if method == "auto" else IKOracle(robot, "pose")
+        if oracle is not None:
+            return dexterous_by_ik(robot, ws, oracle, orientations, ws.seed, executor)
 
     crit, reason, t = wrist_offset(robot, ws.chart, frame)
     if t is None:

@@ -36,7 +36,8 @@ from robokin.errors import RobokinError
 from robokin.parallel import LocalExecutor, chunk_seeds, chunk_slices, run_job
 from robokin.parallel.robots import robot_from_spec, spec_from_robot
 
-QUERIES_PER_CHUNK = 2.0e4
+QUERIES_PER_CHUNK = 2.0e4  # analytic queries (~5 us each) per chunk
+NUMERICAL_COST = 100.0  # a numerical IK query costs ~100 analytic ones (0.1-5 ms)
 MAP_KEYS = ("index", "origin", "voxel", "orientations")
 
 
@@ -148,7 +149,7 @@ class ReachabilityMap:
             raise ReachabilityError(f"cannot read the map ({err})", source=str(path)) from err
 
 
-def _chunk(task) -> tuple[np.ndarray, np.ndarray, int]:
+def orientation_counts(task) -> tuple[np.ndarray, np.ndarray, int]:
     """Worker side: (voxel ids, reachable-orientation counts, IK queries) of one chunk."""
     spec, solve_task, engine, restarts, ids, centres, R, seedseq = task
     robot = robot_from_spec(spec)
@@ -252,7 +253,7 @@ def reachability(
     R = rotations(quats)
     task_name = "planar_pose" if planar else "pose"
     oracle = IKOracle(robot, task_name, engine, restarts)  # fails early if no IK
-    cost = k * (1 if oracle.kind == "analytic" else restarts)
+    cost = k * (1.0 if oracle.kind == "analytic" else NUMERICAL_COST * restarts)
     slices = chunk_slices(len(ids), cost, QUERIES_PER_CHUNK)
     seeds = chunk_seeds(seed, len(slices))
     spec = spec_from_robot(robot)
@@ -272,7 +273,7 @@ def reachability(
     own = executor is None
     executor = LocalExecutor(1) if own else executor
     try:
-        counts = run_job(executor, _chunk, tasks, fold, counts, "reachability", progress)
+        counts = run_job(executor, orientation_counts, tasks, fold, counts, "reachability", progress)
     finally:
         if own:
             executor.close()
@@ -297,4 +298,10 @@ def reachability(
     return ReachabilityMap(index, origin, voxel, quats, robot.name, planar, meta)
 
 
-__all__ = ["ReachabilityError", "ReachabilityMap", "candidate_mask", "reachability"]
+__all__ = [
+    "ReachabilityError",
+    "ReachabilityMap",
+    "candidate_mask",
+    "orientation_counts",
+    "reachability",
+]

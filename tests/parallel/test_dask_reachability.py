@@ -24,7 +24,11 @@ def test_map_is_identical_on_every_engine(dask_address, engine):
     robot = robokin.load("planar_3r")
     if engine == "numerical" and not hasattr(robot, "ik_batch"):
         pytest.skip("numerical IK (robot.ik_batch) not merged")
-    kw = dict(voxel=0.1 if engine == "numerical" else 0.05, orientations=8, seed=5, engine=engine)
+    if engine == "numerical":  # ~1-5 ms per query: a coarse map, one start
+        kw = dict(voxel=0.3, orientations=4, restarts=1)
+    else:
+        kw = dict(voxel=0.05, orientations=24)
+    kw.update(seed=5, engine=engine)
     with LocalExecutor(1) as ex:
         here = reachability(robot, executor=ex, **kw)
     with LocalExecutor(2) as ex:
