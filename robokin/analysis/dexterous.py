@@ -239,7 +239,6 @@ def dexterous(
         raise SamplingError(f"unknown dexterous method {method!r}; valid: auto, ik, erosion")
     if ws.chart.kind != "plane" and method != "erosion" and frame == "tool0":
         from robokin.analysis.dexterous_ik import dexterous_by_ik, pose_oracle
-
         from robokin.analysis.ik_oracle import IKOracle
 
         # auto: closed form only (speed); ik: the closed form if any, else numerical

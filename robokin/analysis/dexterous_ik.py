@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from robokin.analysis.dexterous import DexterousResult
+from robokin.analysis.grid import Occupancy
 from robokin.analysis.ik_oracle import IKOracle, IKUnavailable
 from robokin.analysis.orientations import rotations, spatial_orientations
 from robokin.analysis.reachability import orientation_counts
@@ -67,6 +68,7 @@ def dexterous_by_ik(
     orientations: int = DEFAULT_ORIENTATIONS,
     seed: int | None = 0,
     executor=None,
+    coarsen: int = 2,
 ) -> DexterousResult:
     """Dexterous cells of ``ws``'s grid: centres reached in all K orientations.
 
@@ -78,8 +80,16 @@ def dexterous_by_ik(
         orientations: K.
         seed: Orientation set's seed.
         executor: A :class:`robokin.parallel.Executor` (default: in-process).
+        coarsen: Test cells ``coarsen`` times the workspace cell (cost / 4 per
+            factor 2 in a section); the mask is mapped back onto the fine grid
+            and cut to its reachable cells.
     """
-    occ = ws.occupancy
+    fine = ws.occupancy
+    radial = ws.chart.kind == "axis"
+    if ws.X is not None and coarsen > 1:  # cells coarsen x the workspace grid's, same origin
+        occ = Occupancy.from_points(ws.X, coarsen * fine.h, fine.origin, radial)
+    else:
+        occ, coarsen = fine, 1
     idx = np.argwhere(occ.occupied)
     P = ws.chart.from_chart(occ.origin + (idx + 0.5) * occ.h)
     R = rotations(spatial_orientations(int(orientations), seed))
@@ -95,9 +105,16 @@ def dexterous_by_ik(
     finally:
         if own:
             executor.close()
-    mask = np.zeros_like(occ.occupied)
-    mask[tuple(idx[keep].T)] = True
-    m = occ.measure(mask)
+    coarse = np.zeros_like(occ.occupied)
+    coarse[tuple(idx[keep].T)] = True
+    up = coarse
+    for axis in range(coarse.ndim):
+        up = np.repeat(up, coarsen, axis=axis)
+    mask = np.zeros_like(fine.occupied)
+    common = tuple(slice(0, min(a, b)) for a, b in zip(up.shape, mask.shape, strict=True))
+    mask[common] = up[common]
+    mask &= fine.occupied
+    m = fine.measure(mask)
     reason = (
         f"definition: all {len(R)} sampled orientations reached by {oracle.kind} IK "
         "inside the limits at the cell centre"

@@ -273,7 +273,9 @@ def reachability(
     own = executor is None
     executor = LocalExecutor(1) if own else executor
     try:
-        counts = run_job(executor, orientation_counts, tasks, fold, counts, "reachability", progress)
+        counts = run_job(
+            executor, orientation_counts, tasks, fold, counts, "reachability", progress
+        )
     finally:
         if own:
             executor.close()

@@ -76,9 +76,10 @@ def membership_task(chart) -> str:
 def membership_oracle(robot, chart, engine: str = "auto") -> IKOracle | None:
     """The membership test for ``robot`` in ``chart``, or None if IK cannot answer.
 
-    ``auto`` takes the closed form when the arm has one for the task, else the
-    numerical solver for arms of at most 3 joints (6-joint arms would need far
-    more queries than the time budget allows; their error is documented).
+    ``auto`` takes the closed form when the arm has one for the task, and
+    nothing otherwise: the numerical solver spends 1-7 ms per query (an
+    unreachable target runs to its iteration limit), so the ~1e4 queries of a
+    refinement take minutes. ``numerical`` asks for it explicitly.
     """
     if chart.kind == "axis":
         return None
@@ -90,7 +91,7 @@ def membership_oracle(robot, chart, engine: str = "auto") -> IKOracle | None:
         if engine != "auto":
             raise
         return None
-    if engine == "auto" and oracle.kind == "numerical" and robot.nq > 3:
+    if engine == "auto" and oracle.kind == "numerical":
         return None
     return oracle
 

@@ -288,9 +288,9 @@ def workspace(
         symmetry: Use the solid-of-revolution chart when joint 1 turns fully.
         samples_per_cell: Resolution control (default 8 in 2-D charts, 16 in 3-D).
         refine: Boundary refinement by an IK membership test
-            (:mod:`robokin.analysis.refine`): ``auto`` (closed form if the arm
-            has one, else numerical IK for <= 3 joints; plane and space charts
-            only), ``analytic``, ``numerical`` or ``none``.
+            (:mod:`robokin.analysis.refine`): ``auto`` (when the arm has a
+            closed form for the position task; plane and space charts only),
+            ``analytic``, ``numerical`` (slow: ~ms per query) or ``none``.
         executor: A :class:`robokin.parallel.Executor` for the membership queries.
 
     Returns:

@@ -123,9 +123,20 @@ def test_anthropomorphic_6r_dexterous_ball():
     # wrist centres fill the ball |c| <= a2 + d4 = 0.8; tool offset d6 = 0.1 -> ball 0.7
     robot = robokin.load("anthropomorphic_6r")
     ws = workspace(robot, samples=2**17)
-    dx = dexterous(robot, ws)
+    exact = 4 / 3 * np.pi * 0.7**3
+    dx = dexterous(robot, ws, method="erosion")
     assert dx.criterion == "sphere" and dx.radius == pytest.approx(0.1)
-    assert abs(dx.measure / (4 / 3 * np.pi * 0.7**3) - 1) < 0.03
+    assert abs(dx.measure / exact - 1) < 0.03
+    # from the definition: all 50 sampled orientations reached by closed-form IK
+    ik = dexterous(robot, ws)
+    assert ik.criterion == "ik" and "50 sampled orientations" in ik.reason
+    assert abs(ik.measure / exact - 1) < 0.03
+    # cells well inside / outside the ball of radius 0.7 are classified right
+    centres = ws.chart.from_chart(ws.occupancy.centres())
+    r = np.linalg.norm(centres, axis=1)
+    got = ik.mask[ws.occupancy.occupied]
+    far = np.abs(r - 0.7) > 3 * ws.resolution
+    assert np.array_equal(got[far], (r < 0.7)[far])
 
 
 def test_three_joint_spatial_arm_has_no_dexterous_criterion():

@@ -60,9 +60,12 @@ def run(args) -> int:  # noqa: D103
     if args.json:
         print_json(out)
         return 0
+    how = f"chart {ws.chart.kind}"
+    if ws.refinement is not None:
+        how += f", boundary refined by {ws.refinement.membership} IK membership"
     print(
         f"{robot.name}: {ws.samples} samples, dimension {ws.dimension}, "
-        f"measure {ws.measure:.6g} {ws.unit} (+- {ws.error_estimate:.2g}, chart {ws.chart.kind})"
+        f"measure {ws.measure:.6g} {ws.unit} (+- {ws.error_estimate:.2g}, {how})"
     )
     print(f"bounds min {ws.bounds[0].round(4).tolist()} max {ws.bounds[1].round(4).tolist()}")
     if dex is not None:
