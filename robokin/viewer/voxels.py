@@ -73,9 +73,29 @@ def voxel_mesh(m, mask: np.ndarray, scale: float = 0.9):
     return V.astype(np.float32), F.astype(np.uint32), C.astype(np.float32)
 
 
-def add_voxels(scene, m, max_voxels: int = 60000, opacity: float = 1.0) -> int:
-    """Add the map's reachable voxels to ``scene``; returns how many are drawn."""
+def add_voxels(
+    scene, m, max_voxels: int = 60000, opacity: float = 1.0, cutaway: bool = False
+) -> int:
+    """Add the map's reachable voxels to ``scene``; returns how many are drawn.
+
+    Args:
+        scene: A :class:`robokin.viewer.scene.Scene`.
+        m: A :class:`robokin.analysis.reachability.ReachabilityMap`.
+        max_voxels: Beyond this, only the surface voxels are drawn.
+        opacity: Of the cubes.
+        cutaway: Leave out the voxels with centre y > 0 (shows the inside).
+    """
     mg = require_meshcat().geometry
+    if cutaway:
+        y = m.origin[1] + (np.arange(m.index.shape[1]) + 0.5) * m.voxel
+        m = type(m)(
+            np.where((y <= 0)[None, :, None], m.index, 0.0),
+            m.origin,
+            m.voxel,
+            m.orientations,
+            m.robot,
+            m.planar,
+        )
     mask = shown_voxels(m, max_voxels)
     if not mask.any():
         return 0
@@ -90,6 +110,8 @@ def add_voxels(scene, m, max_voxels: int = 60000, opacity: float = 1.0) -> int:
 def write_voxel_page(robot, m, path, q=None) -> int:
     """A standalone meshcat page: the arm at ``q`` (default mid-limits) and the voxels.
 
+    A spatial map is shown with its y > 0 half cut away, so the index inside shows.
+
     Returns:
         The number of voxels drawn.
     """
@@ -100,11 +122,11 @@ def write_voxel_page(robot, m, path, q=None) -> int:
     arm = scene.add_robot(robot)
     if q is not None:
         arm.display(q)
-    n = add_voxels(scene, m)
+    n = add_voxels(scene, m, cutaway=not m.planar)
     pts = m.centres()
     scene.caption_text = (
         f"{robot.name}: reachability index (viridis, 0..1), voxel {m.voxel * 1000:.0f} mm, "
-        f"{len(m.orientations)} orientations"
+        f"{len(m.orientations)} orientations" + ("" if m.planar else ", half y > 0 cut away")
     )
     scene.frame_camera(points=pts if len(pts) else None)
     write_atomic(path, scene.html())
