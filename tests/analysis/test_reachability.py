@@ -152,10 +152,14 @@ def test_map_file_round_trip_and_cli(tmp_path, capsys):
 
 def test_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys):
     out = tmp_path / "map.npz"
-    for argv in (["--voxel", "0"], ["--voxel", "-1"], ["--orientations", "0"]):
+    bad = (["--voxel", "0"], ["--voxel", "-1"], ["--orientations", "0"], ["--workers", "0"])
+    for argv in bad:
         code = main(["reachability", "planar_3r", *argv, "-o", str(out)])
         err = capsys.readouterr().err
         assert code == 2 and err.startswith("robokin: error: ") and err.count("\n") == 1
         assert not out.exists()
+    code = main(["reachability", "planar_3r", "--dask", "tcp://127.0.0.1:9", "-o", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and "--dask" in err and err.count("\n") == 1 and not out.exists()
     with pytest.raises(ReachabilityError):
         reachability(robokin.load("planar_2r"), voxel=float("nan"))

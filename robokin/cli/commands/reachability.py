@@ -58,6 +58,10 @@ def run(args) -> int:  # noqa: D103
         raise ReachabilityError(
             f"voxel must be > 0 m, got {args.voxel}", source=args.source, where="--voxel"
         )
+    if args.workers is not None and args.workers < 1:
+        raise ReachabilityError(
+            f"need at least one worker, got {args.workers}", source=args.source, where="--workers"
+        )
     robot = robokin.load(args.source)
     with executor_for(args.workers, args.dask) as ex:
         m = reachability(
