@@ -159,9 +159,17 @@ class DaskExecutor(Executor):
             ) from err
         info = self._client.scheduler_info()
         self.workers = max(1, sum(w.get("nthreads", 1) for w in info["workers"].values()))
+        try:  # as for local workers: no compiled-kernel threads fighting the worker threads
+            self._client.run(_one_thread_per_worker)
+        except Exception:  # noqa: BLE001  (a worker that cannot run it keeps its default)
+            pass
 
     def _submit(self, fn, task):
         return self._client.submit(fn, task, pure=False)
+
+    def imap(self, fn, tasks, window=None):  # noqa: D102
+        # 4 tasks per worker in flight: hides the scheduler round trip
+        return super().imap(fn, tasks, window or 4 * self.workers)
 
     def close(self) -> None:  # noqa: D102
         self._client.close()
