@@ -19,16 +19,30 @@ of a revolute angle inside limits wider than 2 pi.
 from __future__ import annotations
 
 import itertools
+import os
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
 from robokin.dh.table import DHTable
+from robokin.errors import RobokinError
 from robokin.ik.analytic.chain import Chain, perpendicular_unit
 
 LIMIT_TOL = 1e-10  # [rad] or [m]: rounding slack at a joint limit
 VERIFY_TOL = 1e-9  # [m] and [rad]: a candidate's task error must be below this
 DUPLICATE_TOL = 1e-7  # [rad] or [m]: candidates this close are one solution
 TWO_PI = 2.0 * np.pi
+
+
+class Unsolvable(ValueError):
+    """The geometry is degenerate for a method (a detection answer, not user input)."""
+
+
+class TargetError(RobokinError):
+    """A target pose is not a finite (4, 4) matrix (or (N, 4, 4) for a batch)."""
+
+
+CHUNK = 2048  # targets per vectorised pass (kept in cache, one per thread)
 
 
 class AnalyticSolver:
@@ -77,17 +91,34 @@ class AnalyticSolver:
             have valid False and q = 0. Revolute angles are the 2 pi copy
             nearest the middle of the limits.
 
+        Raises:
+            TargetError: Ts is not (N, 4, 4) or not finite.
+
         """
         Ts = np.asarray(Ts, dtype=float)
         if Ts.ndim != 3 or Ts.shape[1:] != (4, 4):
-            raise ValueError(f"expected targets of shape (N, 4, 4), got {Ts.shape}")
+            raise TargetError(f"expected targets of shape (N, 4, 4), got {Ts.shape}")
+        if not np.all(np.isfinite(Ts)):
+            raise TargetError("a target has NaN or inf entries")
+        if len(Ts) == 0:
+            return np.zeros((0, self.branches, self.nq)), np.zeros((0, self.branches), bool)
+        if len(Ts) <= CHUNK:
+            return self._solve_chunk(Ts)
+        # chunks stay in cache; numpy releases the GIL, so threads share the cores
+        chunks = [Ts[i : i + CHUNK] for i in range(0, len(Ts), CHUNK)]
+        with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+            parts = list(pool.map(self._solve_chunk, chunks))
+        return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+
+    def _solve_chunk(self, Ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         Q, ok = self._candidates(Ts)
         Q = np.where(self._revolute, wrap(Q, self._mid), Q)
         ok = ok & np.all(np.isfinite(Q), axis=-1)
         ok &= np.all((Q >= self._lo - LIMIT_TOL) & (Q <= self._hi + LIMIT_TOL), axis=-1)
         Q = np.clip(np.where(ok[..., None], Q, 0.0), self._lo, self._hi)
         Q = np.where(ok[..., None], Q, 0.0)
-        ok &= self.task_error(self.chain.fk(Q), Ts[:, None]) <= VERIFY_TOL
+        n, b = np.nonzero(ok)  # check only the candidates still standing
+        ok[n, b] = self.task_error(self.chain.fk(Q[n, b]), Ts[n]) <= VERIFY_TOL
         for i, j in itertools.combinations(range(Q.shape[1]), 2):
             same = ok[:, i] & np.all(np.abs(Q[:, i] - Q[:, j]) < DUPLICATE_TOL, axis=-1)
             ok[:, j] &= ~same
@@ -101,8 +132,14 @@ class AnalyticSolver:
             A list of (nq,) arrays (empty when the target is unreachable),
             with each 2 pi copy of a revolute angle that fits in its limits.
 
+        Raises:
+            TargetError: T is not (4, 4) or not finite.
+
         """
-        Q, ok = self.solve_batch(np.asarray(T, dtype=float)[None])
+        T = np.asarray(T, dtype=float)
+        if T.shape != (4, 4):
+            raise TargetError(f"expected a target of shape (4, 4), got {T.shape}")
+        Q, ok = self.solve_batch(T[None])
         out = []
         for q in Q[0][ok[0]]:
             out.extend(self._copies(q))
@@ -126,7 +163,7 @@ class AnalyticSolver:
         n = self.normal
         if self.task in ("planar", "planar_pose"):
             dp = dp - np.multiply.outer(dp @ n, n)
-        err_p = np.linalg.norm(dp, axis=-1)
+        err_p = np.sqrt(dp[..., 0] ** 2 + dp[..., 1] ** 2 + dp[..., 2] ** 2)
         if self.task in ("position", "planar"):
             return err_p
         if self.task == "planar_pose":
@@ -136,8 +173,9 @@ class AnalyticSolver:
             b = b - np.multiply.outer(b @ n, n)
             err_r = np.abs(np.arctan2(np.cross(a, b) @ n, np.sum(a * b, axis=-1)))
         else:
-            dR = T[..., :3, :3] - Tt[..., :3, :3]
-            err_r = np.sqrt(np.sum(dR * dR, axis=(-1, -2)) / 2.0)
+            # per entry: numpy's loops then run over the batch, not over 3 x 3
+            sq = sum((T[..., r, k] - Tt[..., r, k]) ** 2 for r in range(3) for k in range(3))
+            err_r = np.sqrt(sq / 2.0)
         if self.task == "wx,wy,wz":
             return err_r
         return np.maximum(err_p, err_r)

@@ -61,13 +61,18 @@ class Chain:
             p.append(frame[:3, 3].copy())
             prismatic.append(row.joint == "prismatic")
             pose = frame @ post
+        lower, upper = table.lower_limits(), table.upper_limits()
+        # a revolute joint without finite limits turns freely: one copy, in [-pi, pi]
+        unbounded = ~np.array(prismatic, dtype=bool) & ~(np.isfinite(lower) & np.isfinite(upper))
+        lower = np.where(unbounded, -np.pi, lower)
+        upper = np.where(unbounded, np.pi, upper)
         return cls(
             prismatic=tuple(prismatic),
             w=np.array(w, dtype=float).reshape(-1, 3),
             p=np.array(p, dtype=float).reshape(-1, 3),
             M=pose @ table.tool.matrix(),
-            lower=table.lower_limits(),
-            upper=table.upper_limits(),
+            lower=lower,
+            upper=upper,
         )
 
     @property
@@ -83,62 +88,86 @@ class Chain:
         c, s = np.cos(q), np.sin(q)
         return rotate(self.w[i], x - self.p[i], c, s) + self.p[i]
 
-    def rotation(self, i: int, q: np.ndarray) -> np.ndarray:
-        """(..., 3, 3) rotation of joint i at q (identity for a prismatic joint)."""
-        q = np.asarray(q, dtype=float)
-        if self.prismatic[i]:
-            return np.broadcast_to(np.eye(3), q.shape + (3, 3)).copy()
-        return rotation_about(self.w[i], np.cos(q), np.sin(q))
-
     def fk(self, Q: np.ndarray) -> np.ndarray:
-        """(..., 4, 4) poses of tool0 in base_link at Q (..., n)."""
+        """(..., 4, 4) poses of tool0 in base_link at Q (..., n).
+
+        Written per matrix entry (lists of arrays over the batch), so every numpy
+        loop runs over the batch rather than over 3 x 3 entries; constant zero
+        and unit entries (axes along a frame axis) cost nothing.
+        """
         Q = np.asarray(Q, dtype=float)
         lead = Q.shape[:-1]
-        R = np.broadcast_to(np.eye(3), lead + (3, 3)).copy()
-        t = np.zeros(lead + (3,))
+        qa = Q.reshape(-1, self.n)
+        R = [[float(r == k) for k in range(3)] for r in range(3)]
+        t = [0.0, 0.0, 0.0]
         for i in range(self.n):  # T <- T exp(xi_i q_i)
-            q = Q[..., i]
+            q, w = qa[:, i], self.w[i]
             if self.prismatic[i]:
-                t = t + np.einsum("...ij,j->...i", R, self.w[i]) * q[..., None]
+                t = [_sum(t[r], *(_mul(R[r][j], w[j] * q) for j in range(3))) for r in range(3)]
                 continue
-            Ri = rotation_about(self.w[i], np.cos(q), np.sin(q))
-            ti = self.p[i] - np.einsum("...ij,j->...i", Ri, self.p[i])
-            t = t + np.einsum("...ij,...j->...i", R, ti)
-            R = R @ Ri
-        T = np.zeros(lead + (4, 4))
-        T[..., :3, :3] = R @ self.M[:3, :3]
-        T[..., :3, 3] = np.einsum("...ij,j->...i", R, self.M[:3, 3]) + t
-        T[..., 3, 3] = 1.0
-        return T
+            K = skew(w)
+            K2 = K @ K
+            s, c1 = np.sin(q), 1.0 - np.cos(q)
+            E = [
+                [_sum(float(j == k), _mul(K[j, k], s), _mul(K2[j, k], c1)) for k in range(3)]
+                for j in range(3)
+            ]
+            p = self.p[i]
+            e = [_sum(p[j], *(_mul(-p[k], E[j][k]) for k in range(3))) for j in range(3)]
+            t = [_sum(t[r], *(_mul(R[r][j], e[j]) for j in range(3))) for r in range(3)]
+            R = [
+                [_sum(*(_mul(R[r][j], E[j][k]) for j in range(3))) for k in range(3)]
+                for r in range(3)
+            ]
+        T = np.zeros((qa.shape[0], 4, 4))
+        Mr, mp = self.M[:3, :3], self.M[:3, 3]
+        for r in range(3):
+            for k in range(3):
+                T[:, r, k] = _sum(*(_mul(R[r][j], Mr[j, k]) for j in range(3)))
+            T[:, r, 3] = _sum(t[r], *(_mul(R[r][j], mp[j]) for j in range(3)))
+        T[:, 3, 3] = 1.0
+        return T.reshape(lead + (4, 4))
+
+
+def _mul(a, b):
+    """A * b, skipping the work when either is a constant 0 or 1 (|x| < 1e-14 is 0)."""
+    for x, y in ((a, b), (b, a)):
+        if not isinstance(x, np.ndarray):
+            if abs(x) < 1e-14:
+                return 0.0
+            if x == 1.0:
+                return y
+    return a * b
+
+
+def _sum(*terms):
+    """Sum of terms, skipping constant zeros."""
+    out = 0.0
+    for x in terms:
+        if isinstance(x, np.ndarray) or x != 0.0:
+            out = x if (not isinstance(out, np.ndarray) and out == 0.0) else out + x
+    return out
 
 
 def rotate(w: np.ndarray, v: np.ndarray, c: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """Vectors v (..., 3) rotated about the unit axis w (3,) by the angle (cos c, sin s)."""
-    c = np.asarray(c)[..., None]
-    s = np.asarray(s)[..., None]
-    wx = np.stack(
-        [
-            w[1] * v[..., 2] - w[2] * v[..., 1],
-            w[2] * v[..., 0] - w[0] * v[..., 2],
-            w[0] * v[..., 1] - w[1] * v[..., 0],
-        ],
-        axis=-1,
+    """Vectors v (..., 3) rotated about the unit axis w (3,) by the angle (cos c, sin s).
+
+    Written per component, so numpy's loops run over the batch, not over 3 entries.
+    """
+    c, s = np.asarray(c), np.asarray(s)
+    x, y, z = v[..., 0], v[..., 1], v[..., 2]
+    k = (w[0] * x + w[1] * y + w[2] * z) * (1.0 - c)
+    out = (
+        x * c + (w[1] * z - w[2] * y) * s + w[0] * k,
+        y * c + (w[2] * x - w[0] * z) * s + w[1] * k,
+        z * c + (w[0] * y - w[1] * x) * s + w[2] * k,
     )
-    wv = (v @ w)[..., None]
-    return v * c + wx * s + w * wv * (1.0 - c)
+    return np.stack(np.broadcast_arrays(*out), axis=-1)
 
 
 def skew(w: np.ndarray) -> np.ndarray:
     """(3, 3) cross-product matrix of w."""
     return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
-
-
-def rotation_about(w: np.ndarray, c: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """(..., 3, 3) rotations about the unit axis w by angles given by cos c, sin s."""
-    K = skew(w)
-    c = np.asarray(c)[..., None, None]
-    s = np.asarray(s)[..., None, None]
-    return np.eye(3) + s * K + (1.0 - c) * (K @ K)
 
 
 def parallel(w1: np.ndarray, w2: np.ndarray, tol: float = GEOMETRY_TOL) -> bool:

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from robokin.ik.analytic.base import Unsolvable
 from robokin.ik.analytic.chain import Chain, closest_points, perpendicular_unit
 from robokin.ik.analytic.subproblems import (
     ZERO_TOL,
@@ -39,10 +40,6 @@ from robokin.ik.analytic.subproblems import (
 )
 
 BRANCHES = 4
-
-
-class Unsolvable(ValueError):
-    """The geometry is degenerate for this method (a detection answer, not user input)."""
 
 
 class ThreeJointPosition:
@@ -156,6 +153,8 @@ class ThreeJointPosition:
             zeta = D @ self.Uinv.T
             zeta = zeta[..., None, :]  # one branch per root
             okz = ok3[..., None]
+            q3, v3 = q3[..., None], v3[..., None, :]
+            Wa, Wb = Wa[..., None], Wb[..., None]
         else:
             d = D[..., 1 - self.j] / self.Unorm
             h2 = Wa**2 + Wb**2 - d**2

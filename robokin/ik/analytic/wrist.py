@@ -3,17 +3,19 @@
 R4 R5 R6 = Rd. Axis 6's direction is kept by R6, so R4 R5 w6 = Rd w6:
 subproblem 2 (two rotations about intersecting axes take one vector to
 another) gives two (q4, q5), the wrist's flip; then q6 by subproblem 1 on a
-vector normal to w6. When the wrist is aligned (R5 w6 along w4) only
-q4 + q6 is defined: q4 takes its representative and q6 the rest.
+vector normal to w6. The third coordinate of the intersection comes from
+the part of Rd w6 normal to w4 (kept by R4), not from 1 - |...|^2, so it
+keeps full precision near the aligned wrist. When the wrist is aligned (R5 w6 along +-w4) only
+q4 +- q6 is defined: q4 takes its representative and q6 the rest, then both
+slide along that continuum until q6 is inside its limits (when it can).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from robokin.ik.analytic.base import AnalyticSolver
-from robokin.ik.analytic.chain import Chain, parallel, perpendicular_unit
-from robokin.ik.analytic.position import Unsolvable
+from robokin.ik.analytic.base import AnalyticSolver, Unsolvable, wrap
+from robokin.ik.analytic.chain import Chain, parallel, perpendicular_unit, rotate
 from robokin.ik.analytic.subproblems import angle_to
 
 
@@ -38,14 +40,21 @@ class Wrist:
 
     def solve(self, Rd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(Q (..., 2, 3), ok (..., 2)) for rotations Rd (..., 3, 3) = R_i R_i+1 R_i+2."""
+        w6 = self.chain.w[self.i + 2]
+        return self.solve_vectors(Rd @ w6, Rd @ self.x6)
+
+    def solve_vectors(self, y: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """As :meth:`solve`, given only y = Rd w6 and u = Rd x6 (..., 3)."""
         i, chain = self.i, self.chain
         w4, w5, w6 = chain.w[i : i + 3]
-        y = Rd @ w6
         c = self.c45
         a = (y @ w4 - c * (w6 @ w5)) / (1 - c * c)
         b = (w6 @ w5 - c * (y @ w4)) / (1 - c * c)
-        g2 = (1.0 - a * a - b * b - 2 * a * b * c) / (self.w45 @ self.w45)
-        ok = g2 >= -1e-12
+        # |z| = 1 fixes gamma; rotations about w4 keep |y_perp|, the precise way to
+        # say it when the wrist is nearly aligned (y, z close to w4)
+        y_perp = y - np.multiply.outer(y @ w4, w4)
+        g2 = np.sum(y_perp * y_perp, axis=-1) / (1 - c * c) - b * b
+        ok = (1.0 - a * a - b * b - 2 * a * b * c) / (self.w45 @ self.w45) >= -1e-12
         g = np.sqrt(np.maximum(g2, 0.0))
         z = (
             a[..., None, None] * w4
@@ -55,9 +64,18 @@ class Wrist:
         q5, _ = angle_to(w5, np.broadcast_to(w6, z.shape), z)
         q4, free4 = angle_to(w4, z, y[..., None, :])
         q4 = np.where(free4, self.ref[i], q4)
-        R45 = chain.rotation(i, q4) @ chain.rotation(i + 1, q5)
-        y6 = np.einsum("...ji,...jk,k->...i", R45, Rd[..., None, :, :], self.x6)
+        # R6 x6 = R5^T R4^T u
+        y6 = rotate(
+            w5, rotate(w4, u[..., None, :], np.cos(q4), -np.sin(q4)), np.cos(q5), -np.sin(q5)
+        )
         q6, _ = angle_to(w6, np.broadcast_to(self.x6, y6.shape), y6)
+        if np.any(free4):  # on the continuum q4 + sigma q6 = const, bring q6 into its limits
+            lo, hi = chain.lower[i + 2], chain.upper[i + 2]
+            q6w = wrap(q6, 0.5 * (lo + hi))
+            q6c = np.clip(q6w, lo, hi)
+            sigma = np.sign(z @ w4)
+            q4 = np.where(free4, q4 - sigma * (q6c - q6w), q4)
+            q6 = np.where(free4, q6c, q6)
         return np.stack([q4, q5, q6], axis=-1), np.broadcast_to(ok[..., None], q4.shape)
 
 
