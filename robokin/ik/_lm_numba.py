@@ -20,6 +20,8 @@ from robokin.ik import lm
 from robokin.ik import restarts as _r
 
 PRISMATIC = 1
+#: Batches from this many targets on run in parallel (below, thread start-up dominates).
+PARALLEL_MIN = 16
 _U = np.uint64
 _GOLDEN, _KI, _KA, _KJ = _U(_r.GOLDEN), _U(_r.K_INDEX), _U(_r.K_ATTEMPT), _U(_r.K_JOINT)
 _M1, _M2 = _U(0xBF58476D1CE4E5B9), _U(0x94D049BB133111EB)
@@ -36,12 +38,15 @@ def _uniform(base, index, attempt, j):
 
 
 @numba.njit(cache=True)
-def _evaluate(q, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, J):
-    """Pose T (4, 4) and LOCAL_WORLD_ALIGNED Jacobian J (6, n) of the chain at q."""
+def _evaluate(q, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, J, R, p, tmp):
+    """Pose T (4, 4) and LOCAL_WORLD_ALIGNED Jacobian J (6, n) of the chain at q.
+
+    Z, Org (K, 3), R, tmp (3, 3) and p (3,) are scratch space.
+    """
     K = kind.shape[0]
-    R = np.eye(3)
-    p = np.zeros(3)
-    tmp = np.empty((3, 3))
+    R[:, :] = 0.0
+    R[0, 0] = R[1, 1] = R[2, 2] = 1.0
+    p[:] = 0.0
     for k in range(K):
         for i in range(3):
             p[i] += R[i, 0] * Pp[k, 0] + R[i, 1] * Pp[k, 1] + R[i, 2] * Pp[k, 2]
@@ -93,9 +98,11 @@ def _evaluate(q, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, J):
 
 
 @numba.njit(cache=True)
-def _task_error(T, Tt, mask, e):
-    """E (6,) = mask * [p - p*; log3(R R*^T)]; returns (|e|^2, |e_pos|, |e_rot|)."""
-    E = np.empty((3, 3))
+def _task_error(T, Tt, mask, e, E):
+    """Fill e (6,) = mask * [p - p*; log3(R R*^T)]; return (|e|^2, |e_pos|, |e_rot|).
+
+    E (3, 3) is scratch space.
+    """
     for i in range(3):
         e[i] = T[i, 3] - Tt[i, 3]
         for j in range(3):
@@ -109,13 +116,13 @@ def _task_error(T, Tt, mask, e):
         for i in range(1, 3):
             if E[i, i] > E[k, k]:
                 k = i
-        ax = np.empty(3)
-        for i in range(3):
-            ax[i] = 0.5 * (E[i, k] + E[k, i]) - (c if i == k else 0.0)
-        nrm = math.sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2])
-        if ax[0] * wx + ax[1] * wy + ax[2] * wz < 0.0:
+        a0 = 0.5 * (E[0, k] + E[k, 0]) - (c if k == 0 else 0.0)
+        a1 = 0.5 * (E[1, k] + E[k, 1]) - (c if k == 1 else 0.0)
+        a2 = 0.5 * (E[2, k] + E[k, 2]) - (c if k == 2 else 0.0)
+        nrm = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
+        if a0 * wx + a1 * wy + a2 * wz < 0.0:
             nrm = -nrm
-        e[3], e[4], e[5] = theta * ax[0] / nrm, theta * ax[1] / nrm, theta * ax[2] / nrm
+        e[3], e[4], e[5] = theta * a0 / nrm, theta * a1 / nrm, theta * a2 / nrm
     else:
         f = 0.5 * (1.0 + theta * theta / 6.0) if theta < 1e-4 else 0.5 * theta / s
         e[3], e[4], e[5] = f * wx, f * wy, f * wz
@@ -193,99 +200,117 @@ def _step(J, e, rows, lam, q, lower, upper, free, A, y, dq, max_step):
             dq[j] *= max_step / big
 
 
-@numba.njit(parallel=True, cache=True)
-def solve_kernel(
-    PR, Pp, kind, axis, column, FR, Fp, Ts, seeds, lower, upper, box_lo, box_hi, mask, tol_p,
-    tol_o, max_iter, max_restarts, base, index, params, Q, PE, OE, IT, OK,
-):  # fmt: skip
-    """Solve every target; fill Q, PE, OE, IT, OK (one row per target).
+@numba.njit(cache=True)
+def _solve_one(t, chain, Ts, seeds, limits, mask, settings, index, params, out):
+    """Solve target t; fill row t of ``out`` = (Q, PE, OE, IT, OK).
 
-    ``params`` holds :mod:`robokin.ik.lm`'s constants (an argument, not a
-    global: numba's disk cache would keep a stale global).
+    ``chain`` = (PR, Pp, kind, axis, column, FR, Fp), the chain arrays;
+    ``limits`` = (lower, upper, box_lo, box_hi); ``settings`` = (tol_p, tol_o,
+    max_iter, max_restarts, base); ``params`` holds :mod:`robokin.ik.lm`'s
+    constants (an argument, not a global: numba's disk cache would keep a
+    stale global).
     """
+    PR, Pp, kind, axis, column, FR, Fp = chain
+    lower, upper, box_lo, box_hi = limits
+    tol_p, tol_o, max_iter, max_restarts, base = settings
+    Q, PE, OE, IT, OK = out
     LAMBDA_INIT, LAMBDA_DOWN, LAMBDA_UP, LAMBDA_MIN = params[0], params[1], params[2], params[3]
     LAMBDA_MAX, MAX_STEP, PROGRESS, MAX_WINDOWS = params[4], params[5], params[6], params[7]
-    N, n = seeds.shape
+    n = seeds.shape[1]
     K = kind.shape[0]
     m = 0
     for i in range(6):
         m += mask[i]
-    for t in prange(N):
-        rows = np.empty(m, dtype=np.int64)
-        r = 0
-        for i in range(6):
-            if mask[i]:
-                rows[r] = i
-                r += 1
-        Z, Org = np.empty((K, 3)), np.empty((K, 3))
-        T, Tt = np.empty((4, 4)), Ts[t]
-        J, Jt = np.empty((6, n)), np.empty((6, n))
-        e, et = np.empty(6), np.empty(6)
-        A, y, dq = np.empty((m, m)), np.empty(m), np.empty(n)
-        q, qt, best, free = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    rows = np.empty(m, dtype=np.int64)
+    r = 0
+    for i in range(6):
+        if mask[i]:
+            rows[r] = i
+            r += 1
+    Z, Org = np.empty((K, 3)), np.empty((K, 3))
+    T, Tt = np.empty((4, 4)), Ts[t]
+    Rs, ps, tmp, Es = np.empty((3, 3)), np.empty(3), np.empty((3, 3)), np.empty((3, 3))
+    J, Jt = np.empty((6, n)), np.empty((6, n))
+    e, et = np.empty(6), np.empty(6)
+    A, y, dq = np.empty((m, m)), np.empty(m), np.empty(n)
+    q, qt, best, free = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    for j in range(n):
+        q[j] = min(max(seeds[t, j], lower[j]), upper[j])
+    _evaluate(q, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, J, Rs, ps, tmp)
+    E, pe, oe = _task_error(T, Tt, mask, e, Es)
+    best[:] = q
+    best_E, best_pe, best_oe = E, pe, oe
+    lam = LAMBDA_INIT
+    attempt, it_attempt, its, windows = 0, 0, 0, 0
+    E_mark = E
+    solved = pe <= tol_p and oe <= tol_o
+    while not solved:
+        _step(J, e, rows, lam, q, lower, upper, free, A, y, dq, MAX_STEP)
         for j in range(n):
-            q[j] = min(max(seeds[t, j], lower[j]), upper[j])
-        _evaluate(q, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, J)
-        E, pe, oe = _task_error(T, Tt, mask, e)
-        best[:] = q
-        best_E, best_pe, best_oe = E, pe, oe
-        lam = LAMBDA_INIT
-        attempt, it_attempt, its, windows = 0, 0, 0, 0
-        E_mark = E
-        solved = pe <= tol_p and oe <= tol_o
-        while not solved:
-            _step(J, e, rows, lam, q, lower, upper, free, A, y, dq, MAX_STEP)
-            for j in range(n):
-                qt[j] = min(max(q[j] + dq[j], lower[j]), upper[j])
-            _evaluate(qt, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, Jt)
-            Et, pet, oet = _task_error(T, Tt, mask, et)
-            its += 1
-            it_attempt += 1
-            if Et < E:
-                q[:] = qt
-                J[:, :] = Jt
-                e[:] = et
-                E, pe, oe = Et, pet, oet
-                lam = max(lam * LAMBDA_DOWN, LAMBDA_MIN)
-                if E < best_E:
-                    best[:] = q
-                    best_E, best_pe, best_oe = E, pe, oe
-                if pe <= tol_p and oe <= tol_o:
-                    solved = True
-                    break
-            else:
-                lam *= LAMBDA_UP
-            if it_attempt >= max_iter and lam <= LAMBDA_MAX and E < PROGRESS * E_mark:
-                if windows < MAX_WINDOWS:  # still converging (slowly, near a singularity)
-                    windows += 1
-                    it_attempt = 0
-                    E_mark = E
-            if lam > LAMBDA_MAX or it_attempt >= max_iter:
-                attempt += 1
-                windows = 0
-                if attempt > max_restarts:
-                    break
-                for j in range(n):
-                    u = _uniform(base, index[t], attempt, j)
-                    q[j] = box_lo[j] + u * (box_hi[j] - box_lo[j])
-                _evaluate(q, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, J)
-                E, pe, oe = _task_error(T, Tt, mask, e)
-                lam = LAMBDA_INIT
+            qt[j] = min(max(q[j] + dq[j], lower[j]), upper[j])
+        _evaluate(qt, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, Jt, Rs, ps, tmp)
+        Et, pet, oet = _task_error(T, Tt, mask, et, Es)
+        its += 1
+        it_attempt += 1
+        if Et < E:
+            q[:] = qt
+            J[:, :] = Jt
+            e[:] = et
+            E, pe, oe = Et, pet, oet
+            lam = max(lam * LAMBDA_DOWN, LAMBDA_MIN)
+            if E < best_E:
+                best[:] = q
+                best_E, best_pe, best_oe = E, pe, oe
+            if pe <= tol_p and oe <= tol_o:
+                solved = True
+                break
+        else:
+            lam *= LAMBDA_UP
+        if it_attempt >= max_iter and lam <= LAMBDA_MAX and E < PROGRESS * E_mark:
+            if windows < MAX_WINDOWS:  # still converging (slowly, near a singularity)
+                windows += 1
                 it_attempt = 0
                 E_mark = E
-                if E < best_E:
-                    best[:] = q
-                    best_E, best_pe, best_oe = E, pe, oe
-                if pe <= tol_p and oe <= tol_o:
-                    solved = True
-        if solved:
-            Q[t, :] = q
-            PE[t], OE[t] = pe, oe
-        else:
-            Q[t, :] = best
-            PE[t], OE[t] = best_pe, best_oe
-        IT[t] = its
-        OK[t] = solved
+        if lam > LAMBDA_MAX or it_attempt >= max_iter:
+            attempt += 1
+            windows = 0
+            if attempt > max_restarts:
+                break
+            for j in range(n):
+                u = _uniform(base, index[t], attempt, j)
+                q[j] = box_lo[j] + u * (box_hi[j] - box_lo[j])
+            _evaluate(q, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, J, Rs, ps, tmp)
+            E, pe, oe = _task_error(T, Tt, mask, e, Es)
+            lam = LAMBDA_INIT
+            it_attempt = 0
+            E_mark = E
+            if E < best_E:
+                best[:] = q
+                best_E, best_pe, best_oe = E, pe, oe
+            if pe <= tol_p and oe <= tol_o:
+                solved = True
+    if solved:
+        Q[t, :] = q
+        PE[t], OE[t] = pe, oe
+    else:
+        Q[t, :] = best
+        PE[t], OE[t] = best_pe, best_oe
+    IT[t] = its
+    OK[t] = solved
+
+
+@numba.njit(parallel=True, cache=True)
+def solve_parallel(chain, Ts, seeds, limits, mask, settings, index, params, out):
+    """Every target, in parallel (prange); arguments as for :func:`_solve_one`."""
+    for t in prange(seeds.shape[0]):
+        _solve_one(t, chain, Ts, seeds, limits, mask, settings, index, params, out)
+
+
+@numba.njit(cache=True)
+def solve_serial(chain, Ts, seeds, limits, mask, settings, index, params, out):
+    """Every target, one after the other (small batches: no thread start-up)."""
+    for t in range(seeds.shape[0]):
+        _solve_one(t, chain, Ts, seeds, limits, mask, settings, index, params, out)
 
 
 def _params() -> np.ndarray:
@@ -295,20 +320,27 @@ def _params() -> np.ndarray:
     )  # fmt: skip
 
 
-def solve_numba(chain, Ts, seeds, lower, upper, mask, opts: lm.Options, index=None) -> lm.Raw:
-    """Run :func:`solve_kernel` on targets Ts (N, 4, 4) from seeds (N, nq)."""
+def solve_numba(chain, Ts, seeds, lower, upper, mask, opts: lm.Options) -> lm.Raw:
+    """Solve targets Ts (N, 4, 4) from seeds (N, nq): parallel, or serial for a small batch."""
     N, n = seeds.shape
-    index = np.arange(N, dtype=np.int64) if index is None else np.asarray(index, dtype=np.int64)
+    index = _r.target_keys(Ts)
     box_lo, box_hi = _r.sampling_box(lower, upper)
     base = np.uint64((int(opts.seed) * _r.GOLDEN) & 0xFFFFFFFFFFFFFFFF)
     Q = np.empty((N, n))
     PE, OE = np.empty(N), np.empty(N)
     IT = np.empty(N, dtype=np.int64)
     OK = np.empty(N, dtype=np.bool_)
-    solve_kernel(
-        chain.R, chain.p, chain.kind, chain.axis, chain.column, chain.R_frame, chain.p_frame,
-        np.ascontiguousarray(Ts), np.ascontiguousarray(seeds), lower, upper, box_lo, box_hi,
-        np.asarray(mask, dtype=np.int64), opts.tol_position, opts.tol_orientation,
-        opts.max_iterations, opts.restarts, base, index, _params(), Q, PE, OE, IT, OK,
-    )  # fmt: skip
+    kernel = solve_parallel if N >= PARALLEL_MIN else solve_serial
+    arrays = (chain.R, chain.p, chain.kind, chain.axis, chain.column, chain.R_frame, chain.p_frame)
+    kernel(
+        arrays,
+        np.ascontiguousarray(Ts),
+        np.ascontiguousarray(seeds),
+        (lower, upper, box_lo, box_hi),
+        np.asarray(mask, dtype=np.int64),
+        (opts.tol_position, opts.tol_orientation, opts.max_iterations, opts.restarts, base),
+        index,
+        _params(),
+        (Q, PE, OE, IT, OK),
+    )
     return lm.Raw(Q, PE, OE, IT, OK)

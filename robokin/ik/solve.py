@@ -17,7 +17,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from robokin.errors import ChoiceError
+from robokin.errors import ChoiceError, OptionalDependencyError
 from robokin.ik import lm
 from robokin.ik.evaluate import chain_evaluator, robot_evaluator
 from robokin.ik.nullspace import refine_toward
@@ -46,17 +46,19 @@ def _engine(robot, frame: str, engine: str):
     return engine, chain
 
 
-def run_engine(robot, frame, name, chain, Ts, seeds, mask, opts, index=None) -> lm.Raw:
+def run_engine(robot, frame, name, chain, Ts, seeds, mask, opts) -> lm.Raw:
     """Run one engine on targets Ts (N, 4, 4) from seeds (N, nq)."""
     lower, upper = robot.lower, robot.upper
     if name == "numba":
+        if not _batch.numba_available():
+            raise OptionalDependencyError("numba", "fast", "the compiled IK engine")
         from robokin.ik._lm_numba import solve_numba
 
-        return solve_numba(chain, Ts, seeds, lower, upper, mask, opts, index)
+        return solve_numba(chain, Ts, seeds, lower, upper, mask, opts)
     evaluate = (
         chain_evaluator(chain, robot.nq) if name == "numpy" else robot_evaluator(robot, frame)
     )
-    return lm.solve(evaluate, Ts, seeds, lower, upper, mask, opts, index)
+    return lm.solve(evaluate, Ts, seeds, lower, upper, mask, opts)
 
 
 def ik_batch(
@@ -104,10 +106,10 @@ def ik_batch(
         ChoiceError: Unknown engine.
 
     """
+    Ts = check_targets(Ts, source=robot.source)
     frame = robot.default_frame if frame is None else frame
     robot.frame_id(frame)
     mask = task_mask(task)
-    Ts = check_targets(Ts, source=robot.source)
     N = len(Ts)
     lower, upper = robot.lower, robot.upper
     seeds = check_seeds(q0, N, lower, upper, source=robot.source)
@@ -121,8 +123,8 @@ def ik_batch(
 
         quick = replace(opts, restarts=0, max_iterations=CORRECTION_ITERATIONS)
 
-        def correct(Ts_, seeds_, index_):
-            return run_engine(robot, frame, name, chain, Ts_, seeds_, mask, quick, index_)
+        def correct(Ts_, seeds_):
+            return run_engine(robot, frame, name, chain, Ts_, seeds_, mask, quick)
 
         evaluate = chain_evaluator(chain, robot.nq) if chain is not None else None
         evaluate = evaluate or robot_evaluator(robot, frame)
@@ -137,13 +139,15 @@ def ik(robot, T, frame: str | None = None, q0=None, task: str = "pose", **option
 
     ``q0`` is (nq,); the keyword options are those of :func:`ik_batch`.
     """
-    Ts = check_targets(T, source=robot.source)
-    if np.ndim(T) != 2:
-        raise TargetError(
-            f"a target is a (4, 4) matrix, got shape {np.shape(T)}", source=robot.source
-        )
+    try:
+        shape = np.shape(T)
+    except ValueError:  # ragged nested lists
+        shape = None
+    if shape != (4, 4):
+        raise TargetError(f"a target is a (4, 4) matrix, got shape {shape}", source=robot.source)
     for name in ("q0", "q_preferred"):
         value = q0 if name == "q0" else options.get(name)
         if value is not None and np.ndim(value) != 1:
             raise TargetError(f"{name} must be ({robot.nq},)", source=robot.source, where=name)
+    Ts = T[None] if isinstance(T, np.ndarray) else [T]
     return ik_batch(robot, Ts, frame, q0, task, **options)[0]

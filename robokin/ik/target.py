@@ -78,7 +78,10 @@ def check_seeds(q0, N: int, lower: np.ndarray, upper: np.ndarray, source=None) -
     """
     n = len(lower)
     if q0 is None:
-        mid = np.where(np.isfinite(lower) & np.isfinite(upper), 0.5 * (lower + upper), 0.0)
+        finite = np.isfinite(lower) & np.isfinite(upper)
+        mid = np.where(
+            finite, 0.5 * (np.where(finite, lower, 0.0) + np.where(finite, upper, 0.0)), 0.0
+        )
         return np.ascontiguousarray(np.broadcast_to(mid, (N, n)))
     try:
         q0 = np.array(q0, dtype=np.float64)
@@ -125,6 +128,10 @@ def pose_errors(T: np.ndarray, Ts: np.ndarray) -> np.ndarray:
 
 
 def error_norms(e: np.ndarray, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(position error [m], orientation error [rad]) norms of e (N, 6) on the mask's rows."""
+    """(position error [m], orientation error [rad]) norms of e (N, 6) on the mask's rows.
+
+    NaN (a pose that could not be evaluated) becomes inf.
+    """
     em = e * mask
-    return np.linalg.norm(em[:, :3], axis=1), np.linalg.norm(em[:, 3:], axis=1)
+    pe, oe = np.linalg.norm(em[:, :3], axis=1), np.linalg.norm(em[:, 3:], axis=1)
+    return np.where(np.isnan(pe), np.inf, pe), np.where(np.isnan(oe), np.inf, oe)
