@@ -1,4 +1,7 @@
-"""The executor: same seeded result on every engine, reduction in task order."""
+"""The executor: same seeded result on every engine, reduction in task order.
+
+Dask runs on a small ``distributed.LocalCluster`` started once for this module.
+"""
 
 import io
 import sys
@@ -6,6 +9,8 @@ import sys
 import numpy as np
 import pytest
 
+import robokin
+from robokin.analysis.reachability import reachability
 from robokin.parallel import (
     DaskExecutor,
     LocalExecutor,
@@ -16,6 +21,18 @@ from robokin.parallel import (
 )
 from robokin.parallel.executor import ParallelError
 from robokin.parallel.progress import Progress
+
+
+@pytest.fixture(scope="module")
+def dask_address():
+    distributed = pytest.importorskip("distributed")
+    cluster = distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    )
+    try:
+        yield cluster.scheduler_address
+    finally:
+        cluster.close()
 
 
 def _partial_sum(task):
@@ -106,3 +123,34 @@ def test_progress_bar_draws_on_a_terminal_only():
     quiet = io.StringIO()
     Progress(4, "job", stream=quiet).update()  # StringIO is not a terminal
     assert quiet.getvalue() == ""
+
+
+def _have_ik() -> bool:
+    try:
+        import robokin.ik.analytic  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+@pytest.mark.skipif(not _have_ik(), reason="needs the IK solvers (robokin.ik)")
+@pytest.mark.parametrize("engine", ["analytic", "numerical"])
+def test_reachability_map_is_identical_on_every_engine(dask_address, engine):
+    robot = robokin.load("planar_3r")
+    if engine == "numerical":  # ~1-5 ms per query: a coarse map, one start
+        kw = dict(voxel=0.3, orientations=4, restarts=1)
+    else:
+        kw = dict(voxel=0.05, orientations=24)
+    kw.update(seed=5, engine=engine)
+    with LocalExecutor(1) as ex:
+        here = reachability(robot, executor=ex, **kw)
+    with LocalExecutor(2) as ex:
+        pool = reachability(robot, executor=ex, **kw)
+    with DaskExecutor(dask_address) as ex:
+        dask = reachability(robot, executor=ex, **kw)
+    assert here.meta["chunks"] > 1  # really split, so order and placement matter
+    assert dask.meta["engine"] == "dask" and here.meta["engine"] == "local"
+    assert np.array_equal(here.index, pool.index) and np.array_equal(here.index, dask.index)
+    assert np.array_equal(here.origin, dask.origin)
+    assert np.array_equal(here.orientations, dask.orientations)
+    assert 0 < here.index.mean() < 1
