@@ -237,7 +237,11 @@ def dexterous(
 
     if method not in ("auto", "ik", "erosion"):
         raise SamplingError(f"unknown dexterous method {method!r}; valid: auto, ik, erosion")
-    if ws.chart.kind != "plane" and method != "erosion" and frame == "tool0":
+    if (
+        ws.chart.kind != "plane"
+        and method != "erosion"
+        and (frame or robot.default_frame) == robot.default_frame
+    ):
         from robokin.analysis.dexterous_ik import dexterous_by_ik, pose_oracle
         from robokin.analysis.ik_oracle import IKOracle
 

@@ -13,6 +13,7 @@
 """
 
 from robokin.ik.all_solutions import ik_all
+from robokin.ik.demo import demo_section
 from robokin.ik.lm import Options
 from robokin.ik.result import IKBatchResult, IKResult
 from robokin.ik.solve import ENGINES, ik, ik_batch
@@ -24,6 +25,7 @@ __all__ = [
     "IKResult",
     "Options",
     "TargetError",
+    "demo_section",
     "ik",
     "ik_all",
     "ik_batch",

@@ -150,11 +150,11 @@ def run(args) -> int:  # noqa: D103
 
 
 def _sections():
-    """Later parts of the tour (workspace, calibration), present once built."""
+    """Later parts of the tour (inverse kinematics, workspace, calibration)."""
     import importlib
 
     found = []
-    for module in ("robokin.analysis", "robokin.calibration"):
+    for module in ("robokin.ik", "robokin.analysis", "robokin.calibration"):
         try:
             mod = importlib.import_module(module)
         except ImportError:
