@@ -140,6 +140,9 @@ def test_demo_builds_and_checks_serial_arms(capsys, tmp_path):
         assert (tmp_path / "xacro" / f"{name}.urdf.xacro").exists()
         assert name in out
     assert "eq (79)" in out and "worst FK deviation" in out
+    # the inverse-kinematics section: every closed form finds each target's own q
+    ik_lines = [line for line in out.splitlines() if "closed form (" in line]
+    assert len(ik_lines) >= 9 and all("own q found 100%" in line for line in ik_lines), out
     assert code == 0, out
 
 
