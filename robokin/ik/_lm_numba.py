@@ -2,7 +2,7 @@
 
 Imported lazily (numba is the optional ``fast`` extra). Each target runs its
 own Levenberg-Marquardt with its own FK + Jacobian evaluated from the chain
-arrays of ``robot.chain(frame)`` (kind codes of :mod:`robokin.kinematics.batch`),
+arrays of ``robot.chain(frame)`` (kind codes of :mod:`robokin.kinematics.tree`),
 a Cholesky solve of the m x m damped system, and the restart draws of
 :mod:`robokin.ik.restarts` (the same splitmix64 keys). Scratch arrays are
 allocated once per target. Cached on disk (``cache=True``).

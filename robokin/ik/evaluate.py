@@ -23,7 +23,7 @@ from robokin.kinematics import PRISMATIC
 
 
 def chain_evaluator(chain, n: int):
-    """Vectorised FK + Jacobian of a :class:`robokin.kinematics.batch.Chain`."""
+    """Vectorised FK + Jacobian of a :class:`robokin.kinematics.tree.Chain`."""
 
     def evaluate(Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         M = len(Q)

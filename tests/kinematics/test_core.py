@@ -321,23 +321,6 @@ def test_closure_evaluations_agree():
         np.testing.assert_allclose(by_row.expand(q), by_tree.expand(q), rtol=0, atol=1e-12)
 
 
-def test_old_batch_names_still_work():
-    """robokin.kinematics.batch keeps the helpers other code imported before the redesign."""
-    from robokin.kinematics import batch
-
-    robot = robokin.load("stanford")
-    columns = {j: k for k, j in enumerate(robot.joints.ids)}
-    chain = batch.chain_from_model(robot.model, robot.frame_id(), columns)
-    Q = np.random.default_rng(8).uniform(robot.lower, robot.upper, (7, robot.nq))
-    ref = np.array([robot.fk(q) for q in Q])
-    out = np.empty((7, 4, 4))
-    np.testing.assert_allclose(batch.fk_numpy(Q, chain, out), ref, atol=1e-12)
-    if batch.numba_available():
-        out[:] = 0.0
-        assert batch.fk_numba(Q, chain, out, robot.lower, robot.upper) == (0, 0)
-        np.testing.assert_allclose(out, ref, atol=1e-12)
-
-
 def test_fk_batch_fills_a_given_out():
     robot = robokin.load("anthropomorphic_6r")
     Q = np.random.default_rng(4).uniform(robot.lower, robot.upper, (3000, robot.nq))

@@ -145,7 +145,7 @@ function robokinTeach(viewer, spec, options) {
     }
     return { x: x, residual: r };
   }
-  var LOOP_TOL = 1e-10;  // [m], as robokin.kinematics.closed_chain.TOL
+  var LOOP_TOL = 1e-10;  // [m], as robokin.kinematics.loops.LoopSettings.tol
   function closeFrom(start, q) {  // continuation from a closed start to the active q
     var x = start.slice(), q0 = activeIdx.map(function (i) { return start[i]; });
     var big = 0;
