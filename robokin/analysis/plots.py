@@ -2,10 +2,6 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
-from pathlib import Path
-
 import numpy as np
 
 from robokin.errors import OptionalDependencyError
@@ -27,19 +23,15 @@ def require_matplotlib():
 
 
 def save_atomic(fig, path) -> None:
-    """Save a figure as PNG through a temporary file and os.replace."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(
-        dir=path.parent if str(path.parent) else ".", prefix=f".{path.name}.", suffix=".png"
-    )
-    os.close(fd)
+    """Save a figure as PNG, atomically and keeping an overwritten file's mode."""
+    import io
+
+    from robokin.outputs import write_atomic
+
+    buffer = io.BytesIO()
     try:
-        fig.savefig(tmp, dpi=110, format="png")
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+        fig.savefig(buffer, dpi=110, format="png")
+        write_atomic(path, buffer.getvalue())
     finally:
         fig.clf()
         import matplotlib.pyplot as plt

@@ -8,7 +8,6 @@ import math
 import os
 import stat
 import sys
-import tempfile
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
@@ -17,6 +16,7 @@ import numpy as np
 
 from robokin.errors import JointError, OutputError, RobokinError
 from robokin.limits import MAX_PORT, MAX_SEED, MIN_PORT
+from robokin.outputs import write_files
 
 
 def q_from_text(text: str | None, source: str = "--q") -> np.ndarray | None:
@@ -161,25 +161,13 @@ def check_outputs(paths: Iterable[str | Path | None], inputs: Iterable[Any] = ()
         seen[key] = source
 
 
-def _new_mode(path: Path) -> int:
-    try:
-        return stat.S_IMODE(os.stat(path).st_mode)  # keep an overwritten file's mode
-    except OSError:
-        umask = os.umask(0)
-        os.umask(umask)
-        return 0o666 & ~umask
-
-
 def write_outputs(
     outputs: Iterable[tuple[str | Path, str | bytes]], inputs: Iterable[Any] = ()
 ) -> None:
-    """Write every output of a command, all or none.
+    """Write every output of a command, all or none (:func:`robokin.outputs.write_files`).
 
-    All are checked (:func:`check_outputs`), then each is written to a
-    temporary file next to it, and only when every temporary file is complete
-    are they renamed into place; if a rename fails, the outputs already
-    renamed are put back as they were (through hard-link backups). An
-    overwritten file keeps its mode.
+    All are checked first (:func:`check_outputs`: no folder, FIFO or device, no
+    output that is an input, none named twice), then written together.
 
     Args:
         outputs: (path, text or bytes) pairs.
@@ -191,58 +179,7 @@ def write_outputs(
     """
     outputs = list(outputs)
     check_outputs([path for path, _ in outputs], inputs)
-    staged: list[tuple[str, Path]] = []
-    placed: list[tuple[Path, str | None]] = []  # (output, backup of what it replaced)
-    current = "output"
-    try:
-        for item, data in outputs:
-            path = Path(item)
-            current = str(item)
-            folder = path.parent if str(path.parent) else Path(".")
-            fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")
-            staged.append((tmp, path))
-            with os.fdopen(fd, "wb") as handle:
-                handle.write(data.encode("utf-8") if isinstance(data, str) else data)
-            os.chmod(tmp, _new_mode(path))
-        for tmp, path in staged:
-            current = str(path)
-            backup = _backup(path)
-            os.replace(tmp, path)
-            placed.append((path, backup))
-    except BaseException as err:
-        _roll_back(staged, placed)
-        if isinstance(err, OSError):
-            raise OutputError(
-                f"cannot write the file ({err.strerror or err})", source=current
-            ) from err
-        raise
-    for _, backup in placed:
-        if backup is not None:
-            os.unlink(backup)
-
-
-def _backup(path: Path) -> str | None:
-    """A hard link to the file an output replaces (to restore it), or None."""
-    if not os.path.lexists(path):
-        return None
-    backup = f"{path.parent / ('.' + path.name)}.{os.getpid()}.{id(path)}.bak"
-    try:
-        os.link(path, backup, follow_symlinks=False)
-    except OSError:  # no hard links here: the earlier outputs cannot be restored
-        return None
-    return backup
-
-
-def _roll_back(staged: list[tuple[str, Path]], placed: list[tuple[Path, str | None]]) -> None:
-    """Undo a failed write_outputs: temporary files removed, placed outputs restored."""
-    for tmp, _ in staged:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    for path, backup in reversed(placed):
-        if backup is not None:
-            os.replace(backup, path)
-        elif os.path.lexists(path):
-            os.unlink(path)
+    write_files(outputs)
 
 
 def write_output(path: str | Path, data: str | bytes, inputs: Iterable[Any] = ()) -> None:

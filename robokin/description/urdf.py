@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import xacro
 from robokin.description.xacro_model import MACROS_FILE, MACROS_NAME, xacro_from_table
 from robokin.dh.table import DHTable
 from robokin.errors import DescriptionError
+from robokin.outputs import write_atomic  # noqa: F401 (re-exported)
 
 
 def urdf_from_xacro_text(text: str, source: str = "<xacro>") -> str:
@@ -39,23 +38,6 @@ def urdf_from_table(table: DHTable) -> str:
     0..N), ``tool0``; row i's joint is ``joint_i``. All values SI.
     """
     return urdf_from_xacro_text(xacro_from_table(table), source=table.source or table.name)
-
-
-def write_atomic(path: str | Path, text: str) -> None:
-    """Write text to ``path`` through a temporary file and a rename."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent or ".", prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the usual file mode
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 __all__ = [

@@ -76,7 +76,7 @@ def test_a_write_failure_after_the_checks_leaves_nothing(capsys, tmp_path, table
             raise OSError(errno.ENOSPC, "No space left on device")
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(common.tempfile, "mkstemp", mkstemp)
+    monkeypatch.setattr(tempfile, "mkstemp", mkstemp)
     before = set(os.listdir(tmp_path))
     code, _, err = run(
         capsys, "convert", table, "-o", tmp_path / "a.urdf", "--xacro", tmp_path / "b.xacro"
@@ -159,9 +159,30 @@ def test_a_failing_rename_restores_the_outputs_already_placed(tmp_path, monkeypa
             raise OSError(errno.EIO, "Input/output error")
         return real(src, dst)
 
-    monkeypatch.setattr(common.os, "replace", replace)
+    monkeypatch.setattr(os, "replace", replace)
     with pytest.raises(OutputError, match="Input/output error"):
         common.write_outputs([(first, "new a"), (second, "new b")])
     assert first.read_text() == "old a" and not second.exists()
     assert sorted(os.listdir(tmp_path)) == ["a.urdf"]  # no temporary file or backup left
     assert len(calls) >= 2
+
+
+def test_plots_and_pages_keep_modes_too(capsys, tmp_path):
+    """Files written outside the command layer (plots, pages) follow the same rules."""
+    from robokin.outputs import write_atomic
+
+    png, page = tmp_path / "ws.png", tmp_path / "page.html"
+    png.write_bytes(b"old")
+    png.chmod(0o600)
+    assert run(capsys, "workspace", "planar_2r", "--samples", "4096", "--plot", png)[0] == 0
+    assert stat.S_IMODE(os.stat(png).st_mode) == 0o600
+    assert png.read_bytes().startswith(b"\x89PNG")
+    umask = os.umask(0o022)
+    try:
+        write_atomic(page, "<html></html>")
+        fresh = tmp_path / "fresh.png"
+        assert run(capsys, "workspace", "planar_2r", "--samples", "4096", "--plot", fresh)[0] == 0
+    finally:
+        os.umask(umask)
+    assert stat.S_IMODE(os.stat(page).st_mode) == 0o644
+    assert stat.S_IMODE(os.stat(fresh).st_mode) == 0o644  # not mkstemp's 0600
