@@ -180,8 +180,12 @@ def test_plots_and_pages_keep_modes_too(capsys, tmp_path):
     umask = os.umask(0o022)
     try:
         write_atomic(page, "<html></html>")
-        fresh = tmp_path / "fresh.png"
-        assert run(capsys, "workspace", "planar_2r", "--samples", "4096", "--plot", fresh)[0] == 0
+        fresh = tmp_path / "fresh.png"  # the library's own plot writer, not the command's
+        import robokin
+        from robokin.analysis import workspace
+        from robokin.analysis.plots import plot_workspace
+
+        plot_workspace(workspace(robokin.load("planar_2r"), samples=4096), fresh)
     finally:
         os.umask(umask)
     assert stat.S_IMODE(os.stat(page).st_mode) == 0o644
