@@ -31,7 +31,7 @@ import numpy as np
 from robokin.ik import restarts as _restarts
 from robokin.ik.target import error_norms, pose_errors
 
-LAMBDA_INIT = 1e-2
+LAMBDA_INIT = 1.0  # a cautious first step: fewer starts run into a joint limit
 LAMBDA_DOWN = 0.25
 LAMBDA_UP = 8.0
 LAMBDA_MIN = 1e-12
