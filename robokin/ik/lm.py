@@ -39,7 +39,7 @@ LAMBDA_MAX = 1e8
 MAX_STEP = 1.0  # [rad or m] largest joint change per iteration (inf-norm)
 #: An attempt that cut E below PROGRESS times its value max_iterations ago goes on
 #: (a slow, linear convergence near a singularity), up to MAX_WINDOWS more times.
-PROGRESS = 0.5
+PROGRESS = 0.8
 MAX_WINDOWS = 40
 
 
