@@ -137,6 +137,10 @@ class TargetError(RobokinError):
     """An IK target pose or seed is malformed (shape, NaN/inf, not a rotation)."""
 
 
+class Unsolvable(RobokinError):
+    """A closed-form method does not fit the geometry (a detection answer, caught inside)."""
+
+
 class NotSupported(RobokinError):
     """The request has no answer of the asked kind (e.g. ``ik_all`` without a closed form)."""
 
@@ -146,3 +150,26 @@ class NotSupported(RobokinError):
 
 class OutputError(RobokinError):
     """An output file cannot be written (it is an input, not a regular file, no folder)."""
+
+
+# issues 14 and 15: executors, reachability, the browser
+
+
+class BrowserError(RobokinError):
+    """Chromium did not start, or a script in the page threw."""
+
+
+class TeachNotSupported(RobokinError):
+    """The arm has a joint the teach panel cannot drive (only 1-DoF joints are)."""
+
+
+class ParallelError(RobokinError):
+    """Bad executor request (worker count, scheduler address, engine name)."""
+
+
+class ReachabilityError(RobokinError):
+    """Bad reachability request or map file (voxel size, orientation count, plane)."""
+
+
+class IKUnavailable(RobokinError):
+    """No inverse-kinematics solver can answer this query for this robot."""

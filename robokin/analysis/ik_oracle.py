@@ -22,15 +22,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from robokin.errors import RobokinError
+from robokin.errors import IKUnavailable, RobokinError  # noqa: F401 (re-exported)
 
 ENGINES: tuple[str, ...] = ("auto", "analytic", "numerical")
 TASKS: tuple[str, ...] = ("pose", "position", "planar", "planar_pose")
 TOL = 1e-6
-
-
-class IKUnavailable(RobokinError):
-    """No inverse-kinematics solver can answer this query for this robot."""
 
 
 def revolute_mask(robot) -> np.ndarray:

@@ -32,17 +32,13 @@ from robokin.analysis.ik_oracle import IKOracle, targets
 from robokin.analysis.orientations import planar_orientations, rotations, spatial_orientations
 from robokin.analysis.sampling import joint_samples
 from robokin.analysis.workspace import plane_chart, tool_positions
-from robokin.errors import RobokinError
+from robokin.errors import ReachabilityError, RobokinError  # noqa: F401 (re-exported)
 from robokin.parallel import LocalExecutor, chunk_seeds, chunk_slices, run_job
 from robokin.parallel.robots import robot_from_spec, spec_from_robot
 
 QUERIES_PER_CHUNK = 2.0e4  # analytic queries (~5 us each) per chunk
 NUMERICAL_COST = 100.0  # a numerical IK query costs ~100 analytic ones (0.1-5 ms)
 MAP_KEYS = ("index", "origin", "voxel", "orientations")
-
-
-class ReachabilityError(RobokinError):
-    """Bad reachability request or map file (voxel size, orientation count, plane)."""
 
 
 @dataclass

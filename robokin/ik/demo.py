@@ -34,7 +34,7 @@ def demo_section(out_dir) -> str:
         Ts = robot.fk_batch(Q)
         solver = solver_for(robot.table) if not robot.is_closed_chain else None
         task = solver.task if solver is not None else _task_of(robot)
-        robot.ik_batch(Ts[:2], task=task)  # compile or load the kernel outside the timing
+        robot.ik_batch(Ts[:32], task=task)  # compile or load the (parallel) kernel untimed
         start = time.perf_counter()
         result = robot.ik_batch(Ts, task=task)
         per_solve = (time.perf_counter() - start) / TARGETS

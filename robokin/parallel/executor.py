@@ -7,14 +7,10 @@ from collections import deque
 from collections.abc import Callable, Iterable, Iterator
 from typing import Any
 
-from robokin.errors import OptionalDependencyError, RobokinError
+from robokin.errors import OptionalDependencyError, ParallelError, RobokinError  # noqa: F401 (re-exported)
 from robokin.parallel.progress import Progress
 
 ENGINES: tuple[str, ...] = ("local", "dask")
-
-
-class ParallelError(RobokinError):
-    """Bad executor request (worker count, scheduler address, engine name)."""
 
 
 class Executor:

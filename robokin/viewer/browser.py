@@ -21,12 +21,8 @@ import time
 import urllib.request
 from pathlib import Path
 
-from robokin.errors import OptionalDependencyError
-from robokin.viewer.screenshot import find_chromium
-
-
-class BrowserError(RuntimeError):
-    """Chromium did not start, or a script in the page threw."""
+from robokin.errors import BrowserError, OptionalDependencyError  # noqa: F401 (re-exported)
+from robokin.viewer.screenshot import HEADLESS_FLAGS, find_chromium
 
 
 class Browser:
@@ -54,14 +50,7 @@ class Browser:
         )
         cmd = [
             chromium,
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-quic",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
+            *HEADLESS_FLAGS,
             "--remote-debugging-address=127.0.0.1",
             "--remote-debugging-port=0",
             f"--user-data-dir={self._profile.name}",

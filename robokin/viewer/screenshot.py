@@ -9,7 +9,20 @@ from pathlib import Path
 
 import numpy as np
 
+from robokin.errors import BrowserError
 from robokin.viewer.camera import FOV_DEG
+
+#: Chromium's flags for a headless run on a closed network (no background traffic).
+HEADLESS_FLAGS = (
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+)
 
 CHROMIUM_NAMES = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
 
@@ -33,24 +46,17 @@ def screenshot(
     """Render a page from file:// with headless Chromium (SwiftShader) to a PNG.
 
     Raises:
-        RuntimeError: No Chromium, or it produced no image.
+        BrowserError: No Chromium, or it produced no image.
     """
     chromium = chromium or find_chromium()
     if chromium is None:
-        raise RuntimeError("no chromium found (Debian: apt-get install -y chromium)")
+        raise BrowserError("no chromium found (Debian: apt-get install -y chromium)")
     png = Path(png).resolve()
     png.unlink(missing_ok=True)
     with tempfile.TemporaryDirectory(prefix="robokin-chromium-") as profile:
         cmd = [
             chromium,
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-quic",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
+            *HEADLESS_FLAGS,
             f"--user-data-dir={profile}",
             f"--screenshot={png}",
             f"--window-size={size[0]},{size[1]}",
@@ -59,7 +65,7 @@ def screenshot(
         ]
         proc = subprocess.run(cmd, capture_output=True, timeout=timeout, check=False)
     if not png.exists():
-        raise RuntimeError(
+        raise BrowserError(
             f"chromium wrote no screenshot (exit {proc.returncode}): "
             f"{proc.stderr.decode(errors='replace')[-500:]}"
         )

@@ -21,11 +21,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from robokin.errors import RobokinError
-
-
-class TeachNotSupported(RobokinError):
-    """The arm has a joint the teach panel cannot drive (only 1-DoF joints are)."""
+from robokin.errors import RobokinError, TeachNotSupported  # noqa: F401 (re-exported)
 
 
 def _row_major(M: np.ndarray) -> list[float]:

@@ -25,17 +25,13 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from robokin.dh.table import DHTable
-from robokin.errors import RobokinError, TargetError  # noqa: F401 (re-exported)
+from robokin.errors import RobokinError, TargetError, Unsolvable  # noqa: F401 (re-exported)
 from robokin.ik.analytic.chain import Chain, perpendicular_unit
 
 LIMIT_TOL = 1e-10  # [rad] or [m]: rounding slack at a joint limit
 VERIFY_TOL = 1e-9  # [m] and [rad]: a candidate's task error must be below this
 DUPLICATE_TOL = 1e-7  # [rad] or [m]: candidates this close are one solution
 TWO_PI = 2.0 * np.pi
-
-
-class Unsolvable(ValueError):
-    """The geometry is degenerate for a method (a detection answer, not user input)."""
 
 
 CHUNK = 2048  # targets per vectorised pass (kept in cache, one per thread)
