@@ -5,25 +5,13 @@ from __future__ import annotations
 import time
 
 import pytest
+from cli_helpers import one_line_error, run
 
 from robokin import limits
 from robokin.calibration.measurements import measurements_from_text
-from robokin.cli.main import main
 from robokin.description.model_io import check_urdf_text
 from robokin.errors import DescriptionError, MeasurementError, TableError
 from robokin.textfile import read_bytes
-
-
-def run(capsys, *argv):
-    code = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def one_line_error(code, out, err):
-    assert code == 2, err
-    assert out == ""
-    assert len(err.strip().splitlines()) == 1 and err.startswith("robokin: error: "), err
 
 
 def chain_urdf(n_moving: int, n_fixed: int = 0) -> str:

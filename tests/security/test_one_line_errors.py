@@ -3,22 +3,11 @@
 from __future__ import annotations
 
 import pytest
+from cli_helpers import one_line_error, run
 
 from robokin.cli.main import main
 
 ROW = "name: t\nconvention: dh\nlinks:\n  - {{alpha: 0, a: {a}, d: 0, theta: 0}}\n"
-
-
-def run(capsys, *argv):
-    code = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def one_line_error(code, out, err):
-    assert code == 2, err
-    assert out == ""
-    assert len(err.strip().splitlines()) == 1 and err.startswith("robokin: error: "), err
 
 
 @pytest.mark.parametrize(

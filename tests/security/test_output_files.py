@@ -8,21 +8,10 @@ import stat
 import tempfile
 
 import pytest
+from cli_helpers import one_line_error, run
 
 from robokin.cli import common
-from robokin.cli.main import main
 from robokin.errors import OutputError
-
-
-def run(capsys, *argv):
-    code = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def one_line_error(code, out, err):
-    assert code == 2, err
-    assert len(err.strip().splitlines()) == 1 and err.startswith("robokin: error: "), err
 
 
 @pytest.fixture()
