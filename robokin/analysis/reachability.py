@@ -20,11 +20,8 @@ executor (:mod:`robokin.parallel`): identical maps on every engine for a seed.
 from __future__ import annotations
 
 import io
-import os
-import tempfile
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
@@ -33,6 +30,7 @@ from robokin.analysis.orientations import planar_orientations, rotations, spatia
 from robokin.analysis.sampling import joint_samples
 from robokin.analysis.workspace import plane_chart, tool_positions
 from robokin.errors import ReachabilityError, RobokinError  # noqa: F401 (re-exported)
+from robokin.outputs import write_atomic
 from robokin.parallel import LocalExecutor, chunk_seeds, chunk_slices, run_job
 from robokin.parallel.robots import robot_from_spec, spec_from_robot
 
@@ -93,9 +91,8 @@ class ReachabilityMap:
         out.update({k: v for k, v in self.meta.items() if k not in out and k != "table_yaml"})
         return out
 
-    def save(self, path) -> None:
-        """Write the .npz map atomically (temp file, then rename)."""
-        path = Path(path)
+    def to_bytes(self) -> bytes:
+        """The .npz map file's bytes (the keys of :data:`MAP_KEYS` and the metadata)."""
         buf = io.BytesIO()
         np.savez_compressed(
             buf,
@@ -110,20 +107,11 @@ class ReachabilityMap:
             solver=np.str_(self.meta.get("solver", "")),
             seed=np.int64(self.meta.get("seed", -1) if self.meta.get("seed") is not None else -1),
         )
-        try:
-            fd, tmp = tempfile.mkstemp(dir=path.parent if str(path.parent) else ".", suffix=".tmp")
-            with os.fdopen(fd, "wb") as f:
-                f.write(buf.getvalue())
-            umask = os.umask(0)
-            os.umask(umask)
-            os.chmod(tmp, 0o666 & ~umask)
-            os.replace(tmp, path)
-        except OSError as err:
-            if "tmp" in locals() and os.path.exists(tmp):
-                os.unlink(tmp)
-            raise ReachabilityError(
-                f"cannot write the map ({err.strerror or err})", source=str(path)
-            ) from err
+        return buf.getvalue()
+
+    def save(self, path) -> None:
+        """Write the .npz map atomically, keeping an overwritten file's mode."""
+        write_atomic(path, self.to_bytes())
 
     @classmethod
     def load(cls, path) -> ReachabilityMap:

@@ -8,6 +8,7 @@ import math
 import os
 import stat
 import sys
+import tempfile
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
@@ -180,6 +181,26 @@ def write_outputs(
     outputs = list(outputs)
     check_outputs([path for path, _ in outputs], inputs)
     write_files(outputs)
+
+
+def png_bytes(draw, where: str = "--plot") -> bytes:
+    """The PNG bytes ``draw(path)`` saves, drawn in a private folder (then written by the caller).
+
+    Matplotlib raises many types (ValueError, OverflowError...): they become one
+    RobokinError line naming ``where``.
+    """
+    with tempfile.TemporaryDirectory(prefix="robokin-plot-") as folder:
+        path = Path(folder) / "plot.png"
+        try:
+            draw(path)
+        except RobokinError:
+            raise
+        except Exception as err:  # noqa: BLE001 (matplotlib's error types)
+            raise RobokinError(
+                f"matplotlib cannot draw the plot: {type(err).__name__}: {str(err)[:160]}",
+                where=where,
+            ) from err
+        return path.read_bytes()
 
 
 def write_output(path: str | Path, data: str | bytes, inputs: Iterable[Any] = ()) -> None:

@@ -107,15 +107,14 @@ def add_voxels(
     return int(mask.sum())
 
 
-def write_voxel_page(robot, m, path, q=None) -> int:
+def voxel_page(robot, m, q=None) -> tuple[str, int]:
     """A standalone meshcat page: the arm at ``q`` (default mid-limits) and the voxels.
 
     A spatial map is shown with its y > 0 half cut away, so the index inside shows.
 
     Returns:
-        The number of voxels drawn.
+        (the page's HTML, the number of voxels drawn).
     """
-    from robokin.description.urdf import write_atomic
     from robokin.viewer.scene import Scene
 
     scene = Scene(title=f"{robot.name}: reachability map")
@@ -129,8 +128,23 @@ def write_voxel_page(robot, m, path, q=None) -> int:
         f"{len(m.orientations)} orientations" + ("" if m.planar else ", half y > 0 cut away")
     )
     scene.frame_camera(points=pts if len(pts) else None)
-    write_atomic(path, scene.html())
+    return scene.html(), n
+
+
+def write_voxel_page(robot, m, path, q=None) -> int:
+    """Write :func:`voxel_page` to ``path`` atomically; returns the number of voxels drawn."""
+    from robokin.outputs import write_atomic
+
+    html, n = voxel_page(robot, m, q)
+    write_atomic(path, html)
     return n
 
 
-__all__ = ["add_voxels", "colours", "shown_voxels", "voxel_mesh", "write_voxel_page"]
+__all__ = [
+    "add_voxels",
+    "colours",
+    "shown_voxels",
+    "voxel_mesh",
+    "voxel_page",
+    "write_voxel_page",
+]

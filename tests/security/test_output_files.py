@@ -179,3 +179,25 @@ def test_plots_and_pages_keep_modes_too(capsys, tmp_path):
         os.umask(umask)
     assert stat.S_IMODE(os.stat(page).st_mode) == 0o644
     assert stat.S_IMODE(os.stat(fresh).st_mode) == 0o644  # not mkstemp's 0600
+
+
+def test_reachability_outputs_are_all_or_nothing(capsys, tmp_path):
+    """A failing --plot (missing folder) is found before the work; -o is not written."""
+    ok, bad = tmp_path / "map.npz", tmp_path / "no" / "such" / "map.png"
+    args = ["reachability", "planar_2r", "--voxel", "0.5", "--orientations", "2", "--workers", "1"]
+    one_line_error(*run(capsys, *args, "-o", ok, "--plot", bad))
+    assert not ok.exists()
+    code, out, err = run(capsys, *args, "-o", ok, "--plot", tmp_path / "map.png")
+    assert code == 0, err
+    assert ok.exists() and (tmp_path / "map.png").read_bytes().startswith(b"\x89PNG")
+
+
+def test_plan_poses_refuses_its_input_as_output(capsys, tmp_path):
+    table = tmp_path / "arm.yaml"
+    from robokin.catalog import load_table
+    from robokin.dh.parse import yaml_from_table
+
+    table.write_text(yaml_from_table(load_table("planar_2r")))
+    before = table.read_text()
+    one_line_error(*run(capsys, "plan-poses", table, "--poses", "3", "-o", table))
+    assert table.read_text() == before

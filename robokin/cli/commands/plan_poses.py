@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from robokin.cli.common import print_json, write_output
+from robokin.cli.common import check_outputs, print_json, seed_value, write_output
 from robokin.errors import RobokinError
 from robokin.sources import table_from_source
 
@@ -31,7 +31,7 @@ def add_arguments(parser) -> None:  # noqa: D103
         help="O1 (default; Sun and Hollerbach / Borm and Menq), O3 (inverse condition "
         "number) or D (D-optimality)",
     )
-    parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    parser.add_argument("--seed", type=seed_value, default=0, help="random seed (default 0)")
     parser.add_argument(
         "-o", "--output", metavar="POSES.csv", required=True, help="configurations q1..qn to write"
     )
@@ -70,6 +70,7 @@ def run(args) -> int:  # noqa: D103
             f"hours), got {args.poses} x {args.candidates}",
             source="--poses",
         )
+    check_outputs([args.output], inputs=[args.source])  # before the search
     table = table_from_source(args.source)
     check_calibratable(table)
     plan = plan_poses(
@@ -82,7 +83,7 @@ def run(args) -> int:  # noqa: D103
         parameterization=args.parameterization,
         orientation=args.pose,
     )
-    write_output(args.output, text_from_poses(plan["Q"]))
+    write_output(args.output, text_from_poses(plan["Q"]), inputs=[args.source])
     out = {
         "poses": plan["poses"],
         "criterion": plan["criterion"],

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from robokin.cli.common import print_json
+from robokin.cli.common import check_outputs, png_bytes, print_json, seed_value, write_outputs
 
 NAME = "reachability"
 HELP = "reachability map: per voxel, the fraction of K tool orientations IK reaches in limits"
@@ -14,7 +14,7 @@ def add_arguments(parser) -> None:  # noqa: D103
     parser.add_argument(
         "--orientations", type=int, default=50, help="tool orientations per voxel (default 50)"
     )
-    parser.add_argument("--seed", type=int, default=0, help="seed (default 0)")
+    parser.add_argument("--seed", type=seed_value, default=0, help="seed (default 0)")
     parser.add_argument(
         "--workers", type=int, default=None, help="local worker processes (default: all cores)"
     )
@@ -62,21 +62,26 @@ def run(args) -> int:  # noqa: D103
         raise ReachabilityError(
             f"need at least one worker, got {args.workers}", source=args.source, where="--workers"
         )
+    paths = [args.output, args.plot, args.html]
+    check_outputs([p for p in paths if p], inputs=[args.source])  # before the long work
     robot = robokin.load(args.source)
     with executor_for(args.workers, args.dask) as ex:
         m = reachability(
             robot, args.voxel, args.orientations, args.seed, executor=ex, engine=args.ik
         )
+    outputs = []  # all written together, after all succeeded
     if args.output:
-        m.save(args.output)
+        outputs.append((args.output, m.to_bytes()))
     if args.plot:
         from robokin.analysis.reach_plots import plot_reachability
 
-        plot_reachability(m, args.plot, title=robot.name)
+        png = png_bytes(lambda path: plot_reachability(m, path, title=robot.name))
+        outputs.append((args.plot, png))
     if args.html:
-        from robokin.viewer.voxels import write_voxel_page
+        from robokin.viewer.voxels import voxel_page
 
-        write_voxel_page(robot, m, args.html)
+        outputs.append((args.html, voxel_page(robot, m)[0]))
+    write_outputs(outputs, inputs=[args.source])
     out = m.to_dict()
     if args.json:
         print_json(out)

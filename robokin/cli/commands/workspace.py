@@ -2,8 +2,14 @@
 
 from __future__ import annotations
 
-from robokin.cli.common import bounded_int, check_outputs, print_json, seed_value, write_output
-from robokin.errors import RobokinError
+from robokin.cli.common import (
+    bounded_int,
+    check_outputs,
+    png_bytes,
+    print_json,
+    seed_value,
+    write_output,
+)
 from robokin.limits import MAX_SAMPLES
 
 NAME = "workspace"
@@ -56,7 +62,8 @@ def run(args) -> int:  # noqa: D103
     if args.plot:
         from robokin.analysis.plots import plot_workspace
 
-        write_output(args.plot, _png(plot_workspace, ws, dex, robot.name), inputs=[args.source])
+        png = png_bytes(lambda path: plot_workspace(ws, path, dex=dex, title=robot.name))
+        write_output(args.plot, png, inputs=[args.source])
     out = ws.to_dict()
     if dex is not None:
         out["dexterous"] = dex.to_dict()
@@ -77,22 +84,3 @@ def run(args) -> int:  # noqa: D103
     if args.plot:
         print(f"plot: {args.plot}")
     return 0
-
-
-def _png(plot, ws, dex, title: str) -> bytes:
-    """The plot's PNG bytes, drawn in a private folder; matplotlib's errors are one line."""
-    import tempfile
-    from pathlib import Path
-
-    with tempfile.TemporaryDirectory(prefix="robokin-plot-") as folder:
-        path = Path(folder) / "plot.png"
-        try:
-            plot(ws, path, dex=dex, title=title)
-        except RobokinError:
-            raise
-        except Exception as err:  # matplotlib raises many types (ValueError, OverflowError...)
-            raise RobokinError(
-                f"matplotlib cannot draw the plot: {type(err).__name__}: {str(err)[:160]}",
-                where="--plot",
-            ) from err
-        return path.read_bytes()
