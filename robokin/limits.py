@@ -59,6 +59,12 @@ MAX_MEASURED_VALUE = 1e6
 MAX_SAMPLES = 2**21
 """``workspace --samples`` [count of joint-space samples] (8 x the default 2**18)."""
 
+MAX_ORIENTATIONS = 10_000
+"""``reachability --orientations`` [count of tool orientations per voxel] (200 x the default)."""
+
+MAX_VOXELS = 200_000_000
+"""Voxels of a reachability map's box [count] (its index array alone is 1.6 GB)."""
+
 MAX_POSES = MAX_CSV_ROWS
 """``simulate --poses`` [count of measured configurations]."""
 

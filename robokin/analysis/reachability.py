@@ -30,6 +30,7 @@ from robokin.analysis.orientations import planar_orientations, rotations, spatia
 from robokin.analysis.sampling import joint_samples
 from robokin.analysis.workspace import plane_chart, tool_positions
 from robokin.errors import ReachabilityError, RobokinError  # noqa: F401 (re-exported)
+from robokin.limits import MAX_ORIENTATIONS, MAX_VOXELS
 from robokin.outputs import write_atomic
 from robokin.parallel import LocalExecutor, chunk_seeds, chunk_slices, run_job
 from robokin.parallel.robots import robot_from_spec, spec_from_robot
@@ -206,9 +207,10 @@ def reachability(
     voxel = float(voxel)
     if not np.isfinite(voxel) or voxel <= 0:
         raise ReachabilityError(f"voxel must be > 0 m, got {voxel}", where="--voxel")
-    if int(orientations) < 1:
+    if not 1 <= int(orientations) <= MAX_ORIENTATIONS:
         raise ReachabilityError(
-            f"need at least one orientation, got {orientations}", where="--orientations"
+            f"need 1 to {MAX_ORIENTATIONS} orientations, got {orientations}",
+            where="--orientations",
         )
     k = int(orientations)
     t0 = time.perf_counter()
@@ -226,7 +228,7 @@ def reachability(
     P = tool_positions(robot, joint_samples(robot, n_bound, "sobol", seed))
     plane_z = float(np.mean(P[:, 2])) if planar else None
     origin, shape = _grid(P, voxel, plane_z)
-    if int(np.prod(shape)) > 2e8:
+    if int(np.prod(shape)) > MAX_VOXELS:
         raise ReachabilityError(
             f"{int(np.prod(shape))} voxels: too many; use a larger --voxel", where="--voxel"
         )

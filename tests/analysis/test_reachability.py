@@ -163,3 +163,11 @@ def test_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys):
     assert code == 2 and "--dask" in err and err.count("\n") == 1 and not out.exists()
     with pytest.raises(ReachabilityError):
         reachability(robokin.load("planar_2r"), voxel=float("nan"))
+
+
+def test_orientation_count_is_bounded_in_the_library_too():
+    from robokin.limits import MAX_ORIENTATIONS
+
+    robot = robokin.load("planar_2r")
+    with pytest.raises(ReachabilityError, match="orientations"):
+        reachability(robot, voxel=0.5, orientations=MAX_ORIENTATIONS + 1)

@@ -178,6 +178,8 @@ def test_csv_column_limit():
         ["plan-poses", "planar_2r", "--poses", "3", "--seed", "-1", "-o", "x.csv"],
         ["plan-poses", "planar_2r", "--poses", "3", "--seed", str(2**64), "-o", "x.csv"],
         ["reachability", "planar_2r", "--voxel", "0.5", "--seed", "-1", "-o", "x.csv"],
+        ["reachability", "planar_2r", "--orientations", str(limits.MAX_ORIENTATIONS + 1)],
+        ["reachability", "ur5", "--voxel", "0.001", "-o", "x.csv"],
         ["view", "planar_2r", "--port", "70000"],
         ["view", "planar_2r", "--port", "0"],
         ["view", "planar_2r", "--port", "-1"],

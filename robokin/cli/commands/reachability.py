@@ -2,7 +2,15 @@
 
 from __future__ import annotations
 
-from robokin.cli.common import check_outputs, png_bytes, print_json, seed_value, write_outputs
+from robokin.cli.common import (
+    bounded_int,
+    check_outputs,
+    png_bytes,
+    print_json,
+    seed_value,
+    write_outputs,
+)
+from robokin.limits import MAX_ORIENTATIONS
 
 NAME = "reachability"
 HELP = "reachability map: per voxel, the fraction of K tool orientations IK reaches in limits"
@@ -12,7 +20,10 @@ def add_arguments(parser) -> None:  # noqa: D103
     parser.add_argument("source", help="catalog name, table file or URDF file")
     parser.add_argument("--voxel", type=float, default=0.05, help="voxel side [m] (default 0.05)")
     parser.add_argument(
-        "--orientations", type=int, default=50, help="tool orientations per voxel (default 50)"
+        "--orientations",
+        type=bounded_int(1, MAX_ORIENTATIONS, "an orientation count"),
+        default=50,
+        help=f"tool orientations per voxel (default 50, at most {MAX_ORIENTATIONS})",
     )
     parser.add_argument("--seed", type=seed_value, default=0, help="seed (default 0)")
     parser.add_argument(
@@ -48,12 +59,6 @@ def run(args) -> int:  # noqa: D103
         from robokin.viewer._deps import require_meshcat
 
         require_meshcat()
-    if args.orientations < 1:
-        raise ReachabilityError(
-            f"need at least one orientation, got {args.orientations}",
-            source=args.source,
-            where="--orientations",
-        )
     if not args.voxel > 0:
         raise ReachabilityError(
             f"voxel must be > 0 m, got {args.voxel}", source=args.source, where="--voxel"
