@@ -25,6 +25,11 @@ from robokin.errors import (
     SingularityError,
 )
 from robokin.kinematics import (
+    PRISMATIC,
+    REV_X,
+    REV_Y,
+    REV_Z,
+    REVOLUTE,
     JointLimitWarning,
     ReferenceNotFound,
     RepresentationNotFound,
@@ -606,3 +611,46 @@ def test_cli_limit_warning_is_one_line(capsys):
     code, out, err = run_cli(capsys, "fk", "stanford", "--q", "0,0,0.1,0,0,0", "--json")
     assert code == 0 and json.loads(out)["q"][2] == 0.1
     assert err.count("\n") == 1 and err.startswith("robokin: warning: ") and "joint_3" in err
+
+
+def _axes_urdf() -> str:
+    """A chain with every joint kind the batch kernels know: +x, +y, +z, -z, any axis, prismatic."""
+    joints = [
+        ("revolute", "1 0 0"),
+        ("revolute", "0 1 0"),
+        ("revolute", "0.6 0 0.8"),
+        ("prismatic", "0 0.6 0.8"),
+        ("revolute", "0 0 -1"),
+        ("revolute", "0 0 1"),
+    ]
+    links = "".join(f'<link name="link_{i}"/>' for i in range(len(joints) + 1))
+    body = "".join(
+        f'<joint name="joint_{i + 1}" type="{kind}"><parent link="link_{i}"/>'
+        f'<child link="link_{i + 1}"/><origin xyz="0.1 {0.05 * i} 0.2" rpy="0.3 -0.2 {0.1 * i}"/>'
+        f'<axis xyz="{axis}"/><limit lower="-2" upper="2" effort="1" velocity="1"/></joint>'
+        for i, (kind, axis) in enumerate(joints)
+    )
+    return f'<robot name="axes">{links}{body}</robot>'
+
+
+@pytest.mark.parametrize("engine", ["numba", "numpy"])
+def test_fk_batch_many_blocks_every_joint_kind(engine, tmp_path):
+    """Several tiles of the compiled kernel (and a partial last block), each kind of joint,
+    bad rows in different blocks: poses equal Pinocchio's, counts equal the row count."""
+    path = tmp_path / "axes.urdf"
+    path.write_text(_axes_urdf())
+    robot = robokin.load(str(path))
+    rng = np.random.default_rng(21)
+    N = 5000
+    Q = rng.uniform(robot.lower, robot.upper, (N, robot.nq))
+    outside = [0, 127, 128, 2047, 2048, 4999]
+    Q[outside, 3] = 2.5  # beyond the prismatic joint's upper limit
+    with pytest.warns(JointLimitWarning, match=f"{len(outside)} of {N}"):
+        out = robot.fk_batch(Q, engine=engine)
+    assert sorted(set(robot.chain().kind)) == [REVOLUTE, PRISMATIC, REV_X, REV_Y, REV_Z]
+    with pytest.warns(JointLimitWarning):
+        ref = robot.fk_batch(Q, engine="pinocchio")
+    np.testing.assert_allclose(out, ref, atol=1e-12, rtol=0)
+    Q[3001, 1] = np.nan
+    with pytest.raises(JointError, match="row 3001"):
+        robot.fk_batch(Q, engine=engine)
