@@ -49,16 +49,29 @@ def main() -> None:
     )
 
     # ------------------------------------------------------------ the first calls
+    # Each side on its own freshly loaded robot (fresh Pinocchio data), in both
+    # orders, so that neither side inherits the other's warm caches.
     q_first = qs[: args.first]
-    t0 = time.perf_counter()
-    for q in q_first:
-        robot.fk(q)
-    first_fk = (time.perf_counter() - t0) / len(q_first)
-    t0 = time.perf_counter()
-    for q in q_first:
-        pin.forwardKinematics(model, data, q)
-        _ = pin.updateFramePlacement(model, data, fid).homogeneous
-    first_raw = (time.perf_counter() - t0) / len(q_first)
+
+    def first_calls(robokin_side: bool) -> float:
+        fresh = robokin.load(args.arm)
+        t0 = time.perf_counter()
+        if robokin_side:
+            for q in q_first:
+                fresh.fk(q)
+        else:
+            m, d = fresh.model, fresh.data
+            for q in q_first:
+                pin.forwardKinematics(m, d, q)
+                _ = pin.updateFramePlacement(m, d, fid).homogeneous
+        return (time.perf_counter() - t0) / len(q_first)
+
+    first_fk, first_raw = [], []
+    for robokin_first in (True, False, True, False):
+        pair = (True, False) if robokin_first else (False, True)
+        for side in pair:
+            (first_fk if side else first_raw).append(first_calls(side))
+    first_fk, first_raw = float(np.mean(first_fk)), float(np.mean(first_raw))
 
     # ------------------------------------------------------------ per call
     def raw_fk():
@@ -103,7 +116,8 @@ def main() -> None:
     )
     print(
         f"  first {len(q_first)} calls of a fresh robot: Robot.fk {first_fk * 1e6:.2f} us, raw "
-        f"{first_raw * 1e6:.2f} us, ratio {first_fk / first_raw:.2f}x (one sample, no best-of)"
+        f"{first_raw * 1e6:.2f} us, ratio {first_fk / first_raw:.2f}x (mean of 4 fresh robots a "
+        "side, both orders; no best-of)"
     )
     print(f"  raw computeFrameJacobian   {t['raw_jac'] * 1e6:7.2f} us")
     print(
@@ -125,28 +139,30 @@ def main() -> None:
     if engines.numba_available():
         robot.fk_batch(Q[:10], engine="numba")  # loads numba and the cached kernels
     first = time.perf_counter() - t0
-    loop_per = best(python_loop, max(1, args.repeat // 2)) / len(Ql)
-    print(f"\nbatch FK, full 4x4 poses (first numba call, kernel load or compile: {first:.2f} s):")
+    # interleaved rounds (loop, then each engine), best of each: one machine load for all
+    names = ["numba", "numpy"] if engines.numba_available() else ["numpy"]
+    buffer = np.empty((args.n, 4, 4))
+    runs = {"loop": python_loop}
+    for engine in names:
+        runs[engine] = lambda e=engine: robot.fk_batch(Q, engine=e)
+    if "numba" in names:  # the same into a reused output: no allocation, no first touch
+        robot.fk_batch(Q, engine="numba", out=buffer)
+        runs["numba, out="] = lambda: robot.fk_batch(Q, engine="numba", out=buffer)
+    results = dict.fromkeys(runs, np.inf)
+    for _ in range(args.repeat):
+        for name, f in runs.items():
+            results[name] = min(results[name], best(f, 1))
+    loop_per = results.pop("loop") / len(Ql)
+    print(f"\nbatch FK, full 4x4 poses (first numba call, kernel load or compile: {first:.2f} s;")
+    print(f"best of {args.repeat} interleaved rounds):")
     print(
         f"  Python loop over Pinocchio  {1 / loop_per:12.3e} configs/s  (timed on "
         f"{len(Ql)} configs, extrapolated to {args.n}: {loop_per * args.n:.2f} s)"
     )
-    names = ["numba", "numpy"] if engines.numba_available() else ["numpy"]
-    results = {}
-    for engine in names:
-        dt = best(lambda e=engine: robot.fk_batch(Q, engine=e), args.repeat)
-        results[engine] = dt
+    for name, dt in results.items():
+        label = f"engine={name}" if name in names else "numba, out=buffer"
         print(
-            f"  fk_batch engine={engine:<6}    {args.n / dt:12.3e} configs/s  "
-            f"({dt:.3f} s for {args.n})  ratio {loop_per * args.n / dt:6.1f}x vs loop"
-        )
-    if "numba" in names:  # the same into a reused output: no allocation, no first touch
-        buffer = np.empty((args.n, 4, 4))
-        robot.fk_batch(Q, engine="numba", out=buffer)
-        dt = best(lambda: robot.fk_batch(Q, engine="numba", out=buffer), args.repeat)
-        results["numba, out="] = dt
-        print(
-            f"  fk_batch numba, out=buffer   {args.n / dt:12.3e} configs/s  "
+            f"  fk_batch {label:<18} {args.n / dt:12.3e} configs/s  "
             f"({dt:.3f} s for {args.n})  ratio {loop_per * args.n / dt:6.1f}x vs loop"
         )
     ref = python_loop()

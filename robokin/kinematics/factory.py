@@ -50,18 +50,18 @@ def assemble(urdf: str, table: DHTable | None = None, source: str | None = None)
     closed = table is not None or f"<{names.LOOP_TAG}" in urdf
     if not closed:
         return model, *_open(model, source), None
-    from robokin.kinematics import loops  # the loop-closure q-map, only for closed chains
+    from robokin.kinematics import loop_specs, loops  # the loop-closure q-map: closed chains only
 
     if table is not None:
-        active, passive, specs = loops.specs_from_table(table)
+        active, passive, specs = loop_specs.specs_from_table(table)
         joints = JointMap.of_joints(
             model, active, table.lower_limits(), table.upper_limits(), source=source
         )
     else:
-        passive, specs = loops.loop_records_from_urdf(urdf, source=source)
+        passive, specs = loop_specs.loop_records_from_urdf(urdf, source=source)
         if not specs:
             return model, *_open(model, source), None
-        joints = loops.active_joints_from_urdf(model, passive, source)
+        joints = loop_specs.active_joints_from_urdf(model, passive, source)
     return model, joints, loops.LoopClosure(model, joints, passive, specs, source=source), table
 
 
