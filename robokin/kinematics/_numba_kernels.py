@@ -248,47 +248,77 @@ def _store(W, m, FR, Fp, of, start):
         of[i + 15] = 1.0
 
 
-@numba.njit(parallel=True, cache=True, nogil=True, fastmath={"contract"})
-def fk_chain(Q, PR, Pp, kind, axis, column, FR, Fp, lower, upper, out):
-    """Fill out (N, 4, 4); return (rows with NaN/inf, finite rows outside [lower, upper]).
-
-    Q (N, n) and out must be C-contiguous.
-    """
+@numba.njit(inline="always", fastmath={"contract"})
+def _fk_tile(tile, Q, PR, Pp, kind, axis, column, FR, Fp, lower, upper, out, LO, HI):
+    """The blocks of one tile; returns (rows with NaN/inf, finite rows outside the limits)."""
     N, n = Q.shape
     K = kind.shape[0]
     nblocks = (N + BLOCK - 1) // BLOCK
-    ntiles = (nblocks + TILE - 1) // TILE
-    counts = np.zeros((ntiles, 2), dtype=np.int64)
+    Qf = Q.reshape(N * n)
+    of = out.reshape(N * 16)
+    W = np.empty(14 * BLOCK)
+    QT = np.empty(max(n, 1) * BLOCK)
+    nonfinite = 0
+    outside = 0
+    for blk in range(tile * TILE, min((tile + 1) * TILE, nblocks)):
+        start = blk * BLOCK
+        m = min(BLOCK, N - start)
+        exact = not _block_ok(Qf, start * n, m * n, LO, HI)
+        if exact:
+            bad, off = _count_rows(Q, start, m, lower, upper)
+            nonfinite += bad
+            outside += off
+        for b in range(m):  # the block's joint values as rows (contiguous loops below)
+            for j in range(n):
+                QT[j * BLOCK + b] = Qf[(start + b) * n + j]
+        for b in range(m if K == 0 else 0):  # a frame fixed to the base
+            _put(W, b, True, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0)
+        if K > 0:
+            _apply_joint(W, QT, m, 0, True, PR, Pp, kind, axis, column, exact)
+        for k in range(1, K):
+            _apply_joint(W, QT, m, k, False, PR, Pp, kind, axis, column, exact)
+        _store(W, m, FR, Fp, of, start)
+    return nonfinite, outside
+
+
+@numba.njit(inline="always")
+def _tiled_limits(lower, upper, n):
+    """The limits repeated along a block's flattened rows (what :func:`_block_ok` reads)."""
     LO = np.empty(BLOCK * n)
     HI = np.empty(BLOCK * n)
     for i in range(BLOCK * n):
         LO[i] = lower[i % n]
         HI[i] = upper[i % n]
-    Qf = Q.reshape(N * n)
-    of = out.reshape(N * 16)
+    return LO, HI
+
+
+@numba.njit(parallel=True, cache=True, nogil=True, fastmath={"contract"})
+def fk_chain(Q, PR, Pp, kind, axis, column, FR, Fp, lower, upper, out):
+    """Fill out (N, 4, 4); return (rows with NaN/inf, finite rows outside [lower, upper]).
+
+    Q (N, n) and out must be C-contiguous. Parallel over tiles of TILE blocks.
+    """
+    N, n = Q.shape
+    ntiles = ((N + BLOCK - 1) // BLOCK + TILE - 1) // TILE
+    counts = np.zeros((ntiles, 2), dtype=np.int64)
+    LO, HI = _tiled_limits(lower, upper, n)
     for tile in prange(ntiles):
-        W = np.empty(14 * BLOCK)
-        QT = np.empty(max(n, 1) * BLOCK)
-        nonfinite = 0
-        outside = 0
-        for blk in range(tile * TILE, min((tile + 1) * TILE, nblocks)):
-            start = blk * BLOCK
-            m = min(BLOCK, N - start)
-            exact = not _block_ok(Qf, start * n, m * n, LO, HI)
-            if exact:
-                bad, off = _count_rows(Q, start, m, lower, upper)
-                nonfinite += bad
-                outside += off
-            for b in range(m):  # the block's joint values as rows (contiguous loops below)
-                for j in range(n):
-                    QT[j * BLOCK + b] = Qf[(start + b) * n + j]
-            for b in range(m if K == 0 else 0):  # a frame fixed to the base
-                _put(W, b, True, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0)
-            if K > 0:
-                _apply_joint(W, QT, m, 0, True, PR, Pp, kind, axis, column, exact)
-            for k in range(1, K):
-                _apply_joint(W, QT, m, k, False, PR, Pp, kind, axis, column, exact)
-            _store(W, m, FR, Fp, of, start)
-        counts[tile, 0] = nonfinite
-        counts[tile, 1] = outside
+        bad, off = _fk_tile(tile, Q, PR, Pp, kind, axis, column, FR, Fp, lower, upper, out, LO, HI)
+        counts[tile, 0] = bad
+        counts[tile, 1] = off
     return counts[:, 0].sum(), counts[:, 1].sum()
+
+
+@numba.njit(cache=True, nogil=True, fastmath={"contract"})
+def fk_chain_serial(Q, PR, Pp, kind, axis, column, FR, Fp, lower, upper, out):
+    """:func:`fk_chain` on the calling thread (for callers that run their own threads)."""
+    N, n = Q.shape
+    ntiles = ((N + BLOCK - 1) // BLOCK + TILE - 1) // TILE
+    LO, HI = _tiled_limits(lower, upper, n)
+    nonfinite = 0
+    outside = 0
+    for tile in range(ntiles):
+        bad, off = _fk_tile(tile, Q, PR, Pp, kind, axis, column, FR, Fp, lower, upper, out, LO, HI)
+        nonfinite += bad
+        outside += off
+    return nonfinite, outside

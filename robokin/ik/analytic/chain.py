@@ -14,11 +14,13 @@ intersect), whatever the table's convention or numbering.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
 from robokin.dh.table import DHTable
 from robokin.dh.transforms import row_matrix, split_row
+from robokin.kinematics import engines, tree
 
 GEOMETRY_TOL = 1e-9  # [m] and [rad]: how exactly axes must be parallel or meet
 
@@ -88,65 +90,56 @@ class Chain:
         c, s = np.cos(q), np.sin(q)
         return rotate(self.w[i], x - self.p[i], c, s) + self.p[i]
 
+    @cached_property
+    def tree_chain(self) -> tree.Chain:
+        """The chain as the batch FK engines read it (built once).
+
+        T = exp(xi_1 q_1) ... exp(xi_n q_n) M = Tr(p_1) Rot(w_1, q_1) Tr(p_2 - p_1) ...
+        Rot(w_n, q_n) Tr(-p_n) M: joint k's placement is the translation
+        p_k - p_(k-1) (p_0 = 0), its motion a rotation about (or translation
+        along) w_k, and the frame's placement Tr(-p_n) M.
+        """
+        n = self.n
+        kind = np.empty(n, dtype=np.int64)
+        for i in range(n):
+            kind[i] = tree.PRISMATIC if self.prismatic[i] else tree.REVOLUTE
+            for code, e in ((tree.REV_X, 0), (tree.REV_Y, 1), (tree.REV_Z, 2)):
+                if not self.prismatic[i] and np.array_equal(self.w[i], np.eye(3)[e]):
+                    kind[i] = code
+        points = np.vstack([np.zeros((1, 3)), self.p])
+        chain = tree.Chain(
+            R=np.ascontiguousarray(np.broadcast_to(np.eye(3), (n, 3, 3))),
+            p=np.ascontiguousarray(np.diff(points, axis=0)),
+            kind=kind,
+            axis=np.ascontiguousarray(self.w),
+            column=np.arange(n, dtype=np.int64),
+            R_frame=np.ascontiguousarray(self.M[:3, :3]),
+            p_frame=self.M[:3, 3] - points[-1],
+        )
+        for value in chain.__dict__.values():
+            value.setflags(write=False)
+        return chain
+
     def fk(self, Q: np.ndarray) -> np.ndarray:
         """(..., 4, 4) poses of tool0 in base_link at Q (..., n).
 
-        Written per matrix entry (lists of arrays over the batch), so every numpy
-        loop runs over the batch rather than over 3 x 3 entries; constant zero
-        and unit entries (axes along a frame axis) cost nothing.
+        The shared batch FK of :mod:`robokin.kinematics` on :attr:`tree_chain`:
+        the compiled kernel on the calling thread when numba is installed (the
+        solvers run their own threads), else the numpy engine.
         """
         Q = np.asarray(Q, dtype=float)
         lead = Q.shape[:-1]
-        qa = Q.reshape(-1, self.n)
-        R = [[float(r == k) for k in range(3)] for r in range(3)]
-        t = [0.0, 0.0, 0.0]
-        for i in range(self.n):  # T <- T exp(xi_i q_i)
-            q, w = qa[:, i], self.w[i]
-            if self.prismatic[i]:
-                t = [_sum(t[r], *(_mul(R[r][j], w[j] * q) for j in range(3))) for r in range(3)]
-                continue
-            K = skew(w)
-            K2 = K @ K
-            s, c1 = np.sin(q), 1.0 - np.cos(q)
-            E = [
-                [_sum(float(j == k), _mul(K[j, k], s), _mul(K2[j, k], c1)) for k in range(3)]
-                for j in range(3)
-            ]
-            p = self.p[i]
-            e = [_sum(p[j], *(_mul(-p[k], E[j][k]) for k in range(3))) for j in range(3)]
-            t = [_sum(t[r], *(_mul(R[r][j], e[j]) for j in range(3))) for r in range(3)]
-            R = [
-                [_sum(*(_mul(R[r][j], E[j][k]) for j in range(3))) for k in range(3)]
-                for r in range(3)
-            ]
-        T = np.zeros((qa.shape[0], 4, 4))
-        Mr, mp = self.M[:3, :3], self.M[:3, 3]
-        for r in range(3):
-            for k in range(3):
-                T[:, r, k] = _sum(*(_mul(R[r][j], Mr[j, k]) for j in range(3)))
-            T[:, r, 3] = _sum(t[r], *(_mul(R[r][j], mp[j]) for j in range(3)))
-        T[:, 3, 3] = 1.0
-        return T.reshape(lead + (4, 4))
-
-
-def _mul(a, b):
-    """A * b, skipping the work when either is a constant 0 or 1 (|x| < 1e-14 is 0)."""
-    for x, y in ((a, b), (b, a)):
-        if not isinstance(x, np.ndarray):
-            if abs(x) < 1e-14:
-                return 0.0
-            if x == 1.0:
-                return y
-    return a * b
-
-
-def _sum(*terms):
-    """Sum of terms, skipping constant zeros."""
-    out = 0.0
-    for x in terms:
-        if isinstance(x, np.ndarray) or x != 0.0:
-            out = x if (not isinstance(out, np.ndarray) and out == 0.0) else out + x
-    return out
+        qa = np.ascontiguousarray(Q.reshape(-1, self.n))
+        out = np.empty((qa.shape[0], 4, 4))
+        c = self.tree_chain
+        if engines.numba_available():
+            free = np.full(self.n, np.inf)
+            engines.numba_kernels().fk_chain_serial(
+                qa, c.R, c.p, c.kind, c.axis, c.column, c.R_frame, c.p_frame, -free, free, out
+            )
+        else:
+            tree.fk_chain(qa, c, out, chunk=engines.CHUNK)
+        return out.reshape(lead + (4, 4))
 
 
 def rotate(w: np.ndarray, v: np.ndarray, c: np.ndarray, s: np.ndarray) -> np.ndarray:
@@ -163,11 +156,6 @@ def rotate(w: np.ndarray, v: np.ndarray, c: np.ndarray, s: np.ndarray) -> np.nda
         z * c + (w[0] * y - w[1] * x) * s + w[2] * k,
     )
     return np.stack(np.broadcast_arrays(*out), axis=-1)
-
-
-def skew(w: np.ndarray) -> np.ndarray:
-    """(3, 3) cross-product matrix of w."""
-    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
 
 
 def parallel(w1: np.ndarray, w2: np.ndarray, tol: float = GEOMETRY_TOL) -> bool:
