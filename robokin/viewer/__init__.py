@@ -63,7 +63,7 @@ def scene_for(
         motion.append(Q)
         tool = "tool0" if "tool0" in arm.frames else arm.frames[-1]
         k = arm.frames.index(tool)
-        arm.add_path(np.array([arm._origins(qk)[k] for qk in Q]))
+        arm.add_path(np.array([arm.origins(qk)[k] for qk in Q]))
     if motion:
         scene.animate({arm: np.vstack(motion)}, fps=fps)
     scene.frame_camera()

@@ -82,7 +82,7 @@ class ArmView:
         self.frames = list(frames)
         self.frame_ids = [self.robot.frame_id(f) for f in self.frames]  # first frame of a name
         q0 = self.home()
-        P = self._origins(q0)
+        P = self.origins(q0)
         reach = float(np.max(np.linalg.norm(P - P[:1], axis=1))) if len(P) else 0.5
         self.axis_length = float(np.clip(0.12 * max(reach, 0.2), 0.03, 0.15))
         self.label_groups = self._label_groups() if labels else []
@@ -147,7 +147,7 @@ class ArmView:
     def _label_groups(self) -> list[list[str]]:
         """Frames whose origins coincide (within COINCIDENT axis lengths) at every sample q."""
         qs = self._valid(self.sample_q(6, seed=1)) or [self.home()]
-        P = np.stack([self._origins(q) for q in qs])  # (S, n, 3)
+        P = np.stack([self.origins(q) for q in qs])  # (S, n, 3)
         groups = coincident_groups(P, COINCIDENT * self.axis_length)
         return [[self.frames[k] for k in g] for g in groups]
 
@@ -176,7 +176,8 @@ class ArmView:
         P = np.vstack([self.bounds_points(q) for q in qs])
         return P @ self.offset[:3, :3].T + self.offset[:3, 3]
 
-    def _origins(self, q) -> np.ndarray:
+    def origins(self, q) -> np.ndarray:
+        """(n, 3) origins of the arm's :attr:`frames` in its base at q [m]."""
         pin.framesForwardKinematics(self.model, self.data, self.full_q(q))
         return np.array([self.data.oMf[i].translation for i in self.frame_ids]).reshape(-1, 3)
 
@@ -218,7 +219,7 @@ class ArmView:
 
     def origins_in_scene(self, q) -> np.ndarray:
         """(n, 3) origins of the drawn frames in scene coordinates [m]."""
-        P = self._origins(q)
+        P = self.origins(q)
         return P @ self.offset[:3, :3].T + self.offset[:3, 3]
 
     # drawing ----------------------------------------------------------------

@@ -29,7 +29,7 @@ def test_coincident_frames_share_one_label():
     # every frame is in exactly one group, and frames in a group really coincide
     assert sorted(f for g in arm.label_groups for f in g) == sorted(arm.frames)
     for q in arm.sample_q(4, seed=7):
-        P = dict(zip(arm.frames, arm._origins(q), strict=True))
+        P = {name: T[:3, 3] for name, T in arm.robot.frames(q, arm.frames).items()}
         for g in arm.label_groups:
             for f in g[1:]:
                 assert np.linalg.norm(P[f] - P[g[0]]) < 0.2 * arm.axis_length
