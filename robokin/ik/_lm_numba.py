@@ -18,6 +18,7 @@ from numba import prange
 
 from robokin.ik import lm
 from robokin.ik import restarts as _r
+from robokin.ik.evaluate import joint_periods
 
 PRISMATIC = 1
 #: Batches from this many targets on run in parallel (below, thread start-up dominates).
@@ -177,19 +178,32 @@ def _damped_step(J, e, rows, lam, free, A, y, dq):
 
 
 @numba.njit(cache=True)
-def _step(J, e, rows, lam, q, lower, upper, free, A, y, dq, max_step):
-    """The damped step with the joints that sit on a limit and push outward held still."""
+def _step(J, e, rows, lam, q, lower, upper, period, free, A, y, dq, max_step):
+    """The damped step with the joints that sit on a limit and push outward held still.
+
+    A joint on a limit whose period (2 pi for a revolute joint, else 0) fits
+    inside its limits is wrapped to the other side instead (the same pose).
+    """
     n = J.shape[1]
     free[:] = 1.0
     for _ in range(3):
         _damped_step(J, e, rows, lam, free, A, y, dq)
         blocked = False
         for j in range(n):
-            if free[j] > 0.0 and (
-                (q[j] <= lower[j] and dq[j] < 0.0) or (q[j] >= upper[j] and dq[j] > 0.0)
-            ):
-                free[j] = 0.0
-                blocked = True
+            if free[j] == 0.0:
+                continue
+            if q[j] <= lower[j] and dq[j] < 0.0:
+                if period[j] > 0.0 and q[j] + period[j] <= upper[j]:
+                    q[j] += period[j]
+                else:
+                    free[j] = 0.0
+                    blocked = True
+            elif q[j] >= upper[j] and dq[j] > 0.0:
+                if period[j] > 0.0 and q[j] - period[j] >= lower[j]:
+                    q[j] -= period[j]
+                else:
+                    free[j] = 0.0
+                    blocked = True
         if not blocked:
             break
     big = 0.0
@@ -211,11 +225,13 @@ def _solve_one(t, chain, Ts, seeds, limits, mask, settings, index, params, out):
     stale global).
     """
     PR, Pp, kind, axis, column, FR, Fp = chain
-    lower, upper, box_lo, box_hi = limits
+    lower, upper, box_lo, box_hi, period = limits
     tol_p, tol_o, max_iter, max_restarts, base = settings
     Q, PE, OE, IT, OK = out
     LAMBDA_INIT, LAMBDA_DOWN, LAMBDA_UP, LAMBDA_MIN = params[0], params[1], params[2], params[3]
     LAMBDA_MAX, MAX_STEP, PROGRESS, MAX_WINDOWS = params[4], params[5], params[6], params[7]
+    W, STALL = np.int64(params[8]), params[9]
+    hist = np.empty(W)
     n = seeds.shape[1]
     K = kind.shape[0]
     m = 0
@@ -243,9 +259,11 @@ def _solve_one(t, chain, Ts, seeds, limits, mask, settings, index, params, out):
     lam = LAMBDA_INIT
     attempt, it_attempt, its, windows = 0, 0, 0, 0
     E_mark = E
+    k_att = 0
+    hist[0] = E
     solved = pe <= tol_p and oe <= tol_o
     while not solved:
-        _step(J, e, rows, lam, q, lower, upper, free, A, y, dq, MAX_STEP)
+        _step(J, e, rows, lam, q, lower, upper, period, free, A, y, dq, MAX_STEP)
         for j in range(n):
             qt[j] = min(max(q[j] + dq[j], lower[j]), upper[j])
         _evaluate(qt, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, Jt, Rs, ps, tmp)
@@ -266,12 +284,16 @@ def _solve_one(t, chain, Ts, seeds, limits, mask, settings, index, params, out):
                 break
         else:
             lam *= LAMBDA_UP
+        k_att += 1
+        slot = k_att % W
+        stalled = k_att >= W and E > STALL * hist[slot]
+        hist[slot] = E
         if it_attempt >= max_iter and lam <= LAMBDA_MAX and E < PROGRESS * E_mark:
             if windows < MAX_WINDOWS:  # still converging (slowly, near a singularity)
                 windows += 1
                 it_attempt = 0
                 E_mark = E
-        if lam > LAMBDA_MAX or it_attempt >= max_iter:
+        if stalled or lam > LAMBDA_MAX or it_attempt >= max_iter:
             attempt += 1
             windows = 0
             if attempt > max_restarts:
@@ -284,6 +306,8 @@ def _solve_one(t, chain, Ts, seeds, limits, mask, settings, index, params, out):
             lam = LAMBDA_INIT
             it_attempt = 0
             E_mark = E
+            k_att = 0
+            hist[0] = E
             if E < best_E:
                 best[:] = q
                 best_E, best_pe, best_oe = E, pe, oe
@@ -316,7 +340,7 @@ def solve_serial(chain, Ts, seeds, limits, mask, settings, index, params, out):
 def _params() -> np.ndarray:
     return np.array(
         [lm.LAMBDA_INIT, lm.LAMBDA_DOWN, lm.LAMBDA_UP, lm.LAMBDA_MIN, lm.LAMBDA_MAX, lm.MAX_STEP,
-         lm.PROGRESS, lm.MAX_WINDOWS], dtype=np.float64,
+         lm.PROGRESS, lm.MAX_WINDOWS, lm.STALL_WINDOW, lm.STALL_RATIO], dtype=np.float64,
     )  # fmt: skip
 
 
@@ -336,7 +360,7 @@ def solve_numba(chain, Ts, seeds, lower, upper, mask, opts: lm.Options) -> lm.Ra
         arrays,
         np.ascontiguousarray(Ts),
         np.ascontiguousarray(seeds),
-        (lower, upper, box_lo, box_hi),
+        (lower, upper, box_lo, box_hi, joint_periods(chain, n)),
         np.asarray(mask, dtype=np.int64),
         (opts.tol_position, opts.tol_orientation, opts.max_iterations, opts.restarts, base),
         index,

@@ -62,6 +62,19 @@ def chain_evaluator(chain, n: int):
     return evaluate
 
 
+def joint_periods(chain, n: int) -> np.ndarray:
+    """(n,) 2 pi for each joint that only rotates on ``chain`` (q, q +- 2 pi: one pose), else 0.
+
+    The solver wraps such a joint from one limit to the other when its limits
+    span 2 pi or more (a joint off the chain, or prismatic, never wraps).
+    """
+    revolute = np.zeros(n, dtype=bool)
+    prismatic = np.zeros(n, dtype=bool)
+    for kind, col in zip(chain.kind, chain.column, strict=True):
+        (prismatic if kind == PRISMATIC else revolute)[col] = True
+    return np.where(revolute & ~prismatic, 2.0 * np.pi, 0.0)
+
+
 def robot_evaluator(robot, frame: str):
     """FK + Jacobian through ``robot.fk`` / ``robot.jacobian``, one configuration at a time."""
 

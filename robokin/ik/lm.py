@@ -41,6 +41,10 @@ MAX_STEP = 1.0  # [rad or m] largest joint change per iteration (inf-norm)
 #: (a slow, linear convergence near a singularity), up to MAX_WINDOWS more times.
 PROGRESS = 0.8
 MAX_WINDOWS = 40
+#: An attempt whose E did not fall below STALL_RATIO times its value STALL_WINDOW
+#: iterations earlier is stuck (a local minimum, often against a limit): restart.
+STALL_WINDOW = 6
+STALL_RATIO = 0.999
 
 
 @dataclass(frozen=True)
@@ -93,21 +97,37 @@ def damped_step(J, e, lam, free):
     return dq
 
 
-def step(J, e, lam, q, lower, upper):
-    """The damped step with the joints that sit on a limit and push outward held still."""
+def step(J, e, lam, q, lower, upper, period):
+    """(dq, q): the damped step with the joints that sit on a limit and push outward held still.
+
+    Such a joint whose ``period`` (2 pi for a revolute joint, 0 for a prismatic
+    one) fits inside its limits is wrapped to the other side instead (the same
+    pose), in the returned copy of q.
+    """
+    q = q.copy()
     free = np.ones(q.shape)
     for _ in range(3):
         dq = damped_step(J, e, lam, free)
-        blocked = (free > 0) & (((q <= lower) & (dq < 0)) | ((q >= upper) & (dq > 0)))
+        low = (free > 0) & (q <= lower) & (dq < 0)
+        high = (free > 0) & (q >= upper) & (dq > 0)
+        up = low & (period > 0) & (q + period <= upper)
+        down = high & (period > 0) & (q - period >= lower)
+        q = np.where(up, q + period, np.where(down, q - period, q))
+        blocked = (low & ~up) | (high & ~down)
         if not blocked.any():
             break
         free[blocked] = 0.0
-    return dq
+    return dq, q
 
 
-def solve(evaluate, Ts, seeds, lower, upper, mask, opts: Options) -> Raw:
-    """Solve every target Ts (N, 4, 4) from seeds (N, nq) inside [lower, upper]."""
+def solve(evaluate, Ts, seeds, lower, upper, mask, opts: Options, period=None) -> Raw:
+    """Solve every target Ts (N, 4, 4) from seeds (N, nq) inside [lower, upper].
+
+    ``period`` (nq,): 2 pi for the revolute joints that may wrap at a limit, 0
+    otherwise (None: no joint wraps).
+    """
     N, n = seeds.shape
+    period = np.zeros(n) if period is None else np.asarray(period, dtype=float)
     rows = np.flatnonzero(mask)
     index = _restarts.target_keys(Ts)
     q = np.clip(seeds, lower, upper).astype(float)
@@ -118,6 +138,8 @@ def solve(evaluate, Ts, seeds, lower, upper, mask, opts: Options) -> Raw:
     iterations = np.zeros(N, dtype=np.int64)
     best_q, best_E = q.copy(), E.copy()
     E_mark, windows = E.copy(), np.zeros(N, dtype=np.int64)
+    hist, k_att = np.empty((N, STALL_WINDOW)), np.zeros(N, dtype=np.int64)
+    hist[:, 0] = E
 
     def converged(err):
         pe, oe = error_norms(err, mask)
@@ -127,7 +149,7 @@ def solve(evaluate, Ts, seeds, lower, upper, mask, opts: Options) -> Raw:
     success = done.copy()
     while not done.all():
         a = np.flatnonzero(~done)
-        dq = step(J[a][:, rows, :], e[a][:, rows], lam[a], q[a], lower, upper)
+        dq, q[a] = step(J[a][:, rows, :], e[a][:, rows], lam[a], q[a], lower, upper, period)
         big = np.abs(dq).max(axis=1)
         dq *= np.minimum(1.0, MAX_STEP / np.maximum(big, 1e-300))[:, None]
         qt = np.clip(q[a] + dq, lower, upper)
@@ -141,6 +163,11 @@ def solve(evaluate, Ts, seeds, lower, upper, mask, opts: Options) -> Raw:
         lam[a[~acc]] *= LAMBDA_UP
         better = a[E[a] < best_E[a]]
         best_q[better], best_E[better] = q[better], E[better]
+        k_att[a] += 1
+        slot = k_att[a] % STALL_WINDOW
+        stalled = np.zeros(N, dtype=bool)
+        stalled[a] = (k_att[a] >= STALL_WINDOW) & (E[a] > STALL_RATIO * hist[a, slot])
+        hist[a, slot] = E[a]
         solved = ia[converged(et[acc])]
         done[solved] = success[solved] = True
         going = a[
@@ -153,7 +180,9 @@ def solve(evaluate, Ts, seeds, lower, upper, mask, opts: Options) -> Raw:
         windows[going] += 1
         it_attempt[going] = 0
         E_mark[going] = E[going]
-        stuck = a[~done[a] & ((lam[a] > LAMBDA_MAX) | (it_attempt[a] >= opts.max_iterations))]
+        stuck = a[
+            ~done[a] & (stalled[a] | (lam[a] > LAMBDA_MAX) | (it_attempt[a] >= opts.max_iterations))
+        ]
         attempt[stuck] += 1
         windows[stuck] = 0
         give_up = stuck[attempt[stuck] > opts.restarts]
@@ -165,6 +194,8 @@ def solve(evaluate, Ts, seeds, lower, upper, mask, opts: Options) -> Raw:
             lam[again] = LAMBDA_INIT
             it_attempt[again] = 0
             E_mark[again] = E[again]
+            k_att[again] = 0
+            hist[again, 0] = E[again]
             better = again[E[again] < best_E[again]]
             best_q[better], best_E[better] = q[better], E[better]
             fresh = again[converged(e[again])]

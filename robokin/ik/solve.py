@@ -19,7 +19,7 @@ import numpy as np
 
 from robokin.errors import ChoiceError, OptionalDependencyError
 from robokin.ik import lm
-from robokin.ik.evaluate import chain_evaluator, robot_evaluator
+from robokin.ik.evaluate import chain_evaluator, joint_periods, robot_evaluator
 from robokin.ik.nullspace import refine_toward
 from robokin.ik.result import IKBatchResult, IKResult
 from robokin.ik.target import TargetError, check_seeds, check_targets, task_mask
@@ -55,10 +55,11 @@ def run_engine(robot, frame, name, chain, Ts, seeds, mask, opts) -> lm.Raw:
         from robokin.ik._lm_numba import solve_numba
 
         return solve_numba(chain, Ts, seeds, lower, upper, mask, opts)
-    evaluate = (
-        chain_evaluator(chain, robot.nq) if name == "numpy" else robot_evaluator(robot, frame)
-    )
-    return lm.solve(evaluate, Ts, seeds, lower, upper, mask, opts)
+    if name == "numpy":
+        evaluate, period = chain_evaluator(chain, robot.nq), joint_periods(chain, robot.nq)
+    else:  # closed chain: no joint wraps
+        evaluate, period = robot_evaluator(robot, frame), None
+    return lm.solve(evaluate, Ts, seeds, lower, upper, mask, opts, period)
 
 
 def ik_batch(
