@@ -19,10 +19,14 @@ from numba import prange
 from robokin.ik import lm
 from robokin.ik import restarts as _r
 from robokin.ik.evaluate import joint_periods
+from robokin.kinematics.tree import PRISMATIC, REV_X, REV_Y, REV_Z
 
-PRISMATIC = 1
+assert REV_X < REV_Y < REV_Z and PRISMATIC < REV_X  # the kernel's kind tests rely on it
 #: Batches from this many targets on run in parallel (below, thread start-up dominates).
 PARALLEL_MIN = 16
+#: Targets per work item of the parallel loop (scratch arrays are allocated once per
+#: item; items are handed out one at a time, so a slow target does not idle a thread).
+CHUNK = 16
 _U = np.uint64
 _GOLDEN, _KI, _KA, _KJ = _U(_r.GOLDEN), _U(_r.K_INDEX), _U(_r.K_ATTEMPT), _U(_r.K_JOINT)
 _M1, _M2 = _U(0xBF58476D1CE4E5B9), _U(0x94D049BB133111EB)
@@ -60,11 +64,20 @@ def _evaluate(q, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, J, R, p, tmp):
             Z[k, i] = R[i, 0] * ux + R[i, 1] * uy + R[i, 2] * uz
             Org[k, i] = p[i]
         v = q[column[k]]
-        if kind[k] == PRISMATIC:
+        kd = kind[k]
+        if kd == PRISMATIC:
             for i in range(3):
                 p[i] += Z[k, i] * v
             continue
         c, s = math.cos(v), math.sin(v)
+        if kd >= REV_X:  # about a coordinate axis: R Rot(q) mixes two columns of R
+            a = 1 if kd == REV_X else (2 if kd == REV_Y else 0)
+            b = 2 if kd == REV_X else (0 if kd == REV_Y else 1)
+            for i in range(3):
+                ra, rb = R[i, a], R[i, b]
+                R[i, a] = c * ra + s * rb
+                R[i, b] = c * rb - s * ra
+            continue
         t = 1.0 - c
         m00, m01, m02 = t * ux * ux + c, t * ux * uy - s * uz, t * ux * uz + s * uy
         m10, m11, m12 = t * ux * uy + s * uz, t * uy * uy + c, t * uy * uz - s * ux
@@ -215,25 +228,8 @@ def _step(J, e, rows, lam, q, lower, upper, period, free, A, y, dq, max_step):
 
 
 @numba.njit(cache=True)
-def _solve_one(t, chain, Ts, seeds, limits, mask, settings, index, params, out):
-    """Solve target t; fill row t of ``out`` = (Q, PE, OE, IT, OK).
-
-    ``chain`` = (PR, Pp, kind, axis, column, FR, Fp), the chain arrays;
-    ``limits`` = (lower, upper, box_lo, box_hi); ``settings`` = (tol_p, tol_o,
-    max_iter, max_restarts, base); ``params`` holds :mod:`robokin.ik.lm`'s
-    constants (an argument, not a global: numba's disk cache would keep a
-    stale global).
-    """
-    PR, Pp, kind, axis, column, FR, Fp = chain
-    lower, upper, box_lo, box_hi, period = limits
-    tol_p, tol_o, max_iter, max_restarts, base = settings
-    Q, PE, OE, IT, OK = out
-    LAMBDA_INIT, LAMBDA_DOWN, LAMBDA_UP, LAMBDA_MIN = params[0], params[1], params[2], params[3]
-    LAMBDA_MAX, MAX_STEP, PROGRESS, MAX_WINDOWS = params[4], params[5], params[6], params[7]
-    W, STALL = np.int64(params[8]), params[9]
-    hist = np.empty(W)
-    n = seeds.shape[1]
-    K = kind.shape[0]
+def _scratch(K, n, mask, W):
+    """The work arrays of one target (K joints on the chain, n columns, task mask, W)."""
     m = 0
     for i in range(6):
         m += mask[i]
@@ -243,13 +239,36 @@ def _solve_one(t, chain, Ts, seeds, limits, mask, settings, index, params, out):
         if mask[i]:
             rows[r] = i
             r += 1
-    Z, Org = np.empty((K, 3)), np.empty((K, 3))
-    T, Tt = np.empty((4, 4)), Ts[t]
-    Rs, ps, tmp, Es = np.empty((3, 3)), np.empty(3), np.empty((3, 3)), np.empty((3, 3))
-    J, Jt = np.empty((6, n)), np.empty((6, n))
-    e, et = np.empty(6), np.empty(6)
-    A, y, dq = np.empty((m, m)), np.empty(m), np.empty(n)
-    q, qt, best, free = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    return (
+        np.empty((K, 3)), np.empty((K, 3)), np.empty((4, 4)),
+        np.empty((3, 3)), np.empty(3), np.empty((3, 3)), np.empty((3, 3)),
+        np.empty((6, n)), np.empty((6, n)), np.empty(6), np.empty(6),
+        np.empty((m, m)), np.empty(m), np.empty(n),
+        np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(W), rows,
+    )  # fmt: skip
+
+
+@numba.njit(cache=True)
+def _solve_one(t, chain, Ts, seeds, limits, mask, settings, index, params, out, scratch):
+    """Solve target t; fill row t of ``out`` = (Q, PE, OE, IT, OK).
+
+    ``chain`` = (PR, Pp, kind, axis, column, FR, Fp), the chain arrays;
+    ``limits`` = (lower, upper, box_lo, box_hi); ``settings`` = (tol_p, tol_o,
+    max_iter, max_restarts, base); ``params`` holds :mod:`robokin.ik.lm`'s
+    constants (an argument, not a global: numba's disk cache would keep a
+    stale global); ``scratch`` is :func:`_scratch`'s tuple.
+    """
+    PR, Pp, kind, axis, column, FR, Fp = chain
+    lower, upper, box_lo, box_hi, period = limits
+    tol_p, tol_o, max_iter, max_restarts, base = settings
+    Q, PE, OE, IT, OK = out
+    LAMBDA_INIT, LAMBDA_DOWN, LAMBDA_UP, LAMBDA_MIN = params[0], params[1], params[2], params[3]
+    LAMBDA_MAX, MAX_STEP, PROGRESS, MAX_WINDOWS = params[4], params[5], params[6], params[7]
+    W, STALL = np.int64(params[8]), params[9]
+    NC, CW = np.int64(params[10]), params[11]
+    Z, Org, T, Rs, ps, tmp, Es, J, Jt, e, et, A, y, dq, q, qt, best, free, hist, rows = scratch
+    Tt = Ts[t]
+    n = seeds.shape[1]
     for j in range(n):
         q[j] = min(max(seeds[t, j], lower[j]), upper[j])
     _evaluate(q, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, J, Rs, ps, tmp)
@@ -298,11 +317,21 @@ def _solve_one(t, chain, Ts, seeds, limits, mask, settings, index, params, out):
             windows = 0
             if attempt > max_restarts:
                 break
-            for j in range(n):
-                u = _uniform(base, index[t], attempt, j)
-                q[j] = box_lo[j] + u * (box_hi[j] - box_lo[j])
-            _evaluate(q, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, J, Rs, ps, tmp)
-            E, pe, oe = _task_error(T, Tt, mask, e, Es)
+            score = 0.0
+            for c in range(NC):  # the draw nearest the target (position-weighted) of NC
+                draw = (attempt - 1) * NC + c + 1
+                for j in range(n):
+                    u = _uniform(base, index[t], draw, j)
+                    qt[j] = box_lo[j] + u * (box_hi[j] - box_lo[j])
+                _evaluate(qt, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, Jt, Rs, ps, tmp)
+                Et, pet, oet = _task_error(T, Tt, mask, et, Es)
+                sc = pet * pet + CW * oet * oet
+                if c == 0 or sc < score:
+                    score = sc
+                    q[:] = qt
+                    J[:, :] = Jt
+                    e[:] = et
+                    E, pe, oe = Et, pet, oet
             lam = LAMBDA_INIT
             it_attempt = 0
             E_mark = E
@@ -323,24 +352,36 @@ def _solve_one(t, chain, Ts, seeds, limits, mask, settings, index, params, out):
     OK[t] = solved
 
 
+@numba.njit(cache=True)
+def _solve_range(lo, hi, chain, Ts, seeds, limits, mask, settings, index, params, out):
+    """Targets lo..hi-1, one after the other, in one set of scratch arrays."""
+    W = np.int64(params[8])
+    scratch = _scratch(chain[2].shape[0], seeds.shape[1], mask, W)
+    for t in range(lo, hi):
+        _solve_one(t, chain, Ts, seeds, limits, mask, settings, index, params, out, scratch)
+
+
 @numba.njit(parallel=True, cache=True)
-def solve_parallel(chain, Ts, seeds, limits, mask, settings, index, params, out):
-    """Every target, in parallel (prange); arguments as for :func:`_solve_one`."""
-    for t in prange(seeds.shape[0]):
-        _solve_one(t, chain, Ts, seeds, limits, mask, settings, index, params, out)
+def solve_parallel(chain, Ts, seeds, limits, mask, settings, index, params, out, chunk):
+    """Every target, in parallel (prange over items of ``chunk`` targets)."""
+    N = seeds.shape[0]
+    for c in prange((N + chunk - 1) // chunk):
+        lo = c * chunk
+        hi = min(N, lo + chunk)
+        _solve_range(lo, hi, chain, Ts, seeds, limits, mask, settings, index, params, out)
 
 
 @numba.njit(cache=True)
 def solve_serial(chain, Ts, seeds, limits, mask, settings, index, params, out):
     """Every target, one after the other (small batches: no thread start-up)."""
-    for t in range(seeds.shape[0]):
-        _solve_one(t, chain, Ts, seeds, limits, mask, settings, index, params, out)
+    _solve_range(0, seeds.shape[0], chain, Ts, seeds, limits, mask, settings, index, params, out)
 
 
 def _params() -> np.ndarray:
     return np.array(
         [lm.LAMBDA_INIT, lm.LAMBDA_DOWN, lm.LAMBDA_UP, lm.LAMBDA_MIN, lm.LAMBDA_MAX, lm.MAX_STEP,
-         lm.PROGRESS, lm.MAX_WINDOWS, lm.STALL_WINDOW, lm.STALL_RATIO], dtype=np.float64,
+         lm.PROGRESS, lm.MAX_WINDOWS, lm.STALL_WINDOW, lm.STALL_RATIO, lm.CANDIDATES,
+         lm.CANDIDATE_WEIGHT], dtype=np.float64,
     )  # fmt: skip
 
 
@@ -354,10 +395,8 @@ def solve_numba(chain, Ts, seeds, lower, upper, mask, opts: lm.Options) -> lm.Ra
     PE, OE = np.empty(N), np.empty(N)
     IT = np.empty(N, dtype=np.int64)
     OK = np.empty(N, dtype=np.bool_)
-    kernel = solve_parallel if N >= PARALLEL_MIN else solve_serial
-    arrays = (chain.R, chain.p, chain.kind, chain.axis, chain.column, chain.R_frame, chain.p_frame)
-    kernel(
-        arrays,
+    args = (
+        (chain.R, chain.p, chain.kind, chain.axis, chain.column, chain.R_frame, chain.p_frame),
         np.ascontiguousarray(Ts),
         np.ascontiguousarray(seeds),
         (lower, upper, box_lo, box_hi, joint_periods(chain, n)),
@@ -367,4 +406,9 @@ def solve_numba(chain, Ts, seeds, lower, upper, mask, opts: lm.Options) -> lm.Ra
         _params(),
         (Q, PE, OE, IT, OK),
     )
+    if N >= PARALLEL_MIN:
+        with numba.parallel_chunksize(1):  # dynamic: one item at a time to each thread
+            solve_parallel(*args, CHUNK)
+    else:
+        solve_serial(*args)
     return lm.Raw(Q, PE, OE, IT, OK)

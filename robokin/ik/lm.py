@@ -45,6 +45,10 @@ MAX_WINDOWS = 40
 #: iterations earlier is stuck (a local minimum, often against a limit): restart.
 STALL_WINDOW = 6
 STALL_RATIO = 0.999
+#: A restart starts from the nearest of CANDIDATES random draws, by
+#: |e_position|^2 + CANDIDATE_WEIGHT |e_orientation|^2 [m^2, with 1 rad ~ sqrt(w) m].
+CANDIDATES = 8
+CANDIDATE_WEIGHT = 0.1
 
 
 @dataclass(frozen=True)
@@ -120,6 +124,28 @@ def step(J, e, lam, q, lower, upper, period):
     return dq, q
 
 
+def _nearest_draw(evaluate, Ts, mask, seed, index, attempt, lower, upper):
+    """(q, e, J, E) of the restart: the nearest of CANDIDATES draws (the first on a tie)."""
+    for c in range(CANDIDATES):
+        draw = (attempt - 1) * CANDIDATES + c + 1
+        qc = _restarts.restart_q(seed, index, draw, lower, upper)
+        ec, Jc, Ec = _errors(evaluate, qc, Ts, mask)
+        pe, oe = error_norms(ec, mask)
+        score = pe**2 + CANDIDATE_WEIGHT * oe**2
+        if c == 0:
+            q, e, J, E, best = qc, ec, Jc, Ec, score
+            continue
+        take = score < best
+        q[take], e[take], J[take], E[take], best[take] = (
+            qc[take],
+            ec[take],
+            Jc[take],
+            Ec[take],
+            score[take],
+        )
+    return q, e, J, E
+
+
 def solve(evaluate, Ts, seeds, lower, upper, mask, opts: Options, period=None) -> Raw:
     """Solve every target Ts (N, 4, 4) from seeds (N, nq) inside [lower, upper].
 
@@ -189,8 +215,9 @@ def solve(evaluate, Ts, seeds, lower, upper, mask, opts: Options, period=None) -
         done[give_up] = True
         again = stuck[attempt[stuck] <= opts.restarts]
         if again.size:
-            q[again] = _restarts.restart_q(opts.seed, index[again], attempt[again], lower, upper)
-            e[again], J[again], E[again] = _errors(evaluate, q[again], Ts[again], mask)
+            q[again], e[again], J[again], E[again] = _nearest_draw(
+                evaluate, Ts[again], mask, opts.seed, index[again], attempt[again], lower, upper
+            )
             lam[again] = LAMBDA_INIT
             it_attempt[again] = 0
             E_mark[again] = E[again]
