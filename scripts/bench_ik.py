@@ -18,7 +18,10 @@ the limits. Solvers:
   on the first ``--clik`` targets only (it is slow); it ignores joint limits,
   so success inside the limits is reported separately.
 
-    python scripts/bench_ik.py [--targets 2000] [--clik 200] [--arms panda,ur5]
+    python scripts/bench_ik.py [--targets 2000] [--clik 200] [--arms panda,ur5] [--repeat 3]
+
+With ``--repeat R`` the batch runs R times and the best wall and CPU times are shown
+(on a shared machine the spread between runs is large; the solutions are identical).
 """
 
 from __future__ import annotations
@@ -88,7 +91,7 @@ def threads() -> int:
     return numba.get_num_threads()
 
 
-def bench(name: str, n: int, n_clik: int, rng) -> None:
+def bench(name: str, n: int, n_clik: int, rng, repeat: int = 1) -> None:
     robot = load(name)
     Q = robot.lower + rng.random((n, robot.nq)) * (robot.upper - robot.lower)
     Ts = robot.fk_batch(Q, engine="numpy")
@@ -99,10 +102,13 @@ def bench(name: str, n: int, n_clik: int, rng) -> None:
     single = np.array([robot.ik(T).q for T in Ts])
     rows.append(("numerical single", single, (time.perf_counter() - t) / n))
 
-    t, c = time.perf_counter(), time.process_time()
-    batch = robot.ik_batch(Ts)
-    rows.append(("numerical batch", batch.q, (time.perf_counter() - t) / n))
-    cpu = (time.process_time() - c) / n  # CPU seconds per solve, all threads
+    wall, cpu = np.inf, np.inf  # best of ``repeat`` runs (the results are deterministic)
+    for _ in range(repeat):
+        t, c = time.perf_counter(), time.process_time()
+        batch = robot.ik_batch(Ts)
+        wall = min(wall, (time.perf_counter() - t) / n)
+        cpu = min(cpu, (time.process_time() - c) / n)  # CPU seconds per solve, all threads
+    rows.append(("numerical batch", batch.q, wall))
 
     from robokin.ik.all_solutions import solver_of
 
@@ -129,6 +135,11 @@ def bench(name: str, n: int, n_clik: int, rng) -> None:
     print(
         f"  {'':<26}{'':>10}{cpu * 1e3 / threads():>16.4f} ms   (batch CPU time / solve / "
         f"{threads()} threads: the wall time on idle cores, if the machine is loaded)"
+    )
+    it = batch.iterations
+    print(
+        f"  {'':<26}{'':>10}   batch iterations per target: mean {it.mean():.1f}, median "
+        f"{np.median(it):.0f}, {100 * np.mean(it > 30):.1f}% above 30 (restarted or slow)"
     )
     if closed is not None:
         S, valid, dt = closed
@@ -174,13 +185,14 @@ def main() -> None:
     parser.add_argument("--clik", type=int, default=200, help="targets for the CLIK loop")
     parser.add_argument("--arms", default=",".join(ARMS))
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--repeat", type=int, default=1, help="batch runs; the best is shown")
     args = parser.parse_args()
     rng = np.random.default_rng(args.seed)
     import numba
 
     print(f"numba {numba.__version__}, threads {numba.get_num_threads()}")
     for name in args.arms.split(","):
-        bench(name, args.targets, args.clik, rng)
+        bench(name, args.targets, args.clik, rng, max(1, args.repeat))
 
 
 if __name__ == "__main__":
