@@ -1,11 +1,16 @@
-"""The numba engine: :mod:`robokin.ik.lm`'s algorithm compiled, one target per prange iteration.
+"""The numba engine: :mod:`robokin.ik.lm`'s algorithm compiled, one target per loop iteration.
 
 Imported lazily (numba is the optional ``fast`` extra). Each target runs its
 own Levenberg-Marquardt with its own FK + Jacobian evaluated from the chain
-arrays of ``robot.chain(frame)`` (kind codes of :mod:`robokin.kinematics.tree`),
-a Cholesky solve of the m x m damped system, and the restart draws of
-:mod:`robokin.ik.restarts` (the same splitmix64 keys). Scratch arrays are
-allocated once per target. Cached on disk (``cache=True``).
+arrays of ``robot.chain(frame)`` (kind codes of :mod:`robokin.kinematics.tree`;
+a joint about a coordinate axis mixes two columns of R instead of a full
+Rodrigues product), a Cholesky solve of the m x m damped system, the joint
+wrap, stall test and nearest-of-CANDIDATES restarts of :mod:`robokin.ik.lm`,
+and the restart draws of :mod:`robokin.ik.restarts` (the same splitmix64
+keys). The parallel loop runs over work items of CHUNK targets, handed out one
+at a time (``numba.parallel_chunksize(1)``: a target that needs many restarts
+does not leave the other thread idle); scratch arrays are allocated once per
+item. Results do not depend on the schedule. Cached on disk (``cache=True``).
 """
 
 from __future__ import annotations

@@ -8,15 +8,20 @@ Per target, from its seed q (inside the limits):
    where the columns of joints that sit on a limit and whose step points
    outward are removed (re-solved, up to 3 passes: an active set), scaled
    down to |dq|_inf <= MAX_STEP, then q' = clip(q + dq, lower, upper): every
-   iterate is inside the limits.
+   iterate is inside the limits. A revolute joint whose limits span a full
+   turn (q +- 2 pi still inside them: the same pose) is not held on its limit
+   but wrapped to the other side, so it keeps moving the way the step points.
 3. E(q') < E(q): accept, lambda *= LAMBDA_DOWN; else reject, lambda *= LAMBDA_UP.
 4. Solved when the position rows' norm <= tol_position and the orientation
-   rows' norm <= tol_orientation. Stuck (lambda > LAMBDA_MAX, or
-   max_iterations in this attempt): restart from a random q inside the limits
-   (:mod:`robokin.ik.restarts`), at most ``restarts`` times; then report the
-   best q found and its errors. An attempt still converging (E fell below
-   PROGRESS of its value max_iterations iterations ago: the slow, linear
-   convergence next to a singularity) gets up to MAX_WINDOWS more windows.
+   rows' norm <= tol_orientation. Stuck (E not below STALL_RATIO of its value
+   STALL_WINDOW iterations earlier: a local minimum, often against a limit;
+   or lambda > LAMBDA_MAX, or max_iterations in this attempt): restart, at most
+   ``restarts`` times, from the nearest (position-weighted task error) of
+   CANDIDATES random q inside the limits (:mod:`robokin.ik.restarts`; restart
+   a draws (a - 1) CANDIDATES + 1 ... a CANDIDATES); then report the best q
+   found and its errors. An attempt still converging (E fell below PROGRESS
+   of its value max_iterations iterations ago: the slow, linear convergence
+   next to a singularity) gets up to MAX_WINDOWS more windows.
 
 The numba engine (:mod:`robokin.ik._lm_numba`) is the same algorithm compiled,
 one target per loop iteration; this module is its reference.
@@ -39,7 +44,7 @@ LAMBDA_MAX = 1e8
 MAX_STEP = 1.0  # [rad or m] largest joint change per iteration (inf-norm)
 #: An attempt that cut E below PROGRESS times its value max_iterations ago goes on
 #: (a slow, linear convergence near a singularity), up to MAX_WINDOWS more times.
-PROGRESS = 0.8
+PROGRESS = 0.9
 MAX_WINDOWS = 40
 #: An attempt whose E did not fall below STALL_RATIO times its value STALL_WINDOW
 #: iterations earlier is stuck (a local minimum, often against a limit): restart.
