@@ -8,15 +8,20 @@ Per target, from its seed q (inside the limits):
    where the columns of joints that sit on a limit and whose step points
    outward are removed (re-solved, up to 3 passes: an active set), scaled
    down to |dq|_inf <= MAX_STEP, then q' = clip(q + dq, lower, upper): every
-   iterate is inside the limits.
+   iterate is inside the limits. A revolute joint whose limits span a full
+   turn (q +- 2 pi still inside them: the same pose) is not held on its limit
+   but wrapped to the other side, so it keeps moving the way the step points.
 3. E(q') < E(q): accept, lambda *= LAMBDA_DOWN; else reject, lambda *= LAMBDA_UP.
 4. Solved when the position rows' norm <= tol_position and the orientation
-   rows' norm <= tol_orientation. Stuck (lambda > LAMBDA_MAX, or
-   max_iterations in this attempt): restart from a random q inside the limits
-   (:mod:`robokin.ik.restarts`), at most ``restarts`` times; then report the
-   best q found and its errors. An attempt still converging (E fell below
-   PROGRESS of its value max_iterations iterations ago: the slow, linear
-   convergence next to a singularity) gets up to MAX_WINDOWS more windows.
+   rows' norm <= tol_orientation. Stuck (E not below STALL_RATIO of its value
+   STALL_WINDOW iterations earlier: a local minimum, often against a limit;
+   or lambda > LAMBDA_MAX, or max_iterations in this attempt): restart, at most
+   ``restarts`` times, from the nearest (position-weighted task error) of
+   CANDIDATES random q inside the limits (:mod:`robokin.ik.restarts`; restart
+   a draws (a - 1) CANDIDATES + 1 ... a CANDIDATES); then report the best q
+   found and its errors. An attempt still converging (E fell below PROGRESS
+   of its value max_iterations iterations ago: the slow, linear convergence
+   next to a singularity) gets up to MAX_WINDOWS more windows.
 
 The numba engine (:mod:`robokin.ik._lm_numba`) is the same algorithm compiled,
 one target per loop iteration; this module is its reference.
@@ -39,8 +44,16 @@ LAMBDA_MAX = 1e8
 MAX_STEP = 1.0  # [rad or m] largest joint change per iteration (inf-norm)
 #: An attempt that cut E below PROGRESS times its value max_iterations ago goes on
 #: (a slow, linear convergence near a singularity), up to MAX_WINDOWS more times.
-PROGRESS = 0.8
+PROGRESS = 0.9
 MAX_WINDOWS = 40
+#: An attempt whose E did not fall below STALL_RATIO times its value STALL_WINDOW
+#: iterations earlier is stuck (a local minimum, often against a limit): restart.
+STALL_WINDOW = 6
+STALL_RATIO = 0.999
+#: A restart starts from the nearest of CANDIDATES random draws, by
+#: |e_position|^2 + CANDIDATE_WEIGHT |e_orientation|^2 [m^2, with 1 rad ~ sqrt(w) m].
+CANDIDATES = 8
+CANDIDATE_WEIGHT = 0.1
 
 
 @dataclass(frozen=True)
@@ -93,21 +106,59 @@ def damped_step(J, e, lam, free):
     return dq
 
 
-def step(J, e, lam, q, lower, upper):
-    """The damped step with the joints that sit on a limit and push outward held still."""
+def step(J, e, lam, q, lower, upper, period):
+    """(dq, q): the damped step with the joints that sit on a limit and push outward held still.
+
+    Such a joint whose ``period`` (2 pi for a revolute joint, 0 for a prismatic
+    one) fits inside its limits is wrapped to the other side instead (the same
+    pose), in the returned copy of q.
+    """
+    q = q.copy()
     free = np.ones(q.shape)
     for _ in range(3):
         dq = damped_step(J, e, lam, free)
-        blocked = (free > 0) & (((q <= lower) & (dq < 0)) | ((q >= upper) & (dq > 0)))
+        low = (free > 0) & (q <= lower) & (dq < 0)
+        high = (free > 0) & (q >= upper) & (dq > 0)
+        up = low & (period > 0) & (q + period <= upper)
+        down = high & (period > 0) & (q - period >= lower)
+        q = np.where(up, q + period, np.where(down, q - period, q))
+        blocked = (low & ~up) | (high & ~down)
         if not blocked.any():
             break
         free[blocked] = 0.0
-    return dq
+    return dq, q
 
 
-def solve(evaluate, Ts, seeds, lower, upper, mask, opts: Options) -> Raw:
-    """Solve every target Ts (N, 4, 4) from seeds (N, nq) inside [lower, upper]."""
+def _nearest_draw(evaluate, Ts, mask, seed, index, attempt, lower, upper):
+    """(q, e, J, E) of the restart: the nearest of CANDIDATES draws (the first on a tie)."""
+    for c in range(CANDIDATES):
+        draw = (attempt - 1) * CANDIDATES + c + 1
+        qc = _restarts.restart_q(seed, index, draw, lower, upper)
+        ec, Jc, Ec = _errors(evaluate, qc, Ts, mask)
+        pe, oe = error_norms(ec, mask)
+        score = pe**2 + CANDIDATE_WEIGHT * oe**2
+        if c == 0:
+            q, e, J, E, best = qc, ec, Jc, Ec, score
+            continue
+        take = score < best
+        q[take], e[take], J[take], E[take], best[take] = (
+            qc[take],
+            ec[take],
+            Jc[take],
+            Ec[take],
+            score[take],
+        )
+    return q, e, J, E
+
+
+def solve(evaluate, Ts, seeds, lower, upper, mask, opts: Options, period=None) -> Raw:
+    """Solve every target Ts (N, 4, 4) from seeds (N, nq) inside [lower, upper].
+
+    ``period`` (nq,): 2 pi for the revolute joints that may wrap at a limit, 0
+    otherwise (None: no joint wraps).
+    """
     N, n = seeds.shape
+    period = np.zeros(n) if period is None else np.asarray(period, dtype=float)
     rows = np.flatnonzero(mask)
     index = _restarts.target_keys(Ts)
     q = np.clip(seeds, lower, upper).astype(float)
@@ -118,6 +169,8 @@ def solve(evaluate, Ts, seeds, lower, upper, mask, opts: Options) -> Raw:
     iterations = np.zeros(N, dtype=np.int64)
     best_q, best_E = q.copy(), E.copy()
     E_mark, windows = E.copy(), np.zeros(N, dtype=np.int64)
+    hist, k_att = np.empty((N, STALL_WINDOW)), np.zeros(N, dtype=np.int64)
+    hist[:, 0] = E
 
     def converged(err):
         pe, oe = error_norms(err, mask)
@@ -127,7 +180,7 @@ def solve(evaluate, Ts, seeds, lower, upper, mask, opts: Options) -> Raw:
     success = done.copy()
     while not done.all():
         a = np.flatnonzero(~done)
-        dq = step(J[a][:, rows, :], e[a][:, rows], lam[a], q[a], lower, upper)
+        dq, q[a] = step(J[a][:, rows, :], e[a][:, rows], lam[a], q[a], lower, upper, period)
         big = np.abs(dq).max(axis=1)
         dq *= np.minimum(1.0, MAX_STEP / np.maximum(big, 1e-300))[:, None]
         qt = np.clip(q[a] + dq, lower, upper)
@@ -141,6 +194,11 @@ def solve(evaluate, Ts, seeds, lower, upper, mask, opts: Options) -> Raw:
         lam[a[~acc]] *= LAMBDA_UP
         better = a[E[a] < best_E[a]]
         best_q[better], best_E[better] = q[better], E[better]
+        k_att[a] += 1
+        slot = k_att[a] % STALL_WINDOW
+        stalled = np.zeros(N, dtype=bool)
+        stalled[a] = (k_att[a] >= STALL_WINDOW) & (E[a] > STALL_RATIO * hist[a, slot])
+        hist[a, slot] = E[a]
         solved = ia[converged(et[acc])]
         done[solved] = success[solved] = True
         going = a[
@@ -153,18 +211,23 @@ def solve(evaluate, Ts, seeds, lower, upper, mask, opts: Options) -> Raw:
         windows[going] += 1
         it_attempt[going] = 0
         E_mark[going] = E[going]
-        stuck = a[~done[a] & ((lam[a] > LAMBDA_MAX) | (it_attempt[a] >= opts.max_iterations))]
+        stuck = a[
+            ~done[a] & (stalled[a] | (lam[a] > LAMBDA_MAX) | (it_attempt[a] >= opts.max_iterations))
+        ]
         attempt[stuck] += 1
         windows[stuck] = 0
         give_up = stuck[attempt[stuck] > opts.restarts]
         done[give_up] = True
         again = stuck[attempt[stuck] <= opts.restarts]
         if again.size:
-            q[again] = _restarts.restart_q(opts.seed, index[again], attempt[again], lower, upper)
-            e[again], J[again], E[again] = _errors(evaluate, q[again], Ts[again], mask)
+            q[again], e[again], J[again], E[again] = _nearest_draw(
+                evaluate, Ts[again], mask, opts.seed, index[again], attempt[again], lower, upper
+            )
             lam[again] = LAMBDA_INIT
             it_attempt[again] = 0
             E_mark[again] = E[again]
+            k_att[again] = 0
+            hist[again, 0] = E[again]
             better = again[E[again] < best_E[again]]
             best_q[better], best_E[better] = q[better], E[better]
             fresh = again[converged(e[again])]
