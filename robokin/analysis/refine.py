@@ -20,6 +20,28 @@ spatial arm, ``planar`` for a planar one):
   just outside B is tested with one point per cell and bounded by
   3 h^d |S| (hits_S + 1) / n_S. The membership test being exact, this is a
   bound on the true error at ~3 sigma confidence.
+
+In the ``axis`` chart (joint 1 turns fully: a solid of revolution) the same
+is done in the (rho, z) section, each point tested at azimuth 0 and weighed
+2 pi rho, so the sums above carry that weight (cell-centre weights in the
+variances).
+
+The membership tests (:func:`membership_oracle`, chosen from the geometry):
+
+- ``analytic``: the closed-form IK of the position (3-joint positional
+  arms) or planar (2R) task, :class:`~robokin.analysis.ik_oracle.IKOracle`;
+- ``planar_3r``: a planar 3R's exact test over the tool angle
+  (:mod:`robokin.analysis.planar_membership`);
+- ``wrist_centre``: a spherical-wrist 6-joint arm with tool0 at the centre
+  (exact) and ``wrist_directions``: with tool0 offset along axis 6, a test
+  over K = 128 sampled tool directions (:mod:`robokin.analysis.wrist_membership`).
+  A sampled test only misses, so the measure m(K) is low by a bias that
+  falls like 1/K (a point at depth e inside the boundary has a set of
+  feasible directions of size ~ e); the test also answers with its first
+  K/4 directions, and the refinement reports the extrapolation
+  m = m(K) + (m(K) - m(K/4)) / 3 and adds |m(K) - m(K/4)| / 3 to the error
+  estimate (``sampling_bias``);
+- ``numerical``: numerical IK (slow; can only miss, no bias term: opt-in).
 """
 
 from __future__ import annotations
@@ -35,6 +57,13 @@ from robokin.parallel.robots import robot_from_spec, spec_from_robot
 BUDGET = {"analytic": 4.0e5, "numerical": 3.0e4}  # membership queries per refinement
 POINTS_PER_CELL = (8, 256)
 PAD = 3
+KINDS: tuple[str, ...] = (
+    "analytic",
+    "planar_3r",
+    "wrist_centre",
+    "wrist_directions",
+    "numerical",
+)
 
 
 @dataclass
@@ -43,14 +72,18 @@ class Refinement:
 
     Attributes:
         measure: Area [m^2] or volume [m^3].
-        error_estimate: Bound on |measure - exact| (3 sigma + outer shell).
+        error_estimate: Bound on |measure - exact| (3 sigma + outer shell
+            + the sampled test's bias term).
         sigma: Standard deviation of the estimate.
         band_cells: Number of boundary cells tested.
         interior_cells: Number of interior cells (|I|).
         points_per_cell: M.
-        queries: Membership queries made.
-        membership: ``analytic`` or ``numerical`` (the IK engine).
+        queries: Membership queries (points) made.
+        membership: The test (one of :data:`KINDS`).
         h: Cell side [m].
+        directions: Tool directions sampled per point (0: an exact test).
+        sampling_bias: The sampled test's bias correction (m(K) - m(K/4)) / 3,
+            already added to ``measure`` [m^2 or m^3] (0 for an exact test).
     """
 
     measure: float
@@ -62,6 +95,8 @@ class Refinement:
     queries: int
     membership: str
     h: float
+    directions: int = 0
+    sampling_bias: float = 0.0
 
     def to_dict(self) -> dict:
         """JSON-ready summary."""
@@ -73,67 +108,112 @@ def membership_task(chart) -> str:
     return "planar" if chart.kind == "plane" else "position"
 
 
-def membership_oracle(robot, chart, engine: str = "auto") -> IKOracle | None:
-    """The membership test for ``robot`` in ``chart``, or None if IK cannot answer.
+def membership_for(robot, chart, kind: str):
+    """The membership test ``kind`` for ``robot`` in ``chart``, or None if it does not apply.
 
-    ``auto`` takes the closed form when the arm has one for the task, and
-    nothing otherwise: the numerical solver spends 1-7 ms per query (an
-    unreachable target runs to its iteration limit), so the ~1e4 queries of a
-    refinement take minutes. ``numerical`` asks for it explicitly.
+    Raises:
+        IKUnavailable: ``kind`` is not one of :data:`KINDS`.
     """
-    if chart.kind == "axis":
-        return None
-    if chart.kind == "plane" and abs(abs(chart.basis[2][2]) - 1.0) > 1e-9:
-        return None  # the planar task is x, y: the arm's plane must be z = const
-    try:
-        oracle = IKOracle(robot, membership_task(chart), engine)
-    except IKUnavailable:
-        if engine != "auto":
-            raise
-        return None
-    if engine == "auto" and oracle.kind == "numerical":
-        return None
-    return oracle
+    table = getattr(robot, "table", None)
+    if kind in ("analytic", "numerical"):
+        if chart.kind == "plane" and abs(abs(chart.basis[2][2]) - 1.0) > 1e-9:
+            return None  # the planar IK task is x, y: the arm's plane must be z = const
+        try:
+            oracle = IKOracle(robot, membership_task(chart), kind)
+        except IKUnavailable:
+            return None
+        return oracle if oracle.kind == kind else None
+    if kind == "planar_3r":
+        from robokin.analysis.planar_membership import Planar3RMembership, planar_3r_chain
+
+        chain = planar_3r_chain(table) if chart.kind == "plane" else None
+        try:
+            return Planar3RMembership(chain) if chain is not None else None
+        except ValueError:
+            return None
+    if kind in ("wrist_centre", "wrist_directions"):
+        from robokin.analysis.wrist_membership import wrist_membership
+
+        test = wrist_membership(table) if chart.kind != "plane" else None
+        return test if test is not None and test.kind == kind else None
+    raise IKUnavailable(f"unknown membership test {kind!r}; valid: {', '.join(KINDS)}")
 
 
-def _cells_chunk(task) -> np.ndarray:
-    """Worker side: hits per cell of M uniform points in each cell of one chunk."""
-    spec, engine, chart, lows, h, m, seedseq = task
-    robot = robot_from_spec(spec)
-    oracle = IKOracle(robot, membership_task(chart), engine)
+def membership_oracle(robot, chart, engine: str = "auto"):
+    """The membership test for ``robot`` in ``chart``, or None if none applies.
+
+    ``auto`` and ``analytic`` take the first closed-form test that fits the
+    arm's geometry (``analytic``, ``planar_3r``, ``wrist_centre``,
+    ``wrist_directions``); ``auto`` gives None when there is none, ``analytic``
+    raises. ``numerical`` asks for the numerical IK (1-7 ms per unreachable
+    target, so the ~1e4 queries of a refinement take minutes): never chosen
+    by ``auto``.
+
+    Raises:
+        IKUnavailable: ``analytic`` or ``numerical`` asked for and not available.
+    """
+    kinds = ("numerical",) if engine == "numerical" else KINDS[:-1]
+    for kind in kinds:
+        test = membership_for(robot, chart, kind)
+        if test is not None:
+            return test
+    if engine != "auto":
+        raise IKUnavailable(
+            f"no {engine} membership test for this arm in the {chart.kind} chart",
+            source=getattr(robot, "source", None),
+        )
+    return None
+
+
+def _budget(test) -> float:
+    return float(getattr(test, "budget", None) or BUDGET[test.kind])
+
+
+def _cells_chunk(task) -> tuple[np.ndarray, np.ndarray]:
+    """Worker side: per cell of one chunk, (weighted hits, hits) of M uniform points, per level."""
+    spec, kind, chart, lows, h, m, seedseq = task
+    test = membership_for(robot_from_spec(spec), chart, kind)
     rng = np.random.default_rng(seedseq)
-    X = (lows[:, None, :] + h * rng.random((len(lows), m, lows.shape[1]))).reshape(
-        -1, lows.shape[1]
-    )
-    P = chart.from_chart(X)
-    ok = oracle.reachable(targets(P, np.eye(3)[None]), rng)
-    return ok.reshape(len(lows), m).sum(axis=1)
+    d = lows.shape[1]
+    X = (lows[:, None, :] + h * rng.random((len(lows), m, d))).reshape(-1, d)
+    ok = test.reachable(targets(chart.from_chart(X), np.eye(3)[None]), rng)
+    ok = np.asarray(ok, bool).reshape(len(X), -1)
+    w = _weights(chart, X)[:, None]
+    L = ok.shape[1]
+    return (w * ok).reshape(len(lows), m, L).sum(axis=1), ok.reshape(len(lows), m, L).sum(axis=1)
 
 
-def _hits(robot, engine, chart, lows, h, m, seed, executor) -> np.ndarray:
-    """Hits per cell (lower corners ``lows``), M points each, through the executor."""
+def _weights(chart, X: np.ndarray) -> np.ndarray:
+    """Measure weight of chart points: 2 pi rho in the axis chart, else 1."""
+    return 2.0 * np.pi * np.abs(X[:, 0]) if chart.kind == "axis" else np.ones(len(X))
+
+
+def _hits(robot, kind, chart, lows, h, m, seed, executor, levels):
+    """(weighted hits, hits) per cell (lower corners ``lows``), M points each."""
     slices = chunk_slices(len(lows), m, 2.0e4)
     seeds = chunk_seeds(seed, len(slices))
     spec = spec_from_robot(robot)
-    tasks = [(spec, engine, chart, lows[s], h, m, seeds[k]) for k, s in enumerate(slices)]
+    tasks = [(spec, kind, chart, lows[s], h, m, seeds[k]) for k, s in enumerate(slices)]
     parts = run_job(executor, _cells_chunk, tasks, lambda acc, x: acc + [x], [], "workspace")
-    return np.concatenate(parts) if parts else np.zeros(0, int)
+    if not parts:
+        return np.zeros((0, levels)), np.zeros((0, levels))
+    return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
 
 
 def refine(
     robot,
     occupancy,
     chart,
-    oracle: IKOracle,
+    oracle,
     seed: int | None = 0,
     executor=None,
 ) -> Refinement:
-    """Refine an occupancy grid's measure at the boundary with ``oracle``.
+    """Refine an occupancy grid's measure at the boundary with a membership test.
 
     Args:
         robot: The robot.
         occupancy: :class:`~robokin.analysis.grid.Occupancy` of the FK samples
-            (plane or space chart, not radial).
+            (plane, axis or space chart).
         chart: Its :class:`~robokin.analysis.workspace.Chart`.
         oracle: The membership test (:func:`membership_oracle`).
         seed: Seed of the test points.
@@ -149,43 +229,76 @@ def refine(
     origin = occupancy.origin - PAD * h
     full = np.ones((3,) * d, bool)
     near = binary_dilation(occ, full, iterations=2)
+    if chart.kind == "axis":  # rho >= 0: no cells across the axis
+        near[: int(round(-origin[0] / h))] = False
     shell = binary_dilation(near, full) & ~near
+    if chart.kind == "axis":
+        shell[: int(round(-origin[0] / h))] = False
     interior = binary_erosion(occ, full, border_value=0)
     band = near & ~interior
     cell = h**d
     lows_b = origin + np.argwhere(band) * h
     nb = len(lows_b)
-    budget = BUDGET[oracle.kind]
+    budget = _budget(oracle)
+    levels = int(getattr(oracle, "levels", 1))
     m = int(np.clip(budget / max(nb, 1), *POINTS_PER_CELL))
     own = executor is None
     executor = LocalExecutor(1) if own else executor
     ss = np.random.SeedSequence(seed).spawn(4)
-    eng = oracle.kind  # workers rebuild the same engine
+    kind = oracle.kind  # workers rebuild the same test
     try:
-        k_b = _hits(robot, eng, chart, lows_b, h, m, ss[0], executor)
+        s_b, k_b = _hits(robot, kind, chart, lows_b, h, m, ss[0], executor, levels)
         idx_i = np.argwhere(interior)
         n_i_max = int(max(1, budget // 4))
         if len(idx_i) > n_i_max:
             pick = np.random.default_rng(ss[1]).choice(len(idx_i), n_i_max, replace=False)
             idx_i = idx_i[np.sort(pick)]
-        k_i = _hits(robot, eng, chart, origin + idx_i * h, h, 1, ss[2], executor)
+        s_i, k_i = _hits(robot, kind, chart, origin + idx_i * h, h, 1, ss[2], executor, levels)
         idx_s = np.argwhere(shell)
-        k_s = _hits(robot, eng, chart, origin + idx_s * h, h, 1, ss[3], executor)
+        _, k_s = _hits(robot, kind, chart, origin + idx_s * h, h, 1, ss[3], executor, levels)
     finally:
         if own:
             executor.close()
     n_int = int(interior.sum())
-    p_i = k_i.sum() / max(len(k_i), 1)
-    measure = cell * (k_b.sum() / m + n_int * p_i)
-    f = (k_b + 1.0) / (m + 2.0)
-    pl = (k_i.sum() + 1.0) / (len(k_i) + 2.0)
-    var = cell**2 * np.sum(f * (1 - f)) / m + (cell * n_int) ** 2 * pl * (1 - pl) / max(len(k_i), 1)
-    shell_bound = 3.0 * cell * len(idx_s) * (k_s.sum() + 1.0) / max(len(idx_s), 1)
-    sigma = float(np.sqrt(var))
+    n_ip = max(len(idx_i), 1)  # sampled interior cells
+    w_b = _weights(chart, lows_b + 0.5 * h)  # cell-centre weights
+    w_i = _weights(chart, origin + (np.argwhere(interior) + 0.5) * h)
+    w_s = _weights(chart, origin + (idx_s + 0.5) * h)
+    # interior: its exact measure W_I (2 pi rho is linear: the centre weight is exact)
+    # times the weighted hit fraction of its sampled points (a ratio estimator)
+    W_I = cell * float(w_i.sum())
+    w_tot = float(_weights(chart, origin + (idx_i + 0.5) * h).sum()) if len(idx_i) else 1.0
+    per_level = cell * s_b.sum(axis=0) / m + W_I * s_i.sum(axis=0) / max(w_tot, 1e-300)
+    measure, bias = float(per_level[-1]), 0.0
+    if levels > 1:  # a sampled test: extrapolate m(K) - b / K from K/4 and K
+        bias = float(per_level[-1] - per_level[0]) / 3.0
+        measure += bias
+    f = (k_b[:, -1] + 1.0) / (m + 2.0)
+    pl = (k_i[:, -1].sum() + 1.0) / (len(k_i) + 2.0)
+    var = cell**2 * np.sum(w_b**2 * f * (1 - f)) / m + W_I**2 * pl * (1 - pl) / n_ip
+    shell_bound = 3.0 * cell * w_s.sum() * (k_s[:, -1].sum() + 1.0) / max(len(idx_s), 1)
+    sigma = float(np.sqrt(max(var, 0.0)))
     queries = int(nb * m + len(k_i) + len(k_s))
     return Refinement(
-        float(measure), float(3 * sigma + shell_bound), sigma, nb, n_int, m, queries, oracle.kind, h
+        measure=measure,
+        error_estimate=float(3 * sigma + shell_bound + abs(bias)),
+        sigma=sigma,
+        band_cells=nb,
+        interior_cells=n_int,
+        points_per_cell=m,
+        queries=queries,
+        membership=kind,
+        h=h,
+        directions=int(getattr(oracle, "directions", 0)),
+        sampling_bias=bias,
     )
 
 
-__all__ = ["Refinement", "membership_oracle", "membership_task", "refine"]
+__all__ = [
+    "KINDS",
+    "Refinement",
+    "membership_for",
+    "membership_oracle",
+    "membership_task",
+    "refine",
+]
