@@ -35,12 +35,15 @@ The membership tests (:func:`membership_oracle`, chosen from the geometry):
 - ``wrist_centre``: a spherical-wrist 6-joint arm with tool0 at the centre
   (exact) and ``wrist_directions``: with tool0 offset along axis 6, a test
   over K = 128 sampled tool directions (:mod:`robokin.analysis.wrist_membership`).
-  A sampled test only misses, so the measure m(K) is low by a bias that
-  falls like 1/K (a point at depth e inside the boundary has a set of
-  feasible directions of size ~ e); the test also answers with its first
-  K/4 directions, and the refinement reports the extrapolation
-  m = m(K) + (m(K) - m(K/4)) / 3 and adds |m(K) - m(K/4)| / 3 to the error
-  estimate (``sampling_bias``);
+  A sampled test only misses, so the measure m(K) is low by a bias b(K)
+  that falls like K^-alpha (alpha = 1 when the feasible directions of a
+  point at depth e inside the boundary cover an area ~ e; measured 0.7-0.9
+  on the test arms at K = 32..512). The test also answers with its first
+  K/4 directions, D = m(K) - m(K/4), and b(K) = D / (4^alpha - 1) lies in
+  [0, 4 D / 3] for every alpha >= 0.4: the refinement reports the middle,
+  m = m(K) + 2 D / 3 (``sampling_bias`` = 2 D / 3), and adds 2 |D| / 3 to the
+  error estimate. That term is a model-based estimate, not a proof: its
+  coverage is tested against exact references (tests/analysis);
 - ``numerical``: numerical IK (slow; can only miss, no bias term: opt-in).
 """
 
@@ -82,8 +85,9 @@ class Refinement:
         membership: The test (one of :data:`KINDS`).
         h: Cell side [m].
         directions: Tool directions sampled per point (0: an exact test).
-        sampling_bias: The sampled test's bias correction (m(K) - m(K/4)) / 3,
-            already added to ``measure`` [m^2 or m^3] (0 for an exact test).
+        sampling_bias: The sampled test's bias correction 2 (m(K) - m(K/4)) / 3,
+            already added to ``measure`` and to ``error_estimate`` [m^2 or m^3]
+            (0 for an exact test).
     """
 
     measure: float
@@ -270,8 +274,8 @@ def refine(
     w_tot = float(_weights(chart, origin + (idx_i + 0.5) * h).sum()) if len(idx_i) else 1.0
     per_level = cell * s_b.sum(axis=0) / m + W_I * s_i.sum(axis=0) / max(w_tot, 1e-300)
     measure, bias = float(per_level[-1]), 0.0
-    if levels > 1:  # a sampled test: extrapolate m(K) - b / K from K/4 and K
-        bias = float(per_level[-1] - per_level[0]) / 3.0
+    if levels > 1:  # a sampled test: m(K) is low by b K^-alpha, alpha in [0.4, inf)
+        bias = 2.0 * float(per_level[-1] - per_level[0]) / 3.0
         measure += bias
     f = (k_b[:, -1] + 1.0) / (m + 2.0)
     pl = (k_i[:, -1].sum() + 1.0) / (len(k_i) + 2.0)

@@ -49,7 +49,7 @@ def _planar_3r(limits=LIMITS, links=LINKS):
     return _robot(
         [
             {"alpha": 0, "a": a, "d": 0, "theta": 0, "limits": list(lim)}
-            for a, lim in zip(links, limits)
+            for a, lim in zip(links, limits, strict=True)
         ]
     )
 
@@ -209,40 +209,53 @@ def test_centre_section_formula_matches_forward_kinematics():
     assert np.allclose(P[:, 1], 0.0, atol=1e-12)
 
 
-def _offset_6r_reference(d, h_c=5e-4, h=2e-3):
+def _centre_boundary(n=4000):
+    """Points on the boundary of the 2R section S: images of the joint box's edges and of
+    the critical set (elbow straight or folded), which hold the boundary of the image."""
+    lo3, hi3 = LIM3[0] - PI / 2, LIM3[1] - PI / 2
+    q2s, q3s = np.linspace(*LIM2, n), np.linspace(lo3, hi3, n)
+    curves = [(q2s, np.full(n, lo3)), (q2s, np.full(n, hi3))]
+    curves += [(np.full(n, LIM2[0]), q3s), (np.full(n, LIM2[1]), q3s)]
+    for crit in (0.0, PI, -PI):
+        if lo3 <= crit <= hi3:
+            curves.append((q2s, np.full(n, crit)))
+    c = np.concatenate([0.4 * np.exp(1j * a) + 0.4 * np.exp(1j * (a + b)) for a, b in curves])
+    return np.unique(np.round(np.column_stack([c.real, c.imag]), 12), axis=0)
+
+
+def _offset_6r_reference(d, h=2e-3):
     """Volume of the tool set of the arm above with a full wrist and tool offset d.
 
-    The wrist centres fill a solid of revolution Wc (section S, the 2R set above folded
-    to rho >= 0); the tool point p = c + d u with u any direction, so p is reachable iff
-    the sphere (p, d) meets Wc, i.e. (Wc connected) min |c - p| <= d <= max |c - p|:
-    in the section, min over S of |c - (rho, z)| and max over S of |c - (-rho, z)|.
-    S on a raster of side h_c (its boundary cells in a k-d tree, its hull for the max),
-    p on a grid of side h, V = sum 2 pi rho h^2.
+    The wrist centres fill a solid of revolution Wc (section S in the arm's plane, x
+    signed); the tool point p = c + d u with u any direction, so p is reachable iff the
+    sphere (p, d) meets Wc, i.e. (Wc connected) min |c - p| <= d <= max |c - p| over Wc.
+    For p = (rho, z), p~ = (-rho, z): min = dist to S of p or p~ (0 inside S), max = max
+    over S of (rho + |x|)^2 + (z - z_c)^2, a convex function: at a vertex of S's hull.
+    Boundary points (:func:`_centre_boundary`, 4.6e-4 m apart: at a distance d the nearest
+    one is off by < 2e-7 m) in a k-d tree; V = sum 2 pi rho h^2.
     """
-    from scipy.ndimage import binary_erosion
     from scipy.spatial import ConvexHull, cKDTree
 
-    xs = np.arange(-0.8, 0.8, h_c) + h_c / 2
-    X, Z = np.meshgrid(xs, xs, indexing="ij")
-    S = _centre_section(X, Z)
-    pts = np.column_stack([np.abs(X[S]), Z[S]])
-    edge = S & ~binary_erosion(S)
-    tree = cKDTree(np.column_stack([np.abs(X[edge]), Z[edge]]))
-    hull = pts[ConvexHull(pts).vertices]
+    B = _centre_boundary()
+    tree = cKDTree(B)
+    coarse = _centre_boundary(300) * [1, 1]
+    coarse[:, 0] = np.abs(coarse[:, 0])  # folded to x >= 0
+    hull = coarse[ConvexHull(coarse).vertices]  # arcs at 0.015 rad: max off by < 3e-5 m
     rho = np.arange(0, 0.8 + d, h) + h / 2
     zs = np.arange(-0.8 - d, 0.8 + d, h) + h / 2
     R, Zp = np.meshgrid(rho, zs, indexing="ij")
     P = np.column_stack([R.ravel(), Zp.ravel()])
-    inside = _centre_section(P[:, 0], P[:, 1]) | _centre_section(-P[:, 0], P[:, 1])
-    dmin = np.where(inside, 0.0, tree.query(P)[0])
-    far = np.column_stack([-P[:, 0], P[:, 1]])
-    dmax = np.concatenate(
+    M = P * [-1, 1]
+    dmin = np.minimum(*(tree.query(X, distance_upper_bound=2 * d)[0] for X in (P, M)))
+    dmin[_centre_section(P[:, 0], P[:, 1]) | _centre_section(M[:, 0], M[:, 1])] = 0.0
+    near = np.flatnonzero(dmin <= d)
+    dmax2 = np.concatenate(
         [
-            np.max(np.linalg.norm(far[k : k + 4096, None] - hull[None], axis=2), axis=1)
-            for k in range(0, len(far), 4096)
+            np.max((Pk[:, :1] + hull[:, 0]) ** 2 + (Pk[:, 1:] - hull[:, 1]) ** 2, axis=1)
+            for Pk in np.array_split(P[near], max(1, len(near) // 2048))
         ]
     )
-    member = (dmin <= d) & (dmax >= d)
+    member = near[dmax2 >= d * d]
     return float(np.sum(2 * PI * P[member, 0])) * h * h
 
 
