@@ -16,7 +16,9 @@ The set is measured in a *chart* that fits the arm:
 
 Default settings (2**18 Sobol' samples, 16 samples per occupied cell) land
 within 1 % of the exact area/volume of the test arms measured in 2-D charts
-(plane, axis); docs/workspace.md tabulates the convergence.
+(plane, axis); docs/workspace.md tabulates the convergence. Under joint
+limits the occupancy estimate is refined at the boundary by a membership
+test when the arm's geometry has one (:mod:`robokin.analysis.refine`).
 """
 
 from __future__ import annotations
@@ -291,10 +293,12 @@ def workspace(
         frame: The frame whose origin is the tool point.
         symmetry: Use the solid-of-revolution chart when joint 1 turns fully.
         samples_per_cell: Resolution control (default 8 in 2-D charts, 16 in 3-D).
-        refine: Boundary refinement by an IK membership test
-            (:mod:`robokin.analysis.refine`): ``auto`` (when the arm has a
-            closed form for the position task; plane and space charts only),
-            ``analytic``, ``numerical`` (slow: ~ms per query) or ``none``.
+        refine: Boundary refinement by a membership test
+            (:mod:`robokin.analysis.refine`): ``auto`` (when the geometry
+            gives a closed-form test: 3-joint positional arms, planar 2R and
+            3R, 6-joint arms with a spherical wrist; every chart),
+            ``analytic`` (the same, an error when there is none),
+            ``numerical`` (numerical IK, slow: ~ms per query) or ``none``.
         executor: A :class:`robokin.parallel.Executor` for the membership queries.
 
     Returns:

@@ -209,7 +209,7 @@ def test_centre_section_formula_matches_forward_kinematics():
     assert np.allclose(P[:, 1], 0.0, atol=1e-12)
 
 
-def _centre_boundary(n=4000):
+def _centre_boundary(n):
     """Points on the boundary of the 2R section S: images of the joint box's edges and of
     the critical set (elbow straight or folded), which hold the boundary of the image."""
     lo3, hi3 = LIM3[0] - PI / 2, LIM3[1] - PI / 2
@@ -223,31 +223,31 @@ def _centre_boundary(n=4000):
     return np.unique(np.round(np.column_stack([c.real, c.imag]), 12), axis=0)
 
 
-def _offset_6r_reference(d, h=2e-3):
-    """Volume of the tool set of the arm above with a full wrist and tool offset d.
+def _offset_reference(boundary, inside, d, extent, h=2e-3):
+    """Volume of the tool set of a full-wrist arm with tool offset d, from its centres.
 
     The wrist centres fill a solid of revolution Wc (section S in the arm's plane, x
     signed); the tool point p = c + d u with u any direction, so p is reachable iff the
     sphere (p, d) meets Wc, i.e. (Wc connected) min |c - p| <= d <= max |c - p| over Wc.
     For p = (rho, z), p~ = (-rho, z): min = dist to S of p or p~ (0 inside S), max = max
     over S of (rho + |x|)^2 + (z - z_c)^2, a convex function: at a vertex of S's hull.
-    Boundary points (:func:`_centre_boundary`, 4.6e-4 m apart: at a distance d the nearest
-    one is off by < 2e-7 m) in a k-d tree; V = sum 2 pi rho h^2.
+    ``boundary(n)``: points on S's boundary (n per curve, ~5e-4 m apart: at a distance d
+    the nearest one is off by < 2e-7 m) in a k-d tree; V = sum 2 pi rho h^2 over a grid
+    of side h on [0, extent] x [-extent, extent].
     """
     from scipy.spatial import ConvexHull, cKDTree
 
-    B = _centre_boundary()
-    tree = cKDTree(B)
-    coarse = _centre_boundary(300) * [1, 1]
+    tree = cKDTree(boundary(4000))
+    coarse = boundary(300)
     coarse[:, 0] = np.abs(coarse[:, 0])  # folded to x >= 0
     hull = coarse[ConvexHull(coarse).vertices]  # arcs at 0.015 rad: max off by < 3e-5 m
-    rho = np.arange(0, 0.8 + d, h) + h / 2
-    zs = np.arange(-0.8 - d, 0.8 + d, h) + h / 2
+    rho = np.arange(0, extent, h) + h / 2
+    zs = np.arange(-extent, extent, h) + h / 2
     R, Zp = np.meshgrid(rho, zs, indexing="ij")
     P = np.column_stack([R.ravel(), Zp.ravel()])
     M = P * [-1, 1]
     dmin = np.minimum(*(tree.query(X, distance_upper_bound=2 * d)[0] for X in (P, M)))
-    dmin[_centre_section(P[:, 0], P[:, 1]) | _centre_section(M[:, 0], M[:, 1])] = 0.0
+    dmin[inside(P[:, 0], P[:, 1]) | inside(M[:, 0], M[:, 1])] = 0.0
     near = np.flatnonzero(dmin <= d)
     dmax2 = np.concatenate(
         [
@@ -257,6 +257,10 @@ def _offset_6r_reference(d, h=2e-3):
     )
     member = near[dmax2 >= d * d]
     return float(np.sum(2 * PI * P[member, 0])) * h * h
+
+
+def _offset_6r_reference(d):
+    return _offset_reference(_centre_boundary, _centre_section, d, 0.8 + d)
 
 
 def test_limited_6r_with_tool_offset_against_a_section_reference():
@@ -290,3 +294,39 @@ def test_6r_without_spherical_wrist_is_not_refined_by_default():
     robot = robokin.load("ur5")
     ws = workspace(robot, samples=2**14)
     assert ws.refinement is None
+
+
+# the catalog's Stanford arm: d2 = 0.154, d3 in [0.3, 1.0], d6 = 0.263, full revolute ranges
+D2, D3, D6 = 0.154, (0.3, 1.0), 0.263
+
+
+def _stanford_section(rho, z):
+    """Wrist centres c = d2 e_shoulder + d3 u (u normal to the shoulder axis): in (rho, z),
+    rho >= d2 and d2^2 + d3lo^2 <= rho^2 + z^2 <= d2^2 + d3hi^2."""
+    r2 = rho**2 + z**2
+    return (rho >= D2) & (r2 >= D2**2 + D3[0] ** 2) & (r2 <= D2**2 + D3[1] ** 2)
+
+
+def _stanford_boundary(n):
+    out = []
+    for d3 in D3:  # the arcs |c| = sqrt(d2^2 + d3^2) with rho >= d2
+        r = np.hypot(D2, d3)
+        a = np.linspace(-np.arccos(D2 / r), np.arccos(D2 / r), n)
+        out.append(np.column_stack([r * np.cos(a), r * np.sin(a)]))
+    zs = np.linspace(D3[0], D3[1], n)  # the segment rho = d2, |z| = d3
+    out += [np.column_stack([np.full(n, D2), zs]), np.column_stack([np.full(n, D2), -zs])]
+    return np.concatenate(out)
+
+
+def test_stanford_catalog_against_its_section_reference():
+    import robokin
+
+    robot = robokin.load("stanford")
+    ref = _offset_reference(_stanford_boundary, _stanford_section, D6, np.hypot(D2, 1.0) + D6)
+    ws = workspace(robot)
+    rf = ws.refinement
+    assert ws.chart.kind == "axis" and rf.membership == "wrist_directions"
+    assert abs(ws.measure / ref - 1) < 0.01
+    assert abs(ws.measure - ref) <= ws.error_estimate
+    unrefined = workspace(robot, refine="none")
+    assert abs(unrefined.measure / ref - 1) > 0.03  # what the refinement fixes
