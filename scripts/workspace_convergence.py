@@ -45,7 +45,7 @@ for label, arm, kw, exact, dex in cases:
     errs = []
     for n in Ns:
         t = time.perf_counter()
-        ws = workspace(robot, samples=n, **kw)
+        ws = workspace(robot, samples=n, refine="none", **kw)  # the occupancy estimator
         m = dexterous(robot, ws).measure if dex else ws.measure
         dt = time.perf_counter() - t
         err = m / exact - 1
