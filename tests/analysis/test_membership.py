@@ -330,3 +330,14 @@ def test_stanford_catalog_against_its_section_reference():
     assert abs(ws.measure - ref) <= ws.error_estimate
     unrefined = workspace(robot, refine="none")
     assert abs(unrefined.measure / ref - 1) > 0.03  # what the refinement fixes
+
+
+def test_sampled_refinement_is_identical_through_the_process_executor():
+    from robokin.parallel import LocalExecutor
+
+    robot = _anthropomorphic_6r((-PI, PI), LIM2, LIM3, 0.15)
+    here = workspace(robot, samples=2**12, seed=5)
+    with LocalExecutor(2) as ex:
+        there = workspace(robot, samples=2**12, seed=5, executor=ex)
+    assert here.refinement.membership == "wrist_directions"
+    assert there.measure == here.measure and there.error_estimate == here.error_estimate
