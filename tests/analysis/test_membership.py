@@ -341,3 +341,25 @@ def test_sampled_refinement_is_identical_through_the_process_executor():
         there = workspace(robot, samples=2**12, seed=5, executor=ex)
     assert here.refinement.membership == "wrist_directions"
     assert there.measure == here.measure and there.error_estimate == here.error_estimate
+
+
+def test_wrist_limits_are_honoured_against_numerical_ik():
+    from robokin.analysis.ik_oracle import IKOracle
+    from robokin.analysis.wrist_membership import wrist_membership
+
+    wrist = ((-1.0, 2.0), (0.3, 1.8), (-PI, PI))
+    robot = _anthropomorphic_6r((-1.0, 1.0), LIM2, LIM3, 0.15, wrist)
+    full = _anthropomorphic_6r((-1.0, 1.0), LIM2, LIM3, 0.15)
+    rng = np.random.default_rng(7)
+    test, test_full = wrist_membership(robot.table), wrist_membership(full.table)
+    Q = robot.lower + rng.random((400, 6)) * (robot.upper - robot.lower)
+    P = robot.fk_batch(Q)[:, :3, 3]
+    assert test.reachable(targets(P, np.eye(3)[None]), rng)[:, -1].mean() > 0.97
+    X = P.min(axis=0) + rng.random((150, 3)) * (P.max(axis=0) - P.min(axis=0))
+    Ts = targets(X, np.eye(3)[None])
+    sampled, sampled_full = test.reachable(Ts, rng)[:, -1], test_full.reachable(Ts, rng)[:, -1]
+    assert not np.any(sampled & ~sampled_full)  # limits only remove points
+    assert sampled.mean() < sampled_full.mean() - 0.02  # and here they do
+    numerical = IKOracle(robot, "position", "numerical", restarts=8).reachable(Ts, rng)
+    assert np.sum(sampled & ~numerical) <= 2  # numerical IK confirms the hits
+    assert np.sum(numerical & ~sampled) <= 0.05 * len(X)  # the sampled test misses little
