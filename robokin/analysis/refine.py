@@ -1,24 +1,23 @@
-"""Boundary refinement of a workspace measure by an exact membership test.
+"""Boundary refinement of a workspace measure by a membership test.
 
 The occupancy grid of forward-kinematics samples (:mod:`robokin.analysis.grid`)
 locates the workspace W to within a cell; its error is a boundary layer of
 cells that are only partly in W (and, under joint limits, boundary pieces the
 samples reach only sparsely). Refinement replaces the guess in that layer by
-a measurement with an exact membership test "is p in W?" (IK inside the joint
-limits, :class:`robokin.analysis.ik_oracle.IKOracle`, task ``position`` for a
-spatial arm, ``planar`` for a planar one):
+a measurement with a membership test "is p in W?" (some configuration inside
+the joint limits puts the tool at p; the tests are listed below):
 
 - strata: the *band* B = cells within two cells of an occupied cell, minus the
   cells whose whole neighbourhood is occupied; the *interior* I = those cells;
 - every band cell gets M uniform points, f_c = hits / M;
 - the interior gets one uniform point in each of (a seeded subset of) its cells,
   p_I = hits / n_I (holes in the sampled set are measured, not assumed away);
-- |W| ~ h^d (sum_B f_c + |I| p_I): unbiased over B and I, whatever the shape;
+- |W| ~ h^d sum_B f_c + |I|-measure x p_I: unbiased over B and I, whatever the shape;
 - error estimate = 3 sigma + the outer-shell term: sigma^2 = h^2d sum_B
   f'(1 - f') / M + (h^d |I|)^2 p'(1 - p') / n_I with f' = (k + 1) / (M + 2)
   (Laplace, so an all-in or all-out cell still counts), and the shell of cells
   just outside B is tested with one point per cell and bounded by
-  3 h^d |S| (hits_S + 1) / n_S. The membership test being exact, this is a
+  3 h^d |S| (hits_S + 1) / n_S. With an exact membership test this is a
   bound on the true error at ~3 sigma confidence.
 
 In the ``axis`` chart (joint 1 turns fully: a solid of revolution) the same
