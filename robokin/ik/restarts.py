@@ -3,11 +3,12 @@
 Draw ``a`` (1, 2, ...) of a target under ``seed`` gives joint j from a
 counter-based generator (splitmix64 of a key mixing seed, the target's own
 key, a and j); the solvers' restart ``a`` scores draws (a - 1) CANDIDATES + 1
-... a CANDIDATES and starts from the nearest (:mod:`robokin.ik.lm`). The target's key is a hash of its 12 pose numbers
-(:func:`target_keys`), so a target gets the same restarts whatever the batch
-around it (``ik(T)`` equals row k of ``ik_batch`` for the same T and seed) and
-whichever engine solves it (the numba kernel has the same function, compiled). A joint
-without finite limits (continuous) draws in [-pi, pi].
+... a CANDIDATES and starts from the nearest (:mod:`robokin.ik.lm`). The
+target's key is a hash of its 12 pose numbers (:func:`target_keys`), so a
+target gets the same restarts whatever the batch around it (``ik(T)`` equals
+row k of ``ik_batch`` for the same T and seed) and whichever engine solves it
+(the numba kernel has the same function, compiled). A joint without finite
+limits (continuous) draws in [-pi, pi].
 """
 
 from __future__ import annotations
