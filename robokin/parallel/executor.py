@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import os
+import uuid
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
 from typing import Any
 
 from robokin.errors import OptionalDependencyError, ParallelError, RobokinError  # noqa: F401 (re-exported)
 from robokin.parallel.progress import Progress
+from robokin.parallel.worker import run_task
 
 ENGINES: tuple[str, ...] = ("local", "dask")
 
@@ -76,18 +78,10 @@ class _Done:
         pass
 
 
-def _one_thread_per_worker() -> None:
-    """Worker initialiser: one compiled-kernel thread per process (no oversubscription)."""
-    try:
-        import numba
-
-        numba.set_num_threads(1)
-    except ImportError:
-        pass
-
-
 class LocalExecutor(Executor):
     """Local worker processes (all cores by default); ``workers=1`` runs in-process.
+
+    A job of a single task also runs in-process (a pool would only add its start-up).
 
     Args:
         workers: Number of processes (default ``os.cpu_count()``).
@@ -111,10 +105,14 @@ class LocalExecutor(Executor):
             # forkserver/spawn: fork() is unsafe once numba's OpenMP threads run here
             methods = mp.get_all_start_methods()
             ctx = mp.get_context("forkserver" if "forkserver" in methods else "spawn")
-            self._pool = ProcessPoolExecutor(
-                max_workers=self.workers, mp_context=ctx, initializer=_one_thread_per_worker
-            )
-        return self._pool.submit(fn, task)
+            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx)
+        return self._pool.submit(run_task, fn, task)
+
+    def imap(self, fn, tasks, window=None):  # noqa: D102
+        tasks = list(tasks)
+        if len(tasks) <= 1 and self._pool is None:  # nothing to share: no pool to start
+            return iter([fn(task) for task in tasks])
+        return super().imap(fn, tasks, window)
 
     def close(self) -> None:  # noqa: D102
         if self._pool is not None:
@@ -155,13 +153,10 @@ class DaskExecutor(Executor):
             ) from err
         info = self._client.scheduler_info()
         self.workers = max(1, sum(w.get("nthreads", 1) for w in info["workers"].values()))
-        try:  # as for local workers: no compiled-kernel threads fighting the worker threads
-            self._client.run(_one_thread_per_worker)
-        except Exception:  # noqa: BLE001  (a worker that cannot run it keeps its default)
-            pass
 
     def _submit(self, fn, task):
-        return self._client.submit(fn, task, pure=False)
+        key = f"{getattr(fn, '__name__', 'task')}-{uuid.uuid4().hex}"  # names the dashboard's bars
+        return self._client.submit(run_task, fn, task, key=key, pure=False)
 
     def imap(self, fn, tasks, window=None):  # noqa: D102
         # 4 tasks per worker in flight: hides the scheduler round trip

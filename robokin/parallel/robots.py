@@ -33,28 +33,8 @@ def spec_from_robot(robot) -> RobotSpec:
     return RobotSpec(key, table, None if table is not None else robot.urdf, robot.source)
 
 
-def _one_kernel_thread() -> None:
-    """In a worker process: one numba thread for the calling thread.
-
-    numba's setting is per thread and Dask runs tasks in its own threads, so
-    it is set where the task runs; workers then do not oversubscribe the cores.
-    """
-    import multiprocessing
-
-    if multiprocessing.parent_process() is None:
-        return  # in-process execution keeps the user's setting
-    try:
-        import numba
-
-        if numba.get_num_threads() != 1:
-            numba.set_num_threads(1)
-    except ImportError:
-        pass
-
-
 def robot_from_spec(spec: RobotSpec):
     """The robot of ``spec``, built at most once per process."""
-    _one_kernel_thread()
     robot = _CACHE.get(spec.key)
     if robot is None:
         from robokin.kinematics import Robot

@@ -9,7 +9,14 @@ import pytest
 from conftest import reference_frames
 
 import robokin
-from robokin.analysis.accuracy import accuracy, dh_jacobian, perturbed
+from robokin.analysis.accuracy import (
+    FK_PER_CHUNK,
+    TABLES_PER_CHUNK,
+    accuracy,
+    dh_jacobian,
+    perturbed,
+    repeatability,
+)
 
 KINDS = ("a", "alpha", "d", "theta")
 
@@ -50,3 +57,56 @@ def test_accuracy_first_order_agrees_with_monte_carlo():
     out = accuracy(table, [0.3, 0.5, -0.4], 1e-4, 1e-4, samples=400, seed=1)
     assert out["max_linearisation_error"] < 1e-6
     assert out["rms_mc"] == pytest.approx(out["rms_pred"], rel=0.15)
+
+
+def test_repeatability_monte_carlo_is_numpy_on_the_same_draws():
+    """The chunked, merged covariance equals np.cov of the draws regenerated from the seeds."""
+    from robokin.parallel import chunk_seeds, chunk_slices
+    from robokin.parallel.executor import LocalExecutor
+
+    robot = robokin.load("planar_3r")
+    q = np.array([0.3, 0.8, -0.5])
+    with LocalExecutor(1) as ex:
+        out = repeatability(robot, q, 1e-3, samples=250_001, seed=3, executor=ex)
+    slices = chunk_slices(250_001, 1.0, FK_PER_CHUNK)
+    assert len(slices) > 1
+    Q = np.vstack(
+        [
+            q + 1e-3 * np.random.default_rng(ss).standard_normal((s.stop - s.start, 3))
+            for s, ss in zip(slices, chunk_seeds(3, len(slices)), strict=True)
+        ]
+    )
+    P = np.array([robot.fk(qq)[:3, 3] for qq in Q[:40]])  # FK one by one
+    np.testing.assert_allclose(out["points"][:40], P[:40], atol=1e-15)
+    P = robot.fk_batch(Q)[:, :3, 3]
+    np.testing.assert_allclose(out["cov_mc"], np.cov(P.T), rtol=1e-9, atol=1e-20)
+    assert out["mean_offset_mc"] == pytest.approx(
+        np.linalg.norm(P.mean(0) - robot.fk(q)[:3, 3]), rel=1e-6
+    )
+    assert len(out["points"]) == 2000
+    np.testing.assert_allclose(out["cov_mc"], out["cov_pred"], rtol=0.05, atol=1e-10)
+
+
+def test_accuracy_in_chunks_matches_one_loop_over_the_same_draws():
+    from robokin.parallel import chunk_seeds, chunk_slices
+
+    table = robokin.load("planar_3r").table
+    q = np.array([0.3, 0.5, -0.4])
+    out = accuracy(table, q, 1e-3, 1e-3, samples=250, seed=2)
+    slices = chunk_slices(250, 1.0, TABLES_PER_CHUNK)
+    assert len(slices) == 3
+    sig = np.tile([1e-3, 1e-3, 1e-3, 1e-3], 3)
+    dG = np.vstack(
+        [
+            sig * np.random.default_rng(ss).standard_normal((s.stop - s.start, 12))
+            for s, ss in zip(slices, chunk_seeds(2, 3), strict=True)
+        ]
+    )
+    p0 = tool_p(table, q)  # the independent DH product of conftest
+    off = np.array([tool_p(perturbed(table, dg), q) - p0 for dg in dG])
+    np.testing.assert_allclose(out["offsets"], off, atol=1e-12)
+    assert out["rms_mc"] == pytest.approx(np.sqrt(np.mean(np.sum(off**2, 1))), rel=1e-9)
+    lin = dG @ dh_jacobian(table, q).T
+    assert out["max_linearisation_error"] == pytest.approx(
+        np.max(np.linalg.norm(off - lin, axis=1)), rel=1e-4, abs=1e-12
+    )

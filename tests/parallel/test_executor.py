@@ -4,6 +4,7 @@ Dask runs on a small ``distributed.LocalCluster`` started once for this module.
 """
 
 import io
+import os
 import sys
 
 import numpy as np
@@ -154,3 +155,106 @@ def test_reachability_map_is_identical_on_every_engine(dask_address, engine):
     assert np.array_equal(here.origin, dask.origin)
     assert np.array_equal(here.orientations, dask.orientations)
     assert 0 < here.index.mean() < 1
+
+
+def _on_every_engine(dask_address, job):
+    """job(executor) in-process, on 2 local processes and on the Dask cluster."""
+    out = []
+    for make in (lambda: LocalExecutor(1), lambda: LocalExecutor(2)):
+        with make() as ex:
+            out.append(job(ex))
+    with DaskExecutor(dask_address) as ex:
+        out.append(job(ex))
+    return out
+
+
+def _same(a, b):
+    """Equal dicts of numbers and arrays, bit for bit."""
+    assert a.keys() == b.keys()
+    for k in a:
+        if isinstance(a[k], dict):
+            _same(a[k], b[k])
+        else:
+            assert np.array_equal(np.asarray(a[k]), np.asarray(b[k])), k
+
+
+def test_monte_carlo_accuracy_studies_are_identical_on_every_engine(dask_address):
+    from robokin.analysis.accuracy import accuracy, repeatability
+
+    robot = robokin.load("planar_3r")
+    q = [0.3, 0.8, -0.5]
+    reps = _on_every_engine(
+        dask_address, lambda ex: repeatability(robot, q, 1e-3, 300_000, seed=2, executor=ex)
+    )
+    accs = _on_every_engine(
+        dask_address, lambda ex: accuracy(robot.table, q, 1e-3, 1e-3, 350, seed=2, executor=ex)
+    )
+    for runs in (reps, accs):
+        _same(runs[0], runs[1])
+        _same(runs[0], runs[2])
+    assert 0 < reps[0]["rms_mc"] and 0 < accs[0]["rms_mc"]
+
+
+def test_calibration_study_is_identical_on_every_engine(dask_address):
+    from robokin.calibration.study import calibration_study
+    from robokin.catalog import load_table
+
+    table = load_table("puma560")
+    runs = _on_every_engine(
+        dask_address,
+        lambda ex: calibration_study(table, trials=4, poses=30, seed=1, validation=20, executor=ex),
+    )
+    _same(runs[0], runs[1])
+    _same(runs[0], runs[2])
+    assert runs[0]["trials"] == 4
+
+
+def test_workspace_command_takes_workers_and_dask(dask_address, capsys):
+    import json
+
+    from robokin.cli.main import main
+
+    outs = []
+    for opts in (["--workers", "1"], ["--workers", "2"], ["--dask", dask_address]):
+        assert main(["workspace", "planar_2r", "--samples", "4096", "--json", *opts]) == 0
+        outs.append(json.loads(capsys.readouterr().out))
+    assert outs[0]["estimator"]["name"].endswith("IK membership")  # the executor ran the job
+    assert outs[0] == outs[1] == outs[2]
+
+
+def test_glibc_thresholds_are_raised_for_a_task_and_restored(monkeypatch):
+    from robokin.parallel import worker
+
+    calls = []
+    monkeypatch.setattr(worker, "_mallopt", lambda: lambda p, v: calls.append((p, v)))
+    monkeypatch.setattr(worker, "in_worker_process", lambda: True)
+    monkeypatch.setenv("MALLOC_TRIM_THRESHOLD_", "65536")  # as Dask's nanny sets it
+    monkeypatch.delenv("MALLOC_MMAP_THRESHOLD_", raising=False)
+    assert worker.run_task(len, "abc") == 3
+    M_TRIM, M_MMAP = worker.M_TRIM_THRESHOLD, worker.M_MMAP_THRESHOLD
+    assert calls == [(M_MMAP, 32 << 20), (M_TRIM, 64 << 20), (M_MMAP, 128 << 10), (M_TRIM, 65536)]
+    calls.clear()
+    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_")
+    worker.run_task(len, "abc")  # glibc's dynamic thresholds are left alone
+    monkeypatch.setattr(worker, "in_worker_process", lambda: False)
+    monkeypatch.setenv("MALLOC_TRIM_THRESHOLD_", "65536")
+    worker.run_task(len, "abc")  # the user's own process is left alone
+    assert calls == []
+
+
+def test_dask_workers_get_the_task_settings(dask_address):
+    """On a real nanny worker: the variable is set (the cause), a task runs with one kernel thread."""
+    with DaskExecutor(dask_address) as ex:
+        env = ex._client.run(os.environ.get, "MALLOC_TRIM_THRESHOLD_")
+        assert set(env.values()) == {"65536"}  # Dask's default, the cause of the slowdown
+        seen = list(ex.imap(_settings_in_task, [0, 1]))
+    assert all(s == (True, 1) for s in seen), seen
+
+
+def _settings_in_task(_):
+    """(in a worker process, numba threads) where the task runs."""
+    import numba
+
+    from robokin.parallel.worker import in_worker_process
+
+    return in_worker_process(), numba.get_num_threads()

@@ -11,6 +11,7 @@ from robokin.cli.common import (
     write_outputs,
 )
 from robokin.limits import MAX_ORIENTATIONS
+from robokin.parallel.options import add_executor_arguments
 
 NAME = "reachability"
 HELP = "reachability map: per voxel, the fraction of K tool orientations IK reaches in limits"
@@ -26,12 +27,7 @@ def add_arguments(parser) -> None:  # noqa: D103
         help=f"tool orientations per voxel (default 50, at most {MAX_ORIENTATIONS})",
     )
     parser.add_argument("--seed", type=seed_value, default=0, help="seed (default 0)")
-    parser.add_argument(
-        "--workers", type=int, default=None, help="local worker processes (default: all cores)"
-    )
-    parser.add_argument(
-        "--dask", metavar="ADDRESS", help="run on the Dask scheduler at ADDRESS (tcp://host:port)"
-    )
+    add_executor_arguments(parser)
     parser.add_argument(
         "--ik",
         choices=("auto", "analytic", "numerical"),
@@ -49,7 +45,7 @@ def add_arguments(parser) -> None:  # noqa: D103
 def run(args) -> int:  # noqa: D103
     import robokin
     from robokin.analysis.reachability import ReachabilityError, reachability
-    from robokin.parallel import executor_for
+    from robokin.parallel.options import check_executor_arguments, executor_from_arguments
 
     if args.plot:
         from robokin.analysis.plots import require_matplotlib
@@ -63,14 +59,11 @@ def run(args) -> int:  # noqa: D103
         raise ReachabilityError(
             f"voxel must be > 0 m, got {args.voxel}", source=args.source, where="--voxel"
         )
-    if args.workers is not None and args.workers < 1:
-        raise ReachabilityError(
-            f"need at least one worker, got {args.workers}", source=args.source, where="--workers"
-        )
+    check_executor_arguments(args, ReachabilityError)
     paths = [args.output, args.plot, args.html]
     check_outputs([p for p in paths if p], inputs=[args.source])  # before the long work
     robot = robokin.load(args.source)
-    with executor_for(args.workers, args.dask) as ex:
+    with executor_from_arguments(args) as ex:
         m = reachability(
             robot, args.voxel, args.orientations, args.seed, executor=ex, engine=args.ik
         )

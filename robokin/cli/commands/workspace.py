@@ -11,6 +11,7 @@ from robokin.cli.common import (
     write_output,
 )
 from robokin.limits import MAX_SAMPLES
+from robokin.parallel.options import add_executor_arguments
 
 NAME = "workspace"
 HELP = "reachable (and dexterous) workspace: area m^2 of a planar arm, else volume m^3"
@@ -36,6 +37,7 @@ def add_arguments(parser) -> None:  # noqa: D103
     )
     parser.add_argument("--plot", metavar="OUT.png", help="write a plot of the workspace")
     parser.add_argument("--no-dexterous", action="store_true", help="skip the dexterous workspace")
+    add_executor_arguments(parser)  # the boundary refinement and the dexterous IK
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
@@ -44,6 +46,7 @@ def run(args) -> int:  # noqa: D103
     from robokin.analysis.dexterous import dexterous
     from robokin.analysis.sampling import SamplingError
     from robokin.analysis.workspace import workspace
+    from robokin.parallel.options import check_executor_arguments, executor_from_arguments
 
     if args.samples < 16:
         raise SamplingError(
@@ -56,9 +59,11 @@ def run(args) -> int:  # noqa: D103
 
         check_outputs([args.plot], inputs=[args.source])
         require_matplotlib()
+    check_executor_arguments(args, SamplingError)
     robot = robokin.load(args.source)
-    ws = workspace(robot, samples=args.samples, seed=args.seed, method=args.method)
-    dex = None if args.no_dexterous else dexterous(robot, ws)
+    with executor_from_arguments(args) as ex:
+        ws = workspace(robot, samples=args.samples, seed=args.seed, method=args.method, executor=ex)
+        dex = None if args.no_dexterous else dexterous(robot, ws, executor=ex)
     if args.plot:
         from robokin.analysis.plots import plot_workspace
 

@@ -1,0 +1,109 @@
+"""What runs around every task on a worker: one kernel thread, a sane allocator.
+
+Two settings of a worker process make robokin's chunks slow, and neither is the
+chunk's fault, so :func:`run_task` (what the engines submit) fixes both for the
+duration of a task:
+
+- numba's thread count is per *thread*, and Dask runs tasks in its own
+  threads: the task sets one kernel thread where it runs
+  (:func:`one_kernel_thread`), so the workers do not oversubscribe the cores.
+- Dask's nanny starts its workers with ``MALLOC_TRIM_THRESHOLD_=65536``
+  (config ``distributed.nanny.pre-spawn-environ``). Fixing any glibc malloc
+  threshold switches off glibc's *dynamic* mmap threshold, so every array of
+  128 KiB or more becomes a fresh ``mmap`` whose pages fault in zeroed, and
+  freed heap tops are trimmed at 64 KiB. A reachability chunk allocates
+  thousands of such 0.1-3 MB temporaries: measured on the closed-form 6R map,
+  1.6-2x the CPU time of the same chunk in a process without the variable (the
+  difference is kernel time). :func:`glibc_thresholds` raises the thresholds to
+  what glibc's dynamic rule would reach for these sizes (mmap 32 MiB, trim
+  64 MiB) during the task and puts the environment's values back afterwards,
+  so the worker's memory policy between tasks is the one its owner chose. It
+  acts only in a worker process started with such a variable, on glibc.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+
+M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3  # glibc's mallopt parameters (malloc.h)
+TASK_MMAP_THRESHOLD = 32 << 20  # [bytes] glibc's upper bound of its dynamic mmap threshold
+TASK_TRIM_THRESHOLD = 64 << 20  # [bytes] twice the mmap threshold, as glibc's dynamic rule
+GLIBC_MMAP_DEFAULT = 128 << 10  # [bytes]
+_ENV = ("MALLOC_TRIM_THRESHOLD_", "MALLOC_MMAP_THRESHOLD_")
+
+
+def in_worker_process() -> bool:
+    """True in a process started by a pool or a Dask nanny (not the user's own)."""
+    import multiprocessing
+
+    return multiprocessing.parent_process() is not None
+
+
+def one_kernel_thread() -> None:
+    """In a worker process: one numba thread for the calling thread (per-thread setting)."""
+    if not in_worker_process():
+        return  # in-process execution keeps the user's setting
+    try:
+        import numba
+
+        if numba.get_num_threads() != 1:
+            numba.set_num_threads(1)
+    except ImportError:
+        pass
+
+
+def _mallopt():
+    """The C library's ``mallopt`` on glibc, else None (another C library, no ctypes)."""
+    import platform
+
+    if platform.system() != "Linux" or platform.libc_ver()[0] != "glibc":
+        return None
+    try:
+        import ctypes
+
+        return ctypes.CDLL(None).mallopt
+    except (OSError, AttributeError):
+        return None
+
+
+def _env_bytes(name: str) -> int | None:
+    try:
+        return int(os.environ[name])
+    except (KeyError, ValueError):
+        return None
+
+
+@contextlib.contextmanager
+def glibc_thresholds():
+    """During the block: glibc's malloc thresholds at 32 MiB (mmap) and 64 MiB (trim).
+
+    Only in a worker process whose environment fixes a threshold (the module
+    docstring); the environment's values are set back on exit.
+    """
+    fixed = [_env_bytes(name) for name in _ENV]
+    mallopt = _mallopt() if in_worker_process() and any(v is not None for v in fixed) else None
+    if mallopt is None:
+        yield
+        return
+    mallopt(M_MMAP_THRESHOLD, TASK_MMAP_THRESHOLD)
+    mallopt(M_TRIM_THRESHOLD, TASK_TRIM_THRESHOLD)
+    try:
+        yield
+    finally:
+        trim, mmap = fixed
+        mallopt(M_MMAP_THRESHOLD, GLIBC_MMAP_DEFAULT if mmap is None else mmap)
+        if trim is not None:
+            mallopt(M_TRIM_THRESHOLD, trim)
+        else:  # glibc's rule for a fixed mmap threshold: trim at twice it
+            mallopt(M_TRIM_THRESHOLD, 2 * (GLIBC_MMAP_DEFAULT if mmap is None else mmap))
+
+
+def run_task(fn, task):
+    """``fn(task)`` with the worker settings of the module docstring (what engines submit)."""
+    one_kernel_thread()
+    with glibc_thresholds():
+        return fn(task)
+
+
+__all__ = ["glibc_thresholds", "in_worker_process", "one_kernel_thread", "run_task"]
