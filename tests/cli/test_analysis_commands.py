@@ -92,3 +92,12 @@ def test_bad_input_is_exit_2_one_line(capsys, argv):
     code, out, err = run(capsys, *argv)
     assert code == 2 and out == ""
     assert len(err.strip().splitlines()) == 1 and err.startswith("robokin: error: ")
+
+
+def test_workspace_executor_options_bad_input_is_one_line_and_writes_nothing(capsys, tmp_path):
+    plot = tmp_path / "ws.png"
+    for opts in (["--workers", "0"], ["--workers", "-3"], ["--dask", "tcp://127.0.0.1:9"]):
+        code, out, err = run(capsys, "workspace", "planar_2r", "--plot", str(plot), *opts)
+        assert code == 2 and out == "" and err.count("\n") == 1, (opts, err)
+        assert err.startswith("robokin: error: ") and opts[0] in err
+        assert not plot.exists()

@@ -243,7 +243,7 @@ def test_glibc_thresholds_are_raised_for_a_task_and_restored(monkeypatch):
 
 
 def test_dask_workers_get_the_task_settings(dask_address):
-    """On a real nanny worker: the variable is set (the cause), a task runs with one kernel thread."""
+    """On a nanny worker: the variable is set (the cause); a task runs with one kernel thread."""
     with DaskExecutor(dask_address) as ex:
         env = ex._client.run(os.environ.get, "MALLOC_TRIM_THRESHOLD_")
         assert set(env.values()) == {"65536"}  # Dask's default, the cause of the slowdown
