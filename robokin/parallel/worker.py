@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import threading
 
 M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3  # glibc's mallopt parameters (malloc.h)
 TASK_MMAP_THRESHOLD = 32 << 20  # [bytes] glibc's upper bound of its dynamic mmap threshold
@@ -74,29 +75,39 @@ def _env_bytes(name: str) -> int | None:
         return None
 
 
+_LOCK = threading.Lock()
+_ACTIVE = [0]  # tasks inside glibc_thresholds in this process (Dask may run several threads)
+
+
 @contextlib.contextmanager
 def glibc_thresholds():
     """During the block: glibc's malloc thresholds at 32 MiB (mmap) and 64 MiB (trim).
 
     Only in a worker process whose environment fixes a threshold (the module
-    docstring); the environment's values are set back on exit.
+    docstring); the environment's values are set back when the last task of
+    the process that is inside such a block leaves it.
     """
     fixed = [_env_bytes(name) for name in _ENV]
     mallopt = _mallopt() if in_worker_process() and any(v is not None for v in fixed) else None
     if mallopt is None:
         yield
         return
-    mallopt(M_MMAP_THRESHOLD, TASK_MMAP_THRESHOLD)
-    mallopt(M_TRIM_THRESHOLD, TASK_TRIM_THRESHOLD)
+    with _LOCK:
+        if _ACTIVE[0] == 0:
+            mallopt(M_MMAP_THRESHOLD, TASK_MMAP_THRESHOLD)
+            mallopt(M_TRIM_THRESHOLD, TASK_TRIM_THRESHOLD)
+        _ACTIVE[0] += 1
     try:
         yield
     finally:
-        trim, mmap = fixed
-        mallopt(M_MMAP_THRESHOLD, GLIBC_MMAP_DEFAULT if mmap is None else mmap)
-        if trim is not None:
-            mallopt(M_TRIM_THRESHOLD, trim)
-        else:  # glibc's rule for a fixed mmap threshold: trim at twice it
-            mallopt(M_TRIM_THRESHOLD, 2 * (GLIBC_MMAP_DEFAULT if mmap is None else mmap))
+        with _LOCK:
+            _ACTIVE[0] -= 1
+            if _ACTIVE[0] == 0:
+                trim, mmap = fixed
+                mmap = GLIBC_MMAP_DEFAULT if mmap is None else mmap
+                mallopt(M_MMAP_THRESHOLD, mmap)
+                # glibc's rule for a fixed mmap threshold alone: trim at twice it
+                mallopt(M_TRIM_THRESHOLD, 2 * mmap if trim is None else trim)
 
 
 def run_task(fn, task):

@@ -258,3 +258,17 @@ def _settings_in_task(_):
     from robokin.parallel.worker import in_worker_process
 
     return in_worker_process(), numba.get_num_threads()
+
+
+def test_glibc_thresholds_are_restored_when_the_last_task_leaves(monkeypatch):
+    from robokin.parallel import worker
+
+    calls = []
+    monkeypatch.setattr(worker, "_mallopt", lambda: lambda p, v: calls.append(v))
+    monkeypatch.setattr(worker, "in_worker_process", lambda: True)
+    monkeypatch.setenv("MALLOC_TRIM_THRESHOLD_", "65536")
+    with worker.glibc_thresholds():
+        with worker.glibc_thresholds():  # a second task thread of the same worker
+            assert calls == [32 << 20, 64 << 20]
+        assert calls == [32 << 20, 64 << 20]  # still raised: the first task runs on
+    assert calls == [32 << 20, 64 << 20, 128 << 10, 65536]
