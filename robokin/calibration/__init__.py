@@ -24,6 +24,7 @@ from robokin.calibration.measurements import (
 )
 from robokin.calibration.model import ParamModel, parallel_axes
 from robokin.calibration.simulate import measure, perturb_table, simulate
+from robokin.calibration.study import calibration_study
 
 __all__ = [
     "CalibrationResult",
@@ -31,6 +32,7 @@ __all__ = [
     "ParamModel",
     "Weights",
     "calibrate",
+    "calibration_study",
     "demo_section",
     "errors",
     "measure",

@@ -13,6 +13,7 @@ from robokin.parallel.progress import Progress
 from robokin.parallel.worker import run_task
 
 ENGINES: tuple[str, ...] = ("local", "dask")
+_END = object()
 
 
 class Executor:
@@ -29,28 +30,50 @@ class Executor:
     def _submit(self, fn: Callable, task: Any):  # -> a future with .result()
         raise NotImplementedError
 
-    def imap(self, fn: Callable, tasks: Iterable, window: int | None = None) -> Iterator[Any]:
+    def _wait_any(self, futures: list) -> None:
+        """Block until one of the unfinished ``futures`` is done."""
+        from concurrent.futures import FIRST_COMPLETED, wait
+
+        wait(futures, return_when=FIRST_COMPLETED)
+
+    def imap(
+        self, fn: Callable, tasks: Iterable, window: int | None = None, ahead: int | None = None
+    ) -> Iterator[Any]:
         """Results of ``fn`` over ``tasks``, in order, with a bounded window in flight.
+
+        New tasks are submitted as soon as *any* task finishes, so one slow task
+        does not idle the workers while its successors finish; their results
+        wait (at most ``ahead`` of them) until it is in, and are yielded in order.
 
         Args:
             fn: A module-level (picklable) function of one task.
             tasks: The tasks (picklable).
-            window: Tasks in flight at once (default 2 per worker).
+            window: Unfinished tasks in flight at once (default 2 per worker).
+            ahead: Tasks submitted but not yet yielded, at most (default 4 x window).
         """
         window = max(1, window or 2 * self.workers)
-        pending: deque = deque()
+        ahead = max(window, ahead or 4 * window)
+        pending: deque = deque()  # submitted, not yet yielded, in task order
         it = iter(tasks)
+        more = True
         try:
-            for task in it:
-                pending.append(self._submit(fn, task))
-                if len(pending) >= window:
-                    break
-            while pending:
-                result = pending.popleft().result()
-                for task in it:
-                    pending.append(self._submit(fn, task))
-                    break
-                yield result
+            while True:
+                running = [f for f in pending if not f.done()]
+                while more and len(running) < window and len(pending) < ahead:
+                    task = next(it, _END)
+                    if task is _END:
+                        more = False
+                        break
+                    fut = self._submit(fn, task)
+                    pending.append(fut)
+                    if not fut.done():
+                        running.append(fut)
+                if not pending:
+                    return
+                if pending[0].done():
+                    yield pending.popleft().result()
+                else:
+                    self._wait_any(running)
         finally:
             for fut in pending:
                 fut.cancel()
@@ -73,6 +96,9 @@ class _Done:
 
     def result(self):
         return self.value
+
+    def done(self) -> bool:
+        return True
 
     def cancel(self) -> None:
         pass
@@ -108,11 +134,11 @@ class LocalExecutor(Executor):
             self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx)
         return self._pool.submit(run_task, fn, task)
 
-    def imap(self, fn, tasks, window=None):  # noqa: D102
+    def imap(self, fn, tasks, window=None, ahead=None):  # noqa: D102
         tasks = list(tasks)
         if len(tasks) <= 1 and self._pool is None:  # nothing to share: no pool to start
             return iter([fn(task) for task in tasks])
-        return super().imap(fn, tasks, window)
+        return super().imap(fn, tasks, window, ahead)
 
     def close(self) -> None:  # noqa: D102
         if self._pool is not None:
@@ -158,9 +184,15 @@ class DaskExecutor(Executor):
         key = f"{getattr(fn, '__name__', 'task')}-{uuid.uuid4().hex}"  # names the dashboard's bars
         return self._client.submit(run_task, fn, task, key=key, pure=False)
 
-    def imap(self, fn, tasks, window=None):  # noqa: D102
+    def _wait_any(self, futures):
+        import distributed
+
+        with self._client.as_current():  # wait() asks for the current client
+            distributed.wait(futures, return_when="FIRST_COMPLETED")
+
+    def imap(self, fn, tasks, window=None, ahead=None):  # noqa: D102
         # 4 tasks per worker in flight: hides the scheduler round trip
-        return super().imap(fn, tasks, window or 4 * self.workers)
+        return super().imap(fn, tasks, window or 4 * self.workers, ahead)
 
     def close(self) -> None:  # noqa: D102
         self._client.close()

@@ -272,3 +272,23 @@ def test_glibc_thresholds_are_restored_when_the_last_task_leaves(monkeypatch):
             assert calls == [32 << 20, 64 << 20]
         assert calls == [32 << 20, 64 << 20]  # still raised: the first task runs on
     assert calls == [32 << 20, 64 << 20, 128 << 10, 65536]
+
+
+def _sleepy(k):
+    """Task 0 is a straggler (2 s); the others return at once. (k, start, end) [s since epoch]."""
+    import time
+
+    t = time.time()
+    if k == 0:
+        time.sleep(2.0)
+    return k, t, time.time()
+
+
+def test_a_slow_task_does_not_idle_the_other_workers():
+    with LocalExecutor(2) as ex:
+        list(ex.imap(_sleepy, [1, 2, 3, 4]))  # start both workers
+        out = list(ex.imap(_sleepy, range(20), window=4))
+    assert [k for k, _, _ in out] == list(range(20))  # yielded in task order
+    end0 = out[0][2]
+    started_during = sum(start < end0 for _, start, _ in out[1:])
+    assert started_during > 4  # the old in-order window stopped at 3 behind the straggler
