@@ -77,8 +77,9 @@ def _run(executor, fn, tasks, label, progress, d):
     def fold(state, part):
         moments, kept, extra = part
         state[0] = state[0].merge(moments)
-        if len(state[1]) < KEEP:
-            state[1].append(kept[: KEEP - len(state[1])])
+        have = sum(len(k) for k in state[1])  # rows kept so far (<= KEEP)
+        if have < KEEP:
+            state[1].append(kept[: KEEP - have])
         state[2] = max(state[2], extra)
         return state
 

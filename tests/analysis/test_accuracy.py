@@ -105,6 +105,13 @@ def test_accuracy_in_chunks_matches_one_loop_over_the_same_draws():
     p0 = tool_p(table, q)  # the independent DH product of conftest
     off = np.array([tool_p(perturbed(table, dg), q) - p0 for dg in dG])
     np.testing.assert_allclose(out["offsets"], off, atol=1e-12)
+    import robokin.analysis.accuracy as acc_module
+
+    with pytest.MonkeyPatch.context() as mp:  # keep fewer rows than one chunk holds
+        mp.setattr(acc_module, "KEEP", 120)
+        few = accuracy(table, q, 1e-3, 1e-3, samples=250, seed=2)
+    np.testing.assert_array_equal(few["offsets"], out["offsets"][:120])
+    assert few["rms_mc"] == out["rms_mc"]  # the moments still cover all 250
     assert out["rms_mc"] == pytest.approx(np.sqrt(np.mean(np.sum(off**2, 1))), rel=1e-9)
     lin = dG @ dh_jacobian(table, q).T
     assert out["max_linearisation_error"] == pytest.approx(
