@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import time
 import uuid
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
@@ -14,6 +15,7 @@ from robokin.parallel.worker import run_task
 
 ENGINES: tuple[str, ...] = ("local", "dask")
 _END = object()
+POOL_START = 1.0  # [s] start-up of a local pool (processes, imports, kernels), measured ~0.5-1 s
 
 
 class Executor:
@@ -107,7 +109,13 @@ class _Done:
 class LocalExecutor(Executor):
     """Local worker processes (all cores by default); ``workers=1`` runs in-process.
 
-    A job of a single task also runs in-process (a pool would only add its start-up).
+    A job of a single task runs in-process (a pool would only add its
+    start-up). With the default worker count (``workers=None``) the pool is
+    also only started for a job long enough to gain from it: the first task
+    runs in-process, and if it times the rest of the job below
+    :data:`POOL_START` x workers / (workers - 1) (where N processes would save
+    no more than their start-up), the rest runs in-process too. An explicit
+    ``workers=N`` always uses N processes. The result is the same either way.
 
     Args:
         workers: Number of processes (default ``os.cpu_count()``).
@@ -119,6 +127,7 @@ class LocalExecutor(Executor):
         if workers is not None and int(workers) < 1:
             raise ParallelError(f"need at least one worker, got {workers}", where="--workers")
         self.workers = int(workers or os.cpu_count() or 1)
+        self.adaptive = workers is None and self.workers > 1
         self._pool = None
 
     def _submit(self, fn, task):
@@ -138,7 +147,22 @@ class LocalExecutor(Executor):
         tasks = list(tasks)
         if len(tasks) <= 1 and self._pool is None:  # nothing to share: no pool to start
             return iter([fn(task) for task in tasks])
+        if self.adaptive and self._pool is None:
+            return self._first_here(fn, tasks, window, ahead)
         return super().imap(fn, tasks, window, ahead)
+
+    def _first_here(self, fn, tasks, window, ahead):
+        """The first task in-process; the rest on the pool only if it is worth starting."""
+        t = time.perf_counter()
+        first = fn(tasks[0])
+        seconds = time.perf_counter() - t
+        yield first
+        rest = tasks[1:]
+        if seconds * len(rest) < POOL_START * self.workers / (self.workers - 1):
+            for task in rest:
+                yield fn(task)
+        else:
+            yield from super().imap(fn, rest, window, ahead)
 
     def close(self) -> None:  # noqa: D102
         if self._pool is not None:

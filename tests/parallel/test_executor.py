@@ -292,3 +292,29 @@ def test_a_slow_task_does_not_idle_the_other_workers():
     end0 = out[0][2]
     started_during = sum(start < end0 for _, start, _ in out[1:])
     assert started_during > 4  # the old in-order window stopped at 3 behind the straggler
+
+
+def _nap(k):
+    """(k, pid): task 0 naps 0.4 s, the others 0.3 s."""
+    import time
+
+    time.sleep(0.4 if k == 0 else 0.3)
+    return k, os.getpid()
+
+
+def test_default_workers_start_a_pool_only_for_a_long_job(monkeypatch):
+    monkeypatch.setattr(os, "cpu_count", lambda: 2)
+    with LocalExecutor() as ex:  # the default: all cores, adaptive
+        assert ex.adaptive and ex.workers == 2
+        short = _run(ex)  # 13 chunks of ~1 ms: not worth a pool
+        assert ex._pool is None
+        long = list(ex.imap(_nap, range(10)))  # 0.4 s x 9 left > 2 s: the pool starts
+        assert ex._pool is not None
+    assert [k for k, _ in long] == list(range(10))
+    assert long[0][1] == os.getpid() and {p for _, p in long[1:]} - {os.getpid()}
+    with LocalExecutor(1) as ex:
+        assert short == _run(ex)
+    with LocalExecutor(2) as ex:  # an explicit count always uses the processes
+        assert not ex.adaptive
+        list(ex.imap(_partial_sum, _tasks()[:3]))
+        assert ex._pool is not None
