@@ -3,14 +3,19 @@
 from __future__ import annotations
 
 import os
+import time
+import uuid
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
 from typing import Any
 
 from robokin.errors import OptionalDependencyError, ParallelError, RobokinError  # noqa: F401 (re-exported)
 from robokin.parallel.progress import Progress
+from robokin.parallel.worker import run_task
 
 ENGINES: tuple[str, ...] = ("local", "dask")
+_END = object()
+POOL_START = 1.0  # [s] start-up of a local pool (processes, imports, kernels), measured ~0.5-1 s
 
 
 class Executor:
@@ -27,28 +32,50 @@ class Executor:
     def _submit(self, fn: Callable, task: Any):  # -> a future with .result()
         raise NotImplementedError
 
-    def imap(self, fn: Callable, tasks: Iterable, window: int | None = None) -> Iterator[Any]:
+    def _wait_any(self, futures: list) -> None:
+        """Block until one of the unfinished ``futures`` is done."""
+        from concurrent.futures import FIRST_COMPLETED, wait
+
+        wait(futures, return_when=FIRST_COMPLETED)
+
+    def imap(
+        self, fn: Callable, tasks: Iterable, window: int | None = None, ahead: int | None = None
+    ) -> Iterator[Any]:
         """Results of ``fn`` over ``tasks``, in order, with a bounded window in flight.
+
+        New tasks are submitted as soon as *any* task finishes, so one slow task
+        does not idle the workers while its successors finish; their results
+        wait (at most ``ahead`` of them) until it is in, and are yielded in order.
 
         Args:
             fn: A module-level (picklable) function of one task.
             tasks: The tasks (picklable).
-            window: Tasks in flight at once (default 2 per worker).
+            window: Unfinished tasks in flight at once (default 2 per worker).
+            ahead: Tasks submitted but not yet yielded, at most (default 4 x window).
         """
         window = max(1, window or 2 * self.workers)
-        pending: deque = deque()
+        ahead = max(window, ahead or 4 * window)
+        pending: deque = deque()  # submitted, not yet yielded, in task order
         it = iter(tasks)
+        more = True
         try:
-            for task in it:
-                pending.append(self._submit(fn, task))
-                if len(pending) >= window:
-                    break
-            while pending:
-                result = pending.popleft().result()
-                for task in it:
-                    pending.append(self._submit(fn, task))
-                    break
-                yield result
+            while True:
+                running = [f for f in pending if not f.done()]
+                while more and len(running) < window and len(pending) < ahead:
+                    task = next(it, _END)
+                    if task is _END:
+                        more = False
+                        break
+                    fut = self._submit(fn, task)
+                    pending.append(fut)
+                    if not fut.done():
+                        running.append(fut)
+                if not pending:
+                    return
+                if pending[0].done():
+                    yield pending.popleft().result()
+                else:
+                    self._wait_any(running)
         finally:
             for fut in pending:
                 fut.cancel()
@@ -72,22 +99,23 @@ class _Done:
     def result(self):
         return self.value
 
+    def done(self) -> bool:
+        return True
+
     def cancel(self) -> None:
-        pass
-
-
-def _one_thread_per_worker() -> None:
-    """Worker initialiser: one compiled-kernel thread per process (no oversubscription)."""
-    try:
-        import numba
-
-        numba.set_num_threads(1)
-    except ImportError:
         pass
 
 
 class LocalExecutor(Executor):
     """Local worker processes (all cores by default); ``workers=1`` runs in-process.
+
+    A job of a single task runs in-process (a pool would only add its
+    start-up). With the default worker count (``workers=None``) the pool is
+    also only started for a job long enough to gain from it: the first task
+    runs in-process, and if it times the rest of the job below
+    :data:`POOL_START` x workers / (workers - 1) (where N processes would save
+    no more than their start-up), the rest runs in-process too. An explicit
+    ``workers=N`` always uses N processes. The result is the same either way.
 
     Args:
         workers: Number of processes (default ``os.cpu_count()``).
@@ -99,6 +127,7 @@ class LocalExecutor(Executor):
         if workers is not None and int(workers) < 1:
             raise ParallelError(f"need at least one worker, got {workers}", where="--workers")
         self.workers = int(workers or os.cpu_count() or 1)
+        self.adaptive = workers is None and self.workers > 1
         self._pool = None
 
     def _submit(self, fn, task):
@@ -111,10 +140,29 @@ class LocalExecutor(Executor):
             # forkserver/spawn: fork() is unsafe once numba's OpenMP threads run here
             methods = mp.get_all_start_methods()
             ctx = mp.get_context("forkserver" if "forkserver" in methods else "spawn")
-            self._pool = ProcessPoolExecutor(
-                max_workers=self.workers, mp_context=ctx, initializer=_one_thread_per_worker
-            )
-        return self._pool.submit(fn, task)
+            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx)
+        return self._pool.submit(run_task, fn, task)
+
+    def imap(self, fn, tasks, window=None, ahead=None):  # noqa: D102
+        tasks = list(tasks)
+        if len(tasks) <= 1 and self._pool is None:  # nothing to share: no pool to start
+            return iter([fn(task) for task in tasks])
+        if self.adaptive and self._pool is None:
+            return self._first_here(fn, tasks, window, ahead)
+        return super().imap(fn, tasks, window, ahead)
+
+    def _first_here(self, fn, tasks, window, ahead):
+        """The first task in-process; the rest on the pool only if it is worth starting."""
+        t = time.perf_counter()
+        first = fn(tasks[0])
+        seconds = time.perf_counter() - t
+        yield first
+        rest = tasks[1:]
+        if seconds * len(rest) < POOL_START * self.workers / (self.workers - 1):
+            for task in rest:
+                yield fn(task)
+        else:
+            yield from super().imap(fn, rest, window, ahead)
 
     def close(self) -> None:  # noqa: D102
         if self._pool is not None:
@@ -155,17 +203,20 @@ class DaskExecutor(Executor):
             ) from err
         info = self._client.scheduler_info()
         self.workers = max(1, sum(w.get("nthreads", 1) for w in info["workers"].values()))
-        try:  # as for local workers: no compiled-kernel threads fighting the worker threads
-            self._client.run(_one_thread_per_worker)
-        except Exception:  # noqa: BLE001  (a worker that cannot run it keeps its default)
-            pass
 
     def _submit(self, fn, task):
-        return self._client.submit(fn, task, pure=False)
+        key = f"{getattr(fn, '__name__', 'task')}-{uuid.uuid4().hex}"  # names the dashboard's bars
+        return self._client.submit(run_task, fn, task, key=key, pure=False)
 
-    def imap(self, fn, tasks, window=None):  # noqa: D102
+    def _wait_any(self, futures):
+        import distributed
+
+        with self._client.as_current():  # wait() asks for the current client
+            distributed.wait(futures, return_when="FIRST_COMPLETED")
+
+    def imap(self, fn, tasks, window=None, ahead=None):  # noqa: D102
         # 4 tasks per worker in flight: hides the scheduler round trip
-        return super().imap(fn, tasks, window or 4 * self.workers)
+        return super().imap(fn, tasks, window or 4 * self.workers, ahead)
 
     def close(self) -> None:  # noqa: D102
         self._client.close()
