@@ -23,7 +23,7 @@ import pinocchio as pin
 from _timing import best
 
 import robokin
-from robokin.kinematics import engines
+from robokin.kinematics import buffers, engines
 
 
 def main() -> None:
@@ -148,10 +148,14 @@ def main() -> None:
     if "numba" in names:  # the same into a reused output: no allocation, no first touch
         robot.fk_batch(Q, engine="numba", out=buffer)
         runs["numba, out="] = lambda: robot.fk_batch(Q, engine="numba", out=buffer)
-    results = dict.fromkeys(runs, np.inf)
+    results = dict.fromkeys([*runs, "cold"], np.inf)
     for _ in range(args.repeat):
         for name, f in runs.items():
             results[name] = min(results[name], best(f, 1))
+        buffers.clear()  # fresh memory: what the first call of a process gets
+        t0 = time.perf_counter()
+        robot.fk_batch(Q, engine=names[0])
+        results["cold"] = min(results["cold"], time.perf_counter() - t0)
     loop_per = results.pop("loop") / len(Ql)
     print(f"\nbatch FK, full 4x4 poses (first numba call, kernel load or compile: {first:.2f} s;")
     print(f"best of {args.repeat} interleaved rounds):")
@@ -160,7 +164,9 @@ def main() -> None:
         f"{len(Ql)} configs, extrapolated to {args.n}: {loop_per * args.n:.2f} s)"
     )
     for name, dt in results.items():
-        label = f"engine={name}" if name in names else "numba, out=buffer"
+        label = {"numba, out=": "numba, out=buffer", "cold": f"{names[0]}, fresh memory"}.get(
+            name, f"engine={name}"
+        )
         print(
             f"  fk_batch {label:<18} {args.n / dt:12.3e} configs/s  "
             f"({dt:.3f} s for {args.n})  ratio {loop_per * args.n / dt:6.1f}x vs loop"
@@ -170,11 +176,13 @@ def main() -> None:
     print(f"  max |fk_batch - loop| on {len(Ql)} configs: {np.abs(got - ref).max():.2e}")
     dt = results[names[0]]
     reused = results.get("numba, out=", dt)
+    cold = results["cold"]
     print(
         f"\nsummary: fk_batch ({names[0]}) {loop_per * args.n / dt:.1f}x the Python loop "
         f"(target >= 30), {args.n / dt:.3e} poses/s (target >= 2e7); into a reused out= "
-        f"{loop_per * args.n / reused:.1f}x, {args.n / reused:.3e} poses/s; "
-        f"Robot.fk {t['robot_fk'] / t['raw_fk']:.2f}x raw Pinocchio (target <= 1.5); "
+        f"{loop_per * args.n / reused:.1f}x, {args.n / reused:.3e} poses/s; into fresh memory "
+        f"(the first call of a process) {loop_per * args.n / cold:.1f}x, {args.n / cold:.3e} "
+        f"poses/s; Robot.fk {t['robot_fk'] / t['raw_fk']:.2f}x raw Pinocchio (target <= 1.5); "
         f"Robot.jacobian {t['robot_jac'] / t['raw_jac']:.2f}x raw (target <= 1.5)"
     )
 

@@ -38,7 +38,7 @@ import pinocchio as pin
 from robokin import names
 from robokin.dh.table import DHTable
 from robokin.errors import FrameNotFound, RobokinError
-from robokin.kinematics import engines, fastpath, opspace
+from robokin.kinematics import buffers, engines, fastpath, opspace
 from robokin.kinematics.joints import LIMIT_TOL, MAX_ABS_Q, JointLimitWarning  # noqa: F401
 from robokin.kinematics.opspace import ChoiceError, ReferenceNotFound
 from robokin.kinematics.tree import Chain
@@ -440,6 +440,9 @@ class Robot:
             out: A C-contiguous float64 (N, 4, 4) array to fill and return
                 (reusing one spares the allocation and first touch of fresh
                 memory, which costs about as much as the compiled FK itself).
+                Without it, a large output takes the memory of an earlier
+                output the caller has dropped, if any
+                (:mod:`robokin.kinematics.buffers`).
 
         Raises:
             JointError: Q is not (N, nq), or has NaN/inf (or strict limits).
@@ -479,7 +482,7 @@ class Robot:
             chunk=chunk,
         )
         if out is None:
-            out = np.empty((len(Q), 4, 4))
+            out = buffers.empty((len(Q), 4, 4))  # reuses the memory of freed outputs
         elif not (
             isinstance(out, np.ndarray)
             and out.dtype == np.float64
