@@ -271,7 +271,7 @@ def reachability(
     table = getattr(robot, "table", None)
     meta = {
         "engine": executor.name,
-        "workers": executor.workers,
+        "workers": executor.workers_used,
         "solver": oracle.kind,
         "task": task_name,
         "seed": seed,

@@ -29,6 +29,11 @@ class Executor:
     name = "base"
     workers = 1
 
+    @property
+    def workers_used(self) -> int:
+        """Workers the jobs so far ran on (what a report should name)."""
+        return self.workers
+
     def _submit(self, fn: Callable, task: Any):  # -> a future with .result()
         raise NotImplementedError
 
@@ -129,6 +134,7 @@ class LocalExecutor(Executor):
         self.workers = int(workers or os.cpu_count() or 1)
         self.adaptive = workers is None and self.workers > 1
         self._pool = None
+        self._started = False
 
     def _submit(self, fn, task):
         if self.workers == 1:
@@ -141,7 +147,13 @@ class LocalExecutor(Executor):
             methods = mp.get_all_start_methods()
             ctx = mp.get_context("forkserver" if "forkserver" in methods else "spawn")
             self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx)
+            self._started = True
         return self._pool.submit(run_task, fn, task)
+
+    @property
+    def workers_used(self) -> int:
+        """Processes the jobs so far ran on (1 when everything ran in-process)."""
+        return self.workers if self._started else 1
 
     def imap(self, fn, tasks, window=None, ahead=None):  # noqa: D102
         tasks = list(tasks)

@@ -318,3 +318,15 @@ def test_default_workers_start_a_pool_only_for_a_long_job(monkeypatch):
         assert not ex.adaptive
         list(ex.imap(_partial_sum, _tasks()[:3]))
         assert ex._pool is not None
+
+
+def test_workers_used_names_where_the_job_ran():
+    """A short job under the default count runs in-process (1 worker); workers=2 uses 2."""
+    from robokin.parallel.executor import LocalExecutor
+
+    with LocalExecutor() as ex:
+        assert list(ex.imap(abs, [-1, -2, -3])) == [1, 2, 3]
+        assert ex.workers_used == 1
+    with LocalExecutor(2) as ex:
+        assert list(ex.imap(abs, [-1, -2, -3])) == [1, 2, 3]
+        assert ex.workers_used == 2
