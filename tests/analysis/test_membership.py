@@ -8,6 +8,7 @@ arm, and a distance criterion on a 2-D raster of the wrist-centre section
 
 import numpy as np
 import pytest
+from planar_reference import two_link_member
 
 from robokin.analysis import workspace
 from robokin.analysis.ik_oracle import targets
@@ -23,20 +24,6 @@ def _robot(rows, convention="dh"):
     return Robot.from_table(
         table_from_dict({"name": "arm", "convention": convention, "links": rows})
     )
-
-
-def _two_link_member(x, y, a1, a2, lim1, lim2):
-    """(x, y) = a1 e^{i q1} + a2 e^{i (q1 + q2)} for some q1 in lim1, q2 in lim2."""
-    c2 = (x**2 + y**2 - a1**2 - a2**2) / (2 * a1 * a2)
-    ok = np.abs(c2) <= 1
-    out = np.zeros(np.shape(x), bool)
-    for sign in (1, -1):
-        q2 = sign * np.arccos(np.clip(c2, -1, 1))
-        q1 = np.arctan2(y, x) - np.arctan2(a2 * np.sin(q2), a1 + a2 * np.cos(q2))
-        q1 = lim1[0] + np.mod(q1 - lim1[0], 2 * PI)
-        q2 = lim2[0] + np.mod(q2 - lim2[0], 2 * PI)
-        out |= ok & (q1 <= lim1[1]) & (q2 <= lim2[1])
-    return out
 
 
 # -- planar 3R -------------------------------------------------------------------------
@@ -69,7 +56,7 @@ def _planar_3r_reference(limits=LIMITS, links=LINKS, n_r=1500, n_b=8192):
     area = 0.0
     for k in range(0, n_r, 100):
         rr = r[k : k + 100, None]
-        theta = _two_link_member(rr * np.cos(beta) - a1, rr * np.sin(beta), a2, a3, lim2, lim3)
+        theta = two_link_member(rr * np.cos(beta) - a1, rr * np.sin(beta), a2, a3, lim2, lim3)
         if steps >= n_b:
             slice_ = np.repeat(theta.any(axis=1, keepdims=True), n_b, axis=1)
         else:  # alpha in slice iff theta[alpha - q1] for some q1 in [lo1, hi1]
@@ -195,7 +182,7 @@ LIM2, LIM3 = (-0.3, 2.0), (-2.5, 0.5)
 
 def _centre_section(rho, z):
     """Wrist centre (rho, z) in the arm's plane: 0.4 e^{i q2} + 0.4 e^{i (q2 + q3 - pi/2)}."""
-    return _two_link_member(rho, z, 0.4, 0.4, LIM2, (LIM3[0] - PI / 2, LIM3[1] - PI / 2))
+    return two_link_member(rho, z, 0.4, 0.4, LIM2, (LIM3[0] - PI / 2, LIM3[1] - PI / 2))
 
 
 def test_centre_section_formula_matches_forward_kinematics():

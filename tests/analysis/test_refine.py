@@ -6,6 +6,7 @@ closed-form membership tests written in this file.
 
 import numpy as np
 import pytest
+from planar_reference import two_link_member
 
 from robokin.analysis import workspace
 from robokin.dh.parse import table_from_dict
@@ -21,19 +22,6 @@ def _arm(rows):
 
 def _row(alpha, a, lo, hi):
     return {"alpha": alpha, "a": a, "d": 0, "theta": 0, "limits": [lo, hi]}
-
-
-def _two_link_member(x, y, a1, a2, lim1, lim2):
-    """(x, y) reached by q1 in lim1, q2 in lim2 of a planar 2R (both elbows)."""
-    c2 = (x**2 + y**2 - a1**2 - a2**2) / (2 * a1 * a2)
-    ok = np.abs(c2) <= 1
-    out = np.zeros(np.shape(x), bool)
-    for sign in (1, -1):
-        q2 = sign * np.arccos(np.clip(c2, -1, 1))
-        q1 = np.arctan2(y, x) - np.arctan2(a2 * np.sin(q2), a1 + a2 * np.cos(q2))
-        q1 = lim1[0] + np.mod(q1 - lim1[0], 2 * PI)  # the representative >= lower
-        out |= ok & (q1 <= lim1[1]) & (q2 >= lim2[0]) & (q2 <= lim2[1])
-    return out
 
 
 def _grid_integral(f, lo, hi, h):
@@ -58,7 +46,7 @@ def _anthropomorphic_reference(h=1e-3):
     V = pi * integral over S of |r| dr dz (S a limited planar 2R set, membership above)."""
     R = A2 + A3
     return PI * _grid_integral(
-        lambda r, z: np.abs(r) * _two_link_member(r, z, A2, A3, LIM2, LIM3), (-R, -R), (R, R), h
+        lambda r, z: np.abs(r) * two_link_member(r, z, A2, A3, LIM2, LIM3), (-R, -R), (R, R), h
     )
 
 
@@ -89,7 +77,7 @@ def planar_2r_limited():
 
 def test_limited_planar_2r_within_one_percent(planar_2r_limited):
     ref = _grid_integral(
-        lambda x, y: _two_link_member(x, y, 0.5, 0.3, LIM_A, LIM_B), (-0.8, -0.8), (0.8, 0.8), 1e-3
+        lambda x, y: two_link_member(x, y, 0.5, 0.3, LIM_A, LIM_B), (-0.8, -0.8), (0.8, 0.8), 1e-3
     )
     ws = workspace(planar_2r_limited)
     assert ws.refinement is not None and ws.dimension == 2
