@@ -44,17 +44,26 @@ def demo_section(out_dir) -> str:
         )
         if solver is not None:
             rows = task_rows(task)
-            counts, found, worst = [], 0, 0.0
+            counts, distinct, found, worst = [], [], 0, 0.0
             for q, T in zip(Q, Ts, strict=True):
                 sols = robot.ik_all(T, task=task)
                 counts.append(len(sols))
+                kept: list[np.ndarray] = []
+                for s in sols:  # configurations, the 2 pi copies of an angle counted once
+                    if not any(_same(robot, s, k) for k in kept):
+                        kept.append(s)
+                distinct.append(len(kept))
                 found += any(_same(robot, s, q) for s in sols)
                 for s in sols:
                     e = _task_error(robot.fk(s), T)[rows]
                     worst = max(worst, float(np.abs(e).max()))
+            copies = ""
+            if np.mean(counts) > np.mean(distinct):
+                copies = f" ({np.mean(counts):.2f} with their 2 pi copies in the limits)"
             line += (
-                f"; closed form ({solver.structure}): {np.mean(counts):.2f} solutions/target,"
-                f" own q found {100 * found / TARGETS:.0f}%, max FK error {worst:.1e}"
+                f"; closed form ({solver.structure}): {np.mean(distinct):.2f} solutions/target"
+                + copies
+                + f", own q found {100 * found / TARGETS:.0f}%, max FK error {worst:.1e}"
             )
         lines.append(line)
     return "\n".join(lines)
