@@ -24,32 +24,6 @@ from numba import prange
 
 from robokin.kinematics.tree import PRISMATIC, REV_X, REV_Y, REV_Z
 
-
-@numba.njit(parallel=True, cache=True, nogil=True)
-def count_bad(Q, lower, upper):
-    """(rows with a NaN/inf, finite rows outside [lower, upper]) of Q (N, n)."""
-    N, n = Q.shape
-    code = np.zeros(N, dtype=np.int8)  # 1 byte per row: 0 ok, 1 out of limits, 2 NaN/inf
-    for i in prange(N):
-        c = 0
-        for j in range(n):
-            v = Q[i, j]
-            if not math.isfinite(v):
-                c = 2
-                break
-            if v < lower[j] or v > upper[j]:
-                c = 1
-        code[i] = c
-    nonfinite = 0
-    outside = 0
-    for i in range(N):
-        if code[i] == 2:
-            nonfinite += 1
-        elif code[i] == 1:
-            outside += 1
-    return nonfinite, outside
-
-
 # ---------------------------------------------------------------------------
 # Blocked kernel: structure-of-arrays over BLOCK configurations, so that LLVM
 # vectorises the pose updates and a polynomial sincos (fdlibm's kernels with a
@@ -216,6 +190,20 @@ def _count_rows(Q, start, m, lower, upper):
         elif code == 1:
             outside += 1
     return nonfinite, outside
+
+
+@numba.njit(parallel=True, cache=True, nogil=True)
+def count_bad(Q, lower, upper):
+    """(rows with a NaN/inf, finite rows outside [lower, upper]) of Q (N, n)."""
+    N = Q.shape[0]
+    nblocks = (N + BLOCK - 1) // BLOCK
+    counts = np.zeros((nblocks, 2), dtype=np.int64)
+    for blk in prange(nblocks):
+        start = blk * BLOCK
+        bad, off = _count_rows(Q, start, min(BLOCK, N - start), lower, upper)
+        counts[blk, 0] = bad
+        counts[blk, 1] = off
+    return counts[:, 0].sum(), counts[:, 1].sum()
 
 
 @numba.njit(inline="always", fastmath={"contract"})

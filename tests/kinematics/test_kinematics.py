@@ -654,3 +654,23 @@ def test_fk_batch_many_blocks_every_joint_kind(engine, tmp_path):
     Q[3001, 1] = np.nan
     with pytest.raises(JointError, match="row 3001"):
         robot.fk_batch(Q, engine=engine)
+
+
+def test_batch_check_counts_compiled_equal_numpy(monkeypatch):
+    """JointMap.count_bad: the compiled count equals the numpy one (NaN, inf, out of limits)."""
+    from robokin.kinematics.joints import COMPILED_CHECK_MIN
+
+    robot = robokin.load("stanford")
+    rng = np.random.default_rng(31)
+    N = max(COMPILED_CHECK_MIN, 1000) + 333
+    Q = rng.uniform(robot.lower, robot.upper, (N, robot.nq))
+    out_rows = rng.choice(N, 40, replace=False)
+    Q[out_rows, 2] = 5.0  # outside joint_3's limits
+    bad = rng.choice(N, 25, replace=False)
+    Q[bad[:10], 0] = np.nan
+    Q[bad[10:], 4] = -np.inf
+    Q[bad[:5], 2] = 5.0  # out of limits and NaN: counted once, as NaN
+    compiled = robot.joints.count_bad(Q)
+    monkeypatch.setattr(engines, "numba_available", lambda: False)
+    assert robot.joints.count_bad(Q) == compiled
+    assert compiled == (25, len(set(out_rows) - set(bad)))
