@@ -83,6 +83,25 @@ def reference_frames(table, q_moving):
     return frames
 
 
+def pin_frames(urdf: str, table, q_moving) -> dict:
+    """Every frame's pose (4, 4) of a URDF by Pinocchio, at the table's moving-row values."""
+    import pinocchio as pin
+
+    model = pin.buildModelFromXML(urdf)
+    data = model.createData()
+    q = np.zeros(model.nq)
+    for i, value in zip(table.moving_rows, q_moving, strict=True):
+        q[model.joints[model.getJointId(f"joint_{i}")].idx_q] = value
+    pin.framesForwardKinematics(model, data, q)
+    return {f.name: data.oMf[k].homogeneous for k, f in enumerate(model.frames)}
+
+
+def random_q(rng, table) -> np.ndarray:
+    """Random values of a table's moving rows, inside their limits."""
+    rows = [table.rows[i - 1] for i in table.moving_rows]
+    return np.array([rng.uniform(r.lower, r.upper) for r in rows])
+
+
 def random_table_dict(rng, name="random_arm", n=None):
     """A random table file's data: both conventions, mixed joints, units, frames."""
     n = int(rng.integers(1, 8)) if n is None else n

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import random_table_dict, reference_frames
+from conftest import pin_frames, random_q, random_table_dict, reference_frames
 
 import robokin
 from robokin.description import urdf_from_table, xacro_from_table
@@ -34,32 +34,14 @@ def hayati_tables(count=24, seed=13):
 TABLES = hayati_tables()
 
 
-def _pin_frames(urdf, table, q_moving):
-    import pinocchio as pin
-
-    model = pin.buildModelFromXML(urdf)
-    data = model.createData()
-    q = np.zeros(model.nq)
-    for i, value in zip(table.moving_rows, q_moving, strict=True):
-        q[model.joints[model.getJointId(f"joint_{i}")].idx_q] = value
-    pin.framesForwardKinematics(model, data, q)
-    return {f.name: data.oMf[k].homogeneous for k, f in enumerate(model.frames)}
-
-
-def _random_q(rng, table):
-    return np.array(
-        [rng.uniform(table.rows[i - 1].lower, table.rows[i - 1].upper) for i in table.moving_rows]
-    )
-
-
 @pytest.mark.parametrize("table", TABLES, ids=[t.name for t in TABLES])
 def test_hayati_urdf_frames_equal_independent_product(table, rng):
     assert any(r.beta for r in table.rows)
     urdf = urdf_from_table(table)
     for _ in range(4):
-        q = _random_q(rng, table)
+        q = random_q(rng, table)
         expected = reference_frames(table, q)
-        got = _pin_frames(urdf, table, q)
+        got = pin_frames(urdf, table, q)
         for name, T in expected.items():
             assert np.abs(got[name] - T).max() < 1e-12, name
 
@@ -71,8 +53,8 @@ def test_hayati_xacro_processes_to_the_same_frames(rng):
     doc = xacro.parse(xacro_from_table(table))
     xacro.process_doc(doc)
     urdf = doc.toprettyxml(indent="  ")
-    q = _random_q(rng, table)
-    got = _pin_frames(urdf, table, q)
+    q = random_q(rng, table)
+    got = pin_frames(urdf, table, q)
     for name, T in reference_frames(table, q).items():
         assert np.abs(got[name] - T).max() < 1e-12, name
 
@@ -104,7 +86,7 @@ def test_robot_fk_and_jacobian_with_beta(rng):
         robot = Robot.from_table(table)
         if table.nq == 0:
             continue
-        Q = np.array([_random_q(rng, table) for _ in range(5)])
+        Q = np.array([random_q(rng, table) for _ in range(5)])
         for engine in ("numpy", "numba", "pinocchio"):
             Tb = robot.fk_batch(Q, engine=engine)
             for q, T in zip(Q, Tb, strict=True):
@@ -131,7 +113,7 @@ def test_cli_fk_show_and_convert_of_a_hayati_table(tmp_path, capsys, rng):
     table = next(t for t in TABLES if t.nq >= 2)
     path = tmp_path / "hayati.yaml"
     path.write_text(yaml_from_table(table))
-    q = _random_q(rng, table)
+    q = random_q(rng, table)
     text = ",".join(repr(float(v)) for v in q)
     assert main(["fk", str(path), "--q", text, "--json"]) == 0
     T = np.array(json.loads(capsys.readouterr().out)["T"])
@@ -141,5 +123,5 @@ def test_cli_fk_show_and_convert_of_a_hayati_table(tmp_path, capsys, rng):
     assert [row.get("beta", 0.0) for row in shown["links"]] == [r.beta for r in table.rows]
     urdf = tmp_path / "h.urdf"
     assert main(["convert", str(path), "-o", str(urdf)]) == 0
-    got = _pin_frames(urdf.read_text(), table, q)
+    got = pin_frames(urdf.read_text(), table, q)
     assert np.abs(got["tool0"] - reference_frames(table, q)["tool0"]).max() < 1e-12

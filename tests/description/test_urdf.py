@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import random_table_dict, reference_frames
+from conftest import pin_frames, random_q, random_table_dict, reference_frames
 
 from robokin import catalog
 from robokin.description import urdf_from_table, xacro_from_table
@@ -25,21 +25,6 @@ N_RANDOM = 40
 def random_tables():
     rng = np.random.default_rng(7)
     return [table_from_dict(random_table_dict(rng, name=f"rand{k}")) for k in range(N_RANDOM)]
-
-
-def pin_frames(urdf: str, table, q_moving):
-    model = pin.buildModelFromXML(urdf)
-    data = model.createData()
-    q = np.zeros(model.nq)
-    for i, value in zip(table.moving_rows, q_moving, strict=True):
-        q[model.joints[model.getJointId(f"joint_{i}")].idx_q] = value
-    pin.framesForwardKinematics(model, data, q)
-    return {f.name: data.oMf[k].homogeneous for k, f in enumerate(model.frames)}
-
-
-def random_q(rng, table):
-    rows = [table.rows[i - 1] for i in table.moving_rows]
-    return np.array([rng.uniform(r.lower, r.upper) for r in rows])
 
 
 def assert_frames_match(urdf, table, rng, samples=5):
