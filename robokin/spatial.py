@@ -203,8 +203,25 @@ def joint_motion_from_twist(twist: np.ndarray, tol: float = 1e-12) -> tuple[str,
     return None
 
 
+def R_from_quaternion(quat: np.ndarray) -> np.ndarray:
+    """Rotation matrices (l, 3, 3) of unit quaternions (l, 4) ordered x, y, z, w."""
+    x, y, z, w = (quat[:, k] for k in range(4))
+    R = np.empty((len(quat), 3, 3))
+    R[:, 0, 0] = 1 - 2 * (y * y + z * z)
+    R[:, 0, 1] = 2 * (x * y - z * w)
+    R[:, 0, 2] = 2 * (x * z + y * w)
+    R[:, 1, 0] = 2 * (x * y + z * w)
+    R[:, 1, 1] = 1 - 2 * (x * x + z * z)
+    R[:, 1, 2] = 2 * (y * z - x * w)
+    R[:, 2, 0] = 2 * (x * z - y * w)
+    R[:, 2, 1] = 2 * (y * z + x * w)
+    R[:, 2, 2] = 1 - 2 * (x * x + y * y)
+    return R
+
+
 __all__ = [
     "R_from_axis_angle",
+    "R_from_quaternion",
     "R_from_rpy",
     "R_from_zyz",
     "Rx",

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from robokin.calibration.measurements import R_from_quaternion
+from robokin.spatial import R_from_quaternion
 
 PHI = np.sqrt(2.0)
 PSI = 1.533751168755204288118041

@@ -50,17 +50,12 @@ def fibonacci_sphere(n: int) -> np.ndarray:
 
 def random_rotations(rng: np.random.Generator, shape) -> np.ndarray:
     """Uniform random rotation matrices (*shape, 3, 3) from unit quaternions."""
-    q = rng.normal(size=tuple(shape) + (4,))
+    from robokin.spatial import R_from_quaternion
+
+    q = rng.normal(size=tuple(shape) + (4,))  # drawn as (w, x, y, z)
     q /= np.linalg.norm(q, axis=-1, keepdims=True)
-    w, x, y, z = np.moveaxis(q, -1, 0)
-    return np.stack(
-        [
-            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
-            np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
-            np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
-        ],
-        -2,
-    )
+    R = R_from_quaternion(q.reshape(-1, 4)[:, [1, 2, 3, 0]])
+    return R.reshape(tuple(shape) + (3, 3))
 
 
 def wrist_membership(table):

@@ -29,6 +29,7 @@ from robokin.limits import (
     MAX_CSV_ROWS,
     MAX_MEASURED_VALUE,
 )
+from robokin.spatial import R_from_quaternion
 from robokin.textfile import csv_cells, read_text
 
 QUATERNION_TOL = 1e-6
@@ -78,22 +79,6 @@ def header(nq: int, orientation: bool) -> list[str]:
     """The column names of a measurement file."""
     cols = [f"q{k}" for k in range(1, nq + 1)] + list(POSITION_COLUMNS)
     return cols + list(QUATERNION_COLUMNS) if orientation else cols
-
-
-def R_from_quaternion(quat: np.ndarray) -> np.ndarray:
-    """Rotation matrices (l, 3, 3) of unit quaternions (l, 4) ordered x, y, z, w."""
-    x, y, z, w = (quat[:, k] for k in range(4))
-    R = np.empty((len(quat), 3, 3))
-    R[:, 0, 0] = 1 - 2 * (y * y + z * z)
-    R[:, 0, 1] = 2 * (x * y - z * w)
-    R[:, 0, 2] = 2 * (x * z + y * w)
-    R[:, 1, 0] = 2 * (x * y + z * w)
-    R[:, 1, 1] = 1 - 2 * (x * x + z * z)
-    R[:, 1, 2] = 2 * (y * z - x * w)
-    R[:, 2, 0] = 2 * (x * z - y * w)
-    R[:, 2, 1] = 2 * (y * z + x * w)
-    R[:, 2, 2] = 1 - 2 * (x * x + y * y)
-    return R
 
 
 def quaternion_from_R(R: np.ndarray) -> np.ndarray:
