@@ -173,3 +173,10 @@ class ReachabilityError(RobokinError):
 
 class IKUnavailable(RobokinError):
     """No inverse-kinematics solver can answer this query for this robot."""
+
+
+# exports (MJCF, ROS 2 package)
+
+
+class ExportError(RobokinError):
+    """An export cannot be made as asked (invalid package name, a robot the format cannot hold)."""
