@@ -65,9 +65,10 @@ def export(
     if output.name in ("", ".", ".."):
         output = output.resolve()
     folder = output.parent
-    check_target(folder, {output.name: b""}, force, str(output))  # before any work
+    inputs = [robot.source, getattr(robot.table, "source", None)]
+    check_target(folder, {output.name: b""}, force, str(output), inputs)  # before any work
     files = make(robot, output, frame=frame, actuators=actuators)
-    return write_export(folder, files, force=force, source=str(output))
+    return write_export(folder, files, force=force, source=str(output), inputs=inputs)
 
 
 __all__ = [

@@ -24,12 +24,27 @@ def _occupied(path: Path) -> bool:
     return os.path.lexists(path)
 
 
-def check_target(folder: Path, files: dict[str, str | bytes], force: bool, source: str) -> None:
+def _holds(path: Path, inputs) -> bool:
+    """Whether ``path`` is one of the inputs or a folder holding one (after links)."""
+    real = Path(os.path.realpath(path))
+    for item in inputs:
+        if item is None or not os.path.exists(item):
+            continue
+        other = Path(os.path.realpath(item))
+        if other == real or real in other.parents:
+            return True
+    return False
+
+
+def check_target(
+    folder: Path, files: dict[str, str | bytes], force: bool, source: str, inputs=()
+) -> None:
     """Refuse an export before it is written.
 
     Raises:
-        OutputError: The folder is missing or not writable, or an entry exists
-            (a non-empty folder, or a file) and ``force`` is off.
+        OutputError: The folder is missing or not writable, an entry exists
+            (a non-empty folder, or a file) and ``force`` is off, or an entry is
+            (or holds) one of the ``inputs``.
     """
     if not folder.is_dir():
         raise OutputError(f"the folder {str(folder)!r} does not exist", source=source)
@@ -41,6 +56,10 @@ def check_target(folder: Path, files: dict[str, str | bytes], force: bool, sourc
             raise OutputError(
                 f"{str(path)!r} is not a plain file or folder; refused", source=source
             )
+        if _holds(path, inputs):
+            raise OutputError(
+                f"{str(path)!r} is (or holds) an input of this command; refused", source=source
+            )
         if _occupied(path) and not force:
             raise OutputError(
                 f"{str(path)!r} exists and is not empty; pass --force to replace it", source=source
@@ -48,7 +67,11 @@ def check_target(folder: Path, files: dict[str, str | bytes], force: bool, sourc
 
 
 def write_export(
-    folder: str | Path, files: dict[str, str | bytes], force: bool = False, source: str = "-o"
+    folder: str | Path,
+    files: dict[str, str | bytes],
+    force: bool = False,
+    source: str = "-o",
+    inputs=(),
 ) -> list[Path]:
     """Write the files of an export into ``folder``, all or none.
 
@@ -57,6 +80,7 @@ def write_export(
         files: Relative path -> text (UTF-8) or bytes.
         force: Replace existing entries (else they are refused).
         source: Names the output in error messages (e.g. the ``-o`` path).
+        inputs: Files the export reads (never replaced).
 
     Returns:
         The paths written, in order.
@@ -65,7 +89,7 @@ def write_export(
         OutputError: Refused or not writable; nothing is changed then.
     """
     folder = Path(folder)
-    check_target(folder, files, force, source)
+    check_target(folder, files, force, source, inputs)
     for name in files:
         rel = Path(name)
         if rel.is_absolute() or ".." in rel.parts:

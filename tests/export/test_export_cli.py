@@ -84,3 +84,13 @@ def test_ros2_of_a_foreign_urdf_is_refused(capsys, tmp_path):
     urdf = str(urdf_path("ur_description/urdf/ur10_robot.urdf"))
     code, _, err = run(capsys, "export", urdf, "--format", "ros2", "-o", str(tmp_path / "ur10_d"))
     assert code == 2 and "DH table" in err and listing(tmp_path) == []
+
+
+def test_an_input_is_never_replaced_even_with_force(capsys, tmp_path):
+    (tmp_path / "arm").mkdir()
+    table = tmp_path / "arm" / "arm.yaml"
+    table.write_text("name: arm\nconvention: dh\nlinks:\n  - {alpha: 0, a: 0.5, d: 0, theta: 0}\n")
+    for fmt, out in (("mjcf", table), ("ros2", tmp_path / "arm")):
+        code, _, err = run(capsys, "export", str(table), "--format", fmt, "-o", str(out), "--force")
+        assert code == 2 and "input" in err and len(err.splitlines()) == 1
+    assert listing(tmp_path) == ["arm", "arm/arm.yaml"]
