@@ -15,7 +15,8 @@ copied beside the MJCF; MuJoCo cannot read COLLADA (``.dae``), so a link
 whose visual is a ``.dae`` shows its collision mesh instead when that is an
 STL or OBJ (else the visual is dropped, with one warning line).
 
-Closed chains: each ``<robokin_loop frame_a frame_b>`` becomes a site at
+A URDF ``<mimic>`` becomes an equality ``joint`` (follower = multiplier *
+leader + offset). Closed chains: each ``<robokin_loop frame_a frame_b>`` becomes a site at
 both frames' origins and an equality ``connect`` between the two sites
 (stiff: see :data:`LOOP_SOLREF`), so MuJoCo keeps the loop closed; passive
 joints (``<robokin_passive>``) get no actuator.
@@ -142,6 +143,13 @@ class _Writer:
             raise self.fail(f"not valid XML: {err}") from err
 
     def write(self) -> str:
+        try:
+            return self._write()
+        except (ValueError, TypeError, AttributeError) as err:  # a URDF element robokin cannot use
+            raise self.fail(f"cannot write the MJCF: {type(err).__name__}: {err}"[:240]) from err
+
+    def _write(self) -> str:
+        self.mesh_assets: dict[tuple[str, str | None], str] = {}
         root = self.read_urdf()
         self.materials = {
             m.get("name"): m.find("color").get("rgba")
@@ -327,14 +335,17 @@ class _Writer:
                 return None
             path, scale, visual = replacement
         name = self.meshes.name(path)
-        asset_name = f"mesh_{name.rsplit('.', 1)[0]}"
-        if scale is not None:
-            scale_text = nums(_floats(scale, 3, 1.0, "mesh scale"))
-            asset_name += "_s" + str(abs(hash(scale_text)) % 10**8)
-        if self.asset.find(f"mesh[@name='{asset_name}']") is None:
+        scale_text = None if scale is None else nums(_floats(scale, 3, 1.0, "mesh scale"))
+        key = (name, scale_text)
+        if key not in self.mesh_assets:  # one asset per (file, scale)
+            asset_name = f"mesh_{name.rsplit('.', 1)[0]}"
+            if any(n == name for n, _ in self.mesh_assets):
+                asset_name += f"_scaled{len(self.mesh_assets)}"
+            self.mesh_assets[key] = asset_name
             mesh = ET.SubElement(self.asset, "mesh", name=asset_name, file=name)
-            if scale is not None:
+            if scale_text is not None:
                 mesh.set("scale", scale_text)
+        asset_name = self.mesh_assets[key]
         geom.set("type", "mesh")
         geom.set("mesh", asset_name)
         return visual
@@ -358,9 +369,22 @@ class _Writer:
 
     def loops(self, mujoco: ET.Element, root: ET.Element) -> None:
         loops = root.findall(names.LOOP_TAG)
-        if not loops:
+        mimics = [j for j in root.findall("joint") if j.find("mimic") is not None]
+        if not loops and not mimics:
             return
         equality = ET.SubElement(mujoco, "equality")
+        for joint in mimics:  # URDF <mimic>: q_follower = multiplier q_leader + offset
+            mimic = joint.find("mimic")
+            ET.SubElement(
+                equality,
+                "joint",
+                name=f"{joint.get('name')}_mimic",
+                joint1=joint.get("name"),
+                joint2=mimic.get("joint"),
+                polycoef=nums(
+                    [float(mimic.get("offset", "0")), float(mimic.get("multiplier", "1")), 0, 0, 0]
+                ),
+            )
         bodies = {b.get("name"): b for b in mujoco.iter("body")}
         for k, loop in enumerate(loops, 1):
             sites = []

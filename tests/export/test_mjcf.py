@@ -153,3 +153,13 @@ def test_parallelogram_without_the_loop_constraint_falls_open(tmp_path):
         mujoco.mj_step(model, data)
     a, b = model.site("loop_1_a").id, model.site("loop_1_b").id
     assert np.linalg.norm(data.site_xpos[a] - data.site_xpos[b]) > 1e-3
+
+
+def test_mimic_joint_becomes_a_joint_equality(tmp_path):
+    robot = robokin.load(str(urdf_path("panda_description/urdf/panda.urdf")))
+    model, _ = load_export(robot, tmp_path, frame="panda_hand")
+    assert model.neq == 1 and model.eq_type[0] == mujoco.mjtEq.mjEQ_JOINT
+    follower, leader = model.eq_obj1id[0], model.eq_obj2id[0]
+    assert model.joint(follower).name == "panda_finger_joint2"
+    assert model.joint(leader).name == "panda_finger_joint1"
+    np.testing.assert_array_equal(model.eq_data[0, :5], [0, 1, 0, 0, 0])
