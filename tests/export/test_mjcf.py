@@ -163,3 +163,18 @@ def test_mimic_joint_becomes_a_joint_equality(tmp_path):
     assert model.joint(follower).name == "panda_finger_joint2"
     assert model.joint(leader).name == "panda_finger_joint1"
     np.testing.assert_array_equal(model.eq_data[0, :5], [0, 1, 0, 0, 0])
+
+
+def test_closed_chain_urdf_file_keeps_its_loop(tmp_path):
+    """A URDF robokin wrote (no table) still carries the loop into the MJCF."""
+    from robokin.description.urdf import urdf_from_table
+
+    robot = robokin.load("parallelogram")
+    (tmp_path / "par.urdf").write_text(urdf_from_table(robot.table))
+    from_file = robokin.load(str(tmp_path / "par.urdf"))
+    out = tmp_path / "out"
+    out.mkdir()
+    model, _ = load_export(from_file, out, actuators=True)
+    assert model.neq == 1 and model.eq_type[0] == mujoco.mjtEq.mjEQ_CONNECT
+    assert model.nu == 2  # the two active joints only
+    assert_site_follows_fk(model, robot, "tool0")

@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 import robokin
+from robokin import catalog
 from robokin.description.urdf import urdf_from_table
 from robokin.export import export
 
@@ -115,3 +116,17 @@ def test_rviz_config_and_closed_chain_note(package):
 def test_open_chain_package_has_no_loop_note(tmp_path):
     export(robokin.load("ur5"), "ros2", tmp_path / "ur5_description")
     assert "loop" not in (tmp_path / "ur5_description" / "README.md").read_text()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", catalog.names())
+def test_every_catalog_arm_package_reproduces_its_urdf(name, tmp_path):
+    folder = tmp_path / f"{name}_description"
+    export(robokin.load(name), "ros2", folder)
+    pkg = catkin_pkg.parse_package(str(folder / "package.xml"))
+    pkg.validate()
+    command = shutil.which("xacro", path=str(Path(sys.executable).parent))
+    done = subprocess.run(
+        [command, f"xacro/{name}.urdf.xacro"], cwd=folder, capture_output=True, check=True
+    )
+    assert done.stdout == (folder / "urdf" / f"{name}.urdf").read_bytes()
