@@ -100,7 +100,9 @@ def write_export(
     try:
         staging = Path(tempfile.mkdtemp(dir=folder, prefix=".robokin-export-"))
     except OSError as err:
-        raise OutputError(f"cannot write ({err.strerror or err})", source=source) from err
+        raise OutputError(
+            f"cannot write in the folder {str(folder)!r} ({err.strerror or err})", source=source
+        ) from err
     try:
         for name, data in files.items():
             path = staging / name

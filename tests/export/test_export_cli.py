@@ -94,3 +94,26 @@ def test_an_input_is_never_replaced_even_with_force(capsys, tmp_path):
         code, _, err = run(capsys, "export", str(table), "--format", fmt, "-o", str(out), "--force")
         assert code == 2 and "input" in err and len(err.splitlines()) == 1
     assert listing(tmp_path) == ["arm", "arm/arm.yaml"]
+
+
+def test_a_failed_rename_leaves_nothing_and_restores_what_force_replaced(tmp_path, monkeypatch):
+    import robokin
+    from robokin.errors import OutputError
+    from robokin.export import export, write
+
+    urdf = str(urdf_path("ur_description/urdf/ur10_robot.urdf"))
+    robot = robokin.load(urdf)
+    (tmp_path / "a.xml").write_text("old")
+    real_replace, calls = os.replace, []
+
+    def failing_replace(src, dst):
+        calls.append(dst)
+        if len(calls) == 3:  # a.xml backed up, the new a.xml placed, then a_meshes/ fails
+            raise OSError(28, "No space left on device")
+        real_replace(src, dst)
+
+    monkeypatch.setattr(write.os, "replace", failing_replace)
+    with pytest.raises(OutputError, match="No space left"):
+        export(robot, "mjcf", tmp_path / "a.xml", force=True, frame="tool0")
+    monkeypatch.setattr(write.os, "replace", real_replace)
+    assert listing(tmp_path) == ["a.xml"] and (tmp_path / "a.xml").read_text() == "old"
