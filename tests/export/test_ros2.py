@@ -130,3 +130,51 @@ def test_every_catalog_arm_package_reproduces_its_urdf(name, tmp_path):
         [command, f"xacro/{name}.urdf.xacro"], cwd=folder, capture_output=True, check=True
     )
     assert done.stdout == (folder / "urdf" / f"{name}.urdf").read_bytes()
+
+
+def test_launch_file_runs_against_stand_in_launch_modules(package, monkeypatch):
+    """Not ROS 2: recording stand-ins for the launch API, so the function body runs here.
+
+    Shows that generate_launch_description() executes (no NameError, the names it
+    imports exist in the API it expects) and what it starts; the real
+    LaunchDescription is built by the test above where ROS 2 is installed.
+    """
+    import types
+
+    class Recorder:
+        def __init__(self, *args, **kwargs):
+            self.args, self.kwargs = args, kwargs
+
+    api = {
+        "launch": ["LaunchDescription"],
+        "launch.actions": ["DeclareLaunchArgument"],
+        "launch.conditions": ["IfCondition", "UnlessCondition"],
+        "launch.substitutions": ["Command", "LaunchConfiguration", "PathJoinSubstitution"],
+        "launch_ros.actions": ["Node"],
+        "launch_ros.parameter_descriptions": ["ParameterValue"],
+        "launch_ros.substitutions": ["FindPackageShare"],
+    }
+    for module_name in ["launch_ros", *api]:
+        module = types.ModuleType(module_name)
+        for attr in api.get(module_name, []):
+            setattr(module, attr, type(attr, (Recorder,), {}))
+        monkeypatch.setitem(sys.modules, module_name, module)
+    folder, _, _ = package
+    path = folder / "launch" / "display.launch.py"
+    spec = importlib.util.spec_from_file_location("display_launch_standin", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    description = module.generate_launch_description()
+    assert type(description).__name__ == "LaunchDescription"
+    nodes = [a for a in description.args[0] if type(a).__name__ == "Node"]
+    assert sorted(n.kwargs["package"] for n in nodes) == [
+        "joint_state_publisher",
+        "joint_state_publisher_gui",
+        "robot_state_publisher",
+        "rviz2",
+    ]
+    rsp = next(n for n in nodes if n.kwargs["package"] == "robot_state_publisher")
+    command = rsp.kwargs["parameters"][0]["robot_description"].args[0]
+    assert command.args[0][0] == "xacro "
+    share = command.args[0][1].args[0][0]
+    assert share.args == ("parallelogram_description",)
