@@ -113,28 +113,9 @@ def measurements_from_text(
     text: str, source: str = "<measurements>", nq: int | None = None
 ) -> Measurements:
     """Parse measurement CSV text (see :func:`read_measurements`)."""
-    lines = []
-    for k, line in enumerate(io.StringIO(text, newline=None), 1):
-        line = line.rstrip("\n")
-        if line.strip() and not line.lstrip().startswith("#"):
-            lines.append((k, line))
-            if len(lines) > MAX_CSV_ROWS + 1:  # issue 16: stop before the rest is split
-                break
-    if not lines:
-        raise MeasurementError(
-            "empty file: expected a header line q1..qn,x,y,z[,qx,qy,qz,qw]", source=source
-        )
-    if len(lines) - 1 > MAX_CSV_ROWS:  # issue 16: before anything is allocated for them
-        raise MeasurementError(f"more than {MAX_CSV_ROWS} data lines (the limit)", source=source)
-    head_line, head_text = lines[0]
-    names = [c.strip() for c in csv_cells(head_text, MeasurementError, source, head_line)]
+    lines, names = data_lines(text, source)
+    head_line = lines[0][0]
     where = f"line {head_line}"
-    if len(names) > MAX_CSV_COLUMNS:
-        raise MeasurementError(
-            f"{len(names)} columns, more than the limit of {MAX_CSV_COLUMNS}",
-            source=source,
-            where=where,
-        )
     n_q = sum(1 for c in names if c.startswith("q") and c[1:].isdigit())
     orientation = len(names) - n_q == 7
     expected = header(n_q, orientation)
@@ -152,33 +133,7 @@ def measurements_from_text(
             source=source,
             where=where,
         )
-    width = len(names)
-    data = np.empty((len(lines) - 1, width))
-    for r, (line_no, line) in enumerate(lines[1:]):
-        cells = csv_cells(line, MeasurementError, source, line_no)
-        if len(cells) != width:
-            raise MeasurementError(
-                f"{len(cells)} values, expected {width} ({','.join(names)})",
-                source=source,
-                where=f"line {line_no}",
-            )
-        for c, cell in enumerate(cells):
-            try:
-                value = float(cell)
-            except ValueError as err:
-                raise MeasurementError(
-                    f"not a number: {cell.strip()[:40]!r}",
-                    source=source,
-                    where=f"line {line_no}, column {names[c]}",
-                ) from err
-            if not math.isfinite(value) or abs(value) > MAX_MEASURED_VALUE:
-                raise MeasurementError(
-                    f"value must be finite and at most {MAX_MEASURED_VALUE:g} in size, "
-                    f"got {cell.strip()!r}",
-                    source=source,
-                    where=f"line {line_no}, column {names[c]}",
-                )
-            data[r, c] = value
+    data = parse_rows(lines[1:], names, source)
     if len(data) == 0:
         raise MeasurementError("no measurements after the header", source=source)
     Q, p = data[:, :n_q], data[:, n_q : n_q + 3]
@@ -196,6 +151,84 @@ def measurements_from_text(
             )
         R = R_from_quaternion(quat / norm[:, None])
     return Measurements(Q=Q, p=p, R=R, source=source)
+
+
+def data_lines(text: str, source: str) -> tuple[list[tuple[int, str]], list[str]]:
+    """The (line number, text) of the header and data lines, and the column names.
+
+    Raises:
+        MeasurementError: No header, too many lines or columns.
+    """
+    lines = []
+    for k, line in enumerate(io.StringIO(text, newline=None), 1):
+        line = line.rstrip("\n")
+        if line.strip() and not line.lstrip().startswith("#"):
+            lines.append((k, line))
+            if len(lines) > MAX_CSV_ROWS + 1:  # stop before the rest is split
+                break
+    if not lines:
+        raise MeasurementError(
+            "empty file: expected a header line (q1..qn,x,y,z[,qx,qy,qz,qw], or joint "
+            "names and m1.x,m1.y,m1.z,...)",
+            source=source,
+        )
+    if len(lines) - 1 > MAX_CSV_ROWS:  # before anything is allocated for them
+        raise MeasurementError(f"more than {MAX_CSV_ROWS} data lines (the limit)", source=source)
+    head_line, head_text = lines[0]
+    names = [c.strip() for c in csv_cells(head_text, MeasurementError, source, head_line)]
+    if len(names) > MAX_CSV_COLUMNS:
+        raise MeasurementError(
+            f"{len(names)} columns, more than the limit of {MAX_CSV_COLUMNS}",
+            source=source,
+            where=f"line {head_line}",
+        )
+    return lines, names
+
+
+def parse_rows(
+    lines: list[tuple[int, str]], names: list[str], source: str, empty_ok=None, skip=()
+) -> np.ndarray:
+    """The values (rows, columns) of data lines, checked finite and bounded.
+
+    Args:
+        lines: (line number, text) of the data lines.
+        names: Column names (for messages; their count is the width).
+        source: File name, for messages.
+        empty_ok: Column indices whose empty cells are "not measured" (NaN).
+        skip: Column indices not parsed at all (NaN).
+    """
+    width = len(names)
+    empty_ok = set(empty_ok or ())
+    skip = set(skip)
+    data = np.full((len(lines), width), np.nan)
+    for r, (line_no, line) in enumerate(lines):
+        cells = csv_cells(line, MeasurementError, source, line_no)
+        if len(cells) != width:
+            raise MeasurementError(
+                f"{len(cells)} values, expected {width} ({','.join(names)[:200]})",
+                source=source,
+                where=f"line {line_no}",
+            )
+        for c, cell in enumerate(cells):
+            if c in skip or (c in empty_ok and not cell.strip()):
+                continue
+            try:
+                value = float(cell)
+            except ValueError as err:
+                raise MeasurementError(
+                    f"not a number: {cell.strip()[:40]!r}",
+                    source=source,
+                    where=f"line {line_no}, column {names[c]}",
+                ) from err
+            if not math.isfinite(value) or abs(value) > MAX_MEASURED_VALUE:
+                raise MeasurementError(
+                    f"value must be finite and at most {MAX_MEASURED_VALUE:g} in size, "
+                    f"got {cell.strip()!r}",
+                    source=source,
+                    where=f"line {line_no}, column {names[c]}",
+                )
+            data[r, c] = value
+    return data
 
 
 def text_from_measurements(meas: Measurements) -> str:

@@ -23,19 +23,35 @@ def _positive(text: str) -> float:
 
 
 def add_arguments(parser) -> None:  # noqa: D103
-    parser.add_argument("source", metavar="NOMINAL", help="catalog name or table file")
     parser.add_argument(
-        "measurements", metavar="MEAS.csv", help="measurements: q1..qn,x,y,z[,qx,qy,qz,qw]"
+        "source", metavar="NOMINAL", help="catalog name, table file or URDF (a .urdf file)"
     )
     parser.add_argument(
-        "-o", "--output", metavar="OUT.yaml", required=True, help="calibrated table file to write"
+        "measurements",
+        metavar="MEAS.csv",
+        help="measurements: q1..qn,x,y,z[,qx,qy,qz,qw]; with a URDF also joint names and "
+        "markers m1.x,m1.y,m1.z,... (or x1,y1,z1,...) [m], optional sigma [m]",
+    )
+    parser.add_argument(
+        "-o",
+        "--output",
+        metavar="OUT",
+        required=True,
+        help="calibrated table file (OUT.yaml), or with a URDF the calibrated URDF",
     )
     parser.add_argument(
         "--identify",
         default="dh",
-        metavar="dh,base,tool",
-        help="parameter groups to estimate (default: dh)",
+        metavar="GROUPS",
+        help="parameter groups to estimate (default: dh). Tables: dh, base, tool. URDF "
+        "chains: dh (= placements,offsets), placements (joint origins), offsets (joint "
+        "zeros), frame (measurement frame), markers (points on the tip link); the frame "
+        "and the markers are always estimated when the file does not fix them",
     )
+    parser.add_argument(
+        "--base", metavar="LINK", help="URDF: base link of the chain (default root)"
+    )
+    parser.add_argument("--tip", metavar="LINK", help="URDF: tip link (default the deepest leaf)")
     parser.add_argument("--urdf", metavar="OUT.urdf", help="also write the calibrated URDF")
     parser.add_argument(
         "--validate",
@@ -46,9 +62,10 @@ def add_arguments(parser) -> None:  # noqa: D103
     parser.add_argument(
         "--sigma-position",
         type=_positive,
-        default=1e-4,
+        default=None,
         metavar="M",
-        help="position noise sigma used as weight [m] (default 1e-4)",
+        help="position noise sigma used as weight [m] (default 1e-4; 1e-3 for a URDF chain); "
+        "a fit whose residual stays above 10 x this fails (exit 1)",
     )
     parser.add_argument(
         "--sigma-orientation",
@@ -115,8 +132,74 @@ def _plausible(text: str | None):
     return Plausible(length, angle, 10 * length, 10 * angle)
 
 
+def _is_urdf(source: str) -> bool:
+    return str(source).lower().endswith(".urdf")
+
+
+def run_chain(args) -> int:
+    """Calibrate a URDF sub-chain from marker (or section 5) measurements."""
+    import sys
+
+    from robokin.calibration.chain import ChainModel, parse_chain_groups
+    from robokin.calibration.chain_fit import fit_chain
+    from robokin.calibration.chain_report import (
+        chain_report,
+        chain_summary,
+        failure_line,
+        validation,
+    )
+    from robokin.calibration.marker_file import read_marker_file
+    from robokin.calibration.urdf_write import calibrated_origins, urdf_with_origins
+    from robokin.errors import DescriptionError
+    from robokin.extract.urdf_chain import tree_from_urdf_text
+    from robokin.limits import MAX_URDF_BYTES
+    from robokin.textfile import read_text
+
+    if args.urdf:
+        raise RobokinError("with a URDF source, -o writes the calibrated URDF", source="--urdf")
+    groups = parse_chain_groups(args.identify)
+    inputs = [args.source, args.measurements, args.validate]
+    check_outputs([args.output, args.report], inputs=inputs)
+    text = read_text(args.source, DescriptionError, MAX_URDF_BYTES)
+    tree = tree_from_urdf_text(text, source=args.source)
+    base = args.base or tree.root
+    tree.check_link(base, "--base")
+    tip = args.tip or tree.default_tip(base)
+    names = ChainModel(tree, base, tip, ()).joint_names
+    data = read_marker_file(args.measurements, names)
+    held = read_marker_file(args.validate, names) if args.validate else None
+    for d in (data, held):
+        for w in [] if d is None else d.warnings:
+            print(f"robokin: warning: {w}", file=sys.stderr)
+    if held is not None and held.markers != data.markers:
+        raise RobokinError(
+            f"markers {','.join(held.markers)}, but the fitting data have {','.join(data.markers)}",
+            source=args.validate,
+        )
+    model = ChainModel(tree, base, tip, data.markers)
+    sigma = args.sigma_position or 1e-3
+    fit = fit_chain(model, data, groups, sigma=sigma, max_iter=args.max_iter)
+    rep = chain_report(fit, args.source, data.n, None if held is None else validation(fit, held))
+    if fit.failed or (not fit.converged and not args.allow_unconverged):
+        what = failure_line(rep) if fit.failed else f"not converged: {fit.message}"
+        print(f"robokin: error: {args.measurements}: {what}", file=sys.stderr)
+        return 1
+    out = urdf_with_origins(text, calibrated_origins(model, fit.theta), args.source)
+    outputs = [(args.output, out)]
+    if args.report:
+        outputs.append((args.report, json_text(rep, indent=1) + "\n"))
+    write_outputs(outputs, inputs=inputs)
+    print(chain_summary(rep))
+    return 0
+
+
 def run(args) -> int:  # noqa: D103
     from robokin.calibration import Weights, calibrate, read_measurements
+
+    if _is_urdf(args.source):
+        return run_chain(args)
+    if args.base or args.tip:
+        raise RobokinError("--base and --tip choose a chain of a URDF source", source="--base")
     from robokin.calibration.report import summary_from_result
     from robokin.dh.parse import yaml_from_table
 
@@ -135,7 +218,7 @@ def run(args) -> int:  # noqa: D103
         table,
         meas,
         identify=args.identify,
-        weights=Weights(args.sigma_position, args.sigma_orientation),
+        weights=Weights(args.sigma_position or 1e-4, args.sigma_orientation),
         validate=held,
         max_iter=args.max_iter,
         strict=not args.allow_unconverged,

@@ -1,0 +1,274 @@
+"""Calibrating a URDF sub-chain from marker measurements.
+
+1. Registration (closed form, before anything is judged): the measurement
+   frame by Kabsch/Horn on the nominal model's predicted marker points against
+   the measured ones, alternated with the markers' positions in the tip link by
+   linear least squares (each a global minimum given the other), from the
+   markers at the tip origin.
+2. Identifiability at the registered start, counting equations (measured
+   coordinates), not poses: the whitened Jacobian's columns are chosen by
+   pivoted Gram-Schmidt (frame, markers and offsets first); a column within
+   ``rank_tol`` of the span of the kept ones is held and named as one the
+   data cannot separate.
+3. Levenberg-Marquardt on the kept parameters (central finite differences of
+   the vectorised FK), the frame re-centred after every step.
+4. Judgement: the fitted residual RMS against the noise sigma; far above
+   (``FAR_ABOVE`` times) is a failed fit, reported as such.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from robokin.calibration.chain import ChainModel
+from robokin.calibration.identifiability import _structural
+from robokin.calibration.marker_file import MarkerData
+from robokin.dh.transforms import T_from_xyz_rpy
+
+FAR_ABOVE = 10.0  # residual RMS above this many noise sigmas: the fit failed
+REGISTRATION_ROUNDS = 200
+FD_STEP = 1e-6
+
+
+def kabsch(P: np.ndarray, Y: np.ndarray) -> np.ndarray:
+    """The rigid (4, 4) T minimising sum |T P_i - Y_i|^2 (points (n, 3); Horn/Kabsch)."""
+    cp, cy = P.mean(axis=0), Y.mean(axis=0)
+    H = (P - cp).T @ (Y - cy)
+    U, _, Vt = np.linalg.svd(H)
+    D = np.diag([1.0, 1.0, np.sign(np.linalg.det(Vt.T @ U.T)) or 1.0])
+    R = Vt.T @ D @ U.T
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R, cy - R @ cp
+    return T
+
+
+def markers_given_frame(T_tip: np.ndarray, F: np.ndarray, data: MarkerData) -> np.ndarray:
+    """Least-squares marker positions (K, 3) in the tip link for a fixed frame F."""
+    obs = data.observed
+    A_all = F[:3, :3] @ T_tip[:, :3, :3]  # (l, 3, 3)
+    b_all = F[:3, :3] @ T_tip[:, :3, 3:4]
+    out = np.zeros((data.Y.shape[1], 3))
+    for k in range(data.Y.shape[1]):
+        o = obs[:, k]
+        A = A_all[o]
+        b = (data.Y[:, k] - b_all[..., 0] - F[:3, 3])[o]
+        if len(b) >= 3:
+            out[k] = np.linalg.lstsq(A, b, rcond=None)[0]
+    return out
+
+
+def register(
+    model: ChainModel, theta: np.ndarray, data: MarkerData, fit_frame: bool, fit_markers: bool
+) -> tuple[np.ndarray, np.ndarray]:
+    """Closed-form first registration: (T_meas_base (4, 4), markers (K, 3))."""
+    T_tip = model.tip_poses(theta, data.Q)
+    m = model.marker_points(theta).copy()
+    F = np.eye(4)
+    full = data.observed.all(axis=2)  # (l, K) markers with all three coordinates
+    prev = np.inf
+    for _ in range(REGISTRATION_ROUNDS if fit_markers else 1):
+        if fit_frame and full.sum() >= 3:
+            P = np.einsum("lij,kj->lki", T_tip[:, :3, :3], m) + T_tip[:, None, :3, 3]
+            F = kabsch(P[full], data.Y[full])
+        if fit_markers:
+            m = markers_given_frame(T_tip, F, data)
+        pred = np.einsum("lij,kj->lki", (F[:3, :3] @ T_tip[:, :3, :3]), m)
+        pred += (F[:3, :3] @ T_tip[:, :3, 3:4])[:, None, :, 0] + F[:3, 3]
+        cost = float(np.nansum((data.Y - pred) ** 2))
+        if not fit_frame or prev - cost <= 1e-12 * (1.0 + cost):
+            break
+        prev = cost
+    return F, m
+
+
+@dataclass
+class ChainFit:
+    """What :func:`fit_chain` found (see :func:`chain_report`)."""
+
+    model: ChainModel
+    theta: np.ndarray
+    T_meas_base: np.ndarray
+    kept: np.ndarray
+    held: dict
+    covariance: np.ndarray
+    rms_before: dict
+    rms_registered: dict
+    rms_after: dict
+    noise_sigma: float
+    sigma: float
+    iterations: int
+    converged: bool
+    message: str
+    groups: tuple[str, ...]
+    candidates: np.ndarray
+    equations: int
+    warnings: list[str] = field(default_factory=list)
+
+    @property
+    def failed(self) -> bool:
+        """Whether the fitted residual stays far above the noise sigma."""
+        return not self.rms_after["overall"] <= FAR_ABOVE * self.sigma
+
+
+def rms(model, theta, F, data: MarkerData) -> dict:
+    """RMS position error [m] per marker and overall (over measured markers)."""
+    r = data.Y - model.predict(theta, F, data.Q)
+    out = {}
+    for k, name in enumerate(model.markers):
+        e = r[:, k][np.isfinite(r[:, k]).all(axis=1)]
+        sq = np.nansum(r[:, k] ** 2, axis=1)[np.isfinite(r[:, k]).any(axis=1)]
+        out[name] = float(np.sqrt(np.mean(sq))) if sq.size else None
+        del e
+    sq = np.nansum(r**2, axis=2)[np.isfinite(r).any(axis=2)]
+    out["overall"] = float(np.sqrt(np.mean(sq)))
+    return out
+
+
+def _residuals(model, theta, F, data, w, prior=None):
+    r = ((data.Y - model.predict(theta, F, data.Q)) * w[:, None, None])[data.observed]
+    if prior is None:
+        return r
+    return np.concatenate([r, -theta[prior[0]] / prior[1]])
+
+
+def _jacobian(model, theta, F, data, w, cols, prior=None):
+    J = np.empty((data.equations + (0 if prior is None else len(prior[0])), len(cols)))
+    for c, j in enumerate(cols):
+        tp, tm = theta.copy(), theta.copy()
+        tp[j] += FD_STEP
+        tm[j] -= FD_STEP
+        rm, rp = _residuals(model, tm, F, data, w, prior), _residuals(model, tp, F, data, w, prior)
+        J[:, c] = (rm - rp) / (2 * FD_STEP)
+    return J  # d(prediction)/d(theta), whitened
+
+
+def _recentre(model, theta, F):
+    d = theta[model.sl_frame]
+    F = T_from_xyz_rpy(d[:3], d[3:]) @ F
+    theta = theta.copy()
+    theta[model.sl_frame] = 0.0
+    return theta, F
+
+
+def fit_chain(
+    model: ChainModel,
+    data: MarkerData,
+    groups: tuple[str, ...],
+    sigma: float = 1e-3,
+    max_iter: int = 100,
+    rank_tol: float = 1e-6,
+    prior: tuple[float, float] | None = None,
+) -> ChainFit:
+    """Register, select the identifiable parameters, and fit (see the module docstring).
+
+    Args:
+        model: The chain (its markers named as in ``data``).
+        data: Fitting data.
+        groups: Parameter groups to estimate (``placements``, ``offsets``,
+            ``frame``, ``markers``); the frame and markers are added when the
+            file does not fix them.
+        sigma: Position noise std [m] of a coordinate (rows with a ``sigma``
+            column use theirs).
+        max_iter: LM iterations at most.
+        rank_tol: Relative tolerance of the structural identifiability test.
+        prior: Optional (length [m], angle [rad]) prior std of the placement
+            corrections and offsets (a Gaussian prior: ridge regularisation
+            towards the nominal URDF); None: no prior.
+    """
+    groups = tuple(groups)
+    warnings = []
+    if not data.known_frame and "frame" not in groups:
+        groups += ("frame",)
+    if data.known_markers is None and "markers" not in groups:
+        groups += ("markers",)
+    theta = np.zeros(model.size)
+    if data.known_markers is not None:
+        theta[model.sl_markers] = data.known_markers.reshape(-1)
+    w = 1.0 / (data.sigma if data.sigma is not None else np.full(data.n, sigma))
+    F0 = np.eye(4)
+    before = rms(model, theta, F0, data)
+    F, m = register(model, theta, data, "frame" in groups, "markers" in groups)
+    theta[model.sl_markers] = m.reshape(-1)
+    registered = rms(model, theta, F, data)
+    candidates = model.mask(groups)
+    cand = np.flatnonzero(candidates)
+    J = _jacobian(model, theta, F, data, w, cand)
+    Jfull = np.zeros((J.shape[0], model.size))
+    Jfull[:, cand] = J
+    prefer = [j for j in cand if model.parameters[j].group != "placements"]
+    kept_l, dead, dependent, _ = _structural(Jfull, cand, rank_tol, prefer)
+    kept = np.array(kept_l, int)
+    held = {int(j): "no effect" for j in dead} | {int(j): "dependent" for j in dependent}
+    pri = None
+    if prior is not None:
+        idx = np.array(
+            [j for j in kept if model.parameters[j].group in ("placements", "offsets")], int
+        )
+        size = np.array([prior[0] if model.parameters[j].unit == "m" else prior[1] for j in idx])
+        pri = (idx, size)
+    lam, it, converged, message = 1e-3, 0, False, ""
+    r = _residuals(model, theta, F, data, w, pri)
+    cost = float(r @ r)
+    while it < max_iter and kept.size:
+        it += 1
+        J = _jacobian(model, theta, F, data, w, kept, pri)
+        g = J.T @ r
+        H = J.T @ J
+        D = np.diag(H).copy()
+        D[D == 0] = 1.0
+        accepted = False
+        while lam < 1e12:
+            step = np.linalg.solve(H + lam * np.diag(D), g)
+            trial = theta.copy()
+            trial[kept] += step
+            trial, F_t = _recentre(model, trial, F)
+            r_t = _residuals(model, trial, F_t, data, w, pri)
+            cost_t = float(r_t @ r_t)
+            if np.isfinite(cost_t) and cost_t < cost:
+                accepted = True
+                break
+            lam *= 10.0
+        if not accepted:
+            converged, message = True, "at the minimum: no step lowers the cost"
+            break
+        drop = cost - cost_t
+        theta, F, r, cost = trial, F_t, r_t, cost_t
+        lam = max(lam / 10.0, 1e-9)
+        if drop <= 1e-10 * (1.0 + cost):
+            converged, message = True, "the cost no longer decreases"
+            break
+    else:
+        if kept.size:
+            message = f"not converged after {max_iter} iterations"
+        else:
+            converged, message = True, "no identifiable parameter"
+    m_eq, p = data.equations, kept.size
+    scale2 = cost / (m_eq - p) if m_eq > p else float("nan")
+    if kept.size:
+        J = _jacobian(model, theta, F, data, w, kept, pri)
+        cov = scale2 * np.linalg.pinv(J.T @ J)
+    else:
+        cov = np.zeros((0, 0))
+    noise = float(np.sqrt(scale2)) / float(np.mean(w)) if np.isfinite(scale2) else float("nan")
+    return ChainFit(
+        model=model,
+        theta=theta,
+        T_meas_base=F,
+        kept=kept,
+        held=held,
+        covariance=cov,
+        rms_before=before,
+        rms_registered=registered,
+        rms_after=rms(model, theta, F, data),
+        noise_sigma=noise,
+        sigma=float(np.median(1.0 / w)),
+        iterations=it,
+        converged=converged,
+        message=message,
+        groups=groups,
+        candidates=candidates,
+        equations=m_eq,
+        warnings=warnings,
+    )

@@ -1,0 +1,126 @@
+"""The report of a URDF chain calibration: JSON-ready dict and plain-words summary."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from robokin.calibration.chain_fit import FAR_ABOVE, ChainFit, register, rms
+
+
+def _finite(x):
+    return float(x) if x is not None and math.isfinite(x) else None
+
+
+def validation(fit: ChainFit, data) -> dict:
+    """Held-out RMS [m]: with the training frame, and with the frame re-registered."""
+    model = fit.model
+    out = {"rms": rms(model, fit.theta, fit.T_meas_base, data)}
+    F, _ = register(model, fit.theta, data, True, False)
+    out["rms_frame_refitted"] = rms(model, fit.theta, F, data)
+    nominal = np.zeros(model.size)
+    nominal[model.sl_markers] = fit.theta[model.sl_markers]
+    out["rms_before"] = rms(model, nominal, fit.T_meas_base, data)
+    return out
+
+
+def chain_report(fit: ChainFit, source: str, measurements: int, held_out=None) -> dict:
+    """JSON-ready report (contract 5.1: ``frame``, ``markers``, per data set ``rms``)."""
+    model = fit.model
+    sd = np.sqrt(np.maximum(np.diag(fit.covariance), 0.0))
+    std = dict(zip(fit.kept.tolist(), sd, strict=True))
+    params = []
+    for j in np.flatnonzero(fit.candidates):
+        p = model.parameters[j]
+        entry = {
+            "name": p.name,
+            "group": p.group,
+            "unit": p.unit,
+            "estimated": float(fit.theta[j]),
+            "identifiable": int(j) in std,
+            "std": _finite(std.get(int(j))),
+        }
+        if int(j) not in std:
+            entry["held_because"] = fit.held.get(int(j), "dependent")
+        params.append(entry)
+    markers = model.marker_points(fit.theta)
+    rep = {
+        "robot": model.tree.name,
+        "source": source,
+        "base": model.base,
+        "tip": model.tip,
+        "joints": model.joint_names,
+        "identify": list(fit.groups),
+        "measurements": measurements,
+        "equations": fit.equations,
+        "parameters": params,
+        "candidates": len(params),
+        "identifiable": int(fit.kept.size),
+        "unidentifiable": [model.names[j] for j in sorted(fit.held)],
+        "frame": {"T_meas_base": fit.T_meas_base.tolist()},
+        "markers": {name: markers[k].tolist() for k, name in enumerate(model.markers)},
+        "rms": {"fit": fit.rms_after},
+        "residuals": {
+            "fit": {
+                "nominal_unregistered": fit.rms_before,
+                "nominal_registered": fit.rms_registered,
+                "after": fit.rms_after,
+            }
+        },
+        "iterations": fit.iterations,
+        "converged": fit.converged and not fit.failed,
+        "failed": fit.failed,
+        "message": fit.message,
+        "noise_sigma": {"position": _finite(fit.noise_sigma)},
+        "weights": {"position": fit.sigma},
+        "warnings": list(fit.warnings),
+    }
+    if held_out is not None:
+        rep["rms"]["validate"] = held_out["rms"]
+        rep["rms"]["validate_frame_refitted"] = held_out["rms_frame_refitted"]
+        rep["residuals"]["validate"] = {"before": held_out["rms_before"], "after": held_out["rms"]}
+    return rep
+
+
+def chain_summary(rep: dict) -> str:
+    """A few lines in plain words for the terminal."""
+    mm = 1e3
+    fit = rep["residuals"]["fit"]
+    lines = [
+        f"{rep['robot']} {rep['base']} -> {rep['tip']}: {rep['measurements']} poses, "
+        f"{rep['equations']} measured coordinates; estimated {rep['identifiable']} of "
+        f"{rep['candidates']} parameters ({', '.join(rep['identify'])})",
+        f"error of the nominal model: {fit['nominal_unregistered']['overall'] * mm:.2f} mm "
+        f"before registering the measurement frame, "
+        f"{fit['nominal_registered']['overall'] * mm:.2f} mm after",
+        f"error after calibration (training data): {fit['after']['overall'] * mm:.2f} mm RMS",
+    ]
+    if "validate" in rep["rms"]:
+        v = rep["rms"]
+        lines.append(
+            f"held-out data: {rep['residuals']['validate']['before']['overall'] * mm:.2f} mm "
+            f"with the nominal model -> {v['validate']['overall'] * mm:.2f} mm calibrated "
+            f"({v['validate_frame_refitted']['overall'] * mm:.2f} mm with the measurement "
+            "frame fitted again)"
+        )
+    if rep["unidentifiable"]:
+        shown = ", ".join(rep["unidentifiable"][:12])
+        more = len(rep["unidentifiable"]) - 12
+        lines.append(
+            f"held at nominal, because these data cannot separate them from the others: "
+            f"{shown}{f' and {more} more (see the report)' if more > 0 else ''}"
+        )
+    lines += [f"warning: {w}" for w in rep["warnings"]]
+    return "\n".join(lines)
+
+
+def failure_line(rep: dict) -> str:
+    """The one line of a failed fit (residual far above the noise)."""
+    a = rep["residuals"]["fit"]["after"]["overall"]
+    s = rep["weights"]["position"]
+    return (
+        f"calibration failed: the residual stays at {a * 1e3:.3g} mm RMS, more than "
+        f"{FAR_ABOVE:g} x the noise sigma {s * 1e3:.3g} mm (wrong joint columns, chain or "
+        "markers? if the noise is really larger, say so with --sigma-position)"
+    )

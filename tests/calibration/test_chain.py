@@ -1,0 +1,219 @@
+"""URDF sub-chain calibration from marker files (contract section 5.1)."""
+
+from __future__ import annotations
+
+import difflib
+import json
+from importlib.metadata import distribution
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from robokin.calibration.chain import ChainModel
+from robokin.calibration.chain_fit import fit_chain, kabsch, rms
+from robokin.calibration.marker_file import marker_data_from_text, read_marker_file
+from robokin.calibration.urdf_write import calibrated_origins, urdf_with_origins
+from robokin.cli.main import main
+from robokin.dh.transforms import T_from_xyz_rpy
+from robokin.extract.urdf_chain import tree_from_urdf_file, tree_from_urdf_text
+
+DATA = Path("/work/shared/data/tiago")
+TRAIN = DATA / "qualisys_2021-11-30_static_postures.csv"
+HELD = DATA / "qualisys_2021-11-26_static_postures.csv"
+JOINTS = ["torso_lift_joint"] + [f"arm_{k}_joint" for k in range(1, 8)]
+
+
+def _tiago_urdf() -> Path:
+    files = distribution("example-robot-data").files
+    rel = next(f for f in files if str(f).endswith("tiago_description/robots/tiago.urdf"))
+    return Path(rel.locate())
+
+
+@pytest.fixture(scope="module")
+def tiago():
+    path = _tiago_urdf()
+    return path, tree_from_urdf_file(path)
+
+
+def _model(tree, markers=("m1", "m2", "m3", "m4")):
+    return ChainModel(tree, "base_link", "wrist_ft_tool_link", markers)
+
+
+def _simulate(model, theta, F, n, noise, rng):
+    tree_joints = model.moving
+    lo = np.array([j.lower for j in tree_joints])
+    hi = np.array([j.upper for j in tree_joints])
+    Q = rng.uniform(lo, hi, (n, len(lo)))
+    Y = model.predict(theta, F, Q) + rng.normal(0, noise, (n, len(model.markers), 3))
+    return Q, Y
+
+
+def _csv(names, Q, Y, extra=None):
+    cols = list(names) + [f"m{k + 1}.{a}" for k in range(Y.shape[1]) for a in "xyz"]
+    rows = [list(q) + list(y.reshape(-1)) for q, y in zip(Q, Y, strict=True)]
+    if extra:
+        cols.append(extra)
+        rows = [r + [7.0] for r in rows]
+    return ",".join(cols) + "\n" + "\n".join(",".join(repr(float(v)) for v in r) for r in rows)
+
+
+def test_marker_file_columns_by_name_any_order_extra_ignored_once():
+    rng = np.random.default_rng(1)
+    Q, Y = rng.normal(size=(3, 2)), rng.normal(size=(3, 2, 3))
+    text = _csv(["b", "a"], Q[:, ::-1], Y, extra="note")
+    data = marker_data_from_text(text, ["a", "b"])
+    np.testing.assert_array_equal(data.Q, Q)
+    np.testing.assert_array_equal(data.Y, Y)
+    assert data.markers == ("m1", "m2")
+    assert len(data.warnings) == 1 and "note" in data.warnings[0]
+    # a subset of coordinates, an empty cell, a sigma column, the raw x<k> names
+    text = "a,b,m2.z,m1.x,sigma\n1,2,,0.5,0.001\n3,4,0.25,,0.002\n"
+    data = marker_data_from_text(text, ["a", "b"])
+    assert data.equations == 2 and data.sigma.tolist() == [0.001, 0.002]
+    assert np.isnan(data.Y[0, 1, 2]) and data.Y[1, 1, 2] == 0.25
+    raw = marker_data_from_text("x1,y1,z1,q2,q1\n1,2,3,5,4\n", ["a", "b"])
+    assert raw.Q.tolist() == [[4.0, 5.0]] and raw.Y[0, 0].tolist() == [1.0, 2.0, 3.0]
+
+
+@pytest.mark.parametrize(
+    "text, what",
+    [
+        ("a,m1.x\n1,2\n", "no column for joint\\(s\\) b"),
+        ("a,b\n1,2\n", "no marker columns"),
+        ("a,b,m1.x\n1,nan,2\n", "must be finite"),
+        ("a,b,m1.x,sigma\n1,2,3,0\n", "sigma must be positive"),
+        ("a,b,m1.x\n1,,3\n", "column b: not a number"),
+    ],
+)
+def test_marker_file_errors(text, what):
+    from robokin.errors import MeasurementError
+
+    with pytest.raises(MeasurementError, match=what):
+        marker_data_from_text(text, ["a", "b"])
+
+
+def test_chain_fk_matches_pinocchio(tiago):
+    import pinocchio as pin
+
+    from robokin.description.model_io import model_from_urdf
+
+    path, tree = tiago
+    model = _model(tree)
+    pm = model_from_urdf(path.read_text())
+    data = pm.createData()
+    rng = np.random.default_rng(2)
+    Q = rng.uniform(-1, 1, (5, 8)) * 0.3
+    T = model.tip_poses(np.zeros(model.size), Q)
+    fid, bid = pm.getFrameId("wrist_ft_tool_link"), pm.getFrameId("base_link")
+    for k in range(5):
+        q = pin.neutral(pm)
+        for name, v in zip(JOINTS, Q[k], strict=True):
+            q[pm.joints[pm.getJointId(name)].idx_q] = v
+        pin.framesForwardKinematics(pm, data, q)
+        ref = data.oMf[bid].inverse() * data.oMf[fid]
+        np.testing.assert_allclose(T[k], ref.homogeneous, atol=1e-12)
+
+
+def test_four_markers_unknown_frame_and_markers_recovered_to_their_std(tiago):
+    _, tree = tiago
+    model = _model(tree)
+    rng = np.random.default_rng(3)
+    truth = np.zeros(model.size)
+    plate = np.array(
+        [[0.05, 0.05, 0.02], [-0.05, 0.05, 0.02], [-0.05, -0.05, 0.03], [0.05, -0.04, 0]]
+    )
+    truth[model.sl_markers] = plate.reshape(-1)
+    F = T_from_xyz_rpy([0.3, -0.2, 0.25], [0.01, -0.012, 0.4])
+    Q, Y = _simulate(model, truth, F, 60, 2e-4, rng)
+    data = marker_data_from_text(_csv(JOINTS, Q, Y), JOINTS)
+    fit = fit_chain(model, data, (), sigma=2e-4)  # the frame and markers: always
+    assert not fit.failed and fit.converged and fit.kept.size == 18
+    assert fit.rms_before["overall"] > 0.1  # the frame is far from base_link
+    sd = np.sqrt(np.diag(fit.covariance))
+    est = dict(zip(fit.kept.tolist(), zip(fit.theta[fit.kept], sd, strict=True), strict=True))
+    markers = range(model.sl_markers.start, model.sl_markers.stop)
+    for j in markers:
+        if j in est:
+            assert abs(est[j][0] - truth[j]) < 4 * est[j][1] + 1e-9, model.names[j]
+    # the frame: the pose of the base link in the measurement frame
+    dF = np.linalg.inv(F) @ fit.T_meas_base
+    assert np.linalg.norm(dF[:3, 3]) < 5e-3 and np.linalg.norm(dF[:3, :3] - np.eye(3)) < 5e-3
+    assert fit.rms_after["overall"] < 1.5 * 2e-4 * np.sqrt(3)
+    # with joint offsets as well: the fit reaches the noise (one gauge direction held)
+    truth[model.sl_offset] = rng.normal(0, 0.01, 8) * np.array([0.1] + [1.0] * 7)
+    Q, Y = _simulate(model, truth, F, 60, 2e-4, rng)
+    data = marker_data_from_text(_csv(JOINTS, Q, Y), JOINTS)
+    fit = fit_chain(model, data, ("offsets",), sigma=2e-4)
+    assert not fit.failed and fit.converged and fit.held
+    assert fit.rms_after["overall"] < 1.5 * 2e-4 * np.sqrt(3)
+
+
+def test_kabsch_recovers_a_rigid_motion():
+    rng = np.random.default_rng(4)
+    P = rng.normal(size=(10, 3))
+    T = T_from_xyz_rpy([1, 2, 3], [0.3, -0.2, 2.0])
+    np.testing.assert_allclose(kabsch(P, P @ T[:3, :3].T + T[:3, 3]), T, atol=1e-12)
+
+
+def test_written_urdf_changes_only_calibrated_origins_and_its_fk_is_the_models(tiago, tmp_path):
+    path, tree = tiago
+    model = _model(tree)
+    rng = np.random.default_rng(5)
+    theta = np.zeros(model.size)
+    theta[model.sl_place] = rng.normal(0, 1e-3, 6 * len(model.moving))
+    theta[model.sl_offset] = rng.normal(0, 1e-2, len(model.moving))
+    text = path.read_text()
+    out = urdf_with_origins(text, calibrated_origins(model, theta), str(path))
+    changed = [
+        line
+        for line in difflib.unified_diff(text.splitlines(), out.splitlines(), n=0, lineterm="")
+        if line[:1] in "+-" and not line.startswith(("+++", "---"))
+    ]
+    assert len(changed) == 2 * len(model.moving)
+    assert all("<origin " in line for line in changed)
+    new = _model(tree_from_urdf_text(out, "out"))
+    Q = rng.uniform(-1, 1, (6, 8)) * 0.3
+    np.testing.assert_allclose(
+        new.tip_poses(np.zeros(new.size), Q), model.tip_poses(theta, Q), atol=1e-12
+    )
+
+
+def test_cli_fit_far_above_noise_exits_1_and_writes_nothing(tiago, tmp_path, capsys):
+    path, tree = tiago
+    rng = np.random.default_rng(6)
+    Q = rng.uniform(-0.5, 0.5, (30, 8))
+    Y = rng.uniform(-1, 1, (30, 2, 3))  # not this robot's markers
+    meas = tmp_path / "m.csv"
+    meas.write_text(_csv(JOINTS, Q, Y))
+    out = tmp_path / "out.urdf"
+    argv = ["calibrate", str(path), str(meas), "--base", "base_link"]
+    assert main(argv + ["--tip", "wrist_ft_tool_link", "-o", str(out)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "calibration failed: the residual stays at" in err[0]
+    assert not out.exists()
+
+
+@pytest.mark.skipif(not TRAIN.exists(), reason="the TIAGo data are not on this machine")
+def test_tiago_real_data_plain_command(tiago, tmp_path, capsys):
+    path, _ = tiago
+    out, rep = tmp_path / "tiago_cal.urdf", tmp_path / "r.json"
+    argv = ["calibrate", str(path), str(TRAIN), "--base", "base_link", "--tip"]
+    argv += ["wrist_ft_tool_link", "--validate", str(HELD), "-o", str(out), "--report", str(rep)]
+    assert main(argv) == 0
+    report = json.loads(rep.read_text())
+    assert report["rms"]["fit"]["overall"] < 3e-3
+    assert report["rms"]["validate"]["overall"] < 5e-3
+    assert report["residuals"]["fit"]["nominal_unregistered"]["overall"] > 0.3
+    assert set(report["markers"]) == {"m1", "m2", "m3", "m4"}
+    assert np.asarray(report["frame"]["T_meas_base"]).shape == (4, 4)
+    # the written URDF reproduces the fit: the same residual through its own FK
+    tree = tree_from_urdf_file(out)
+    model = _model(tree)
+    theta = np.zeros(model.size)
+    theta[model.sl_markers] = np.array([report["markers"][f"m{k}"] for k in range(1, 5)]).ravel()
+    data = read_marker_file(TRAIN, JOINTS)
+    F = np.asarray(report["frame"]["T_meas_base"])
+    assert rms(model, theta, F, data)["overall"] == pytest.approx(
+        report["rms"]["fit"]["overall"], rel=1e-9
+    )
