@@ -59,11 +59,27 @@ def structural_identifiable(
     rng = np.random.default_rng(seed)
     t = model.table
     Q = rng.uniform(t.lower_limits(), t.upper_limits(), (STRUCTURE_POSES, t.nq))
+    return structural_set(_whitened_phi(model, Q, orientation, weights), candidates, rank_tol)
+
+
+def _whitened_phi(model: ParamModel, Q: np.ndarray, orientation: bool, weights: Weights):
+    """Phi at the nominal parameters, rows divided by their noise sigma, stacked (m, P)."""
     Phi, _ = phi_analytic(model, model.gamma0, Q, orientation)
     w = np.array(
         [1 / weights.position] * 3 + ([1 / weights.orientation] * 3 if orientation else [])
     )
-    Phi_w = (Phi * w[None, :, None]).reshape(-1, model.size)
+    return (Phi * w[None, :, None]).reshape(-1, model.size)
+
+
+def poses_identifiable(
+    model: ParamModel,
+    candidates: np.ndarray,
+    meas: Measurements,
+    weights: Weights,
+    rank_tol: float = 1e-8,
+) -> np.ndarray:
+    """Candidates the stacked Jacobian at the measured poses determines (full rank)."""
+    Phi_w = _whitened_phi(model, meas.Q, meas.has_orientation, weights)
     return structural_set(Phi_w, candidates, rank_tol)
 
 
@@ -90,6 +106,8 @@ class CalibrationResult:
         hayati: Rows calibrated with beta instead of d.
         plausible: The plausible errors used by the identifiability test.
         pose_quality: Observability of the fitting poses and of random ones.
+        by_construction: Candidates no data can separate from the others (the
+            model's structure makes them redundant): held, and not a warning.
     """
 
     table: DHTable
@@ -110,6 +128,7 @@ class CalibrationResult:
     hayati: tuple[int, ...] = ()
     plausible: Plausible = field(default_factory=Plausible)
     pose_quality: dict | None = None
+    by_construction: tuple[str, ...] = ()
 
     @property
     def converged(self) -> bool:
@@ -193,13 +212,15 @@ def calibrate(
     structural = structural_identifiable(
         model, candidates, measurements.has_orientation, weights, rank_tol
     )
-    needed = structural.size
-    if measurements.n < needed:
+    at_poses = poses_identifiable(model, candidates, measurements, weights, rank_tol)
+    equations = measurements.n * measurements.rows_per_pose
+    if at_poses.size == 0 or equations <= at_poses.size:
         raise MeasurementError(
-            f"{measurements.n} measurements, but {needed} parameters are identifiable "
-            f"({','.join(groups)}): give at least {needed} poses (many more for accuracy)",
+            f"{measurements.n} poses give {equations} equations, not enough for the "
+            f"{at_poses.size} parameters they determine ({','.join(groups)}): give more poses",
             source=measurements.source,
         )
+    missing = sorted(set(structural.tolist()) - set(at_poses.tolist()))
     sol = solve(
         model,
         measurements,
@@ -227,9 +248,22 @@ def calibrate(
     if not sol.converged:
         warnings.append(f"not converged: {sol.message}")
     ident = sol.identifiability
-    if ident.held.size:
-        held = ", ".join(model.names[j] for j in ident.held)
-        warnings.append(f"not identifiable from these data, held at nominal: {held}")
+    if missing:
+        names = ", ".join(model.names[j] for j in missing[:12])
+        more = f" and {len(missing) - 12} more" if len(missing) > 12 else ""
+        warnings.append(
+            f"these poses cannot separate {len(missing)} parameter(s) that other poses "
+            f"would determine ({names}{more}): held at nominal; measure more, or more "
+            "varied, poses (robokin plan-poses)"
+        )
+    never = set(np.flatnonzero(candidates).tolist()) - set(structural.tolist())
+    by_data = [j for j in ident.held.tolist() if j not in never and j not in set(missing)]
+    if by_data:
+        held = ", ".join(model.names[j] for j in by_data)
+        warnings.append(
+            f"these data do not determine {held} better than their plausible error "
+            "(--plausible): held at nominal"
+        )
     if sol.outliers.size:
         warnings.append(
             f"{sol.outliers.size} outlier poses rejected by the {loss} loss: "
@@ -269,4 +303,5 @@ def calibrate(
         hayati=hayati,
         plausible=plausible,
         pose_quality=quality,
+        by_construction=tuple(model.names[j] for j in sorted(never)),
     )

@@ -8,8 +8,13 @@ Identifiability (:func:`select_identifiable`), on the whitened Phi:
   2. noise (issue 13): with the noise scale s (the fitted residual scale), the
      kept parameters' standard deviations are s sqrt(diag (J^T J)^-1); while
      one of them exceeds its plausible error (:class:`Plausible`), the worst
-     is held at nominal. A parameter (or combination) the data cannot
-     determine better than its own plausible error is thus not estimated; the
+     is held at nominal, unless its estimate is significant against the
+     data (at least ``SIGNIFICANT_T`` standard deviations from nominal) and
+     at most ``SIGNIFICANT_MAX`` plausible errors in size: a real -50 mrad
+     offset is kept with a 2 mrad plausible error, while d_2 = -107 m,
+     d_3 = +107 m (standard DH imitating a tilt of parallel axes) is not. A
+     parameter (or combination) the data cannot determine better than its
+     own plausible error, and that does not stand out of the noise, is not estimated; the
      report names it with the std it would have had next to the kept set,
      s / ||(I - P_kept) J_j||.
   The kept set is fixed during a solve (:func:`robokin.calibration.identify.solve`); after it, the
@@ -27,6 +32,8 @@ import numpy as np
 from robokin.calibration.model import ParamModel
 
 COLUMN_ZERO_TOL = 1e-10
+SIGNIFICANT_T = 3.0  # |estimate| / std at which a parameter is significant against the data
+SIGNIFICANT_MAX = 100.0  # ... unless its estimate exceeds this many plausible errors
 
 
 @dataclass
@@ -124,6 +131,19 @@ def _std_ratio(Phi_w, kept, prior, noise_scale):
     return noise_scale * np.sqrt(var)
 
 
+def _t_values(Phi_w, kept, r_w, delta):
+    """|estimate - nominal| / std of the kept parameters, and the estimate (one linearised step)."""
+    J = Phi_w[:, kept]
+    D = np.linalg.norm(J, axis=0)
+    step, *_ = np.linalg.lstsq(J / D, r_w, rcond=None)
+    est = (0.0 if delta is None else delta[kept]) + step / D
+    m = max(J.shape[0] - len(kept), 1)
+    scale = np.sqrt(max(float(np.sum((r_w - (J / D) @ step) ** 2)) / m, 1e-300))
+    _, s, Vt = np.linalg.svd(np.linalg.qr(J / D, "r"))
+    std = scale * np.sqrt(np.sum((Vt / s[:, None]) ** 2, axis=0)) / D
+    return np.abs(est) / np.maximum(std, 1e-300), est
+
+
 def structural_count(Phi_w: np.ndarray, candidates: np.ndarray, rank_tol: float = 1e-8) -> int:
     """Number of structurally identifiable candidates (step 1 of the selection only)."""
     return len(_structural(Phi_w, np.flatnonzero(candidates), rank_tol, None)[0])
@@ -142,12 +162,18 @@ def select_identifiable(
     prefer=None,
     prior: np.ndarray | None = None,
     noise_scale: float = 1.0,
+    r_w: np.ndarray | None = None,
+    delta: np.ndarray | None = None,
 ) -> Identifiability:
     """Split the candidates of a whitened Phi (m, P) into kept and held columns.
 
     See the module docstring. ``prior`` (P,) are the plausible errors; without
     it only the structural test is made. ``noise_scale`` multiplies the
-    whitened noise (1: the weights are the noise sigmas).
+    whitened noise (1: the weights are the noise sigmas). With the whitened
+    residuals ``r_w`` (m,) and the parameters' distance from nominal ``delta``
+    (P,), a parameter whose linearised estimate is at least ``SIGNIFICANT_T``
+    of its std from nominal is significant and kept even when its std exceeds
+    its plausible error.
     """
     cand = np.flatnonzero(candidates)
     kept, dead, dependent, live = _structural(Phi_w, cand, rank_tol, prefer)
@@ -155,6 +181,10 @@ def select_identifiable(
     if prior is not None and kept:
         while kept:
             ratio = _std_ratio(Phi_w, kept, prior, noise_scale)
+            if r_w is not None:  # significant against the data, and of a plausible size
+                t, est = _t_values(Phi_w, kept, r_w, delta)
+                sane = np.abs(est) <= SIGNIFICANT_MAX * prior[kept]
+                ratio[(t >= SIGNIFICANT_T) & sane] = 0.0
             worst = int(np.argmax(ratio))
             if ratio[worst] <= 1.0:
                 break

@@ -269,8 +269,17 @@ def solve(
     for _ in range(MAX_ROUNDS):
         Phi, _ = jac(gamma)
         Phi_w = (Phi * w[None, :, None])[mask].reshape(-1, model.size)
+        r_w = (residuals(model, gamma, meas) * w)[mask].reshape(-1)
         ident = select_identifiable(
-            Phi_w, candidates, int(mask.sum()), rank_tol, kept_prev, prior, noise_scale
+            Phi_w,
+            candidates,
+            int(mask.sum()),
+            rank_tol,
+            kept_prev,
+            prior,
+            noise_scale,
+            r_w=r_w,
+            delta=gamma - start,
         )
         kept = ident.kept
         if fit is not None and set(kept.tolist()) == set(kept_prev.tolist()):

@@ -31,6 +31,8 @@ def report_from_result(result) -> dict:
     ``held_because`` (``no effect``, ``dependent`` or ``noise``: it could not
     be determined better than its plausible error) and ``predicted_std``, the
     std it would have had if estimated next to the others (None: not at all).
+    ``fixed_by_construction``: candidates that no data can separate from the
+    others (redundant by the model's structure, e.g. ``base.z`` next to ``d_1``).
     """
     from robokin.calibration.model import parallel_axes
 
@@ -116,6 +118,7 @@ def report_from_result(result) -> dict:
         "outliers": [int(j) + 1 for j in sol.outliers],
         "correlations": {"names": names, "matrix": corr.tolist(), "strong": strong},
         "pose_quality": result.pose_quality,
+        "fixed_by_construction": list(getattr(result, "by_construction", ())),
     }
 
 
@@ -123,22 +126,35 @@ def summary_from_result(result) -> str:
     """A few lines for the terminal."""
     rep = report_from_result(result)
     lines = [
-        f"{rep['robot']}: {rep['measurements']} {rep['measurement_kind']} measurements, "
-        f"{rep['identifiable']}/{rep['candidates']} parameters identifiable "
-        f"(condition number {rep['indices']['condition_number'] or float('inf'):.3g})",
+        f"{rep['robot']}: {rep['measurements']} {rep['measurement_kind']} measurements; "
+        f"estimated {rep['identifiable']} of {rep['candidates']} parameters",
         f"{'converged' if rep['converged'] else 'NOT converged'} after {rep['iterations']} "
         f"iterations ({rep['message']})",
     ]
+    label = {"fit": "error on the fitting data", "validate": "error on the held-out data"}
     for part, data in rep["residuals"].items():
         b, a = data["before"], data["after"]
-        line = f"{part}: position RMS {b['position_rms']:.3e} m -> {a['position_rms']:.3e} m"
+        line = (
+            f"{label.get(part, part)}: position RMS {b['position_rms'] * 1e3:.4g} mm nominal "
+            f"-> {a['position_rms'] * 1e3:.4g} mm calibrated"
+        )
         if "orientation_rms" in b:
             line += (
-                f", orientation RMS {b['orientation_rms']:.3e} -> {a['orientation_rms']:.3e} rad"
+                f", orientation {b['orientation_rms'] * 1e3:.4g} -> "
+                f"{a['orientation_rms'] * 1e3:.4g} mrad"
             )
         lines.append(line)
-    noise = ", ".join(f"{k} {v:.3e}" for k, v in rep["noise_sigma"].items() if v is not None)
-    lines.append(f"estimated noise sigma: {noise}")
+    noise = ", ".join(
+        f"{k} {v * 1e3:.3g} {'mm' if k == 'position' else 'mrad'}"
+        for k, v in rep["noise_sigma"].items()
+        if v is not None
+    )
+    lines.append(f"measurement noise estimated from the residuals: {noise}")
+    if rep.get("fixed_by_construction"):
+        lines.append(
+            "not estimated, since no measurement can tell them apart from the others: "
+            + ", ".join(rep["fixed_by_construction"])
+        )
     hay = rep["parameterization"]["hayati_rows"]
     if hay:
         lines.append(
@@ -148,8 +164,9 @@ def summary_from_result(result) -> str:
     pq = rep["pose_quality"]
     if pq and pq.get("gain") is not None:
         lines.append(
-            f"poses: {pq['criterion']} {pq['index']:.4g} vs {pq['index_random']:.4g} for "
-            f"random poses of the same count (gain {pq['gain']:.3g}x)"
+            f"choice of poses: {pq['gain']:.3g} times as informative as random poses of the "
+            f"same count (observability index {pq['criterion']}: {pq['index']:.4g} against "
+            f"{pq['index_random']:.4g})"
         )
     lines += [f"warning: {w}" for w in rep["warnings"]]
     return "\n".join(lines)

@@ -101,8 +101,8 @@ def test_unidentifiable_parameters_are_reported_and_held():
 
 def test_too_few_measurements():
     nominal = load_table("stanford")
-    meas, _ = simulate(nominal, 10, 1e-5, seed=5)
-    with pytest.raises(MeasurementError, match="18 parameters are identifiable.*at least 18 poses"):
+    meas, _ = simulate(nominal, 5, 1e-5, seed=5)  # 15 equations: fewer than parameters
+    with pytest.raises(MeasurementError, match="5 poses give 15 equations, not enough"):
         calibrate(nominal, meas)
 
 

@@ -10,6 +10,9 @@ NAME = "calibrate"
 HELP = "calibrate a DH table from measured tool poses (CSV), writing the calibrated table"
 
 
+MIN_SIGMA, MAX_SIGMA = 1e-12, 1e3  # noise sigmas and plausible errors [m or rad]
+
+
 def _positive(text: str) -> float:
     import argparse
 
@@ -17,8 +20,10 @@ def _positive(text: str) -> float:
         value = float(text)
     except ValueError as err:
         raise argparse.ArgumentTypeError(f"not a number: {text!r}") from err
-    if not value > 0 or value == float("inf"):
-        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
+    if not MIN_SIGMA <= value <= MAX_SIGMA:
+        raise argparse.ArgumentTypeError(
+            f"must be a number from {MIN_SIGMA:g} to {MAX_SIGMA:g}, got {text!r}"
+        )
     return value
 
 
@@ -127,8 +132,11 @@ def _plausible(text: str | None):
         raise RobokinError(
             f"expected LENGTH,ANGLE (two positive numbers), got {text[:40]!r}", source="--plausible"
         ) from err
-    if not all(math.isfinite(v) and v > 0 for v in (length, angle)):
-        raise RobokinError(f"values must be positive, got {text[:40]!r}", source="--plausible")
+    if not all(math.isfinite(v) and MIN_SIGMA <= v <= MAX_SIGMA for v in (length, angle)):
+        raise RobokinError(
+            f"values must be from {MIN_SIGMA:g} to {MAX_SIGMA:g}, got {text[:40]!r}",
+            source="--plausible",
+        )
     return Plausible(length, angle, 10 * length, 10 * angle)
 
 
@@ -227,6 +235,21 @@ def run(args) -> int:  # noqa: D103
         plausible=plausible,
         criterion=args.criterion,
     )
+    from robokin.calibration.chain_fit import FAR_ABOVE
+
+    scale = result.solution.residual_sigma_scale
+    if not scale <= FAR_ABOVE:
+        import sys
+
+        rms = result.fit_after["position_rms"]
+        print(
+            f"robokin: error: {args.measurements}: calibration failed: the residual stays at "
+            f"{rms * 1e3:.3g} mm RMS, {scale:.3g} x the noise sigma "
+            f"{result.weights.position * 1e3:.3g} mm (more than {FAR_ABOVE:g} x; if the noise "
+            "is really larger, say so with --sigma-position / --sigma-orientation)",
+            file=sys.stderr,
+        )
+        return 1
     # everything is computed before the first file is written
     header = (
         f"calibrated by robokin from {args.measurements} ({meas.n} poses, "
