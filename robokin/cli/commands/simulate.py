@@ -69,11 +69,16 @@ def add_arguments(parser) -> None:  # noqa: D103
     )
 
 
+MAX_SIGMA = 1.0  # [m or rad]: noise and perturbation sigmas at most this
+
+
 def _check(name: str, value: float | None, minimum: float = 0.0) -> None:
     import math
 
-    if value is not None and (not math.isfinite(value) or value < minimum):
-        raise RobokinError(f"must be a finite number >= {minimum:g}, got {value!r}", source=name)
+    if value is not None and (not math.isfinite(value) or not minimum <= value <= MAX_SIGMA):
+        raise RobokinError(
+            f"must be a number from {minimum:g} to {MAX_SIGMA:g}, got {value!r}", source=name
+        )
 
 
 def run(args) -> int:  # noqa: D103
@@ -108,6 +113,17 @@ def run(args) -> int:  # noqa: D103
         perturb_beta=args.perturb_beta,
         Q=Q,
     )
+    import numpy as np
+
+    from robokin.limits import MAX_MEASURED_VALUE
+
+    for part in (meas.p, meas.Q) + (() if meas.R is None else (meas.R,)):
+        if not (np.all(np.isfinite(part)) and np.all(np.abs(part) <= MAX_MEASURED_VALUE)):
+            raise RobokinError(
+                f"the simulated measurements are not finite or exceed {MAX_MEASURED_VALUE:g} "
+                "(a truth table with huge or infinite values?)",
+                source=args.source,
+            )
     outputs = [(args.output, text_from_measurements(meas))]
     if args.truth:
         header = (
@@ -116,8 +132,9 @@ def run(args) -> int:  # noqa: D103
         )
         outputs.append((args.truth, yaml_from_table(truth, header=header)))
     write_outputs(outputs, inputs=[args.source])
+    what = f"a perturbed {table.name}" if args.perturb > 0 else f"{table.name} (not perturbed)"
     print(
-        f"{args.poses} {'pose' if args.pose else 'position'} measurements of a perturbed "
-        f"{table.name} written to {args.output}"
+        f"{args.poses} {'pose' if args.pose else 'position'} measurements of {what} "
+        f"written to {args.output}"
     )
     return 0
