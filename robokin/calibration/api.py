@@ -17,6 +17,7 @@ from robokin.calibration.identify import (
 from robokin.calibration.jacobian import phi_analytic
 from robokin.calibration.measurements import Measurements
 from robokin.calibration.model import ParamModel, hayati_rows, parallel_axes, parse_identify
+from robokin.calibration.threads import single_threaded
 from robokin.dh.table import DHTable
 from robokin.errors import ConvergenceError, MeasurementError
 
@@ -152,6 +153,7 @@ class CalibrationResult:
         return report_from_result(self)
 
 
+@single_threaded
 def calibrate(
     table: DHTable,
     measurements: Measurements,

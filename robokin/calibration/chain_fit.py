@@ -25,6 +25,7 @@ import numpy as np
 from robokin.calibration.chain import ChainModel
 from robokin.calibration.identifiability import _structural
 from robokin.calibration.marker_file import MarkerData
+from robokin.calibration.threads import single_threaded
 from robokin.dh.transforms import T_from_xyz_rpy
 
 FAR_ABOVE = 10.0  # residual RMS above this many noise sigmas: the fit failed
@@ -152,6 +153,7 @@ def _recentre(model, theta, F):
     return theta, F
 
 
+@single_threaded
 def fit_chain(
     model: ChainModel,
     data: MarkerData,
