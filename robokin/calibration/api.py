@@ -168,6 +168,8 @@ def calibrate(
     loss: str = "l2",
     plausible: Plausible | None = None,
     criterion: str = "O1",
+    fix=(),
+    free=(),
 ) -> CalibrationResult:
     """Identify DH (and base/tool) errors from measured tool poses.
 
@@ -192,6 +194,8 @@ def calibrate(
             (default :class:`Plausible`).
         criterion: Observability index reported for the poses against random
             ones (``O1``, ``O3`` or ``D``).
+        fix: Parameter names (``d_1``, ``base.z``) held at nominal whatever the groups.
+        free: Parameter names estimated besides the groups.
 
     Raises:
         MeasurementError: Data do not match the table, or fewer poses than
@@ -210,7 +214,9 @@ def calibrate(
                 source=meas.source,
                 where=name,
             )
-    candidates = model.candidates(groups, hayati)
+    from robokin.calibration.chain import apply_fix_free
+
+    candidates = apply_fix_free(model.candidates(groups, hayati), model.names, fix, free)
     structural = structural_identifiable(
         model, candidates, measurements.has_orientation, weights, rank_tol
     )

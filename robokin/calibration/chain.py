@@ -71,6 +71,26 @@ def parse_chain_groups(text: str) -> tuple[str, ...]:
     return tuple(g for g in CHAIN_GROUPS if g in out)
 
 
+def apply_fix_free(candidates: np.ndarray, names: list[str], fix=(), free=()) -> np.ndarray:
+    """``candidates`` with the parameters named in ``free`` added and those in ``fix`` removed.
+
+    Raises:
+        RobokinError: A name that is not a parameter (``--fix`` / ``--free``).
+    """
+    out = candidates.copy()
+    index = {n: k for k, n in enumerate(names)}
+    for option, items, value in (("--free", free, True), ("--fix", fix, False)):
+        for item in items:
+            if item not in index:
+                import difflib
+
+                close = difflib.get_close_matches(item, names, 3)
+                hint = f"; did you mean {', '.join(close)}?" if close else ""
+                raise RobokinError(f"no parameter {item!r}{hint}", source=option)
+            out[index[item]] = value
+    return out
+
+
 def _axis_motion(axis: np.ndarray, value: np.ndarray, prismatic: bool) -> np.ndarray:
     """(l, 4, 4) motions of a joint about/along a unit ``axis`` by ``value`` (l,)."""
     n = len(value)

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from robokin.calibration.chain import ChainModel
+from robokin.calibration.chain import ChainModel, apply_fix_free
 from robokin.calibration.identifiability import _structural
 from robokin.calibration.marker_file import MarkerData
 from robokin.calibration.threads import single_threaded
@@ -162,6 +162,8 @@ def fit_chain(
     max_iter: int = 100,
     rank_tol: float = 1e-6,
     prior: tuple[float, float] | None = None,
+    fix=(),
+    free=(),
 ) -> ChainFit:
     """Register, select the identifiable parameters, and fit (see the module docstring).
 
@@ -178,6 +180,8 @@ def fit_chain(
         prior: Optional (length [m], angle [rad]) prior std of the placement
             corrections and offsets (a Gaussian prior: ridge regularisation
             towards the nominal URDF); None: no prior.
+        fix: Parameter names held at nominal whatever the groups.
+        free: Parameter names estimated besides the groups.
     """
     groups = tuple(groups)
     warnings = []
@@ -194,7 +198,7 @@ def fit_chain(
     F, m = register(model, theta, data, "frame" in groups, "markers" in groups)
     theta[model.sl_markers] = m.reshape(-1)
     registered = rms(model, theta, F, data)
-    candidates = model.mask(groups)
+    candidates = apply_fix_free(model.mask(groups), model.names, fix, free)
     cand = np.flatnonzero(candidates)
     J = _jacobian(model, theta, F, data, w, cand)
     Jfull = np.zeros((J.shape[0], model.size))

@@ -217,3 +217,31 @@ def test_tiago_real_data_plain_command(tiago, tmp_path, capsys):
     assert rms(model, theta, F, data)["overall"] == pytest.approx(
         report["rms"]["fit"]["overall"], rel=1e-9
     )
+
+
+def test_fix_and_free_single_parameters_by_name(tiago):
+    from robokin.calibration import calibrate, simulate
+    from robokin.errors import RobokinError
+    from robokin.sources import table_from_source
+
+    _, tree = tiago
+    model = _model(tree)
+    rng = np.random.default_rng(8)
+    j5 = model.names.index("arm_5_joint.offset")
+    truth = np.zeros(model.size)
+    truth[model.sl_markers] = rng.normal(0, 0.05, 12)
+    truth[j5] = -0.05
+    Q, Y = _simulate(model, truth, np.eye(4), 30, 1e-4, rng)
+    data = marker_data_from_text(_csv(JOINTS, Q, Y), JOINTS)
+    free = fit_chain(model, data, (), free=["arm_5_joint.offset"], sigma=1e-4)
+    assert j5 in free.kept and abs(free.theta[j5] - truth[j5]) < 1e-3
+    assert free.rms_after["overall"] < 3e-4
+    fixed = fit_chain(model, data, ("offsets",), fix=["arm_5_joint.offset"], sigma=1e-4)
+    assert j5 not in fixed.kept and fixed.theta[j5] == 0.0
+    assert fixed.rms_after["overall"] > 3 * free.rms_after["overall"]
+    with pytest.raises(RobokinError, match="did you mean arm_5_joint.offset"):
+        fit_chain(model, data, (), fix=["arm_5_joint.ofset"])
+    table = table_from_source("puma560")
+    meas, _ = simulate(table, poses=30, noise=1e-5, seed=1)
+    result = calibrate(table, meas, identify="dh", fix=["d_1"])
+    assert "d_1" not in result.identifiable and result.table.rows[0].d == table.rows[0].d

@@ -57,6 +57,12 @@ def add_arguments(parser) -> None:  # noqa: D103
         "--base", metavar="LINK", help="URDF: base link of the chain (default root)"
     )
     parser.add_argument("--tip", metavar="LINK", help="URDF: tip link (default the deepest leaf)")
+    parser.add_argument(
+        "--fix", metavar="NAMES", default="", help="parameters held at nominal (e.g. d_1,base.z)"
+    )
+    parser.add_argument(
+        "--free", metavar="NAMES", default="", help="parameters estimated besides the groups"
+    )
     parser.add_argument("--urdf", metavar="OUT.urdf", help="also write the calibrated URDF")
     parser.add_argument(
         "--validate",
@@ -140,6 +146,13 @@ def _plausible(text: str | None):
     return Plausible(length, angle, 10 * length, 10 * angle)
 
 
+def _fix_free(args) -> dict:
+    def names(text):
+        return [t.strip() for t in text.split(",") if t.strip()]
+
+    return {"fix": names(args.fix), "free": names(args.free)}
+
+
 def _is_urdf(source: str) -> bool:
     return str(source).lower().endswith(".urdf")
 
@@ -186,7 +199,7 @@ def run_chain(args) -> int:
         )
     model = ChainModel(tree, base, tip, data.markers)
     sigma = args.sigma_position or 1e-3
-    fit = fit_chain(model, data, groups, sigma=sigma, max_iter=args.max_iter)
+    fit = fit_chain(model, data, groups, sigma=sigma, max_iter=args.max_iter, **_fix_free(args))
     rep = chain_report(fit, args.source, data.n, None if held is None else validation(fit, held))
     if fit.failed or (not fit.converged and not args.allow_unconverged):
         what = failure_line(rep) if fit.failed else f"not converged: {fit.message}"
@@ -234,6 +247,7 @@ def run(args) -> int:  # noqa: D103
         loss=args.loss,
         plausible=plausible,
         criterion=args.criterion,
+        **_fix_free(args),
     )
     from robokin.calibration.chain_fit import FAR_ABOVE
 
