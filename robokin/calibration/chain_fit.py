@@ -106,6 +106,8 @@ class ChainFit:
     candidates: np.ndarray
     equations: int
     warnings: list[str] = field(default_factory=list)
+    theta_registered: np.ndarray | None = None
+    T_registered: np.ndarray | None = None
 
     @property
     def failed(self) -> bool:
@@ -125,6 +127,13 @@ def rms(model, theta, F, data: MarkerData) -> dict:
     sq = np.nansum(r**2, axis=2)[np.isfinite(r).any(axis=2)]
     out["overall"] = float(np.sqrt(np.mean(sq)))
     return out
+
+
+def pose_errors(model, theta, F, data: MarkerData) -> np.ndarray:
+    """RMS over the measured markers of each pose's position error (l,) [m]."""
+    r = data.Y - model.predict(theta, F, data.Q)
+    sq, seen = np.nansum(r**2, axis=2), np.isfinite(r).any(axis=2)
+    return np.sqrt(np.sum(sq * seen, axis=1) / np.maximum(seen.sum(axis=1), 1))
 
 
 def _residuals(model, theta, F, data, w, prior=None):
@@ -193,11 +202,11 @@ def fit_chain(
     if data.known_markers is not None:
         theta[model.sl_markers] = data.known_markers.reshape(-1)
     w = 1.0 / (data.sigma if data.sigma is not None else np.full(data.n, sigma))
-    F0 = np.eye(4)
-    before = rms(model, theta, F0, data)
+    before = rms(model, theta, np.eye(4), data)
     F, m = register(model, theta, data, "frame" in groups, "markers" in groups)
     theta[model.sl_markers] = m.reshape(-1)
     registered = rms(model, theta, F, data)
+    theta0, F0 = theta.copy(), F.copy()
     candidates = apply_fix_free(model.mask(groups), model.names, fix, free)
     cand = np.flatnonzero(candidates)
     J = _jacobian(model, theta, F, data, w, cand)
@@ -277,4 +286,6 @@ def fit_chain(
         candidates=candidates,
         equations=m_eq,
         warnings=warnings,
+        theta_registered=theta0,
+        T_registered=F0,
     )

@@ -19,9 +19,8 @@ def validation(fit: ChainFit, data) -> dict:
     out = {"rms": rms(model, fit.theta, fit.T_meas_base, data)}
     F, _ = register(model, fit.theta, data, True, False)
     out["rms_frame_refitted"] = rms(model, fit.theta, F, data)
-    nominal = np.zeros(model.size)
-    nominal[model.sl_markers] = fit.theta[model.sl_markers]
-    out["rms_before"] = rms(model, nominal, fit.T_meas_base, data)
+    # the nominal robot with the frame and markers registered on the fitting data
+    out["rms_before"] = rms(model, fit.theta_registered, fit.T_registered, data)
     return out
 
 
@@ -45,6 +44,8 @@ def chain_report(fit: ChainFit, source: str, measurements: int, held_out=None) -
             entry["held_because"] = fit.held.get(int(j), "dependent")
         params.append(entry)
     markers = model.marker_points(fit.theta)
+    names = [model.names[j] for j in fit.kept]
+    corr = fit.covariance / np.outer(sd, sd) if sd.size and np.all(sd > 0) else fit.covariance
     rep = {
         "robot": model.tree.name,
         "source": source,
@@ -75,6 +76,7 @@ def chain_report(fit: ChainFit, source: str, measurements: int, held_out=None) -
         "noise_sigma": {"position": _finite(fit.noise_sigma)},
         "weights": {"position": fit.sigma},
         "warnings": list(fit.warnings),
+        "correlations": {"names": names, "matrix": corr.tolist()},
     }
     if held_out is not None:
         rep["rms"]["validate"] = held_out["rms"]
@@ -100,7 +102,8 @@ def chain_summary(rep: dict) -> str:
         v = rep["rms"]
         lines.append(
             f"held-out data: {rep['residuals']['validate']['before']['overall'] * mm:.2f} mm "
-            f"with the nominal model -> {v['validate']['overall'] * mm:.2f} mm calibrated "
+            f"with the nominal model (frame and markers registered) -> "
+            f"{v['validate']['overall'] * mm:.2f} mm calibrated "
             f"({v['validate_frame_refitted']['overall'] * mm:.2f} mm with the measurement "
             "frame fitted again)"
         )

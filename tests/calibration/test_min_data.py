@@ -89,3 +89,16 @@ def test_table_fit_far_above_the_noise_exits_1(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "(gain" not in text and "warning: not identifiable" not in text
     assert "measurement noise estimated from the residuals" in text
+
+
+def test_plot_and_html_report(tmp_path, capsys):
+    meas, held, out = tmp_path / "m.csv", tmp_path / "h.csv", tmp_path / "cal.yaml"
+    png, page = tmp_path / "cal.png", tmp_path / "cal.html"
+    for path, seed in ((meas, "1"), (held, "2")):
+        argv = ["simulate", "puma560", "--poses", "30", "--noise", "1e-5", "--seed", seed]
+        assert main(argv + ["-o", str(path)]) == 0
+    argv = ["calibrate", "puma560", str(meas), "--validate", str(held), "-o", str(out)]
+    assert main(argv + ["--plot", str(png), "--report-html", str(page)]) == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    text = page.read_text()
+    assert "data:image/png;base64," in text and "<table" in text and "a_2" in text

@@ -71,6 +71,15 @@ def add_arguments(parser) -> None:  # noqa: D103
     )
     parser.add_argument("--report", metavar="R.json", help="write the JSON report")
     parser.add_argument(
+        "--plot",
+        metavar="OUT.png",
+        help="write a figure: error per pose before/after (fitting and held-out data), "
+        "the estimates with their std, the correlation matrix",
+    )
+    parser.add_argument(
+        "--report-html", metavar="OUT.html", help="write the summary, the figure and a table"
+    )
+    parser.add_argument(
         "--sigma-position",
         type=_positive,
         default=None,
@@ -180,7 +189,7 @@ def run_chain(args) -> int:
         raise RobokinError("with a URDF source, -o writes the calibrated URDF", source="--urdf")
     groups = parse_chain_groups(args.identify)
     inputs = [args.source, args.measurements, args.validate]
-    check_outputs([args.output, args.report], inputs=inputs)
+    check_outputs([args.output, args.report, args.plot, args.report_html], inputs=inputs)
     text = read_text(args.source, DescriptionError, MAX_URDF_BYTES)
     tree = tree_from_urdf_text(text, source=args.source)
     base = args.base or tree.root
@@ -209,9 +218,37 @@ def run_chain(args) -> int:
     outputs = [(args.output, out)]
     if args.report:
         outputs.append((args.report, json_text(rep, indent=1) + "\n"))
+    if args.plot or args.report_html:
+        from robokin.calibration.chain_fit import pose_errors
+
+        per_pose = {
+            "fit": (
+                pose_errors(model, fit.theta_registered, fit.T_registered, data),
+                pose_errors(model, fit.theta, fit.T_meas_base, data),
+            )
+        }
+        if held is not None:
+            per_pose["held-out"] = (
+                pose_errors(model, fit.theta_registered, fit.T_registered, held),
+                pose_errors(model, fit.theta, fit.T_meas_base, held),
+            )
+        outputs += _pictures(args, rep, per_pose, chain_summary(rep))
     write_outputs(outputs, inputs=inputs)
     print(chain_summary(rep))
     return 0
+
+
+def _pictures(args, rep: dict, per_pose: dict, summary: str) -> list:
+    """The ``--plot`` and ``--report-html`` outputs."""
+    from robokin.calibration.plots import html_report, parts_from_report, png_from_parts
+
+    params, names, corr = parts_from_report(rep)
+    png = png_from_parts(per_pose, params, names, corr)
+    out = [(args.plot, png)] if args.plot else []
+    if args.report_html:
+        title = f"calibration of {rep['robot']} from {args.measurements}"
+        out.append((args.report_html, html_report(title, summary, png, params)))
+    return out
 
 
 def run(args) -> int:  # noqa: D103
@@ -230,7 +267,7 @@ def run(args) -> int:  # noqa: D103
 
     plausible = _plausible(args.plausible)
     inputs = [args.source, args.measurements, args.validate]
-    check_outputs([args.output, args.urdf, args.report], inputs=inputs)
+    check_outputs([args.output, args.urdf, args.report, args.plot, args.report_html], inputs=inputs)
     table = table_from_source(args.source)
     check_calibratable(table)
     meas = read_measurements(args.measurements, nq=table.nq)
@@ -277,6 +314,19 @@ def run(args) -> int:  # noqa: D103
         outputs.append((args.urdf, urdf_from_table(result.table)))
     if args.report:
         outputs.append((args.report, json_text(result.report(), indent=1) + "\n"))
+    if args.plot or args.report_html:
+        import numpy as np
+
+        from robokin.calibration.identify import residuals
+
+        def errs(gamma, m):
+            return np.linalg.norm(residuals(result.model, gamma, m)[:, :3], axis=1)
+
+        sets = [("fit", meas)] + ([("held-out", held)] if held is not None else [])
+        per_pose = {
+            name: (errs(result.model.gamma0, m), errs(result.solution.gamma, m)) for name, m in sets
+        }
+        outputs += _pictures(args, result.report(), per_pose, summary_from_result(result))
     write_outputs(outputs, inputs=inputs)
     print(summary_from_result(result))
     return 0
