@@ -12,9 +12,12 @@ docs/calibration.md.
 """
 
 from robokin.calibration.api import CalibrationResult, calibrate, errors
+from robokin.calibration.chain import ChainModel
+from robokin.calibration.chain_fit import ChainFit, fit_chain
 from robokin.calibration.demo import demo_section
 from robokin.calibration.identify import Weights
 from robokin.calibration.jacobian import phi_analytic, phi_rebuild
+from robokin.calibration.marker_file import MarkerData, read_marker_file
 from robokin.calibration.measurements import (
     Measurements,
     measurements_from_text,
@@ -28,6 +31,11 @@ from robokin.calibration.study import calibration_study
 
 __all__ = [
     "CalibrationResult",
+    "ChainFit",
+    "ChainModel",
+    "MarkerData",
+    "fit_chain",
+    "read_marker_file",
     "Measurements",
     "ParamModel",
     "Weights",

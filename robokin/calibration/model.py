@@ -31,7 +31,9 @@ PARAMETERIZATIONS = ("auto", "dh", "hayati")
 AUTO_SIN_TOL = 0.05  # auto: Hayati rows where |sin(angle between axes)| is below this
 HAYATI_SIN_TOL = 0.7071  # hayati: every consecutive pair within 45 degrees of parallel
 FRAME_KEYS = ("x", "y", "z", "roll", "pitch", "yaw")
-GROUPS = ("dh", "base", "tool")
+GROUPS = ("dh", "base", "tool", "offsets")
+# for a table the measurement frame is link_0's pose (base) and the one marker is tool0 (tool)
+TABLE_ALIASES = {"frame": "base", "markers": "tool"}
 LENGTH_KINDS = ("a", "d", "x", "y", "z")
 
 
@@ -66,7 +68,11 @@ def check_calibratable(table: DHTable) -> None:
 
 
 def parse_identify(text: str | list[str] | tuple[str, ...]) -> tuple[str, ...]:
-    """Parse ``--identify`` (``dh,base,tool`` in any combination) into groups.
+    """Parse ``--identify`` (``dh,base,tool,offsets`` in any combination) into groups.
+
+    ``offsets`` are the joint zeros only (theta of a revolute row, d of a
+    prismatic one); ``frame`` and ``markers`` are accepted as ``base`` and
+    ``tool`` (for a table the measurement frame is base_link).
 
     Raises:
         RobokinError: An unknown or empty group list.
@@ -76,15 +82,14 @@ def parse_identify(text: str | list[str] | tuple[str, ...]) -> tuple[str, ...]:
     items = text.split(",") if isinstance(text, str) else list(text)
     groups = []
     for item in items:
-        item = item.strip()
+        item = TABLE_ALIASES.get(item.strip(), item.strip())
         if item not in GROUPS:
-            raise RobokinError(
-                f"unknown group {item!r}; valid: {', '.join(GROUPS)}", source="--identify"
-            )
+            valid = ", ".join(GROUPS + tuple(TABLE_ALIASES))
+            raise RobokinError(f"unknown group {item!r}; valid: {valid}", source="--identify")
         if item not in groups:
             groups.append(item)
     if not groups:
-        raise RobokinError("give at least one of dh, base, tool", source="--identify")
+        raise RobokinError("give at least one of dh, base, tool, offsets", source="--identify")
     return tuple(g for g in GROUPS if g in groups)
 
 
@@ -145,6 +150,10 @@ class ParamModel:
                 every other row's beta is not a candidate.
         """
         mask = np.array([p.group in groups for p in self.parameters])
+        if "offsets" in groups:  # joint zeros only: theta of revolute, d of prismatic rows
+            for i in self.table.active_rows:
+                kind = "theta" if self.revolute[i - 1] else "d"
+                mask[self.index(kind, i)] = True
         for i in range(1, self.n_rows + 1):
             hay = i in hayati
             mask[self.index("beta", i)] &= hay

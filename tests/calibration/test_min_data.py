@@ -102,3 +102,20 @@ def test_plot_and_html_report(tmp_path, capsys):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     text = page.read_text()
     assert "data:image/png;base64," in text and "<table" in text and "a_2" in text
+
+
+def test_offsets_group_of_a_table_is_the_joint_zeros():
+    table = table_from_source("stanford")  # revolute and prismatic rows
+    model = ParamModel(table)
+    from robokin.calibration.model import parse_identify
+
+    groups = parse_identify("offsets")
+    mask = model.candidates(groups)
+    names = {model.names[j] for j in np.flatnonzero(mask)}
+    expected = {
+        f"{'theta' if r.joint == 'revolute' else 'd'}_{i}"
+        for i, r in enumerate(table.rows, 1)
+        if i in table.active_rows
+    }
+    assert names == expected and len(names) == table.nq
+    assert parse_identify("frame,markers") == ("base", "tool")

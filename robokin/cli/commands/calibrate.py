@@ -48,7 +48,8 @@ def add_arguments(parser) -> None:  # noqa: D103
         "--identify",
         default="dh",
         metavar="GROUPS",
-        help="parameter groups to estimate (default: dh). Tables: dh, base, tool. URDF "
+        help="parameter groups to estimate (default: dh). Tables: dh, base, tool, offsets "
+        "(joint zeros; frame and markers mean base and tool). URDF "
         "chains: dh (= placements,offsets), placements (joint origins), offsets (joint "
         "zeros), frame (measurement frame), markers (points on the tip link); the frame "
         "and the markers are always estimated when the file does not fix them",
