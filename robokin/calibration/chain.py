@@ -28,7 +28,7 @@ from robokin.errors import RobokinError
 from robokin.extract.urdf_chain import UrdfJoint, UrdfTree
 
 CHAIN_GROUPS = ("placements", "offsets", "frame", "markers")
-GROUP_ALIASES = {"dh": ("placements", "offsets"), "base": (), "tool": ()}
+GROUP_ALIASES = {"dh": ("placements", "offsets"), "base": ("frame",), "tool": ("markers",)}
 SIX = ("x", "y", "z", "roll", "pitch", "yaw")
 
 
@@ -43,25 +43,22 @@ class ChainParameter:
 
 
 def parse_chain_groups(text: str) -> tuple[str, ...]:
-    """``--identify`` for a URDF chain: placements, offsets, frame, markers (``dh`` = both first).
+    """``--identify`` for a URDF chain: placements, offsets, frame, markers.
+
+    ``dh`` means placements and offsets; ``base`` and ``tool`` mean ``frame``
+    (the base link's pose in the measurement frame) and ``markers`` (the
+    points on the tip link), as for a table.
 
     Raises:
-        RobokinError: An unknown group, or ``base``/``tool`` (not chain groups).
+        RobokinError: An unknown group.
     """
     out: list[str] = []
     for item in (t.strip() for t in text.split(",")):
-        if item in ("base", "tool"):
-            raise RobokinError(
-                f"{item!r} is a DH table group; for a URDF chain the base and tool are "
-                "'frame' (the measurement frame) and 'markers' (points on the tip link)",
-                source="--identify",
-            )
-        names = GROUP_ALIASES.get(item, (item,))
-        for g in names:
+        for g in GROUP_ALIASES.get(item, (item,)):
             if g not in CHAIN_GROUPS:
                 raise RobokinError(
-                    f"unknown group {item!r}; valid for a URDF chain: dh, "
-                    + ", ".join(CHAIN_GROUPS),
+                    f"unknown group {item!r}; valid for a URDF chain: "
+                    + ", ".join(CHAIN_GROUPS + tuple(GROUP_ALIASES)),
                     source="--identify",
                 )
             if g not in out:

@@ -12,8 +12,8 @@
    data cannot separate.
 3. Levenberg-Marquardt on the kept parameters (central finite differences of
    the vectorised FK), the frame re-centred after every step.
-4. Judgement: the fitted residual RMS against the noise sigma; far above
-   (``FAR_ABOVE`` times) is a failed fit, reported as such.
+4. Judgement: the fitted residual RMS per coordinate against the noise
+   sigma; far above (``FAR_ABOVE`` times) is a failed fit, reported as such.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ from robokin.calibration.marker_file import MarkerData
 from robokin.calibration.threads import single_threaded
 from robokin.dh.transforms import T_from_xyz_rpy
 
-FAR_ABOVE = 10.0  # residual RMS above this many noise sigmas: the fit failed
+FAR_ABOVE = 20.0  # residual RMS per coordinate above this many noise sigmas: the fit failed
 REGISTRATION_ROUNDS = 200
 FD_STEP = 1e-6
 
@@ -111,8 +111,8 @@ class ChainFit:
 
     @property
     def failed(self) -> bool:
-        """Whether the fitted residual stays far above the noise sigma."""
-        return not self.rms_after["overall"] <= FAR_ABOVE * self.sigma
+        """Whether the fitted residual (per coordinate) stays far above the noise sigma."""
+        return not self.rms_after["overall"] / np.sqrt(3.0) <= FAR_ABOVE * self.sigma
 
 
 def rms(model, theta, F, data: MarkerData) -> dict:

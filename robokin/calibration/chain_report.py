@@ -123,7 +123,8 @@ def failure_line(rep: dict) -> str:
     a = rep["residuals"]["fit"]["after"]["overall"]
     s = rep["weights"]["position"]
     return (
-        f"calibration failed: the residual stays at {a * 1e3:.3g} mm RMS, more than "
-        f"{FAR_ABOVE:g} x the noise sigma {s * 1e3:.3g} mm (wrong joint columns, chain or "
-        "markers? if the noise is really larger, say so with --sigma-position)"
+        f"calibration failed: the residual stays at {a * 1e3:.3g} mm RMS "
+        f"({a / 3**0.5 * 1e3:.3g} mm per coordinate), more than {FAR_ABOVE:g} x the noise "
+        f"sigma {s * 1e3:.3g} mm (wrong joint columns, chain or markers? if the noise is "
+        "really larger, say so with --sigma-position)"
     )

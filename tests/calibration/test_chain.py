@@ -245,3 +245,29 @@ def test_fix_and_free_single_parameters_by_name(tiago):
     meas, _ = simulate(table, poses=30, noise=1e-5, seed=1)
     result = calibrate(table, meas, identify="dh", fix=["d_1"])
     assert "d_1" not in result.identifiable and result.table.rows[0].d == table.rows[0].d
+
+
+@pytest.mark.skipif(not TRAIN.exists(), reason="the TIAGo data are not on this machine")
+def test_tiago_contract_format_with_sigma_column(tiago, tmp_path, capsys):
+    """The training file in the contract's names, joints shuffled, sigma from marker_std_mm."""
+    import csv
+
+    path, _ = tiago
+    with open(TRAIN) as f:
+        rows = list(csv.DictReader(f))
+    cols = JOINTS[::-1] + [f"m{k}.{a}" for k in range(1, 5) for a in "xyz"] + ["sigma"]
+    lines = [",".join(cols)]
+    for r in rows:
+        values = [r[j] for j in JOINTS[::-1]]
+        values += [r[f"{a}{k}"] for k in range(1, 5) for a in "xyz"]
+        values.append(repr(float(r["marker_std_mm"]) / 1000))
+        lines.append(",".join(values))
+    meas = tmp_path / "train.csv"
+    meas.write_text("\n".join(lines) + "\n")
+    out, rep = tmp_path / "cal.urdf", tmp_path / "r.json"
+    argv = ["calibrate", str(path), str(meas), "--base", "base_link"]
+    argv += ["--tip", "wrist_ft_tool_link", "-o", str(out), "--report", str(rep)]
+    assert main(argv) == 0
+    assert "ignored" not in capsys.readouterr().err
+    report = json.loads(rep.read_text())
+    assert report["rms"]["fit"]["overall"] < 3e-3

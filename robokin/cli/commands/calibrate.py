@@ -86,7 +86,8 @@ def add_arguments(parser) -> None:  # noqa: D103
         default=None,
         metavar="M",
         help="position noise sigma used as weight [m] (default 1e-4; 1e-3 for a URDF chain); "
-        "a fit whose residual stays above 10 x this fails (exit 1)",
+        "a fit whose residual stays above 20 x this fails (exit 1); given, it overrides a "
+        "sigma column",
     )
     parser.add_argument(
         "--sigma-orientation",
@@ -209,6 +210,10 @@ def run_chain(args) -> int:
         )
     model = ChainModel(tree, base, tip, data.markers)
     sigma = args.sigma_position or 1e-3
+    if args.sigma_position is not None and data.sigma is not None:
+        from dataclasses import replace
+
+        data = replace(data, sigma=None)  # the option overrides the file's sigma column
     fit = fit_chain(model, data, groups, sigma=sigma, max_iter=args.max_iter, **_fix_free(args))
     rep = chain_report(fit, args.source, data.n, None if held is None else validation(fit, held))
     if fit.failed or (not fit.converged and not args.allow_unconverged):
