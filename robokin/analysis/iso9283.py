@@ -59,3 +59,36 @@ def pose_accuracy(attained: np.ndarray, commanded: np.ndarray) -> dict:
             S = float(np.sqrt(np.sum((X[:, 3 + k] - mean[3 + k]) ** 2) / (n - 1)))
             out[f"RP_{key}"] = 3.0 * S
     return out
+
+
+def predict_ap_rp(
+    table, q, sigma_q: float, sigma_len: float, sigma_ang: float, samples: int, seed: int = 0
+) -> dict:
+    """Monte-Carlo prediction of AP_P and RP_l at a configuration ``q`` of a DH table.
+
+    RP_l: the ISO formula over ``samples`` tool positions with joint noise
+    N(0, sigma_q^2) on every joint [rad or m]. AP_P: the RMS over ``samples``
+    tables with DH errors N(0, sigma_len^2) on a, d [m] and N(0, sigma_ang^2)
+    on alpha, theta [rad] of |p(table) - p(nominal)|, the accuracy expected of
+    an arm known to that std (a calibration's parameter std).
+
+    Returns:
+        ``RP_l``, ``AP_P`` [m] and the samples used.
+    """
+    from robokin.calibration.model import ParamModel
+
+    model = ParamModel(table)
+    rng = np.random.default_rng(seed)
+    q = np.asarray(q, dtype=float)
+    p0 = model.tool_poses(model.gamma0, q[None])[0, :3, 3]
+    Q = q + rng.normal(0.0, sigma_q, (samples, len(q)))
+    P = model.tool_poses(model.gamma0, Q)[:, :3, 3]
+    rp = pose_accuracy(P, p0)["RP_l"]
+    n = model.n_rows
+    scale = np.concatenate([np.full(n, sigma_len), np.full(n, sigma_ang)] * 2)  # a alpha d theta
+    offsets = np.empty(samples)
+    for k in range(samples):
+        gamma = model.gamma0.copy()
+        gamma[: 4 * n] += rng.normal(0.0, 1.0, 4 * n) * scale
+        offsets[k] = np.linalg.norm(model.tool_poses(gamma, q[None])[0, :3, 3] - p0)
+    return {"RP_l": rp, "AP_P": float(np.sqrt(np.mean(offsets**2))), "samples": samples}

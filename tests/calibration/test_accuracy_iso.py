@@ -69,3 +69,20 @@ def test_accuracy_bad_input_is_one_line(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "missing column(s) cx,cy,cz" in err[0]
     assert main(["accuracy", "--plan", "--center", "1,2", "--side", "1", "-o", "x.csv"]) == 2
+
+
+def test_predicted_rp_matches_pinocchio_samples(capsys):
+    """RP from joint noise: the command's Monte Carlo against Pinocchio FK samples."""
+    import robokin
+    from robokin.analysis.iso9283 import pose_accuracy
+
+    q = [0.3, -0.5, 0.4, 0.2, 0.6, -0.1]
+    argv = ["accuracy", "--predict", "puma560", "--q", ",".join(map(str, q))]
+    assert main(argv + ["--sigma-q", "1e-3", "--samples", "4000", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    robot = robokin.load("puma560")
+    rng = np.random.default_rng(12)
+    P = np.array([robot.fk(np.array(q) + rng.normal(0, 1e-3, 6))[:3, 3] for _ in range(4000)])
+    ref = pose_accuracy(P, robot.fk(np.array(q))[:3, 3])["RP_l"]
+    assert abs(out["RP_l"] - ref) < 0.05 * ref
+    assert out["AP_P"] > 0

@@ -28,6 +28,24 @@ def add_arguments(parser) -> None:  # noqa: D103
     parser.add_argument("--center", metavar="X,Y,Z", help="--plan: cube centre [m]")
     parser.add_argument("--side", type=float, metavar="L", help="--plan: cube side [m]")
     parser.add_argument("-o", "--output", metavar="OUT", help="--plan: positions file to write")
+    parser.add_argument(
+        "--predict",
+        metavar="ARM",
+        help="predict RP from joint noise and AP from parameter std at --q (Monte Carlo)",
+    )
+    parser.add_argument("--q", metavar="Q1,...", help="--predict: the configuration [rad or m]")
+    parser.add_argument(
+        "--sigma-q", type=float, default=1e-4, metavar="RAD", help="--predict: joint noise std"
+    )
+    parser.add_argument(
+        "--sigma-params",
+        default="1e-4,1e-4",
+        metavar="M,RAD",
+        help="--predict: std of the DH lengths and angles (e.g. a calibration's std)",
+    )
+    parser.add_argument(
+        "--samples", type=int, default=2000, metavar="N", help="--predict: Monte-Carlo samples"
+    )
     parser.add_argument("--json", action="store_true", help="print a JSON object")
 
 
@@ -99,11 +117,57 @@ def _read(path: str):
     return out
 
 
+def _floats(text: str, option: str, n: int | None = None) -> list[float]:
+    import math
+
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError as err:
+        raise RobokinError(f"expected numbers, got {text[:40]!r}", source=option) from err
+    if (n is not None and len(values) != n) or not all(math.isfinite(v) for v in values):
+        raise RobokinError(
+            f"expected {n or 'some'} finite numbers, got {text[:40]!r}", source=option
+        )
+    return values
+
+
+def _predict(args) -> int:
+    from robokin.analysis.iso9283 import predict_ap_rp
+    from robokin.sources import table_from_source
+
+    table = table_from_source(args.predict)
+    if args.q is None:
+        raise RobokinError(f"give the configuration: {table.nq} values", source="--q")
+    q = _floats(args.q, "--q", table.nq)
+    s_len, s_ang = _floats(args.sigma_params, "--sigma-params", 2)
+    for name, v in (
+        ("--sigma-q", args.sigma_q),
+        ("--sigma-params", s_len),
+        ("--sigma-params", s_ang),
+    ):
+        if not 0 <= v <= 1:
+            raise RobokinError(f"must be from 0 to 1, got {v!r}", source=name)
+    if not 2 <= args.samples <= 1_000_000:
+        raise RobokinError(f"must be from 2 to 1000000, got {args.samples}", source="--samples")
+    r = predict_ap_rp(table, q, args.sigma_q, s_len, s_ang, args.samples)
+    if args.json:
+        print_json(r | {"units": {"length": "m"}})
+    else:
+        print(
+            f"{table.name} at q = {q}: predicted repeatability RP {r['RP_l'] * 1e3:.4g} mm "
+            f"(joint noise {args.sigma_q:g}), accuracy AP {r['AP_P'] * 1e3:.4g} mm (parameter "
+            f"std {s_len:g} m, {s_ang:g} rad; {r['samples']} Monte-Carlo samples)"
+        )
+    return 0
+
+
 def run(args) -> int:  # noqa: D103
     from robokin.analysis.iso9283 import pose_accuracy
 
     if args.plan:
         return _plan(args)
+    if args.predict:
+        return _predict(args)
     if not args.measurements:
         raise RobokinError("give MEAS.csv, or --plan to write the test positions", source=NAME)
     per_pose = {k: pose_accuracy(a, c) for k, (a, c) in _read(args.measurements).items()}
