@@ -271,3 +271,11 @@ def test_tiago_contract_format_with_sigma_column(tiago, tmp_path, capsys):
     assert "ignored" not in capsys.readouterr().err
     report = json.loads(rep.read_text())
     assert report["rms"]["fit"]["overall"] < 3e-3
+
+
+@pytest.mark.skipif(not TRAIN.exists(), reason="the TIAGo data are not on this machine")
+def test_example_robot_data_urdf_by_name(tmp_path, capsys):
+    out = tmp_path / "cal.urdf"
+    argv = ["calibrate", "tiago", str(TRAIN), "--base", "base_link", "--tip"]
+    assert main(argv + ["wrist_ft_tool_link", "--identify", "offsets", "-o", str(out)]) == 0
+    assert "<robot" in out.read_text()

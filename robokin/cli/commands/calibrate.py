@@ -164,8 +164,27 @@ def _fix_free(args) -> dict:
     return {"fix": names(args.fix), "free": names(args.free)}
 
 
-def _is_urdf(source: str) -> bool:
-    return str(source).lower().endswith(".urdf")
+def _urdf_path(source: str) -> str | None:
+    """SOURCE as a URDF file: a .urdf/.xml path, or an example-robot-data robot by name."""
+    from pathlib import Path
+
+    from robokin import catalog
+    from robokin.sources import is_urdf
+
+    if is_urdf(source):
+        return source
+    if "/" in source or Path(source).exists() or source in catalog.names():
+        return None
+    try:
+        from importlib.metadata import PackageNotFoundError, distribution
+
+        files = distribution("example-robot-data").files or []
+    except PackageNotFoundError:  # pragma: no cover - a dependency
+        return None
+    for f in files:
+        if str(f).endswith(f"/{source}.urdf") and "/robots/" in f"/{f}":
+            return str(f.locate())
+    return None
 
 
 def run_chain(args) -> int:
@@ -260,7 +279,9 @@ def _pictures(args, rep: dict, per_pose: dict, summary: str) -> list:
 def run(args) -> int:  # noqa: D103
     from robokin.calibration import Weights, calibrate, read_measurements
 
-    if _is_urdf(args.source):
+    urdf = _urdf_path(args.source)
+    if urdf is not None:
+        args.source = urdf
         return run_chain(args)
     if args.base or args.tip:
         raise RobokinError("--base and --tip choose a chain of a URDF source", source="--base")
