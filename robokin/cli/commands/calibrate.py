@@ -10,6 +10,9 @@ NAME = "calibrate"
 HELP = "calibrate a DH table from measured tool poses (CSV), writing the calibrated table"
 
 
+MIN_SIGMA, MAX_SIGMA = 1e-12, 1e3  # noise sigmas and plausible errors [m or rad]
+
+
 def _positive(text: str) -> float:
     import argparse
 
@@ -17,24 +20,49 @@ def _positive(text: str) -> float:
         value = float(text)
     except ValueError as err:
         raise argparse.ArgumentTypeError(f"not a number: {text!r}") from err
-    if not value > 0 or value == float("inf"):
-        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
+    if not MIN_SIGMA <= value <= MAX_SIGMA:
+        raise argparse.ArgumentTypeError(
+            f"must be a number from {MIN_SIGMA:g} to {MAX_SIGMA:g}, got {text!r}"
+        )
     return value
 
 
 def add_arguments(parser) -> None:  # noqa: D103
-    parser.add_argument("source", metavar="NOMINAL", help="catalog name or table file")
     parser.add_argument(
-        "measurements", metavar="MEAS.csv", help="measurements: q1..qn,x,y,z[,qx,qy,qz,qw]"
+        "source", metavar="NOMINAL", help="catalog name, table file or URDF (a .urdf file)"
     )
     parser.add_argument(
-        "-o", "--output", metavar="OUT.yaml", required=True, help="calibrated table file to write"
+        "measurements",
+        metavar="MEAS.csv",
+        help="measurements: q1..qn,x,y,z[,qx,qy,qz,qw]; with a URDF also joint names and "
+        "markers m1.x,m1.y,m1.z,... (or x1,y1,z1,...) [m], optional sigma [m]",
+    )
+    parser.add_argument(
+        "-o",
+        "--output",
+        metavar="OUT",
+        required=True,
+        help="calibrated table file (OUT.yaml), or with a URDF the calibrated URDF",
     )
     parser.add_argument(
         "--identify",
         default="dh",
-        metavar="dh,base,tool",
-        help="parameter groups to estimate (default: dh)",
+        metavar="GROUPS",
+        help="parameter groups to estimate (default: dh). Tables: dh, base, tool, offsets "
+        "(joint zeros; frame and markers mean base and tool). URDF "
+        "chains: dh (= placements,offsets), placements (joint origins), offsets (joint "
+        "zeros), frame (measurement frame), markers (points on the tip link); the frame "
+        "and the markers are always estimated when the file does not fix them",
+    )
+    parser.add_argument(
+        "--base", metavar="LINK", help="URDF: base link of the chain (default root)"
+    )
+    parser.add_argument("--tip", metavar="LINK", help="URDF: tip link (default the deepest leaf)")
+    parser.add_argument(
+        "--fix", metavar="NAMES", default="", help="parameters held at nominal (e.g. d_1,base.z)"
+    )
+    parser.add_argument(
+        "--free", metavar="NAMES", default="", help="parameters estimated besides the groups"
     )
     parser.add_argument("--urdf", metavar="OUT.urdf", help="also write the calibrated URDF")
     parser.add_argument(
@@ -44,11 +72,22 @@ def add_arguments(parser) -> None:  # noqa: D103
     )
     parser.add_argument("--report", metavar="R.json", help="write the JSON report")
     parser.add_argument(
+        "--plot",
+        metavar="OUT.png",
+        help="write a figure: error per pose before/after (fitting and held-out data), "
+        "the estimates with their std, the correlation matrix",
+    )
+    parser.add_argument(
+        "--report-html", metavar="OUT.html", help="write the summary, the figure and a table"
+    )
+    parser.add_argument(
         "--sigma-position",
         type=_positive,
-        default=1e-4,
+        default=None,
         metavar="M",
-        help="position noise sigma used as weight [m] (default 1e-4)",
+        help="position noise sigma used as weight [m] (default 1e-4; 1e-3 for a URDF chain); "
+        "a fit whose residual stays above 20 x this fails (exit 1); given, it overrides a "
+        "sigma column",
     )
     parser.add_argument(
         "--sigma-orientation",
@@ -110,13 +149,142 @@ def _plausible(text: str | None):
         raise RobokinError(
             f"expected LENGTH,ANGLE (two positive numbers), got {text[:40]!r}", source="--plausible"
         ) from err
-    if not all(math.isfinite(v) and v > 0 for v in (length, angle)):
-        raise RobokinError(f"values must be positive, got {text[:40]!r}", source="--plausible")
+    if not all(math.isfinite(v) and MIN_SIGMA <= v <= MAX_SIGMA for v in (length, angle)):
+        raise RobokinError(
+            f"values must be from {MIN_SIGMA:g} to {MAX_SIGMA:g}, got {text[:40]!r}",
+            source="--plausible",
+        )
     return Plausible(length, angle, 10 * length, 10 * angle)
+
+
+def _fix_free(args) -> dict:
+    def names(text):
+        return [t.strip() for t in text.split(",") if t.strip()]
+
+    return {"fix": names(args.fix), "free": names(args.free)}
+
+
+def _urdf_path(source: str) -> str | None:
+    """SOURCE as a URDF file: a .urdf/.xml path, or an example-robot-data robot by name."""
+    from pathlib import Path
+
+    from robokin import catalog
+    from robokin.sources import is_urdf
+
+    if is_urdf(source):
+        return source
+    if "/" in source or Path(source).exists() or source in catalog.names():
+        return None
+    try:
+        from importlib.metadata import PackageNotFoundError, distribution
+
+        files = distribution("example-robot-data").files or []
+    except PackageNotFoundError:  # pragma: no cover - a dependency
+        return None
+    for f in files:
+        if str(f).endswith(f"/{source}.urdf") and "/robots/" in f"/{f}":
+            return str(f.locate())
+    return None
+
+
+def run_chain(args) -> int:
+    """Calibrate a URDF sub-chain from marker (or section 5) measurements."""
+    import sys
+
+    from robokin.calibration.chain import ChainModel, parse_chain_groups
+    from robokin.calibration.chain_fit import fit_chain
+    from robokin.calibration.chain_report import (
+        chain_report,
+        chain_summary,
+        failure_line,
+        validation,
+    )
+    from robokin.calibration.marker_file import read_marker_file
+    from robokin.calibration.urdf_write import calibrated_origins, urdf_with_origins
+    from robokin.errors import DescriptionError
+    from robokin.extract.urdf_chain import tree_from_urdf_text
+    from robokin.limits import MAX_URDF_BYTES
+    from robokin.textfile import read_text
+
+    if args.urdf:
+        raise RobokinError("with a URDF source, -o writes the calibrated URDF", source="--urdf")
+    groups = parse_chain_groups(args.identify)
+    inputs = [args.source, args.measurements, args.validate]
+    check_outputs([args.output, args.report, args.plot, args.report_html], inputs=inputs)
+    text = read_text(args.source, DescriptionError, MAX_URDF_BYTES)
+    tree = tree_from_urdf_text(text, source=args.source)
+    base = args.base or tree.root
+    tree.check_link(base, "--base")
+    tip = args.tip or tree.default_tip(base)
+    names = ChainModel(tree, base, tip, ()).joint_names
+    data = read_marker_file(args.measurements, names)
+    held = read_marker_file(args.validate, names) if args.validate else None
+    for d in (data, held):
+        for w in [] if d is None else d.warnings:
+            print(f"robokin: warning: {w}", file=sys.stderr)
+    if held is not None and held.markers != data.markers:
+        raise RobokinError(
+            f"markers {','.join(held.markers)}, but the fitting data have {','.join(data.markers)}",
+            source=args.validate,
+        )
+    model = ChainModel(tree, base, tip, data.markers)
+    sigma = args.sigma_position or 1e-3
+    if args.sigma_position is not None and data.sigma is not None:
+        from dataclasses import replace
+
+        data = replace(data, sigma=None)  # the option overrides the file's sigma column
+    fit = fit_chain(model, data, groups, sigma=sigma, max_iter=args.max_iter, **_fix_free(args))
+    rep = chain_report(fit, args.source, data.n, None if held is None else validation(fit, held))
+    if fit.failed or (not fit.converged and not args.allow_unconverged):
+        what = failure_line(rep) if fit.failed else f"not converged: {fit.message}"
+        print(f"robokin: error: {args.measurements}: {what}", file=sys.stderr)
+        return 1
+    out = urdf_with_origins(text, calibrated_origins(model, fit.theta), args.source)
+    outputs = [(args.output, out)]
+    if args.report:
+        outputs.append((args.report, json_text(rep, indent=1) + "\n"))
+    if args.plot or args.report_html:
+        from robokin.calibration.chain_fit import pose_errors
+
+        per_pose = {
+            "fit": (
+                pose_errors(model, fit.theta_registered, fit.T_registered, data),
+                pose_errors(model, fit.theta, fit.T_meas_base, data),
+            )
+        }
+        if held is not None:
+            per_pose["held-out"] = (
+                pose_errors(model, fit.theta_registered, fit.T_registered, held),
+                pose_errors(model, fit.theta, fit.T_meas_base, held),
+            )
+        outputs += _pictures(args, rep, per_pose, chain_summary(rep))
+    write_outputs(outputs, inputs=inputs)
+    print(chain_summary(rep))
+    return 0
+
+
+def _pictures(args, rep: dict, per_pose: dict, summary: str) -> list:
+    """The ``--plot`` and ``--report-html`` outputs."""
+    from robokin.calibration.plots import html_report, parts_from_report, png_from_parts
+
+    params, names, corr = parts_from_report(rep)
+    png = png_from_parts(per_pose, params, names, corr)
+    out = [(args.plot, png)] if args.plot else []
+    if args.report_html:
+        title = f"calibration of {rep['robot']} from {args.measurements}"
+        out.append((args.report_html, html_report(title, summary, png, params)))
+    return out
 
 
 def run(args) -> int:  # noqa: D103
     from robokin.calibration import Weights, calibrate, read_measurements
+
+    urdf = _urdf_path(args.source)
+    if urdf is not None:
+        args.source = urdf
+        return run_chain(args)
+    if args.base or args.tip:
+        raise RobokinError("--base and --tip choose a chain of a URDF source", source="--base")
     from robokin.calibration.report import summary_from_result
     from robokin.dh.parse import yaml_from_table
 
@@ -126,7 +294,7 @@ def run(args) -> int:  # noqa: D103
 
     plausible = _plausible(args.plausible)
     inputs = [args.source, args.measurements, args.validate]
-    check_outputs([args.output, args.urdf, args.report], inputs=inputs)
+    check_outputs([args.output, args.urdf, args.report, args.plot, args.report_html], inputs=inputs)
     table = table_from_source(args.source)
     check_calibratable(table)
     meas = read_measurements(args.measurements, nq=table.nq)
@@ -135,7 +303,7 @@ def run(args) -> int:  # noqa: D103
         table,
         meas,
         identify=args.identify,
-        weights=Weights(args.sigma_position, args.sigma_orientation),
+        weights=Weights(args.sigma_position or 1e-4, args.sigma_orientation),
         validate=held,
         max_iter=args.max_iter,
         strict=not args.allow_unconverged,
@@ -143,7 +311,23 @@ def run(args) -> int:  # noqa: D103
         loss=args.loss,
         plausible=plausible,
         criterion=args.criterion,
+        **_fix_free(args),
     )
+    from robokin.calibration.chain_fit import FAR_ABOVE
+
+    scale = result.solution.residual_sigma_scale
+    if not scale <= FAR_ABOVE:
+        import sys
+
+        rms = result.fit_after["position_rms"]
+        print(
+            f"robokin: error: {args.measurements}: calibration failed: the residual stays at "
+            f"{rms * 1e3:.3g} mm RMS, {scale:.3g} x the noise sigma "
+            f"{result.weights.position * 1e3:.3g} mm (more than {FAR_ABOVE:g} x; if the noise "
+            "is really larger, say so with --sigma-position / --sigma-orientation)",
+            file=sys.stderr,
+        )
+        return 1
     # everything is computed before the first file is written
     header = (
         f"calibrated by robokin from {args.measurements} ({meas.n} poses, "
@@ -157,6 +341,19 @@ def run(args) -> int:  # noqa: D103
         outputs.append((args.urdf, urdf_from_table(result.table)))
     if args.report:
         outputs.append((args.report, json_text(result.report(), indent=1) + "\n"))
+    if args.plot or args.report_html:
+        import numpy as np
+
+        from robokin.calibration.identify import residuals
+
+        def errs(gamma, m):
+            return np.linalg.norm(residuals(result.model, gamma, m)[:, :3], axis=1)
+
+        sets = [("fit", meas)] + ([("held-out", held)] if held is not None else [])
+        per_pose = {
+            name: (errs(result.model.gamma0, m), errs(result.solution.gamma, m)) for name, m in sets
+        }
+        outputs += _pictures(args, result.report(), per_pose, summary_from_result(result))
     write_outputs(outputs, inputs=inputs)
     print(summary_from_result(result))
     return 0
