@@ -173,3 +173,18 @@ class ReachabilityError(RobokinError):
 
 class IKUnavailable(RobokinError):
     """No inverse-kinematics solver can answer this query for this robot."""
+
+
+class Terminated(KeyboardInterrupt):
+    """A termination signal (SIGTERM) received by the command line, raised where Python runs.
+
+    A KeyboardInterrupt, so every cleanup that Ctrl-C runs (outputs rolled back,
+    worker processes stopped, the viewer closed) runs for ``kill PID`` too.
+
+    Attributes:
+        signum: The signal number.
+    """
+
+    def __init__(self, signum: int):
+        super().__init__(f"signal {signum}")
+        self.signum = signum

@@ -11,10 +11,11 @@ import argparse
 import importlib
 import os
 import pkgutil
+import signal
 import sys
 
 import robokin.cli.commands as commands_package
-from robokin.errors import RobokinError
+from robokin.errors import RobokinError, Terminated
 
 VALUE_OPTIONS = ("--q", "--q0", "--T", "--xyz", "--rpy")  # options whose value may start with "-"
 
@@ -81,8 +82,31 @@ def _join_values(argv: list[str]) -> list[str]:
     return out
 
 
+def _raise_terminated(signum, frame):
+    raise Terminated(signum)
+
+
+def _on_sigterm() -> None:
+    """SIGTERM (``kill PID``) unwinds like Ctrl-C: outputs rolled back, workers stopped.
+
+    Only in the main thread (signal handlers cannot be set elsewhere), and only
+    while the default action is in place (an embedding program's own handler wins).
+    """
+    try:
+        if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
+            signal.signal(signal.SIGTERM, _raise_terminated)
+    except ValueError:  # not the main thread
+        pass
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; returns the exit status."""
+    """Run the command line; returns the exit status.
+
+    Exit status: 0 success, 1 a checked result that is not good enough (an IK
+    target not solved, a fit far above the noise), 2 bad input, 130 after
+    SIGINT (Ctrl-C), 143 after SIGTERM.
+    """
+    _on_sigterm()
     argv = _join_values(list(sys.argv[1:] if argv is None else argv))
     parser = build_parser()
     try:
@@ -101,9 +125,11 @@ def main(argv: list[str] | None = None) -> int:
         line = " ".join(part.strip() for part in line.splitlines() if part.strip())  # one line
         print("robokin: error: " + line, file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("robokin: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as stop:  # Ctrl-C, or SIGTERM as Terminated: nothing left behind
+        signum = stop.signum if isinstance(stop, Terminated) else signal.SIGINT
+        name = signal.Signals(signum).name
+        print(f"robokin: {args.command} stopped by {name}", file=sys.stderr)
+        return 128 + int(signum)
     except BrokenPipeError:
         return 0
     except Exception as err:  # issue 16: a bug on some input is still one line, exit 2

@@ -11,7 +11,7 @@ from typing import Any
 
 from robokin.errors import OptionalDependencyError, ParallelError, RobokinError  # noqa: F401 (re-exported)
 from robokin.parallel.progress import Progress
-from robokin.parallel.worker import run_task
+from robokin.parallel.worker import run_task, start_local_worker
 
 ENGINES: tuple[str, ...] = ("local", "dask")
 _END = object()
@@ -86,13 +86,20 @@ class Executor:
                 fut.cancel()
 
     def close(self) -> None:
-        """Release the workers / the connection."""
+        """Release the workers / the connection (after the running tasks finish)."""
+
+    def terminate(self) -> None:
+        """Stop at once: unfinished tasks cancelled, worker processes ended (default: close)."""
+        self.close()
 
     def __enter__(self) -> Executor:
         return self
 
-    def __exit__(self, *exc) -> None:
-        self.close()
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is None:
+            self.close()
+        else:  # an error, Ctrl-C or SIGTERM: nothing more of this job is wanted
+            self.terminate()
 
 
 class _Done:
@@ -146,7 +153,13 @@ class LocalExecutor(Executor):
             # forkserver/spawn: fork() is unsafe once numba's OpenMP threads run here
             methods = mp.get_all_start_methods()
             ctx = mp.get_context("forkserver" if "forkserver" in methods else "spawn")
-            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx)
+            self._others = set(mp.active_children())  # what is not this pool's
+            self._pool = ProcessPoolExecutor(
+                max_workers=self.workers,
+                mp_context=ctx,
+                initializer=start_local_worker,
+                initargs=(os.getpid(),),
+            )
             self._started = True
         return self._pool.submit(run_task, fn, task)
 
@@ -180,6 +193,20 @@ class LocalExecutor(Executor):
         if self._pool is not None:
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
+
+    def terminate(self) -> None:
+        """Cancel what has not started and end the worker processes now (SIGKILL)."""
+        if self._pool is None:
+            return
+        import multiprocessing as mp
+
+        self._pool.shutdown(wait=False, cancel_futures=True)
+        workers = [p for p in mp.active_children() if p not in self._others]
+        for process in workers:
+            process.kill()
+        for process in workers:
+            process.join(timeout=5)
+        self._pool = None
 
 
 def _import_distributed():

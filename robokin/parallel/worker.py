@@ -25,7 +25,9 @@ from __future__ import annotations
 
 import contextlib
 import os
+import signal
 import threading
+import time
 
 M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3  # glibc's mallopt parameters (malloc.h)
 TASK_MMAP_THRESHOLD = 32 << 20  # [bytes] glibc's upper bound of its dynamic mmap threshold
@@ -110,6 +112,48 @@ def glibc_thresholds():
                 mallopt(M_TRIM_THRESHOLD, 2 * mmap if trim is None else trim)
 
 
+#: How often a local worker checks that the process that started it still runs [s].
+WATCH_PERIOD = 0.25
+
+
+def _gone(pid: int) -> bool:
+    """Whether process ``pid`` has exited (a zombie, exited but not yet reaped, counts)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    except PermissionError:  # a pid taken over by another user's process
+        return True
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as handle:
+            state = handle.read().rsplit(b")", 1)[1].split()[0]
+    except (OSError, IndexError):
+        return False  # no /proc: the kill test above is all there is
+    return state in (b"Z", b"X")
+
+
+def _watch(pid: int) -> None:
+    while not _gone(pid):
+        time.sleep(WATCH_PERIOD)
+    os._exit(1)  # the job is gone: so is this worker (its result has nowhere to go)
+
+
+def start_local_worker(owner: int) -> None:
+    """Initializer of every local pool worker: it never outlives the command that started it.
+
+    - SIGINT is ignored: Ctrl-C reaches the whole process group, and the
+      command, not each worker, decides what stops (it terminates the pool).
+    - A daemon thread ends the worker within :data:`WATCH_PERIOD` once the
+      process ``owner`` has exited, however it exited (SIGKILL included), so no
+      worker (and, once its workers are gone, no forkserver) is left running.
+
+    Args:
+        owner: Process id of the command that owns the pool.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(target=_watch, args=(owner,), name="robokin-owner-watch", daemon=True).start()
+
+
 def run_task(fn, task):
     """``fn(task)`` with the worker settings of the module docstring (what engines submit)."""
     one_kernel_thread()
@@ -117,4 +161,10 @@ def run_task(fn, task):
         return fn(task)
 
 
-__all__ = ["glibc_thresholds", "in_worker_process", "one_kernel_thread", "run_task"]
+__all__ = [
+    "glibc_thresholds",
+    "in_worker_process",
+    "one_kernel_thread",
+    "run_task",
+    "start_local_worker",
+]
