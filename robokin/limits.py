@@ -73,3 +73,11 @@ MAX_SEED = 2**63 - 1
 
 MIN_PORT, MAX_PORT = 1, 65535
 """``view --port`` range [TCP port number]."""
+
+# ----------------------------------------------------------------- parallel jobs
+MAX_WORKERS_PER_CORE = 4
+"""``--workers`` [processes per core]: each worker holds a model and its kernels
+(~100-300 MB), so more than a few per core only costs memory and start-up."""
+
+MAX_DASK_TIMEOUT = 600.0
+"""``--dask-timeout`` [s]: the bound of every wait on a Dask cluster."""

@@ -15,7 +15,8 @@ Engines (chosen by name, one signature):
   default; ``workers=1`` runs in this process), a progress bar on stderr when
   it is a terminal.
 - ``dask``: a Dask distributed scheduler at a user-given address
-  (``--dask tcp://host:8786``), through ``distributed.Client``.
+  (``--dask tcp://host:8786``), through ``distributed.Client``; every wait on
+  it is bounded (``--dask-timeout``, :mod:`robokin.parallel.dask_executor`).
 
 Identical results for the same seed: chunk boundaries come from the job (its
 size and cost), never from the number of workers, and chunk k draws its random
@@ -25,9 +26,9 @@ soon as their predecessors are in, so the raw samples are never all in memory.
 """
 
 from robokin.parallel.chunks import chunk_seeds, chunk_slices
+from robokin.parallel.dask_executor import DaskExecutor
 from robokin.parallel.executor import (
     ENGINES,
-    DaskExecutor,
     Executor,
     LocalExecutor,
     executor_for,

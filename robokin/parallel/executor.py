@@ -4,16 +4,43 @@ from __future__ import annotations
 
 import os
 import time
-import uuid
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
 from typing import Any
 
-from robokin.errors import OptionalDependencyError, ParallelError, RobokinError  # noqa: F401 (re-exported)
+import numpy as np
+
+from robokin.errors import ParallelError, RobokinError  # noqa: F401 (re-exported)
+from robokin.limits import MAX_WORKERS_PER_CORE
 from robokin.parallel.progress import Progress
 from robokin.parallel.worker import run_task, start_local_worker
 
 ENGINES: tuple[str, ...] = ("local", "dask")
+
+
+def max_workers() -> int:
+    """Most local worker processes a job may start: MAX_WORKERS_PER_CORE per core."""
+    return MAX_WORKERS_PER_CORE * (os.cpu_count() or 1)
+
+
+def check_workers(workers: int | None, source: str | None = None) -> None:
+    """Raise ParallelError (``where="--workers"``) unless None or 1 <= workers <= max_workers()."""
+    if workers is None:
+        return
+    if isinstance(workers, bool) or not isinstance(workers, int | np.integer):
+        raise ParallelError(
+            f"the worker count must be a whole number, got {workers!r}"[:120],
+            source=source,
+            where="--workers",
+        )
+    if not 1 <= workers <= max_workers():
+        raise ParallelError(
+            f"need 1 to {max_workers()} workers ({MAX_WORKERS_PER_CORE} per core), got {workers}",
+            source=source,
+            where="--workers",
+        )
+
+
 _END = object()
 POOL_START = 1.0  # [s] start-up of a local pool (processes, imports, kernels), measured ~0.5-1 s
 
@@ -36,6 +63,10 @@ class Executor:
 
     def _submit(self, fn: Callable, task: Any):  # -> a future with .result()
         raise NotImplementedError
+
+    def _result(self, future) -> Any:
+        """The result of a finished future (an engine may translate its failures)."""
+        return future.result()
 
     def _wait_any(self, futures: list) -> None:
         """Block until one of the unfinished ``futures`` is done."""
@@ -78,7 +109,7 @@ class Executor:
                 if not pending:
                     return
                 if pending[0].done():
-                    yield pending.popleft().result()
+                    yield self._result(pending.popleft())
                 else:
                     self._wait_any(running)
         finally:
@@ -136,8 +167,7 @@ class LocalExecutor(Executor):
     name = "local"
 
     def __init__(self, workers: int | None = None):
-        if workers is not None and int(workers) < 1:
-            raise ParallelError(f"need at least one worker, got {workers}", where="--workers")
+        check_workers(workers)
         self.workers = int(workers or os.cpu_count() or 1)
         self.adaptive = workers is None and self.workers > 1
         self._pool = None
@@ -209,62 +239,25 @@ class LocalExecutor(Executor):
         self._pool = None
 
 
-def _import_distributed():
-    try:
-        import distributed
-    except ImportError as err:
-        raise OptionalDependencyError(
-            "dask[distributed]", "dask", "running jobs on a Dask cluster"
-        ) from err
-    return distributed
-
-
-class DaskExecutor(Executor):
-    """Tasks on a running Dask distributed scheduler.
+def executor_for(
+    workers: int | None = None,
+    dask: str | None = None,
+    dask_timeout: float | None = None,
+    quiet: bool = False,
+) -> Executor:
+    """The engine a user asked for: Dask at ``dask`` if given, else local processes.
 
     Args:
-        address: Scheduler address, e.g. ``tcp://10.0.0.5:8786``.
-        timeout: Seconds to wait for the connection [s].
+        workers: Local worker processes (None: all cores, a pool only for a long job).
+        dask: A Dask scheduler address ``tcp://host:port``.
+        dask_timeout: Bound of every wait on the Dask cluster [s] (None: the default).
+        quiet: No log records of Dask's own (the command line's choice).
     """
-
-    name = "dask"
-
-    def __init__(self, address: str, timeout: float = 10.0):
-        distributed = _import_distributed()
-        self.address = address
-        try:
-            self._client = distributed.Client(address, timeout=f"{timeout}s", set_as_default=False)
-        except (OSError, TimeoutError, ValueError) as err:
-            raise ParallelError(
-                f"cannot connect to the Dask scheduler ({type(err).__name__}: {err})"[:300],
-                source=address,
-                where="--dask",
-            ) from err
-        info = self._client.scheduler_info()
-        self.workers = max(1, sum(w.get("nthreads", 1) for w in info["workers"].values()))
-
-    def _submit(self, fn, task):
-        key = f"{getattr(fn, '__name__', 'task')}-{uuid.uuid4().hex}"  # names the dashboard's bars
-        return self._client.submit(run_task, fn, task, key=key, pure=False)
-
-    def _wait_any(self, futures):
-        import distributed
-
-        with self._client.as_current():  # wait() asks for the current client
-            distributed.wait(futures, return_when="FIRST_COMPLETED")
-
-    def imap(self, fn, tasks, window=None, ahead=None):  # noqa: D102
-        # 4 tasks per worker in flight: hides the scheduler round trip
-        return super().imap(fn, tasks, window or 4 * self.workers, ahead)
-
-    def close(self) -> None:  # noqa: D102
-        self._client.close()
-
-
-def executor_for(workers: int | None = None, dask: str | None = None) -> Executor:
-    """The engine a user asked for: Dask at ``dask`` if given, else local processes."""
     if dask:
-        return DaskExecutor(dask)
+        from robokin.parallel.dask_executor import DEFAULT_TIMEOUT, DaskExecutor
+
+        timeout = DEFAULT_TIMEOUT if dask_timeout is None else dask_timeout
+        return DaskExecutor(dask, timeout, quiet=quiet)
     return LocalExecutor(workers)
 
 
@@ -304,10 +297,11 @@ def run_job(
 
 __all__ = [
     "ENGINES",
-    "DaskExecutor",
     "Executor",
     "LocalExecutor",
     "ParallelError",
+    "check_workers",
     "executor_for",
+    "max_workers",
     "run_job",
 ]

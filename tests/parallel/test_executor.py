@@ -107,8 +107,10 @@ def test_dask_cluster_gives_the_same_result(dask_address):
 
 
 def test_bad_requests_raise_robokin_errors():
-    with pytest.raises(ParallelError, match="at least one worker"):
+    with pytest.raises(ParallelError, match="need 1 to"):
         LocalExecutor(0)
+    with pytest.raises(ParallelError, match="need 1 to"):
+        LocalExecutor(10**12)
     with pytest.raises(ParallelError) as err:
         DaskExecutor("tcp://127.0.0.1:9", timeout=1.0)
     assert err.value.where == "--dask" and err.value.source == "tcp://127.0.0.1:9"
