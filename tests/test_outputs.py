@@ -1,0 +1,107 @@
+"""Atomic outputs under concurrency and signals: always one complete file, no temporaries."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from robokin.cli.main import main
+
+WRITER = """
+import sys
+from robokin.outputs import write_files
+path, mark, rounds = sys.argv[1], sys.argv[2].encode(), int(sys.argv[3])
+body = mark * 2_000_000
+for k in range(rounds):
+    write_files([(path, body + b"%d" % k)])
+"""
+
+
+def _complete(data: bytes) -> bool:
+    head = data[:1]
+    return (
+        head in (b"A", b"B") and data[:2_000_000] == head * 2_000_000 and data[2_000_000:].isdigit()
+    )
+
+
+def test_two_processes_writing_one_output_leave_one_complete_file(tmp_path):
+    target = tmp_path / "out.bin"
+    writers = [
+        subprocess.Popen([sys.executable, "-c", WRITER, str(target), mark, "40"])
+        for mark in ("A", "B")
+    ]
+    seen = 0
+    while any(w.poll() is None for w in writers):
+        if target.exists():
+            assert _complete(target.read_bytes())  # a reader never sees a torn file
+            seen += 1
+        time.sleep(0.005)
+    assert [w.returncode for w in writers] == [0, 0]
+    assert _complete(target.read_bytes())
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.bin"]  # no .tmp, no .bak
+    assert seen > 0
+
+
+def test_sigterm_while_an_output_is_written_leaves_nothing(tmp_path, monkeypatch, capsys):
+    """The command line turns SIGTERM into Terminated, and the writer rolls its files back."""
+    import robokin.outputs as outputs
+
+    real_write = outputs.os.fdopen
+
+    def slow_open(fd, mode):  # the signal arrives while the temporary file is being written
+        handle = real_write(fd, mode)
+        os.kill(os.getpid(), signal.SIGTERM)
+        return handle
+
+    before = signal.getsignal(signal.SIGTERM)
+    monkeypatch.setattr(outputs.os, "fdopen", slow_open)
+    try:
+        code = main(["convert", "stanford", "-o", str(tmp_path / "arm.urdf")])
+    finally:
+        signal.signal(signal.SIGTERM, before)
+    err = capsys.readouterr().err
+    assert code == 143
+    assert err.strip() == "robokin: convert stopped by SIGTERM"
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_a_stopped_command_says_so_in_one_line_and_exits_128_plus_the_signal(signum, capsys):
+    from robokin.cli import main as cli
+
+    def stop(args):
+        if signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        cli._raise_terminated(signum, None)
+
+    before = signal.getsignal(signal.SIGTERM)
+    try:
+        parser = cli.build_parser()
+        args = parser.parse_args(["list"])
+        args.run = stop
+        monkey = pytest.MonkeyPatch()
+        monkey.setattr(cli, "build_parser", lambda: _Fixed(parser, args))
+        try:
+            code = cli.main(["list"])
+        finally:
+            monkey.undo()
+    finally:
+        signal.signal(signal.SIGTERM, before)
+    assert code == 128 + signum
+    assert capsys.readouterr().err.strip() == f"robokin: list stopped by {signum.name}"
+
+
+class _Fixed:
+    def __init__(self, parser, args):
+        self.parser, self.args = parser, args
+
+    def parse_args(self, argv):
+        return self.args
+
+    def print_help(self):
+        self.parser.print_help()
