@@ -108,6 +108,17 @@ def main(argv: list[str] | None = None) -> int:
     """
     _on_sigterm()
     argv = _join_values(list(sys.argv[1:] if argv is None else argv))
+    try:
+        return _run(argv)
+    except KeyboardInterrupt as stop:  # Ctrl-C, or SIGTERM as Terminated: nothing left behind
+        signum = stop.signum if isinstance(stop, Terminated) else signal.SIGINT
+        command = next((a for a in argv if not a.startswith("-")), "robokin")[:40]
+        print(f"robokin: {command} stopped by {signal.Signals(signum).name}", file=sys.stderr)
+        return 128 + int(signum)
+
+
+def _run(argv: list[str]) -> int:
+    """Parse and run one command (stops by a signal are :func:`main`'s business)."""
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
@@ -125,11 +136,6 @@ def main(argv: list[str] | None = None) -> int:
         line = " ".join(part.strip() for part in line.splitlines() if part.strip())  # one line
         print("robokin: error: " + line, file=sys.stderr)
         return 2
-    except KeyboardInterrupt as stop:  # Ctrl-C, or SIGTERM as Terminated: nothing left behind
-        signum = stop.signum if isinstance(stop, Terminated) else signal.SIGINT
-        name = signal.Signals(signum).name
-        print(f"robokin: {args.command} stopped by {name}", file=sys.stderr)
-        return 128 + int(signum)
     except BrokenPipeError:
         return 0
     except Exception as err:  # issue 16: a bug on some input is still one line, exit 2

@@ -137,3 +137,39 @@ def test_an_owner_that_exited_is_gone_even_before_it_is_reaped():
     child.wait()
     assert _gone(child.pid)
     assert not _gone(os.getpid())
+
+
+def _handles_sigterm(pid: int) -> bool:
+    """Whether process ``pid`` catches SIGTERM (the command line's handler is installed)."""
+    try:
+        with open(f"/proc/{pid}/status") as handle:
+            caught = next(line for line in handle if line.startswith("SigCgt:"))
+    except (OSError, StopIteration):
+        return False
+    return bool(int(caught.split()[1], 16) & (1 << (signal.SIGTERM - 1)))
+
+
+@pytest.mark.slow
+def test_sigterm_mid_calibration_writes_nothing(tmp_path):
+    meas = tmp_path / "meas.csv"
+    subprocess.run(
+        [sys.executable, "-m", "robokin.cli", "simulate", "stanford", "--poses", "20000",
+         "--noise", "1e-4", "--perturb", "1e-3", "--seed", "1", "-o", str(meas)],
+        check=True, capture_output=True,
+    )  # fmt: skip
+    out = tmp_path / "out"
+    out.mkdir()
+    proc, tag = _start(out, "calibrate", "stanford", str(meas), "-o", "cal.yaml",
+                       "--report", "report.json")  # fmt: skip
+    end = time.monotonic() + 120
+    while not _handles_sigterm(proc.pid) and time.monotonic() < end:
+        assert proc.poll() is None, proc.communicate()
+        time.sleep(0.05)
+    time.sleep(1.0)  # inside the fit (which takes several seconds)
+    assert proc.poll() is None, "the calibration ended before the signal: make it longer"
+    proc.send_signal(signal.SIGTERM)
+    out_text, err = proc.communicate(timeout=30)
+    assert proc.returncode == 143, err
+    assert err.decode().strip().splitlines()[-1] == "robokin: calibrate stopped by SIGTERM"
+    assert list(out.iterdir()) == []
+    _assert_nothing_left(tag)
