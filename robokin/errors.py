@@ -180,3 +180,18 @@ class IKUnavailable(RobokinError):
 
 class ExportError(RobokinError):
     """An export cannot be made as asked (invalid package name, a robot the format cannot hold)."""
+
+
+class Terminated(KeyboardInterrupt):
+    """A termination signal (SIGTERM) received by the command line, raised where Python runs.
+
+    A KeyboardInterrupt, so every cleanup that Ctrl-C runs (outputs rolled back,
+    worker processes stopped, the viewer closed) runs for ``kill PID`` too.
+
+    Attributes:
+        signum: The signal number.
+    """
+
+    def __init__(self, signum: int):
+        super().__init__(f"signal {signum}")
+        self.signum = signum
