@@ -206,3 +206,31 @@ def png_bytes(draw, where: str = "--plot") -> bytes:
 def write_output(path: str | Path, data: str | bytes, inputs: Iterable[Any] = ()) -> None:
     """Write one output file atomically (see :func:`write_outputs`)."""
     write_outputs([(path, data)], inputs)
+
+
+def add_robot_arguments(parser, source_help: str = "catalog name, table file or URDF file") -> None:
+    """SOURCE and the ``--base`` / ``--tip`` links of every command that loads a robot."""
+    parser.add_argument("source", help=source_help)
+    parser.add_argument(
+        "--base",
+        metavar="LINK",
+        default=None,
+        help="a URDF's base link: the robot is the subtree under it (default: the root link)",
+    )
+    parser.add_argument(
+        "--tip",
+        metavar="LINK",
+        default=None,
+        help="tool link, the default frame; q is the joints from --base to it (default: "
+        "tool0, else a link named like an end effector, else the end of the longest "
+        "chain without gripper joints)",
+    )
+
+
+def load_robot(args):
+    """The robot of ``args.source`` with its ``--base`` / ``--tip`` (:func:`robokin.load`)."""
+    import robokin
+
+    return robokin.load(
+        args.source, base=getattr(args, "base", None), tip=getattr(args, "tip", None)
+    )

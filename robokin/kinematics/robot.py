@@ -25,7 +25,8 @@ when ``strict=True`` (per robot, or per call). Wrong length, NaN, inf or
 ``|q| > MAX_ABS_Q`` (1e15) always raise JointError.
 
 ``frame=None`` (the default everywhere) is :attr:`Robot.default_frame`:
-``tool0`` if the model has it, else its last body frame.
+``tool0`` for a robot built from a DH table; for a foreign URDF the tool link
+:mod:`robokin.kinematics.tip` picks (or ``tip=``).
 """
 
 from __future__ import annotations
@@ -75,7 +76,7 @@ class Robot:
         source: Where it came from, for error messages.
         strict: Whether out-of-limit joint values raise (True) or warn (False).
         joint_names: The joint driven by each entry of q.
-        default_frame: ``tool0`` if the model has it, else its last body frame.
+        default_frame: The tool frame (``tip``; see :mod:`robokin.kinematics.tip`).
 
     """
 
@@ -85,11 +86,19 @@ class Robot:
         table: DHTable | None = None,
         source: str | None = None,
         strict: bool = False,
+        base: str | None = None,
+        tip: str | None = None,
     ):
         from robokin.kinematics import factory
 
-        self.model, self.joints, self.qmap, self.table = factory.assemble(urdf, table, source)
-        self.urdf = urdf
+        built = factory.assemble(urdf, table, source, base=base, tip=tip)
+        self.model, self.joints, self.qmap, self.table = (
+            built.model,
+            built.joints,
+            built.qmap,
+            built.table,
+        )
+        self.urdf = built.urdf
         self.source = source
         self.strict = strict
         self.data = self.model.createData()
@@ -99,7 +108,9 @@ class Robot:
         for i, f in enumerate(self.model.frames):
             if i > 0 and f.name not in self._fids:
                 self._fids[f.name] = i
-        if names.TOOL in self._fids:
+        if built.tip is not None:
+            self.default_frame = built.tip
+        elif names.TOOL in self._fids:
             self.default_frame = names.TOOL
         else:
             bodies = [f.name for f in self.model.frames if f.type == pin.FrameType.BODY]
@@ -132,25 +143,35 @@ class Robot:
     # ------------------------------------------------------------------ building
 
     @classmethod
-    def from_table(cls, table: DHTable, strict: bool = False) -> Robot:
+    def from_table(cls, table: DHTable, strict: bool = False, tip: str | None = None) -> Robot:
         """Build from a DH table (via its xacro model and URDF)."""
         from robokin.kinematics import factory
 
-        return factory.from_table(table, strict=strict)
+        return factory.from_table(table, strict=strict, tip=tip, cls=cls)
 
     @classmethod
-    def from_urdf(cls, path: str | Path, strict: bool = False) -> Robot:
-        """Build from any URDF file (also ones robokin did not write)."""
+    def from_urdf(
+        cls, path: str | Path, strict: bool = False, base: str | None = None, tip: str | None = None
+    ) -> Robot:
+        """Build from any URDF file (also foreign ones); base and tip as in :meth:`load`."""
         from robokin.kinematics import factory
 
-        return factory.from_urdf(path, strict=strict)
+        return factory.from_urdf(path, strict=strict, base=base, tip=tip, cls=cls)
 
     @classmethod
-    def load(cls, source, strict: bool = False) -> Robot:
-        """Build from a catalog name, a table file, a URDF file or a DHTable."""
+    def load(
+        cls, source, strict: bool = False, base: str | None = None, tip: str | None = None
+    ) -> Robot:
+        """Build from a catalog name, a table file, a URDF file or a DHTable.
+
+        ``base`` and ``tip`` choose the arm of a foreign URDF: the base link
+        (default: the root; poses are in its frame) and the tool link, the
+        default frame (rules in :mod:`robokin.kinematics.tip`). q lists the
+        moving joints between them.
+        """
         from robokin.kinematics import factory
 
-        return factory.load(source, strict=strict)
+        return factory.load(source, strict=strict, base=base, tip=tip, cls=cls)
 
     # ------------------------------------------------------------------ joints and frames
 

@@ -13,24 +13,27 @@ class RobotSpec:
     """What a worker needs to rebuild a robot: its DH table, or its URDF text.
 
     Attributes:
-        key: A digest of the URDF text (the process-cache key).
+        key: A digest of the URDF text and tip (the process-cache key).
         table: The DH table (frozen dataclass) or None.
         urdf: The URDF text when there is no table, else None.
         source: The robot's source (error messages).
+        tip: The robot's default frame (its tool link).
     """
 
     key: str
     table: object | None
     urdf: str | None
     source: str | None
+    tip: str | None = None
 
 
 def spec_from_robot(robot) -> RobotSpec:
     """The spec of ``robot``; the robot itself is cached for in-process tasks."""
-    key = hashlib.sha256(robot.urdf.encode()).hexdigest()
+    key = hashlib.sha256(f"{robot.urdf}\0{robot.default_frame}".encode()).hexdigest()
     _CACHE.setdefault(key, robot)
     table = getattr(robot, "table", None)
-    return RobotSpec(key, table, None if table is not None else robot.urdf, robot.source)
+    urdf = None if table is not None else robot.urdf
+    return RobotSpec(key, table, urdf, robot.source, robot.default_frame)
 
 
 def robot_from_spec(spec: RobotSpec):
@@ -40,9 +43,9 @@ def robot_from_spec(spec: RobotSpec):
         from robokin.kinematics import Robot
 
         if spec.table is not None:
-            robot = Robot.from_table(spec.table)
+            robot = Robot.from_table(spec.table, tip=spec.tip)
         else:
-            robot = Robot(spec.urdf, source=spec.source)
+            robot = Robot(spec.urdf, source=spec.source, tip=spec.tip)
         _CACHE[spec.key] = robot
     return robot
 

@@ -8,7 +8,7 @@ from contextlib import contextmanager
 
 import numpy as np
 
-from robokin.cli.common import print_json, q_from_text
+from robokin.cli.common import add_robot_arguments, load_robot, print_json, q_from_text
 from robokin.kinematics import JointLimitWarning, Robot
 from robokin.kinematics.opspace import SINGULAR_TOL, rpy_from_R, zyz_from_R
 
@@ -18,7 +18,7 @@ HELP = "forward kinematics: pose of a frame (4x4, position, rpy and ZYZ angles)"
 
 def add_source_q_frame(parser) -> None:
     """Arguments shared by fk and jacobian: SOURCE, --q, --frame, --strict, --json."""
-    parser.add_argument("source", help="catalog name, table file or URDF file")
+    add_robot_arguments(parser)
     parser.add_argument(
         "--q",
         required=True,
@@ -42,7 +42,7 @@ def robot_and_q(args) -> tuple[Robot, np.ndarray, str]:
     An out-of-limit value is an error with ``--strict``, else one warning line
     on stderr.
     """
-    robot = Robot.load(args.source)
+    robot = load_robot(args)
     q = q_from_text(args.q)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", JointLimitWarning)

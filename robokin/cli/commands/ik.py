@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from robokin.cli.common import print_json, q_from_text
+from robokin.cli.common import add_robot_arguments, load_robot, print_json, q_from_text
 from robokin.errors import TargetError
 
 NAME = "ik"
@@ -47,7 +47,7 @@ def target_from_args(args) -> np.ndarray:
 
 
 def add_arguments(parser) -> None:  # noqa: D103
-    parser.add_argument("source", help="catalog name, table file or URDF file")
+    add_robot_arguments(parser)
     parser.add_argument("--T", metavar="T16", help="target 4x4 pose, 16 numbers, row-major (m)")
     parser.add_argument("--xyz", metavar="X,Y,Z", help="target position (m)")
     parser.add_argument(
@@ -85,13 +85,12 @@ def _solutions(robot, T, frame, task, result):
 
 
 def run(args) -> int:  # noqa: D103
-    import robokin
     from robokin.analysis.redundancy import task_rows
 
     task_rows(args.task)  # validate before loading
     T = target_from_args(args)
     q0 = q_from_text(args.q0, source="--q0")
-    robot = robokin.load(args.source)
+    robot = load_robot(args)
     frame = robot.default_frame if args.frame is None else args.frame
     robot.frame_id(frame)
     if q0 is not None and q0.shape != (robot.nq,):

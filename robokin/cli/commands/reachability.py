@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 from robokin.cli.common import (
+    add_robot_arguments,
     bounded_int,
     check_outputs,
+    load_robot,
     png_bytes,
     print_json,
     seed_value,
@@ -18,7 +20,7 @@ HELP = "reachability map: per voxel, the fraction of K tool orientations IK reac
 
 
 def add_arguments(parser) -> None:  # noqa: D103
-    parser.add_argument("source", help="catalog name, table file or URDF file")
+    add_robot_arguments(parser)
     parser.add_argument("--voxel", type=float, default=0.05, help="voxel side [m] (default 0.05)")
     parser.add_argument(
         "--orientations",
@@ -43,7 +45,6 @@ def add_arguments(parser) -> None:  # noqa: D103
 
 
 def run(args) -> int:  # noqa: D103
-    import robokin
     from robokin.analysis.reachability import ReachabilityError, reachability
     from robokin.parallel.options import check_executor_arguments, executor_from_arguments
 
@@ -62,7 +63,7 @@ def run(args) -> int:  # noqa: D103
     check_executor_arguments(args, ReachabilityError)
     paths = [args.output, args.plot, args.html]
     check_outputs([p for p in paths if p], inputs=[args.source])  # before the long work
-    robot = robokin.load(args.source)
+    robot = load_robot(args)
     with executor_from_arguments(args) as ex:
         m = reachability(
             robot, args.voxel, args.orientations, args.seed, executor=ex, engine=args.ik

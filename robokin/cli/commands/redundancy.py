@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-from robokin.cli.common import print_json, q_from_text
+from robokin.cli.common import add_robot_arguments, load_robot, print_json, q_from_text
 
 NAME = "redundancy"
 HELP = "kinematic redundancy for a task: degree N - m, rank, singularity, null space"
 
 
 def add_arguments(parser) -> None:  # noqa: D103
-    parser.add_argument("source", help="catalog name, table file or URDF file")
+    add_robot_arguments(parser)
     parser.add_argument(
         "--task",
         required=True,
@@ -25,12 +25,11 @@ def add_arguments(parser) -> None:  # noqa: D103
 
 
 def run(args) -> int:  # noqa: D103
-    import robokin
     from robokin.analysis.redundancy import redundancy, task_rows
 
     task_rows(args.task)  # validate before loading
     q = q_from_text(args.q)
-    robot = robokin.load(args.source)
+    robot = load_robot(args)
     res = redundancy(robot, args.task, q)
     out = res.to_dict()
     if args.self_motion:

@@ -4,14 +4,21 @@ from __future__ import annotations
 
 import sys
 
-from robokin.cli.common import check_outputs, port_value, q_from_text, write_output
+from robokin.cli.common import (
+    add_robot_arguments,
+    check_outputs,
+    load_robot,
+    port_value,
+    q_from_text,
+    write_output,
+)
 
 NAME = "view"
 HELP = "show the arm with its DH frames in meshcat (127.0.0.1) or write a standalone page"
 
 
 def add_arguments(parser) -> None:  # noqa: D103
-    parser.add_argument("source", help="catalog name, table file or URDF file")
+    add_robot_arguments(parser)
     parser.add_argument("--q", metavar="Q", help="joint values, comma-separated, SI")
     parser.add_argument("--sweep", action="store_true", help="animate each joint through its range")
     parser.add_argument(
@@ -56,7 +63,7 @@ def run(args) -> int:  # noqa: D103
     q = q_from_text(args.q)
     trajectory = viewer.q_rows_from_csv(args.trajectory) if args.trajectory else None
     scene, _ = viewer.scene_for(
-        args.source,
+        load_robot(args) if args.base or args.tip else args.source,
         q=q,
         sweep=args.sweep,
         trajectory=trajectory,

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 from robokin.cli.common import (
+    add_robot_arguments,
     bounded_int,
     check_outputs,
+    load_robot,
     png_bytes,
     print_json,
     seed_value,
@@ -21,7 +23,7 @@ def add_arguments(parser) -> None:  # noqa: D103
     from robokin.analysis.sampling import METHODS
     from robokin.analysis.workspace import DEFAULT_SAMPLES
 
-    parser.add_argument("source", help="catalog name, table file or URDF file")
+    add_robot_arguments(parser)
     parser.add_argument(
         "--samples",
         type=bounded_int(0, MAX_SAMPLES, "a number of samples"),
@@ -42,7 +44,6 @@ def add_arguments(parser) -> None:  # noqa: D103
 
 
 def run(args) -> int:  # noqa: D103
-    import robokin
     from robokin.analysis.dexterous import dexterous
     from robokin.analysis.sampling import SamplingError
     from robokin.analysis.workspace import workspace
@@ -60,7 +61,7 @@ def run(args) -> int:  # noqa: D103
         check_outputs([args.plot], inputs=[args.source])
         require_matplotlib()
     check_executor_arguments(args, SamplingError)
-    robot = robokin.load(args.source)
+    robot = load_robot(args)
     with executor_from_arguments(args) as ex:
         ws = workspace(robot, samples=args.samples, seed=args.seed, method=args.method, executor=ex)
         dex = None if args.no_dexterous else dexterous(robot, ws, executor=ex)
