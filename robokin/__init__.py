@@ -33,10 +33,10 @@ def load(source, base: str | None = None, tip: str | None = None, strict: bool =
         strict: Out-of-limit joint values raise instead of warning.
 
     Returns:
-        A :class:`robokin.kinematics.Robot`.
+        A :class:`robokin.robot.Robot`.
 
     """
-    from robokin.kinematics import Robot
+    from robokin.robot import Robot
 
     return Robot.load(source, strict=strict, base=base, tip=tip)
 

@@ -34,7 +34,7 @@ import numpy as np
 import pinocchio as pin
 
 import robokin
-from robokin.kinematics import Robot
+from robokin.robot import Robot
 
 ARMS = ["panda", "ur5", "puma560", "stanford", "anthropomorphic_6r", "j2s6s200"]
 TOL = 1e-6

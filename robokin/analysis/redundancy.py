@@ -22,37 +22,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
 from robokin.analysis.manipulability import manipulability
 from robokin.errors import RobokinError, SingularityError, TaskError  # noqa: F401 (re-exported)
+from robokin.kinematics.task import (  # noqa: F401 (re-exported)
+    COORDINATES,
+    TASKS,
+    task_error_from_poses,
+    task_rows,
+)
 
-COORDINATES: tuple[str, ...] = ("x", "y", "z", "wx", "wy", "wz")
-TASKS: dict[str, tuple[str, ...]] = {
-    "position": ("x", "y", "z"),
-    "pose": COORDINATES,
-    "planar": ("x", "y"),
-    "planar_pose": ("x", "y", "wz"),
-}
 RTOL = 1e-9
-
-
-def task_rows(task: str) -> list[int]:
-    """Row indices into [vx vy vz wx wy wz] for a task name or a comma list."""
-    text = str(task).strip()
-    names = TASKS.get(text)
-    if names is None:
-        names = tuple(p.strip() for p in text.split(",") if p.strip())
-        bad = [p for p in names if p not in COORDINATES]
-        if not names or bad:
-            raise TaskError(
-                f"unknown task {task!r}; valid: {', '.join(TASKS)} or a comma list of "
-                f"{','.join(COORDINATES)}",
-                where="--task",
-            )
-        if len(set(names)) != len(names):
-            raise TaskError(f"task {task!r} repeats a coordinate", where="--task")
-    return [COORDINATES.index(n) for n in names]
 
 
 def task_jacobian(robot, q, task: str, frame: str | None = None) -> np.ndarray:
@@ -63,11 +43,10 @@ def task_jacobian(robot, q, task: str, frame: str | None = None) -> np.ndarray:
 def task_error(robot, q, q_ref_pose: np.ndarray, task: str, frame: str | None = None) -> np.ndarray:
     """Task-coordinate error of pose fk(q) from a reference pose (4, 4).
 
-    Position rows: p - p_ref [m]; angular rows: log3(R R_ref^T) [rad] (world).
+    Position rows: p - p_ref [m]; angular rows: log3(R R_ref^T) [rad] (world);
+    :func:`robokin.kinematics.task.task_error_from_poses`.
     """
-    T = robot.fk(q, frame)
-    e = np.concatenate([T[:3, 3] - q_ref_pose[:3, 3], pin.log3(T[:3, :3] @ q_ref_pose[:3, :3].T)])
-    return e[task_rows(task)]
+    return task_error_from_poses(robot.fk(q, frame), q_ref_pose)[task_rows(task)]
 
 
 @dataclass
@@ -129,7 +108,7 @@ def redundancy(robot, task: str, q=None, frame: str | None = None) -> Redundancy
     """Degree of redundancy, rank, singularity, null space and manipulability.
 
     Args:
-        robot: A :class:`robokin.kinematics.Robot`.
+        robot: A :class:`robokin.kinematics.robot.RobotModel`.
         task: ``position`` | ``pose`` | ``planar`` | ``planar_pose`` | comma list.
         q: Joint configuration (SI); default :func:`default_q`.
         frame: Tool frame.

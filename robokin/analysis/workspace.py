@@ -286,7 +286,7 @@ def workspace(
     """Sample the joint box and measure the reachable workspace of ``frame``.
 
     Args:
-        robot: A :class:`robokin.kinematics.Robot`.
+        robot: A :class:`robokin.kinematics.robot.RobotModel`.
         samples: Number of joint configurations.
         seed: Seed of the sampling design.
         method: ``sobol`` | ``halton`` | ``random`` | ``grid``.

@@ -112,7 +112,7 @@ def phi_rebuild(
 
     Each perturbed parameter vector becomes a table
     (:meth:`ParamModel.table_from_gamma`), then a URDF (``urdf_from_table``),
-    then a Pinocchio :class:`~robokin.kinematics.Robot` whose ``fk_batch`` gives
+    then a Pinocchio :class:`~robokin.kinematics.robot.RobotModel` whose ``fk_batch`` gives
     the tool poses.
 
     Args:
@@ -127,7 +127,7 @@ def phi_rebuild(
     Returns:
         ``Phi`` (l, k, P) as :func:`phi_analytic`.
     """
-    from robokin.kinematics.robot import Robot
+    from robokin.kinematics.robot import RobotModel as Robot
 
     def poses(g: np.ndarray) -> np.ndarray:
         table = model.table_from_gamma(g)

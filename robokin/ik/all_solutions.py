@@ -19,9 +19,9 @@ import warnings
 
 import numpy as np
 
-from robokin.analysis.redundancy import task_rows
 from robokin.errors import NotSupported
-from robokin.ik.target import check_targets, error_norms, pose_errors, task_mask
+from robokin.ik.target import check_targets, error_norms
+from robokin.kinematics.task import task_error_from_poses, task_mask, task_rows
 
 #: Largest position [m] / orientation [rad] error of a kept closed-form solution.
 MATCH_TOL = 1e-9
@@ -90,7 +90,7 @@ def ik_all(robot, T, frame: str | None = None, task: str = "pose") -> list[np.nd
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         poses = robot.fk_batch(Q, robot.default_frame, engine="numpy")
-    pe, oe = error_norms(pose_errors(poses, np.broadcast_to(Ts[0], poses.shape)), mask)
+    pe, oe = error_norms(task_error_from_poses(poses, np.broadcast_to(Ts[0], poses.shape)), mask)
     inside = np.all((Q >= robot.lower - 1e-12) & (Q <= robot.upper + 1e-12), axis=1)
     keep = (pe <= MATCH_TOL) & (oe <= MATCH_TOL) & inside
     return [Q[k].copy() for k in np.flatnonzero(keep)]

@@ -23,8 +23,8 @@ def demo_section(out_dir) -> str:
     """
     import robokin
     from robokin import catalog
-    from robokin.analysis.redundancy import task_rows
     from robokin.ik.analytic import solver_for
+    from robokin.kinematics.task import task_error_from_poses, task_rows
 
     lines = [f"inverse kinematics: {TARGETS} random reachable targets per arm (FK of q in limits)"]
     rng = np.random.default_rng(0)
@@ -55,7 +55,7 @@ def demo_section(out_dir) -> str:
                 distinct.append(len(kept))
                 found += any(_same(robot, s, q) for s in sols)
                 for s in sols:
-                    e = _task_error(robot.fk(s), T)[rows]
+                    e = task_error_from_poses(robot.fk(s), T)[rows]
                     worst = max(worst, float(np.abs(e).max()))
             copies = ""
             if np.mean(counts) > np.mean(distinct):
@@ -74,13 +74,6 @@ def _task_of(robot) -> str:
     if robot.nq >= 6:
         return "pose"
     return "planar_pose" if robot.is_closed_chain else "position"
-
-
-def _task_error(T: np.ndarray, T_target: np.ndarray) -> np.ndarray:
-    """[p - p*; log3(R R*^T)] (6,) [m, rad]."""
-    from robokin.spatial import log3
-
-    return np.concatenate([T[:3, 3] - T_target[:3, 3], log3(T[:3, :3] @ T_target[:3, :3].T)])
 
 
 def _same(robot, a: np.ndarray, b: np.ndarray) -> bool:

@@ -34,7 +34,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from robokin.ik import restarts as _restarts
-from robokin.ik.target import error_norms, pose_errors
+from robokin.ik.target import error_norms
+from robokin.kinematics.task import task_error_from_poses
 
 LAMBDA_INIT = 1.0  # a cautious first step: fewer starts run into a joint limit
 LAMBDA_DOWN = 0.25
@@ -89,7 +90,7 @@ class Raw:
 
 def _errors(evaluate, Q, Ts, mask):
     T, J = evaluate(Q)
-    e = pose_errors(T, Ts) * mask
+    e = task_error_from_poses(T, Ts) * mask
     E = np.einsum("ni,ni->n", e, e)
     E[~np.isfinite(E)] = np.inf
     return e, J, E

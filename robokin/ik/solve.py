@@ -22,8 +22,9 @@ from robokin.ik import lm
 from robokin.ik.evaluate import chain_evaluator, joint_periods, robot_evaluator
 from robokin.ik.nullspace import refine_toward
 from robokin.ik.result import IKBatchResult, IKResult
-from robokin.ik.target import TargetError, check_seeds, check_targets, task_mask
+from robokin.ik.target import TargetError, check_seeds, check_targets
 from robokin.kinematics import engines as _engines
+from robokin.kinematics.task import task_mask
 
 ENGINES: tuple[str, ...] = ("auto", "numba", "numpy")
 #: Iterations of the correction after each null-space step (no restarts).
@@ -80,7 +81,7 @@ def ik_batch(
     """Solve the IK of ``frame`` for many targets.
 
     Args:
-        robot: A :class:`robokin.kinematics.Robot`.
+        robot: A :class:`robokin.kinematics.robot.RobotModel`.
         Ts: Targets (N, 4, 4) (or one (4, 4)): poses of ``frame`` in base_link [m].
         frame: The frame (None: ``robot.default_frame``, tool0 for robokin's models).
         q0: Seeds (nq,) or (N, nq), SI; default mid-limits.

@@ -1,33 +1,18 @@
-"""Inputs of the IK solvers: targets, seeds, task masks, and the task error.
+"""Inputs of the IK solvers: targets and seeds.
 
-The task error of a pose T from a target T* is the 6-vector, world axes,
-
-    e = [p - p*; log3(R R*^T)]        ([m], [rad])
-
-of which a task keeps some rows (:func:`robokin.analysis.redundancy.task_rows`,
-the parser of the ``redundancy`` command: ``pose``, ``position``, ``planar``,
-``planar_pose`` or a comma list of x,y,z,wx,wy,wz). The rows of the
-LOCAL_WORLD_ALIGNED Jacobian are its derivative at e = 0 (exactly for the
-position rows; the angular rows to first order in |e|).
+The task error and the task masks are those of :mod:`robokin.kinematics.task`
+(:func:`~robokin.kinematics.task.task_error_from_poses`,
+:func:`~robokin.kinematics.task.task_mask`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from robokin.analysis.redundancy import task_rows
 from robokin.errors import RobokinError, TargetError  # noqa: F401 (re-exported)
-from robokin.spatial import log3
 
 #: Largest deviation of R^T R from I [-] accepted in a target.
 ORTHONORMAL_TOL = 1e-6
-
-
-def task_mask(task: str) -> np.ndarray:
-    """(6,) int64 0/1 mask over [x y z wx wy wz] for a task (the redundancy parser)."""
-    mask = np.zeros(6, dtype=np.int64)
-    mask[task_rows(task)] = 1
-    return mask
 
 
 def check_targets(Ts, source: str | None = None) -> np.ndarray:
@@ -93,14 +78,6 @@ def check_seeds(q0, N: int, lower: np.ndarray, upper: np.ndarray, source=None) -
     if not np.all(np.isfinite(q0)):
         raise TargetError("q0 has NaN/inf", source=source, where="q0")
     return np.ascontiguousarray(np.clip(q0, lower, upper))
-
-
-def pose_errors(T: np.ndarray, Ts: np.ndarray) -> np.ndarray:
-    """(N, 6) task errors [p - p*; log3(R R*^T)] of poses T from targets Ts, (N, 4, 4) each."""
-    e = np.empty((len(T), 6))
-    e[:, :3] = T[:, :3, 3] - Ts[:, :3, 3]
-    e[:, 3:] = log3(np.einsum("nij,nkj->nik", T[:, :3, :3], Ts[:, :3, :3]))
-    return e
 
 
 def error_norms(e: np.ndarray, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

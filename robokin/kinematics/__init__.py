@@ -1,6 +1,10 @@
 """Kinematics through Pinocchio: the Robot, FK, Jacobians, operational space, batch FK.
 
-Layout: ``robot.py`` (:class:`Robot`), ``factory.py`` (loading: picks the joint
+The layer under every algorithm: it imports nothing from ``ik``, ``analysis``,
+``calibration``, ``viewer``, ``parallel`` or ``cli`` (the facade users get,
+:class:`robokin.robot.Robot`, sits on top).
+
+Layout: ``robot.py`` (:class:`RobotModel`), ``factory.py`` (loading: picks the joint
 map and q-map; models come from :mod:`robokin.description.model_io`), ``joints.py``
 (:class:`JointMap`, the q checks), ``qmap.py`` (:class:`QMap`,
 :class:`OpenChain`), ``loops.py`` (:class:`LoopClosure`, :class:`LoopSettings`),
@@ -18,7 +22,7 @@ from robokin.kinematics.opspace import (
     RepresentationNotFound,
 )
 from robokin.kinematics.qmap import OpenChain, QMap
-from robokin.kinematics.robot import REFERENCES, Robot
+from robokin.kinematics.robot import REFERENCES, RobotModel
 from robokin.kinematics.tree import PRISMATIC, REV_X, REV_Y, REV_Z, REVOLUTE, Chain, Tree
 
 __all__ = [
@@ -43,6 +47,6 @@ __all__ = [
     "QMap",
     "ReferenceNotFound",
     "RepresentationNotFound",
-    "Robot",
+    "RobotModel",
     "Tree",
 ]

@@ -139,7 +139,7 @@ def _open(model, source):
 
 def _robot_class(cls):
     if cls is None:
-        from robokin.kinematics.robot import Robot as cls  # the model class below the facade
+        from robokin.kinematics.robot import RobotModel as cls  # below the facade
     return cls
 
 
@@ -154,7 +154,7 @@ def from_table(
 
     ``source`` names the robot in messages (default: the table's source or
     name); ``tip`` a frame to use as the default instead of ``tool0``; ``cls``
-    the class to build (default: :class:`robokin.kinematics.robot.Robot`).
+    the class to build (default: :class:`robokin.kinematics.robot.RobotModel`).
     """
     source = source or table.source or table.name
     return _robot_class(cls)(

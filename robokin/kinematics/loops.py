@@ -42,7 +42,7 @@ import pinocchio as pin
 from robokin.errors import ConvergenceError, DescriptionError, SingularityError
 from robokin.kinematics.joints import JointMap
 from robokin.kinematics.loop_specs import LoopSpec
-from robokin.kinematics.tree import PRISMATIC, UNSUPPORTED, Tree
+from robokin.kinematics.tree import PRISMATIC, UNSUPPORTED, Tree, linear_column
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -271,15 +271,7 @@ class LoopClosure:
                 for i in tree.support.get(j, []):
                     if i not in z:
                         z[i] = (R[i].reshape(3 * N, 3) @ tree.axis[i]).reshape(N, 3)
-                    zi = z[i]
-                    if tree.kind[i] != PRISMATIC:
-                        r = point - o[i]
-                        column = np.empty((N, 3))
-                        column[:, 0] = zi[:, 1] * r[:, 2] - zi[:, 2] * r[:, 1]
-                        column[:, 1] = zi[:, 2] * r[:, 0] - zi[:, 0] * r[:, 2]
-                        column[:, 2] = zi[:, 0] * r[:, 1] - zi[:, 1] * r[:, 0]
-                    else:
-                        column = zi
+                    column = linear_column(z[i], point - o[i], tree.kind[i] == PRISMATIC)
                     J[:, rows, tree.column[i]] += sign * column
         return e, J
 

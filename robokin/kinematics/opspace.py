@@ -32,13 +32,14 @@ from robokin.errors import (  # noqa: F401 - re-exported for robokin.kinematics
     RepresentationNotFound,
     SingularityError,
 )
-from robokin.spatial import R_from_rpy, R_from_zyz, zyz_from_R  # noqa: F401 (re-exported)
-from robokin.spatial import rpy_from_R as rpy_of_R
+from robokin.spatial import R_from_rpy, R_from_zyz, rpy_from_R, zyz_from_R
 
 REPRESENTATIONS: tuple[str, ...] = ("zyz", "rpy")
 
 #: |det T(Omega)| below which the analytical Jacobian is refused.
 SINGULAR_TOL = 1e-9
+#: cos(pitch) below which rpy is taken as locked (yaw = 0).
+RPY_LOCK_TOL = 1e-12
 
 
 def check_representation(representation: str, source: str | None = None) -> str:
@@ -52,19 +53,12 @@ def check_representation(representation: str, source: str | None = None) -> str:
     return representation
 
 
-def rpy_from_R(R: np.ndarray) -> np.ndarray:
-    """URDF (roll, pitch, yaw) [rad] with R = Rz(yaw) Ry(pitch) Rx(roll).
-
-    pitch in [-pi/2, pi/2]. At pitch = +-pi/2 (cos pitch < 1e-12) only
-    roll -+ yaw is defined; yaw = 0 is returned then.
-    """
-    return np.array(rpy_of_R(R, lock_tol=1e-12))
-
-
 def angles_from_R(R: np.ndarray, representation: str) -> np.ndarray:
     """Omega (3,) [rad] of a rotation matrix in ``zyz`` or ``rpy``."""
     check_representation(representation)
-    return zyz_from_R(R) if representation == "zyz" else rpy_from_R(R)
+    if representation == "zyz":
+        return zyz_from_R(R)
+    return np.array(rpy_from_R(R, lock_tol=RPY_LOCK_TOL))
 
 
 def R_from_angles(omega: np.ndarray, representation: str) -> np.ndarray:

@@ -1,6 +1,6 @@
 """q-maps: from the robot's q to Pinocchio's configuration, and back for Jacobians.
 
-A :class:`QMap` is what makes a :class:`~robokin.kinematics.Robot` an open
+A :class:`QMap` is what makes a :class:`~robokin.kinematics.robot.RobotModel` an open
 chain or a closed one. Two implementations: :class:`OpenChain` (here:
 continuous joints become (cos, sin), nothing else) and
 :class:`~robokin.kinematics.loops.LoopClosure` (solves the passive joints of

@@ -1,10 +1,10 @@
-"""The :class:`Robot`: a Pinocchio model, a joint map and a q-map behind the contract's API.
+"""The :class:`RobotModel`: a Pinocchio model, a joint map and a q-map behind the contract's API.
 
 Joint vectors ``q`` are in SI units: [rad] for revolute joints, [m] for
 prismatic ones. For a robot built from a DH table, q lists the active joints
 in row order (row i's joint is the URDF joint ``joint_i``); for a foreign URDF,
 q lists its one-DoF joints in Pinocchio's (depth-first) order, one angle per
-continuous joint. :attr:`Robot.joint_names` says which joint each entry drives.
+continuous joint. :attr:`RobotModel.joint_names` says which joint each entry drives.
 
 Composition: the :class:`~robokin.kinematics.joints.JointMap` (names, ids,
 limits, q/v indices; the q checks) and the q-map
@@ -24,7 +24,7 @@ Joint limits: a value outside ``[lower, upper]`` (by more than 1e-9) gives a
 when ``strict=True`` (per robot, or per call). Wrong length, NaN, inf or
 ``|q| > MAX_ABS_Q`` (1e15) always raise JointError.
 
-``frame=None`` (the default everywhere) is :attr:`Robot.default_frame`:
+``frame=None`` (the default everywhere) is :attr:`RobotModel.default_frame`:
 ``tool0`` for a robot built from a DH table; for a foreign URDF the tool link
 :mod:`robokin.kinematics.tip` picks (or ``tip=``).
 """
@@ -56,14 +56,22 @@ _frame_jacobian = pin.computeFrameJacobian
 _LWA = REFERENCES["local_world_aligned"]
 
 
-class Robot:
-    """A kinematic model: Pinocchio model + data, joint map, q-map, and the DH table if known.
+class RobotModel:
+    """A robot's kinematics: Pinocchio model + data, joint map, q-map, and the DH table if known.
+
+    The algorithms (IK, workspace, viewer) are free functions over it;
+    :class:`robokin.robot.Robot`, the facade users get from
+    :func:`robokin.load`, adds them as methods.
 
     Args:
         urdf: The URDF text.
         table: The DH table it was written from, if any.
         source: Where it came from (catalog name or path), for error messages.
         strict: Whether out-of-limit joint values raise (True) or warn (False).
+        base: A foreign URDF's base link (default: its root); the robot is the
+            subtree under it (:mod:`robokin.kinematics.tip`).
+        tip: The tool link, the default frame (default: the rules of
+            :mod:`robokin.kinematics.tip`; ``tool0`` for a DH table).
 
     Attributes:
         model: The ``pinocchio.Model``.
@@ -143,7 +151,7 @@ class Robot:
     # ------------------------------------------------------------------ building
 
     @classmethod
-    def from_table(cls, table: DHTable, strict: bool = False, tip: str | None = None) -> Robot:
+    def from_table(cls, table: DHTable, strict: bool = False, tip: str | None = None) -> RobotModel:
         """Build from a DH table (via its xacro model and URDF)."""
         from robokin.kinematics import factory
 
@@ -152,7 +160,7 @@ class Robot:
     @classmethod
     def from_urdf(
         cls, path: str | Path, strict: bool = False, base: str | None = None, tip: str | None = None
-    ) -> Robot:
+    ) -> RobotModel:
         """Build from any URDF file (also foreign ones); base and tip as in :meth:`load`."""
         from robokin.kinematics import factory
 
@@ -161,7 +169,7 @@ class Robot:
     @classmethod
     def load(
         cls, source, strict: bool = False, base: str | None = None, tip: str | None = None
-    ) -> Robot:
+    ) -> RobotModel:
         """Build from a catalog name, a table file, a URDF file or a DHTable.
 
         ``base`` and ``tip`` choose the arm of a foreign URDF: the base link
@@ -435,6 +443,20 @@ class Robot:
         except RobokinError as err:
             raise RobokinError(err.what, source=self.source) from err
 
+    @property
+    def kinematic_model(self):
+        """The frozen :class:`~robokin.kinematics.model.KinematicModel` of the tool chain (cached).
+
+        Joint axes as lines at q = 0, fixed placements, tool placement, kinds,
+        limits, and the DH table when known.
+        """
+        model = self.__dict__.get("_kinematic_model")
+        if model is None:
+            from robokin.kinematics.model import kinematic_model
+
+            model = self._kinematic_model = kinematic_model(self)
+        return model
+
     def fk_batch(
         self,
         Q,
@@ -521,44 +543,7 @@ class Robot:
 
     def __repr__(self) -> str:
         kind = f", passive={self.passive_joints}" if self.qmap.closed else ""
-        return f"Robot({self.name!r}, nq={self.nq}{kind}, source={self.source!r})"
-
-    # ------------------------------------------------------------ inverse kinematics (issue 12)
-
-    def ik(self, T, frame: str | None = None, q0=None, task: str = "pose", **options):
-        """Numerical IK of ``frame`` for one target T (4, 4): :func:`robokin.ik.ik`."""
-        from robokin.ik import ik
-
-        return ik(self, T, frame, q0, task, **options)
-
-    def ik_batch(self, Ts, frame: str | None = None, q0=None, task: str = "pose", **options):
-        """Numerical IK for targets Ts (N, 4, 4): :func:`robokin.ik.ik_batch`."""
-        from robokin.ik import ik_batch
-
-        return ik_batch(self, Ts, frame, q0, task, **options)
-
-    def ik_all(self, T, frame: str | None = None, task: str = "pose"):
-        """Every closed-form solution inside the limits: :func:`robokin.ik.ik_all`."""
-        from robokin.ik import ik_all
-
-        return ik_all(self, T, frame, task)
-
-    # ------------------------------------------------------------------ viewer (issue 15)
-
-    def show(self, q=None, **kwargs):
-        """Show the arm inline in a Jupyter notebook: the viewer page with its teach panel.
-
-        Args:
-            q: Joint values (nq,), SI (default: zero clipped into the limits).
-            **kwargs: For :func:`robokin.viewer.notebook.show` (``height`` [px],
-                ``frames``, ``labels``, ...).
-
-        Returns:
-            A :class:`robokin.viewer.notebook.NotebookView` (Jupyter shows it).
-        """
-        from robokin.viewer.notebook import show
-
-        return show(self, q=q, **kwargs)
+        return f"{type(self).__name__}({self.name!r}, nq={self.nq}{kind}, source={self.source!r})"
 
 
-__all__ = ["REFERENCES", "JointLimitWarning", "Robot"]
+__all__ = ["REFERENCES", "JointLimitWarning", "RobotModel"]

@@ -35,7 +35,7 @@ import re
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 
-from robokin.errors import FrameNotFound
+from robokin.errors import DescriptionError, FrameNotFound
 from robokin.extract.urdf_chain import UrdfJoint, UrdfTree
 
 #: A tool frame by convention (ROS-Industrial).
@@ -120,7 +120,8 @@ def select_arm(tree: UrdfTree, base: str | None = None, tip: str | None = None) 
 
     Raises:
         FrameNotFound: ``base`` or ``tip`` is not a link (the links are listed).
-        DescriptionError: ``tip`` is not below ``base``.
+        DescriptionError: ``tip`` is not below ``base``, or a floating or
+            planar joint lies between them.
 
     """
     if base is None:
@@ -130,6 +131,14 @@ def select_arm(tree: UrdfTree, base: str | None = None, tip: str | None = None) 
         tip = default_tip(tree, base)
     tree.check_link(tip, "--tip")
     path = tree.path(base, tip)
+    multi = [j for j in path if j.kind in ("floating", "planar")]
+    if multi:
+        raise DescriptionError(
+            f"joint {multi[0].name!r} ({multi[0].kind}) lies between {base!r} and {tip!r}: "
+            "the arm may have revolute, continuous, prismatic and fixed joints; choose a "
+            "--base below it",
+            source=tree.source,
+        )
     joints = tuple(j.name for j in path if j.is_moving and j.mimic is None)
     return ArmSelection(base, tip, joints)
 

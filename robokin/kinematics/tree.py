@@ -241,6 +241,58 @@ def fk_chain(Q: np.ndarray, chain: Chain, out: np.ndarray, chunk: int) -> np.nda
     return out
 
 
+def linear_column(z: np.ndarray, r: np.ndarray, prismatic: bool) -> np.ndarray:
+    """Linear rows (C, 3) of a joint's Jacobian column at a point: z x r, or z if prismatic.
+
+    Args:
+        z: (C, 3) world joint axes.
+        r: (C, 3) point minus joint origin, world axes [m].
+        prismatic: Whether the joint translates along z.
+
+    """
+    if prismatic:
+        return z
+    column = np.empty_like(z)
+    column[:, 0] = z[:, 1] * r[:, 2] - z[:, 2] * r[:, 1]
+    column[:, 1] = z[:, 2] * r[:, 0] - z[:, 0] * r[:, 2]
+    column[:, 2] = z[:, 0] * r[:, 1] - z[:, 1] * r[:, 0]
+    return column
+
+
+def fk_jacobian_chain(Q: np.ndarray, chain: Chain, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Poses (M, 4, 4) and LOCAL_WORLD_ALIGNED Jacobians (M, 6, n) of the chain at Q (M, ncols).
+
+    The numpy engine's FK + frame Jacobian (rows [vx vy vz wx wy wz],
+    Pinocchio's order; n columns, indexed by ``chain.column``): the joints are
+    applied by :func:`apply_joint` as in :func:`fk_chain`, and the column of
+    joint k is [z_k x (p - o_k); z_k] (revolute) or [z_k; 0] (prismatic),
+    z_k and o_k its world axis and origin. The compiled twin is
+    :func:`robokin.kinematics._numba_chain.fk_jacobian`.
+    """
+    M = len(Q)
+    R = np.broadcast_to(np.eye(3), (M, 3, 3)).copy()
+    p = np.zeros((M, 3))
+    axes, origins = [], []
+    for k in range(len(chain.kind)):
+        R, p = apply_joint(
+            R, p, chain.R[k], chain.p[k], chain.kind[k], chain.axis[k], Q[:, chain.column[k]]
+        )
+        axes.append((R.reshape(3 * M, 3) @ chain.axis[k]).reshape(M, 3))
+        origins.append(p.copy())
+    flat = R.reshape(3 * M, 3)
+    T = np.zeros((M, 4, 4))
+    T[:, :3, 3] = p + (flat @ chain.p_frame).reshape(M, 3)
+    T[:, :3, :3] = (flat @ chain.R_frame).reshape(M, 3, 3)
+    T[:, 3, 3] = 1.0
+    J = np.zeros((M, 6, n))
+    for k, (z, o) in enumerate(zip(axes, origins, strict=True)):
+        col, prismatic = chain.column[k], chain.kind[k] == PRISMATIC
+        J[:, :3, col] += linear_column(z, T[:, :3, 3] - o, prismatic)
+        if not prismatic:
+            J[:, 3:, col] += z
+    return T, J
+
+
 __all__ = [
     "PRISMATIC",
     "REVOLUTE",
@@ -251,4 +303,6 @@ __all__ = [
     "Tree",
     "apply_joint",
     "fk_chain",
+    "fk_jacobian_chain",
+    "linear_column",
 ]

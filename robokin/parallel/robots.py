@@ -18,6 +18,7 @@ class RobotSpec:
         urdf: The URDF text when there is no table, else None.
         source: The robot's source (error messages).
         tip: The robot's default frame (its tool link).
+        kind: The robot's class (the facade or the model under it).
     """
 
     key: str
@@ -25,6 +26,7 @@ class RobotSpec:
     urdf: str | None
     source: str | None
     tip: str | None = None
+    kind: type | None = None
 
 
 def spec_from_robot(robot) -> RobotSpec:
@@ -33,15 +35,16 @@ def spec_from_robot(robot) -> RobotSpec:
     _CACHE.setdefault(key, robot)
     table = getattr(robot, "table", None)
     urdf = None if table is not None else robot.urdf
-    return RobotSpec(key, table, urdf, robot.source, robot.default_frame)
+    return RobotSpec(key, table, urdf, robot.source, robot.default_frame, type(robot))
 
 
 def robot_from_spec(spec: RobotSpec):
     """The robot of ``spec``, built at most once per process."""
     robot = _CACHE.get(spec.key)
     if robot is None:
-        from robokin.kinematics import Robot
+        from robokin.kinematics import RobotModel
 
+        Robot = spec.kind or RobotModel  # noqa: N806
         if spec.table is not None:
             robot = Robot.from_table(spec.table, tip=spec.tip)
         else:

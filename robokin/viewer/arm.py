@@ -35,7 +35,7 @@ class ArmView:
     """One arm in a :class:`Scene`.
 
     Attributes:
-        robot: The :class:`robokin.kinematics.Robot` (or any object with
+        robot: The :class:`robokin.kinematics.robot.RobotModel` (or any object with
             ``model``, ``urdf``, ``name``).
         name: Node name in the scene (``/meshcat/robokin/<name>``).
         offset: (4, 4) pose of the arm's ``base_link`` in the scene.

@@ -3,10 +3,12 @@
 :func:`jog` is what the live viewer's jog buttons and keys call. The target is
 the current tool pose moved by ``step`` (translation [m] along x/y/z, or
 rotation [rad] about x/y/z through the tool origin), with the axes of
-``base_link`` or of the tool. The joints come from the robot's inverse
-kinematics (``robot.ik``) when it has one, else from a damped least-squares
-step on ``robot.jacobian`` (``solver=`` picks one, :data:`SOLVERS`); either
-way Newton polishes the result to 1e-9.
+``base_link`` or of the tool. The joints come from the inverse kinematics
+(:func:`robokin.ik.solve.ik`, seeded at the current joints, no restarts,
+tolerance :data:`TOL`); ``solver=`` picks its engine (:data:`SOLVERS`).
+The work per jog is bounded: at most :data:`MAX_SUBSTEPS` substeps (a longer
+step is refused with a message), each one IK call of at most
+:data:`MAX_ITERATIONS` iterations.
 The jog stops (the joints stay where they were, and a message says why)
 instead of jumping: at a joint limit, near a singularity (smallest singular
 value of the task Jacobian below :data:`SINGULAR_TOL`), when a substep would
@@ -23,8 +25,10 @@ import numpy as np
 import pinocchio as pin
 
 from robokin.errors import RobokinError
+from robokin.ik.solve import ik
 from robokin.kinematics.opspace import ChoiceError
 from robokin.kinematics.robot import JointLimitWarning
+from robokin.kinematics.task import task_error_from_poses, task_rows
 
 AXES = ("x", "y", "z", "rx", "ry", "rz")
 FRAMES = ("base", "tool")
@@ -33,7 +37,9 @@ MAX_JOINT_STEP = 0.1  # [rad] or [m]: largest joint motion of one substep
 SUBSTEP_LENGTH = 0.002  # [m]: longest substep of a translation
 SUBSTEP_ANGLE = 0.02  # [rad]: largest substep of a rotation
 TOL = 1e-9  # [m] and [rad]: pose error the jog must reach
-DAMPING = 1e-2  # damping of the first least-squares step
+LIMIT_GAP = 1e-12  # [rad or m]: a joint this close to a limit is on it
+MAX_SUBSTEPS = 100  # substeps of one jog: steps up to 0.2 m or 2 rad
+MAX_ITERATIONS = 50  # IK iterations per substep
 
 
 def jog_target(T: np.ndarray, axis: str, step: float, frame: str = "base") -> np.ndarray:
@@ -58,63 +64,50 @@ def jog_target(T: np.ndarray, axis: str, step: float, frame: str = "base") -> np
     return out
 
 
-def _rows(task: str) -> np.ndarray:
-    return np.arange(3) if task == "position" else np.arange(6)
+def _rows(task: str) -> list[int]:
+    return task_rows("position" if task == "position" else "pose")
 
 
-def pose_error(T: np.ndarray, target: np.ndarray) -> np.ndarray:
-    """[p_target - p; log3(R_target R^T)] (6,), base_link axes [m, rad]."""
-    return np.concatenate([target[:3, 3] - T[:3, 3], pin.log3(target[:3, :3] @ T[:3, :3].T)])
+def _residual(robot, q, target, frame, task) -> float:
+    """Norm of the task rows of the task error of fk(q) from target [m and rad]."""
+    return float(np.linalg.norm(task_error_from_poses(robot.fk(q, frame), target)[_rows(task)]))
 
 
-def newton(robot, q, target, frame=None, task="pose", damping=0.0, max_iter=30):
-    """Gauss-Newton (optionally damped) on the task rows of the pose error.
-
-    Returns:
-        (q, error norm on the task rows).
-    """
-    rows = _rows(task)
-    q = np.array(q, dtype=float)
-    err = pose_error(robot.fk(q, frame=frame), target)[rows]
-    for _ in range(max_iter):
-        if np.linalg.norm(err) <= 1e-13:
-            break
-        J = robot.jacobian(q, frame=frame, reference="local_world_aligned")[rows]
-        if damping > 0:
-            dq = J.T @ np.linalg.solve(J @ J.T + damping**2 * np.eye(len(rows)), err)
-            damping = 0.0  # only the first step is damped
-        else:
-            dq = np.linalg.lstsq(J, err, rcond=1e-12)[0]
-        for _ in range(12):  # backtracking: a shorter step if the full one does not help
-            trial = q + dq
-            e_trial = pose_error(robot.fk(trial, frame=frame), target)[rows]
-            if np.linalg.norm(e_trial) < np.linalg.norm(err):
-                break
-            dq = dq / 2
-        else:
-            break
-        q, err = trial, e_trial
-    return q, float(np.linalg.norm(err))
+def _solve(robot, q, target, frame, task, engine):
+    """The IK seeded at q (no restarts): (q, task-error norm)."""
+    result = ik(
+        robot,
+        target,
+        frame,
+        q0=q,
+        task="position" if task == "position" else "pose",
+        engine=engine,
+        restarts=0,
+        max_iterations=MAX_ITERATIONS,
+        tol_position=TOL / 10,
+        tol_orientation=TOL / 10,
+    )
+    q_new = np.asarray(result.q, dtype=float)
+    return q_new, _residual(robot, q_new, target, frame, task)
 
 
 def solve_ik(robot, q, target, frame=None, task="pose"):
-    """The robot's inverse kinematics seeded at q, polished by Newton: (q, error norm)."""
-    result = robot.ik(target, frame=frame, q0=q, task=task)
-    return newton(robot, np.asarray(result.q, dtype=float), target, frame=frame, task=task)
+    """The IK's default engine (compiled when numba is installed): (q, error norm)."""
+    return _solve(robot, q, target, frame, task, "auto")
 
 
 def solve_dls(robot, q, target, frame=None, task="pose"):
-    """A damped least-squares step on the Jacobian, then Newton: (q, error norm)."""
-    return newton(robot, q, target, frame=frame, task=task, damping=DAMPING)
+    """The IK's numpy engine (damped least squares, no compilation): (q, error norm)."""
+    return _solve(robot, q, target, frame, task, "numpy")
 
 
-#: How a jog finds the joints, by name (``auto``: ``ik`` if the robot has ``ik``, else ``dls``).
+#: How a jog finds the joints, by name (``auto``: ``ik``).
 SOLVERS = {"ik": solve_ik, "dls": solve_dls}
 
 
 def _solver(robot, name: str):
     if name == "auto":
-        name = "ik" if hasattr(robot, "ik") else "dls"
+        name = "ik"
     if name not in SOLVERS:
         raise ChoiceError(
             f"unknown jog solver {name!r}; valid: auto, {', '.join(SOLVERS)}",
@@ -165,7 +158,7 @@ def jog(robot, q, axis: str, step: float, frame: str = "base", tool=None, task=N
     last, and every substep is checked; the jog is all or nothing.
 
     Args:
-        robot: A :class:`robokin.kinematics.Robot`.
+        robot: A :class:`robokin.kinematics.robot.RobotModel`.
         q: Current joints (nq,), SI.
         axis: ``x``, ``y``, ``z`` (translation [m]) or ``rx``, ``ry``, ``rz`` (rotation [rad]).
         step: Signed step [m] or [rad].
@@ -175,8 +168,8 @@ def jog(robot, q, axis: str, step: float, frame: str = "base", tool=None, task=N
             held); for a translation of an arm with fewer than 6 joints that
             cannot hold its orientation (a planar 2R), ``position`` (the
             orientation follows).
-        solver: ``auto``, ``ik`` (``robot.ik``) or ``dls`` (damped least
-            squares on ``robot.jacobian``); see :data:`SOLVERS`.
+        solver: ``auto`` (``ik``), ``ik`` (the IK's default engine) or
+            ``dls`` (its numpy engine); see :data:`SOLVERS`.
 
     Returns:
         (q_new, message): message is None when the tool moved; otherwise
@@ -198,7 +191,15 @@ def jog(robot, q, axis: str, step: float, frame: str = "base", tool=None, task=N
     few = robot.nq < 6 and len(axis) == 1  # too few joints to hold the orientation, maybe
     tasks = [task] if task else (["pose", "position"] if few else ["pose"])
     size = SUBSTEP_LENGTH if len(axis) == 1 else SUBSTEP_ANGLE
+    if not np.isfinite(step):
+        raise ChoiceError(f"jog step must be finite, got {step!r}", source=source)
     n = max(1, int(np.ceil(abs(step) / size)))
+    if n > MAX_SUBSTEPS:
+        unit = "m" if len(axis) == 1 else "rad"
+        return q, (
+            f"jog {what} refused: step {abs(step):.3g} {unit} is longer than "
+            f"{MAX_SUBSTEPS * size:g} {unit}"
+        )
     message = None
     with warnings.catch_warnings():  # trial joints may pass a limit: checked below
         warnings.simplefilter("ignore", JointLimitWarning)
@@ -221,11 +222,18 @@ def _follow(robot, q, T0, axis, step, frame, tool, task, n, solve):
     for k in range(1, n + 1):
         target = jog_target(T0, axis, step * k / n, frame)
         q_new, residual = solve(robot, q, target, tool, task)
-        if solve is not solve_dls and (residual > TOL or np.abs(q_new - q).max() > MAX_JOINT_STEP):
-            # the IK found nothing near (it keeps to the limits, or took another branch):
-            # the local solution says why (a joint limit, a singularity) or is the answer
-            q_new, residual = solve_dls(robot, q, target, tool, task)
         if residual > TOL:
+            at = np.flatnonzero(
+                ((q_new <= lower + LIMIT_GAP) & (q > lower + LIMIT_GAP))
+                | ((q_new >= upper - LIMIT_GAP) & (q < upper - LIMIT_GAP))
+            )
+            if at.size:  # the IK keeps to the limits: it stopped on one
+                parts = [
+                    f"{robot.joint_names[i]} = {q_new[i]:.4g} reaches [{lower[i]:.4g}, "
+                    f"{upper[i]:.4g}]"
+                    for i in at
+                ]
+                return q, f"at a joint limit: {'; '.join(parts)}"
             sigma = smallest_singular_value(robot, q, frame=tool, task=task)
             if sigma < SINGULAR_TOL:
                 return q, _singular(sigma)
@@ -246,6 +254,14 @@ def _follow(robot, q, T0, axis, step, frame, tool, task, n, solve):
         if sigma < SINGULAR_TOL:
             return q, _singular(sigma)
         jump = np.abs(q_new - q)
+        wrapped = np.abs((q_new - q + np.pi) % (2 * np.pi) - np.pi)
+        crossed = np.flatnonzero((jump > MAX_JOINT_STEP) & (wrapped <= MAX_JOINT_STEP))
+        if crossed.size:  # the IK wrapped a joint whose limits span 2 pi: it passed a limit
+            parts = [
+                f"{robot.joint_names[i]} = {q[i]:.4g} would pass [{lower[i]:.4g}, {upper[i]:.4g}]"
+                for i in crossed
+            ]
+            return q, f"at a joint limit: {'; '.join(parts)}"
         if jump.max() > MAX_JOINT_STEP:
             i = int(np.argmax(jump))
             return q, (
@@ -259,7 +275,7 @@ def _follow(robot, q, T0, axis, step, frame, tool, task, n, solve):
 def _unreachable_direction(robot, q, target, tool, task) -> bool:
     """Whether the motion towards target is (nearly) outside the span of the Jacobian at q."""
     rows = _rows(task)
-    dx = pose_error(robot.fk(q, frame=tool), target)[rows]
+    dx = -task_error_from_poses(robot.fk(q, frame=tool), target)[rows]
     J = robot.jacobian(q, frame=tool, reference="local_world_aligned")[rows]
     dq = np.linalg.lstsq(J, dx, rcond=1e-12)[0]
     return bool(np.linalg.norm(dx - J @ dq) > 0.5 * np.linalg.norm(dx))

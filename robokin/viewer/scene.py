@@ -107,7 +107,7 @@ class Scene:
         ``show_frames``, ``package_dirs``, ``q_map``).
         """
         if not hasattr(robot, "model"):
-            from robokin import load
+            from robokin.kinematics.factory import load  # the model: the viewer is below the facade
 
             robot = load(robot)
         name = name or re.sub(r"[^A-Za-z0-9_]", "_", str(robot.name)) or "robot"

@@ -102,7 +102,7 @@ def teach_spec(arm, q=None) -> dict:
             }
         )
     undriven = [jt["name"] for jt in joints if jt["active"] is None and jt["passive"] is None]
-    if undriven:
+    if undriven and passive:  # an open chain's other joints stay at 0, as in the robot
         raise TeachNotSupported(f"joints not driven by q: {', '.join(undriven)}", source=source)
     # the robot's own limits (+-inf for a continuous joint: its slider spans +-180 deg)
     lower = np.asarray(getattr(robot, "lower", arm.limits()[0]), dtype=float)
@@ -118,7 +118,7 @@ def teach_spec(arm, q=None) -> dict:
         for n, lo, hi in zip(names, lower, upper, strict=True)
     ]
     frame_names = list(arm.frames)
-    tool = "tool0" if model.existFrame("tool0") else getattr(robot, "default_frame", None)
+    tool = getattr(robot, "default_frame", None) or ("tool0" if model.existFrame("tool0") else None)
     closure = getattr(robot, "closure", None) if passive else None
     loops_named = [(lp.frame_a, lp.frame_b) for lp in closure.loops] if closure else []
     for extra in [tool, *(f for pair in loops_named for f in pair)]:

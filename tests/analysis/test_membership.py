@@ -14,7 +14,7 @@ from robokin.analysis import workspace
 from robokin.analysis.ik_oracle import targets
 from robokin.analysis.planar_membership import Planar3RMembership, planar_3r_chain
 from robokin.dh.parse import table_from_dict
-from robokin.kinematics import Robot
+from robokin.robot import Robot
 
 pytest.importorskip("robokin.ik.analytic")
 PI = np.pi

@@ -15,7 +15,7 @@ from robokin.analysis.orientations import (
 from robokin.analysis.reachability import ReachabilityError, ReachabilityMap, reachability
 from robokin.cli.main import main
 from robokin.dh.parse import table_from_dict
-from robokin.kinematics import Robot
+from robokin.robot import Robot
 
 PI = np.pi
 A = (0.5, 0.4, 0.2)

@@ -10,7 +10,7 @@ from planar_reference import two_link_member
 
 from robokin.analysis import workspace
 from robokin.dh.parse import table_from_dict
-from robokin.kinematics import Robot
+from robokin.robot import Robot
 
 pytest.importorskip("robokin.ik.analytic")
 PI = np.pi

@@ -7,7 +7,7 @@ import robokin
 from robokin.analysis import dexterous, planar_3r_dexterous_radii, workspace
 from robokin.analysis.sampling import SamplingError, unit_samples
 from robokin.dh.parse import table_from_dict
-from robokin.kinematics import Robot
+from robokin.robot import Robot
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,7 @@ from robokin.calibration import ParamModel, phi_analytic, phi_rebuild
 from robokin.calibration.model import parallel_axes
 from robokin.catalog import load_table
 from robokin.errors import TableError
-from robokin.kinematics.robot import Robot
+from robokin.robot import Robot
 
 
 def _perturbed(name, rng, scale=0.05):

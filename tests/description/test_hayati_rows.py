@@ -13,7 +13,7 @@ from robokin.description import urdf_from_table, xacro_from_table
 from robokin.dh import table_from_dict
 from robokin.dh.parse import dict_from_table, table_from_yaml, yaml_from_table
 from robokin.errors import TableError
-from robokin.kinematics.robot import Robot
+from robokin.robot import Robot
 
 
 def hayati_tables(count=24, seed=13):

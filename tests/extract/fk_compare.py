@@ -6,7 +6,7 @@ import numpy as np
 import pinocchio as pin
 
 from robokin.description import urdf_from_table
-from robokin.kinematics.robot import Robot
+from robokin.robot import Robot
 
 
 @lru_cache(maxsize=256)

@@ -5,8 +5,8 @@ import pytest
 
 import robokin
 from robokin.extract.example_robots import robots_dir
-from robokin.kinematics import Robot
 from robokin.kinematics import engines as _engines
+from robokin.robot import Robot
 
 
 def test_foreign_urdf_with_continuous_joints():

@@ -16,6 +16,7 @@ import robokin
 from robokin.cli.main import main
 from robokin.errors import DescriptionError, FrameNotFound
 from robokin.extract.example_robots import urdf_path
+from robokin.kinematics.robot import RobotModel
 
 ARM7 = [f"arm_{i}_joint" for i in range(1, 8)]
 CASES = {
@@ -144,3 +145,36 @@ def test_cli_base_and_tip(capsys):
     np.testing.assert_allclose(out["T"], robot.fk(np.full(8, 0.1)), atol=1e-12)
     assert main(["fk", path, "--tip", "nope", "--q", q]) == 2
     assert "no link 'nope'" in capsys.readouterr().err
+
+
+def test_teach_spec_of_a_foreign_urdf_keeps_its_other_joints_at_zero():
+    pytest.importorskip("meshcat")
+    from robokin import viewer
+    from robokin.viewer.teach import teach_spec
+
+    robot = robokin.load(urdf_path(CASES["panda"][0]))
+    _, arm = viewer.scene_for(robot)
+    spec = teach_spec(arm)
+    assert [a["name"] for a in spec["active"]] == robot.joint_names
+    assert spec["frames"][spec["tool"]]["name"] == "panda_hand_tcp"
+    fingers = [j for j in spec["joints"] if "finger" in j["name"]]
+    assert fingers and all(j["active"] is None for j in fingers)
+
+
+def test_a_floating_joint_on_the_arm_is_refused_and_off_it_ignored():
+    def urdf(kind_a, kind_b):
+        return (
+            '<robot name="r"><link name="a"/><link name="b"/><link name="c"/><link name="d"/>'
+            f'<joint name="ja" type="{kind_a}"><parent link="a"/><child link="b"/></joint>'
+            '<joint name="jb" type="revolute"><parent link="b"/><child link="c"/>'
+            '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+            f'<joint name="jc" type="{kind_b}"><parent link="a"/><child link="d"/></joint>'
+            "</robot>"
+        )
+
+    with pytest.raises(DescriptionError, match="'ja' \\(floating\\)"):
+        RobotModel(urdf("floating", "fixed"), source="r.urdf")
+    robot = RobotModel(urdf("fixed", "floating"), source="r.urdf")
+    assert robot.joint_names == ["jb"] and robot.default_frame == "c"
+    T = robot.fk([0.5])
+    np.testing.assert_allclose(T[:2, :2], [[np.cos(0.5), -np.sin(0.5)], [np.sin(0.5), np.cos(0.5)]])

@@ -33,9 +33,9 @@ from robokin.kinematics import (
     JointLimitWarning,
     ReferenceNotFound,
     RepresentationNotFound,
-    Robot,
     engines,
 )
+from robokin.robot import Robot
 
 OPEN_ARMS = [n for n in catalog.names() if not catalog.load_table(n).is_closed_chain]
 

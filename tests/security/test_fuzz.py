@@ -17,7 +17,7 @@ from robokin.calibration.measurements import measurements_from_text  # noqa: E40
 from robokin.dh.parse import table_from_yaml  # noqa: E402
 from robokin.errors import RobokinError  # noqa: E402
 from robokin.extract.urdf_chain import tree_from_urdf_text  # noqa: E402
-from robokin.kinematics.robot import Robot  # noqa: E402
+from robokin.robot import Robot  # noqa: E402
 
 FUZZ = settings(
     derandomize=True,

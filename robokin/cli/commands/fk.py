@@ -9,8 +9,9 @@ from contextlib import contextmanager
 import numpy as np
 
 from robokin.cli.common import add_robot_arguments, load_robot, print_json, q_from_text
-from robokin.kinematics import JointLimitWarning, Robot
-from robokin.kinematics.opspace import SINGULAR_TOL, rpy_from_R, zyz_from_R
+from robokin.kinematics import JointLimitWarning
+from robokin.kinematics.opspace import SINGULAR_TOL, angles_from_R
+from robokin.robot import Robot
 
 NAME = "fk"
 HELP = "forward kinematics: pose of a frame (4x4, position, rpy and ZYZ angles)"
@@ -83,7 +84,7 @@ def run(args) -> int:  # noqa: D103
     with already_checked():
         T = robot.fk(q, frame, strict=False)
     R, p = T[:3, :3], T[:3, 3]
-    x = {"p": p, "rpy": rpy_from_R(R), "zyz": zyz_from_R(R)}
+    x = {"p": p, "rpy": angles_from_R(R, "rpy"), "zyz": angles_from_R(R, "zyz")}
     if args.json:
         print_json({"frame": frame, "q": q, "T": T, "x": x})
         return 0

@@ -72,20 +72,21 @@ def _solutions(robot, T, frame, task, result):
     Raises:
         NotSupported: No closed form for this robot, frame or task.
     """
-    from robokin.ik.target import error_norms, pose_errors, task_mask
+    from robokin.ik.target import error_norms
+    from robokin.kinematics.task import task_error_from_poses, task_mask
 
     solutions = robot.ik_all(T, frame, task)
     if result.success or not solutions:
         return solutions, result
     q = min(solutions, key=lambda s: float(np.linalg.norm(s - result.q)))
-    pe, oe = error_norms(pose_errors(robot.fk(q, frame)[None], T[None]), task_mask(task))
+    pe, oe = error_norms(task_error_from_poses(robot.fk(q, frame), T)[None], task_mask(task))
     result.q, result.success = q, True
     result.position_error, result.orientation_error = float(pe[0]), float(oe[0])
     return solutions, result
 
 
 def run(args) -> int:  # noqa: D103
-    from robokin.analysis.redundancy import task_rows
+    from robokin.kinematics.task import task_rows
 
     task_rows(args.task)  # validate before loading
     T = target_from_args(args)
