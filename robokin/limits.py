@@ -73,3 +73,59 @@ MAX_SEED = 2**63 - 1
 
 MIN_PORT, MAX_PORT = 1, 65535
 """``view --port`` range [TCP port number]."""
+
+# ----------------------------------------------------------------- live viewer (server)
+WS_MAX_MESSAGE_BYTES = 65_536
+"""One websocket message a page sends [bytes]; a larger one closes that socket
+(code 1009) before it is buffered. A jog request of 128 joints needs ~4 KB."""
+
+WS_MAX_NESTING = 16
+"""``[`` and ``{`` outside strings in one websocket message [count], checked
+before ``json.loads`` (the teach messages use 2)."""
+
+WS_MESSAGES_PER_S = 100
+"""Sustained websocket messages per second one socket may send [1/s]; more are
+dropped, answered by at most one error message per second."""
+
+WS_BURST = 200
+"""Websocket messages one socket may send at once before the rate applies [count]."""
+
+WS_MAX_PENDING_BYTES = 16_000_000
+"""Outgoing bytes one socket may have waiting for its client to read [bytes];
+a client further behind is closed (it reloads the page to catch up). Joint
+broadcasts to a busy client are coalesced to the latest one."""
+
+WS_SLOW_CLIENT_S = 20.0
+"""A socket whose oldest outgoing message has waited this long is closed [s]."""
+
+MAX_WEBSOCKETS = 64
+"""Open websockets (scene and teach together) [count]; more are closed at once (code 1013)."""
+
+MAX_HTTP_CONNECTIONS = 256
+"""Open HTTP connections, websockets included [count] (at most half the
+open-file limit); at the cap a new connection closes the oldest one that is not
+a websocket, so half-open requests cannot lock out a real one."""
+
+HTTP_HEADER_TIMEOUT_S = 10.0
+"""Time a connection has to send a complete request head [s]."""
+
+HTTP_CONNECTION_MAX_S = 60.0
+"""Lifetime of an HTTP connection that has not become a websocket [s] (a
+client that never reads its page is closed then)."""
+
+MAX_ERROR_CHARS = 200
+"""Characters of an error message the viewer sends back (never the whole bad input)."""
+
+MAX_JOG_STEP_M = 0.1
+"""Largest |step| of a translation jog request [m] (50 substeps of 2 mm)."""
+
+MAX_JOG_STEP_RAD = 0.5
+"""Largest |step| of a rotation jog request [rad] (25 substeps of 0.02 rad)."""
+
+JOG_CPU_SHARE = 0.5
+"""Share of the server thread jog requests of all sockets may take [s/s]; a jog
+beyond it is answered "busy" (one jog takes at most ~0.1 s, so the page is
+answered in between)."""
+
+JOG_BURST_S = 0.05
+"""Jog work the server does in a row before it must wait for the share to refill [s]."""

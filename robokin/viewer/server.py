@@ -5,6 +5,10 @@ interface and runs as a subprocess fed over zmq. This one serves the same
 viewer JavaScript and websocket protocol with tornado, in-process, bound to
 the loopback address: no zmq, no child process to orphan.
 
+The bounds that keep one client from blocking or exhausting it (connection
+and websocket caps, header timeouts, per-socket size, rate and outgoing-buffer
+limits) are in :mod:`robokin.limits` and docs/security.md.
+
 Routes: ``/`` the page (scene replayed, camera framed, then a websocket for
 live updates), ``/ws`` the websocket, ``/teach`` the teach panel's jog
 websocket (:mod:`robokin.viewer.teach_server`), ``/static/main.min.js`` is not needed
@@ -19,6 +23,14 @@ import socket
 import threading
 
 from robokin.errors import PortInUse, RobokinError  # noqa: F401 (re-exported)
+from robokin.limits import (
+    HTTP_HEADER_TIMEOUT_S,
+    MAX_WEBSOCKETS,
+    WS_MAX_MESSAGE_BYTES,
+    WS_SLOW_CLIENT_S,
+)
+from robokin.viewer.connections import ConnectionGuard
+from robokin.viewer.outbox import Outbox
 from robokin.viewer.scene import Scene
 from robokin.viewer.teach_server import TEACH_WS, teach_routes
 from robokin.viewer.window import page_from_messages
@@ -110,9 +122,11 @@ class ViewerServer:
         self._sock = bind_socket(port)
         self.port = self._sock.getsockname()[1]
         self.url = f"http://{HOST}:{self.port}/"
-        self._clients: set = set()
+        self._clients: dict = {}  # scene websocket -> its Outbox
         self._ready = threading.Event()
         self._loop: asyncio.AbstractEventLoop | None = None
+        self._page_cache: tuple = (None, b"")
+        self.guard: ConnectionGuard | None = None
         server = self
 
         class Page(tornado.web.RequestHandler):
@@ -122,16 +136,8 @@ class ViewerServer:
 
             def get(self):
                 self.set_header("Cache-Control", "no-store")
-                self.write(
-                    page_from_messages(
-                        server.scene.window.messages(),
-                        title=server.scene.title,
-                        caption=server.scene.caption(),
-                        extra_js=server.scene.camera_js() + server.scene.teach_js(TEACH_WS),
-                        live=True,
-                        ws_path="/ws",
-                    )
-                )
+                self.set_header("Content-Type", "text/html; charset=UTF-8")
+                self.write(server.page())
 
         class Socket(tornado.websocket.WebSocketHandler):
             def prepare(self):  # issue 16: loopback Host values only
@@ -142,29 +148,71 @@ class ViewerServer:
                 return origin_allowed(origin, server.port)
 
             def open(self):
-                server._clients.add(self)
+                if server.admit_websocket(self):
+                    server._clients[self] = Outbox(self)
 
             def on_close(self):
-                server._clients.discard(self)
+                server._clients.pop(self, None)
 
-            def on_message(self, message):
+            def on_message(self, message):  # the page sends nothing on this socket
                 pass
 
         routes = [(r"/", Page), (r"/ws", Socket)]
         routes += teach_routes(self)  # issue 15: the teach panel's jog websocket
-        self._app = tornado.web.Application(routes)
+        self._app = tornado.web.Application(
+            routes,
+            websocket_max_message_size=WS_MAX_MESSAGE_BYTES,
+            websocket_ping_interval=WS_SLOW_CLIENT_S / 2,  # a client that does not answer is closed
+            websocket_ping_timeout=WS_SLOW_CLIENT_S / 2,
+        )
         self._tornado_http = tornado.httpserver.HTTPServer
         self._thread = threading.Thread(target=self._run, name="robokin-viewer", daemon=True)
         self._thread.start()
         self._ready.wait(10)
         scene.window.add_listener(self._broadcast)
 
+    def page(self) -> bytes:
+        """The page (UTF-8), rebuilt only when the scene changed (clients share one copy)."""
+        scene = self.scene
+        extra_js = scene.camera_js() + scene.teach_js(TEACH_WS)
+        key = (scene.window.version, scene.title, scene.caption(), extra_js)
+        if self._page_cache[0] != key:
+            text = page_from_messages(
+                scene.window.messages(),
+                title=scene.title,
+                caption=scene.caption(),
+                extra_js=extra_js,
+                live=True,
+                ws_path="/ws",
+            )
+            self._page_cache = (key, text.encode("utf-8"))
+        return self._page_cache[1]
+
+    def websocket_count(self) -> int:
+        """Open websockets of this server (scene and teach)."""
+        return len(self.guard.websockets) if self.guard is not None else 0
+
+    def admit_websocket(self, handler) -> bool:
+        """Count a new websocket, or close it (code 1013) when MAX_WEBSOCKETS are open."""
+        if self.websocket_count() >= MAX_WEBSOCKETS:
+            handler.close(1013, f"more than {MAX_WEBSOCKETS} websockets open")
+            return False
+        self.guard.websockets.add(handler.ws_connection.stream)
+        return True
+
     def _run(self) -> None:
         loop = asyncio.new_event_loop()
         asyncio.set_event_loop(loop)
         self._loop = loop
-        self._http = self._tornado_http(self._app)
-        self._http.add_sockets([self._sock])
+        self._http = self._tornado_http(
+            self._app,
+            idle_connection_timeout=HTTP_HEADER_TIMEOUT_S,
+            body_timeout=HTTP_HEADER_TIMEOUT_S,
+            max_header_size=16_384,
+            max_body_size=WS_MAX_MESSAGE_BYTES,
+        )
+        self.guard = ConnectionGuard(self._http, self._sock, loop)
+        self.guard.start()
         loop.call_soon(self._ready.set)
         try:
             loop.run_forever()
@@ -172,13 +220,12 @@ class ViewerServer:
             loop.run_until_complete(loop.shutdown_asyncgens())
             loop.close()
 
-    def _broadcast(self, packed: bytes) -> None:
+    def _broadcast(self, packed: bytes, key: str | None = None) -> None:
         def send():
-            for client in list(self._clients):
-                try:
-                    client.write_message(packed, binary=True)
-                except Exception:  # a closing client
-                    self._clients.discard(client)
+            for client, outbox in list(self._clients.items()):
+                outbox.send(packed, binary=True, key=key)
+                if outbox.closed:
+                    self._clients.pop(client, None)
 
         if self._loop is not None and not self._loop.is_closed():
             self._loop.call_soon_threadsafe(send)
@@ -191,6 +238,7 @@ class ViewerServer:
             return
 
         def stop():
+            self.guard.stop()
             self._http.stop()
             for client in list(self._clients):
                 client.close()

@@ -9,34 +9,101 @@ The page's teach panel (:mod:`robokin.viewer.teach`) moves the arm itself; the
 - page -> server ``{"type": "q", "q"}`` when its sliders move: the arm's ``q``
   on the Python side follows (``arm.q``), and the other open pages too;
 - server -> pages ``{"type": "q", "q"}`` when Python shows a configuration
-  (``arm.display(q)``) or a jog moved the arm.
+  (``arm.display(q)``) or a jog moved the arm;
+- server -> page ``{"type": "error", "id", "message"}`` for a refused message
+  (too big, too deeply nested, not JSON, non-finite numbers, a bad ``q``, over
+  the rate limit: see :mod:`robokin.viewer.ws_guard`); it is never applied.
 """
 
 from __future__ import annotations
 
+import asyncio
 import json
+import math
+import time
 
 import numpy as np
 
 from robokin.errors import RobokinError
+from robokin.limits import MAX_JOG_STEP_M, MAX_JOG_STEP_RAD
+from robokin.viewer.outbox import Outbox
+from robokin.viewer.ws_guard import (
+    BadMessage,
+    RateLimit,
+    WorkBudget,
+    error_reply,
+    parse_message,
+    safe_id,
+    short,
+)
 
 TEACH_WS = "/teach"
 
 
+def _number(value, name: str) -> float:
+    """A finite JSON number (not a bool) as a float, or ValueError."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ValueError(f"{name} must be a number")
+    if isinstance(value, int) and abs(value) > 2**53:
+        raise ValueError(f"{name} is out of range")
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"{name} must be finite")
+    return value
+
+
+def jog_step(request: dict) -> tuple[str, float, str]:
+    """The checked (axis, step, frame) of a jog request, or ValueError.
+
+    ``step`` is bounded by MAX_JOG_STEP_M [m] (x, y, z) or MAX_JOG_STEP_RAD
+    [rad] (rx, ry, rz), which bounds a request's work to 50 substeps.
+    """
+    from robokin.viewer.jog import AXES, FRAMES
+
+    axis, frame = request.get("axis"), request.get("frame", "base")
+    if axis not in AXES:
+        raise ValueError(f"axis must be one of {', '.join(AXES)}")
+    if frame not in FRAMES:
+        raise ValueError(f"frame must be one of {', '.join(FRAMES)}")
+    step = _number(request.get("step"), "step")
+    bound, unit = (MAX_JOG_STEP_M, "m") if len(axis) == 1 else (MAX_JOG_STEP_RAD, "rad")
+    if abs(step) > bound:
+        raise ValueError(f"|step| must be at most {bound} {unit} for axis {axis}")
+    return axis, step, frame
+
+
+def request_q(arm, request: dict) -> np.ndarray:
+    """The request's ``q``: a list of nq finite numbers inside the limits, or ValueError."""
+    values = request.get("q")
+    if not isinstance(values, list) or len(values) != arm.nq:
+        raise ValueError(f"q must be a list of {arm.nq} joint values")
+    q = np.array([_number(v, "q") for v in values], dtype=float)
+    lower, upper = arm.robot.lower, arm.robot.upper
+    outside = np.flatnonzero((q < lower - 1e-9) | (q > upper + 1e-9))
+    if outside.size:
+        raise ValueError(f"q[{outside[0]}] = {q[outside[0]]:.6g} is outside its joint limits")
+    return q
+
+
 def answer(arm, request: dict) -> dict:
-    """The reply to one jog request for ``arm`` (never raises for bad requests)."""
+    """The reply to one jog request for ``arm`` (never raises for bad requests).
+
+    A bad request (unknown axis or frame, a step that is not a finite number
+    within the bound, a q of the wrong length, not finite or outside the
+    limits) is answered with ``q: null`` and a message of at most
+    MAX_ERROR_CHARS characters; nothing moves.
+    """
     from robokin.viewer.jog import jog
 
-    reply = {"type": "jog", "id": request.get("id"), "q": None, "message": None}
+    reply = {"type": "jog", "id": safe_id(request.get("id")), "q": None, "message": None}
     try:
-        q = np.asarray(request["q"], dtype=float)
-        q_new, message = jog(
-            arm.robot, q, str(request["axis"]), float(request["step"]), str(request["frame"])
-        )
-    except (KeyError, TypeError, ValueError, RobokinError) as err:
-        reply["message"] = f"bad jog request: {err}"
+        axis, step, frame = jog_step(request)
+        q = request_q(arm, request)
+        q_new, message = jog(arm.robot, q, axis, step, frame)
+    except (KeyError, TypeError, ValueError, OverflowError, RobokinError) as err:
+        reply["message"] = short(f"bad jog request: {err}")
         return reply
-    reply["message"] = message
+    reply["message"] = None if message is None else short(message)
     if message is None:
         reply["q"] = [float(v) for v in q_new]
         arm.q = np.asarray(q_new, dtype=float)
@@ -46,15 +113,9 @@ def answer(arm, request: dict) -> dict:
 def taught_q(arm, request: dict) -> np.ndarray | None:
     """The q a page reports (checked: nq finite values inside the limits), or None."""
     try:
-        q = np.asarray(request["q"], dtype=float).reshape(-1)
-    except (KeyError, TypeError, ValueError):
+        return request_q(arm, request)
+    except ValueError:
         return None
-    lower, upper = arm.robot.lower, arm.robot.upper
-    if q.shape != (arm.nq,) or not np.all(np.isfinite(q)):
-        return None
-    if np.any(q < lower - 1e-9) or np.any(q > upper + 1e-9):
-        return None
-    return q
 
 
 def teach_routes(server) -> list:
@@ -63,17 +124,16 @@ def teach_routes(server) -> list:
 
     from robokin.viewer.server import host_allowed, origin_allowed
 
-    clients: set = set()
+    clients: dict = {}  # teach websocket -> its Outbox
+    budget = WorkBudget()  # jogs of all sockets share part of the server thread
 
     def send_q(q, skip=None) -> None:  # on the server's loop
         text = json.dumps({"type": "q", "q": [float(v) for v in q]})
-        for client in list(clients):
-            if client is skip:
-                continue
-            try:
-                client.write_message(text)
-            except Exception:  # a closing client
-                clients.discard(client)
+        for client, outbox in list(clients.items()):
+            if client is not skip:
+                outbox.send(text, key="q")  # a busy client gets only the latest q
+                if outbox.closed:
+                    clients.pop(client, None)
 
     def on_display(arm, q) -> None:  # any thread (Python's arm.display)
         loop = server._loop
@@ -95,29 +155,62 @@ def teach_routes(server) -> list:
             return origin_allowed(origin, server.port)
 
         def open(self):
-            clients.add(self)
+            self.rate = RateLimit()
+            if server.admit_websocket(self):
+                clients[self] = Outbox(self)
 
         def on_close(self):
-            clients.discard(self)
+            clients.pop(self, None)
 
-        def on_message(self, message):
+        def refuse(self, reason: str, request_id=None) -> None:
+            outbox = clients.get(self)
+            if outbox is not None:
+                outbox.send(error_reply(reason, request_id))
+
+        async def on_message(self, message):
+            # tornado reads this socket's next message only after this returns:
+            # handle one, then let the loop serve everything else (the page) once
+            self.handle(message)
+            await asyncio.sleep(0)
+
+        def handle(self, message) -> None:
+            if self not in clients:
+                return
+            if not self.rate.allow():
+                if self.rate.error_due():
+                    self.refuse(f"rate limit: {self.rate.dropped} messages dropped")
+                    self.rate.dropped = 0
+                return
             try:
-                request = json.loads(message)
-            except (TypeError, ValueError):
+                request = parse_message(message)
+            except BadMessage as err:
+                self.refuse(str(err))
                 return
             arms = server.scene.arms
-            if not isinstance(request, dict) or len(arms) != 1:
+            if len(arms) != 1:
+                self.refuse("this page has no single arm to teach")
                 return
             arm = arms[0]
-            if request.get("type") == "jog":
+            kind = request.get("type")
+            if kind == "jog":
+                if not budget.admit():
+                    self.refuse("busy: too many jog requests, try again", request.get("id"))
+                    return
+                start = time.perf_counter()
                 reply = answer(arm, request)
-                self.write_message(json.dumps(reply))
+                budget.charge(time.perf_counter() - start)
+                clients[self].send(json.dumps(reply))
                 if reply["q"] is not None:
                     send_q(reply["q"], skip=self)
-            elif request.get("type") == "q":
-                q = taught_q(arm, request)
-                if q is not None:
-                    arm.q = q
-                    send_q(q, skip=self)
+            elif kind == "q":
+                try:
+                    q = request_q(arm, request)
+                except ValueError as err:
+                    self.refuse(f"bad q message: {err}")
+                    return
+                arm.q = q
+                send_q(q, skip=self)
+            else:
+                self.refuse("type must be jog or q")
 
     return [(TEACH_WS, TeachSocket)]

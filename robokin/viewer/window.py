@@ -63,7 +63,8 @@ class SceneWindow:
         self.tree = _Node()
         self.web_url: str | None = None
         self._lock = threading.Lock()
-        self._listeners: list[Callable[[bytes], None]] = []
+        self._listeners: list[Callable[[bytes, str | None], None]] = []
+        self.version = 0  # counts recorded commands (a page cache's key)
 
     def send(self, command) -> None:
         """Record one meshcat command (``SetObject``, ``SetTransform``, ...)."""
@@ -74,6 +75,7 @@ class SceneWindow:
         kind = data["type"]
         path = [p for p in data.get("path", "").split("/") if p]
         with self._lock:
+            self.version += 1
             node = self.tree.find(path)
             if kind == "set_object":
                 node.object = packed
@@ -90,20 +92,25 @@ class SceneWindow:
                 else:
                     self.tree = _Node()
             listeners = list(self._listeners)
+        key = "/".join(path) if kind == "set_transform" else None  # a newer one replaces it
         for listener in listeners:
-            listener(packed)
+            listener(packed, key)
 
     def messages(self) -> list[bytes]:
         """Every packed command needed to rebuild the current scene."""
         with self._lock:
             return list(self.tree.messages())
 
-    def add_listener(self, listener: Callable[[bytes], None]) -> None:
-        """Call ``listener(packed_command)`` for every future command."""
+    def add_listener(self, listener: Callable[[bytes, str | None], None]) -> None:
+        """Call ``listener(packed_command, key)`` for every future command.
+
+        ``key`` is the node path of a ``set_transform`` (a later command with
+        the same key makes this one moot), else None.
+        """
         with self._lock:
             self._listeners.append(listener)
 
-    def remove_listener(self, listener: Callable[[bytes], None]) -> None:
+    def remove_listener(self, listener: Callable[[bytes, str | None], None]) -> None:
         """Stop calling ``listener``."""
         with self._lock:
             if listener in self._listeners:
