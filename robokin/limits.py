@@ -116,16 +116,30 @@ client that never reads its page is closed then)."""
 MAX_ERROR_CHARS = 200
 """Characters of an error message the viewer sends back (never the whole bad input)."""
 
-MAX_JOG_STEP_M = 0.1
-"""Largest |step| of a translation jog request [m] (50 substeps of 2 mm)."""
+MAX_JOG_STEP_M = 0.05
+"""Largest |step| of a translation jog request [m] (25 substeps of 2 mm, ~65 ms
+for a 6-joint arm; the page's default step is 10 mm)."""
 
-MAX_JOG_STEP_RAD = 0.5
-"""Largest |step| of a rotation jog request [rad] (25 substeps of 0.02 rad)."""
+MAX_JOG_STEP_RAD = 0.25
+"""Largest |step| of a rotation jog request [rad] (13 substeps of 0.02 rad)."""
 
 JOG_CPU_SHARE = 0.5
 """Share of the server thread jog requests of all sockets may take [s/s]; a jog
-beyond it is answered "busy" (one jog takes at most ~0.1 s, so the page is
+beyond it is answered "busy" (one jog takes at most ~65 ms, so the page is
 answered in between)."""
 
 JOG_BURST_S = 0.05
 """Jog work the server does in a row before it must wait for the share to refill [s]."""
+
+# ----------------------------------------------------------------- viewer pages
+MAX_VISUAL_SIZE = MAX_LENGTH
+"""Largest size or origin coordinate of a URDF visual (box, sphere, cylinder,
+mesh extent) [m]; a larger or non-finite one is refused (exit 2)."""
+
+MAX_DRAWN_RANGE = 1e3
+"""Largest |joint limit| a page sweeps or offers on a slider [rad or m]; a
+larger (or infinite) limit is drawn as [-pi, pi]."""
+
+MAX_LABEL_CHARS = 48
+"""Characters of a frame or name label drawn in a page; longer names are cut
+with an ellipsis (a 100,000-character name would need a 1.2e8-pixel picture)."""

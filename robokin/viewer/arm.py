@@ -98,12 +98,18 @@ class ArmView:
         return int(getattr(self.robot, "nq", self.model.nq))
 
     def limits(self) -> tuple[np.ndarray, np.ndarray]:
-        """Joint ranges (lower, upper) for sweeps, infinite ones clipped to [-pi, pi]."""
+        """Joint ranges (lower, upper) a page draws (sweeps, sliders, framing).
+
+        A limit beyond MAX_DRAWN_RANGE (or infinite) is drawn as -pi or pi; a
+        pair with lower > upper (the loader warned) is drawn in order.
+        """
+        from robokin.limits import MAX_DRAWN_RANGE
+
         lower = np.asarray(getattr(self.robot, "lower", self.model.lowerPositionLimit), float)
         upper = np.asarray(getattr(self.robot, "upper", self.model.upperPositionLimit), float)
-        lower = np.where(np.isfinite(lower) & (lower > -1e3), lower, -np.pi)
-        upper = np.where(np.isfinite(upper) & (upper < 1e3), upper, np.pi)
-        return lower, upper
+        lower = np.where(np.isfinite(lower) & (lower > -MAX_DRAWN_RANGE), lower, -np.pi)
+        upper = np.where(np.isfinite(upper) & (upper < MAX_DRAWN_RANGE), upper, np.pi)
+        return np.minimum(lower, upper), np.maximum(lower, upper)
 
     def home(self) -> np.ndarray:
         """Zero, clipped into the joint limits."""

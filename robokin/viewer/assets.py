@@ -5,7 +5,9 @@ able to name any file on the machine. :func:`confine_urdf` rewrites the URDF's
 ``<mesh filename>`` and ``<texture filename>`` to absolute paths of files
 inside the allowed folders (:class:`AllowedFolders`: the URDF's own folder,
 the ``--package-dir`` folders, ``ROS_PACKAGE_PATH``, example-robot-data's
-share folder, and the ROS package holding the URDF), after resolving ``..``
+share folder, and the ROS package holding the URDF: a ``package.xml`` in the
+URDF's folder or its parent, in a folder only this user or root can write),
+after resolving ``..``
 and symbolic links; every other reference is removed before Pinocchio,
 assimp or meshcat see it, with one warning line. A COLLADA file's texture
 images (``<image><init_from>``) get the same treatment: one outside the
@@ -31,7 +33,7 @@ from robokin.limits import MAX_MESH_BYTES, MAX_MESH_TOTAL_BYTES
 from robokin.textfile import read_bytes
 
 IMAGE_MAGIC = (b"\x89PNG\r\n\x1a\n", b"\xff\xd8\xff", b"GIF87a", b"GIF89a", b"BM")
-PACKAGE_XML_LEVELS = 4  # folders above the URDF searched for a ROS package.xml
+PACKAGE_XML_LEVELS = 2  # the URDF's folder and its parent (<pkg>/urdf/robot.urdf)
 _TEMP: list[str] = []  # folders of sanitised COLLADA copies, removed at exit
 
 
@@ -93,6 +95,21 @@ def _package_name(folder: Path) -> str:
     return name or folder.name
 
 
+def trusted_package_root(folder: Path) -> bool:
+    """Whether a folder holding a ``package.xml`` may be a URDF's package root.
+
+    Not when anyone else could have put the ``package.xml`` there: the folder
+    must not be writable by others (``/tmp`` is) and the folder and the file
+    must belong to this user or root.
+    """
+    try:
+        info, xml = os.stat(folder), os.stat(folder / "package.xml")
+    except OSError:
+        return False
+    owners = {0, os.getuid()}
+    return not info.st_mode & stat.S_IWOTH and info.st_uid in owners and xml.st_uid in owners
+
+
 def allowed_folders(urdf_path: str | Path | None, package_dirs=None) -> AllowedFolders:
     """The folders a URDF's meshes may come from.
 
@@ -112,7 +129,7 @@ def allowed_folders(urdf_path: str | Path | None, package_dirs=None) -> AllowedF
         here = Path(os.path.realpath(urdf_path)).parent
         allowed.add_folder(here)
         for folder in [here, *list(here.parents)[: PACKAGE_XML_LEVELS - 1]]:
-            if (folder / "package.xml").is_file():
+            if (folder / "package.xml").is_file() and trusted_package_root(folder):
                 allowed.add_folder(folder)
                 allowed.packages.setdefault(_package_name(folder), folder)
                 break

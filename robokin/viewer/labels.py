@@ -18,9 +18,24 @@ LABEL_HEIGHT = 0.028  # frame labels: fraction of the picture height, at any zoo
 TITLE_HEIGHT = 0.04  # catalog name labels
 
 
+def label_text(name: str) -> str:
+    """The text a label shows for ``name``: one line of at most MAX_LABEL_CHARS characters."""
+    from robokin.limits import MAX_LABEL_CHARS
+
+    lines = str(name).splitlines() or [""]
+    text = lines[0] + (" ..." if len(lines) > 1 else "")
+    return text if len(text) <= MAX_LABEL_CHARS else text[: MAX_LABEL_CHARS - 1] + "\u2026"
+
+
 def label_png(text: str, px: int = 64) -> tuple[bytes, float]:
-    """A PNG of ``text`` (dark on a translucent white box); returns (png, width/height)."""
+    """A PNG of ``text`` (dark on a translucent white box); returns (png, width/height).
+
+    ``text`` is cut to MAX_LABEL_CHARS characters (an ellipsis marks the cut)
+    and to its first line, so the picture stays small whatever the name.
+    """
     from PIL import Image, ImageDraw, ImageFont
+
+    text = label_text(text)
 
     try:
         font = ImageFont.load_default(size=int(px * 0.8))

@@ -55,6 +55,19 @@ __all__ = [
 FLOOR = "floor"  # the scene's floor node, ``/meshcat/robokin/floor``
 
 
+def floor_step(size: float) -> float:
+    """The floor's grid step [m] for a floor ``size`` [m] across: at most 24 cells.
+
+    0.05, 0.1, 0.25, 0.5, 1, then 2, 5, 10, 20, 50, ... (any size gets at most
+    24 cells, so a huge arm cannot ask for millions of grid lines).
+    """
+    for step in (0.05, 0.1, 0.25, 0.5, 1.0):
+        if size / step <= 24:
+            return step
+    decade = 10.0 ** np.floor(np.log10(size / 24.0))
+    return float(next(m * decade for m in (1.0, 2.0, 5.0, 10.0) if size / (m * decade) <= 24))
+
+
 @functools.lru_cache(maxsize=8)
 def _floor_png(cells: int, px: int = 1024) -> bytes:
     """A floor texture: ``cells`` x ``cells`` grid, fading to transparent at the rim."""
@@ -167,7 +180,7 @@ class Scene:
         self.floor_points = P  # what it covers: draw_floor(scene.floor_points) repeats it
         lo, hi = P[:, :2].min(axis=0), P[:, :2].max(axis=0)
         size = max(float(np.max(hi - lo)), 0.3)
-        step = next((s for s in (0.05, 0.1, 0.25, 0.5, 1.0) if size / s <= 24), 2.0)
+        step = floor_step(size)
         centre = np.round((lo + hi) / 2.0 / step) * step
         half = np.ceil(size * (0.5 + margin) / step) * step
         png = _floor_png(int(round(2 * half / step)))

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import asyncio
 import errno
+import itertools
 import socket
 import threading
 
@@ -39,6 +40,8 @@ HOST = "127.0.0.1"
 DEFAULT_PORT = 7000
 PORT_ATTEMPTS = 100
 
+
+_unique = itertools.count()
 
 LOOPBACK_NAMES = ("127.0.0.1", "localhost", "[::1]")
 
@@ -126,6 +129,8 @@ class ViewerServer:
         self._ready = threading.Event()
         self._loop: asyncio.AbstractEventLoop | None = None
         self._page_cache: tuple = (None, b"")
+        self._pending: dict = {}  # scene commands the loop has not sent yet
+        self._pending_lock = threading.Lock()
         self.guard: ConnectionGuard | None = None
         server = self
 
@@ -221,14 +226,27 @@ class ViewerServer:
             loop.close()
 
     def _broadcast(self, packed: bytes, key: str | None = None) -> None:
-        def send():
+        """Send a scene command to every page (any thread; coalesced by ``key``).
+
+        Commands wait in one ordered dict until the loop sends them: a newer
+        transform of a node replaces the waiting one, so a Python loop calling
+        ``arm.display`` faster than the pages read queues one per node at most.
+        """
+        with self._pending_lock:
+            first = not self._pending
+            self._pending.pop(key, None)
+            self._pending[next(_unique) if key is None else key] = (packed, key)
+        if first and self._loop is not None and not self._loop.is_closed():
+            self._loop.call_soon_threadsafe(self._send_pending)
+
+    def _send_pending(self) -> None:
+        with self._pending_lock:
+            pending, self._pending = self._pending, {}
+        for packed, key in pending.values():
             for client, outbox in list(self._clients.items()):
                 outbox.send(packed, binary=True, key=key)
                 if outbox.closed:
                     self._clients.pop(client, None)
-
-        if self._loop is not None and not self._loop.is_closed():
-            self._loop.call_soon_threadsafe(send)
 
     def close(self) -> None:
         """Stop serving and release the port (idempotent)."""

@@ -189,6 +189,16 @@ TEACH_CSS = """
 """
 
 
+def script_json(text: str) -> str:
+    r"""JSON text made safe inside a ``<script>`` element.
+
+    ``</`` could close the element and ``<!--`` switches the HTML parser into
+    its escaped script state (where a later ``</script>`` no longer closes it);
+    both only occur inside JSON strings, where ``\/`` and ``\u0021`` mean the same.
+    """
+    return text.replace("</", "<\\/").replace("<!--", "<\\u0021--")
+
+
 def teach_js(spec: dict, live_ws: str | None = None) -> str:
     """The page's teach-panel JavaScript for a :func:`teach_spec` (``viewer`` must exist).
 
@@ -199,10 +209,10 @@ def teach_js(spec: dict, live_ws: str | None = None) -> str:
     """
     code = (Path(__file__).parent / "static" / "teach.js").read_text(encoding="utf-8")
     # embedded in a <script>: JSON (floats as repr, exact in float64; +-Infinity limits
-    # stay JavaScript literals), "</" escaped so no text can close the script element
-    data = json.dumps(spec, separators=(",", ":")).replace("</", "<\\/")
-    options = json.dumps({"live": live_ws} if live_ws else {})
-    css = json.dumps(TEACH_CSS).replace("</", "<\\/")
+    # stay JavaScript literals)
+    data = script_json(json.dumps(spec, separators=(",", ":")))
+    options = script_json(json.dumps({"live": live_ws} if live_ws else {}))
+    css = script_json(json.dumps(TEACH_CSS))
     return (
         f"{code}\n(function () {{ var s = document.createElement('style'); "
         f"s.textContent = {css}; document.head.appendChild(s); }})();\n"

@@ -20,6 +20,7 @@ from __future__ import annotations
 import asyncio
 import json
 import math
+import threading
 import time
 
 import numpy as np
@@ -56,7 +57,7 @@ def jog_step(request: dict) -> tuple[str, float, str]:
     """The checked (axis, step, frame) of a jog request, or ValueError.
 
     ``step`` is bounded by MAX_JOG_STEP_M [m] (x, y, z) or MAX_JOG_STEP_RAD
-    [rad] (rx, ry, rz), which bounds a request's work to 50 substeps.
+    [rad] (rx, ry, rz), which bounds a request's work to 25 substeps.
     """
     from robokin.viewer.jog import AXES, FRAMES
 
@@ -135,13 +136,26 @@ def teach_routes(server) -> list:
                 if outbox.closed:
                     clients.pop(client, None)
 
+    latest: list = []  # the q Python showed last, not yet sent (at most one waits)
+    lock = threading.Lock()
+
+    def send_latest() -> None:  # on the server's loop
+        with lock:
+            q = latest.pop() if latest else None
+        if q is not None:
+            send_q(q)
+
     def on_display(arm, q) -> None:  # any thread (Python's arm.display)
         loop = server._loop
         if loop is None or loop.is_closed():  # the server is gone
             if on_display in server.scene.q_listeners:
                 server.scene.q_listeners.remove(on_display)
             return
-        loop.call_soon_threadsafe(send_q, np.array(q, dtype=float))
+        with lock:
+            first = not latest
+            latest[:] = [np.array(q, dtype=float)]
+        if first:
+            loop.call_soon_threadsafe(send_latest)
 
     server.scene.q_listeners.append(on_display)
 

@@ -65,7 +65,55 @@ def visual_model_from_urdf(model, urdf: str, package_dirs=None, source=None):
         raise DescriptionError(
             f"cannot load the visual geometry: {what}", source=source
         ) from failure
+    if "could not parse visual" in captured[0].lower():  # urdfdom dropped it (a NaN size...)
+        what = summary_from_stderr(captured[0], "a visual element")
+        raise DescriptionError(f"cannot read a visual: {what}", source=source)
+    check_visuals(geometry, source=source)
     return geometry
+
+
+def _sizes(obj) -> dict[str, np.ndarray]:
+    """The numbers that size and place one visual [m, or 1 for a scale]."""
+    g = obj.geometry
+    kind = type(g).__name__
+    sizes = {"origin": np.asarray(obj.placement.homogeneous, dtype=float)}
+    if kind == "Box":
+        sizes["box size"] = 2.0 * np.asarray(g.halfSide, dtype=float)
+    elif kind == "Sphere":
+        sizes["sphere radius"] = np.array([float(g.radius)])
+    elif kind == "Cylinder":
+        sizes["cylinder size"] = np.array([float(g.radius), 2.0 * float(g.halfLength)])
+    else:
+        sizes["mesh scale"] = np.asarray(obj.meshScale, dtype=float)
+        box = local_box(obj)
+        if box is not None:
+            sizes["mesh extent"] = np.concatenate(box)
+    return sizes
+
+
+def check_visuals(visual_model, source=None) -> None:
+    """Refuse visuals whose size or origin is not finite or larger than MAX_VISUAL_SIZE.
+
+    A page cannot draw a box of 1e30 m (the camera and the floor overflow), and
+    a NaN origin draws nothing anywhere: either is an error in the URDF.
+
+    Raises:
+        DescriptionError: Naming the visual and the bad number.
+    """
+    from robokin.limits import MAX_VISUAL_SIZE
+
+    for obj in visual_model.geometryObjects:
+        for what, values in _sizes(obj).items():
+            finite = np.isfinite(values)
+            if np.all(finite) and np.max(np.abs(values), initial=0.0) <= MAX_VISUAL_SIZE:
+                continue
+            if np.all(finite):
+                worst, limit = np.max(np.abs(values)), f"larger than {MAX_VISUAL_SIZE:g} m"
+            else:
+                worst, limit = values[~finite].flat[0], "not finite"
+            raise DescriptionError(
+                f"visual {obj.name[:80]!r}: {what} {float(worst):g} is {limit}", source=source
+            )
 
 
 def _urdf_file(source) -> Path | None:

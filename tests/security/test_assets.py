@@ -209,3 +209,45 @@ def test_mesh_size_limits(tmp_path, capsys, monkeypatch):
     assert text.count(str(part.resolve())) == 2 and "huge" not in text
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "skipped 2 " in err
+
+
+PACKAGE_XML = "<package><name>{}</name></package>"
+
+
+def test_a_package_xml_two_folders_up_allows_nothing(tmp_path, capsys):
+    """A package.xml above the URDF's parent (planted in /tmp, say) is no package root."""
+    from robokin.viewer.assets import confine_urdf
+
+    (tmp_path / "package.xml").write_text(PACKAGE_XML.format("planted"))
+    (tmp_path / "secret.stl").write_bytes(stl(MARKER + b"-stl"))
+    here = tmp_path / "a" / "b"
+    here.mkdir(parents=True)
+    urdf = here / "robot.urdf"
+    urdf.write_text(f'<robot name="r"><link name="l0"/>{link(1, "../../secret.stl")}</robot>')
+    text = confine_urdf(urdf.read_text(), urdf)
+    assert "secret" not in text
+    assert "skipped 1 " in capsys.readouterr().err
+
+
+def test_package_root_of_a_ros_layout_and_a_world_writable_one(tmp_path, capsys):
+    """<pkg>/urdf/robot.urdf with <pkg>/package.xml: meshes in <pkg> are allowed,
+    unless <pkg> is writable by anyone (then its package.xml may be anyone's)."""
+    from robokin.viewer.assets import confine_urdf
+
+    pkg = tmp_path / "arm_description"
+    (pkg / "urdf").mkdir(parents=True)
+    (pkg / "meshes").mkdir()
+    (pkg / "package.xml").write_text(PACKAGE_XML.format("arm_description"))
+    (pkg / "meshes" / "base.stl").write_bytes(stl(b"BASE"))
+    urdf = pkg / "urdf" / "robot.urdf"
+    body = link(1, "package://arm_description/meshes/base.stl") + link(2, "../meshes/base.stl")
+    urdf.write_text(f'<robot name="r"><link name="l0"/>{body}</robot>')
+    text = confine_urdf(urdf.read_text(), urdf)
+    assert text.count(str((pkg / "meshes" / "base.stl").resolve())) == 2
+    pkg.chmod(0o777)
+    try:
+        text = confine_urdf(urdf.read_text(), urdf)
+    finally:
+        pkg.chmod(0o755)
+    assert "base.stl" not in text
+    assert "skipped 2 " in capsys.readouterr().err

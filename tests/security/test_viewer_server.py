@@ -176,6 +176,7 @@ def test_huge_jog_step_is_refused_at_once(tmp_path):
         start = time.perf_counter()
         ws.send(json.dumps({"type": "jog", "id": 1, "q": [0.0], "axis": "rz", "step": 1e6}))
         (reply,) = _replies(ws, 1, timeout=20)
+        print(f"\njog step 1e6 refused in {(time.perf_counter() - start) * 1000:.0f} ms")
         assert time.perf_counter() - start < 5.0
         assert reply["q"] is None and "step" in reply["message"]
         assert server.page_time() < 2.0
@@ -204,37 +205,72 @@ def test_flood_and_many_sockets_leave_the_page_answering(planar):
     grown = planar.rss_mb() - before
     for ws in sockets:
         ws.close()
+    print(f"\nflood: page {worst * 1000:.0f} ms ({idle * 1000:.0f} ms idle), +{grown:.0f} MB")
     assert worst < idle + 0.1, f"page took {worst * 1000:.0f} ms ({idle * 1000:.0f} ms idle)"
     assert grown < 100, f"server grew by {grown:.0f} MB"
 
 
-def test_sockets_that_never_read_are_bounded(planar):
+PRODUCER = """
+import sys, numpy as np
+from robokin.viewer import scene_for, serve
+scene, arm = scene_for("planar_2r", labels=False)
+server = serve(scene, port=int(sys.argv[1]), block=False, announce=print)
+sys.stdout.flush()
+sys.stdin.readline()
+for k in range(int(sys.argv[2])):  # what arm.display(q) tells the teach sockets
+    for listener in list(scene.q_listeners):
+        listener(arm, np.array([0.3, 0.8]) + 1e-6 * k)
+print("done", flush=True)
+sys.stdin.readline()
+"""
+
+
+def _never_reading(port, path):
+    """A websocket on ``path`` that never reads (tiny receive buffer)."""
+    s = socket.socket()
+    s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+    s.connect(("127.0.0.1", port))
+    s.sendall(
+        (
+            f"GET {path} HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n"
+            f"Origin: http://127.0.0.1:{port}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+            "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\n"
+        ).encode()
+    )
+    return s
+
+
+def test_sockets_that_never_read_are_bounded():
+    """20 teach sockets that never read, and Python shows 20,000 configurations (400k messages)."""
+    port = _free_port()
+    proc = subprocess.Popen(
+        [sys.executable, "-c", PRODUCER, str(port), "20000"],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     readers = []
-    for _ in range(20):  # teach sockets that never read, with a tiny receive buffer
-        s = socket.create_connection(("127.0.0.1", planar.port))
-        s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
-        s.sendall(
-            (
-                f"GET /teach HTTP/1.1\r\nHost: 127.0.0.1:{planar.port}\r\n"
-                f"Origin: {planar.base}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
-                "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\n"
-            ).encode()
-        )
-        readers.append(s)
-    before = planar.rss_mb()
-    ws = planar.teach()
-    q = json.dumps({"type": "q", "q": [0.3, 0.8]})
-    for _ in range(20):  # every q goes to the 20 sockets: 400k messages
-        for _ in range(1000):
-            ws.send(q)
-        time.sleep(0.05)
-    time.sleep(1.0)
-    grown = planar.rss_mb() - before
-    assert planar.page_time() < 2.0
-    assert grown < 100, f"server grew by {grown:.0f} MB"
-    for s in readers:
-        s.close()
-    ws.close()
+    try:
+        assert "viewer: http://127.0.0.1" in proc.stdout.readline()
+        readers = [_never_reading(port, "/teach") for _ in range(20)]
+        time.sleep(1.0)
+        server = Server.__new__(Server)
+        server.proc, server.port, server.base = proc, port, f"http://127.0.0.1:{port}"
+        before = server.rss_mb()
+        proc.stdin.write("go\n")
+        proc.stdin.flush()
+        assert proc.stdout.readline().strip() == "done"
+        time.sleep(1.0)
+        grown = server.rss_mb() - before
+        print(f"\nnever-reading sockets: +{grown:.0f} MB ({before:.0f} MB before)")
+        assert server.page_time() < 2.0
+        assert grown < 100, f"server grew by {grown:.0f} MB"
+    finally:
+        for s in readers:
+            s.close()
+        proc.kill()
+        proc.communicate(timeout=10)
 
 
 def test_socket_count_is_capped(planar):
@@ -260,7 +296,9 @@ def test_half_open_requests_do_not_lock_out_a_real_one():
             s = socket.create_connection(("127.0.0.1", server.port), timeout=10)
             s.sendall(b"GET / HTTP/1.1\r\nHost: 127.0.0.1\r\n")  # the head never ends
             half_open.append(s)
-        assert server.page_time(timeout=20) < 5.0
+        answered = server.page_time(timeout=20)
+        print(f"\n1100 half-open requests: page in {answered * 1000:.0f} ms")
+        assert answered < 5.0
     finally:
         for s in half_open:
             s.close()

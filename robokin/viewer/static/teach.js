@@ -321,11 +321,14 @@ function robokinTeach(viewer, spec, options) {
   function fromFragment() {
     var m = /^#q=(.*)$/.exec(location.hash || "");
     if (!m) { return null; }
-    var q = decodeURIComponent(m[1]).split(",").map(function (s) {  // strict: "0.3abc" is no number
+    var text;
+    try { text = decodeURIComponent(m[1]); } catch (e) { text = ""; }  // "#q=%": not a URI
+    var q = text.split(",").map(function (s) {  // strict: "0.3abc" is no number
       return s.trim() === "" ? NaN : Number(s);
     });
     if (q.length !== nq || !q.every(isFinite)) {
-      say("ignored " + location.hash + ": expected " + nq + " numbers (SI, active joints in row order)");
+      say("ignored " + location.hash.slice(0, 60) + ": expected " + nq +
+        " numbers (SI, active joints in row order)");
       return null;
     }
     return q;
@@ -399,6 +402,9 @@ function robokinTeach(viewer, spec, options) {
           var data = JSON.parse(msg.data);
           if (data.type === "q" && Array.isArray(data.q)) {  // Python or another page moved it
             apply(data.q, { remote: true });
+          } else if (data.type === "error") {  // refused (bad, too many, busy)
+            say(data.message);
+            if (pending[data.id]) { pending[data.id]({ q: state.q.slice(), message: data.message }); delete pending[data.id]; }
           } else if (data.type === "jog" && pending[data.id]) {
             if (data.q) { apply(data.q, { message: data.message, remote: true }); } else { say(data.message); }
             pending[data.id]({ q: state.q.slice(), message: data.message || "" });
