@@ -22,6 +22,7 @@ import json
 import math
 import threading
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -94,6 +95,14 @@ def answer(arm, request: dict) -> dict:
     limits) is answered with ``q: null`` and a message of at most
     MAX_ERROR_CHARS characters; nothing moves.
     """
+    reply = jog_reply(arm, request)
+    if reply["q"] is not None:
+        arm.q = np.asarray(reply["q"], dtype=float)
+    return reply
+
+
+def jog_reply(arm, request: dict) -> dict:
+    """:func:`answer` without moving ``arm`` (safe in a worker thread)."""
     from robokin.viewer.jog import jog
 
     reply = {"type": "jog", "id": safe_id(request.get("id")), "q": None, "message": None}
@@ -107,7 +116,6 @@ def answer(arm, request: dict) -> dict:
     reply["message"] = None if message is None else short(message)
     if message is None:
         reply["q"] = [float(v) for v in q_new]
-        arm.q = np.asarray(q_new, dtype=float)
     return reply
 
 
@@ -126,7 +134,8 @@ def teach_routes(server) -> list:
     from robokin.viewer.server import host_allowed, origin_allowed
 
     clients: dict = {}  # teach websocket -> its Outbox
-    budget = WorkBudget()  # jogs of all sockets share part of the server thread
+    budget = WorkBudget()  # jogs of all sockets share part of the server's time
+    worker = ThreadPoolExecutor(1, thread_name_prefix="robokin-jog")  # one jog at a time
 
     def send_q(q, skip=None) -> None:  # on the server's loop
         text = json.dumps({"type": "q", "q": [float(v) for v in q]})
@@ -183,48 +192,59 @@ def teach_routes(server) -> list:
 
         async def on_message(self, message):
             # tornado reads this socket's next message only after this returns:
-            # handle one, then let the loop serve everything else (the page) once
-            self.handle(message)
+            # handle one (a jog in the worker thread, so the loop keeps serving
+            # the page meanwhile), then let the loop serve everything else once
+            jog_request = self.handle(message)
+            if jog_request is not None:
+                await self.jog(*jog_request)
             await asyncio.sleep(0)
 
-        def handle(self, message) -> None:
+        async def jog(self, arm, request) -> None:
+            start = time.perf_counter()
+            loop = asyncio.get_running_loop()
+            reply = await loop.run_in_executor(worker, jog_reply, arm, request)
+            budget.charge(time.perf_counter() - start)
+            if reply["q"] is not None:
+                arm.q = np.asarray(reply["q"], dtype=float)
+                send_q(reply["q"], skip=self)
+            if self in clients:
+                clients[self].send(json.dumps(reply))
+
+        def handle(self, message):
+            """Answer one message; a jog request to run is returned as (arm, request)."""
             if self not in clients:
-                return
+                return None
             if not self.rate.allow():
                 if self.rate.error_due():
                     self.refuse(f"rate limit: {self.rate.dropped} messages dropped")
                     self.rate.dropped = 0
-                return
+                return None
             try:
                 request = parse_message(message)
             except BadMessage as err:
                 self.refuse(str(err))
-                return
+                return None
             arms = server.scene.arms
             if len(arms) != 1:
                 self.refuse("this page has no single arm to teach")
-                return
+                return None
             arm = arms[0]
             kind = request.get("type")
             if kind == "jog":
                 if not budget.admit():
                     self.refuse("busy: too many jog requests, try again", request.get("id"))
-                    return
-                start = time.perf_counter()
-                reply = answer(arm, request)
-                budget.charge(time.perf_counter() - start)
-                clients[self].send(json.dumps(reply))
-                if reply["q"] is not None:
-                    send_q(reply["q"], skip=self)
+                    return None
+                return arm, request
             elif kind == "q":
                 try:
                     q = request_q(arm, request)
                 except ValueError as err:
                     self.refuse(f"bad q message: {err}")
-                    return
+                    return None
                 arm.q = q
                 send_q(q, skip=self)
             else:
                 self.refuse("type must be jog or q")
+            return None
 
     return [(TEACH_WS, TeachSocket)]
