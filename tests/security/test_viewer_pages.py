@@ -78,9 +78,19 @@ def test_a_huge_prismatic_range_is_refused_quickly(tmp_path):
     assert seconds < 30 and not page.exists()
 
 
-def test_a_large_visual_within_the_bound_draws_quickly(tmp_path):
-    """A 1e4 m box (the bound) used to need a floor of a million grid lines."""
-    code, err, page, seconds = view_html(tmp_path, "r.urdf", urdf('<box size="1e4 1e4 1"/>'))
+def test_a_long_arm_within_the_bounds_draws_quickly(tmp_path):
+    """100 joint origins of 1e4 m (MAX_LENGTH) make a 1e6 m arm: the floor grid stays small."""
+    links = '<link name="base_link"/>' + "".join(f'<link name="l{k}"/>' for k in range(101))
+    joints = '<joint name="j" type="revolute"><parent link="base_link"/><child link="l0"/>'
+    joints += '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+    joints += "".join(
+        f'<joint name="f{k}" type="fixed"><parent link="l{k}"/><child link="l{k + 1}"/>'
+        '<origin xyz="1e4 0 0"/></joint>'
+        for k in range(100)
+    )
+    code, err, page, seconds = view_html(
+        tmp_path, "r.urdf", f'<robot name="r">{links}{joints}</robot>'
+    )
     assert code == 0, err
     assert seconds < 30 and page.stat().st_size < 5e6
 
