@@ -240,7 +240,7 @@ class ArmView:
         for group in self.label_groups:  # one label per place: "link_3, link_4, link_5"
             png, aspect = label_png(", ".join(group))
             sprite = self.scene.vis[f"{self.path}/frames/{group[0]}/label"]
-            sprite.set_object(text_sprite(png, h * aspect, h, screen=True))
+            sprite.set_object(text_sprite(png, h * aspect, h, screen=True, declutter=True))
             sprite.set_transform(pin.SE3(np.eye(3), np.array([0.3, 0.3, 0.45]) * L).homogeneous)
 
     def show_frames(self, visible: bool = True) -> None:

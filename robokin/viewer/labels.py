@@ -58,7 +58,9 @@ def label_png(text: str, px: int = 64) -> tuple[bytes, float]:
     return buf.getvalue(), w / h
 
 
-def text_sprite(png: bytes, width: float, height: float, screen: bool = False):
+def text_sprite(
+    png: bytes, width: float, height: float, screen: bool = False, declutter: bool = False
+):
     """A camera-facing text sprite (three.js Sprite + SpriteMaterial).
 
     Args:
@@ -67,6 +69,7 @@ def text_sprite(png: bytes, width: float, height: float, screen: bool = False):
             (times 2 tan(fov/2), three.js' unit for such sprites).
         height: Height, in the same unit.
         screen: Keep the same size on screen whatever the zoom.
+        declutter: The page moves it off labels it would cover (:data:`DECLUTTER_JS`).
     """
     mg = require_meshcat().geometry
 
@@ -98,6 +101,7 @@ def text_sprite(png: bytes, width: float, height: float, screen: bool = False):
                 "type": "Sprite",
                 "material": material["uuid"],
                 "renderOrder": 10,
+                "userData": {"robokinDeclutter": bool(declutter)},
                 "matrix": list(np.diag([width, height, 1.0, 1.0]).flatten()),
             }
             return data
@@ -108,3 +112,47 @@ def text_sprite(png: bytes, width: float, height: float, screen: bool = False):
 def screen_size(fraction: float) -> float:
     """Sprite scale (screen-fixed sprites) for a height of ``fraction`` of the picture."""
     return fraction * 2.0 * np.tan(np.radians(FOV_DEG) / 2.0)
+
+
+# Frame labels are screen-fixed sprites, so whether two overlap depends on the
+# camera: the page checks on screen, four times a second, and moves a label that
+# covers one drawn before it up by whole label heights (three.js' Sprite.center
+# shifts a sprite by multiples of its size), at most MAX_SHIFT heights.
+DECLUTTER_JS = """
+(function () {
+  var MAX_SHIFT = 6, key = "";
+  function declutter() {
+    var el = viewer.renderer.domElement, W = el.clientWidth, H = el.clientHeight;
+    if (!W || !H) { return; }
+    var tan2 = 2 * Math.tan(viewer.camera.fov * Math.PI / 360), items = [];
+    viewer.scene.traverse(function (o) {
+      if (!o.isSprite || !o.userData.robokinDeclutter) { return; }
+      for (var p = o; p; p = p.parent) { if (!p.visible) { return; } }
+      var v = o.getWorldPosition(o.position.clone()).project(viewer.camera);
+      if (v.z > 1) { return; }  // behind the camera
+      var h = o.scale.y / tan2 * H, w = o.scale.x / tan2 * H;
+      items.push({ o: o, x: (v.x + 1) / 2 * W, y: (v.y + 1) / 2 * H, w: w, h: h });
+    });
+    var state = items.map(function (it) { return [Math.round(it.x), Math.round(it.y)]; }).join();
+    if (state === key) { return; }  // nothing moved
+    key = state;
+    items.sort(function (a, b) { return a.y - b.y || a.x - b.x; });
+    var placed = [], changed = false;
+    items.forEach(function (it) {
+      var shift = 0;
+      function hits(p) {
+        return Math.abs(p.x - it.x) < (p.w + it.w) / 2 &&
+          Math.abs(p.y + p.shift * p.h - (it.y + shift * it.h)) < (p.h + it.h) / 2;
+      }
+      while (shift < MAX_SHIFT && placed.some(hits)) { shift += 1; }
+      it.shift = shift;
+      placed.push(it);
+      if (it.o.center.y !== 0.5 - shift) { it.o.center.y = 0.5 - shift; changed = true; }
+    });
+    if (changed) { viewer.set_dirty(); }
+  }
+  window.robokinDeclutter = declutter;
+  setInterval(declutter, 250);
+  declutter();
+})();
+"""

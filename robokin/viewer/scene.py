@@ -30,7 +30,7 @@ from robokin.viewer.arm import ROOT, ArmView
 from robokin.viewer.camera import ASPECT, FOV_DEG, camera_from_points, camera_js
 from robokin.viewer.catalog import catalog_scene
 from robokin.viewer.frames import AXIS_COLORS, COINCIDENT, DH_FRAME
-from robokin.viewer.labels import LABEL_HEIGHT, TITLE_HEIGHT, label_png
+from robokin.viewer.labels import DECLUTTER_JS, LABEL_HEIGHT, TITLE_HEIGHT, label_png
 from robokin.viewer.visuals import PRIMITIVES, default_package_dirs
 from robokin.viewer.window import SceneWindow, page_from_messages
 
@@ -214,10 +214,13 @@ class Scene:
         self.camera = camera_from_points(P, direction, margin=margin, fill=fill, fov=self.fov)
 
     def camera_js(self) -> str:
-        """JavaScript that puts the camera where :meth:`frame_camera` chose (z up)."""
+        """JavaScript that puts the camera where :meth:`frame_camera` chose (z up).
+
+        It also keeps the labels apart on screen (:data:`labels.DECLUTTER_JS`).
+        """
         if self.camera is None:
             self.frame_camera()
-        return camera_js(self.camera, fov=self.fov)
+        return camera_js(self.camera, fov=self.fov) + DECLUTTER_JS
 
     def caption(self) -> str:
         """One line for the page's corner: ``caption_text`` if set, else the arms' names."""

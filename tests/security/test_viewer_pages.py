@@ -116,3 +116,22 @@ def test_comment_opener_in_a_name_is_escaped(tmp_path):
     assert code == 0, err
     text = page.read_text()
     assert "<!--" not in text and "<\\u0021--<script>" in text
+
+
+def test_a_fragment_that_is_not_percent_encoding_is_ignored(tmp_path):
+    """``#q=%`` made decodeURIComponent throw: the teach panel never opened."""
+    pytest.importorskip("websocket", reason="websocket-client drives Chromium")
+    from robokin.viewer import scene_for
+    from robokin.viewer.screenshot import find_chromium
+
+    if find_chromium() is None:
+        pytest.skip("chromium not installed (apt-get install -y chromium)")
+    from robokin.viewer.browser import Browser
+
+    scene, arm = scene_for("planar_2r")
+    page = tmp_path / "p.html"
+    page.write_text(scene.html(), encoding="utf-8")
+    with Browser(size=(800, 600)) as browser:
+        browser.open(page.resolve().as_uri() + "#q=%")
+        assert browser.evaluate("window.robokin.message()").startswith("ignored #q=%")
+        assert browser.evaluate("window.robokin.q()") == list(arm.home())
