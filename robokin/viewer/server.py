@@ -140,9 +140,14 @@ class ViewerServer:
                     raise tornado.web.HTTPError(403)
 
             def get(self):
+                page = server.page()
                 self.set_header("Cache-Control", "no-store")
                 self.set_header("Content-Type", "text/html; charset=UTF-8")
-                self.write(server.page())
+                # the head on its own, then the shared page bytes: tornado would
+                # otherwise join head and body, a copy of the page per client
+                self.set_header("Content-Length", str(len(page)))
+                self.flush()
+                self.write(page)
 
         class Socket(tornado.websocket.WebSocketHandler):
             def prepare(self):  # issue 16: loopback Host values only

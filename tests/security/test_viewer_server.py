@@ -305,3 +305,50 @@ def test_half_open_requests_do_not_lock_out_a_real_one():
         err = server.stop()
     assert err.count("\n") <= 5, err[-2000:]
     assert "Traceback" not in err, err[-2000:]
+
+
+BIG_PAGE = """
+import sys, numpy as np
+from robokin.viewer import scene_for, serve
+scene, arm = scene_for("planar_2r", labels=False)
+arm.add_points(np.random.default_rng(0).uniform(-1, 1, (1_000_000, 3)))  # a ~32 MB page
+server = serve(scene, port=int(sys.argv[1]), block=False, announce=print)
+print(len(scene.window.get_scene()), flush=True)
+sys.stdin.readline()
+"""
+
+
+def test_clients_that_never_read_a_big_page_share_one_copy():
+    port = _free_port()
+    proc = subprocess.Popen(
+        [sys.executable, "-c", BIG_PAGE, str(port)],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    readers = []
+    try:
+        assert "viewer: http://127.0.0.1" in proc.stdout.readline()
+        size = int(proc.stdout.readline())
+        assert size > 20e6
+        server = Server.__new__(Server)
+        server.proc, server.port, server.base = proc, port, f"http://127.0.0.1:{port}"
+        server.page_time(timeout=60)  # one client that reads: the page is built
+        time.sleep(1.0)
+        before = server.rss_mb()
+        for _ in range(6):
+            s = socket.socket()
+            s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+            s.connect(("127.0.0.1", port))
+            s.sendall(f"GET / HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n\r\n".encode())
+            readers.append(s)
+        time.sleep(3.0)
+        grown = server.rss_mb() - before
+        print(f"\n6 clients never reading a {size / 1e6:.0f} MB page: +{grown:.0f} MB")
+        assert grown < size / 1e6, f"server grew by {grown:.0f} MB"
+    finally:
+        for s in readers:
+            s.close()
+        proc.kill()
+        proc.communicate(timeout=10)
