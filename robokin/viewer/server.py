@@ -164,8 +164,8 @@ class ViewerServer:
             def on_close(self):
                 server._clients.pop(self, None)
 
-            def on_message(self, message):  # the page sends nothing on this socket
-                pass
+            async def on_message(self, message):  # the page sends nothing on this socket
+                await asyncio.sleep(0)  # a flood of them: one per turn of the loop
 
         routes = [(r"/", Page), (r"/ws", Socket)]
         routes += teach_routes(self)  # issue 15: the teach panel's jog websocket
@@ -261,6 +261,7 @@ class ViewerServer:
             return
 
         def stop():
+            self._jog_worker.shutdown(wait=False)
             self.guard.stop()
             self._http.stop()
             for client in list(self._clients):

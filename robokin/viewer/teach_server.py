@@ -136,6 +136,7 @@ def teach_routes(server) -> list:
     clients: dict = {}  # teach websocket -> its Outbox
     budget = WorkBudget()  # jogs of all sockets share part of the server's time
     worker = ThreadPoolExecutor(1, thread_name_prefix="robokin-jog")  # one jog at a time
+    server._jog_worker = worker  # shut down by server.close()
 
     def send_q(q, skip=None) -> None:  # on the server's loop
         text = json.dumps({"type": "q", "q": [float(v) for v in q]})
