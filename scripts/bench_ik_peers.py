@@ -73,7 +73,7 @@ WORKER = r'''
     run <arm> <round> <out>   time the IK on the arm's targets, write <out> (.npz)
     quit
 """
-import sys, time, traceback
+import json, sys, time, traceback
 import numpy as np
 
 PEER = sys.argv[1]
@@ -131,7 +131,7 @@ for line in sys.stdin:
             err = float(np.abs(F - job["check_T"]).max())
             models[cmd[1]], jobs[cmd[1]] = model, job
             info["fk_error"] = err
-            print("ok " + repr(info), flush=True)
+            print("ok " + json.dumps(info), flush=True)
         elif cmd[0] == "run":
             (run_eaik if PEER == "eaik" else run_rtb)(models[cmd[1]], jobs[cmd[1]], cmd[3])
             print("ok", flush=True)
@@ -246,6 +246,17 @@ def q_list(result) -> list[np.ndarray]:
             item = item[1] if isinstance(item[0], str) else item[0]
         out.append(np.asarray(item, dtype=float))
     return out
+
+
+def closed_form(table):
+    """robokin's batched closed-form solver of the table, or None (none, or its API moved)."""
+    try:
+        from robokin.ik.analytic import solver_for
+
+        return solver_for(table)
+    except (ImportError, TypeError, robokin.RobokinError) as err:
+        print(f"{table.name}: no batched closed form ({type(err).__name__}: {err})")
+        return None
 
 
 def run_robokin(robot, solver, Ts, n1) -> dict:
@@ -371,15 +382,13 @@ def main() -> None:
         np.save(out / f"{arm}_q.npy", q)
         job = job_for(robot, table, Ts, args, rng)
         np.savez(out / f"{arm}_job.npz", **job)
-        from robokin.ik.analytic import solver_for
-
-        arms[arm] = {"robot": robot, "solver": solver_for(table), "Ts": Ts, "q": q, "peers": []}
+        arms[arm] = {"robot": robot, "solver": closed_form(table), "Ts": Ts, "q": q, "peers": []}
         for name, peer in peers.items():
             answer = peer.ask(f"build {arm} {out / f'{arm}_job.npz'}")
             if not answer.startswith("ok"):
                 notes.append(f"{arm} {name}: {answer}")
                 continue
-            info = eval(answer[3:], {})  # noqa: S307 (a dict literal our own worker printed)
+            info = json.loads(answer[3:])
             if info["fk_error"] > 1e-9:
                 notes.append(f"{arm} {name}: FK differs from robokin's by {info['fk_error']:.1e}")
                 continue
@@ -389,6 +398,8 @@ def main() -> None:
                 continue
             arms[arm]["peers"].append(name)
 
+    for a in arms.values():  # warm-up: numba's compile or cache load is not timed
+        run_robokin(a["robot"], a["solver"], a["Ts"][:2], 2)
     results = {arm: {"robokin": [], **{p: [] for p in a["peers"]}} for arm, a in arms.items()}
     for rnd in range(args.rounds):
         for arm, a in arms.items():
