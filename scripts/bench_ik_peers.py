@@ -182,16 +182,18 @@ class Peer:
         )
 
     def ask(self, line: str) -> str:
-        self.proc.stdin.write(line + "\n")
-        self.proc.stdin.flush()
-        answer = self.proc.stdout.readline().strip()
-        return answer or "error: the worker exited"
+        """Send one command; its answer ("ok ..." or "error: ...")."""
+        try:
+            self.proc.stdin.write(line + "\n")
+            self.proc.stdin.flush()
+            answer = self.proc.stdout.readline().strip()
+        except (BrokenPipeError, OSError):
+            answer = ""
+        return answer or f"error: the worker exited (status {self.proc.poll()})"
 
     def close(self) -> None:
-        try:
-            self.ask("quit")
-        except (BrokenPipeError, OSError):
-            pass
+        """Stop the worker."""
+        self.ask("quit")
         self.proc.wait(timeout=30)
 
 
