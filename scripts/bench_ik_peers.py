@@ -35,7 +35,9 @@ solution counts are checked here with robokin's FK, not the solvers' word:
 success = position error <= 1e-6 m, orientation error <= 1e-6 rad, q inside
 the limits; a closed-form solution counts when its error is <= 1e-9, once
 modulo 2 pi, when some 2 pi copy of it is inside the limits.
-Ratios are robokin / peer (time: > 1 means robokin is slower).
+Ratios are robokin / peer (time: > 1 means robokin is slower): the ratio of the
+medians, then the smallest and largest ratio of one round's figures (robokin and
+the peer measured back to back, so a loaded machine moves both).
 """
 
 from __future__ import annotations
@@ -425,24 +427,34 @@ def main() -> None:
 
 
 def med(rounds, key, f=float) -> float:
+    """Median over the rounds of f(round[key]) (nan: never measured)."""
     vals = [f(r[key]) for r in rounds if key in r]
     return float(np.median(vals)) if vals else float("nan")
+
+
+def spread(mine, key, theirs, their_key, f=float) -> str:
+    """Smallest and largest ratio robokin / peer of the rounds, each against its own round."""
+    r = [float(m[key]) / f(t[their_key]) for m, t in zip(mine, theirs, strict=False) if key in m]
+    return f"{min(r):.3g}-{max(r):.3g}" if r else ""
 
 
 def report(arms, results, notes) -> dict:
     """Print the table of figures and ratios; return them as a dict."""
     ms = 1e3
     lines, summary = [], {}
-    head = f"{'arm':<12} {'figure (peer)':<52} {'robokin':>10} {'peer':>10} {'robokin/peer':>13}"
+    head = (
+        f"{'arm':<12} {'figure (peer)':<52} {'robokin':>10} {'peer':>10} {'robokin/peer':>13}"
+        "  per round"
+    )
     for arm, a in arms.items():
         robot, Ts, q, R = a["robot"], a["Ts"], a["q"], results[arm]["robokin"]
         n1 = min(len(Ts), len(R[0].get("ik_all_sols", Ts)))
         E, B = results[arm].get("eaik", []), results[arm].get("rtb", [])
         rows = []
 
-        def row(fig, who, mine, peer, ratio=True, rows=rows):
+        def row(fig, who, mine, peer, ratio=True, rounds="", rows=rows):
             r = mine / peer if ratio and peer == peer and peer else float("nan")
-            rows.append((f"{fig} ({who})", mine, peer, r))
+            rows.append((f"{fig} ({who})", mine, peer, r, rounds))
 
         if "ik_all" in R[0]:
             rk_sets = [
@@ -460,12 +472,20 @@ def report(arms, results, notes) -> dict:
         nan = float("nan")
         e_single = med(E, "single", lambda x: np.median(x)) if E else nan
         e_batch = med(E, "batch") if E else nan
-        row("ik_all single call, median [ms]", "EAIK", med(R, "ik_all") * ms, e_single * ms)
+        one = spread(R, "ik_all", E, "single", np.median)
+        row(
+            "ik_all single call, median [ms]",
+            "EAIK",
+            med(R, "ik_all") * ms,
+            e_single * ms,
+            rounds=one,
+        )
         row(
             "closed form batch / target [ms]",
             "EAIK 1 thread",
             med(R, "solve_batch") * ms,
             e_batch * ms,
+            rounds=spread(R, "solve_batch", E, "batch"),
         )
         ref_sets = rk_sets if rk_sets is not None else sb_sets
         if ref_sets is not None or E:
@@ -490,8 +510,18 @@ def report(arms, results, notes) -> dict:
             notes.append(f"{arm}: ik_all and solve_batch give the same count on {same}/{n1}")
         b_single = med(B, "single", lambda x: np.median(x)) if B else nan
         b_batch = med(B, "batch") if B else nan
-        row("ik single call, median [ms]", "rtb ik_LM", med(R, "ik") * ms, b_single * ms)
-        row("ik_batch / target [ms]", "rtb ik_LM loop", med(R, "ik_batch") * ms, b_batch * ms)
+        one = spread(R, "ik", B, "single", np.median)
+        row(
+            "ik single call, median [ms]", "rtb ik_LM", med(R, "ik") * ms, b_single * ms, rounds=one
+        )
+        many = spread(R, "ik_batch", B, "batch")
+        row(
+            "ik_batch / target [ms]",
+            "rtb ik_LM loop",
+            med(R, "ik_batch") * ms,
+            b_batch * ms,
+            rounds=many,
+        )
         row(
             "ik success [%]",
             "rtb ik_LM",
@@ -507,9 +537,9 @@ def report(arms, results, notes) -> dict:
             ratio=False,
         )
         summary[arm] = {}
-        for fig, mine, peer, r in rows:
-            lines.append(f"{arm:<12} {fig:<52} {mine:>10.4g} {peer:>10.4g} {r:>13.3g}")
-            summary[arm][fig] = {"robokin": mine, "peer": peer, "ratio": r}
+        for fig, mine, peer, r, rounds in rows:
+            lines.append(f"{arm:<12} {fig:<52} {mine:>10.4g} {peer:>10.4g} {r:>13.3g}  {rounds}")
+            summary[arm][fig] = {"robokin": mine, "peer": peer, "ratio": r, "per_round": rounds}
     print()
     print(head)
     print("\n".join(lines))
