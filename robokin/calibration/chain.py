@@ -27,7 +27,7 @@ from robokin.dh.transforms import T_from_xyz_rpy
 from robokin.errors import RobokinError
 from robokin.extract.urdf_chain import UrdfJoint, UrdfTree
 
-CHAIN_GROUPS = ("placements", "offsets", "frame", "markers")
+CHAIN_GROUPS = ("placements", "offsets", "frame", "markers", "full_params")
 GROUP_ALIASES = {"dh": ("placements", "offsets"), "base": ("frame",), "tool": ("markers",)}
 SIX = ("x", "y", "z", "roll", "pitch", "yaw")
 
@@ -43,11 +43,13 @@ class ChainParameter:
 
 
 def parse_chain_groups(text: str) -> tuple[str, ...]:
-    """``--identify`` for a URDF chain: placements, offsets, frame, markers.
+    """``--identify`` for a URDF chain: placements, offsets, frame, markers, full_params.
 
     ``dh`` means placements and offsets; ``base`` and ``tool`` mean ``frame``
     (the base link's pose in the measurement frame) and ``markers`` (the
-    points on the tip link), as for a table.
+    points on the tip link), as for a table. ``full_params`` is FIGAROH's
+    level: the placements the tip origin determines, chosen as
+    :mod:`robokin.calibration.chain_select` says.
 
     Raises:
         RobokinError: An unknown group.

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from robokin.calibration.chain import ChainModel, apply_fix_free
+from robokin.calibration.chain_select import sequential_selection, tip_origin_candidates
 from robokin.calibration.identifiability import _structural
 from robokin.calibration.marker_file import MarkerData
 from robokin.calibration.threads import single_threaded
@@ -207,13 +208,25 @@ def fit_chain(
     theta[model.sl_markers] = m.reshape(-1)
     registered = rms(model, theta, F, data)
     theta0, F0 = theta.copy(), F.copy()
-    candidates = apply_fix_free(model.mask(groups), model.names, fix, free)
+    full = "full_params" in groups
+    mask = model.mask(groups + (("placements",) if full else ()))
+    if full:  # FIGAROH's level: only the placements the tip origin determines
+        place = np.zeros(model.size, bool)
+        place[model.sl_place] = True
+        mask &= ~place | np.isin(np.arange(model.size), tip_origin_candidates(model))
+    candidates = apply_fix_free(mask, model.names, fix, free)
     cand = np.flatnonzero(candidates)
     J = _jacobian(model, theta, F, data, w, cand)
     Jfull = np.zeros((J.shape[0], model.size))
     Jfull[:, cand] = J
-    prefer = [j for j in cand if model.parameters[j].group != "placements"]
-    kept_l, dead, dependent, _ = _structural(Jfull, cand, rank_tol, prefer)
+    if full:
+        first = [j for j in cand if model.parameters[j].group in ("frame", "markers")]
+        rest = [j for j in cand if j not in set(first)]
+        kept_l, dependent = sequential_selection(Jfull, first, rest)
+        dead = []
+    else:
+        prefer = [j for j in cand if model.parameters[j].group != "placements"]
+        kept_l, dead, dependent, _ = _structural(Jfull, cand, rank_tol, prefer)
     kept = np.array(kept_l, int)
     held = {int(j): "no effect" for j in dead} | {int(j): "dependent" for j in dependent}
     pri = None

@@ -82,6 +82,29 @@ class MarkerData:
         """Number of measured scalar coordinates."""
         return int(self.observed.sum())
 
+    def only(self, names) -> MarkerData:
+        """The same data with only the markers ``names`` (in that order).
+
+        Raises:
+            RobokinError: A name that is not a marker of the file, or none at all.
+        """
+        from dataclasses import replace
+
+        from robokin.errors import RobokinError
+
+        names = [n.strip() for n in names if n.strip()]
+        for n in names:
+            if n not in self.markers:
+                raise RobokinError(
+                    f"no marker {n!r} in {self.source}; it has {','.join(self.markers)}",
+                    source="--markers",
+                )
+        if not names:
+            raise RobokinError("give at least one marker", source="--markers")
+        idx = [self.markers.index(n) for n in names]
+        known = None if self.known_markers is None else self.known_markers[idx]
+        return replace(self, Y=self.Y[:, idx], markers=tuple(names), known_markers=known)
+
     def subset(self, rows) -> MarkerData:
         """The same data restricted to some rows."""
         from dataclasses import replace

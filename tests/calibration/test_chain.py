@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import difflib
 import json
-from importlib.metadata import distribution
 from pathlib import Path
 
 import numpy as np
@@ -22,18 +21,6 @@ DATA = Path("/work/shared/data/tiago")
 TRAIN = DATA / "qualisys_2021-11-30_static_postures.csv"
 HELD = DATA / "qualisys_2021-11-26_static_postures.csv"
 JOINTS = ["torso_lift_joint"] + [f"arm_{k}_joint" for k in range(1, 8)]
-
-
-def _tiago_urdf() -> Path:
-    files = distribution("example-robot-data").files
-    rel = next(f for f in files if str(f).endswith("tiago_description/robots/tiago.urdf"))
-    return Path(rel.locate())
-
-
-@pytest.fixture(scope="module")
-def tiago():
-    path = _tiago_urdf()
-    return path, tree_from_urdf_file(path)
 
 
 def _model(tree, markers=("m1", "m2", "m3", "m4")):

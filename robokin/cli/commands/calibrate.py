@@ -51,7 +51,8 @@ def add_arguments(parser) -> None:  # noqa: D103
         help="parameter groups to estimate (default: dh). Tables: dh, base, tool, offsets "
         "(joint zeros; frame and markers mean base and tool). URDF "
         "chains: dh (= placements,offsets), placements (joint origins), offsets (joint "
-        "zeros), frame (measurement frame), markers (points on the tip link); the frame "
+        "zeros), full_params (FIGAROH's level: the placements the tip origin determines), "
+        "frame (measurement frame), markers (points on the tip link); the frame "
         "and the markers are always estimated when the file does not fix them",
     )
     parser.add_argument(
@@ -63,6 +64,11 @@ def add_arguments(parser) -> None:  # noqa: D103
     )
     parser.add_argument(
         "--free", metavar="NAMES", default="", help="parameters estimated besides the groups"
+    )
+    parser.add_argument(
+        "--markers",
+        metavar="NAMES",
+        help="URDF chains: fit (and validate) only these markers (e.g. m1)",
     )
     parser.add_argument("--urdf", metavar="OUT.urdf", help="also write the calibrated URDF")
     parser.add_argument(
@@ -219,6 +225,9 @@ def run_chain(args) -> int:
     names = ChainModel(tree, base, tip, ()).joint_names
     data = read_marker_file(args.measurements, names)
     held = read_marker_file(args.validate, names) if args.validate else None
+    if args.markers:
+        data = data.only(args.markers.split(","))
+        held = None if held is None else held.only(args.markers.split(","))
     for d in (data, held):
         for w in [] if d is None else d.warnings:
             print(f"robokin: warning: {w}", file=sys.stderr)
@@ -283,6 +292,8 @@ def run(args) -> int:  # noqa: D103
     if urdf is not None:
         args.source = urdf
         return run_chain(args)
+    if args.markers:
+        raise RobokinError("markers are chosen in URDF chains only", source="--markers")
     if args.base or args.tip:
         raise RobokinError("--base and --tip choose a chain of a URDF source", source="--base")
     from robokin.calibration.report import summary_from_result

@@ -1,0 +1,95 @@
+"""FIGAROH's ``full_params`` selection of the joint-placement parameters of a chain.
+
+``--identify full_params`` estimates 6D placement corrections of every moving
+joint (the joint zeros are the placements' rotation about the joint axis),
+but only a set chosen in two steps, as FIGAROH does (figaroh
+``calculate_base_kinematics_regressor`` and
+``eliminate_absorbed_parameters``):
+
+1. **Model**: the base parameters of the tip link *origin's* position
+   regressor, at seeded random configurations inside the joint limits:
+   pivoted QR of d(p_tip)/d(placements), columns whose pivot exceeds
+   ``QR_TOL`` of the largest. Directions seen only through a marker's lever
+   arm about the tip origin (a tilt of the last axis, for instance) are not
+   candidates.
+2. **Data**: on the whitened Jacobian at the measured poses, the frame and
+   marker columns first, then those candidates in chain order; a unit column
+   whose part orthogonal to the columns kept before it is below
+   ``NEAR_TOL`` is held (a direction these data barely excite).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from robokin.calibration.chain import ChainModel
+
+QR_TOL = 1e-6  # relative pivot of the tip-origin regressor below which a column is dependent
+NEAR_TOL = 1e-4  # orthogonal part of a unit column below which it is held (FIGAROH's default)
+POSES = 200
+FD_STEP = 1e-6
+
+
+def _random_configurations(model: ChainModel, poses: int, seed: int) -> np.ndarray:
+    lo, hi = [], []
+    for j in model.moving:
+        span = 0.1 if j.kind == "prismatic" else np.pi
+        lo.append(-span if j.lower is None else j.lower)
+        hi.append(span if j.upper is None else j.upper)
+    return np.random.default_rng(seed).uniform(lo, hi, size=(poses, len(lo)))
+
+
+def tip_origin_candidates(model: ChainModel, poses: int = POSES, seed: int = 0) -> np.ndarray:
+    """Placement parameters that the tip link origin's position determines (step 1).
+
+    Returns:
+        Sorted parameter indices (into ``model.parameters``).
+    """
+    import scipy.linalg
+
+    Q = _random_configurations(model, poses, seed)
+    cols = np.arange(model.sl_place.start, model.sl_place.stop)
+    J = np.empty((3 * poses, cols.size))
+    theta = np.zeros(model.size)
+    for c, j in enumerate(cols):
+        tp, tm = theta.copy(), theta.copy()
+        tp[j] += FD_STEP
+        tm[j] -= FD_STEP
+        dp = model.tip_poses(tp, Q)[:, :3, 3] - model.tip_poses(tm, Q)[:, :3, 3]
+        J[:, c] = dp.reshape(-1) / (2 * FD_STEP)
+    R, piv = scipy.linalg.qr(J, mode="r", pivoting=True)
+    d = np.abs(np.diag(R))
+    rank = int(np.sum(d > QR_TOL * d[0])) if d.size and d[0] > 0 else 0
+    return np.sort(cols[piv[:rank]])
+
+
+def sequential_selection(J: np.ndarray, first, rest, tol: float = NEAR_TOL):
+    """Step 2: ``first`` always kept, then each of ``rest`` kept when it adds a direction.
+
+    Args:
+        J: Whitened Jacobian (m, P) over every parameter.
+        first: Indices kept unconditionally and taken first (frame, markers).
+        rest: Candidate indices, in the order they are tried.
+        tol: Orthogonal part of a unit column below which it is held.
+
+    Returns:
+        (kept, held) index lists.
+    """
+    basis = np.zeros((J.shape[0], 0))
+    kept, held = [], []
+    for j in list(first) + list(rest):
+        col = J[:, j]
+        norm = np.linalg.norm(col)
+        res, r = 0.0, col
+        if norm > 0:
+            r = col / norm
+            for _ in range(2):  # re-orthogonalise for accuracy
+                r = r - basis @ (basis.T @ r)
+            res = float(np.linalg.norm(r))
+        if res > tol:
+            basis = np.column_stack([basis, r / res])
+        if j in first or res > tol:
+            kept.append(int(j))
+        else:
+            held.append(int(j))
+    return sorted(kept), held

@@ -1,0 +1,126 @@
+"""FIGAROH's ``full_params`` level for URDF chains and ``--markers``."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from robokin.calibration.chain import ChainModel
+from robokin.calibration.chain_select import sequential_selection, tip_origin_candidates
+from robokin.cli.main import main
+
+DATA = Path("/work/shared/data/tiago")
+TRAIN = DATA / "qualisys_2021-11-30_static_postures.csv"
+HELD = DATA / "qualisys_2021-11-26_static_postures.csv"
+
+
+def _origin_jacobian_pinocchio(path, model, Q, cols, h=1e-6):
+    """d(tip origin in base_link)/d(placement correction), through Pinocchio."""
+    import pinocchio as pin
+
+    from robokin.description.model_io import model_from_urdf
+
+    pm = model_from_urdf(path.read_text())
+    fid, bid = pm.getFrameId("wrist_ft_tool_link"), pm.getFrameId("base_link")
+    nominal = [pm.jointPlacements[pm.getJointId(j.name)].copy() for j in model.moving]
+
+    def tip(q_row, col, step):
+        k, key = divmod(col - model.sl_place.start, 6)
+        jid = pm.getJointId(model.moving[k].name)
+        d = np.zeros(6)
+        d[key] = step
+        # origin @ T(xyz) @ R(rpy), URDF rpy: R = Rz(yaw) Ry(pitch) Rx(roll)
+        R = pin.rpy.rpyToMatrix(d[3], d[4], d[5])
+        pm.jointPlacements[jid] = nominal[k] * pin.SE3(R, d[:3])
+        data = pm.createData()
+        q = pin.neutral(pm)
+        for j, v in zip(model.moving, q_row, strict=True):
+            q[pm.joints[pm.getJointId(j.name)].idx_q] = v
+        pin.framesForwardKinematics(pm, data, q)
+        pm.jointPlacements[jid] = nominal[k]
+        return (data.oMf[bid].inverse() * data.oMf[fid]).translation
+
+    J = np.zeros((3 * len(Q), len(cols)))
+    for c, col in enumerate(cols):
+        for i, q_row in enumerate(Q):
+            J[3 * i : 3 * i + 3, c] = (tip(q_row, col, h) - tip(q_row, col, -h)) / (2 * h)
+    return J
+
+
+def test_tip_origin_candidates_are_a_basis_of_the_origin_regressor(tiago):
+    path, tree = tiago
+    model = ChainModel(tree, "base_link", "wrist_ft_tool_link", ("m1",))
+    cand = tip_origin_candidates(model)
+    place = np.arange(model.sl_place.start, model.sl_place.stop)
+    # an independent regressor: Pinocchio FK at other configurations
+    rng = np.random.default_rng(7)
+    lo = np.array([j.lower for j in model.moving])
+    hi = np.array([j.upper for j in model.moving])
+    Q = rng.uniform(lo, hi, (40, len(lo)))
+    J = _origin_jacobian_pinocchio(path, model, Q, place)
+    s_all = np.linalg.svd(J, compute_uv=False)
+    rank_all = int(np.sum(s_all > 1e-7 * s_all[0]))
+    sub = J[:, np.isin(place, cand)]
+    s_sub = np.linalg.svd(sub, compute_uv=False)
+    assert len(cand) == rank_all  # as many as the regressor's rank ...
+    assert s_sub[-1] > 1e-7 * s_all[0]  # ... and independent: a basis
+    # the last axis's tilt moves only a point off the tip origin: not a candidate
+    names = {model.names[j] for j in cand}
+    assert not {"arm_7_joint.roll", "arm_7_joint.pitch"} & names
+
+
+def test_sequential_selection_keeps_first_and_drops_near_dependent_columns():
+    rng = np.random.default_rng(3)
+    a, b = rng.normal(size=(50, 1)), rng.normal(size=(50, 1))
+    J = np.hstack([a, b, a + b + 1e-6 * rng.normal(size=(50, 1)), rng.normal(size=(50, 1))])
+    kept, held = sequential_selection(J, first=[0, 1], rest=[2, 3])
+    assert kept == [0, 1, 3] and held == [2]
+    kept, _ = sequential_selection(J, first=[0, 1], rest=[2, 3], tol=1e-9)
+    assert kept == [0, 1, 2, 3]
+
+
+def _run(path, tmp_path, *extra):
+    rep = tmp_path / "r.json"
+    argv = ["calibrate", str(path), str(TRAIN), "--base", "base_link", "--tip"]
+    argv += ["wrist_ft_tool_link", "--validate", str(HELD), "-o", str(tmp_path / "o.urdf")]
+    assert main([*argv, "--report", str(rep), *extra]) == 0
+    return json.loads(rep.read_text())
+
+
+def test_tiago_full_params_on_point_1_reaches_figaroh(tiago, tmp_path):
+    """FIGAROH full_params on this split: 31 parameters, 1.64 mm fit, 3.07 mm held out."""
+    path, _ = tiago
+    report = _run(path, tmp_path, "--identify", "full_params", "--markers", "m1")
+    assert report["identifiable"] == 31
+    assert set(report["markers"]) == {"m1"}
+    assert report["rms"]["fit"]["m1"] == pytest.approx(1.64e-3, abs=0.01e-3)
+    assert report["rms"]["validate"]["m1"] == pytest.approx(3.07e-3, abs=0.01e-3)
+    assert report["rms"]["validate"]["m1"] <= 3.22e-3
+
+
+@pytest.mark.parametrize(
+    "extra, what",
+    [
+        (["--markers", "m9"], "no marker 'm9'"),
+        (["--markers", ","], "at least one marker"),
+    ],
+)
+def test_markers_option_errors_exit_2_one_line(tiago, tmp_path, capsys, extra, what):
+    path, _ = tiago
+    out = tmp_path / "o.urdf"
+    argv = ["calibrate", str(path), str(TRAIN), "--base", "base_link", "--tip"]
+    assert main([*argv, "wrist_ft_tool_link", "-o", str(out), *extra]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1].startswith("robokin: error: --markers") and what in err[-1]
+    assert not out.exists()
+
+
+def test_markers_option_refused_for_a_table(tmp_path, capsys):
+    meas = tmp_path / "m.csv"
+    meas.write_text("q1,q2,q3,q4,q5,q6,x,y,z\n" + "0,0,0,0,0,0,0.1,0.2,0.3\n" * 30)
+    argv = ["calibrate", "puma560", str(meas), "-o", str(tmp_path / "o.yaml"), "--markers", "m1"]
+    assert main(argv) == 2
+    assert "markers are chosen in URDF chains only" in capsys.readouterr().err
