@@ -10,8 +10,9 @@
    pivoted Gram-Schmidt (frame, markers and offsets first); a column within
    ``rank_tol`` of the span of the kept ones is held and named as one the
    data cannot separate.
-3. Levenberg-Marquardt on the kept parameters (central finite differences of
-   the vectorised FK), the frame re-centred after every step.
+3. Levenberg-Marquardt on the kept parameters (the analytic Jacobian of
+   :mod:`robokin.calibration.chain_jacobian`), the frame re-centred after
+   every step.
 4. Judgement: the fitted residual RMS per coordinate against the noise
    sigma; far above (``FAR_ABOVE`` times) is a failed fit, reported as such.
 """
@@ -23,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from robokin.calibration.chain import ChainModel, apply_fix_free
+from robokin.calibration.chain_jacobian import marker_jacobian
 from robokin.calibration.chain_select import sequential_selection, tip_origin_candidates
 from robokin.calibration.identifiability import _structural
 from robokin.calibration.marker_file import MarkerData
@@ -31,7 +33,6 @@ from robokin.dh.transforms import T_from_xyz_rpy
 
 FAR_ABOVE = 20.0  # residual RMS per coordinate above this many noise sigmas: the fit failed
 REGISTRATION_ROUNDS = 200
-FD_STEP = 1e-6
 
 
 def kabsch(P: np.ndarray, Y: np.ndarray) -> np.ndarray:
@@ -145,14 +146,18 @@ def _residuals(model, theta, F, data, w, prior=None):
 
 
 def _jacobian(model, theta, F, data, w, cols, prior=None):
-    J = np.empty((data.equations + (0 if prior is None else len(prior[0])), len(cols)))
-    for c, j in enumerate(cols):
-        tp, tm = theta.copy(), theta.copy()
-        tp[j] += FD_STEP
-        tm[j] -= FD_STEP
-        rm, rp = _residuals(model, tm, F, data, w, prior), _residuals(model, tp, F, data, w, prior)
-        J[:, c] = (rm - rp) / (2 * FD_STEP)
-    return J  # d(prediction)/d(theta), whitened
+    """d(prediction)/d(theta[cols]), whitened, on the measured rows (then the prior rows)."""
+    cols = np.asarray(cols, int)
+    _, D = marker_jacobian(model, theta, F, data.Q)
+    J = (D[..., cols] * w[:, None, None, None])[data.observed]
+    if prior is None:
+        return J
+    Jp = np.zeros((len(prior[0]), cols.size))
+    where = {int(j): c for c, j in enumerate(cols)}
+    for r, j in enumerate(prior[0]):
+        if int(j) in where:
+            Jp[r, where[int(j)]] = 1.0 / prior[1][r]
+    return np.vstack([J, Jp])
 
 
 def _recentre(model, theta, F):

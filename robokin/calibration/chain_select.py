@@ -23,11 +23,11 @@ from __future__ import annotations
 import numpy as np
 
 from robokin.calibration.chain import ChainModel
+from robokin.calibration.chain_jacobian import marker_jacobian
 
 QR_TOL = 1e-6  # relative pivot of the tip-origin regressor below which a column is dependent
 NEAR_TOL = 1e-4  # orthogonal part of a unit column below which it is held (FIGAROH's default)
 POSES = 200
-FD_STEP = 1e-6
 
 
 def _random_configurations(model: ChainModel, poses: int, seed: int) -> np.ndarray:
@@ -49,14 +49,9 @@ def tip_origin_candidates(model: ChainModel, poses: int = POSES, seed: int = 0) 
 
     Q = _random_configurations(model, poses, seed)
     cols = np.arange(model.sl_place.start, model.sl_place.stop)
-    J = np.empty((3 * poses, cols.size))
-    theta = np.zeros(model.size)
-    for c, j in enumerate(cols):
-        tp, tm = theta.copy(), theta.copy()
-        tp[j] += FD_STEP
-        tm[j] -= FD_STEP
-        dp = model.tip_poses(tp, Q)[:, :3, 3] - model.tip_poses(tm, Q)[:, :3, 3]
-        J[:, c] = dp.reshape(-1) / (2 * FD_STEP)
+    # with every parameter at nominal the markers sit at the tip origin
+    _, D = marker_jacobian(model, np.zeros(model.size), np.eye(4), Q)
+    J = D[:, 0][..., cols].reshape(-1, cols.size)
     R, piv = scipy.linalg.qr(J, mode="r", pivoting=True)
     d = np.abs(np.diag(R))
     rank = int(np.sum(d > QR_TOL * d[0])) if d.size and d[0] > 0 else 0

@@ -124,3 +124,24 @@ def test_markers_option_refused_for_a_table(tmp_path, capsys):
     argv = ["calibrate", "puma560", str(meas), "-o", str(tmp_path / "o.yaml"), "--markers", "m1"]
     assert main(argv) == 2
     assert "markers are chosen in URDF chains only" in capsys.readouterr().err
+
+
+def test_analytic_chain_jacobian_equals_central_differences(tiago):
+    from robokin.calibration.chain_jacobian import marker_jacobian
+
+    _, tree = tiago
+    model = ChainModel(tree, "base_link", "wrist_ft_tool_link", ("m1", "m2"))
+    rng = np.random.default_rng(4)
+    theta = rng.normal(0.0, 0.05, model.size)  # every parameter away from nominal
+    F = np.eye(4)
+    F[:3, 3] = [0.2, 0.1, -0.3]
+    Q = rng.uniform(-0.5, 0.5, (6, 8))
+    Y, D = marker_jacobian(model, theta, F, Q)
+    np.testing.assert_allclose(Y, model.predict(theta, F, Q), atol=1e-14)
+    h = 1e-6
+    for j in range(model.size):
+        tp, tm = theta.copy(), theta.copy()
+        tp[j] += h
+        tm[j] -= h
+        fd = (model.predict(tp, F, Q) - model.predict(tm, F, Q)) / (2 * h)
+        np.testing.assert_allclose(D[..., j], fd, atol=1e-8, err_msg=model.names[j])
