@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tiago_fixture import tiago_urdf_and_tree
 
 from robokin.calibration.chain import ChainModel
 from robokin.calibration.chain_fit import fit_chain, kabsch, rms
@@ -21,6 +22,11 @@ DATA = Path("/work/shared/data/tiago")
 TRAIN = DATA / "qualisys_2021-11-30_static_postures.csv"
 HELD = DATA / "qualisys_2021-11-26_static_postures.csv"
 JOINTS = ["torso_lift_joint"] + [f"arm_{k}_joint" for k in range(1, 8)]
+
+
+@pytest.fixture(scope="module")
+def tiago():
+    return tiago_urdf_and_tree()
 
 
 def _model(tree, markers=("m1", "m2", "m3", "m4")):

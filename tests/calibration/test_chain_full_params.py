@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tiago_fixture import tiago_urdf_and_tree
 
 from robokin.calibration.chain import ChainModel
 from robokin.calibration.chain_select import sequential_selection, tip_origin_candidates
@@ -15,6 +16,11 @@ from robokin.cli.main import main
 DATA = Path("/work/shared/data/tiago")
 TRAIN = DATA / "qualisys_2021-11-30_static_postures.csv"
 HELD = DATA / "qualisys_2021-11-26_static_postures.csv"
+
+
+@pytest.fixture(scope="module")
+def tiago():
+    return tiago_urdf_and_tree()
 
 
 def _origin_jacobian_pinocchio(path, model, Q, cols, h=1e-6):
@@ -145,3 +151,42 @@ def test_analytic_chain_jacobian_equals_central_differences(tiago):
         tm[j] -= h
         fd = (model.predict(tp, F, Q) - model.predict(tm, F, Q)) / (2 * h)
         np.testing.assert_allclose(D[..., j], fd, atol=1e-8, err_msg=model.names[j])
+
+
+def test_chain_fit_std_is_honest_over_noise_draws(tiago):
+    """Reported std against the spread of the estimates over 20 noise draws."""
+    from robokin.calibration.chain_fit import fit_chain
+    from robokin.calibration.marker_file import MarkerData
+    from robokin.dh.transforms import T_from_xyz_rpy
+
+    _, tree = tiago
+    markers = ("m1", "m2", "m3", "m4")
+    model = ChainModel(tree, "base_link", "wrist_ft_tool_link", markers)
+    rng = np.random.default_rng(11)
+    lo = np.array([j.lower for j in model.moving])
+    hi = np.array([j.upper for j in model.moving])
+    Q = rng.uniform(lo, hi, (60, len(lo)))
+    F = T_from_xyz_rpy([0.3, -0.2, 0.25], [0.01, -0.012, 0.4])
+    plate = [[0.05, 0.05, 0.02], [-0.05, 0.05, 0.02], [-0.05, -0.05, 0.03], [0.05, -0.04, 0]]
+    noise, groups = 2e-4, ("placements", "offsets")
+
+    def draw(truth):
+        Y = model.predict(truth, F, Q) + rng.normal(0.0, noise, (len(Q), 4, 3))
+        return fit_chain(model, MarkerData(Q, Y, None, markers), groups, sigma=noise)
+
+    base = np.zeros(model.size)
+    base[model.sl_markers] = np.ravel(plate)
+    kept = draw(base).kept
+    joint = [j for j in kept if model.parameters[j].group in groups]
+    truth = base.copy()  # errors on the parameters the fit estimates only
+    truth[joint] = rng.normal(0.0, 1e-3, len(joint))
+    fits = [draw(truth) for _ in range(20)]
+    assert all(np.array_equal(f.kept, kept) and f.converged for f in fits)
+    cols = [i for i, j in enumerate(kept) if model.parameters[j].group != "frame"]
+    est = np.array([f.theta[kept][cols] for f in fits])
+    std = np.array([np.sqrt(np.diag(f.covariance))[cols] for f in fits])
+    ratio = std.mean(axis=0) / est.std(axis=0, ddof=1)
+    assert 0.8 <= np.median(ratio) <= 1.25, np.median(ratio)
+    z = (est - est.mean(axis=0)) / std  # pooled z-scores about the mean estimate
+    spread = np.sqrt(np.sum(z**2) / (z.size - len(cols)))
+    assert 0.8 <= spread <= 1.25, spread

@@ -1,23 +1,16 @@
-"""Shared fixtures of the calibration tests: the TIAGo URDF and its real data."""
+"""The TIAGo URDF shared by the URDF-chain tests (each wraps it in a fixture)."""
 
 from __future__ import annotations
 
 from importlib.metadata import distribution
 from pathlib import Path
 
-import pytest
-
 from robokin.extract.urdf_chain import tree_from_urdf_file
 
 
-def _tiago_urdf() -> Path:
+def tiago_urdf_and_tree():
+    """(path, tree) of example-robot-data's TIAGo URDF."""
     files = distribution("example-robot-data").files
     rel = next(f for f in files if str(f).endswith("tiago_description/robots/tiago.urdf"))
-    return Path(rel.locate())
-
-
-@pytest.fixture(scope="module")
-def tiago():
-    """(path, tree) of example-robot-data's TIAGo URDF."""
-    path = _tiago_urdf()
+    path = Path(rel.locate())
     return path, tree_from_urdf_file(path)
