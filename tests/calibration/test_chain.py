@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import difflib
 import json
-from importlib.metadata import distribution
 from pathlib import Path
 
 import numpy as np
 import pytest
+from tiago_fixture import tiago_urdf_and_tree
 
 from robokin.calibration.chain import ChainModel
 from robokin.calibration.chain_fit import fit_chain, kabsch, rms
@@ -24,16 +24,9 @@ HELD = DATA / "qualisys_2021-11-26_static_postures.csv"
 JOINTS = ["torso_lift_joint"] + [f"arm_{k}_joint" for k in range(1, 8)]
 
 
-def _tiago_urdf() -> Path:
-    files = distribution("example-robot-data").files
-    rel = next(f for f in files if str(f).endswith("tiago_description/robots/tiago.urdf"))
-    return Path(rel.locate())
-
-
 @pytest.fixture(scope="module")
 def tiago():
-    path = _tiago_urdf()
-    return path, tree_from_urdf_file(path)
+    return tiago_urdf_and_tree()
 
 
 def _model(tree, markers=("m1", "m2", "m3", "m4")):
