@@ -11,6 +11,14 @@ list). For a requested task:
 - the request leaves a coordinate of ``s.task`` free (e.g. ``position`` on a
   6R arm whose closed form is for ``pose``): the solutions form a continuum,
   and :class:`robokin.NotSupported` is raised (use :func:`robokin.ik.ik`).
+
+The result is distinct configurations: one q per branch, the 2 pi copies of
+a revolute angle inside limits wider than 2 pi merged into one (the copy
+nearest ``q0`` when given, else the copy in [-pi, pi] when the limits allow
+it, else the one nearest the middle of the limits); ``copies=True`` lists
+every copy. It is a :class:`Solutions`, a plain list of q arrays that also
+carries ``labels``, the branch name of each solution where the structure
+defines one (``right-up-noflip``; see :mod:`robokin.ik.analytic.labels`).
 """
 
 from __future__ import annotations
@@ -25,6 +33,26 @@ from robokin.ik.target import check_targets, error_norms, pose_errors, task_mask
 
 #: Largest position [m] / orientation [rad] error of a kept closed-form solution.
 MATCH_TOL = 1e-9
+#: Revolute angles [rad] (mod 2 pi) and prismatic values [m] closer than this are one solution.
+SAME_TOL = 1e-7
+TWO_PI = 2.0 * np.pi
+
+
+class Solutions(list):
+    """The solutions, a list of q (nq,) arrays, with a label per solution.
+
+    Attributes:
+        labels: Per solution, its branch label (``"right-up-noflip"``, ``"up"``)
+            or None where the structure names no branches.
+        structure: The closed form's structure (``ur_parallel``, ...).
+
+    List operations that build a new list (slicing, ``+``) return a plain list.
+    """
+
+    def __init__(self, qs=(), labels=None, structure: str = ""):
+        super().__init__(qs)
+        self.labels = list(labels) if labels is not None else [None] * len(self)
+        self.structure = structure
 
 
 def solver_of(robot):
@@ -40,7 +68,15 @@ def solver_of(robot):
     return solver_for(robot.table)
 
 
-def ik_all(robot, T, frame: str | None = None, task: str = "pose") -> list[np.ndarray]:
+def ik_all(
+    robot,
+    T,
+    frame: str | None = None,
+    task: str = "pose",
+    *,
+    q0=None,
+    copies: bool = False,
+) -> Solutions:
     """Every solution q (nq,) inside the limits that puts ``frame`` at T on ``task``.
 
     Args:
@@ -48,22 +84,31 @@ def ik_all(robot, T, frame: str | None = None, task: str = "pose") -> list[np.nd
         T: Target (4, 4) pose of ``frame`` in base_link [m].
         frame: None or the robot's default frame (tool0).
         task: As for :func:`robokin.ik.ik`.
+        q0: Optional (nq,) configuration [rad, m]: each solution takes its 2 pi
+            copy nearest q0, and the solutions are sorted by distance to q0.
+        copies: List every 2 pi copy inside the limits, not one per configuration.
 
     Returns:
-        The solutions (possibly none: unreachable); a continuum (an aligned
-        wrist) gives one representative per branch.
+        A :class:`Solutions` (possibly empty: unreachable), one q per
+        configuration, with ``labels``; a continuum (an aligned wrist) gives
+        one representative per branch.
 
     Raises:
         NotSupported: No closed form for this robot, another frame, or a task
             that leaves a continuum of solutions.
         TargetError: Malformed T.
         TaskError: Unknown task.
+        JointError: q0 of the wrong length or not finite.
 
     """
     mask = task_mask(task)
     Ts = check_targets(T, source=robot.source)
     if np.ndim(T) != 2:
         raise NotSupported("ik_all takes one (4, 4) target", source=robot.source)
+    if q0 is not None:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            q0 = robot.check_q(q0, strict=False)
     if frame is not None and frame != robot.default_frame:
         robot.frame_id(frame)
         raise NotSupported(
@@ -83,14 +128,69 @@ def ik_all(robot, T, frame: str | None = None, task: str = "pose") -> list[np.nd
             "(a continuum of solutions); use robot.ik",
             source=robot.source,
         )
-    solutions = [np.asarray(q, dtype=float) for q in solver.solve(Ts[0])]
-    if not solutions:
-        return []
-    Q = np.array(solutions)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        poses = robot.fk_batch(Q, robot.default_frame, engine="numpy")
-    pe, oe = error_norms(pose_errors(poses, np.broadcast_to(Ts[0], poses.shape)), mask)
-    inside = np.all((Q >= robot.lower - 1e-12) & (Q <= robot.upper + 1e-12), axis=1)
-    keep = (pe <= MATCH_TOL) & (oe <= MATCH_TOL) & inside
-    return [Q[k].copy() for k in np.flatnonzero(keep)]
+    from robokin.ik.analytic.base import angle_copies
+    from robokin.ik.analytic.labels import label
+
+    revolute, lower, upper = joint_ranges(robot)
+    if hasattr(solver, "solve_batch"):  # one copy per branch
+        Qb, ok = solver.solve_batch(Ts[:1])
+        Q = Qb[0][ok[0]]
+    else:
+        Q = np.array(solver.solve(Ts[0]), dtype=float).reshape(-1, robot.nq)
+    Q = distinct(revolute, Q)
+    if len(Q):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            poses = robot.fk_batch(Q, robot.default_frame, engine="numpy")
+        pe, oe = error_norms(pose_errors(poses, np.broadcast_to(Ts[0], poses.shape)), mask)
+        inside = np.all((Q >= robot.lower - 1e-12) & (Q <= robot.upper + 1e-12), axis=1)
+        Q = Q[(pe <= MATCH_TOL) & (oe <= MATCH_TOL) & inside]
+    out, labels = [], []
+    for q in Q:
+        choices = angle_copies(q, lower, upper, revolute)
+        if not copies:
+            choices = [representative(revolute, lower, upper, choices, q0)]
+        out.extend(choices)
+        labels.extend([label(solver, q) if hasattr(solver, "chain") else None] * len(choices))
+    if q0 is not None and out:
+        order = np.argsort([float(np.linalg.norm(q - q0)) for q in out], kind="stable")
+        out, labels = [out[k] for k in order], [labels[k] for k in order]
+    return Solutions(out, labels, solver.structure)
+
+
+def joint_ranges(robot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(revolute (nq,) bool, lower, upper); an unbounded revolute joint gets [-pi, pi]."""
+    from robokin.kinematics.tree import PRISMATIC
+
+    chain = robot.chain(robot.default_frame)
+    revolute = np.ones(robot.nq, dtype=bool)
+    revolute[chain.column[chain.kind == PRISMATIC]] = False
+    lower, upper = robot.lower, robot.upper
+    unbounded = revolute & ~(np.isfinite(lower) & np.isfinite(upper))
+    return revolute, np.where(unbounded, -np.pi, lower), np.where(unbounded, np.pi, upper)
+
+
+def distinct(revolute: np.ndarray, Q: np.ndarray) -> np.ndarray:
+    """The rows of Q (S, nq) that are distinct configurations (revolute angles mod 2 pi)."""
+    keep: list[np.ndarray] = []
+    for q in Q:
+        if not any(same_configuration(revolute, q, k) for k in keep):
+            keep.append(q)
+    return np.array(keep).reshape(-1, Q.shape[-1])
+
+
+def same_configuration(revolute: np.ndarray, a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether a and b differ only by 2 pi copies of revolute angles (within SAME_TOL)."""
+    d = a - b
+    d = np.where(revolute, np.mod(d + np.pi, TWO_PI) - np.pi, d)
+    return bool(np.all(np.abs(d) < SAME_TOL))
+
+
+def representative(revolute, lower, upper, copies: list[np.ndarray], q0) -> np.ndarray:
+    """The copy nearest q0, else the one with most angles in [-pi, pi] (then nearest mid)."""
+    C = np.array(copies)
+    if q0 is not None:
+        return C[int(np.argmin(np.linalg.norm(C - q0, axis=1)))].copy()
+    outside = np.sum(revolute & (np.abs(C) > np.pi + 1e-12), axis=1)
+    centred = np.linalg.norm(np.where(revolute, C - 0.5 * (lower + upper), 0.0), axis=1)
+    return C[int(np.lexsort((centred, outside))[0])].copy()

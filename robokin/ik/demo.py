@@ -24,6 +24,7 @@ def demo_section(out_dir) -> str:
     import robokin
     from robokin import catalog
     from robokin.analysis.redundancy import task_rows
+    from robokin.ik import ik_all
     from robokin.ik.analytic import solver_for
 
     lines = [f"inverse kinematics: {TARGETS} random reachable targets per arm (FK of q in limits)"]
@@ -46,13 +47,9 @@ def demo_section(out_dir) -> str:
             rows = task_rows(task)
             counts, distinct, found, worst = [], [], 0, 0.0
             for q, T in zip(Q, Ts, strict=True):
-                sols = robot.ik_all(T, task=task)
-                counts.append(len(sols))
-                kept: list[np.ndarray] = []
-                for s in sols:  # configurations, the 2 pi copies of an angle counted once
-                    if not any(_same(robot, s, k) for k in kept):
-                        kept.append(s)
-                distinct.append(len(kept))
+                sols = robot.ik_all(T, task=task)  # configurations: one per 2 pi class
+                counts.append(len(ik_all(robot, T, task=task, copies=True)))
+                distinct.append(len(sols))
                 found += any(_same(robot, s, q) for s in sols)
                 for s in sols:
                     e = _task_error(robot.fk(s), T)[rows]

@@ -94,10 +94,25 @@ def test_all_adds_solutions(capsys):
         "--json",
     )
     data = json.loads(out)
-    assert code == 0 and set(data) == KEYS | {"solutions"}
-    assert len(data["solutions"]) == 2
+    assert code == 0 and set(data) == KEYS | {"solutions", "labels"}
+    assert len(data["solutions"]) == 2 and sorted(data["labels"]) == ["down", "up"]
     for s in data["solutions"]:
         assert np.linalg.norm(robot.fk(np.array(s))[:2, 3] - T[:2, 3]) < 1e-9
+
+
+def test_all_prints_labelled_configurations_and_copies_on_request(capsys):
+    robot = robokin.load("ur5")
+    T = robot.fk(np.array([0.3, -1.0, 1.2, 0.4, 0.9, -2.5]))
+    t16 = ",".join(repr(float(v)) for v in T.ravel())
+    code, out, _ = run(capsys, "ik", "ur5", "--T", t16, "--all")
+    lines = [x for x in out.splitlines() if x.startswith("  ")]
+    assert code == 0 and len(lines) == 8 and "8 closed-form configuration(s)" in out
+    assert all(x.split()[0].count("-") == 2 for x in lines)  # shoulder-elbow-wrist
+    code, out, _ = run(capsys, "ik", "ur5", "--T", t16, "--all", "--copies", "--json")
+    data = json.loads(out)
+    assert code == 0 and len(data["solutions"]) == 512 == len(data["labels"])
+    code, _, err = run(capsys, "ik", "ur5", "--T", t16, "--copies")
+    assert code == 2 and err.count("\n") == 1
 
 
 def test_text_output(capsys):

@@ -40,6 +40,11 @@ def same_set(A, B, tol=1e-9):
     return len(A) == len(B) and all(min(np.abs(a - b).max() for b in B) < tol for a in A)
 
 
+def same_mod_2pi(a, b, tol=1e-7):
+    d = np.mod(np.asarray(a) - np.asarray(b) + np.pi, 2 * np.pi) - np.pi
+    return bool(np.abs(d).max() < tol)
+
+
 @pytest.fixture
 def planar_2r_with_reference(monkeypatch):
     robot = robokin.load("planar_2r")
@@ -92,7 +97,7 @@ def test_every_closed_form_solution_hits_the_target_and_contains_the_generator(n
     for q in robot.lower + rng.random((5, robot.nq)) * (robot.upper - robot.lower):
         T = robot.fk(q)
         sols = robot.ik_all(T, task=task)
-        assert min(np.abs(s - q).max() for s in sols) < 1e-6
+        assert any(same_mod_2pi(s, q, 1e-6) for s in sols)
         for s in sols:
             assert np.all((s >= robot.lower) & (s <= robot.upper))
             A = robot.fk(s)
@@ -109,3 +114,76 @@ def test_planar_2r_closed_form_equals_the_reference():
         assert same_set(
             robot.ik_all(T, task="planar"), two_r_reference(T[0, 3], T[1, 3], 0.5, 0.3), 1e-7
         )
+
+
+def test_ur5_gives_distinct_configurations_and_copies_on_request():
+    robot = robokin.load("ur5")  # limits +-2 pi: 2^6 copies of each configuration
+    rng = np.random.default_rng(31)
+    for q in robot.lower + rng.random((4, 6)) * (robot.upper - robot.lower):
+        T = robot.fk(q)
+        sols = robot.ik_all(T)
+        assert isinstance(sols, list) and 1 <= len(sols) <= 8
+        assert all(np.abs(s).max() <= np.pi for s in sols)  # the copy in [-pi, pi]
+        for i, a in enumerate(sols):
+            assert not any(same_mod_2pi(a, b) for b in sols[i + 1 :])
+        assert any(same_mod_2pi(s, q, 1e-6) for s in sols)
+        every = all_solutions.ik_all(robot, T, copies=True)
+        assert len(every) == 64 * len(sols) and len(every.labels) == len(every)
+        for s, lab in zip(every, every.labels, strict=True):
+            assert np.all((s >= robot.lower) & (s <= robot.upper))
+            k = [j for j, a in enumerate(sols) if same_mod_2pi(a, s)]
+            assert len(k) == 1 and sols.labels[k[0]] == lab
+
+
+def test_q0_picks_the_nearest_copy_and_sorts_by_distance():
+    robot = robokin.load("ur5")
+    q = np.array([4.0, -1.0, 1.2, -4.5, 0.9, 5.0])  # angles outside [-pi, pi]
+    T = robot.fk(q)
+    plain = robot.ik_all(T)
+    assert not any(np.abs(s - q).max() < 1e-6 for s in plain)  # its copy in [-pi, pi] instead
+    near = all_solutions.ik_all(robot, T, q0=q)
+    assert np.abs(near[0] - q).max() < 1e-6
+    d = [np.linalg.norm(s - q) for s in near]
+    assert d == sorted(d) and len(near) == len(plain)
+    for s in near:  # each the copy nearest q0, joint by joint, among those in the limits
+        for k in (-1, 1):
+            other = s + 2 * np.pi * k
+            inside = (other >= robot.lower) & (other <= robot.upper)
+            assert np.all(~inside | (np.abs(other - q) >= np.abs(s - q)))
+
+
+def test_planar_2r_elbow_labels_follow_the_reference():
+    robot = robokin.load("planar_2r")  # axes along +z: elbow up is q2 < 0
+    rng = np.random.default_rng(32)
+    for q in rng.uniform(-3, 3, (10, 2)):
+        sols = robot.ik_all(robot.fk(q), task="planar")
+        for s, lab in zip(sols, sols.labels, strict=True):
+            ref = [r for r in two_r_reference(*robot.fk(q)[:2, 3], 0.5, 0.3) if same_mod_2pi(r, s)]
+            assert lab == ("up" if np.sin(ref[0][1]) < 0 else "down")
+
+
+@pytest.mark.parametrize("name", ["puma560", "anthropomorphic_6r", "ur5"])
+def test_six_axis_labels_name_each_branch_once(name):
+    robot = robokin.load(name)
+    rng = np.random.default_rng(33)
+    for q in robot.lower + rng.random((20, 6)) * (robot.upper - robot.lower):
+        sols = robot.ik_all(robot.fk(q))
+        assert len(set(sols.labels)) == len(sols)
+        for lab in sols.labels:
+            shoulder, elbow, wrist = lab.split("-")
+            assert shoulder in ("left", "right") and elbow in ("up", "down")
+            assert wrist in ("flip", "noflip")
+
+
+def test_puma_wrist_partner_has_the_other_wrist_label():
+    robot = robokin.load("anthropomorphic_6r")  # no joint limits in the way of the partner
+    rng = np.random.default_rng(34)
+    for q in robot.lower + rng.random((10, 6)) * (robot.upper - robot.lower):
+        sols = robot.ik_all(robot.fk(q))
+        for s, lab in zip(sols, sols.labels, strict=True):
+            partner = s + np.array([0, 0, 0, np.pi, 0, np.pi])
+            partner[4] = -s[4]  # the other wrist of perpendicular axes 4, 5, 6
+            k = [j for j, a in enumerate(sols) if same_mod_2pi(a, partner, 1e-6)]
+            if k:
+                other = sols.labels[k[0]]
+                assert other[: other.rindex("-")] == lab[: lab.rindex("-")] and other != lab

@@ -61,20 +61,28 @@ def add_arguments(parser) -> None:  # noqa: D103
         help="pose | position | planar | planar_pose | comma list of x,y,z,wx,wy,wz",
     )
     parser.add_argument(
-        "--all", action="store_true", help="also every closed-form solution inside the limits"
+        "--all",
+        action="store_true",
+        help="also every closed-form configuration inside the limits, labelled, nearest --q0 first",
+    )
+    parser.add_argument(
+        "--copies",
+        action="store_true",
+        help="with --all: list every 2 pi copy of an angle inside the limits too",
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
-def _solutions(robot, T, frame, task, result):
+def _solutions(robot, T, frame, task, result, q0, copies):
     """(closed-form solutions, result); a failed numerical result becomes the nearest one.
 
     Raises:
         NotSupported: No closed form for this robot, frame or task.
     """
+    from robokin.ik import ik_all
     from robokin.ik.target import error_norms, pose_errors, task_mask
 
-    solutions = robot.ik_all(T, frame, task)
+    solutions = ik_all(robot, T, frame, task, q0=q0, copies=copies)
     if result.success or not solutions:
         return solutions, result
     q = min(solutions, key=lambda s: float(np.linalg.norm(s - result.q)))
@@ -98,10 +106,13 @@ def run(args) -> int:  # noqa: D103
         raise TargetError(f"expected {robot.nq} joint values, got {q0.size}", where="--q0")
     result = robot.ik(T, frame, q0, args.task)
     out = None
+    if args.copies and not args.all:
+        raise TargetError("--copies lists closed-form solutions: give --all", where="--copies")
     if args.all:
-        solutions, result = _solutions(robot, T, frame, args.task, result)
+        solutions, result = _solutions(robot, T, frame, args.task, result, q0, args.copies)
         out = result.to_dict()
         out["solutions"] = [s.tolist() for s in solutions]
+        out["labels"] = list(solutions.labels)
     out = result.to_dict() if out is None else out
     if args.json:
         print_json(out)
@@ -114,7 +125,10 @@ def run(args) -> int:  # noqa: D103
         f"{result.orientation_error:.3g} rad, {result.iterations} iterations"
     )
     if args.all:
-        print(f"{len(out['solutions'])} closed-form solution(s) inside the limits:")
-        for s in out["solutions"]:
-            print("  [" + ", ".join(f"{v:.9g}" for v in s) + "]")
+        kind = "solution(s), every 2 pi copy" if args.copies else "configuration(s)"
+        print(f"{len(out['solutions'])} closed-form {kind} inside the limits:")
+        width = max((len(k) for k in out["labels"] if k), default=0)
+        for s, k in zip(out["solutions"], out["labels"], strict=True):
+            tag = f"{k or '':<{width}}  " if width else ""
+            print(f"  {tag}[" + ", ".join(f"{v:.9g}" for v in s) + "]")
     return 0 if result.success else 1

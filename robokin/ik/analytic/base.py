@@ -134,20 +134,12 @@ class AnalyticSolver:
         Q, ok = self.solve_batch(T[None])
         out = []
         for q in Q[0][ok[0]]:
-            out.extend(self._copies(q))
+            out.extend(self.copies(q))
         return out
 
-    def _copies(self, q: np.ndarray) -> list[np.ndarray]:
-        choices = []
-        for i, v in enumerate(q):
-            if not self._revolute[i] or self._hi[i] - self._lo[i] <= TWO_PI + LIMIT_TOL:
-                choices.append([v])
-                continue
-            k0 = int(np.ceil((self._lo[i] - LIMIT_TOL - v) / TWO_PI))
-            k1 = int(np.floor((self._hi[i] + LIMIT_TOL - v) / TWO_PI))
-            vals = np.clip(v + TWO_PI * np.arange(k0, k1 + 1), self._lo[i], self._hi[i])
-            choices.append(list(vals))
-        return [np.array(c) for c in itertools.product(*choices)]
+    def copies(self, q: np.ndarray) -> list[np.ndarray]:
+        """Every 2 pi copy of solution q (nq,) inside the limits (q itself among them)."""
+        return angle_copies(q, self._lo, self._hi, self._revolute)
 
     def task_error(self, T: np.ndarray, Tt: np.ndarray) -> np.ndarray:
         """Largest error [m] or [rad] of poses T against targets Tt on the task."""
@@ -171,6 +163,19 @@ class AnalyticSolver:
         if self.task == "wx,wy,wz":
             return err_r
         return np.maximum(err_p, err_r)
+
+
+def angle_copies(q, lower, upper, revolute) -> list[np.ndarray]:
+    """Every q + 2 pi k (k per revolute joint) inside [lower, upper] (within LIMIT_TOL)."""
+    choices = []
+    for i, v in enumerate(q):
+        if not revolute[i] or upper[i] - lower[i] <= TWO_PI + LIMIT_TOL:
+            choices.append([v])
+            continue
+        k0 = int(np.ceil((lower[i] - LIMIT_TOL - v) / TWO_PI))
+        k1 = int(np.floor((upper[i] + LIMIT_TOL - v) / TWO_PI))
+        choices.append(list(np.clip(v + TWO_PI * np.arange(k0, k1 + 1), lower[i], upper[i])))
+    return [np.array(c) for c in itertools.product(*choices)]
 
 
 def wrap(q: np.ndarray, centre) -> np.ndarray:

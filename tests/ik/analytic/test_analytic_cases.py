@@ -213,7 +213,7 @@ def test_batch_equals_solve_per_target(name, rng):
     assert QB.shape == (40, s.branches, table.nq) and ok.shape == (40, s.branches)
     for i in range(40):
         single = s.solve(Ts[i])
-        copies = [c for q in QB[i][ok[i]] for c in s._copies(q)]
+        copies = [c for q in QB[i][ok[i]] for c in s.copies(q)]
         assert len(single) == len(copies)
         assert all(np.array_equal(a, b) for a, b in zip(single, copies, strict=True))
         assert (far and i % 7 == 0) == (not ok[i].any())

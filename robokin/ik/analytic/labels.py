@@ -1,0 +1,84 @@
+"""Branch labels of closed-form solutions: shoulder, elbow and wrist, from the geometry.
+
+A structure whose branches have names gets a label per solution, computed
+from the arm's axis lines at that q (never from the order the solver found
+the branches in, nor from the sign of a joint value, which a table's offsets
+would change):
+
+- ``shoulder`` (``left`` | ``right``), for a 6R arm whose axes 1, 2 are
+  revolute and not parallel: with o1 on axis 1, w1 its direction, w2(q) axis
+  2's direction at q and c the wrist point (the wrist centre; for a UR type
+  the point where axes 5, 6 meet), ``right`` when (w1 x w2(q)) . (c - o1) >= 0;
+- ``elbow`` (``up`` | ``down``): the elbow point e (on axis 3) against the
+  line from the shoulder point s (on axis 2) to c (for a UR type: the point
+  on axis 4 that the pair 2, 3 places), all three in the plane
+  normal to the parallel axes 2, 3: ``up`` when e lies on the side of that
+  line that axis 1's direction points to (a spatial arm), or, for a planar
+  arm (s on axis 1, e on axis 2, c the tool point or axis 3),
+  when n . ((e - s) x (c - s)) <= 0 (n the plane normal: the elbow above the
+  line for an arm drawn with n towards the viewer, joint values growing
+  counter-clockwise);
+- ``wrist`` (``noflip`` | ``flip``), for axes 4, 5, 6: ``noflip`` when
+  (w4(q) x w5(q)) . w6(q) >= 0, which separates the two wrist solutions
+  (q5 and its mirror) of a spherical wrist and of a UR type.
+
+A 6R label reads ``shoulder-elbow-wrist`` (``right-up-noflip``), a planar
+one ``up`` | ``down``. A point on a singular configuration (wrist centre on
+axis 1, stretched elbow, aligned wrist) has a label all the same: the sign
+test is deterministic, but there the two branches meet.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from robokin.ik.analytic.chain import rotate
+
+#: structures whose branches are labelled, and how
+SPATIAL = ("elbow_spherical_wrist", "ur_parallel")
+PLANAR = ("planar_2r", "planar_3r")
+
+
+def axes_at(chain, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(points (n, 3), directions (n, 3)) of the joint axes at q [m], in base_link."""
+    points, dirs = chain.p.copy(), chain.w.copy()
+    for i in range(chain.n):
+        for k in range(i - 1, -1, -1):
+            points[i] = chain.move(k, q[k], points[i])
+            if not chain.prismatic[k]:
+                dirs[i] = rotate(chain.w[k], dirs[i], np.cos(q[k]), np.sin(q[k]))
+    return points, dirs
+
+
+def _in_plane(x: np.ndarray, origin: np.ndarray, normal: np.ndarray) -> np.ndarray:
+    return x - normal * ((x - origin) @ normal)
+
+
+def label(solver, q: np.ndarray) -> str | None:
+    """The branch label of solution q of ``solver`` (None: its structure names no branches)."""
+    chain, structure = solver.chain, solver.structure
+    if structure not in SPATIAL + PLANAR:
+        return None
+    q = np.asarray(q, dtype=float)
+    P, W = axes_at(chain, q)
+    if structure in PLANAR:
+        n = chain.w[0]
+        c = chain.fk(q)[:3, 3] if chain.n == 2 else P[2]
+        s, e = _in_plane(P[0], c, n), _in_plane(P[1], c, n)
+        return "up" if n @ np.cross(e - s, c - s) <= 0 else "down"
+    ur = structure == "ur_parallel"  # the pair 2, 3 places axis 4; axes 5, 6 meet at P0
+    wrist_point = solver.P0 if ur else solver.centre
+    for k in range(3 if ur else 2, -1, -1):  # moved by the joints before it
+        wrist_point = chain.move(k, q[k], wrist_point)
+    c = P[3] if ur else wrist_point
+    w1, w2 = chain.w[0], W[1]
+    shoulder = "right" if np.cross(w1, w2) @ (wrist_point - P[0]) >= 0 else "left"
+    s, e = _in_plane(P[1], c, w2), _in_plane(P[2], c, w2)
+    d = c - s
+    off = (e - s) - d * ((e - s) @ d) / max(d @ d, 1e-300)  # e off the line s-c
+    side = off @ w1
+    if abs(side) <= 1e-12 * max(1.0, np.linalg.norm(off)):
+        side = -(w2 @ np.cross(e - s, d))  # line s-c along axis 1: the turning sense
+    elbow = "up" if side >= 0 else "down"
+    wrist = "noflip" if np.cross(W[3], W[4]) @ W[5] >= 0 else "flip"
+    return f"{shoulder}-{elbow}-{wrist}"
