@@ -48,16 +48,16 @@ TWO_PI = 2.0 * np.pi
 
 
 def planar_3r_chain(table):
-    """The :class:`~robokin.ik.analytic.chain.Chain` of a planar 3R, or None.
+    """The :class:`~robokin.ik.analytic.chain.AxisLines` of a planar 3R, or None.
 
     Three revolute joints with parallel axes and links 1-2, 2-3 of non-zero
     length (in the plane); the tool0 origin anywhere.
     """
     try:
-        from robokin.ik.analytic.chain import Chain, parallel
+        from robokin.ik.analytic.chain import AxisLines, parallel
     except ImportError:  # pragma: no cover - the IK package is part of robokin
         return None
-    chain = Chain.from_table(table) if table is not None else None
+    chain = AxisLines.from_table(table) if table is not None else None
     if chain is None or chain.n != 3 or any(chain.prismatic):
         return None
     if not all(parallel(chain.w[0], chain.w[i]) for i in (1, 2)):

@@ -1,9 +1,10 @@
 """``ik_all``: every solution inside the limits, from a closed-form solver.
 
 The solver comes from :func:`robokin.ik.analytic.solver_for` (detected from the
-DH table, not from the name). It solves its arm's natural task ``s.task``
-(``pose``, ``position``, ``planar``, ``planar_pose`` or an orientation-only
-list). For a requested task:
+axis lines of the kinematic model, ``robot.chain(frame)``, whatever it was
+loaded from: table, calibrated table or URDF; never from the name). It solves
+its arm's natural task ``s.task`` (``pose``, ``position``, ``planar``,
+``planar_pose`` or an orientation-only list). For a requested task:
 
 - every coordinate of ``s.task`` is requested (the same task or a larger
   one): solve on ``s.task`` and keep the solutions whose pose matches the
@@ -57,7 +58,7 @@ class Solutions(list):
 
 def solver_of(robot):
     """The closed-form solver of ``robot`` (None: no closed form)."""
-    if robot.table is None or robot.is_closed_chain:
+    if robot.is_closed_chain:
         return None
     try:
         from robokin.ik.analytic import solver_for
@@ -65,7 +66,7 @@ def solver_of(robot):
         if err.name != "robokin.ik.analytic":
             raise
         return None
-    return solver_for(robot.table)
+    return solver_for(robot)
 
 
 def ik_all(

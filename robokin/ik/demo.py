@@ -33,7 +33,7 @@ def demo_section(out_dir) -> str:
         robot = robokin.load(name)
         Q = robot.lower + rng.random((TARGETS, robot.nq)) * (robot.upper - robot.lower)
         Ts = robot.fk_batch(Q)
-        solver = solver_for(robot.table) if not robot.is_closed_chain else None
+        solver = solver_for(robot)
         task = solver.task if solver is not None else _task_of(robot)
         robot.ik_batch(Ts[:32], task=task)  # compile or load the (parallel) kernel untimed
         start = time.perf_counter()

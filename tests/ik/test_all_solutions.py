@@ -187,3 +187,37 @@ def test_puma_wrist_partner_has_the_other_wrist_label():
             if k:
                 other = sols.labels[k[0]]
                 assert other[: other.rindex("-")] == lab[: lab.rindex("-")] and other != lab
+
+
+def test_a_urdf_gets_the_closed_form_of_its_extracted_table():
+    from robokin.extract import table_from_urdf
+    from robokin.extract.example_robots import robots_dir
+
+    path = robots_dir() / "ur_description/urdf/ur10_robot.urdf"
+    urdf = robokin.load(str(path))
+    table = robokin.load(table_from_urdf(path, base="world", tip="tool0"))
+    assert all_solutions.solver_of(urdf).structure == "ur_parallel"
+    rng = np.random.default_rng(35)
+    for q in rng.uniform(-3, 3, (5, 6)):
+        T = urdf.fk(q)
+        assert np.abs(table.fk(q) - T).max() < 1e-12  # the same arm, the same q
+        a, b = urdf.ik_all(T), table.ik_all(T)
+        assert 1 <= len(a) <= 8 and len(a) == len(b) and a.labels == b.labels
+        assert all(np.abs(x - y).max() < 1e-9 for x, y in zip(a, b, strict=True))
+        assert any(same_mod_2pi(x, q, 1e-6) for x in a)
+        for x in a:
+            assert np.abs(urdf.fk(x) - T).max() < 1e-9
+
+
+@pytest.mark.parametrize("q5", [1e-7, -1e-7, 3e-8, np.pi - 1e-7, -np.pi + 5e-8])
+def test_ur5_near_the_wrist_singularity_keeps_its_solutions(q5):
+    robot = robokin.load("ur5")
+    rng = np.random.default_rng(36)
+    for q in rng.uniform(-np.pi, np.pi, (20, 6)):
+        q[4] = q5
+        T = robot.fk(q)
+        sols = robot.ik_all(T)
+        # q6 is ill-conditioned there (|dq6| ~ 1e-16 / |sin q5|): 1e-6 is what T fixes
+        assert any(same_mod_2pi(s, q, 1e-6) for s in sols)
+        for s in sols:
+            assert np.abs(robot.fk(s) - T).max() < 1e-10

@@ -5,9 +5,10 @@
 >>> s.structure, s.task
 ('elbow_spherical_wrist', 'pose')
 
-:func:`solver_for` recognises the structure from the table's geometry (joint
-kinds and which axes are parallel or meet, computed from the DH parameters at
-q = 0), never from its name; see :mod:`robokin.ik.analytic.detect`.
+:func:`solver_for` recognises the structure from the geometry of a table or
+of a robot's kinematic model (joint kinds and which axes are parallel or meet,
+at q = 0: :class:`~robokin.ik.analytic.chain.AxisLines`), never from its name;
+so a URDF gets the closed form of its arm; see :mod:`robokin.ik.analytic.detect`.
 """
 
 from robokin.ik.analytic.base import AnalyticSolver, TargetError

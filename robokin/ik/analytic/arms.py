@@ -11,12 +11,12 @@ from __future__ import annotations
 import numpy as np
 
 from robokin.ik.analytic.base import AnalyticSolver
-from robokin.ik.analytic.chain import Chain, parallel, rotate
+from robokin.ik.analytic.chain import AxisLines, parallel, rotate
 from robokin.ik.analytic.position import ThreeJointPosition
 from robokin.ik.analytic.wrist import Wrist
 
 
-def position_structure(chain: Chain, position: ThreeJointPosition) -> str:
+def position_structure(chain: AxisLines, position: ThreeJointPosition) -> str:
     """Name of a 3-joint positioning structure."""
     w = chain.w
     if chain.prismatic[2]:
@@ -33,8 +33,8 @@ class PositionArm(AnalyticSolver):
     task = "position"
     branches = 4
 
-    def __init__(self, table, chain):
-        super().__init__(table, chain)
+    def __init__(self, name, chain):
+        super().__init__(name, chain)
         self.position = ThreeJointPosition(chain, chain.M[:3, 3], self.ref)
         self.structure = position_structure(chain, self.position)
 
@@ -48,8 +48,8 @@ class Decoupled(AnalyticSolver):
     task = "pose"
     branches = 8
 
-    def __init__(self, table, chain, centre: np.ndarray):
-        super().__init__(table, chain)
+    def __init__(self, name, chain, centre: np.ndarray):
+        super().__init__(name, chain)
         self.centre = centre
         self.position = ThreeJointPosition(chain, centre, self.ref)
         self.wrist = Wrist(chain, 3, self.ref)
@@ -81,7 +81,7 @@ class Decoupled(AnalyticSolver):
         return Q.reshape(N, -1, 6), (ok3[..., None] & okw).reshape(N, -1)
 
 
-def unmove(chain: Chain, k: int, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+def unmove(chain: AxisLines, k: int, q: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Directions v rotated back by joint k at q (unchanged by a prismatic joint)."""
     if chain.prismatic[k]:
         return v

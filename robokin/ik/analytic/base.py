@@ -24,9 +24,8 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from robokin.dh.table import DHTable
 from robokin.errors import RobokinError, TargetError, Unsolvable  # noqa: F401 (re-exported)
-from robokin.ik.analytic.chain import Chain, perpendicular_unit
+from robokin.ik.analytic.chain import AxisLines, perpendicular_unit
 
 LIMIT_TOL = 1e-10  # [rad] or [m]: rounding slack at a joint limit
 VERIFY_TOL = 1e-9  # [m] and [rad]: a candidate's task error must be below this
@@ -44,7 +43,7 @@ class AnalyticSolver:
         structure: The recognised structure (``planar_2r``, ``elbow_3r``, ...).
         task: The natural task the targets are matched on (``pose``,
             ``position``, ``planar``, ``planar_pose``, ``wx,wy,wz``).
-        table: The DH table.
+        name: The arm's name.
         chain: Its joint axes at q = 0.
         branches: S, the most solutions one target can have (before 2 pi copies).
 
@@ -54,8 +53,8 @@ class AnalyticSolver:
     task: str = ""
     branches: int = 0
 
-    def __init__(self, table: DHTable, chain: Chain):
-        self.table = table
+    def __init__(self, name: str, chain: AxisLines):
+        self.name = name
         self.chain = chain
         self.nq = chain.n
         self._revolute = ~np.array(chain.prismatic, dtype=bool)
@@ -66,7 +65,7 @@ class AnalyticSolver:
         self.normal = chain.w[0]  # plane normal of the planar tasks
 
     def __repr__(self) -> str:
-        return f"<{type(self).__name__} {self.structure} of {self.table.name!r}, task {self.task}>"
+        return f"<{type(self).__name__} {self.structure} of {self.name!r}, task {self.task}>"
 
     def _candidates(self, Ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         raise NotImplementedError
@@ -104,8 +103,10 @@ class AnalyticSolver:
 
     def _solve_chunk(self, Ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         Q, ok = self._candidates(Ts)
-        Q = np.where(self._revolute, wrap(Q, self._mid), Q)
         ok = ok & np.all(np.isfinite(Q), axis=-1)
+        if self.task in ("pose", "position"):
+            Q = self._polish_near_misses(Q, ok, Ts)
+        Q = np.where(self._revolute, wrap(Q, self._mid), Q)
         ok &= np.all((Q >= self._lo - LIMIT_TOL) & (Q <= self._hi + LIMIT_TOL), axis=-1)
         Q = np.clip(np.where(ok[..., None], Q, 0.0), self._lo, self._hi)
         Q = np.where(ok[..., None], Q, 0.0)
@@ -116,6 +117,19 @@ class AnalyticSolver:
             ok[:, j] &= ~same
         Q = np.where(ok[..., None], Q, 0.0)
         return Q, ok
+
+    def _polish_near_misses(self, Q, ok, Ts):
+        """Q with the candidates off by VERIFY_TOL ... POLISH_FROM polished (see polish)."""
+        from robokin.ik.analytic.polish import POLISH_FROM, polish
+
+        Q = np.where(ok[..., None], Q, 0.0)
+        n, b = np.nonzero(ok)
+        err = self.task_error(self.chain.fk(Q[n, b]), Ts[n])
+        near = (err > VERIFY_TOL) & (err < POLISH_FROM)
+        if np.any(near):
+            Q = Q.copy()
+            Q[n[near], b[near]] = polish(self.chain, self.task, Q[n[near], b[near]], Ts[n[near]])
+        return Q
 
     def solve(self, T) -> list[np.ndarray]:
         """Every solution inside the limits for one target (4, 4) of tool0.

@@ -26,7 +26,7 @@ GEOMETRY_TOL = 1e-9  # [m] and [rad]: how exactly axes must be parallel or meet
 
 
 @dataclass(frozen=True)
-class Chain:
+class AxisLines:
     """Joint axes of a serial table at q = 0, in ``base_link``.
 
     Attributes:
@@ -47,7 +47,7 @@ class Chain:
     upper: np.ndarray
 
     @classmethod
-    def from_table(cls, table: DHTable) -> Chain | None:
+    def from_table(cls, table: DHTable) -> AxisLines | None:
         """The chain of a serial table; None for a tree or a closed chain."""
         if not table.is_serial or table.is_closed_chain or table.passive_rows:
             return None
@@ -63,18 +63,56 @@ class Chain:
             p.append(frame[:3, 3].copy())
             prismatic.append(row.joint == "prismatic")
             pose = frame @ post
-        lower, upper = table.lower_limits(), table.upper_limits()
+        return cls._build(
+            prismatic, w, p, pose @ table.tool.matrix(), table.lower_limits(), table.upper_limits()
+        )
+
+    @classmethod
+    def from_model(cls, chain: tree.Chain, lower, upper) -> AxisLines | None:
+        """The axis lines of one frame of a kinematic model, whatever it was loaded from.
+
+        Args:
+            chain: ``robot.chain(frame)`` (:class:`robokin.kinematics.tree.Chain`):
+                per joint on the frame's path its fixed placement (R, p) in the
+                previous joint's frame, kind, axis and q column; the frame's
+                placement.
+            lower: (nq,) lower limits of q [rad or m] (-inf: none).
+            upper: (nq,) upper limits.
+
+        Returns:
+            The lines at q = 0, or None unless the path's joints are q's
+            columns 0 ... nq - 1 in order (a serial arm to that frame).
+
+        """
+        nq = len(lower)
+        if len(chain.kind) != nq or not np.array_equal(chain.column, np.arange(nq)):
+            return None
+        if np.any(chain.kind == tree.UNSUPPORTED):
+            return None
+        R, x = np.eye(3), np.zeros(3)
+        w, p = [], []
+        for k in range(nq):
+            x = x + R @ chain.p[k]
+            R = R @ chain.R[k]
+            axis = chain.axis[k]
+            w.append(R @ (axis / np.linalg.norm(axis)))
+            p.append(x.copy())
+        M = np.eye(4)
+        M[:3, :3], M[:3, 3] = R @ chain.R_frame, x + R @ chain.p_frame
+        return cls._build(list(chain.kind == tree.PRISMATIC), w, p, M, lower, upper)
+
+    @classmethod
+    def _build(cls, prismatic, w, p, M, lower, upper) -> AxisLines:
+        lower, upper = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
         # a revolute joint without finite limits turns freely: one copy, in [-pi, pi]
         unbounded = ~np.array(prismatic, dtype=bool) & ~(np.isfinite(lower) & np.isfinite(upper))
-        lower = np.where(unbounded, -np.pi, lower)
-        upper = np.where(unbounded, np.pi, upper)
         return cls(
-            prismatic=tuple(prismatic),
+            prismatic=tuple(bool(v) for v in prismatic),
             w=np.array(w, dtype=float).reshape(-1, 3),
             p=np.array(p, dtype=float).reshape(-1, 3),
-            M=pose @ table.tool.matrix(),
-            lower=lower,
-            upper=upper,
+            M=M,
+            lower=np.where(unbounded, -np.pi, lower),
+            upper=np.where(unbounded, np.pi, upper),
         )
 
     @property

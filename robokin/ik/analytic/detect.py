@@ -1,7 +1,10 @@
-"""Which closed form fits a table: recognised from its geometry, never its name.
+"""Which closed form fits an arm: recognised from its geometry, never its name.
 
-The table is read as joint axes at q = 0 (:class:`Chain`, any convention,
-offsets, fixed rows, base and tool poses). Then, by joint count:
+The arm is read as joint axis lines at q = 0 (:class:`AxisLines`): from a DH
+table (any convention, offsets, fixed rows, base and tool poses), or from a
+robot's kinematic model, ``robot.chain(robot.default_frame)``, whatever it was
+loaded from (table, calibrated table with Hayati rows, URDF). Then, by joint
+count:
 
 - 2: two parallel revolute axes -> ``planar_2r``;
 - 3: three parallel revolute axes -> ``planar_3r``; three revolute axes
@@ -12,7 +15,11 @@ offsets, fixed rows, base and tool poses). Then, by joint count:
 - 6: axes 4, 5, 6 through one point (the wrist centre) and joints 1-3 as
   above -> ``elbow_spherical_wrist`` (the anthropomorphic 6R, the PUMA 560),
   ``stanford``, ``general_spherical_wrist``; axes 2, 3, 4 parallel, axis 1 not,
-  axes 5 and 6 meeting -> ``ur_parallel``.
+  axes 5 and 6 meeting -> ``ur_parallel``;
+- 6, none of these: the same tests on the arm read backwards (tool0 to base,
+  :mod:`robokin.ik.analytic.reverse`) -> ``reversed_<structure>``: a
+  spherical wrist at the base (axes 1-3 through one point), or axes 1, 2
+  meeting with axes 3-5 parallel (a UR type reversed).
 
 Anything else (the Panda's 7 joints, a tree, a closed chain, degenerate
 layouts) has no solver here: :func:`solver_for` returns None.
@@ -21,55 +28,82 @@ layouts) has no solver here: :func:`solver_for` returns None.
 from __future__ import annotations
 
 from robokin.dh.table import DHTable
+from robokin.errors import RobokinError
 from robokin.ik.analytic.arms import Decoupled, PositionArm
 from robokin.ik.analytic.base import AnalyticSolver, Unsolvable
-from robokin.ik.analytic.chain import Chain, common_point, parallel
+from robokin.ik.analytic.chain import AxisLines, common_point, parallel
 from robokin.ik.analytic.planar import Planar
+from robokin.ik.analytic.reverse import Reversed, reversed_lines
 from robokin.ik.analytic.ur import ThreeParallel
 from robokin.ik.analytic.wrist import SphericalWrist
 
 
-def solver_for(table: DHTable) -> AnalyticSolver | None:
-    """The closed-form solver of a table, or None when its structure has none.
+def solver_for(source) -> AnalyticSolver | None:
+    """The closed-form solver of a table or a robot, or None when its structure has none.
 
     Args:
-        table: A DH table (``dh`` or ``mdh``).
+        source: A DH table (``dh`` or ``mdh``), or a :class:`robokin.kinematics.Robot`
+            (loaded from anything: table, calibrated table, URDF), read through
+            its kinematic model (``robot.chain(robot.default_frame)``).
 
     Returns:
         An :class:`AnalyticSolver` (``structure``, ``task``, ``solve``,
         ``solve_batch``), or None.
 
     """
-    chain = Chain.from_table(table)
+    if isinstance(source, DHTable):
+        name, chain = source.name, AxisLines.from_table(source)
+    else:
+        name, chain = source.name, lines_of_robot(source)
     if chain is None:
         return None
+    solver = _attempt(name, chain)
+    if solver is None and chain.n == 6:  # special axes at the base: read the arm backwards
+        inner = _attempt(name, reversed_lines(chain))
+        if inner is not None:
+            solver = Reversed(name, chain, inner)
+    return solver
+
+
+def _attempt(name: str, chain: AxisLines) -> AnalyticSolver | None:
     try:
-        return _solver(table, chain)
+        return _solver(name, chain)
     except Unsolvable:
         return None
 
 
-def _all_parallel(chain: Chain, idx) -> bool:
+def lines_of_robot(robot) -> AxisLines | None:
+    """The axis lines of a robot's default frame (None: a closed chain, or not serial)."""
+    if robot.is_closed_chain:
+        return None
+    try:
+        chain = robot.chain(robot.default_frame)
+    except RobokinError:
+        return None
+    return AxisLines.from_model(chain, robot.lower, robot.upper)
+
+
+def _all_parallel(chain: AxisLines, idx) -> bool:
     return all(parallel(chain.w[idx[0]], chain.w[i]) for i in idx[1:])
 
 
-def _solver(table: DHTable, chain: Chain) -> AnalyticSolver | None:
+def _solver(name: str, chain: AxisLines) -> AnalyticSolver | None:
     revolute = [not p for p in chain.prismatic]
     n = chain.n
     if n in (2, 3) and all(revolute) and _all_parallel(chain, range(n)):
-        return Planar(table, chain)
+        return Planar(name, chain)
     if n == 3:
         if all(revolute) and common_point(chain.p, chain.w) is not None:
-            return SphericalWrist(table, chain)
-        return PositionArm(table, chain)
+            return SphericalWrist(name, chain)
+        return PositionArm(name, chain)
     if n == 6 and all(revolute[3:]):
         centre = common_point(chain.p[3:], chain.w[3:])
         if centre is not None:
-            return Decoupled(table, chain, centre)
+            return Decoupled(name, chain, centre)
         if (
             all(revolute)
             and _all_parallel(chain, (1, 2, 3))
             and not parallel(chain.w[0], chain.w[1])
         ):
-            return ThreeParallel(table, chain)
+            return ThreeParallel(name, chain)
     return None

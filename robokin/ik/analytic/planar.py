@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from robokin.ik.analytic.base import AnalyticSolver, Unsolvable
-from robokin.ik.analytic.chain import Chain, perpendicular_unit, rotate
+from robokin.ik.analytic.chain import AxisLines, perpendicular_unit, rotate
 from robokin.ik.analytic.subproblems import angle_to, solve_cos_sin
 
 
@@ -32,7 +32,7 @@ class TwoParallel:
 
     """
 
-    def __init__(self, chain: Chain, a: int, b: int, point: np.ndarray, ref: np.ndarray):
+    def __init__(self, chain: AxisLines, a: int, b: int, point: np.ndarray, ref: np.ndarray):
         self.chain, self.a, self.b, self.ref = chain, a, b, ref
         n = chain.w[a]
         self.n = n
@@ -66,8 +66,8 @@ class TwoParallel:
 class Planar(AnalyticSolver):
     """Planar 2R (task ``planar``) or 3R (task ``planar_pose``)."""
 
-    def __init__(self, table, chain):
-        super().__init__(table, chain)
+    def __init__(self, name, chain):
+        super().__init__(name, chain)
         n = chain.n
         self.structure = f"planar_{n}r"
         self.task = "planar" if n == 2 else "planar_pose"

@@ -29,7 +29,7 @@ from __future__ import annotations
 import numpy as np
 
 from robokin.ik.analytic.base import Unsolvable
-from robokin.ik.analytic.chain import Chain, closest_points, perpendicular_unit
+from robokin.ik.analytic.chain import AxisLines, closest_points, perpendicular_unit
 from robokin.ik.analytic.subproblems import (
     ZERO_TOL,
     angle_to,
@@ -56,7 +56,7 @@ class ThreeJointPosition:
 
     """
 
-    def __init__(self, chain: Chain, point: np.ndarray, ref: np.ndarray):
+    def __init__(self, chain: AxisLines, point: np.ndarray, ref: np.ndarray):
         if chain.prismatic[0] or chain.prismatic[1]:
             raise Unsolvable("joints 1 and 2 must be revolute")
         self.chain, self.P0, self.ref = chain, np.asarray(point, dtype=float), ref

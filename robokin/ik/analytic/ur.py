@@ -21,7 +21,7 @@ import numpy as np
 
 from robokin.ik.analytic.base import AnalyticSolver, Unsolvable
 from robokin.ik.analytic.chain import (
-    Chain,
+    AxisLines,
     closest_points,
     parallel,
     perpendicular_unit,
@@ -38,8 +38,8 @@ class ThreeParallel(AnalyticSolver):
     task = "pose"
     branches = 8
 
-    def __init__(self, table, chain: Chain):
-        super().__init__(table, chain)
+    def __init__(self, name, chain: AxisLines):
+        super().__init__(name, chain)
         w, p = chain.w, chain.p
         if parallel(w[4], w[5]) or parallel(w[3], w[4]):
             raise Unsolvable("axes 4, 5, 6 must not be parallel in pairs")
@@ -58,6 +58,9 @@ class ThreeParallel(AnalyticSolver):
         self.k5 = np.array([n0 @ w[5] - (n0 @ w[4]) * (w[4] @ w[5]), n0 @ np.cross(w[4], w[5])])
         if np.hypot(*self.k5) < 1e-9:
             raise Unsolvable("joint 5 does not tilt axis 6 out of the parallel planes")
+        k = (n0 @ w[4]) * (w[4] @ w[5])
+        g5 = float(self.k5 @ self.k5 - 1.0 - k * k)  # 0 for perpendicular axes (UR)
+        self.g5 = 0.0 if abs(g5) < 1e-12 else g5
 
     def _candidates(self, Ts):
         chain, n0, w = self.chain, self.n0, self.chain.w
@@ -74,8 +77,17 @@ class ThreeParallel(AnalyticSolver):
         c1, s1 = np.cos(q1), np.sin(q1)
         n1 = rotate(w[0], n0, c1, s1)  # (N, 2, 3)
         w6t = Rd @ w[5]  # (N, 3)
-        rhs = np.sum(n1 * w6t[:, None, :], axis=-1) - (n0 @ w[4]) * (w[4] @ w[5])
-        q5, ok5, _ = solve_cos_sin(self.k5[0], self.k5[1], rhs)  # (N, 2, 2)
+        a = np.sum(n1 * w6t[:, None, :], axis=-1)
+        k = (n0 @ w[4]) * (w[4] @ w[5])
+        # h^2 - (a - k)^2 with 1 - a^2 = |n1 x w6t|^2: the sine of q5 keeps its digits
+        # near q5 = 0 or pi, where the cosine a is 1 - q5^2 / 2
+        s2 = np.sum(np.cross(n1, w6t[:, None, :]) ** 2, axis=-1)
+        disc = self.g5 + s2 + 2.0 * a * k
+        h = np.hypot(*self.k5)
+        half = np.arctan2(np.sqrt(np.maximum(disc, 0.0)), a - k)
+        base = np.arctan2(self.k5[1], self.k5[0])
+        q5 = np.stack([base + half, base - half], axis=-1)  # (N, 2, 2)
+        ok5 = np.broadcast_to((disc >= -1e-12 * h * h)[..., None], q5.shape)
         ok = ok1[..., None] & ok5
         c5, s5 = np.cos(q5), np.sin(q5)
         # 3. q6: R6 (Rd^T n1) = R5^T n0

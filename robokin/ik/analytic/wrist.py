@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from robokin.ik.analytic.base import AnalyticSolver, Unsolvable, wrap
-from robokin.ik.analytic.chain import Chain, parallel, perpendicular_unit, rotate
+from robokin.ik.analytic.chain import AxisLines, parallel, perpendicular_unit, rotate
 from robokin.ik.analytic.subproblems import angle_to
 
 
@@ -29,7 +29,7 @@ class Wrist:
 
     """
 
-    def __init__(self, chain: Chain, i: int, ref: np.ndarray):
+    def __init__(self, chain: AxisLines, i: int, ref: np.ndarray):
         w4, w5, w6 = chain.w[i : i + 3]
         if parallel(w4, w5) or parallel(w5, w6):
             raise Unsolvable("consecutive wrist axes are parallel")
@@ -86,8 +86,8 @@ class SphericalWrist(AnalyticSolver):
     task = "wx,wy,wz"
     branches = 2
 
-    def __init__(self, table, chain):
-        super().__init__(table, chain)
+    def __init__(self, name, chain):
+        super().__init__(name, chain)
         self.wrist = Wrist(chain, 0, self.ref)
 
     def _candidates(self, Ts):

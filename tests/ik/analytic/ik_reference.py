@@ -277,11 +277,12 @@ def random_table(rng, structure: str, tight: float | None = None) -> DHTable:
             R(_sign90(rng), 0.0, _len(rng, 0.05, 0.2)),
             R(rng.uniform(-3, 3), _len(rng, 0, 0.1), off()),
         ]
+    return serial_table(rng, rows, f"random_{structure}")
+
+
+def serial_table(rng, rows, name: str) -> DHTable:
+    """A standard-DH serial table of these rows, with random base and tool poses."""
     rows = [replace(r, parent=i) for i, r in enumerate(rows)]
     return DHTable(
-        name=f"random_{structure}",
-        convention="dh",
-        rows=tuple(rows),
-        base=_pose(rng, 0.3),
-        tool=_pose(rng, 0.2),
+        name=name, convention="dh", rows=tuple(rows), base=_pose(rng, 0.3), tool=_pose(rng, 0.2)
     )

@@ -282,7 +282,7 @@ def test_an_empty_batch_gives_empty_arrays(name):
 def test_verification_fk_equals_pinocchio(numba, monkeypatch, rng):
     """The closed forms check their candidates with the shared batch FK of their axis chain
     (compiled, or numpy without numba): equal to the Pinocchio model of the table."""
-    from robokin.ik.analytic.chain import Chain
+    from robokin.ik.analytic.chain import AxisLines
     from robokin.kinematics import engines
 
     monkeypatch.setattr(engines, "numba_available", lambda: numba)
@@ -290,6 +290,6 @@ def test_verification_fk_equals_pinocchio(numba, monkeypatch, rng):
         table = random_table(rng, structure)
         robot = robokin.load(table)
         Q = rng.uniform(table.lower_limits(), table.upper_limits(), (300, table.nq))
-        got = Chain.from_table(table).fk(Q.reshape(3, 100, -1)).reshape(300, 4, 4)
+        got = AxisLines.from_table(table).fk(Q.reshape(3, 100, -1)).reshape(300, 4, 4)
         ref = robot.fk_batch(Q, engine="pinocchio")
         np.testing.assert_allclose(got, ref, atol=1e-12, rtol=0, err_msg=structure)
