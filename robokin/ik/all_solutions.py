@@ -77,6 +77,7 @@ def ik_all(
     *,
     q0=None,
     copies: bool = False,
+    free: dict | None = None,
 ) -> Solutions:
     """Every solution q (nq,) inside the limits that puts ``frame`` at T on ``task``.
 
@@ -88,6 +89,10 @@ def ik_all(
         q0: Optional (nq,) configuration [rad, m]: each solution takes its 2 pi
             copy nearest q0, and the solutions are sorted by distance to q0.
         copies: List every 2 pi copy inside the limits, not one per configuration.
+        free: ``{j: value}``: hold joint j (0-based index into q) at ``value``
+            [rad or m] and solve for the others (IKFast's free joint: a 7-axis
+            arm such as the Panda becomes a 6-axis one, so a caller can sweep
+            its redundancy); the solutions have q[j] == value exactly.
 
     Returns:
         A :class:`Solutions` (possibly empty: unreachable), one q per
@@ -116,7 +121,9 @@ def ik_all(
             f"closed-form IK is for the default frame {robot.default_frame!r}, not {frame!r}",
             source=robot.source,
         )
-    solver = solver_of(robot)
+    solver, fixed = solver_of(robot), None
+    if free is not None:
+        solver, fixed = free_joint_solver(robot, free)
     if solver is None:
         raise NotSupported(
             "no closed-form inverse kinematics for this arm's geometry; use robot.ik",
@@ -133,9 +140,13 @@ def ik_all(
     from robokin.ik.analytic.labels import label
 
     revolute, lower, upper = joint_ranges(robot)
+    if fixed is not None:  # the held joint keeps its value, no copies of it
+        revolute[fixed[0]] = False
     if hasattr(solver, "solve_batch"):  # one copy per branch
         Qb, ok = solver.solve_batch(Ts[:1])
         Q = Qb[0][ok[0]]
+        if fixed is not None:
+            Q = np.insert(Q, fixed[0], fixed[1], axis=1)
     else:
         Q = np.array(solver.solve(Ts[0]), dtype=float).reshape(-1, robot.nq)
     Q = distinct(revolute, Q)
@@ -152,11 +163,36 @@ def ik_all(
         if not copies:
             choices = [representative(revolute, lower, upper, choices, q0)]
         out.extend(choices)
-        labels.extend([label(solver, q) if hasattr(solver, "chain") else None] * len(choices))
+        own = q if fixed is None else np.delete(q, fixed[0])  # the solver's joints
+        labels.extend([label(solver, own) if hasattr(solver, "chain") else None] * len(choices))
     if q0 is not None and out:
         order = np.argsort([float(np.linalg.norm(q - q0)) for q in out], kind="stable")
         out, labels = [out[k] for k in order], [labels[k] for k in order]
     return Solutions(out, labels, solver.structure)
+
+
+def free_joint_solver(robot, free) -> tuple:
+    """(solver of the arm with one joint held, (j, value)); solver None without a closed form.
+
+    Raises:
+        NotSupported: Not exactly one held joint.
+        JointError: Its index is not a joint, or its value not finite.
+    """
+    from robokin.errors import JointError
+    from robokin.ik.analytic.detect import lines_of_robot, solver_for_lines
+
+    if not isinstance(free, dict) or len(free) != 1:
+        raise NotSupported("free takes one {joint_index: value}", source=robot.source)
+    ((j, value),) = free.items()
+    if not isinstance(j, (int, np.integer)) or not 0 <= j < robot.nq:
+        raise JointError(f"free joint index {j!r} is not in 0..{robot.nq - 1}", source=robot.source)
+    value = float(value)
+    if not np.isfinite(value):
+        raise JointError(f"free joint value {value!r} is not finite", source=robot.source)
+    lines = None if robot.is_closed_chain else lines_of_robot(robot)
+    if lines is None:
+        return None, None
+    return solver_for_lines(robot.name, lines.with_joint_fixed(int(j), value)), (int(j), value)
 
 
 def joint_ranges(robot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -221,3 +221,24 @@ def test_ur5_near_the_wrist_singularity_keeps_its_solutions(q5):
         assert any(same_mod_2pi(s, q, 1e-6) for s in sols)
         for s in sols:
             assert np.abs(robot.fk(s) - T).max() < 1e-10
+
+
+def test_panda_free_joint_sweep_holds_the_joint_exactly():
+    robot = robokin.load("panda")
+    rng = np.random.default_rng(37)
+    for q in robot.lower + rng.random((6, 7)) * (robot.upper - robot.lower):
+        T = robot.fk(q)
+        for value in (q[6], q[6] + 0.05):  # the generator's value, and a nearby one
+            sols = all_solutions.ik_all(robot, T, free={6: value})
+            if value == q[6]:
+                assert any(np.abs(s - q).max() < 1e-9 for s in sols)
+            for s in sols:
+                assert s[6] == value  # held exactly, not solved for
+                assert np.all((s >= robot.lower) & (s <= robot.upper))
+                assert np.abs(robot.fk(s) - T).max() < 1e-10
+    with pytest.raises(robokin.NotSupported):
+        robot.ik_all(robot.fk(q))  # no closed form for all 7
+    with pytest.raises(robokin.NotSupported):
+        all_solutions.ik_all(robot, robot.fk(q), free={5: 0.1, 6: 0.2})
+    with pytest.raises(robokin.JointError):
+        all_solutions.ik_all(robot, robot.fk(q), free={7: 0.1})

@@ -52,6 +52,9 @@ class AnalyticSolver:
     structure: str = ""
     task: str = ""
     branches: int = 0
+    #: candidates off by VERIFY_TOL ... polish_from [m, rad] get polish_steps Newton steps
+    polish_from: float = 1e-3
+    polish_steps: int = 4
 
     def __init__(self, name: str, chain: AxisLines):
         self.name = name
@@ -119,16 +122,17 @@ class AnalyticSolver:
         return Q, ok
 
     def _polish_near_misses(self, Q, ok, Ts):
-        """Q with the candidates off by VERIFY_TOL ... POLISH_FROM polished (see polish)."""
-        from robokin.ik.analytic.polish import POLISH_FROM, polish
+        """Q with the candidates off by VERIFY_TOL ... polish_from polished (see polish)."""
+        from robokin.ik.analytic.polish import polish
 
         Q = np.where(ok[..., None], Q, 0.0)
         n, b = np.nonzero(ok)
         err = self.task_error(self.chain.fk(Q[n, b]), Ts[n])
-        near = (err > VERIFY_TOL) & (err < POLISH_FROM)
+        near = (err > VERIFY_TOL) & (err < self.polish_from)
         if np.any(near):
             Q = Q.copy()
-            Q[n[near], b[near]] = polish(self.chain, self.task, Q[n[near], b[near]], Ts[n[near]])
+            n, b = n[near], b[near]
+            Q[n, b] = polish(self.chain, self.task, Q[n, b], Ts[n], self.polish_steps)
         return Q
 
     def solve(self, T) -> list[np.ndarray]:
@@ -177,6 +181,29 @@ class AnalyticSolver:
         if self.task == "wx,wy,wz":
             return err_r
         return np.maximum(err_p, err_r)
+
+
+class Derived(AnalyticSolver):
+    """A solver built on another structure's solver (``inner``), named ``<prefix>_<structure>``.
+
+    Args:
+        name: The arm's name.
+        chain: The arm's axis lines (candidates are checked on these).
+        inner: The solver whose candidates it adapts.
+
+    """
+
+    prefix = ""
+
+    def __init__(self, name: str, chain: AxisLines, inner: AnalyticSolver):
+        super().__init__(name, chain)
+        self.inner = inner
+        self.structure = f"{self.prefix}_{inner.structure}"
+        self.task = inner.task
+        self.branches = inner.branches
+
+    def _candidates(self, Ts):
+        return self.inner._candidates(Ts)
 
 
 def angle_copies(q, lower, upper, revolute) -> list[np.ndarray]:

@@ -120,6 +120,33 @@ class AxisLines:
         """Number of joints."""
         return len(self.prismatic)
 
+    def with_joint_fixed(self, j: int, value: float) -> AxisLines:
+        """The lines of the arm with joint j held at ``value`` [rad or m] (n - 1 joints).
+
+        Joint j's motion at ``value`` is folded into the lines after it and into M:
+        T = e_1 ... e_j(value) ... e_n M = e_1 ... e_(j-1) e'_(j+1) ... e'_n M' with
+        e'_i = e_j e_i e_j^-1, the line of joint i moved by joint j, and M' = e_j M.
+        """
+        keep = [i for i in range(self.n) if i != j]
+        w, p = self.w.copy(), self.p.copy()
+        after = np.arange(self.n) > j
+        p[after] = self.move(j, np.full(after.sum(), value), p[after])
+        if not self.prismatic[j]:
+            c, s = np.cos(value), np.sin(value)
+            w[after] = rotate(self.w[j], w[after], c, s)
+        E = np.eye(4)
+        E[:3, 3] = self.move(j, np.asarray(value, dtype=float), np.zeros(3))
+        if not self.prismatic[j]:
+            E[:3, :3] = rotate(self.w[j], np.eye(3), np.cos(value), np.sin(value)).T
+        return AxisLines(
+            prismatic=tuple(self.prismatic[i] for i in keep),
+            w=w[keep],
+            p=p[keep],
+            M=E @ self.M,
+            lower=self.lower[keep],
+            upper=self.upper[keep],
+        )
+
     def move(self, i: int, q: np.ndarray, x: np.ndarray) -> np.ndarray:
         """Points x (..., 3) moved by joint i at q (...) [m]."""
         q = np.asarray(q, dtype=float)

@@ -15,11 +15,15 @@ count:
 - 6: axes 4, 5, 6 through one point (the wrist centre) and joints 1-3 as
   above -> ``elbow_spherical_wrist`` (the anthropomorphic 6R, the PUMA 560),
   ``stanford``, ``general_spherical_wrist``; axes 2, 3, 4 parallel, axis 1 not,
-  axes 5 and 6 meeting -> ``ur_parallel``;
+  axes 5 and 6 meeting -> ``ur_parallel``; axes 1, 2, 3 parallel, axis 4
+  not, axes 5 and 6 meeting -> ``base_parallel``;
 - 6, none of these: the same tests on the arm read backwards (tool0 to base,
   :mod:`robokin.ik.analytic.reverse`) -> ``reversed_<structure>``: a
   spherical wrist at the base (axes 1-3 through one point), or axes 1, 2
-  meeting with axes 3-5 parallel (a UR type reversed).
+  meeting with axes 3-5 parallel (a UR type reversed);
+- 6, still none, but within 1e-2 of a spherical wrist or a UR type (a
+  calibrated arm): ``near_<structure>``, the idealised arm's closed form
+  polished on the arm (:mod:`robokin.ik.analytic.nearby`).
 
 Anything else (the Panda's 7 joints, a tree, a closed chain, degenerate
 layouts) has no solver here: :func:`solver_for` returns None.
@@ -31,7 +35,9 @@ from robokin.dh.table import DHTable
 from robokin.errors import RobokinError
 from robokin.ik.analytic.arms import Decoupled, PositionArm
 from robokin.ik.analytic.base import AnalyticSolver, Unsolvable
+from robokin.ik.analytic.base_parallel import BaseParallel
 from robokin.ik.analytic.chain import AxisLines, common_point, parallel
+from robokin.ik.analytic.nearby import Nearby, spherical_wrist_nearby, ur_nearby
 from robokin.ik.analytic.planar import Planar
 from robokin.ik.analytic.reverse import Reversed, reversed_lines
 from robokin.ik.analytic.ur import ThreeParallel
@@ -55,13 +61,21 @@ def solver_for(source) -> AnalyticSolver | None:
         name, chain = source.name, AxisLines.from_table(source)
     else:
         name, chain = source.name, lines_of_robot(source)
-    if chain is None:
-        return None
+    return None if chain is None else solver_for_lines(name, chain)
+
+
+def solver_for_lines(name: str, chain: AxisLines) -> AnalyticSolver | None:
+    """The closed-form solver of an arm given as axis lines, or None."""
     solver = _attempt(name, chain)
     if solver is None and chain.n == 6:  # special axes at the base: read the arm backwards
         inner = _attempt(name, reversed_lines(chain))
         if inner is not None:
             solver = Reversed(name, chain, inner)
+    if solver is None and chain.n == 6:  # a calibrated arm: near an exact structure
+        for ideal in (spherical_wrist_nearby(chain), ur_nearby(chain)):
+            inner = None if ideal is None else _attempt(name, ideal)
+            if inner is not None:
+                return Nearby(name, chain, inner)
     return solver
 
 
@@ -106,4 +120,7 @@ def _solver(name: str, chain: AxisLines) -> AnalyticSolver | None:
             and not parallel(chain.w[0], chain.w[1])
         ):
             return ThreeParallel(name, chain)
+    if n == 6 and all(revolute) and _all_parallel(chain, (0, 1, 2)):
+        if not parallel(chain.w[0], chain.w[3]):
+            return BaseParallel(name, chain)
     return None

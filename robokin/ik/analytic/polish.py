@@ -15,9 +15,9 @@ import numpy as np
 
 from robokin.ik.analytic.chain import AxisLines, rotate
 
-POLISH_FROM = 1e-3  # [m] / [rad]: candidates off by more than this are not polished
 STEPS = 4
 DAMPING = 1e-12
+DONE_TOL = 1e-14  # [m] / [rad]: a row this close stops
 
 
 def moved_axes(chain: AxisLines, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -34,26 +34,39 @@ def moved_axes(chain: AxisLines, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return P, W
 
 
-def polish(chain: AxisLines, task: str, Q: np.ndarray, Ts: np.ndarray) -> np.ndarray:
+def polish(
+    chain: AxisLines, task: str, Q: np.ndarray, Ts: np.ndarray, steps: int = STEPS
+) -> np.ndarray:
     """Q (K, n) after Gauss-Newton steps towards the targets Ts (K, 4, 4) on ``task``."""
     prismatic = np.array(chain.prismatic, dtype=bool)
-    for _ in range(STEPS):
-        T = chain.fk(Q)
+    Q = Q.copy()
+    active = np.arange(len(Q))
+    for _ in range(steps):
+        q, Tt = Q[active], Ts[active]
+        T = chain.fk(q)
         x = T[:, :3, 3]
-        P, W = moved_axes(chain, Q)
-        lin = np.where(prismatic[:, None], W, np.cross(W, x[:, None, :] - P))
-        ang = np.where(prismatic[:, None], 0.0, W)
-        dp = Ts[:, :3, 3] - x
+        dp = Tt[:, :3, 3] - x
         if task == "position":
-            J, e = np.swapaxes(lin, 1, 2), dp
+            e = dp
         else:
-            E = Ts[:, :3, :3] @ np.swapaxes(T[:, :3, :3], 1, 2)  # R_t R^T, near I
+            E = Tt[:, :3, :3] @ np.swapaxes(T[:, :3, :3], 1, 2)  # R_t R^T, near I
             dw = 0.5 * np.stack(
-                [E[:, 2, 1] - E[:, 1, 2], E[:, 0, 2] - E[:, 2, 0], E[:, 1, 0] - E[:, 0, 1]], axis=-1
+                [E[:, 2, 1] - E[:, 1, 2], E[:, 0, 2] - E[:, 2, 0], E[:, 1, 0] - E[:, 0, 1]],
+                axis=-1,
             )
-            J = np.swapaxes(np.concatenate([lin, ang], axis=-1), 1, 2)
             e = np.concatenate([dp, dw], axis=-1)
+        going = np.abs(e).max(axis=-1) > DONE_TOL  # converged rows stop here
+        if not np.any(going):
+            break
+        active, q, e, x = active[going], q[going], e[going], x[going]
+        P, W = moved_axes(chain, q)
+        lin = np.where(prismatic[:, None], W, np.cross(W, x[:, None, :] - P))
+        if task == "position":
+            J = np.swapaxes(lin, 1, 2)
+        else:
+            ang = np.where(prismatic[:, None], 0.0, W)
+            J = np.swapaxes(np.concatenate([lin, ang], axis=-1), 1, 2)
         JT = np.swapaxes(J, 1, 2)
         A = JT @ J + DAMPING * np.eye(chain.n)
-        Q = Q + np.linalg.solve(A, (JT @ e[..., None]))[..., 0]
+        Q[active] = q + np.linalg.solve(A, (JT @ e[..., None]))[..., 0]
     return Q

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from robokin.ik.analytic.base import AnalyticSolver
+from robokin.ik.analytic.base import Derived
 from robokin.ik.analytic.chain import AxisLines
 
 
@@ -32,7 +32,7 @@ def reversed_lines(chain: AxisLines) -> AxisLines:
     )
 
 
-class Reversed(AnalyticSolver):
+class Reversed(Derived):
     """An arm solved by another structure's solver on its reversed chain.
 
     Args:
@@ -42,12 +42,7 @@ class Reversed(AnalyticSolver):
 
     """
 
-    def __init__(self, name: str, chain: AxisLines, inner: AnalyticSolver):
-        super().__init__(name, chain)
-        self.inner = inner
-        self.structure = f"reversed_{inner.structure}"
-        self.task = inner.task
-        self.branches = inner.branches
+    prefix = "reversed"
 
     def _candidates(self, Ts):
         Q, ok = self.inner._candidates(np.linalg.inv(Ts))

@@ -31,6 +31,21 @@ from robokin.ik.analytic.planar import TwoParallel
 from robokin.ik.analytic.subproblems import angle_to, solve_cos_sin
 
 
+def point_of_axes_5_6(chain: AxisLines) -> np.ndarray:
+    """The point where axes 5 and 6 meet [m].
+
+    Raises:
+        Unsolvable: They are parallel or do not meet.
+    """
+    w, p = chain.w, chain.p
+    if parallel(w[4], w[5]):
+        raise Unsolvable("axes 5 and 6 are parallel")
+    a5, a6 = closest_points(p[4], w[4], p[5], w[5])
+    if np.linalg.norm(a5 - a6) > 1e-9:
+        raise Unsolvable("axes 5 and 6 do not meet")
+    return a5
+
+
 class ThreeParallel(AnalyticSolver):
     """A 6R arm with three consecutive parallel axes 2-4 (UR3/5/10...), task ``pose``."""
 
@@ -41,11 +56,9 @@ class ThreeParallel(AnalyticSolver):
     def __init__(self, name, chain: AxisLines):
         super().__init__(name, chain)
         w, p = chain.w, chain.p
-        if parallel(w[4], w[5]) or parallel(w[3], w[4]):
-            raise Unsolvable("axes 4, 5, 6 must not be parallel in pairs")
-        a5, a6 = closest_points(p[4], w[4], p[5], w[5])
-        if np.linalg.norm(a5 - a6) > 1e-9:
-            raise Unsolvable("axes 5 and 6 do not meet")
+        if parallel(w[3], w[4]):
+            raise Unsolvable("axes 4 and 5 are parallel")
+        a5 = point_of_axes_5_6(chain)
         self.n0 = w[1]
         self.s = w[1:4] @ self.n0  # +-1
         self.P0 = a5

@@ -18,6 +18,7 @@ import numpy as np
 from conftest import rpy_reference
 
 from robokin.dh.table import DHRow, DHTable, Pose
+from robokin.ik import ik_all
 
 
 def _dh_many(alpha, a, d, theta, convention):
@@ -286,3 +287,46 @@ def serial_table(rng, rows, name: str) -> DHTable:
     return DHTable(
         name=name, convention="dh", rows=tuple(rows), base=_pose(rng, 0.3), tool=_pose(rng, 0.2)
     )
+
+
+# ---- the numerical union: every solution a 256-start search finds, modulo 2 pi
+
+STARTS = 256
+
+
+def wrapped(Q):
+    return np.mod(np.asarray(Q) + np.pi, 2 * np.pi) - np.pi
+
+
+def dedupe_mod_2pi(Q, tol=1e-5):
+    out = []
+    for q in wrapped(Q):
+        if not any(np.abs(wrapped(q - k)).max() < tol for k in out):
+            out.append(q)
+    return out
+
+
+def numerical_union(robot, T, rng):
+    seeds = robot.lower + rng.random((STARTS, robot.nq)) * (robot.upper - robot.lower)
+    Ts = np.broadcast_to(T, (STARTS, 4, 4))
+    result = robot.ik_batch(Ts, q0=seeds)
+    # polished from where it stopped (1e-6), so that near a singularity q is sharp too
+    polished = robot.ik_batch(Ts, q0=result.q, tol_position=1e-11, tol_orientation=1e-11)
+    return dedupe_mod_2pi(polished.q[result.success & polished.success])
+
+
+def check_against_the_references(robot, q, rng, union=True):
+    T = robot.fk(q)
+    sols = ik_all(robot, T)
+    assert any(np.abs(wrapped(s - q)).max() < 1e-7 for s in sols)
+    for s in sols:
+        assert np.all((s >= robot.lower) & (s <= robot.upper))
+        A = robot.fk(s)
+        assert np.abs(A - T).max() < 1e-10
+    if union:
+        numerical = numerical_union(robot, T, rng)
+        assert len(dedupe_mod_2pi(sols)) == len(sols)
+        for a in numerical:  # every numerical solution is a closed-form one
+            assert any(np.abs(wrapped(a - s)).max() < 1e-5 for s in sols)
+        for s in sols:  # and the search, 256 starts, finds every closed-form one
+            assert any(np.abs(wrapped(a - s)).max() < 1e-5 for a in numerical)

@@ -1,0 +1,94 @@
+"""Arms near a decomposable structure (calibrated arms): the structure's closed form, polished.
+
+After calibration no arm has an exactly spherical wrist or exactly parallel
+axes (every DH parameter moves by ~1e-3), and the closed forms' detection
+(1e-9) refuses it. Such an arm is solved in two steps:
+
+1. its axis lines are idealised to the nearest exact structure, when one is
+   within NEAR_TOL: axes 4-6 moved onto their least-squares common point
+   (a spherical wrist; joints 1-3 keep their exact, possibly skew, geometry,
+   which the 3-joint position solver handles exactly), or axes 3, 4 turned
+   parallel to axis 2 and axis 6 shifted to meet axis 5 (a UR type);
+2. the idealised arm's closed form gives one candidate per branch, each
+   within ~ the perturbation of a solution of the real arm, and Gauss-Newton
+   steps on the real arm's lines (:mod:`robokin.ik.analytic.polish`) bring it
+   onto that solution; the base class checks every result by FK (1e-9) and
+   drops duplicates.
+
+What it guarantees: every returned q is a solution (checked). What it can
+miss: a solution of the real arm with no counterpart among the idealised
+arm's branches (a general 6R can have up to 16; those beyond the structure's
+8 appear only far from the ideal geometry, e.g. near a singularity of it), and
+a branch whose polishing does not converge (a target close to a singular
+configuration, where two branches meet), and a branch the idealised arm
+cannot reach for that target (its roots complex: the target near the
+boundary of the workspace). The tests compare the result with a
+256-start numerical search on catalog arms perturbed by 1e-3.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from robokin.ik.analytic.base import Derived
+from robokin.ik.analytic.chain import AxisLines, closest_points
+
+NEAR_TOL = 1e-2  # [m] and [rad]: how far from an exact structure an arm may be
+POLISH_FROM = 0.05  # [m] / [rad]: candidates of the idealised arm are polished from this far
+STEPS = 8
+
+
+def spherical_wrist_nearby(chain: AxisLines) -> AxisLines | None:
+    """The lines with axes 4-6 moved onto their least-squares common point, if within NEAR_TOL."""
+    if chain.n != 6 or any(chain.prismatic[3:]):
+        return None
+    A, b = np.zeros((3, 3)), np.zeros(3)
+    for p, w in zip(chain.p[3:], chain.w[3:], strict=True):
+        P = np.eye(3) - np.outer(w, w)
+        A += P
+        b += P @ p
+    if np.linalg.svd(A, compute_uv=False)[-1] < 1e-3:
+        return None  # parallel wrist axes: no point
+    x = np.linalg.solve(A, b)
+    p = chain.p.copy()
+    for i in range(3, 6):
+        r = x - p[i]
+        off = r - chain.w[i] * (r @ chain.w[i])
+        if np.linalg.norm(off) > NEAR_TOL:
+            return None
+        p[i] = p[i] + off
+    return replace(chain, p=p)
+
+
+def ur_nearby(chain: AxisLines) -> AxisLines | None:
+    """The lines with axes 3, 4 parallel to axis 2 and axis 6 through axis 5, if within NEAR_TOL."""
+    if chain.n != 6 or any(chain.prismatic):
+        return None
+    w, p = chain.w.copy(), chain.p.copy()
+    for i in (2, 3):
+        s = np.sign(w[i] @ w[1])
+        if np.linalg.norm(np.cross(w[i], w[1])) > NEAR_TOL:
+            return None
+        w[i] = s * w[1]
+    a5, a6 = closest_points(p[4], w[4], p[5], w[5])
+    if np.linalg.norm(a5 - a6) > NEAR_TOL:
+        return None
+    p[5] = p[5] + (a5 - a6)
+    return replace(chain, w=w, p=p)
+
+
+class Nearby(Derived):
+    """An arm solved by the closed form of an idealised copy, polished on the arm itself.
+
+    Args:
+        name: The arm's name.
+        chain: The arm's axis lines.
+        inner: The closed form of the idealised lines.
+
+    """
+
+    polish_from = POLISH_FROM
+    polish_steps = STEPS
+    prefix = "near"
