@@ -25,6 +25,7 @@ defines one (``right-up-noflip``; see :mod:`robokin.ik.analytic.labels`).
 from __future__ import annotations
 
 import warnings
+import weakref
 
 import numpy as np
 
@@ -56,8 +57,24 @@ class Solutions(list):
         self.structure = structure
 
 
+_SOLVERS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
 def solver_of(robot):
-    """The closed-form solver of ``robot`` (None: no closed form)."""
+    """The closed-form solver of ``robot`` (None: no closed form), built once per robot."""
+    try:
+        return _SOLVERS[robot]
+    except (KeyError, TypeError):
+        pass
+    solver = _build_solver(robot)
+    try:
+        _SOLVERS[robot] = solver
+    except TypeError:  # not weak-referenceable: built per call
+        pass
+    return solver
+
+
+def _build_solver(robot):
     if robot.is_closed_chain:
         return None
     try:
