@@ -22,8 +22,10 @@ would change):
   (w4(q) x w5(q)) . w6(q) >= 0, which separates the two wrist solutions
   (q5 and its mirror) of a spherical wrist and of a UR type.
 
-A 6R label reads ``shoulder-elbow-wrist`` (``right-up-noflip``), a planar
-one ``up`` | ``down``. A point on a singular configuration (wrist centre on
+A calibrated arm (``near_<structure>``) is labelled as its idealised twin
+(:mod:`robokin.ik.analytic.nearby`; axes 2, 3 within 1e-2 of parallel count
+as an elbow). A 6R label reads ``shoulder-elbow-wrist`` (``right-up-noflip``),
+a planar one ``up`` | ``down``. A point on a singular configuration (wrist centre on
 axis 1, stretched elbow, aligned wrist) has a label all the same: the sign
 test is deterministic, but there the two branches meet.
 """
@@ -37,6 +39,7 @@ from robokin.ik.analytic.chain import rotate
 #: structures whose branches are labelled, and how
 SPATIAL = ("elbow_spherical_wrist", "ur_parallel")
 PLANAR = ("planar_2r", "planar_3r")
+NEAR_ELBOW = 1e-2  # [rad]: a calibrated arm's axes 2, 3 this close to parallel form an elbow
 
 
 def axes_at(chain, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -56,7 +59,13 @@ def _in_plane(x: np.ndarray, origin: np.ndarray, normal: np.ndarray) -> np.ndarr
 
 def label(solver, q: np.ndarray) -> str | None:
     """The branch label of solution q of ``solver`` (None: its structure names no branches)."""
+    near = solver.structure.startswith("near_")
+    if near:  # a calibrated arm: its idealised twin's names
+        solver = solver.inner
     chain, structure = solver.chain, solver.structure
+    if near and structure == "general_spherical_wrist":  # a calibrated elbow arm
+        if np.linalg.norm(np.cross(chain.w[1], chain.w[2])) < NEAR_ELBOW:
+            structure = "elbow_spherical_wrist"
     if structure not in SPATIAL + PLANAR:
         return None
     q = np.asarray(q, dtype=float)

@@ -35,3 +35,12 @@ def test_perturbed_catalog_arms_get_every_solution(name):
         assert solver_of(robot).structure.startswith("near_")
         for q in robot.lower + rng.random((3, 6)) * (robot.upper - robot.lower):
             check_against_the_references(robot, q, rng, union=k == 0)
+
+
+@pytest.mark.parametrize("name", ["puma560", "ur5", "anthropomorphic_6r"])
+def test_calibrated_arms_keep_their_branch_labels(name):
+    rng = np.random.default_rng(sum(map(ord, name)) + 1)
+    robot = perturbed(name, rng)
+    for q in robot.lower + rng.random((10, 6)) * (robot.upper - robot.lower):
+        sols = robot.ik_all(robot.fk(q))
+        assert None not in sols.labels and len(set(sols.labels)) == len(sols)
