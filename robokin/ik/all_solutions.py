@@ -154,7 +154,7 @@ def ik_all(
             source=robot.source,
         )
     from robokin.ik.analytic.base import angle_copies
-    from robokin.ik.analytic.labels import label
+    from robokin.ik.analytic.labels import labels as branch_labels
 
     revolute, lower, upper = joint_ranges(robot)
     if fixed is not None:  # the held joint keeps its value, no copies of it
@@ -174,14 +174,16 @@ def ik_all(
         pe, oe = error_norms(pose_errors(poses, np.broadcast_to(Ts[0], poses.shape)), mask)
         inside = np.all((Q >= robot.lower - 1e-12) & (Q <= robot.upper + 1e-12), axis=1)
         Q = Q[(pe <= MATCH_TOL) & (oe <= MATCH_TOL) & inside]
+    own = Q if fixed is None else np.delete(Q, fixed[0], axis=1)  # the solver's joints
+    names = branch_labels(solver, own) if hasattr(solver, "chain") else [None] * len(Q)
     out, labels = [], []
-    for q in Q:
-        choices = angle_copies(q, lower, upper, revolute)
-        if not copies:
-            choices = [representative(revolute, lower, upper, choices, q0)]
+    for q, name in zip(Q, names, strict=True):
+        if copies:
+            choices = angle_copies(q, lower, upper, revolute)
+        else:
+            choices = [representative(revolute, lower, upper, q, q0)]
         out.extend(choices)
-        own = q if fixed is None else np.delete(q, fixed[0])  # the solver's joints
-        labels.extend([label(solver, own) if hasattr(solver, "chain") else None] * len(choices))
+        labels.extend([name] * len(choices))
     if q0 is not None and out:
         order = np.argsort([float(np.linalg.norm(q - q0)) for q in out], kind="stable")
         out, labels = [out[k] for k in order], [labels[k] for k in order]
@@ -240,11 +242,23 @@ def same_configuration(revolute: np.ndarray, a: np.ndarray, b: np.ndarray) -> bo
     return bool(np.all(np.abs(d) < SAME_TOL))
 
 
-def representative(revolute, lower, upper, copies: list[np.ndarray], q0) -> np.ndarray:
-    """The copy nearest q0, else the one with most angles in [-pi, pi] (then nearest mid)."""
-    C = np.array(copies)
-    if q0 is not None:
-        return C[int(np.argmin(np.linalg.norm(C - q0, axis=1)))].copy()
-    outside = np.sum(revolute & (np.abs(C) > np.pi + 1e-12), axis=1)
-    centred = np.linalg.norm(np.where(revolute, C - 0.5 * (lower + upper), 0.0), axis=1)
-    return C[int(np.lexsort((centred, outside))[0])].copy()
+def representative(revolute, lower, upper, q: np.ndarray, q0) -> np.ndarray:
+    """The 2 pi copy of q inside the limits nearest q0, else in [-pi, pi], else nearest mid.
+
+    Joint by joint (the criteria are sums over joints): each revolute angle
+    takes, among its copies q_i + 2 pi k inside [lower_i, upper_i], the one
+    nearest q0_i, or else one in [-pi, pi] nearest the middle of the limits,
+    or else the one nearest the middle.
+    """
+    out = np.array(q, dtype=float)
+    mid = 0.5 * (lower + upper)
+    for i in np.flatnonzero(revolute & (upper - lower > TWO_PI)):
+        k0 = np.ceil((lower[i] - 1e-10 - q[i]) / TWO_PI)
+        k1 = np.floor((upper[i] + 1e-10 - q[i]) / TWO_PI)
+        c = np.clip(q[i] + TWO_PI * np.arange(k0, k1 + 1), lower[i], upper[i])
+        if q0 is not None:
+            out[i] = c[np.argmin(np.abs(c - q0[i]))]
+        else:
+            key = np.lexsort((np.abs(c - mid[i]), np.abs(c) > np.pi + 1e-12))
+            out[i] = c[key[0]]
+    return out

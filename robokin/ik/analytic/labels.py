@@ -34,23 +34,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from robokin.ik.analytic.chain import rotate
-
 #: structures whose branches are labelled, and how
 SPATIAL = ("elbow_spherical_wrist", "ur_parallel")
 PLANAR = ("planar_2r", "planar_3r")
 NEAR_ELBOW = 1e-2  # [rad]: a calibrated arm's axes 2, 3 this close to parallel form an elbow
-
-
-def axes_at(chain, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(points (n, 3), directions (n, 3)) of the joint axes at q [m], in base_link."""
-    points, dirs = chain.p.copy(), chain.w.copy()
-    for i in range(chain.n):
-        for k in range(i - 1, -1, -1):
-            points[i] = chain.move(k, q[k], points[i])
-            if not chain.prismatic[k]:
-                dirs[i] = rotate(chain.w[k], dirs[i], np.cos(q[k]), np.sin(q[k]))
-    return points, dirs
 
 
 def _in_plane(x: np.ndarray, origin: np.ndarray, normal: np.ndarray) -> np.ndarray:
@@ -59,6 +46,13 @@ def _in_plane(x: np.ndarray, origin: np.ndarray, normal: np.ndarray) -> np.ndarr
 
 def label(solver, q: np.ndarray) -> str | None:
     """The branch label of solution q of ``solver`` (None: its structure names no branches)."""
+    return labels(solver, np.asarray(q, dtype=float)[None])[0]
+
+
+def labels(solver, Q: np.ndarray) -> list[str | None]:
+    """The branch label of each solution Q (S, nq) of ``solver`` (the axes moved in one pass)."""
+    from robokin.ik.analytic.polish import moved_axes
+
     near = solver.structure.startswith("near_")
     if near:  # a calibrated arm: its idealised twin's names
         solver = solver.inner
@@ -66,20 +60,28 @@ def label(solver, q: np.ndarray) -> str | None:
     if near and structure == "general_spherical_wrist":  # a calibrated elbow arm
         if np.linalg.norm(np.cross(chain.w[1], chain.w[2])) < NEAR_ELBOW:
             structure = "elbow_spherical_wrist"
-    if structure not in SPATIAL + PLANAR:
-        return None
-    q = np.asarray(q, dtype=float)
-    P, W = axes_at(chain, q)
+    Q = np.asarray(Q, dtype=float).reshape(-1, chain.n)
+    if structure not in SPATIAL + PLANAR or len(Q) == 0:
+        return [None] * len(Q)
+    Ps, Ws = moved_axes(chain, Q)
     if structure in PLANAR:
         n = chain.w[0]
-        c = chain.fk(q)[:3, 3] if chain.n == 2 else P[2]
-        s, e = _in_plane(P[0], c, n), _in_plane(P[1], c, n)
-        return "up" if n @ np.cross(e - s, c - s) <= 0 else "down"
+        C = chain.fk(Q)[:, :3, 3] if chain.n == 2 else Ps[:, 2]
+        out = []
+        for P, c in zip(Ps, C, strict=True):
+            s, e = _in_plane(P[0], c, n), _in_plane(P[1], c, n)
+            out.append("up" if n @ np.cross(e - s, c - s) <= 0 else "down")
+        return out
     ur = structure == "ur_parallel"  # the pair 2, 3 places axis 4; axes 5, 6 meet at P0
-    wrist_point = solver.P0 if ur else solver.centre
+    points = np.broadcast_to(solver.P0 if ur else solver.centre, (len(Q), 3))
     for k in range(3 if ur else 2, -1, -1):  # moved by the joints before it
-        wrist_point = chain.move(k, q[k], wrist_point)
-    c = P[3] if ur else wrist_point
+        points = chain.move(k, Q[:, k], points)
+    rows = zip(Ps, Ws, points, strict=True)
+    return [_spatial(chain, P, W, wp, P[3] if ur else wp) for P, W, wp in rows]
+
+
+def _spatial(chain, P, W, wrist_point, c) -> str:
+    """shoulder-elbow-wrist from the axes (P, W) at one q (see the module)."""
     w1, w2 = chain.w[0], W[1]
     shoulder = "right" if np.cross(w1, w2) @ (wrist_point - P[0]) >= 0 else "left"
     s, e = _in_plane(P[1], c, w2), _in_plane(P[2], c, w2)
