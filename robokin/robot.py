@@ -34,11 +34,25 @@ class Robot(RobotModel):
 
         return ik_batch(self, Ts, frame, q0, task, **options)
 
-    def ik_all(self, T, frame: str | None = None, task: str = "pose"):
-        """Every closed-form solution inside the limits: :func:`robokin.ik.ik_all`."""
+    def ik_all(
+        self,
+        T,
+        frame: str | None = None,
+        task: str = "pose",
+        *,
+        q0=None,
+        copies: bool = False,
+        free: dict | None = None,
+    ):
+        """Every closed-form solution inside the limits: :func:`robokin.ik.ik_all`.
+
+        One q per configuration (``copies=True``: every 2 pi copy inside the
+        limits), with ``.labels``; sorted by distance to ``q0`` when given;
+        ``free={j: value}`` holds joint j (a 7-axis arm's free joint).
+        """
         from robokin.ik.all_solutions import ik_all
 
-        return ik_all(self, T, frame, task)
+        return ik_all(self, T, frame, task, q0=q0, copies=copies, free=free)
 
     def workspace(self, **options):
         """The reachable workspace (options as there): :func:`robokin.analysis.workspace`."""

@@ -1,9 +1,10 @@
 """``ik_all``: every solution inside the limits, from a closed-form solver.
 
 The solver comes from :func:`robokin.ik.analytic.solver_for` (detected from the
-DH table, not from the name). It solves its arm's natural task ``s.task``
-(``pose``, ``position``, ``planar``, ``planar_pose`` or an orientation-only
-list). For a requested task:
+axis lines of the kinematic model, ``robot.chain(frame)``, whatever it was
+loaded from: table, calibrated table or URDF; never from the name). It solves
+its arm's natural task ``s.task`` (``pose``, ``position``, ``planar``,
+``planar_pose`` or an orientation-only list). For a requested task:
 
 - every coordinate of ``s.task`` is requested (the same task or a larger
   one): solve on ``s.task`` and keep the solutions whose pose matches the
@@ -11,11 +12,20 @@ list). For a requested task:
 - the request leaves a coordinate of ``s.task`` free (e.g. ``position`` on a
   6R arm whose closed form is for ``pose``): the solutions form a continuum,
   and :class:`robokin.NotSupported` is raised (use :func:`robokin.ik.ik`).
+
+The result is distinct configurations: one q per branch, the 2 pi copies of
+a revolute angle inside limits wider than 2 pi merged into one (the copy
+nearest ``q0`` when given, else the copy in [-pi, pi] when the limits allow
+it, else the one nearest the middle of the limits); ``copies=True`` lists
+every copy. It is a :class:`Solutions`, a plain list of q arrays that also
+carries ``labels``, the branch name of each solution where the structure
+defines one (``right-up-noflip``; see :mod:`robokin.ik.analytic.labels`).
 """
 
 from __future__ import annotations
 
 import warnings
+import weakref
 
 import numpy as np
 
@@ -25,11 +35,47 @@ from robokin.kinematics.task import task_error_from_poses, task_mask, task_rows
 
 #: Largest position [m] / orientation [rad] error of a kept closed-form solution.
 MATCH_TOL = 1e-9
+#: Revolute angles [rad] (mod 2 pi) and prismatic values [m] closer than this are one solution.
+SAME_TOL = 1e-7
+TWO_PI = 2.0 * np.pi
+
+
+class Solutions(list):
+    """The solutions, a list of q (nq,) arrays, with a label per solution.
+
+    Attributes:
+        labels: Per solution, its branch label (``"right-up-noflip"``, ``"up"``)
+            or None where the structure names no branches.
+        structure: The closed form's structure (``ur_parallel``, ...).
+
+    List operations that build a new list (slicing, ``+``) return a plain list.
+    """
+
+    def __init__(self, qs=(), labels=None, structure: str = ""):
+        super().__init__(qs)
+        self.labels = list(labels) if labels is not None else [None] * len(self)
+        self.structure = structure
+
+
+_SOLVERS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def solver_of(robot):
-    """The closed-form solver of ``robot`` (None: no closed form)."""
-    if robot.table is None or robot.is_closed_chain:
+    """The closed-form solver of ``robot`` (None: no closed form), built once per robot."""
+    try:
+        return _SOLVERS[robot]
+    except (KeyError, TypeError):
+        pass
+    solver = _build_solver(robot)
+    try:
+        _SOLVERS[robot] = solver
+    except TypeError:  # not weak-referenceable: built per call
+        pass
+    return solver
+
+
+def _build_solver(robot):
+    if robot.is_closed_chain:
         return None
     try:
         from robokin.ik.analytic import solver_for
@@ -37,10 +83,19 @@ def solver_of(robot):
         if err.name != "robokin.ik.analytic":
             raise
         return None
-    return solver_for(robot.table)
+    return solver_for(robot)
 
 
-def ik_all(robot, T, frame: str | None = None, task: str = "pose") -> list[np.ndarray]:
+def ik_all(
+    robot,
+    T,
+    frame: str | None = None,
+    task: str = "pose",
+    *,
+    q0=None,
+    copies: bool = False,
+    free: dict | None = None,
+) -> Solutions:
     """Every solution q (nq,) inside the limits that puts ``frame`` at T on ``task``.
 
     Args:
@@ -48,29 +103,44 @@ def ik_all(robot, T, frame: str | None = None, task: str = "pose") -> list[np.nd
         T: Target (4, 4) pose of ``frame`` in base_link [m].
         frame: None or the robot's default frame (tool0).
         task: As for :func:`robokin.ik.ik`.
+        q0: Optional (nq,) configuration [rad, m]: each solution takes its 2 pi
+            copy nearest q0, and the solutions are sorted by distance to q0.
+        copies: List every 2 pi copy inside the limits, not one per configuration.
+        free: ``{j: value}``: hold joint j (0-based index into q) at ``value``
+            [rad or m] and solve for the others (IKFast's free joint: a 7-axis
+            arm such as the Panda becomes a 6-axis one, so a caller can sweep
+            its redundancy); the solutions have q[j] == value exactly.
 
     Returns:
-        The solutions (possibly none: unreachable); a continuum (an aligned
-        wrist) gives one representative per branch.
+        A :class:`Solutions` (possibly empty: unreachable), one q per
+        configuration, with ``labels``; a continuum (an aligned wrist) gives
+        one representative per branch.
 
     Raises:
         NotSupported: No closed form for this robot, another frame, or a task
             that leaves a continuum of solutions.
         TargetError: Malformed T.
         TaskError: Unknown task.
+        JointError: q0 of the wrong length or not finite.
 
     """
     mask = task_mask(task)
     Ts = check_targets(T, source=robot.source)
     if np.ndim(T) != 2:
         raise NotSupported("ik_all takes one (4, 4) target", source=robot.source)
+    if q0 is not None:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            q0 = robot.check_q(q0, strict=False)
     if frame is not None and frame != robot.default_frame:
         robot.frame_id(frame)
         raise NotSupported(
             f"closed-form IK is for the default frame {robot.default_frame!r}, not {frame!r}",
             source=robot.source,
         )
-    solver = solver_of(robot)
+    solver, fixed = solver_of(robot), None
+    if free is not None:
+        solver, fixed = free_joint_solver(robot, free)
     if solver is None:
         raise NotSupported(
             "no closed-form inverse kinematics for this arm's geometry; use robot.ik",
@@ -83,14 +153,112 @@ def ik_all(robot, T, frame: str | None = None, task: str = "pose") -> list[np.nd
             "(a continuum of solutions); use robot.ik",
             source=robot.source,
         )
-    solutions = [np.asarray(q, dtype=float) for q in solver.solve(Ts[0])]
-    if not solutions:
-        return []
-    Q = np.array(solutions)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        poses = robot.fk_batch(Q, robot.default_frame, engine="numpy")
-    pe, oe = error_norms(task_error_from_poses(poses, np.broadcast_to(Ts[0], poses.shape)), mask)
-    inside = np.all((Q >= robot.lower - 1e-12) & (Q <= robot.upper + 1e-12), axis=1)
-    keep = (pe <= MATCH_TOL) & (oe <= MATCH_TOL) & inside
-    return [Q[k].copy() for k in np.flatnonzero(keep)]
+    from robokin.ik.analytic.base import angle_copies
+    from robokin.ik.analytic.labels import labels as branch_labels
+
+    revolute, lower, upper = joint_ranges(robot)
+    if fixed is not None:  # the held joint keeps its value, no copies of it
+        revolute[fixed[0]] = False
+    if hasattr(solver, "solve_batch"):  # one copy per branch
+        Qb, ok = solver.solve_batch(Ts[:1])
+        Q = Qb[0][ok[0]]
+        if fixed is not None:
+            Q = np.insert(Q, fixed[0], fixed[1], axis=1)
+    else:
+        Q = np.array(solver.solve(Ts[0]), dtype=float).reshape(-1, robot.nq)
+    Q = distinct(revolute, Q)
+    if len(Q):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            poses = robot.fk_batch(Q, robot.default_frame, engine="numpy")
+        pe, oe = error_norms(task_error_from_poses(poses, np.broadcast_to(Ts[0], poses.shape)), mask)
+        inside = np.all((Q >= robot.lower - 1e-12) & (Q <= robot.upper + 1e-12), axis=1)
+        Q = Q[(pe <= MATCH_TOL) & (oe <= MATCH_TOL) & inside]
+    own = Q if fixed is None else np.delete(Q, fixed[0], axis=1)  # the solver's joints
+    names = branch_labels(solver, own) if hasattr(solver, "chain") else [None] * len(Q)
+    out, labels = [], []
+    for q, name in zip(Q, names, strict=True):
+        if copies:
+            choices = angle_copies(q, lower, upper, revolute)
+        else:
+            choices = [representative(revolute, lower, upper, q, q0)]
+        out.extend(choices)
+        labels.extend([name] * len(choices))
+    if q0 is not None and out:
+        order = np.argsort([float(np.linalg.norm(q - q0)) for q in out], kind="stable")
+        out, labels = [out[k] for k in order], [labels[k] for k in order]
+    return Solutions(out, labels, solver.structure)
+
+
+def free_joint_solver(robot, free) -> tuple:
+    """(solver of the arm with one joint held, (j, value)); solver None without a closed form.
+
+    Raises:
+        NotSupported: Not exactly one held joint.
+        JointError: Its index is not a joint, or its value not finite.
+    """
+    from robokin.errors import JointError
+    from robokin.ik.analytic.detect import lines_of_robot, solver_for_lines
+
+    if not isinstance(free, dict) or len(free) != 1:
+        raise NotSupported("free takes one {joint_index: value}", source=robot.source)
+    ((j, value),) = free.items()
+    if not isinstance(j, (int, np.integer)) or not 0 <= j < robot.nq:
+        raise JointError(f"free joint index {j!r} is not in 0..{robot.nq - 1}", source=robot.source)
+    value = float(value)
+    if not np.isfinite(value):
+        raise JointError(f"free joint value {value!r} is not finite", source=robot.source)
+    lines = None if robot.is_closed_chain else lines_of_robot(robot)
+    if lines is None:
+        return None, None
+    return solver_for_lines(robot.name, lines.with_joint_fixed(int(j), value)), (int(j), value)
+
+
+def joint_ranges(robot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(revolute (nq,) bool, lower, upper); an unbounded revolute joint gets [-pi, pi]."""
+    from robokin.kinematics.tree import PRISMATIC
+
+    chain = robot.chain(robot.default_frame)
+    revolute = np.ones(robot.nq, dtype=bool)
+    revolute[chain.column[chain.kind == PRISMATIC]] = False
+    lower, upper = robot.lower, robot.upper
+    unbounded = revolute & ~(np.isfinite(lower) & np.isfinite(upper))
+    return revolute, np.where(unbounded, -np.pi, lower), np.where(unbounded, np.pi, upper)
+
+
+def distinct(revolute: np.ndarray, Q: np.ndarray) -> np.ndarray:
+    """The rows of Q (S, nq) that are distinct configurations (revolute angles mod 2 pi)."""
+    keep: list[np.ndarray] = []
+    for q in Q:
+        if not any(same_configuration(revolute, q, k) for k in keep):
+            keep.append(q)
+    return np.array(keep).reshape(-1, Q.shape[-1])
+
+
+def same_configuration(revolute: np.ndarray, a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether a and b differ only by 2 pi copies of revolute angles (within SAME_TOL)."""
+    d = a - b
+    d = np.where(revolute, np.mod(d + np.pi, TWO_PI) - np.pi, d)
+    return bool(np.all(np.abs(d) < SAME_TOL))
+
+
+def representative(revolute, lower, upper, q: np.ndarray, q0) -> np.ndarray:
+    """The 2 pi copy of q inside the limits nearest q0, else in [-pi, pi], else nearest mid.
+
+    Joint by joint (the criteria are sums over joints): each revolute angle
+    takes, among its copies q_i + 2 pi k inside [lower_i, upper_i], the one
+    nearest q0_i, or else one in [-pi, pi] nearest the middle of the limits,
+    or else the one nearest the middle.
+    """
+    out = np.array(q, dtype=float)
+    mid = 0.5 * (lower + upper)
+    for i in np.flatnonzero(revolute & (upper - lower > TWO_PI)):
+        k0 = np.ceil((lower[i] - 1e-10 - q[i]) / TWO_PI)
+        k1 = np.floor((upper[i] + 1e-10 - q[i]) / TWO_PI)
+        c = np.clip(q[i] + TWO_PI * np.arange(k0, k1 + 1), lower[i], upper[i])
+        if q0 is not None:
+            out[i] = c[np.argmin(np.abs(c - q0[i]))]
+        else:
+            key = np.lexsort((np.abs(c - mid[i]), np.abs(c) > np.pi + 1e-12))
+            out[i] = c[key[0]]
+    return out

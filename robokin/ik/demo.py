@@ -23,6 +23,7 @@ def demo_section(out_dir) -> str:
     """
     import robokin
     from robokin import catalog
+    from robokin.ik import ik_all
     from robokin.ik.analytic import solver_for
     from robokin.kinematics.task import task_error_from_poses, task_rows
 
@@ -32,7 +33,7 @@ def demo_section(out_dir) -> str:
         robot = robokin.load(name)
         Q = robot.lower + rng.random((TARGETS, robot.nq)) * (robot.upper - robot.lower)
         Ts = robot.fk_batch(Q)
-        solver = solver_for(robot.table) if not robot.is_closed_chain else None
+        solver = solver_for(robot)
         task = solver.task if solver is not None else _task_of(robot)
         robot.ik_batch(Ts[:32], task=task)  # compile or load the (parallel) kernel untimed
         start = time.perf_counter()
@@ -46,13 +47,9 @@ def demo_section(out_dir) -> str:
             rows = task_rows(task)
             counts, distinct, found, worst = [], [], 0, 0.0
             for q, T in zip(Q, Ts, strict=True):
-                sols = robot.ik_all(T, task=task)
-                counts.append(len(sols))
-                kept: list[np.ndarray] = []
-                for s in sols:  # configurations, the 2 pi copies of an angle counted once
-                    if not any(_same(robot, s, k) for k in kept):
-                        kept.append(s)
-                distinct.append(len(kept))
+                sols = robot.ik_all(T, task=task)  # configurations: one per 2 pi class
+                counts.append(len(ik_all(robot, T, task=task, copies=True)))
+                distinct.append(len(sols))
                 found += any(_same(robot, s, q) for s in sols)
                 for s in sols:
                     e = task_error_from_poses(robot.fk(s), T)[rows]

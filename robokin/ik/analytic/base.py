@@ -24,9 +24,8 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from robokin.dh.table import DHTable
 from robokin.errors import RobokinError, TargetError, Unsolvable  # noqa: F401 (re-exported)
-from robokin.ik.analytic.chain import Chain, perpendicular_unit
+from robokin.ik.analytic.chain import AxisLines, perpendicular_unit
 
 LIMIT_TOL = 1e-10  # [rad] or [m]: rounding slack at a joint limit
 VERIFY_TOL = 1e-9  # [m] and [rad]: a candidate's task error must be below this
@@ -44,7 +43,7 @@ class AnalyticSolver:
         structure: The recognised structure (``planar_2r``, ``elbow_3r``, ...).
         task: The natural task the targets are matched on (``pose``,
             ``position``, ``planar``, ``planar_pose``, ``wx,wy,wz``).
-        table: The DH table.
+        name: The arm's name.
         chain: Its joint axes at q = 0.
         branches: S, the most solutions one target can have (before 2 pi copies).
 
@@ -53,9 +52,12 @@ class AnalyticSolver:
     structure: str = ""
     task: str = ""
     branches: int = 0
+    #: candidates off by VERIFY_TOL ... polish_from [m, rad] get polish_steps Newton steps
+    polish_from: float = 1e-3
+    polish_steps: int = 4
 
-    def __init__(self, table: DHTable, chain: Chain):
-        self.table = table
+    def __init__(self, name: str, chain: AxisLines):
+        self.name = name
         self.chain = chain
         self.nq = chain.n
         self._revolute = ~np.array(chain.prismatic, dtype=bool)
@@ -66,7 +68,7 @@ class AnalyticSolver:
         self.normal = chain.w[0]  # plane normal of the planar tasks
 
     def __repr__(self) -> str:
-        return f"<{type(self).__name__} {self.structure} of {self.table.name!r}, task {self.task}>"
+        return f"<{type(self).__name__} {self.structure} of {self.name!r}, task {self.task}>"
 
     def _candidates(self, Ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         raise NotImplementedError
@@ -104,8 +106,10 @@ class AnalyticSolver:
 
     def _solve_chunk(self, Ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         Q, ok = self._candidates(Ts)
-        Q = np.where(self._revolute, wrap(Q, self._mid), Q)
         ok = ok & np.all(np.isfinite(Q), axis=-1)
+        if self.task in ("pose", "position"):
+            Q = self._polish_near_misses(Q, ok, Ts)
+        Q = np.where(self._revolute, wrap(Q, self._mid), Q)
         ok &= np.all((Q >= self._lo - LIMIT_TOL) & (Q <= self._hi + LIMIT_TOL), axis=-1)
         Q = np.clip(np.where(ok[..., None], Q, 0.0), self._lo, self._hi)
         Q = np.where(ok[..., None], Q, 0.0)
@@ -116,6 +120,20 @@ class AnalyticSolver:
             ok[:, j] &= ~same
         Q = np.where(ok[..., None], Q, 0.0)
         return Q, ok
+
+    def _polish_near_misses(self, Q, ok, Ts):
+        """Q with the candidates off by VERIFY_TOL ... polish_from polished (see polish)."""
+        from robokin.ik.analytic.polish import polish
+
+        Q = np.where(ok[..., None], Q, 0.0)
+        n, b = np.nonzero(ok)
+        err = self.task_error(self.chain.fk(Q[n, b]), Ts[n])
+        near = (err > VERIFY_TOL) & (err < self.polish_from)
+        if np.any(near):
+            Q = Q.copy()
+            n, b = n[near], b[near]
+            Q[n, b] = polish(self.chain, self.task, Q[n, b], Ts[n], self.polish_steps)
+        return Q
 
     def solve(self, T) -> list[np.ndarray]:
         """Every solution inside the limits for one target (4, 4) of tool0.
@@ -134,20 +152,12 @@ class AnalyticSolver:
         Q, ok = self.solve_batch(T[None])
         out = []
         for q in Q[0][ok[0]]:
-            out.extend(self._copies(q))
+            out.extend(self.copies(q))
         return out
 
-    def _copies(self, q: np.ndarray) -> list[np.ndarray]:
-        choices = []
-        for i, v in enumerate(q):
-            if not self._revolute[i] or self._hi[i] - self._lo[i] <= TWO_PI + LIMIT_TOL:
-                choices.append([v])
-                continue
-            k0 = int(np.ceil((self._lo[i] - LIMIT_TOL - v) / TWO_PI))
-            k1 = int(np.floor((self._hi[i] + LIMIT_TOL - v) / TWO_PI))
-            vals = np.clip(v + TWO_PI * np.arange(k0, k1 + 1), self._lo[i], self._hi[i])
-            choices.append(list(vals))
-        return [np.array(c) for c in itertools.product(*choices)]
+    def copies(self, q: np.ndarray) -> list[np.ndarray]:
+        """Every 2 pi copy of solution q (nq,) inside the limits (q itself among them)."""
+        return angle_copies(q, self._lo, self._hi, self._revolute)
 
     def task_error(self, T: np.ndarray, Tt: np.ndarray) -> np.ndarray:
         """Largest error [m] or [rad] of poses T against targets Tt on the task."""
@@ -171,6 +181,42 @@ class AnalyticSolver:
         if self.task == "wx,wy,wz":
             return err_r
         return np.maximum(err_p, err_r)
+
+
+class Derived(AnalyticSolver):
+    """A solver built on another structure's solver (``inner``), named ``<prefix>_<structure>``.
+
+    Args:
+        name: The arm's name.
+        chain: The arm's axis lines (candidates are checked on these).
+        inner: The solver whose candidates it adapts.
+
+    """
+
+    prefix = ""
+
+    def __init__(self, name: str, chain: AxisLines, inner: AnalyticSolver):
+        super().__init__(name, chain)
+        self.inner = inner
+        self.structure = f"{self.prefix}_{inner.structure}"
+        self.task = inner.task
+        self.branches = inner.branches
+
+    def _candidates(self, Ts):
+        return self.inner._candidates(Ts)
+
+
+def angle_copies(q, lower, upper, revolute) -> list[np.ndarray]:
+    """Every q + 2 pi k (k per revolute joint) inside [lower, upper] (within LIMIT_TOL)."""
+    choices = []
+    for i, v in enumerate(q):
+        if not revolute[i] or upper[i] - lower[i] <= TWO_PI + LIMIT_TOL:
+            choices.append([v])
+            continue
+        k0 = int(np.ceil((lower[i] - LIMIT_TOL - v) / TWO_PI))
+        k1 = int(np.floor((upper[i] + LIMIT_TOL - v) / TWO_PI))
+        choices.append(list(np.clip(v + TWO_PI * np.arange(k0, k1 + 1), lower[i], upper[i])))
+    return [np.array(c) for c in itertools.product(*choices)]
 
 
 def wrap(q: np.ndarray, centre) -> np.ndarray:

@@ -26,7 +26,7 @@ GEOMETRY_TOL = 1e-9  # [m] and [rad]: how exactly axes must be parallel or meet
 
 
 @dataclass(frozen=True)
-class Chain:
+class AxisLines:
     """Joint axes of a serial table at q = 0, in ``base_link``.
 
     Attributes:
@@ -47,7 +47,7 @@ class Chain:
     upper: np.ndarray
 
     @classmethod
-    def from_table(cls, table: DHTable) -> Chain | None:
+    def from_table(cls, table: DHTable) -> AxisLines | None:
         """The chain of a serial table; None for a tree or a closed chain."""
         if not table.is_serial or table.is_closed_chain or table.passive_rows:
             return None
@@ -63,24 +63,89 @@ class Chain:
             p.append(frame[:3, 3].copy())
             prismatic.append(row.joint == "prismatic")
             pose = frame @ post
-        lower, upper = table.lower_limits(), table.upper_limits()
+        return cls._build(
+            prismatic, w, p, pose @ table.tool.matrix(), table.lower_limits(), table.upper_limits()
+        )
+
+    @classmethod
+    def from_model(cls, chain: tree.Chain, lower, upper) -> AxisLines | None:
+        """The axis lines of one frame of a kinematic model, whatever it was loaded from.
+
+        Args:
+            chain: ``robot.chain(frame)`` (:class:`robokin.kinematics.tree.Chain`):
+                per joint on the frame's path its fixed placement (R, p) in the
+                previous joint's frame, kind, axis and q column; the frame's
+                placement.
+            lower: (nq,) lower limits of q [rad or m] (-inf: none).
+            upper: (nq,) upper limits.
+
+        Returns:
+            The lines at q = 0, or None unless the path's joints are q's
+            columns 0 ... nq - 1 in order (a serial arm to that frame).
+
+        """
+        nq = len(lower)
+        if len(chain.kind) != nq or not np.array_equal(chain.column, np.arange(nq)):
+            return None
+        if np.any(chain.kind == tree.UNSUPPORTED):
+            return None
+        R, x = np.eye(3), np.zeros(3)
+        w, p = [], []
+        for k in range(nq):
+            x = x + R @ chain.p[k]
+            R = R @ chain.R[k]
+            axis = chain.axis[k]
+            w.append(R @ (axis / np.linalg.norm(axis)))
+            p.append(x.copy())
+        M = np.eye(4)
+        M[:3, :3], M[:3, 3] = R @ chain.R_frame, x + R @ chain.p_frame
+        return cls._build(list(chain.kind == tree.PRISMATIC), w, p, M, lower, upper)
+
+    @classmethod
+    def _build(cls, prismatic, w, p, M, lower, upper) -> AxisLines:
+        lower, upper = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
         # a revolute joint without finite limits turns freely: one copy, in [-pi, pi]
         unbounded = ~np.array(prismatic, dtype=bool) & ~(np.isfinite(lower) & np.isfinite(upper))
-        lower = np.where(unbounded, -np.pi, lower)
-        upper = np.where(unbounded, np.pi, upper)
         return cls(
-            prismatic=tuple(prismatic),
+            prismatic=tuple(bool(v) for v in prismatic),
             w=np.array(w, dtype=float).reshape(-1, 3),
             p=np.array(p, dtype=float).reshape(-1, 3),
-            M=pose @ table.tool.matrix(),
-            lower=lower,
-            upper=upper,
+            M=M,
+            lower=np.where(unbounded, -np.pi, lower),
+            upper=np.where(unbounded, np.pi, upper),
         )
 
     @property
     def n(self) -> int:
         """Number of joints."""
         return len(self.prismatic)
+
+    def with_joint_fixed(self, j: int, value: float) -> AxisLines:
+        """The lines of the arm with joint j held at ``value`` [rad or m] (n - 1 joints).
+
+        Joint j's motion at ``value`` is folded into the lines after it and into M:
+        T = e_1 ... e_j(value) ... e_n M = e_1 ... e_(j-1) e'_(j+1) ... e'_n M' with
+        e'_i = e_j e_i e_j^-1, the line of joint i moved by joint j, and M' = e_j M.
+        """
+        keep = [i for i in range(self.n) if i != j]
+        w, p = self.w.copy(), self.p.copy()
+        after = np.arange(self.n) > j
+        p[after] = self.move(j, np.full(after.sum(), value), p[after])
+        if not self.prismatic[j]:
+            c, s = np.cos(value), np.sin(value)
+            w[after] = rotate(self.w[j], w[after], c, s)
+        E = np.eye(4)
+        E[:3, 3] = self.move(j, np.asarray(value, dtype=float), np.zeros(3))
+        if not self.prismatic[j]:
+            E[:3, :3] = rotate(self.w[j], np.eye(3), np.cos(value), np.sin(value)).T
+        return AxisLines(
+            prismatic=tuple(self.prismatic[i] for i in keep),
+            w=w[keep],
+            p=p[keep],
+            M=E @ self.M,
+            lower=self.lower[keep],
+            upper=self.upper[keep],
+        )
 
     def move(self, i: int, q: np.ndarray, x: np.ndarray) -> np.ndarray:
         """Points x (..., 3) moved by joint i at q (...) [m]."""
