@@ -171,7 +171,9 @@ def ik_all(
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             poses = robot.fk_batch(Q, robot.default_frame, engine="numpy")
-        pe, oe = error_norms(task_error_from_poses(poses, np.broadcast_to(Ts[0], poses.shape)), mask)
+        pe, oe = error_norms(
+            task_error_from_poses(poses, np.broadcast_to(Ts[0], poses.shape)), mask
+        )
         inside = np.all((Q >= robot.lower - 1e-12) & (Q <= robot.upper + 1e-12), axis=1)
         Q = Q[(pe <= MATCH_TOL) & (oe <= MATCH_TOL) & inside]
     own = Q if fixed is None else np.delete(Q, fixed[0], axis=1)  # the solver's joints
