@@ -73,3 +73,25 @@ MAX_SEED = 2**63 - 1
 
 MIN_PORT, MAX_PORT = 1, 65535
 """``view --port`` range [TCP port number]."""
+
+# ----------------------------------------------------------------- parser budgets [count]
+MAX_YAML_NODES = 20_000
+"""Values (scalars, lists, mappings) in a table file's YAML [count], counted while
+it is parsed, before anything is composed. The largest valid table (256 rows with
+every key) needs about 7 000; 20 000 events take ~0.03 s in libyaml, ~0.5 s in
+the pure-Python parser."""
+
+MAX_XML_ATTRIBUTES = 64
+"""Attributes on one element of a URDF [count] (a URDF element has at most ~6);
+expat takes 8 s for 700 000 attributes on one element, Pinocchio's TinyXML grows
+with their square."""
+
+MAX_XML_ELEMENTS = 200_000
+"""Elements of a URDF [count] (the 10 MB chain of 1024 joints has ~9 000; ET
+builds 200 000 in ~1 s)."""
+
+MAX_XML_DEPTH = 64
+"""Nesting depth of a URDF's elements [levels] (a URDF needs 5)."""
+
+MAX_LOOPS = MAX_MOVING_JOINTS
+"""Loop closures of a closed chain (table ``loops`` or URDF ``<robokin_loop>``) [count]."""

@@ -13,6 +13,7 @@ from __future__ import annotations
 import contextlib
 import math
 import os
+import re
 import sys
 import tempfile
 import xml.etree.ElementTree as ET
@@ -20,7 +21,16 @@ import xml.etree.ElementTree as ET
 import numpy as np
 
 from robokin.errors import DescriptionError
-from robokin.limits import MAX_JOINTS, MAX_LENGTH, MAX_LINKS, MAX_MOVING_JOINTS, MAX_URDF_BYTES
+from robokin.limits import (
+    MAX_JOINTS,
+    MAX_LENGTH,
+    MAX_LINKS,
+    MAX_MOVING_JOINTS,
+    MAX_URDF_BYTES,
+    MAX_XML_ATTRIBUTES,
+    MAX_XML_DEPTH,
+    MAX_XML_ELEMENTS,
+)
 
 MOVING = ("revolute", "continuous", "prismatic")
 AXIS_EPS = 1e-12  # smallest accepted norm of a joint axis
@@ -75,6 +85,55 @@ def summary_from_stderr(text: str, fallback: str) -> str:
     return "unknown error"
 
 
+# a start tag with more than MAX_XML_ATTRIBUTES attributes (in a comment too: conservative)
+_CROWDED_TAG = re.compile(
+    r"""<[A-Za-z_:][^\s/<>]*+(?:\s++[^\s=/<>]++\s*+=\s*(?:"[^"]*"|'[^']*'))"""
+    + f"{{{MAX_XML_ATTRIBUTES + 1}}}"
+)
+
+
+def check_xml_shape(text: str, source: str | None = None) -> None:
+    """Bound the XML's attributes per element and its elements, before any XML parser runs.
+
+    Expat and Pinocchio's TinyXML slow down badly on crowded elements (700 000
+    attributes on one element: 8 s in expat, TinyXML quadratic), so both counts
+    are taken on the text: attributes with one regular-expression search,
+    elements by counting ``<`` that open a tag (an upper bound: a ``<`` in a
+    comment or CDATA counts too).
+
+    Raises:
+        DescriptionError: More than ``MAX_XML_ATTRIBUTES`` attributes on one
+            element or more than ``MAX_XML_ELEMENTS`` elements.
+    """
+    elements = text.count("<") - text.count("</") - text.count("<!") - text.count("<?")
+    if elements > MAX_XML_ELEMENTS:
+        raise DescriptionError(
+            f"about {elements} XML elements, more than the limit of {MAX_XML_ELEMENTS}",
+            source=source,
+        )
+    crowded = _CROWDED_TAG.search(text)
+    if crowded:
+        line = text.count("\n", 0, crowded.start()) + 1
+        raise DescriptionError(
+            f"an element with more than {MAX_XML_ATTRIBUTES} attributes",
+            source=source,
+            where=f"line {line}",
+        )
+
+
+def check_xml_depth(root: ET.Element, source: str | None = None) -> None:
+    """Raise DescriptionError if the element tree is deeper than ``MAX_XML_DEPTH``."""
+    stack = [(root, 1)]
+    while stack:
+        element, depth = stack.pop()
+        if depth > MAX_XML_DEPTH:
+            raise DescriptionError(
+                f"XML nested deeper than {MAX_XML_DEPTH} levels (at <{str(element.tag)[:40]}>)",
+                source=source,
+            )
+        stack.extend((child, depth + 1) for child in element)
+
+
 def _vector(text: str | None, default: tuple, where: str, source: str | None) -> np.ndarray:
     if text is None:
         return np.array(default, dtype=float)
@@ -93,7 +152,8 @@ def check_urdf_text(text: str, source: str | None = None) -> None:
     """The checks on the text, before any parser allocates for it.
 
     Raises:
-        DescriptionError: Too large, entity declarations, not XML, too many
+        DescriptionError: Too large, entity declarations, crowded or deep XML
+            (:func:`check_xml_shape`, :func:`check_xml_depth`), not XML, too many
             joints or links, a zero or non-finite axis, a non-finite or absurd
             origin (|xyz| > MAX_LENGTH m).
     """
@@ -103,10 +163,12 @@ def check_urdf_text(text: str, source: str | None = None) -> None:
         )
     if "<!ENTITY" in text:
         raise DescriptionError("XML entity declarations are not allowed in a URDF", source=source)
+    check_xml_shape(text, source)
     try:
         root = ET.fromstring(text)
     except ET.ParseError as err:
         raise DescriptionError(f"not XML: {err}", source=source) from err
+    check_xml_depth(root, source)
     links, joints = root.findall("link"), root.findall("joint")
     if len(links) > MAX_LINKS:
         raise DescriptionError(

@@ -19,7 +19,7 @@ import yaml
 from robokin.dh.expr import MAX_MAGNITUDE, ExpressionError, number_from_text
 from robokin.dh.table import CONVENTIONS, JOINT_TYPES, DHRow, DHTable, Loop, Pose
 from robokin.errors import TableError
-from robokin.limits import MAX_TABLE_BYTES
+from robokin.limits import MAX_LOOPS, MAX_TABLE_BYTES, MAX_YAML_NODES
 from robokin.textfile import read_text
 
 NAME_PATTERN = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,63}")
@@ -51,7 +51,12 @@ _PLAIN_TAGS = {
 }  # issue 16: the only YAML types a table file may contain
 
 
-class _StrictLoader(yaml.SafeLoader):
+_FAST_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml's C parser if built
+_NODE_EVENTS = (yaml.ScalarEvent, yaml.SequenceStartEvent, yaml.MappingStartEvent)
+_END_EVENTS = (yaml.SequenceEndEvent, yaml.MappingEndEvent)
+
+
+class _StrictLoader(_FAST_LOADER):
     """YAML safe loader that rejects duplicate keys, aliases and non-plain types.
 
     Only null, booleans, integers, floats, text, lists and mappings are
@@ -80,7 +85,7 @@ class _StrictLoader(yaml.SafeLoader):
             return super().construct_object(node, deep)
         except yaml.YAMLError:
             raise
-        except (ValueError, TypeError, KeyError, AttributeError, OverflowError) as err:
+        except Exception as err:  # PyYAML's constructors raise IndexError, ValueError...
             kind = node.tag.rsplit(":", 1)[-1]
             raise yaml.constructor.ConstructorError(
                 None, None, f"not a valid {kind}: {str(err)[:80]}", node.start_mark
@@ -123,6 +128,7 @@ def table_from_yaml(text: str, source: str = "<string>") -> DHTable:
     """Parse and validate a table from YAML text (see :func:`table_from_file`)."""
     _check_nesting(text, source)
     try:
+        _check_budget(text, source)
         data = yaml.load(text, Loader=_StrictLoader)  # noqa: S506 - strict safe loader
     except yaml.MarkedYAMLError as err:
         mark = err.problem_mark or err.context_mark
@@ -135,6 +141,40 @@ def table_from_yaml(text: str, source: str = "<string>") -> DHTable:
     except RecursionError as err:
         raise TableError("invalid YAML: nested too deeply", source=source) from err
     return table_from_dict(data, source=source)
+
+
+def _check_budget(text: str, source: str) -> None:
+    """Walk the YAML events with a node and depth budget before anything is composed.
+
+    The events come from libyaml's C parser where PyYAML has it (a 1 MB text
+    in a fraction of a second), else from the pure-Python one, which stops at
+    the budget, so any text within the size limit costs at most
+    ``MAX_YAML_NODES`` events. Aliases are refused here too (both loaders).
+
+    Raises:
+        TableError: More than ``MAX_YAML_NODES`` values, nested deeper than
+            ``MAX_NESTING``, or an alias; with the line and column.
+        yaml.YAMLError: The text is not YAML (reported by the caller).
+    """
+    nodes = depth = 0
+    for event in yaml.parse(text, Loader=_FAST_LOADER):
+        problem = None
+        if isinstance(event, yaml.AliasEvent):
+            problem = "aliases (*name) are not allowed in a table file"
+        elif isinstance(event, _NODE_EVENTS):
+            nodes += 1
+            if not isinstance(event, yaml.ScalarEvent):
+                depth += 1
+            if nodes > MAX_YAML_NODES:
+                problem = f"more than {MAX_YAML_NODES} values (a table needs a few thousand)"
+            elif depth > MAX_NESTING:
+                problem = f"nested deeper than {MAX_NESTING} levels"
+        elif isinstance(event, _END_EVENTS):
+            depth -= 1
+        if problem:
+            mark = event.start_mark
+            where = f"line {mark.line + 1}, column {mark.column + 1}"
+            raise TableError(f"invalid YAML: {problem}", source=source, where=where)
 
 
 def _check_nesting(text: str, source: str) -> None:
@@ -340,6 +380,8 @@ def table_from_dict(data: Any, source: str = "<table>") -> DHTable:
     raw_loops = data.get("loops", [])
     if not isinstance(raw_loops, list):
         raise _fail(source, "key 'loops'", "expected a list of {frames: [A, B]}")
+    if len(raw_loops) > MAX_LOOPS:
+        raise _fail(source, "key 'loops'", f"more than {MAX_LOOPS} loops")
     for k, loop in enumerate(raw_loops):
         where = f"loop {k + 1}"
         loop = _keys(loop, ("frames",), source, where)

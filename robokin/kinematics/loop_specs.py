@@ -18,6 +18,7 @@ from robokin import names
 from robokin.dh.table import DHTable
 from robokin.errors import DescriptionError
 from robokin.kinematics.joints import JointMap
+from robokin.limits import MAX_LOOPS
 
 LOOP_TAG, PASSIVE_TAG = names.LOOP_TAG, names.PASSIVE_TAG
 
@@ -79,6 +80,8 @@ def loop_records_from_urdf(
     except ET.ParseError as err:
         raise DescriptionError(f"not valid XML: {err}", source=source) from err
     loops, passive = [], []
+    if len(root.findall(LOOP_TAG)) > MAX_LOOPS:
+        raise DescriptionError(f"more than {MAX_LOOPS} <{LOOP_TAG}> records", source=source)
     for k, element in enumerate(root.findall(LOOP_TAG), 1):
         a, b = element.get("frame_a"), element.get("frame_b")
         if not a or not b or a == b:
