@@ -95,3 +95,21 @@ MAX_XML_DEPTH = 64
 
 MAX_LOOPS = MAX_MOVING_JOINTS
 """Loop closures of a closed chain (table ``loops`` or URDF ``<robokin_loop>``) [count]."""
+
+MAX_PLAN_WORK = 10**10
+"""``plan-poses`` cost, poses x candidates x (measured rows x parameters)^2 [count]:
+about 2e8 per CPU second here, so the largest allowed search takes about a minute
+(stanford, 10 poses, 5000 candidates, full pose, dh,base,tool: 2.5e9 in 12 s)."""
+
+MAX_SIMULATE_SIGMA = 1e3
+"""``simulate --noise``, ``--noise-angle`` and ``--perturb`` [m or rad]: larger sigmas
+overflow into values the measurement reader refuses (> 1e6) or NaN."""
+
+MIN_VOXEL, MAX_VOXEL = 1e-6, 1e3
+"""``reachability --voxel`` range [m]: the voxel count of any arm's box stays finite
+(then ``MAX_VOXELS`` bounds it) and the grid's index arithmetic does not overflow."""
+
+MAX_JOINT_LIMIT = 1e12
+"""Largest |lower| or |upper| of a URDF joint's ``<limit>`` [m or rad], the bound a
+table's limits have (robokin/dh/expr.py MAX_MAGNITUDE): 1e308 overflows the
+samplers' ``upper - lower``."""

@@ -22,6 +22,7 @@ import numpy as np
 
 from robokin.errors import DescriptionError
 from robokin.limits import (
+    MAX_JOINT_LIMIT,
     MAX_JOINTS,
     MAX_LENGTH,
     MAX_LINKS,
@@ -148,14 +149,32 @@ def _vector(text: str | None, default: tuple, where: str, source: str | None) ->
     return values
 
 
+def _check_limits(limit: ET.Element | None, source: str | None, where: str) -> None:
+    """A moving joint's ``<limit lower upper>``: finite and at most MAX_JOINT_LIMIT in size."""
+    for key in ("lower", "upper"):
+        text = None if limit is None else limit.get(key)
+        try:
+            value = float(text) if text is not None else 0.0
+        except ValueError:
+            continue  # not a number: Pinocchio's parser reports it
+        if not abs(value) <= MAX_JOINT_LIMIT:
+            raise DescriptionError(
+                f"limit {key}={text[:40]!r} must be finite and at most {MAX_JOINT_LIMIT:g} "
+                "in size (m or rad)",
+                source=source,
+                where=where,
+            )
+
+
 def check_urdf_text(text: str, source: str | None = None) -> None:
     """The checks on the text, before any parser allocates for it.
 
     Raises:
         DescriptionError: Too large, entity declarations, crowded or deep XML
-            (:func:`check_xml_shape`, :func:`check_xml_depth`), not XML, too many
-            joints or links, a zero or non-finite axis, a non-finite or absurd
-            origin (|xyz| > MAX_LENGTH m).
+            (:func:`check_xml_shape`, :func:`check_xml_depth`), not XML, a robot,
+            link or joint name with a control character, too many joints or
+            links, a zero or non-finite axis, a non-finite or absurd origin
+            (|xyz| > MAX_LENGTH m), a joint limit beyond MAX_JOINT_LIMIT.
     """
     if len(text) > MAX_URDF_BYTES or len(text.encode("utf-8")) > MAX_URDF_BYTES:
         raise DescriptionError(
@@ -170,6 +189,12 @@ def check_urdf_text(text: str, source: str | None = None) -> None:
         raise DescriptionError(f"not XML: {err}", source=source) from err
     check_xml_depth(root, source)
     links, joints = root.findall("link"), root.findall("joint")
+    for el in [root, *links, *joints]:
+        name = el.get("name") or ""
+        if not name.isprintable():  # a newline would add lines to the commands' output
+            raise DescriptionError(
+                f"<{el.tag}> name {name[:60]!r} holds a control character", source=source
+            )
     if len(links) > MAX_LINKS:
         raise DescriptionError(
             f"{len(links)} links, more than the limit of {MAX_LINKS}", source=source
@@ -208,6 +233,7 @@ def check_urdf_text(text: str, source: str | None = None) -> None:
                 raise DescriptionError(
                     "joint axis too large (its norm overflows)", source=source, where=where
                 )
+            _check_limits(el.find("limit"), source, where)
     if moving > MAX_MOVING_JOINTS:
         raise DescriptionError(
             f"{moving} moving joints, more than the limit of {MAX_MOVING_JOINTS} "

@@ -70,7 +70,7 @@ def format_matrix(M: np.ndarray, row_labels=None, col_labels=None, width: int = 
         lines.append(" " * (lw + 2) + "".join(f"{c:>{width}}" for c in col_labels))
     for i, row in enumerate(np.atleast_2d(M)):
         label = f"{row_labels[i]:<{lw}}  " if row_labels else "  "
-        lines.append(label + "".join(f"{v:>{width}.6f}" for v in row))
+        lines.append(label + "".join(f" {v:>{width - 1}.6f}" for v in row))  # always apart
     return "\n".join(lines)
 
 

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 from robokin.cli.common import check_outputs, print_json, seed_value, write_output
 from robokin.errors import RobokinError
+from robokin.limits import MAX_PLAN_WORK
 from robokin.sources import table_from_source
 
 NAME = "plan-poses"
 HELP = "pick calibration poses inside the limits that maximise an observability index"
 MAX_CANDIDATES = 100_000
-MAX_WORK = 50_000_000  # poses x candidates: the greedy search costs about this many rank-k updates
 
 
 def add_arguments(parser) -> None:  # noqa: D103
@@ -53,6 +53,30 @@ def add_arguments(parser) -> None:  # noqa: D103
     parser.add_argument("--json", action="store_true", help="print a JSON object")
 
 
+def _check_work(table, args) -> None:
+    """Refuse a search whose cost, poses x candidates x (rows x parameters)^2, passes the limit.
+
+    Each greedy and exchange step scores every candidate with a (rows x
+    parameters)^2 product, so this is the search's real cost (about 2e8 per
+    CPU second on the development machine); the parameters counted are the
+    identifiable candidates of ``--identify`` before the rank test (an upper bound).
+    """
+    from robokin.calibration.model import ParamModel, hayati_rows, parse_identify
+
+    mask = ParamModel(table).candidates(
+        parse_identify(args.identify), hayati_rows(table, args.parameterization)
+    )
+    rows = 6 if args.pose else 3
+    work = args.poses * args.candidates * (rows * int(sum(mask))) ** 2
+    if work > MAX_PLAN_WORK:
+        raise RobokinError(
+            f"--poses x --candidates x (rows x parameters)^2 = {args.poses} x "
+            f"{args.candidates} x ({rows} x {int(sum(mask))})^2 = {work:.2g}, more than the "
+            f"limit of {MAX_PLAN_WORK:.0e} (about a minute); use fewer candidates or poses",
+            source="--candidates",
+        )
+
+
 def run(args) -> int:  # noqa: D103
     from robokin.calibration.model import check_calibratable
     from robokin.calibration.planning import plan_poses, text_from_poses
@@ -64,15 +88,10 @@ def run(args) -> int:  # noqa: D103
         raise RobokinError(
             f"at most {MAX_CANDIDATES}, got {args.candidates}", source="--candidates"
         )
-    if args.poses * args.candidates > MAX_WORK:
-        raise RobokinError(
-            f"--poses x --candidates must be at most {MAX_WORK:.0e} (the search would take "
-            f"hours), got {args.poses} x {args.candidates}",
-            source="--poses",
-        )
     check_outputs([args.output], inputs=[args.source])  # before the search
     table = table_from_source(args.source)
     check_calibratable(table)
+    _check_work(table, args)
     plan = plan_poses(
         table,
         args.poses,

@@ -10,7 +10,7 @@ from robokin.cli.common import (
     seed_value,
     write_outputs,
 )
-from robokin.limits import MAX_ORIENTATIONS
+from robokin.limits import MAX_ORIENTATIONS, MAX_VOXEL, MIN_VOXEL
 from robokin.parallel.options import add_executor_arguments
 
 NAME = "reachability"
@@ -55,9 +55,11 @@ def run(args) -> int:  # noqa: D103
         from robokin.viewer._deps import require_meshcat
 
         require_meshcat()
-    if not args.voxel > 0:
+    if not MIN_VOXEL <= args.voxel <= MAX_VOXEL:
         raise ReachabilityError(
-            f"voxel must be > 0 m, got {args.voxel}", source=args.source, where="--voxel"
+            f"voxel must be in [{MIN_VOXEL:g}, {MAX_VOXEL:g}] m, got {args.voxel}",
+            source=args.source,
+            where="--voxel",
         )
     check_executor_arguments(args, ReachabilityError)
     paths = [args.output, args.plot, args.html]

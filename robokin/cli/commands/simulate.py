@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from robokin.cli.common import bounded_int, check_outputs, seed_value, write_outputs
 from robokin.errors import RobokinError
-from robokin.limits import MAX_POSES
+from robokin.limits import MAX_POSES, MAX_SIMULATE_SIGMA
 from robokin.sources import table_from_source
 
 NAME = "simulate"
@@ -72,8 +72,26 @@ def add_arguments(parser) -> None:  # noqa: D103
 def _check(name: str, value: float | None, minimum: float = 0.0) -> None:
     import math
 
-    if value is not None and (not math.isfinite(value) or value < minimum):
-        raise RobokinError(f"must be a finite number >= {minimum:g}, got {value!r}", source=name)
+    if value is not None and not (math.isfinite(value) and minimum <= value <= MAX_SIMULATE_SIGMA):
+        raise RobokinError(
+            f"must be a number in [{minimum:g}, {MAX_SIMULATE_SIGMA:g}], got {value!r}",
+            source=name,
+        )
+
+
+def _check_written(measurements: str, truth: str | None, source: str) -> None:
+    """Read back what would be written: robokin must accept its own measurements and truth."""
+    from robokin.calibration import measurements_from_text
+    from robokin.dh.parse import table_from_yaml
+
+    try:
+        measurements_from_text(measurements, source="the measurements")
+        if truth is not None:
+            table_from_yaml(truth, source="the true table")
+    except RobokinError as err:
+        raise RobokinError(
+            f"the simulated data would not be readable ({err}); nothing written", source=source
+        ) from err
 
 
 def run(args) -> int:  # noqa: D103
@@ -115,6 +133,7 @@ def run(args) -> int:  # noqa: D103
             f"seed {args.seed}"
         )
         outputs.append((args.truth, yaml_from_table(truth, header=header)))
+    _check_written(outputs[0][1], outputs[1][1] if args.truth else None, args.source)
     write_outputs(outputs, inputs=[args.source])
     print(
         f"{args.poses} {'pose' if args.pose else 'position'} measurements of a perturbed "
