@@ -113,3 +113,10 @@ MAX_JOINT_LIMIT = 1e12
 """Largest |lower| or |upper| of a URDF joint's ``<limit>`` [m or rad], the bound a
 table's limits have (robokin/dh/expr.py MAX_MAGNITUDE): 1e308 overflows the
 samplers' ``upper - lower``."""
+
+MAX_MAP_BYTES = 256_000_000
+"""A reachability map file (``.npz``) ``ReachabilityMap.load`` reads [bytes]."""
+
+MAX_MAP_ARRAY_BYTES = 8 * MAX_VOXELS + 1_000_000
+"""All arrays of a map file together, from their headers, before loading [bytes]:
+a map of ``MAX_VOXELS`` float64 voxels plus its orientations and metadata."""

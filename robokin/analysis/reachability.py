@@ -30,10 +30,11 @@ from robokin.analysis.orientations import planar_orientations, rotations, spatia
 from robokin.analysis.sampling import joint_samples
 from robokin.analysis.workspace import plane_chart, tool_positions
 from robokin.errors import ReachabilityError, RobokinError  # noqa: F401 (re-exported)
-from robokin.limits import MAX_ORIENTATIONS, MAX_VOXELS
+from robokin.limits import MAX_MAP_ARRAY_BYTES, MAX_MAP_BYTES, MAX_ORIENTATIONS, MAX_VOXELS
 from robokin.outputs import write_atomic
 from robokin.parallel import LocalExecutor, chunk_seeds, chunk_slices, run_job
 from robokin.parallel.robots import robot_from_spec, spec_from_robot
+from robokin.textfile import read_bytes
 
 QUERIES_PER_CHUNK = 2.0e4  # analytic queries (~5 us each) per chunk
 NUMERICAL_COST = 100.0  # a numerical IK query costs ~100 analytic ones (0.1-5 ms)
@@ -116,22 +117,82 @@ class ReachabilityMap:
 
     @classmethod
     def load(cls, path) -> ReachabilityMap:
-        """Read a map written by :meth:`save`."""
-        try:
-            with np.load(path, allow_pickle=False) as z:
+        """Read a map written by :meth:`save` (any other file: ReachabilityError).
+
+        The file is read up to ``MAX_MAP_BYTES``; each array's shape and dtype
+        are read from its header in the zip before any array is loaded, and
+        the arrays together may hold at most ``MAX_MAP_ARRAY_BYTES`` (a map of
+        ``MAX_VOXELS`` float64 voxels); no pickle is ever loaded.
+        """
+        source = str(path)
+        arrays = _map_arrays(read_bytes(path, ReachabilityError, MAX_MAP_BYTES), source)
+        index, origin, voxel = arrays["index"], arrays["origin"], arrays["voxel"]
+        orientations = arrays["orientations"]
+        if (
+            index.ndim != 3
+            or index.dtype.kind not in "fiub"
+            or origin.shape != (3,)
+            or voxel.shape != ()
+            or orientations.ndim != 2
+            or orientations.shape[1] != 4
+            or not np.all(np.isfinite(origin))
+            or not 0 < float(voxel) < np.inf
+        ):
+            raise ReachabilityError(
+                "not a map file: index (nx, ny, nz), origin (3,), voxel > 0 and "
+                "orientations (K, 4) expected",
+                source=source,
+            )
+        return cls(
+            index=index,
+            origin=origin.astype(float),
+            voxel=float(voxel),
+            orientations=orientations,
+            robot=str(arrays["robot"]) if "robot" in arrays else "",
+            planar=bool(arrays["planar"]) if "planar" in arrays else False,
+        )
+
+
+def _map_arrays(raw: bytes, source: str) -> dict[str, np.ndarray]:
+    """The arrays of a map's .npz bytes, their headers checked before they are loaded."""
+    import zipfile
+
+    try:
+        with zipfile.ZipFile(io.BytesIO(raw)) as archive:
+            total = 0
+            for info in archive.infolist():
+                with archive.open(info) as member:
+                    version = np.lib.format.read_magic(member)
+                    read_header = (
+                        np.lib.format.read_array_header_1_0
+                        if version == (1, 0)
+                        else np.lib.format.read_array_header_2_0
+                    )
+                    shape, _, dtype = read_header(member)
+                if dtype.hasobject:
+                    raise ReachabilityError(
+                        f"not a map file: {info.filename[:40]!r} holds Python objects",
+                        source=source,
+                    )
+                total += int(np.prod(shape, dtype=object)) * dtype.itemsize
+                if total > MAX_MAP_ARRAY_BYTES:
+                    raise ReachabilityError(
+                        f"not a map file: its arrays hold more than {MAX_MAP_ARRAY_BYTES} "
+                        "bytes (the largest map robokin writes)",
+                        source=source,
+                    )
+            with np.load(io.BytesIO(raw), allow_pickle=False) as z:
                 missing = [k for k in MAP_KEYS if k not in z]
                 if missing:
-                    raise ReachabilityError(f"not a map file: missing {missing}", source=str(path))
-                return cls(
-                    index=z["index"],
-                    origin=z["origin"],
-                    voxel=float(z["voxel"]),
-                    orientations=z["orientations"],
-                    robot=str(z["robot"]) if "robot" in z else "",
-                    planar=bool(z["planar"]) if "planar" in z else False,
-                )
-        except (OSError, ValueError) as err:
-            raise ReachabilityError(f"cannot read the map ({err})", source=str(path)) from err
+                    raise ReachabilityError(f"not a map file: missing {missing}", source=source)
+                return {k: z[k] for k in z.files}
+    except ReachabilityError:
+        raise
+    except Exception as err:  # BadZipFile, zlib.error, ValueError, EOFError, OSError...
+        what = " ".join(str(err).split())[:120]
+        raise ReachabilityError(
+            f"not a map file ({type(err).__name__}: {what})", source=source
+        ) from err
 
 
 def orientation_counts(task) -> tuple[np.ndarray, np.ndarray, int]:
