@@ -120,3 +120,13 @@ MAX_MAP_BYTES = 256_000_000
 MAX_MAP_ARRAY_BYTES = 8 * MAX_VOXELS + 1_000_000
 """All arrays of a map file together, from their headers, before loading [bytes]:
 a map of ``MAX_VOXELS`` float64 voxels plus its orientations and metadata."""
+
+MAX_TARGET_COORDINATE = 1e6
+"""Largest |x|, |y|, |z| of an IK target [m]: beyond it a target is refused, not
+reported "NOT solved"."""
+
+MAX_IK_RESTARTS = 100_000
+"""``restarts`` of an IK solve [count] (default 100)."""
+
+MAX_IK_ITERATIONS = 100_000
+"""``max_iterations`` per IK attempt [count] (default 30)."""

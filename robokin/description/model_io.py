@@ -291,7 +291,7 @@ def model_from_urdf(text: str, source: str | None = None):
     check_urdf_text(text, source)
     with captured_stderr() as captured:
         try:
-            model = pin.buildModelFromXML(text)
+            model = pin.buildModelFromXML(text, mimic=True)  # a <mimic> follows its joint
         except Exception as err:  # Pinocchio raises RuntimeError/ValueError on a bad URDF
             failure = err
         else:

@@ -22,7 +22,13 @@ from robokin.ik import lm
 from robokin.ik.evaluate import chain_evaluator, joint_periods, robot_evaluator
 from robokin.ik.nullspace import refine_toward
 from robokin.ik.result import IKBatchResult, IKResult
-from robokin.ik.target import TargetError, check_seeds, check_targets, task_mask
+from robokin.ik.target import (
+    TargetError,
+    check_seeds,
+    check_solver_counts,
+    check_targets,
+    task_mask,
+)
 from robokin.kinematics import engines as _engines
 
 ENGINES: tuple[str, ...] = ("auto", "numba", "numpy")
@@ -114,6 +120,7 @@ def ik_batch(
     N = len(Ts)
     lower, upper = robot.lower, robot.upper
     seeds = check_seeds(q0, N, lower, upper, source=robot.source)
+    check_solver_counts(robot.source, restarts=restarts, max_iterations=max_iterations, seed=seed)
     opts = lm.Options(
         float(tol_position), float(tol_orientation), int(max_iterations), int(restarts), int(seed)
     )

@@ -17,6 +17,7 @@ import numpy as np
 
 from robokin.analysis.redundancy import task_rows
 from robokin.errors import RobokinError, TargetError  # noqa: F401 (re-exported)
+from robokin.limits import MAX_IK_ITERATIONS, MAX_IK_RESTARTS, MAX_SEED, MAX_TARGET_COORDINATE
 from robokin.spatial import log3
 
 #: Largest deviation of R^T R from I [-] accepted in a target.
@@ -50,6 +51,10 @@ def check_targets(Ts, source: str | None = None) -> np.ndarray:
         )
     if not np.all(np.isfinite(Ts)):
         raise TargetError("target has NaN/inf", source=source)
+    if np.abs(Ts[:, :3, 3]).max() > MAX_TARGET_COORDINATE:
+        raise TargetError(
+            f"target position beyond {MAX_TARGET_COORDINATE:g} m from the base", source=source
+        )
     if np.any(np.abs(Ts[:, 3] - [0.0, 0.0, 0.0, 1.0]) > 1e-12):
         raise TargetError("target's last row must be [0, 0, 0, 1]", source=source)
     R = Ts[:, :3, :3]
@@ -61,6 +66,29 @@ def check_targets(Ts, source: str | None = None) -> np.ndarray:
             source=source,
         )
     return np.ascontiguousarray(Ts)
+
+
+def check_solver_counts(source=None, **counts) -> None:
+    """``restarts``, ``max_iterations`` and ``seed``: whole numbers inside their bounds.
+
+    Raises:
+        TargetError: Not a whole number, or outside [0, MAX_IK_RESTARTS],
+            [1, MAX_IK_ITERATIONS], [0, MAX_SEED] (``where`` names the option).
+    """
+    bounds = {
+        "restarts": (0, MAX_IK_RESTARTS),
+        "max_iterations": (1, MAX_IK_ITERATIONS),
+        "seed": (0, MAX_SEED),
+    }
+    for name, value in counts.items():
+        low, high = bounds[name]
+        whole = isinstance(value, int | np.integer) and not isinstance(value, bool)
+        if not (whole and low <= value <= high):
+            raise TargetError(
+                f"must be a whole number in [{low}, {high}], got {str(value)[:40]}",
+                source=source,
+                where=name,
+            )
 
 
 def check_seeds(q0, N: int, lower: np.ndarray, upper: np.ndarray, source=None) -> np.ndarray:
