@@ -117,12 +117,12 @@ def test_json_outputs_are_strict_json(capsys, argv):
 
 
 def test_dh_from_urdf_never_writes_a_table_robokin_refuses(capsys, tmp_path):
-    """Limits of 1e300 extract into a table the table reader refuses: exit 2, nothing written."""
+    """Limits of 1e300: refused when the URDF is read (beyond MAX_JOINT_LIMIT), nothing written."""
     f = urdf(tmp_path, lower="-1e300", upper="1e300", kind="prismatic", axis="0 0 1")
     out = tmp_path / "t.yaml"
     code, stdout, err = run(capsys, "dh-from-urdf", f, "-o", out)
     assert code == 2 and stdout == "" and len(err.strip().splitlines()) == 1, err
-    assert "would not load" in err and not out.exists()
+    assert "limit lower='-1e300'" in err and not out.exists()
     f = urdf(tmp_path)  # the same arm with sane limits round-trips
     assert run(capsys, "dh-from-urdf", f, "-o", out)[0] == 0
     table = robokin.load(out).table
