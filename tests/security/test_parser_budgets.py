@@ -154,10 +154,20 @@ FRAGMENTS = [
 ]
 
 
+HEADS = [
+    b"links: [",
+    b"name: a\nlinks:\n",
+    b"{",
+    b'<robot name="r"><link name="l" ',
+    b'<robot name="r">',
+    b"q1,x,y,z\n",
+]
+
+
 @st.composite
 def hostile_bytes(draw, limit: int) -> bytes:
-    """A head, one fragment repeated up to the size limit, a tail."""
-    head = draw(st.binary(max_size=32))
+    """A head (structured or random), one fragment repeated up to the size limit, a tail."""
+    head = draw(st.sampled_from(HEADS) | st.binary(max_size=32))
     fragment = draw(st.sampled_from(FRAGMENTS) | st.binary(min_size=1, max_size=8))
     most = (limit - len(head)) // len(fragment)
     count = draw(st.sampled_from([most, most // 2, most // 100]) | st.integers(0, most))
@@ -176,6 +186,36 @@ READERS = {
 }
 
 
+def filled(head: bytes, fragment: bytes, limit: int) -> bytes:
+    return (head + fragment * ((limit - len(head)) // len(fragment)))[:limit]
+
+
+WORST = [  # (reader, head, fragment): the shapes that were slow, filled to the size limit
+    ("table", b"links: [", b"0,"),
+    ("table", b"links:\n", b"- 0\n"),
+    ("table", b"", b"- "),
+    ("table", b"a: ", b"["),
+    ("urdf", b'<robot name="r"><link name="l" ', b'x="1" '),
+    ("urdf", b'<robot name="r">', b"<a/>"),
+    ("urdf", b'<robot name="r">', b"<a>"),
+    ("urdf", b"<a ", b"b"),
+    ("csv", b"q1,x,y,z\n", b"0,0,0,0\n"),
+    ("csv", b"q1,x,y,z\n", b"0,"),
+]
+
+
+@pytest.mark.parametrize(("kind", "head", "fragment"), WORST)
+def test_the_worst_shapes_at_the_size_limit_are_read_within_a_second(
+    kind, head, fragment, tmp_path
+):
+    read, limit, suffix = READERS[kind]
+    path = tmp_path / f"input{suffix}"
+    path.write_bytes(filled(head, fragment, limit))
+    seconds, err = cpu_time(lambda: read(path))
+    assert err is None or isinstance(err, RobokinError), repr(err)
+    assert seconds < BUDGET_S, seconds
+
+
 @pytest.mark.parametrize("kind", sorted(READERS))
 def test_any_bytes_within_the_limit_load_or_fail_cleanly_within_a_second(kind, tmp_path):
     read, limit, suffix = READERS[kind]
@@ -184,7 +224,7 @@ def test_any_bytes_within_the_limit_load_or_fail_cleanly_within_a_second(kind, t
     @settings(
         derandomize=True,
         deadline=None,
-        max_examples=25,
+        max_examples=40,
         suppress_health_check=list(HealthCheck),
     )
     @given(hostile_bytes(limit))
