@@ -12,7 +12,10 @@ import stat
 from pathlib import Path
 
 from robokin.errors import RobokinError
-from robokin.limits import MAX_CELL_CHARS
+from robokin.limits import MAX_CELL_CHARS, MAX_CSV_COLUMNS
+
+# the longest line MAX_CSV_COLUMNS quoted cells of MAX_CELL_CHARS characters can make
+MAX_LINE_CHARS = MAX_CSV_COLUMNS * (MAX_CELL_CHARS + 3)
 
 CHUNK = 1 << 20
 
@@ -78,6 +81,12 @@ def csv_cells(line: str, error: type[RobokinError], source: str, line_no: int) -
         source: The file, for the message.
         line_no: The line's number (1-based), for the message.
     """
+    if len(line) > MAX_LINE_CHARS:  # before the CSV parser splits it into millions of cells
+        raise error(
+            f"line is {len(line)} characters long (limit {MAX_LINE_CHARS})",
+            source=source,
+            where=f"line {line_no}",
+        )
     try:
         cells = next(csv.reader([line]), [])
     except csv.Error as err:
