@@ -151,3 +151,60 @@ larger (or infinite) limit is drawn as [-pi, pi]."""
 MAX_LABEL_CHARS = 48
 """Characters of a frame or name label drawn in a page; longer names are cut
 with an ellipsis (a 100,000-character name would need a 1.2e8-pixel picture)."""
+
+# ----------------------------------------------------------------- parser budgets [count]
+MAX_YAML_NODES = 20_000
+"""Values (scalars, lists, mappings) in a table file's YAML [count], counted while
+it is parsed, before anything is composed. The largest valid table (256 rows with
+every key) needs about 7 000; 20 000 events take ~0.03 s in libyaml, ~0.5 s in
+the pure-Python parser."""
+
+MAX_XML_ATTRIBUTES = 64
+"""Attributes on one element of a URDF [count] (a URDF element has at most ~6);
+expat takes 8 s for 700 000 attributes on one element, Pinocchio's TinyXML grows
+with their square."""
+
+MAX_XML_ELEMENTS = 200_000
+"""Elements of a URDF [count] (the 10 MB chain of 1024 joints has ~9 000; ET
+builds 200 000 in ~1 s)."""
+
+MAX_XML_DEPTH = 64
+"""Nesting depth of a URDF's elements [levels] (a URDF needs 5)."""
+
+MAX_LOOPS = MAX_MOVING_JOINTS
+"""Loop closures of a closed chain (table ``loops`` or URDF ``<robokin_loop>``) [count]."""
+
+MAX_PLAN_WORK = 10**10
+"""``plan-poses`` cost, poses x candidates x (measured rows x parameters)^2 [count]:
+about 2e8 per CPU second here, so the largest allowed search takes about a minute
+(stanford, 10 poses, 5000 candidates, full pose, dh,base,tool: 2.5e9 in 12 s)."""
+
+MAX_SIMULATE_SIGMA = 1e3
+"""``simulate --noise``, ``--noise-angle`` and ``--perturb`` [m or rad]: larger sigmas
+overflow into values the measurement reader refuses (> 1e6) or NaN."""
+
+MIN_VOXEL, MAX_VOXEL = 1e-6, 1e3
+"""``reachability --voxel`` range [m]: the voxel count of any arm's box stays finite
+(then ``MAX_VOXELS`` bounds it) and the grid's index arithmetic does not overflow."""
+
+MAX_JOINT_LIMIT = 1e12
+"""Largest |lower| or |upper| of a URDF joint's ``<limit>`` [m or rad], the bound a
+table's limits have (robokin/dh/expr.py MAX_MAGNITUDE): 1e308 overflows the
+samplers' ``upper - lower``."""
+
+MAX_MAP_BYTES = 256_000_000
+"""A reachability map file (``.npz``) ``ReachabilityMap.load`` reads [bytes]."""
+
+MAX_MAP_ARRAY_BYTES = 8 * MAX_VOXELS + 1_000_000
+"""All arrays of a map file together, from their headers, before loading [bytes]:
+a map of ``MAX_VOXELS`` float64 voxels plus its orientations and metadata."""
+
+MAX_TARGET_COORDINATE = 1e6
+"""Largest |x|, |y|, |z| of an IK target [m]: beyond it a target is refused, not
+reported "NOT solved"."""
+
+MAX_IK_RESTARTS = 100_000
+"""``restarts`` of an IK solve [count] (default 100)."""
+
+MAX_IK_ITERATIONS = 100_000
+"""``max_iterations`` per IK attempt [count] (default 30)."""

@@ -22,7 +22,7 @@ from robokin.ik import lm
 from robokin.ik.evaluate import chain_evaluator, joint_periods, robot_evaluator
 from robokin.ik.nullspace import refine_toward
 from robokin.ik.result import IKBatchResult, IKResult
-from robokin.ik.target import TargetError, check_seeds, check_targets
+from robokin.ik.target import TargetError, check_seeds, check_solver_counts, check_targets
 from robokin.kinematics import engines as _engines
 from robokin.kinematics.task import task_mask
 
@@ -115,6 +115,7 @@ def ik_batch(
     N = len(Ts)
     lower, upper = robot.lower, robot.upper
     seeds = check_seeds(q0, N, lower, upper, source=robot.source)
+    check_solver_counts(robot.source, restarts=restarts, max_iterations=max_iterations, seed=seed)
     opts = lm.Options(
         float(tol_position), float(tol_orientation), int(max_iterations), int(restarts), int(seed)
     )
