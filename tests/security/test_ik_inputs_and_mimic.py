@@ -11,7 +11,7 @@ from cli_helpers import one_line_error, run
 
 from robokin import limits
 from robokin.errors import TargetError
-from robokin.kinematics.robot import Robot
+from robokin.robot import Robot
 
 
 def test_ik_refuses_a_target_beyond_the_coordinate_bound(capsys):

@@ -15,7 +15,7 @@ from cli_helpers import one_line_error, run
 
 from robokin import limits
 from robokin.dh.parse import dict_from_table, table_from_dict, yaml_from_table
-from robokin.kinematics.robot import Robot
+from robokin.robot import Robot
 from robokin.sources import table_from_source
 
 

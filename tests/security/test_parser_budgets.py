@@ -16,7 +16,7 @@ from robokin.description.model_io import check_urdf_text
 from robokin.dh.parse import table_from_file, table_from_yaml
 from robokin.errors import DescriptionError, RobokinError, TableError
 from robokin.extract.urdf_chain import tree_from_urdf_text
-from robokin.kinematics.robot import Robot
+from robokin.robot import Robot
 
 hypothesis = pytest.importorskip("hypothesis")
 from hypothesis import HealthCheck, given, settings  # noqa: E402

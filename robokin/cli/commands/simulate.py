@@ -126,17 +126,6 @@ def run(args) -> int:  # noqa: D103
         perturb_beta=args.perturb_beta,
         Q=Q,
     )
-    import numpy as np
-
-    from robokin.limits import MAX_MEASURED_VALUE
-
-    for part in (meas.p, meas.Q) + (() if meas.R is None else (meas.R,)):
-        if not (np.all(np.isfinite(part)) and np.all(np.abs(part) <= MAX_MEASURED_VALUE)):
-            raise RobokinError(
-                f"the simulated measurements are not finite or exceed {MAX_MEASURED_VALUE:g} "
-                "(a truth table with huge or infinite values?)",
-                source=args.source,
-            )
     outputs = [(args.output, text_from_measurements(meas))]
     if args.truth:
         header = (
