@@ -107,7 +107,7 @@ class OptionalDependencyError(RobokinError, ImportError):
         )
 
 
-# issue 11: every error class lives here (the modules that raise them re-export them)
+# every error class lives here (the modules that raise them re-export them)
 
 
 class SamplingError(RobokinError):
@@ -130,7 +130,7 @@ class EngineNotFound(ChoiceError):
     """Unknown batch engine (the message lists the valid ones)."""
 
 
-# issue 12: inverse kinematics
+# inverse kinematics
 
 
 class TargetError(RobokinError):
@@ -145,7 +145,7 @@ class NotSupported(RobokinError):
     """The request has no answer of the asked kind (e.g. ``ik_all`` without a closed form)."""
 
 
-# issue 16: hostile input
+# hostile input
 
 
 class OutputError(RobokinError):

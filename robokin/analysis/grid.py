@@ -123,7 +123,7 @@ def richardson(X: np.ndarray, h: float, radial: bool = False) -> tuple[float, fl
     fine = Occupancy.from_points(X, h, origin, radial)
     coarse = Occupancy.from_points(X, 2.0 * h, origin, radial)
     m1, m2 = fine.measure(), coarse.measure()
-    # issue 16: a set of measure zero (a 1-DOF arm's arc: m(h) ~ L h) extrapolates to
+    # a set of measure zero (a 1-DOF arm's arc: m(h) ~ L h) extrapolates to
     # 0 +- noise; a measure is never negative
     return max(2.0 * m1 - m2, 0.0), m1, fine
 

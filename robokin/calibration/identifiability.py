@@ -5,7 +5,7 @@ Identifiability (:func:`select_identifiable`), on the whitened Phi:
      norm`` has no effect; the others are scaled to unit norm and chosen by
      Gram-Schmidt with column pivoting (columns kept before first); a column
      within ``rank_tol`` of the span of those kept is dependent;
-  2. noise (issue 13): with the noise scale s (the fitted residual scale), the
+  2. noise: with the noise scale s (the fitted residual scale), the
      kept parameters' standard deviations are s sqrt(diag (J^T J)^-1); while
      one of them exceeds its plausible error (:class:`Plausible`), the worst
      is held at nominal, unless its estimate is significant against the

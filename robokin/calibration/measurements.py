@@ -33,7 +33,7 @@ from robokin.spatial import R_from_quaternion
 from robokin.textfile import csv_cells, read_text
 
 QUATERNION_TOL = 1e-6
-MAX_FILE_BYTES = MAX_CSV_BYTES  # issue 16: limits in robokin.limits
+MAX_FILE_BYTES = MAX_CSV_BYTES  # limits in robokin.limits
 POSITION_COLUMNS = ("x", "y", "z")
 QUATERNION_COLUMNS = ("qx", "qy", "qz", "qw")
 

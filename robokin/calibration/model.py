@@ -2,7 +2,7 @@
 
 The parameter vector follows the notes (section 2.11): gamma = [a^T alpha^T
 d^T theta^T] over every row of the table (fixed rows included), then Hayati's
-beta^T (issue 13), followed by the base pose (x, y, z, roll, pitch, yaw) of
+beta^T (Hayati), followed by the base pose (x, y, z, roll, pitch, yaw) of
 ``link_0`` in ``base_link`` and the tool pose (x, y, z, roll, pitch, yaw) of
 ``tool0`` in ``link_N``, exactly the numbers a table file stores. So the
 vector always has 5 N + 12 entries; ``--identify`` and the parameterisation
@@ -288,7 +288,7 @@ def pose_from_T(T: np.ndarray) -> Pose:
 
 
 def hayati_rows(table: DHTable, parameterization: str = "auto") -> tuple[int, ...]:
-    """Rows calibrated with Hayati's beta instead of d (issue 13).
+    """Rows calibrated with Hayati's beta instead of d.
 
     A pair of consecutive moving rows (i, j = i + 1, row j hanging on row i)
     whose axes are (nearly) parallel is parameterised by the row that holds the

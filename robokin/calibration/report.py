@@ -22,7 +22,7 @@ def report_from_result(result) -> dict:
     max_singular_value, noise_amplification, observability), ``residuals``
     (``fit`` and ``validate``: ``before``/``after`` RMS), ``iterations``,
     ``converged``, ``message``, ``noise_sigma`` (estimated), ``weights``
-    (sigmas used), ``warnings``; issue 13: ``parameterization`` (``mode``,
+    (sigmas used), ``warnings``; ``parameterization`` (``mode``,
     ``hayati_rows``, ``parallel_pairs``), ``plausible`` (the identifiability
     scale), ``loss``, ``outliers`` (1-based pose numbers of the fitting data),
     ``correlations`` (``names``, ``matrix`` of the estimated parameters;

@@ -24,7 +24,7 @@ from robokin.textfile import read_text
 
 NAME_PATTERN = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,63}")
 LABEL_PATTERN = re.compile(r"[A-Za-z0-9_'\"\-+.]{1,32}")
-MAX_FILE_BYTES = MAX_TABLE_BYTES  # issue 16: robokin.limits
+MAX_FILE_BYTES = MAX_TABLE_BYTES  # robokin.limits
 MAX_ROWS = 256
 MAX_NESTING = 64
 TOP_KEYS = ("name", "convention", "units", "links", "base", "tool", "loops", "description")
@@ -48,7 +48,7 @@ ANGLE_UNITS = {"rad": 1.0, "deg": math.pi / 180.0}
 
 _PLAIN_TAGS = {
     f"tag:yaml.org,2002:{kind}" for kind in ("null", "bool", "int", "float", "str", "seq", "map")
-}  # issue 16: the only YAML types a table file may contain
+}  # the only YAML types a table file may contain
 
 
 _FAST_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml's C parser if built
@@ -351,7 +351,7 @@ def table_from_dict(data: Any, source: str = "<table>") -> DHTable:
             "d": _number(link["d"], source, f"{where}, key 'd'", length),
             "theta": _number(link["theta"], source, f"{where}, key 'theta'", angle),
         }
-        if "beta" in link:  # issue 13: Hayati rows
+        if "beta" in link:  # Hayati rows
             values["beta"] = _number(link["beta"], source, f"{where}, key 'beta'", angle)
         lower, upper = _limits(link, joint, source, where, length, angle)
         parent = i - 1
@@ -472,7 +472,7 @@ def dict_from_table(table: DHTable) -> dict[str, Any]:
             "theta": row.theta,
             "joint": row.joint,
         }
-        if row.beta:  # issue 13: a Hayati row keeps its beta
+        if row.beta:  # a Hayati row keeps its beta
             entry["beta"] = row.beta
         if row.is_moving:
             entry["limits"] = [row.lower, row.upper]

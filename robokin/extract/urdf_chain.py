@@ -184,7 +184,7 @@ def tree_from_urdf_text(text: str, source: str = "<urdf>") -> UrdfTree:
         DescriptionError: Not XML, not a ``<robot>``, a joint without parent or
             child, an unknown link, a link with two parents, a cycle, a zero axis.
     """
-    check_urdf_text(text, source)  # size, counts, axes and origins (issue 16)
+    check_urdf_text(text, source)  # size, counts, axes and origins
     try:
         root = ET.fromstring(text)
     except ET.ParseError as err:

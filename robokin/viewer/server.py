@@ -135,7 +135,7 @@ class ViewerServer:
         server = self
 
         class Page(tornado.web.RequestHandler):
-            def prepare(self):  # issue 16: loopback Host values only
+            def prepare(self):  # loopback Host values only
                 if not host_allowed(self.request.host, server.port):
                     raise tornado.web.HTTPError(403)
 
@@ -150,7 +150,7 @@ class ViewerServer:
                 self.write(page)
 
         class Socket(tornado.websocket.WebSocketHandler):
-            def prepare(self):  # issue 16: loopback Host values only
+            def prepare(self):  # loopback Host values only
                 if not host_allowed(self.request.host, server.port):
                     raise tornado.web.HTTPError(403)
 
@@ -168,7 +168,7 @@ class ViewerServer:
                 await asyncio.sleep(0)  # a flood of them: one per turn of the loop
 
         routes = [(r"/", Page), (r"/ws", Socket)]
-        routes += teach_routes(self)  # issue 15: the teach panel's jog websocket
+        routes += teach_routes(self)  # the teach panel's jog websocket
         self._app = tornado.web.Application(
             routes,
             websocket_max_message_size=WS_MAX_MESSAGE_BYTES,

@@ -22,7 +22,7 @@ def q_rows_from_csv(path: str | Path) -> np.ndarray:
         JointError: Missing file, non-numeric or ragged rows, no rows.
     """
     source = str(path)
-    text = read_text(path, JointError, MAX_CSV_BYTES)  # issue 16: bounded, UTF-8 checked
+    text = read_text(path, JointError, MAX_CSV_BYTES)  # bounded, UTF-8 checked
     rows = []
     for line_no, line in enumerate(io.StringIO(text, newline=None), 1):
         row = csv_cells(line.rstrip("\n"), JointError, source, line_no)

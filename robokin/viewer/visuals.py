@@ -51,7 +51,8 @@ def visual_model_from_urdf(model, urdf: str, package_dirs=None, source=None):
     from robokin.description.model_io import captured_stderr, summary_from_stderr
     from robokin.viewer.assets import confine_urdf
 
-    urdf = confine_urdf(urdf, _urdf_file(source), package_dirs, source=source)  # issue 16
+    # meshes only from the allowed folders
+    urdf = confine_urdf(urdf, _urdf_file(source), package_dirs, source=source)
     kwargs = {"package_dirs": [*(package_dirs or []), *default_package_dirs()]}
     with captured_stderr() as captured:
         try:

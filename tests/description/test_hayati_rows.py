@@ -1,4 +1,4 @@
-"""Hayati rows (issue 13): tables with beta give URDFs whose frames equal an independent product."""
+"""Hayati rows: tables with beta give URDFs whose frames equal an independent product."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Issue 13: nearly parallel axes (1e-10 .. 1e-6 rad) give Hayati rows of arm-sized numbers."""
+"""Nearly parallel axes (1e-10 .. 1e-6 rad) give Hayati rows of arm-sized numbers."""
 
 import numpy as np
 import pytest

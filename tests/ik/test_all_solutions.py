@@ -86,7 +86,7 @@ def test_no_closed_form_raises_not_supported():
         robokin.load("parallelogram").ik_all(np.eye(4))
 
 
-analytic = pytest.importorskip("robokin.ik.analytic", reason="closed-form solvers (issue 12b)")
+analytic = pytest.importorskip("robokin.ik.analytic", reason="closed-form solvers")
 
 
 @pytest.mark.parametrize("name", ["planar_2r", "puma560", "ur5", "stanford", "anthropomorphic_6r"])

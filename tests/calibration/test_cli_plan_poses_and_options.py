@@ -1,4 +1,4 @@
-"""robokin plan-poses, and calibrate's issue-13 options, end to end."""
+"""robokin plan-poses, and calibrate's parameterization, loss and pose options, end to end."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Issue 13: PUMA case, Hayati misalignment, honest std, robust loss, planned poses."""
+"""Calibration cases: PUMA, Hayati misalignment, honest std, robust loss, planned poses."""
 
 from __future__ import annotations
 
@@ -24,7 +24,7 @@ def held_out(table, truth, n=300, seed=99):
 
 
 def puma_truth(rng, beta=0.0):
-    """The issue's truth: 1 mm on every length, 0.1 deg on every angle (random signs)."""
+    """The truth: 1 mm on every length, 0.1 deg on every angle (random signs)."""
     nominal = load_table("puma560")
     model = ParamModel(nominal)
     gamma = model.gamma0.copy()
@@ -48,7 +48,7 @@ def noise_floor(p, poses):
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_puma_issue_case_converges_and_reaches_the_noise_floor(seed):
+def test_puma_case_converges_and_reaches_the_noise_floor(seed):
     rng = np.random.default_rng(seed)
     nominal, truth = puma_truth(rng)
     meas = measure(truth, random_configurations(nominal, 60, rng), SIGMA, rng)
@@ -70,7 +70,7 @@ def test_puma_issue_case_converges_and_reaches_the_noise_floor(seed):
 
 
 def test_puma_default_weights_also_converge():
-    """The issue ran with the default weights (1e-4 m, five times the noise)."""
+    """With the default weights (1e-4 m, five times the noise)."""
     rng = np.random.default_rng(5)
     nominal, truth = puma_truth(rng)
     meas = measure(truth, random_configurations(nominal, 60, rng), SIGMA, rng)
