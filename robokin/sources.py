@@ -39,7 +39,16 @@ def table_from_source(source: str | Path) -> DHTable:
         return catalog.load_table(text)
     if Path(text).exists():
         return table_from_file(text)
-    raise TableError(
-        f"not a catalog arm nor a table file; valid catalog names: {', '.join(catalog.names())}",
-        source=text,
+    raise TableError(unknown_name_message(text), source=text)
+
+
+def unknown_name_message(name: str, extra_names: list[str] = ()) -> str:
+    """Why ``name`` is not a source, with a "did you mean" from the catalog (and extra names)."""
+    import difflib
+
+    close = difflib.get_close_matches(name, [*catalog.names(), *extra_names], n=3, cutoff=0.6)
+    hint = f"did you mean {' or '.join(close)}? " if close else ""
+    return (
+        f"not a catalog arm nor a table file; {hint}valid catalog names: "
+        f"{', '.join(catalog.names())} (robokin list)"
     )

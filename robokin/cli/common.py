@@ -163,7 +163,9 @@ def check_outputs(paths: Iterable[str | Path | None], inputs: Iterable[Any] = ()
 
 
 def write_outputs(
-    outputs: Iterable[tuple[str | Path, str | bytes]], inputs: Iterable[Any] = ()
+    outputs: Iterable[tuple[str | Path, str | bytes]],
+    inputs: Iterable[Any] = (),
+    announce: bool = True,
 ) -> None:
     """Write every output of a command, all or none (:func:`robokin.outputs.write_files`).
 
@@ -173,6 +175,8 @@ def write_outputs(
     Args:
         outputs: (path, text or bytes) pairs.
         inputs: The command's input files (an output may not be one of them).
+        announce: Say ``wrote PATH`` on stderr for each file (see
+            :func:`announce_written`).
 
     Raises:
         OutputError: A check fails or a file cannot be written; then no
@@ -181,6 +185,14 @@ def write_outputs(
     outputs = list(outputs)
     check_outputs([path for path, _ in outputs], inputs)
     write_files(outputs)
+    if announce:
+        announce_written(path for path, _ in outputs)
+
+
+def announce_written(paths: Iterable[str | Path]) -> None:
+    """One ``wrote PATH`` line per written file, on stderr (stdout stays the result or JSON)."""
+    for path in paths:
+        print(f"wrote {path}", file=sys.stderr)
 
 
 def png_bytes(draw, where: str = "--plot") -> bytes:
@@ -203,6 +215,8 @@ def png_bytes(draw, where: str = "--plot") -> bytes:
         return path.read_bytes()
 
 
-def write_output(path: str | Path, data: str | bytes, inputs: Iterable[Any] = ()) -> None:
+def write_output(
+    path: str | Path, data: str | bytes, inputs: Iterable[Any] = (), announce: bool = True
+) -> None:
     """Write one output file atomically (see :func:`write_outputs`)."""
-    write_outputs([(path, data)], inputs)
+    write_outputs([(path, data)], inputs, announce)

@@ -8,6 +8,7 @@ with status 2 and one line ``robokin: error: <source>: <where>: <what>``.
 from __future__ import annotations
 
 import argparse
+import difflib
 import importlib
 import os
 import pkgutil
@@ -19,9 +20,48 @@ from robokin.errors import RobokinError
 VALUE_OPTIONS = ("--q", "--q0", "--T", "--xyz", "--rpy")  # options whose value may start with "-"
 
 
+PREFIX = "robokin: error: "
+
+
 class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line with the one ``robokin: error:`` prefix."""
+
     def error(self, message: str):  # one line, no usage dump
-        self.exit(2, f"robokin: error: {self.prog}: {message}\n")
+        self.exit(2, PREFIX + usage_error_line(self, message) + "\n")
+
+
+def usage_error_line(parser: argparse.ArgumentParser, message: str) -> str:
+    """The text after ``robokin: error:`` for an argparse error of ``parser``.
+
+    A subcommand's errors name the subcommand (``fk: ...``); unknown options
+    get a "did you mean" from the options of the command they were given to.
+    """
+    command = parser.prog.removeprefix("robokin").strip()
+    message = " ".join(message.split())
+    head = "unrecognized arguments: "
+    if message.startswith(head):
+        words = message[len(head) :].split()
+        hints = [hint for word in words if (hint := option_hint(parser, word))]
+        if hints:
+            message += " (" + "; ".join(hints) + ")"
+    return f"{command}: {message}" if command else message
+
+
+def option_hint(parser: argparse.ArgumentParser, word: str) -> str | None:
+    """``did you mean --frame?`` for a misspelt option ``word`` of ``parser``, else None."""
+    if not word.startswith("-"):
+        return None
+    option = word.split("=", 1)[0]
+    known = [s for action in parser._actions for s in action.option_strings]
+    close = difflib.get_close_matches(option, known, n=2, cutoff=0.6)
+    return f"{option}: did you mean {' or '.join(close)}?" if close else None
+
+
+def command_hint(word: str, names: list[str]) -> str:
+    """The error line for an unknown command ``word``, with the closest names."""
+    close = difflib.get_close_matches(word, names, n=2, cutoff=0.5)
+    hint = f"did you mean {' or '.join(close)}? " if close else ""
+    return f"unknown command {word[:40]!r}; {hint}commands: {', '.join(names)} (robokin --help)"
 
 
 def _commands():
@@ -62,11 +102,50 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"robokin {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for mod in _commands():
-        p = sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP)
+        p = sub.add_parser(
+            mod.NAME,
+            help=mod.HELP,
+            description=mod.HELP,
+            epilog=examples_epilog(mod),
+            formatter_class=argparse.RawDescriptionHelpFormatter,
+        )
         p.prog = f"robokin {mod.NAME}"
         mod.add_arguments(p)
         p.set_defaults(run=mod.run)
     return parser
+
+
+# Examples of commands whose modules do not (yet) carry an EXAMPLES list.
+_EXAMPLES = {
+    "calibrate": [
+        "robokin simulate stanford --poses 40 --noise 1e-4 -o meas.csv --truth truth.yaml",
+        "robokin calibrate stanford meas.csv -o calibrated.yaml --report report.json",
+        "robokin calibrate stanford meas.csv --identify dh,base,tool -o cal.yaml "
+        "--validate held.csv",
+    ],
+    "plan-poses": [
+        "robokin plan-poses stanford --poses 30 -o poses.csv",
+        "robokin plan-poses puma560 --poses 40 --criterion D --json -o poses.csv",
+    ],
+}
+
+
+def examples_epilog(mod) -> str | None:
+    """The ``examples:`` block that ends a command's ``--help`` (from ``mod.EXAMPLES``)."""
+    lines = getattr(mod, "EXAMPLES", None) or _EXAMPLES.get(mod.NAME)
+    if not lines:
+        return None
+    return "examples:\n" + "\n".join(f"  {line}" for line in lines)
+
+
+def _unknown_command(argv: list[str], parser: argparse.ArgumentParser) -> str | None:
+    """The error line when the first word of argv is not a command, else None."""
+    words = [w for w in argv if not w.startswith("-")]
+    if not words or (argv and argv[0].startswith("-")):
+        return None
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    names = list(sub.choices)
+    return None if words[0] in names else command_hint(words[0], names)
 
 
 def _join_values(argv: list[str]) -> list[str]:
@@ -85,8 +164,16 @@ def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     argv = _join_values(list(sys.argv[1:] if argv is None else argv))
     parser = build_parser()
+    unknown = _unknown_command(argv, parser)
+    if unknown:
+        print(PREFIX + unknown, file=sys.stderr)
+        return 2
     try:
-        args = parser.parse_args(argv)
+        args, extra = parser.parse_known_args(argv)
+        if extra:  # reported by the command's parser, which knows its options
+            sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+            owner = sub.choices.get(args.command, parser)
+            owner.error(f"unrecognized arguments: {' '.join(extra)}")
     except SystemExit as exit_:  # --help, --version and usage errors
         return int(exit_.code or 0)
     if not getattr(args, "run", None):

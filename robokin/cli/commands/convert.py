@@ -12,6 +12,13 @@ NAME = "convert"
 HELP = "convert a DH table to URDF (stdout without -o), optionally writing the xacro"
 
 
+EXAMPLES = [
+    "robokin convert stanford -o stanford.urdf",
+    "robokin convert arm.yaml -o arm.urdf --xacro arm.urdf.xacro",
+    "robokin convert puma560 > puma560.urdf",
+]
+
+
 def add_arguments(parser) -> None:  # noqa: D103
     parser.add_argument("source", help="catalog name or table file")
     parser.add_argument("-o", "--output", metavar="OUT.urdf", help="URDF file to write")

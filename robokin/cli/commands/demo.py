@@ -18,6 +18,10 @@ from robokin.notes import CLOSED_FORMS
 
 NAME = "demo"
 HELP = "the tour: build every catalog arm, check it against the notes, calibrate, show"
+EXAMPLES = [
+    "robokin demo --no-view",
+    "robokin demo --out /tmp/tour",
+]
 SAMPLES = 200  # random configurations per arm for the FK check
 
 
@@ -46,7 +50,9 @@ def build_and_check(name: str, out: Path, rng: np.random.Generator) -> dict:
     xacro_text = xacro_from_table(table, include=MACROS_FILE.name)
     urdf = urdf_from_xacro_text(xacro_from_table(table), source=name)
     urdf_path = out / "urdf" / f"{name}.urdf"
-    write_outputs([(out / "xacro" / f"{name}.urdf.xacro", xacro_text), (urdf_path, urdf)])
+    write_outputs(
+        [(out / "xacro" / f"{name}.urdf.xacro", xacro_text), (urdf_path, urdf)], announce=False
+    )
     robot = robokin.load(urdf_path) if not table.is_closed_chain else robokin.load(name)
     if name in CLOSED_FORMS:
         equation, closed_form = CLOSED_FORMS[name]
@@ -102,7 +108,7 @@ def run(args) -> int:  # noqa: D103
         raise OutputError(
             f"cannot make the folder ({err.strerror or err})", source=str(out)
         ) from err
-    write_output(out / "xacro" / MACROS_FILE.name, MACROS_FILE.read_text())
+    write_output(out / "xacro" / MACROS_FILE.name, MACROS_FILE.read_text(), announce=False)
     rng = np.random.default_rng(0)
     names = catalog.names()
     print(

@@ -13,6 +13,12 @@ NAME = "dh-from-urdf"
 HELP = "extract a DH table (with base and tool frames) from a serial chain in a URDF"
 
 
+EXAMPLES = [
+    "robokin dh-from-urdf robot.urdf -o robot.yaml",
+    "robokin dh-from-urdf robot.urdf --base base_link --tip tool0 --convention mdh",
+]
+
+
 def add_arguments(parser) -> None:  # noqa: D103
     parser.add_argument("source", metavar="URDF", help="URDF file")
     parser.add_argument("--base", metavar="LINK", help="base link (default: the root link)")

@@ -16,6 +16,13 @@ NAME = "fk"
 HELP = "forward kinematics: pose of a frame (4x4, position, rpy and ZYZ angles)"
 
 
+EXAMPLES = [
+    "robokin fk stanford --q -0.5,0.2,0.5,0.3,-0.4,1",
+    "robokin fk puma560 --q 0,0,0,0,0,0 --frame link_3 --json",
+    "robokin fk robot.urdf --q 0.1,0.2 --strict",
+]
+
+
 def add_source_q_frame(parser) -> None:
     """Arguments shared by fk and jacobian: SOURCE, --q, --frame, --strict, --json."""
     parser.add_argument("source", help="catalog name, table file or URDF file")

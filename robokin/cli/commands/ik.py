@@ -13,6 +13,13 @@ NAME = "ik"
 HELP = "inverse kinematics: joint values that put a frame at a target pose"
 
 
+EXAMPLES = [
+    "robokin ik puma560 --xyz 0.4,0.1,0.3 --rpy 3.14159,0,0",
+    "robokin ik ur5 --xyz 0.3,0.2,0.4 --rpy 0,1.5708,0 --all --json",
+    "robokin ik anthropomorphic_3r --xyz 0.5,0.2,0.3 --task position",
+]
+
+
 def _numbers(text: str, count: int, option: str) -> np.ndarray:
     values = []
     for k, part in enumerate(text.split(","), 1):

@@ -9,6 +9,11 @@ from robokin.kinematics.opspace import ChoiceError
 NAME = "jacobian"
 HELP = "frame Jacobian, rows [v; omega], or the analytical one (rows [p; Omega])"
 
+EXAMPLES = [
+    "robokin jacobian stanford --q 0,0.5,0.4,0,0.3,0",
+    "robokin jacobian puma560 --q 0,0,0,0,0.5,0 --reference world --json",
+    "robokin jacobian anthropomorphic_6r --q 0,0.5,0.5,0,0.5,0 --analytic zyz",
+]
 ROWS = ["vx", "vy", "vz", "wx", "wy", "wz"]
 ANALYTIC_ROWS = {
     "zyz": ["x", "y", "z", "phi", "theta", "psi"],

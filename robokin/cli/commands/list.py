@@ -9,6 +9,12 @@ NAME = "list"
 HELP = "list the catalog arms"
 
 
+EXAMPLES = [
+    "robokin list",
+    "robokin list --json",
+]
+
+
 def add_arguments(parser) -> None:  # noqa: D103
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 

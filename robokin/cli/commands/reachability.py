@@ -17,6 +17,12 @@ NAME = "reachability"
 HELP = "reachability map: per voxel, the fraction of K tool orientations IK reaches in limits"
 
 
+EXAMPLES = [
+    "robokin reachability anthropomorphic_6r --voxel 0.1 --orientations 20",
+    "robokin reachability puma560 --voxel 0.1 -o map.npz --plot map.png --json",
+]
+
+
 def add_arguments(parser) -> None:  # noqa: D103
     parser.add_argument("source", help="catalog name, table file or URDF file")
     parser.add_argument("--voxel", type=float, default=0.05, help="voxel side [m] (default 0.05)")
@@ -96,7 +102,4 @@ def run(args) -> int:  # noqa: D103
         f"{out['ik_queries']} IK queries ({out['solver']}) in {out['seconds']:.2f} s on "
         f"{out['engine']} ({out['workers']} workers): {out['queries_per_second']:.3g} queries/s"
     )
-    for name in ("output", "plot", "html"):
-        if getattr(args, name):
-            print(f"{name}: {getattr(args, name)}")
     return 0

@@ -2,10 +2,17 @@
 
 from __future__ import annotations
 
-from robokin.cli.common import print_json, q_from_text
+from robokin.cli.common import check_outputs, png_bytes, print_json, q_from_text, write_output
 
 NAME = "redundancy"
 HELP = "kinematic redundancy for a task: degree N - m, rank, singularity, null space"
+
+
+EXAMPLES = [
+    "robokin redundancy planar_3r --task planar",
+    "robokin redundancy panda --task pose --q 0,0,0,-1.5,0,1.5,0.7 --json",
+    "robokin redundancy planar_3r --task planar --self-motion self.png",
+]
 
 
 def add_arguments(parser) -> None:  # noqa: D103
@@ -30,6 +37,7 @@ def run(args) -> int:  # noqa: D103
 
     task_rows(args.task)  # validate before loading
     q = q_from_text(args.q)
+    check_outputs([args.self_motion], inputs=[args.source])
     robot = robokin.load(args.source)
     res = redundancy(robot, args.task, q)
     out = res.to_dict()
@@ -39,7 +47,8 @@ def run(args) -> int:  # noqa: D103
 
         require_matplotlib()
         sm = self_motion(robot, res.q, args.task)
-        plot_self_motion(robot, sm, args.self_motion)
+        png = png_bytes(lambda path: plot_self_motion(robot, sm, path), where="--self-motion")
+        write_output(args.self_motion, png, inputs=[args.source])
         out["self_motion"] = {
             "steps": len(sm.Q) - 1,
             "max_drift": float(sm.drift.max()),

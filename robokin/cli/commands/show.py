@@ -10,6 +10,12 @@ NAME = "show"
 HELP = "print a DH table (SI units)"
 
 
+EXAMPLES = [
+    "robokin show stanford",
+    "robokin show arm.yaml --json",
+]
+
+
 def add_arguments(parser) -> None:  # noqa: D103
     parser.add_argument("source", help="catalog name or table file")
     parser.add_argument("--json", action="store_true", help="print the table as JSON (YAML schema)")
@@ -18,13 +24,18 @@ def add_arguments(parser) -> None:  # noqa: D103
 def run(args) -> int:  # noqa: D103
     table = table_from_source(args.source)
     if args.json:
-        print_json(dict_from_table(table))
+        data = dict_from_table(table)
+        for link, row in zip(data["links"], table.rows, strict=True):
+            link["beta"] = row.beta  # every row: the table shown is the model
+        print_json(data)
         return 0
     print(f"{table.name} ({'standard DH' if table.convention == 'dh' else 'modified DH (ZDH)'})")
     a_name = "alpha" if table.convention == "dh" else "alpha_{i-1}"
+    b_name = "beta [rad]" if table.convention == "dh" else "beta_{i-1}"
     labels = [r.label or str(i) for i, r in enumerate(table.rows, 1)]
     w = max(4, *(len(label) for label in labels))
     header = f"{'row':>{w}} {a_name:>12} {'a [m]':>10} {'d [m]':>10} {'theta [rad]':>12}"
+    header += f" {b_name:>11}"
     print(f"{header}  {'joint':<20} limits")
     for label, r in zip(labels, table.rows, strict=True):
         limits = "" if r.lower is None else f"[{r.lower:.4g}, {r.upper:.4g}]"
@@ -32,7 +43,8 @@ def run(args) -> int:  # noqa: D103
         if r.parent != labels.index(label):
             kind += f" on {'base' if r.parent == 0 else labels[r.parent - 1]}"
         print(
-            f"{label:>{w}} {r.alpha:>12.6g} {r.a:>10.6g} {r.d:>10.6g} {r.theta:>12.6g}  "
+            f"{label:>{w}} {r.alpha:>12.6g} {r.a:>10.6g} {r.d:>10.6g} {r.theta:>12.6g} "
+            f"{r.beta:>11.6g}  "
             f"{kind:<20} {limits}"
         )
     for loop in table.loops:

@@ -11,6 +11,13 @@ NAME = "simulate"
 HELP = "simulate noisy tool measurements of a randomly perturbed copy of an arm"
 
 
+EXAMPLES = [
+    "robokin simulate stanford --poses 40 --noise 1e-4 -o meas.csv --truth truth.yaml",
+    "robokin simulate puma560 --poses 60 --noise 1e-4 --pose -o meas.csv",
+    "robokin simulate truth.yaml --poses 40 --noise 1e-4 --perturb 0 -o held.csv",
+]
+
+
 def add_arguments(parser) -> None:  # noqa: D103
     parser.add_argument("source", help="catalog name or table file")
     parser.add_argument(
@@ -116,8 +123,9 @@ def run(args) -> int:  # noqa: D103
         )
         outputs.append((args.truth, yaml_from_table(truth, header=header)))
     write_outputs(outputs, inputs=[args.source])
+    perturbed = args.perturb > 0  # frames and beta are perturbed by the same sigma
     print(
-        f"{args.poses} {'pose' if args.pose else 'position'} measurements of a perturbed "
-        f"{table.name} written to {args.output}"
+        f"{args.poses} {'pose' if args.pose else 'position'} measurements of "
+        f"{'a perturbed ' if perturbed else ''}{table.name}"
     )
     return 0

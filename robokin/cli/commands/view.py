@@ -10,6 +10,13 @@ NAME = "view"
 HELP = "show the arm with its DH frames in meshcat (127.0.0.1) or write a standalone page"
 
 
+EXAMPLES = [
+    "robokin view stanford",
+    "robokin view puma560 --q 0,0.5,-0.5,0,0.5,0 --html puma560.html",
+    "robokin view stanford --sweep --port 7001",
+]
+
+
 def add_arguments(parser) -> None:  # noqa: D103
     parser.add_argument("source", help="catalog name, table file or URDF file")
     parser.add_argument("--q", metavar="Q", help="joint values, comma-separated, SI")
@@ -67,7 +74,6 @@ def run(args) -> int:  # noqa: D103
     scene.teach = not args.no_teach
     if args.html:
         write_output(args.html, scene.html(), inputs=[args.source, args.trajectory])
-        print(f"wrote {args.html}")
         if scene.teach_note:
             print(f"robokin: note: no teach panel: {scene.teach_note}", file=sys.stderr)
         return 0

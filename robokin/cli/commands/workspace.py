@@ -17,6 +17,12 @@ NAME = "workspace"
 HELP = "reachable (and dexterous) workspace: area m^2 of a planar arm, else volume m^3"
 
 
+EXAMPLES = [
+    "robokin workspace planar_3r",
+    "robokin workspace stanford --samples 20000 --plot stanford.png --json",
+]
+
+
 def add_arguments(parser) -> None:  # noqa: D103
     from robokin.analysis.sampling import METHODS
     from robokin.analysis.workspace import DEFAULT_SAMPLES
@@ -86,6 +92,4 @@ def run(args) -> int:  # noqa: D103
     if dex is not None:
         m = "n/a" if dex.measure is None else f"{dex.measure:.6g} {ws.unit}"
         print(f"dexterous: {m} ({dex.reason})")
-    if args.plot:
-        print(f"plot: {args.plot}")
     return 0
