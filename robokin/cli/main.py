@@ -13,6 +13,7 @@ import importlib
 import os
 import pkgutil
 import sys
+import warnings
 
 import robokin.cli.commands as commands_package
 from robokin.errors import RobokinError
@@ -160,6 +161,14 @@ def _join_values(argv: list[str]) -> list[str]:
     return out
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Warnings of robokin as one ``robokin: warning:`` line; others as Python shows them."""
+    if category.__module__.startswith("robokin"):
+        print(f"robokin: warning: {message}", file=sys.stderr)
+    else:
+        sys.stderr.write(warnings.formatwarning(message, category, filename, lineno, line))
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     argv = _join_values(list(sys.argv[1:] if argv is None else argv))
@@ -180,7 +189,9 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        return int(args.run(args) or 0)
+        with warnings.catch_warnings():
+            warnings.showwarning = _show_warning
+            return int(args.run(args) or 0)
     except RobokinError as err:
         source = err.source or getattr(args, "source", None) or args.command
         parts = [str(source), err.where, err.what] if err.where else [str(source), err.what]

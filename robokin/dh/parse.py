@@ -356,7 +356,7 @@ def table_from_dict(data: Any, source: str = "<table>") -> DHTable:
     description = data.get("description")
     if description is not None and not isinstance(description, str):
         raise _fail(source, "key 'description'", "expected text")
-    return DHTable(
+    table = DHTable(
         name=name,
         convention=convention,
         rows=tuple(rows),
@@ -366,6 +366,11 @@ def table_from_dict(data: Any, source: str = "<table>") -> DHTable:
         description=description,
         source=source,
     )
+    if data.get("units") is None:  # read as rad and m: warn if the values look otherwise
+        from robokin.dh.plausibility import check_units
+
+        check_units(table, source)
+    return table
 
 
 def _joint_type(link: Mapping, source: str, where: str) -> str:

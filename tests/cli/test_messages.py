@@ -130,7 +130,7 @@ def test_show_prints_beta(capsys, tmp_path):
     code, out, _ = run(capsys, "show", str(path))
     assert code == 0
     header, row1, row2 = out.splitlines()[1:4]
-    assert header.split()[8:10] == ["beta", "[rad]"]  # row alpha a [m] d [m] theta [rad] beta
+    assert header.split()[-4:-2] == ["beta", "[rad]"]  # ... beta [rad] joint limits
     assert float(row1.split()[5]) == pytest.approx(0.01)
     assert float(row2.split()[5]) == 0.0
     code, out, _ = run(capsys, "show", str(path), "--json")

@@ -134,7 +134,8 @@ def test_html_page_gets_no_byte_of_files_outside(hostile, tmp_path, capsys):
     code = main(["view", str(urdf), "--html", str(page), "--package-dir", str(pkgs)])
     captured = capsys.readouterr()
     assert code == 0, captured.err
-    warnings = [ln for ln in captured.err.splitlines() if ln.strip()]
+    lines = captured.err.splitlines()
+    warnings = [ln for ln in lines if ln.strip() and not ln.startswith("wrote ")]
     assert len(warnings) == 1 and warnings[0].startswith("robokin: warning: ")
     assert "skipped 10 " in warnings[0]  # 7 meshes + 3 COLLADA textures
     assert_no_secret(decoded(page.read_text()), secrets, allowed)

@@ -9,6 +9,13 @@ from contextlib import contextmanager
 import numpy as np
 
 from robokin.cli.common import print_json, q_from_text
+from robokin.cli.units import (
+    Units,
+    add_unit_arguments,
+    revolute_mask,
+    units_from_args,
+    warn_if_degree_like,
+)
 from robokin.kinematics import JointLimitWarning, Robot
 from robokin.kinematics.opspace import SINGULAR_TOL, rpy_from_R, zyz_from_R
 
@@ -30,7 +37,7 @@ def add_source_q_frame(parser) -> None:
         "--q",
         required=True,
         metavar="Q",
-        help="comma-separated joint values, SI (rad, m), e.g. --q -0.5,1.2",
+        help="comma-separated joint values, SI (rad, m; --deg, --mm), e.g. --q -0.5,1.2",
     )
     parser.add_argument(
         "--frame",
@@ -41,6 +48,16 @@ def add_source_q_frame(parser) -> None:
         "--strict", action="store_true", help="joint values outside the limits are an error"
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    add_unit_arguments(parser)
+
+
+def user_q_to_si(robot: Robot, q: np.ndarray, units: Units, option: str = "--q") -> np.ndarray:
+    """Joint values as given (``--deg``, ``--mm``) to SI; warns when radians look like degrees."""
+    if q.shape != (robot.nq,):
+        return q  # robot.check_q names the length error
+    revolute = revolute_mask(robot)
+    warn_if_degree_like(q, option, units, revolute)
+    return units.q_to_si(q, revolute)
 
 
 def robot_and_q(args) -> tuple[Robot, np.ndarray, str]:
@@ -50,7 +67,7 @@ def robot_and_q(args) -> tuple[Robot, np.ndarray, str]:
     on stderr.
     """
     robot = Robot.load(args.source)
-    q = q_from_text(args.q)
+    q = user_q_to_si(robot, q_from_text(args.q), units_from_args(args))
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", JointLimitWarning)
         q = robot.check_q(q, strict=args.strict)
@@ -89,16 +106,26 @@ def run(args) -> int:  # noqa: D103
     robot, q, frame = robot_and_q(args)
     with already_checked():
         T = robot.fk(q, frame, strict=False)
-    R, p = T[:3, :3], T[:3, 3]
-    x = {"p": p, "rpy": rpy_from_R(R), "zyz": zyz_from_R(R)}
+    R = T[:3, :3]
+    units = units_from_args(args)
+    T = T.copy()
+    T[:3, 3] /= units.length_scale
+    p = T[:3, 3]
+    x = {
+        "p": p,
+        "rpy": rpy_from_R(R) / units.angle_scale,
+        "zyz": zyz_from_R(R) / units.angle_scale,
+    }
+    q = units.q_from_si(q, revolute_mask(robot))
     if args.json:
-        print_json({"frame": frame, "q": q, "T": T, "x": x})
+        obj = {"frame": frame, "q": q, "T": T, "x": x}
+        print_json(obj if units.is_si else obj | {"units": units.to_dict()})
         return 0
     vec = "  ".join(f"{v:.6f}" for v in q)
     print(f"{robot.name}: frame {frame} in base_link at q = [{vec}]")
     print("T =")
     print(format_matrix(T))
-    print(f"p    [m]    {format_matrix(p, width=11).strip()}")
+    print(f"p    {'[' + units.length + ']':<6} {format_matrix(p).strip()}")
     rpy_note = (
         "  (singular: pitch = +-pi/2, yaw set to 0)"
         if np.hypot(R[0, 0], R[1, 0]) < (SINGULAR_TOL)
@@ -109,6 +136,7 @@ def run(args) -> int:  # noqa: D103
         if np.hypot(R[0, 2], R[1, 2]) < (SINGULAR_TOL)
         else ""
     )
-    print(f"rpy  [rad]  {format_matrix(x['rpy']).strip()}   (roll, pitch, yaw){rpy_note}")
-    print(f"zyz  [rad]  {format_matrix(x['zyz']).strip()}   (phi, theta, psi){zyz_note}")
+    a = f"[{units.angle}]"
+    print(f"rpy  {a:<6} {format_matrix(x['rpy']).strip()}   (roll, pitch, yaw){rpy_note}")
+    print(f"zyz  {a:<6} {format_matrix(x['zyz']).strip()}   (phi, theta, psi){zyz_note}")
     return 0

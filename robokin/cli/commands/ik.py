@@ -7,6 +7,12 @@ import math
 import numpy as np
 
 from robokin.cli.common import print_json, q_from_text
+from robokin.cli.units import (
+    add_unit_arguments,
+    revolute_mask,
+    units_from_args,
+    warn_if_degree_like,
+)
 from robokin.errors import TargetError
 
 NAME = "ik"
@@ -40,17 +46,26 @@ def _numbers(text: str, count: int, option: str) -> np.ndarray:
 
 
 def target_from_args(args) -> np.ndarray:
-    """The (4, 4) target from --T (16 numbers, row-major) or --xyz [--rpy] (URDF rpy)."""
+    """The (4, 4) target [m] from --T (16 numbers, row-major) or --xyz [--rpy] (URDF rpy).
+
+    With ``--mm`` the translation is read in millimetres, with ``--deg`` rpy in
+    degrees; radian rpy values beyond 2 pi get a warning.
+    """
     from robokin.dh.transforms import T_from_xyz_rpy
 
+    units = units_from_args(args)
     if args.T is not None:
         if args.xyz is not None or args.rpy is not None:
             raise TargetError("give either --T or --xyz [--rpy], not both", where="--T")
-        return _numbers(args.T, 16, "--T").reshape(4, 4)
+        T = _numbers(args.T, 16, "--T").reshape(4, 4)
+        T[:3, 3] *= units.length_scale
+        return T
     if args.xyz is None:
         raise TargetError("a target is needed: --T T16 or --xyz X,Y,Z [--rpy R,P,Y]", where="--T")
-    rpy = [0.0, 0.0, 0.0] if args.rpy is None else _numbers(args.rpy, 3, "--rpy")
-    return np.asarray(T_from_xyz_rpy(_numbers(args.xyz, 3, "--xyz"), rpy), dtype=float)
+    rpy = np.zeros(3) if args.rpy is None else _numbers(args.rpy, 3, "--rpy")
+    warn_if_degree_like(rpy, "--rpy", units)
+    xyz = _numbers(args.xyz, 3, "--xyz") * units.length_scale
+    return np.asarray(T_from_xyz_rpy(xyz, rpy * units.angle_scale), dtype=float)
 
 
 def add_arguments(parser) -> None:  # noqa: D103
@@ -71,6 +86,21 @@ def add_arguments(parser) -> None:  # noqa: D103
         "--all", action="store_true", help="also every closed-form solution inside the limits"
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    add_unit_arguments(parser)
+
+
+def _in_units(out: dict, robot, units) -> dict:
+    """The result dict with q, solutions and errors in the user's units (and ``units``)."""
+    if units.is_si:
+        return out
+    revolute = revolute_mask(robot)
+    out = dict(out)
+    out["q"] = units.q_from_si(out["q"], revolute).tolist()
+    if "solutions" in out:
+        out["solutions"] = [units.q_from_si(s, revolute).tolist() for s in out["solutions"]]
+    out["position_error"] = out["position_error"] / units.length_scale
+    out["orientation_error"] = out["orientation_error"] / units.angle_scale
+    return out | {"units": units.to_dict()}
 
 
 def _solutions(robot, T, frame, task, result):
@@ -103,22 +133,26 @@ def run(args) -> int:  # noqa: D103
     robot.frame_id(frame)
     if q0 is not None and q0.shape != (robot.nq,):
         raise TargetError(f"expected {robot.nq} joint values, got {q0.size}", where="--q0")
+    units = units_from_args(args)
+    if q0 is not None:
+        warn_if_degree_like(q0, "--q0", units, revolute_mask(robot))
+        q0 = units.q_to_si(q0, revolute_mask(robot))
     result = robot.ik(T, frame, q0, args.task)
     out = None
     if args.all:
         solutions, result = _solutions(robot, T, frame, args.task, result)
         out = result.to_dict()
         out["solutions"] = [s.tolist() for s in solutions]
-    out = result.to_dict() if out is None else out
+    out = _in_units(result.to_dict() if out is None else out, robot, units)
     if args.json:
         print_json(out)
         return 0 if result.success else 1
     state = "solved" if result.success else "NOT solved"
     print(f"{robot.name}: {frame} at the target ({args.task}): {state}")
-    print(f"q = [{', '.join(f'{v:.9g}' for v in result.q)}]")
+    print(f"q = [{', '.join(f'{v:.9g}' for v in out['q'])}]")
     print(
-        f"position error {result.position_error:.3g} m, orientation error "
-        f"{result.orientation_error:.3g} rad, {result.iterations} iterations"
+        f"position error {out['position_error']:.3g} {units.length}, orientation error "
+        f"{out['orientation_error']:.3g} {units.angle}, {result.iterations} iterations"
     )
     if args.all:
         print(f"{len(out['solutions'])} closed-form solution(s) inside the limits:")

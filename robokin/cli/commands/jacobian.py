@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from robokin.cli.commands.fk import add_source_q_frame, already_checked, format_matrix, robot_and_q
 from robokin.cli.common import print_json
+from robokin.cli.units import Units, revolute_mask, units_from_args
 from robokin.kinematics.opspace import ChoiceError
 
 NAME = "jacobian"
@@ -36,6 +39,16 @@ def add_arguments(parser) -> None:  # noqa: D103
     )
 
 
+def jacobian_in_units(J, revolute, units: Units):
+    """J in the user's units: dx = J dq with x and q in ``--deg``/``--mm`` units.
+
+    Row i scales by 1 / (metres or radians per user unit of x_i), column j by
+    the SI per user unit of q_j (rows 0-2 lengths, rows 3-5 angles).
+    """
+    rows = [1 / units.length_scale] * 3 + [1 / units.angle_scale] * 3
+    return J * np.array(rows)[:, None] * units.joint_scale(revolute)[None, :]
+
+
 def run(args) -> int:  # noqa: D103
     robot, q, frame = robot_and_q(args)
     reference = args.reference or "local_world_aligned"
@@ -61,6 +74,11 @@ def run(args) -> int:  # noqa: D103
             J = robot.jacobian(q, frame, reference, strict=False)
         rows = ROWS
         obj = {"frame": frame, "reference": reference, "J": J}
+    units = units_from_args(args)
+    if not units.is_si:
+        obj["J"] = J = jacobian_in_units(J, revolute_mask(robot), units)
+        obj["units"] = units.to_dict()
+        q = units.q_from_si(q, revolute_mask(robot))
     if args.json:
         print_json(obj)
         return 0
@@ -71,7 +89,8 @@ def run(args) -> int:  # noqa: D103
     )
     vec = "  ".join(f"{v:.6f}" for v in q)
     print(f"{robot.name}: Jacobian of frame {frame} at q = [{vec}]")
-    print(f"{kind}; units m/rad or m/m (linear), rad/rad or rad/m (angular)")
+    a, m = units.angle, units.length
+    print(f"{kind}; units {m}/{a} or {m}/{m} (linear), {a}/{a} or {a}/{m} (angular)")
     print(
         format_matrix(
             J,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from robokin.cli.common import check_outputs, png_bytes, print_json, q_from_text, write_output
+from robokin.cli.units import add_unit_arguments, revolute_mask, units_from_args
 
 NAME = "redundancy"
 HELP = "kinematic redundancy for a task: degree N - m, rank, singularity, null space"
@@ -29,6 +30,7 @@ def add_arguments(parser) -> None:  # noqa: D103
         "--self-motion", metavar="OUT.png", help="also integrate a self-motion from q and plot it"
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    add_unit_arguments(parser)  # q in and out; the null space stays SI
 
 
 def run(args) -> int:  # noqa: D103
@@ -39,8 +41,16 @@ def run(args) -> int:  # noqa: D103
     q = q_from_text(args.q)
     check_outputs([args.self_motion], inputs=[args.source])
     robot = robokin.load(args.source)
+    units = units_from_args(args)
+    if q is not None and q.shape == (robot.nq,):
+        from robokin.cli.commands.fk import user_q_to_si
+
+        q = user_q_to_si(robot, q, units)
     res = redundancy(robot, args.task, q)
     out = res.to_dict()
+    if not units.is_si:
+        out["q"] = units.q_from_si(res.q, revolute_mask(robot)).tolist()
+        out["units"] = units.to_dict()
     if args.self_motion:
         from robokin.analysis.plots import plot_self_motion, require_matplotlib
         from robokin.analysis.redundancy import self_motion
@@ -61,7 +71,7 @@ def run(args) -> int:  # noqa: D103
         f"{robot.name}, task {args.task}: N = {res.joints}, m = {res.task_dimension}, "
         f"degree of redundancy {res.degree_of_redundancy}"
     )
-    print(f"q = {res.q.round(6).tolist()}")
+    print(f"q = {[round(v, 6) for v in out['q']]}")
     print(
         f"rank {res.rank}{' (singular)' if res.singular else ''}, manipulability "
         f"{res.manipulability:.6g}"

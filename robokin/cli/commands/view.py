@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 
 from robokin.cli.common import check_outputs, port_value, q_from_text, write_output
+from robokin.cli.units import add_unit_arguments, units_from_args
 
 NAME = "view"
 HELP = "show the arm with its DH frames in meshcat (127.0.0.1) or write a standalone page"
@@ -20,6 +21,7 @@ EXAMPLES = [
 def add_arguments(parser) -> None:  # noqa: D103
     parser.add_argument("source", help="catalog name, table file or URDF file")
     parser.add_argument("--q", metavar="Q", help="joint values, comma-separated, SI")
+    add_unit_arguments(parser)  # for --q
     parser.add_argument("--sweep", action="store_true", help="animate each joint through its range")
     parser.add_argument(
         "--trajectory", metavar="Q.csv", help="animate a CSV of q rows (header q1..qn optional)"
@@ -61,6 +63,11 @@ def run(args) -> int:  # noqa: D103
 
     check_outputs([args.html], inputs=[args.source, args.trajectory])
     q = q_from_text(args.q)
+    if q is not None and not units_from_args(args).is_si:
+        import robokin
+        from robokin.cli.commands.fk import user_q_to_si
+
+        q = user_q_to_si(robokin.load(args.source), q, units_from_args(args))
     trajectory = viewer.q_rows_from_csv(args.trajectory) if args.trajectory else None
     scene, _ = viewer.scene_for(
         args.source,
