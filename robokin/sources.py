@@ -39,7 +39,16 @@ def table_from_source(source: str | Path) -> DHTable:
         return catalog.load_table(text)
     if Path(text).exists():
         return table_from_file(text)
-    raise TableError(unknown_name_message(text), source=text)
+    from robokin import robots_by_name
+
+    urdf = robots_by_name.urdf_of(text)
+    if urdf is not None:
+        raise TableError(
+            f"a URDF of example-robot-data ({urdf}) has no DH table here; robokin "
+            "dh-from-urdf extracts one, and fk, jacobian, ik and view take the name",
+            source=text,
+        )
+    raise TableError(unknown_name_message(text, robots_by_name.names()), source=text)
 
 
 def unknown_name_message(name: str, extra_names: list[str] = ()) -> str:
@@ -50,5 +59,5 @@ def unknown_name_message(name: str, extra_names: list[str] = ()) -> str:
     hint = f"did you mean {' or '.join(close)}? " if close else ""
     return (
         f"not a catalog arm nor a table file; {hint}valid catalog names: "
-        f"{', '.join(catalog.names())} (robokin list)"
+        f"{', '.join(catalog.names())} (robokin list; robokin list --all for every name)"
     )

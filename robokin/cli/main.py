@@ -169,6 +169,18 @@ def _show_warning(message, category, filename, lineno, file=None, line=None) -> 
         sys.stderr.write(warnings.formatwarning(message, category, filename, lineno, line))
 
 
+def _announce_source(args) -> None:
+    """Say which file a robot name of example-robot-data stands for (catalog names are quiet)."""
+    source = getattr(args, "source", None)
+    if not isinstance(source, str):
+        return
+    from robokin import robots_by_name
+
+    path = robots_by_name.resolve(source)
+    if path is not source:
+        print(f"robokin: note: {source}: {robots_by_name.SOURCE} {path}", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     argv = _join_values(list(sys.argv[1:] if argv is None else argv))
@@ -188,6 +200,7 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "run", None):
         parser.print_help()
         return 2
+    _announce_source(args)
     try:
         with warnings.catch_warnings():
             warnings.showwarning = _show_warning

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from robokin import names
+from robokin import names, robots_by_name
 from robokin.description.model_io import model_from_urdf
 from robokin.description.urdf import urdf_from_table
 from robokin.dh.table import DHTable
@@ -95,6 +95,7 @@ def load(source, strict: bool = False):
 
     ``robot.source`` (used in error messages) is then SOURCE as given.
     """
+    source = robots_by_name.resolve(source)  # an example-robot-data name -> its URDF
     if isinstance(source, DHTable):
         return from_table(source, strict=strict)
     if is_urdf(source):

@@ -20,7 +20,9 @@ EXAMPLES = [
 
 
 def add_arguments(parser) -> None:  # noqa: D103
-    parser.add_argument("source", metavar="URDF", help="URDF file")
+    parser.add_argument(
+        "source", metavar="URDF", help="URDF file or example-robot-data name (robokin list --all)"
+    )
     parser.add_argument("--base", metavar="LINK", help="base link (default: the root link)")
     parser.add_argument(
         "--tip",
@@ -41,8 +43,14 @@ def add_arguments(parser) -> None:  # noqa: D103
 
 def run(args) -> int:  # noqa: D103
     check_outputs([args.output], inputs=[args.source])
+    from robokin import robots_by_name
+
     table = table_from_urdf(
-        args.source, base=args.base, tip=args.tip, convention=args.convention, name=args.name
+        robots_by_name.resolve(args.source),
+        base=args.base,
+        tip=args.tip,
+        convention=args.convention,
+        name=args.name,
     )
     text = yaml_from_table(
         table,

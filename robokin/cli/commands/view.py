@@ -58,6 +58,16 @@ def add_arguments(parser) -> None:  # noqa: D103
     )
 
 
+def _source_and_package_dirs(args):
+    """SOURCE (an example-robot-data name becomes its URDF) and the mesh folders."""
+    from robokin import robots_by_name
+
+    source = robots_by_name.resolve(args.source)
+    if source is args.source:
+        return source, args.package_dir
+    return source, [*(args.package_dir or []), *map(str, robots_by_name.package_dirs())]
+
+
 def run(args) -> int:  # noqa: D103
     from robokin import viewer
 
@@ -69,14 +79,15 @@ def run(args) -> int:  # noqa: D103
 
         q = user_q_to_si(robokin.load(args.source), q, units_from_args(args))
     trajectory = viewer.q_rows_from_csv(args.trajectory) if args.trajectory else None
+    source, package_dirs = _source_and_package_dirs(args)
     scene, _ = viewer.scene_for(
-        args.source,
+        source,
         q=q,
         sweep=args.sweep,
         trajectory=trajectory,
         frames=not args.no_frames,
         labels=not args.no_labels,
-        package_dirs=args.package_dir,
+        package_dirs=package_dirs,
     )
     scene.teach = not args.no_teach
     if args.html:
