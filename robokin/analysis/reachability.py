@@ -70,7 +70,8 @@ class ReachabilityMap:
     def to_dict(self) -> dict:
         """The contract's JSON object (plus ``shape``, ``origin`` and run details)."""
         reach = self.index > 0
-        dex = self.index >= 1.0
+        # no orientation set for an arm that cannot orient (reach_task): nothing is dexterous
+        dex = self.index >= 1.0 if "note" not in self.meta else np.zeros_like(reach)
         cell = self.voxel**3
         out = {
             "voxel": self.voxel,
@@ -175,6 +176,27 @@ def orientation_set(robot, k: int, seed: int | None, planar: bool) -> np.ndarray
     return planar_orientations(k, robot.fk(q_mid)[:3, :3], (0, 0, 1), seed)
 
 
+def reach_task(robot, planar: bool, k: int) -> tuple[str, int, str | None]:
+    """(task, K, note): the pose task, or the position task for an arm that cannot orient.
+
+    A spatial arm needs 6 joints to reach a position in every orientation, a
+    planar one 3. With fewer, a K-orientation pose task would try K poses the
+    arm cannot take (and find none reachable): the map then asks the
+    position task once per voxel (K = 1) and says so in ``note``.
+    """
+    needed = 3 if planar else 6
+    if robot.nq >= needed:
+        return ("planar_pose" if planar else "pose"), k, None
+    task = "planar" if planar else "position"
+    where = "in the plane" if planar else "in space"
+    note = (
+        f"{robot.nq} joints cannot orient the tool {where} (a pose needs {needed}): "
+        f"{task} task, one IK query per voxel; the index is 1 where the tool origin is "
+        "reachable"
+    )
+    return task, 1, note
+
+
 def reachability(
     robot,
     voxel: float = 0.05,
@@ -235,9 +257,9 @@ def reachability(
     cand = candidate_mask(P, origin, shape, voxel, planar)
     ids = np.flatnonzero(cand)
     centres = origin + (np.column_stack(np.unravel_index(ids, shape)) + 0.5) * voxel
+    task_name, k, note = reach_task(robot, planar, k)
     quats = orientation_set(robot, k, seed, planar)
     R = rotations(quats)
-    task_name = "planar_pose" if planar else "pose"
     oracle = IKOracle(robot, task_name, engine, restarts)  # fails early if no IK
     cost = k * (1.0 if oracle.kind == "analytic" else NUMERICAL_COST * restarts)
     slices = chunk_slices(len(ids), cost, QUERIES_PER_CHUNK)
@@ -274,6 +296,7 @@ def reachability(
         "workers": executor.workers_used,
         "solver": oracle.kind,
         "task": task_name,
+        **({"note": note} if note else {}),
         "seed": seed,
         "candidates": int(len(ids)),
         "chunks": len(slices),

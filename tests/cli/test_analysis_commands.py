@@ -101,3 +101,25 @@ def test_workspace_executor_options_bad_input_is_one_line_and_writes_nothing(cap
         assert code == 2 and out == "" and err.count("\n") == 1, (opts, err)
         assert err.startswith("robokin: error: ") and opts[0] in err
         assert not plot.exists()
+
+
+def test_reachability_of_an_arm_that_cannot_orient_uses_the_position_task(capsys, tmp_path):
+    out_map = tmp_path / "map.npz"
+    code = main(
+        ["reachability", "anthropomorphic_3r", "--voxel", "0.15", "-o", str(out_map), "--json"]
+    )
+    out, _ = capsys.readouterr()
+    assert code == 0
+    obj = json.loads(out)
+    assert obj["task"] == "position" and "cannot orient" in obj["note"]
+    assert obj["orientations"] == 1 and obj["volume_dexterous"] == 0.0
+    # independent reference: shoulder at the origin, links 0.4 and 0.35, full joint ranges:
+    # a point is reachable iff 0.05 <= |p| <= 0.75
+    with np.load(out_map) as z:
+        index, origin, voxel = z["index"], z["origin"], float(z["voxel"])
+    centres = origin + (np.argwhere(np.ones(index.shape, bool)) + 0.5) * voxel
+    r = np.linalg.norm(centres, axis=1)
+    flat = index.reshape(-1)
+    inside, outside = (r > 0.06) & (r < 0.74), r > 0.76
+    assert inside.sum() > 100 and np.all(flat[inside] == 1.0)
+    assert np.all(flat[outside] == 0.0)

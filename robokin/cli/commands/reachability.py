@@ -98,6 +98,8 @@ def run(args) -> int:  # noqa: D103
         f"(voxel {m.voxel} m, {out['orientations']} orientations), mean index "
         f"{out['mean_index']:.3f}; reachable {reach:.4g} {unit}, dexterous {dex:.4g} {unit}"
     )
+    if out.get("note"):
+        print(f"note: {out['note']}")
     print(
         f"{out['ik_queries']} IK queries ({out['solver']}) in {out['seconds']:.2f} s on "
         f"{out['engine']} ({out['workers']} workers): {out['queries_per_second']:.3g} queries/s"
