@@ -69,6 +69,11 @@ def _image(ax, occ, mask, color, label, mirror=False):
     ax.plot([], [], "s", color=color, label=label)
 
 
+def _legend_outside(ax) -> None:
+    """The axes' legend below the axes, outside the data."""
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, fontsize=8, frameon=False)
+
+
 def plot_workspace(ws, path, dex=None, title: str = "") -> None:
     """Reachable workspace filled, the dexterous one over it, measures in the legend.
 
@@ -117,7 +122,7 @@ def plot_workspace(ws, path, dex=None, title: str = "") -> None:
             ax.grid(alpha=0.3)
             ax.set_xlabel(f"{ws.chart.labels[0]} [m]")
             ax.set_ylabel(f"{ws.chart.labels[1]} [m]")
-            ax.legend(loc="upper right", fontsize=8)
+            _legend_outside(ax)
     else:
         fig, axes = plt.subplots(2, 2, figsize=(11, 10))
         ax = axes[0, 0]
@@ -143,13 +148,14 @@ def plot_workspace(ws, path, dex=None, title: str = "") -> None:
             ax.set_ylabel("y [m]")
         ax.set_aspect("equal")
         ax.grid(alpha=0.3)
-        ax.legend(loc="upper right", fontsize=8)
+        _legend_outside(ax)
         P = ws.world
         for ax, (i, j) in zip(
             (axes[0, 1], axes[1, 0], axes[1, 1]), ((0, 1), (0, 2), (1, 2)), strict=True
         ):
             n = "xyz"
-            ax.hexbin(P[:, i], P[:, j], gridsize=70, bins="log", cmap="Blues", mincnt=1)
+            cells = ax.hexbin(P[:, i], P[:, j], gridsize=70, bins="log", cmap="Blues", mincnt=1)
+            fig.colorbar(cells, ax=ax, shrink=0.8, label="tool points per cell (log scale)")
             ax.set_title(f"projection on the {n[i]}{n[j]} plane (tool points, log density)")
             ax.set_xlabel(f"{n[i]} [m]")
             ax.set_ylabel(f"{n[j]} [m]")
@@ -184,10 +190,12 @@ def plot_self_motion(robot, sm, path, every: int | None = None) -> None:
     a0.plot(0, 0, "k+", ms=12)
     a0.set_aspect("equal")
     a0.grid(alpha=0.3)
-    a0.legend(fontsize=8)
+    _legend_outside(a0)
+    progress = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(0, max(1, k - 1)))
+    fig.colorbar(progress, ax=a0, shrink=0.8, label="step along the self-motion")
     a0.set_xlabel("x [m]")
     a0.set_ylabel("y [m]")
-    a0.set_title(f"{robot.name}: self-motion on task '{sm.task}' (colour = progress)")
+    a0.set_title(f"{robot.name}: self-motion on task '{sm.task}'")
     s = np.arange(k)
     for j in range(sm.Q.shape[1]):
         a1.plot(s, sm.Q[:, j], label=f"q{j + 1}")
@@ -195,7 +203,7 @@ def plot_self_motion(robot, sm, path, every: int | None = None) -> None:
     a1.set_ylabel("joint value [rad]")
     a1.set_title(f"joint paths; max tool drift {sm.drift.max():.1e}")
     a1.grid(alpha=0.3)
-    a1.legend(fontsize=8)
+    _legend_outside(a1)
     fig.tight_layout()
     save_atomic(fig, path)
 
