@@ -12,11 +12,12 @@ import difflib
 import importlib
 import os
 import pkgutil
+import signal
 import sys
 import warnings
 
 import robokin.cli.commands as commands_package
-from robokin.errors import RobokinError
+from robokin.errors import RobokinError, Terminated
 
 VALUE_OPTIONS = ("--q", "--q0", "--T", "--xyz", "--rpy")  # options whose value may start with "-"
 
@@ -124,6 +125,15 @@ _EXAMPLES = {
         "robokin calibrate stanford meas.csv --identify dh,base,tool -o cal.yaml "
         "--validate held.csv",
     ],
+    "accuracy": [
+        "robokin accuracy --plan --center 0.5,0,0.4 --side 0.2 -o positions.csv",
+        "robokin accuracy meas.csv --json",
+        "robokin accuracy --predict puma560 --q 0,0.5,-0.5,0,0.5,0 --sigma-q 1e-4",
+    ],
+    "export": [
+        "robokin export parallelogram --format mjcf --actuators -o parallelogram.xml",
+        "robokin export stanford --format ros2 -o stanford_description",
+    ],
     "plan-poses": [
         "robokin plan-poses stanford --poses 30 -o poses.csv",
         "robokin plan-poses puma560 --poses 40 --criterion D --json -o poses.csv",
@@ -181,9 +191,43 @@ def _announce_source(args) -> None:
         print(f"robokin: note: {source}: {robots_by_name.SOURCE} {path}", file=sys.stderr)
 
 
+def _raise_terminated(signum, frame):
+    raise Terminated(signum)
+
+
+def _on_sigterm() -> None:
+    """SIGTERM (``kill PID``) unwinds like Ctrl-C: outputs rolled back, workers stopped.
+
+    Only in the main thread (signal handlers cannot be set elsewhere), and only
+    while the default action is in place (an embedding program's own handler wins).
+    """
+    try:
+        if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
+            signal.signal(signal.SIGTERM, _raise_terminated)
+    except ValueError:  # not the main thread
+        pass
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; returns the exit status."""
+    """Run the command line; returns the exit status.
+
+    Exit status: 0 success, 1 a checked result that is not good enough (an IK
+    target not solved, a fit far above the noise), 2 bad input, 130 after
+    SIGINT (Ctrl-C), 143 after SIGTERM.
+    """
+    _on_sigterm()
     argv = _join_values(list(sys.argv[1:] if argv is None else argv))
+    try:
+        return _run(argv)
+    except KeyboardInterrupt as stop:  # Ctrl-C, or SIGTERM as Terminated: nothing left behind
+        signum = stop.signum if isinstance(stop, Terminated) else signal.SIGINT
+        command = next((a for a in argv if not a.startswith("-")), "robokin")[:40]
+        print(f"robokin: {command} stopped by {signal.Signals(signum).name}", file=sys.stderr)
+        return 128 + int(signum)
+
+
+def _run(argv: list[str]) -> int:
+    """Parse and run one command (stops by a signal are :func:`main`'s business)."""
     parser = build_parser()
     unknown = _unknown_command(argv, parser)
     if unknown:
@@ -212,9 +256,6 @@ def main(argv: list[str] | None = None) -> int:
         line = " ".join(part.strip() for part in line.splitlines() if part.strip())  # one line
         print("robokin: error: " + line, file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("robokin: interrupted", file=sys.stderr)
-        return 130
     except BrokenPipeError:
         return 0
     except Exception as err:  # issue 16: a bug on some input is still one line, exit 2

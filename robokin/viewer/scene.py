@@ -30,7 +30,7 @@ from robokin.viewer.arm import ROOT, ArmView
 from robokin.viewer.camera import ASPECT, FOV_DEG, camera_from_points, camera_js
 from robokin.viewer.catalog import catalog_scene
 from robokin.viewer.frames import AXIS_COLORS, COINCIDENT, DH_FRAME
-from robokin.viewer.labels import LABEL_HEIGHT, TITLE_HEIGHT, label_png
+from robokin.viewer.labels import DECLUTTER_JS, LABEL_HEIGHT, TITLE_HEIGHT, label_png
 from robokin.viewer.visuals import PRIMITIVES, default_package_dirs
 from robokin.viewer.window import SceneWindow, page_from_messages
 
@@ -53,6 +53,19 @@ __all__ = [
 ]
 
 FLOOR = "floor"  # the scene's floor node, ``/meshcat/robokin/floor``
+
+
+def floor_step(size: float) -> float:
+    """The floor's grid step [m] for a floor ``size`` [m] across: at most 24 cells.
+
+    0.05, 0.1, 0.25, 0.5, 1, then 2, 5, 10, 20, 50, ... (any size gets at most
+    24 cells, so a huge arm cannot ask for millions of grid lines).
+    """
+    for step in (0.05, 0.1, 0.25, 0.5, 1.0):
+        if size / step <= 24:
+            return step
+    decade = 10.0 ** np.floor(np.log10(size / 24.0))
+    return float(next(m * decade for m in (1.0, 2.0, 5.0, 10.0) if size / (m * decade) <= 24))
 
 
 @functools.lru_cache(maxsize=8)
@@ -107,7 +120,7 @@ class Scene:
         ``show_frames``, ``package_dirs``, ``q_map``).
         """
         if not hasattr(robot, "model"):
-            from robokin import load
+            from robokin.kinematics.factory import load  # the model: the viewer is below the facade
 
             robot = load(robot)
         name = name or re.sub(r"[^A-Za-z0-9_]", "_", str(robot.name)) or "robot"
@@ -167,7 +180,7 @@ class Scene:
         self.floor_points = P  # what it covers: draw_floor(scene.floor_points) repeats it
         lo, hi = P[:, :2].min(axis=0), P[:, :2].max(axis=0)
         size = max(float(np.max(hi - lo)), 0.3)
-        step = next((s for s in (0.05, 0.1, 0.25, 0.5, 1.0) if size / s <= 24), 2.0)
+        step = floor_step(size)
         centre = np.round((lo + hi) / 2.0 / step) * step
         half = np.ceil(size * (0.5 + margin) / step) * step
         png = _floor_png(int(round(2 * half / step)))
@@ -201,10 +214,13 @@ class Scene:
         self.camera = camera_from_points(P, direction, margin=margin, fill=fill, fov=self.fov)
 
     def camera_js(self) -> str:
-        """JavaScript that puts the camera where :meth:`frame_camera` chose (z up)."""
+        """JavaScript that puts the camera where :meth:`frame_camera` chose (z up).
+
+        It also keeps the labels apart on screen (:data:`labels.DECLUTTER_JS`).
+        """
         if self.camera is None:
             self.frame_camera()
-        return camera_js(self.camera, fov=self.fov)
+        return camera_js(self.camera, fov=self.fov) + DECLUTTER_JS
 
     def caption(self) -> str:
         """One line for the page's corner: ``caption_text`` if set, else the arms' names."""

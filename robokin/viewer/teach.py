@@ -102,7 +102,7 @@ def teach_spec(arm, q=None) -> dict:
             }
         )
     undriven = [jt["name"] for jt in joints if jt["active"] is None and jt["passive"] is None]
-    if undriven:
+    if undriven and passive:  # an open chain's other joints stay at 0, as in the robot
         raise TeachNotSupported(f"joints not driven by q: {', '.join(undriven)}", source=source)
     # the robot's own limits (+-inf for a continuous joint: its slider spans +-180 deg)
     lower = np.asarray(getattr(robot, "lower", arm.limits()[0]), dtype=float)
@@ -118,7 +118,7 @@ def teach_spec(arm, q=None) -> dict:
         for n, lo, hi in zip(names, lower, upper, strict=True)
     ]
     frame_names = list(arm.frames)
-    tool = "tool0" if model.existFrame("tool0") else getattr(robot, "default_frame", None)
+    tool = getattr(robot, "default_frame", None) or ("tool0" if model.existFrame("tool0") else None)
     closure = getattr(robot, "closure", None) if passive else None
     loops_named = [(lp.frame_a, lp.frame_b) for lp in closure.loops] if closure else []
     for extra in [tool, *(f for pair in loops_named for f in pair)]:
@@ -189,6 +189,16 @@ TEACH_CSS = """
 """
 
 
+def script_json(text: str) -> str:
+    r"""JSON text made safe inside a ``<script>`` element.
+
+    ``</`` could close the element and ``<!--`` switches the HTML parser into
+    its escaped script state (where a later ``</script>`` no longer closes it);
+    both only occur inside JSON strings, where ``\/`` and ``\u0021`` mean the same.
+    """
+    return text.replace("</", "<\\/").replace("<!--", "<\\u0021--")
+
+
 def teach_js(spec: dict, live_ws: str | None = None) -> str:
     """The page's teach-panel JavaScript for a :func:`teach_spec` (``viewer`` must exist).
 
@@ -199,10 +209,10 @@ def teach_js(spec: dict, live_ws: str | None = None) -> str:
     """
     code = (Path(__file__).parent / "static" / "teach.js").read_text(encoding="utf-8")
     # embedded in a <script>: JSON (floats as repr, exact in float64; +-Infinity limits
-    # stay JavaScript literals), "</" escaped so no text can close the script element
-    data = json.dumps(spec, separators=(",", ":")).replace("</", "<\\/")
-    options = json.dumps({"live": live_ws} if live_ws else {})
-    css = json.dumps(TEACH_CSS).replace("</", "<\\/")
+    # stay JavaScript literals)
+    data = script_json(json.dumps(spec, separators=(",", ":")))
+    options = script_json(json.dumps({"live": live_ws} if live_ws else {}))
+    css = script_json(json.dumps(TEACH_CSS))
     return (
         f"{code}\n(function () {{ var s = document.createElement('style'); "
         f"s.textContent = {css}; document.head.appendChild(s); }})();\n"

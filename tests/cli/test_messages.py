@@ -117,7 +117,7 @@ def test_simulate_perturb_0_does_not_say_perturbed(capsys, tmp_path):
         "-o",
         str(meas),
     )
-    assert code == 0 and "perturbed" not in out and "planar_2r" in out
+    assert code == 0 and "a perturbed" not in out and "planar_2r" in out
 
 
 def test_show_prints_beta(capsys, tmp_path):

@@ -8,7 +8,7 @@ from contextlib import contextmanager
 
 import numpy as np
 
-from robokin.cli.common import print_json, q_from_text
+from robokin.cli.common import add_robot_arguments, load_robot, print_json, q_from_text
 from robokin.cli.units import (
     Units,
     add_unit_arguments,
@@ -16,8 +16,9 @@ from robokin.cli.units import (
     units_from_args,
     warn_if_degree_like,
 )
-from robokin.kinematics import JointLimitWarning, Robot
-from robokin.kinematics.opspace import SINGULAR_TOL, rpy_from_R, zyz_from_R
+from robokin.kinematics import JointLimitWarning
+from robokin.kinematics.opspace import SINGULAR_TOL, angles_from_R
+from robokin.robot import Robot
 
 NAME = "fk"
 HELP = "forward kinematics: pose of a frame (4x4, position, rpy and ZYZ angles)"
@@ -32,7 +33,7 @@ EXAMPLES = [
 
 def add_source_q_frame(parser) -> None:
     """Arguments shared by fk and jacobian: SOURCE, --q, --frame, --strict, --json."""
-    parser.add_argument("source", help="catalog name, table file or URDF file")
+    add_robot_arguments(parser)
     parser.add_argument(
         "--q",
         required=True,
@@ -66,7 +67,7 @@ def robot_and_q(args) -> tuple[Robot, np.ndarray, str]:
     An out-of-limit value is an error with ``--strict``, else one warning line
     on stderr.
     """
-    robot = Robot.load(args.source)
+    robot = load_robot(args)
     q = user_q_to_si(robot, q_from_text(args.q), units_from_args(args))
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", JointLimitWarning)
@@ -113,8 +114,8 @@ def run(args) -> int:  # noqa: D103
     p = T[:3, 3]
     x = {
         "p": p,
-        "rpy": rpy_from_R(R) / units.angle_scale,
-        "zyz": zyz_from_R(R) / units.angle_scale,
+        "rpy": angles_from_R(R, "rpy") / units.angle_scale,
+        "zyz": angles_from_R(R, "zyz") / units.angle_scale,
     }
     q = units.q_from_si(q, revolute_mask(robot))
     if args.json:

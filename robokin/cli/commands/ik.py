@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from robokin.cli.common import print_json, q_from_text
+from robokin.cli.common import add_robot_arguments, load_robot, print_json, q_from_text
 from robokin.cli.units import (
     add_unit_arguments,
     revolute_mask,
@@ -69,7 +69,7 @@ def target_from_args(args) -> np.ndarray:
 
 
 def add_arguments(parser) -> None:  # noqa: D103
-    parser.add_argument("source", help="catalog name, table file or URDF file")
+    add_robot_arguments(parser)
     parser.add_argument("--T", metavar="T16", help="target 4x4 pose, 16 numbers, row-major (m)")
     parser.add_argument("--xyz", metavar="X,Y,Z", help="target position (m)")
     parser.add_argument(
@@ -109,26 +109,26 @@ def _solutions(robot, T, frame, task, result):
     Raises:
         NotSupported: No closed form for this robot, frame or task.
     """
-    from robokin.ik.target import error_norms, pose_errors, task_mask
+    from robokin.ik.target import error_norms
+    from robokin.kinematics.task import task_error_from_poses, task_mask
 
     solutions = robot.ik_all(T, frame, task)
     if result.success or not solutions:
         return solutions, result
     q = min(solutions, key=lambda s: float(np.linalg.norm(s - result.q)))
-    pe, oe = error_norms(pose_errors(robot.fk(q, frame)[None], T[None]), task_mask(task))
+    pe, oe = error_norms(task_error_from_poses(robot.fk(q, frame), T)[None], task_mask(task))
     result.q, result.success = q, True
     result.position_error, result.orientation_error = float(pe[0]), float(oe[0])
     return solutions, result
 
 
 def run(args) -> int:  # noqa: D103
-    import robokin
-    from robokin.analysis.redundancy import task_rows
+    from robokin.kinematics.task import task_rows
 
     task_rows(args.task)  # validate before loading
     T = target_from_args(args)
     q0 = q_from_text(args.q0, source="--q0")
-    robot = robokin.load(args.source)
+    robot = load_robot(args)
     frame = robot.default_frame if args.frame is None else args.frame
     robot.frame_id(frame)
     if q0 is not None and q0.shape != (robot.nq,):

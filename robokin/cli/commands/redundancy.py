@@ -2,7 +2,15 @@
 
 from __future__ import annotations
 
-from robokin.cli.common import check_outputs, png_bytes, print_json, q_from_text, write_output
+from robokin.cli.common import (
+    add_robot_arguments,
+    check_outputs,
+    load_robot,
+    png_bytes,
+    print_json,
+    q_from_text,
+    write_output,
+)
 from robokin.cli.units import add_unit_arguments, revolute_mask, units_from_args
 
 NAME = "redundancy"
@@ -17,7 +25,7 @@ EXAMPLES = [
 
 
 def add_arguments(parser) -> None:  # noqa: D103
-    parser.add_argument("source", help="catalog name, table file or URDF file")
+    add_robot_arguments(parser)
     parser.add_argument(
         "--task",
         required=True,
@@ -34,13 +42,12 @@ def add_arguments(parser) -> None:  # noqa: D103
 
 
 def run(args) -> int:  # noqa: D103
-    import robokin
     from robokin.analysis.redundancy import redundancy, task_rows
 
     task_rows(args.task)  # validate before loading
     q = q_from_text(args.q)
     check_outputs([args.self_motion], inputs=[args.source])
-    robot = robokin.load(args.source)
+    robot = load_robot(args)
     units = units_from_args(args)
     if q is not None and q.shape == (robot.nq,):
         from robokin.cli.commands.fk import user_q_to_si

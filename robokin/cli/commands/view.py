@@ -4,7 +4,14 @@ from __future__ import annotations
 
 import sys
 
-from robokin.cli.common import check_outputs, port_value, q_from_text, write_output
+from robokin.cli.common import (
+    add_robot_arguments,
+    check_outputs,
+    load_robot,
+    port_value,
+    q_from_text,
+    write_output,
+)
 from robokin.cli.units import add_unit_arguments, units_from_args
 
 NAME = "view"
@@ -19,7 +26,7 @@ EXAMPLES = [
 
 
 def add_arguments(parser) -> None:  # noqa: D103
-    parser.add_argument("source", help="catalog name, table file or URDF file")
+    add_robot_arguments(parser)
     parser.add_argument("--q", metavar="Q", help="joint values, comma-separated, SI")
     add_unit_arguments(parser)  # for --q
     parser.add_argument("--sweep", action="store_true", help="animate each joint through its range")
@@ -74,14 +81,13 @@ def run(args) -> int:  # noqa: D103
     check_outputs([args.html], inputs=[args.source, args.trajectory])
     q = q_from_text(args.q)
     if q is not None and not units_from_args(args).is_si:
-        import robokin
         from robokin.cli.commands.fk import user_q_to_si
 
-        q = user_q_to_si(robokin.load(args.source), q, units_from_args(args))
+        q = user_q_to_si(load_robot(args), q, units_from_args(args))
     trajectory = viewer.q_rows_from_csv(args.trajectory) if args.trajectory else None
     source, package_dirs = _source_and_package_dirs(args)
     scene, _ = viewer.scene_for(
-        source,
+        load_robot(args) if args.base or args.tip else source,
         q=q,
         sweep=args.sweep,
         trajectory=trajectory,
