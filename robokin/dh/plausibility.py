@@ -18,6 +18,9 @@ from robokin.dh.table import DHTable
 
 MAX_PLAUSIBLE_ANGLE = 2 * math.pi * (1 + 1e-9)  # [rad]
 MAX_PLAUSIBLE_LENGTH = 10.0  # [m]
+# beyond these a value is no plausible degree or millimetre either (other checks refuse it)
+MAX_DEGREES = 3600.0
+MAX_MILLIMETRES = 1e5
 
 
 class UnitsWarning(UserWarning):
@@ -54,12 +57,12 @@ def implausible_units(table: DHTable) -> list[str]:
     for where, key, kind, value in _values(table):
         if kind in found or not math.isfinite(value):
             continue
-        if kind == "angle" and abs(value) > MAX_PLAUSIBLE_ANGLE:
+        if kind == "angle" and MAX_PLAUSIBLE_ANGLE < abs(value) <= MAX_DEGREES:
             found[kind] = (
                 f"{where}: {key} {value:g} looks like degrees (more than 2 pi rad): "
                 "add `units: {angle: deg}`"
             )
-        elif kind == "length" and abs(value) > MAX_PLAUSIBLE_LENGTH:
+        elif kind == "length" and MAX_PLAUSIBLE_LENGTH < abs(value) <= MAX_MILLIMETRES:
             found[kind] = (
                 f"{where}: {key} {value:g} looks like millimetres (more than 10 m): "
                 "add `units: {length: mm}`"
