@@ -18,7 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from robokin import names
+from robokin import names, robots_by_name
 from robokin.description.model_io import model_from_urdf
 from robokin.description.urdf import urdf_from_table
 from robokin.dh.table import DHTable
@@ -183,6 +183,7 @@ def load(source, strict: bool = False, base: str | None = None, tip: str | None 
     (:mod:`robokin.kinematics.tip`); a DH table's robot takes only ``tip``
     (its default frame) and ``base`` ``base_link``.
     """
+    source = robots_by_name.resolve(source)  # an example-robot-data name -> its URDF
     if is_urdf(source) and not isinstance(source, DHTable):
         return from_urdf(source, strict=strict, base=base, tip=tip, cls=cls)
     check_table_base(base, str(getattr(source, "name", source)))

@@ -19,6 +19,12 @@ NAME = "reachability"
 HELP = "reachability map: per voxel, the fraction of K tool orientations IK reaches in limits"
 
 
+EXAMPLES = [
+    "robokin reachability anthropomorphic_6r --voxel 0.1 --orientations 20",
+    "robokin reachability puma560 --voxel 0.1 -o map.npz --plot map.png --json",
+]
+
+
 def add_arguments(parser) -> None:  # noqa: D103
     add_robot_arguments(parser)
     parser.add_argument("--voxel", type=float, default=0.05, help="voxel side [m] (default 0.05)")
@@ -95,11 +101,10 @@ def run(args) -> int:  # noqa: D103
         f"(voxel {m.voxel} m, {out['orientations']} orientations), mean index "
         f"{out['mean_index']:.3f}; reachable {reach:.4g} {unit}, dexterous {dex:.4g} {unit}"
     )
+    if out.get("note"):
+        print(f"note: {out['note']}")
     print(
         f"{out['ik_queries']} IK queries ({out['solver']}) in {out['seconds']:.2f} s on "
         f"{out['engine']} ({out['workers']} workers): {out['queries_per_second']:.3g} queries/s"
     )
-    for name in ("output", "plot", "html"):
-        if getattr(args, name):
-            print(f"{name}: {getattr(args, name)}")
     return 0

@@ -11,6 +11,13 @@ NAME = "simulate"
 HELP = "simulate noisy tool measurements of a randomly perturbed copy of an arm"
 
 
+EXAMPLES = [
+    "robokin simulate stanford --poses 40 --noise 1e-4 -o meas.csv --truth truth.yaml",
+    "robokin simulate puma560 --poses 60 --noise 1e-4 --pose -o meas.csv",
+    "robokin simulate truth.yaml --poses 40 --noise 1e-4 --perturb 0 -o held.csv",
+]
+
+
 def add_arguments(parser) -> None:  # noqa: D103
     parser.add_argument("source", help="catalog name or table file")
     parser.add_argument(
@@ -136,8 +143,5 @@ def run(args) -> int:  # noqa: D103
     _check_written(outputs[0][1], outputs[1][1] if args.truth else None, args.source)
     write_outputs(outputs, inputs=[args.source])
     what = f"a perturbed {table.name}" if args.perturb > 0 else f"{table.name} (not perturbed)"
-    print(
-        f"{args.poses} {'pose' if args.pose else 'position'} measurements of {what} "
-        f"written to {args.output}"
-    )
+    print(f"{args.poses} {'pose' if args.pose else 'position'} measurements of {what}")
     return 0

@@ -12,14 +12,23 @@ from robokin.cli.common import (
     q_from_text,
     write_output,
 )
+from robokin.cli.units import add_unit_arguments, units_from_args
 
 NAME = "view"
 HELP = "show the arm with its DH frames in meshcat (127.0.0.1) or write a standalone page"
 
 
+EXAMPLES = [
+    "robokin view stanford",
+    "robokin view puma560 --q 0,0.5,-0.5,0,0.5,0 --html puma560.html",
+    "robokin view stanford --sweep --port 7001",
+]
+
+
 def add_arguments(parser) -> None:  # noqa: D103
     add_robot_arguments(parser)
     parser.add_argument("--q", metavar="Q", help="joint values, comma-separated, SI")
+    add_unit_arguments(parser)  # for --q
     parser.add_argument("--sweep", action="store_true", help="animate each joint through its range")
     parser.add_argument(
         "--trajectory", metavar="Q.csv", help="animate a CSV of q rows (header q1..qn optional)"
@@ -56,25 +65,39 @@ def add_arguments(parser) -> None:  # noqa: D103
     )
 
 
+def _source_and_package_dirs(args):
+    """SOURCE (an example-robot-data name becomes its URDF) and the mesh folders."""
+    from robokin import robots_by_name
+
+    source = robots_by_name.resolve(args.source)
+    if source is args.source:
+        return source, args.package_dir
+    return source, [*(args.package_dir or []), *map(str, robots_by_name.package_dirs())]
+
+
 def run(args) -> int:  # noqa: D103
     from robokin import viewer
 
     check_outputs([args.html], inputs=[args.source, args.trajectory])
     q = q_from_text(args.q)
+    if q is not None and not units_from_args(args).is_si:
+        from robokin.cli.commands.fk import user_q_to_si
+
+        q = user_q_to_si(load_robot(args), q, units_from_args(args))
     trajectory = viewer.q_rows_from_csv(args.trajectory) if args.trajectory else None
+    source, package_dirs = _source_and_package_dirs(args)
     scene, _ = viewer.scene_for(
-        load_robot(args) if args.base or args.tip else args.source,
+        load_robot(args) if args.base or args.tip else source,
         q=q,
         sweep=args.sweep,
         trajectory=trajectory,
         frames=not args.no_frames,
         labels=not args.no_labels,
-        package_dirs=args.package_dir,
+        package_dirs=package_dirs,
     )
     scene.teach = not args.no_teach
     if args.html:
         write_output(args.html, scene.html(), inputs=[args.source, args.trajectory])
-        print(f"wrote {args.html}")
         if scene.teach_note:
             print(f"robokin: note: no teach panel: {scene.teach_note}", file=sys.stderr)
         return 0
