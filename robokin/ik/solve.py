@@ -5,7 +5,8 @@ Engines, chosen by name (``engine=``):
 - ``numba``: the compiled Levenberg-Marquardt kernel, parallel over targets,
   on the chain arrays of ``robot.chain(frame)`` (``pip install 'robokin[fast]'``);
 - ``numpy``: the same algorithm vectorised over targets (:mod:`robokin.ik.lm`);
-- ``auto``: numba when installed, else numpy.
+- ``auto``: numba for large batches or a warm cache (:func:`robokin.jit.use_numba`,
+  ``IK_WARM_MIN`` / ``IK_COLD_MIN``), else numpy (no compilation for a few targets).
 
 Closed chains (no chain arrays: passive joints) always run the numpy engine
 over ``robot.fk`` / ``robot.jacobian``, which solve the loop closure.
@@ -17,6 +18,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from robokin import jit
 from robokin.errors import ChoiceError, OptionalDependencyError
 from robokin.ik import lm
 from robokin.ik.evaluate import chain_evaluator, joint_periods, robot_evaluator
@@ -30,7 +32,7 @@ ENGINES: tuple[str, ...] = ("auto", "numba", "numpy")
 CORRECTION_ITERATIONS = 30
 
 
-def _engine(robot, frame: str, engine: str):
+def _engine(robot, frame: str, engine: str, rows: int = 1):
     """(name, chain or None) of the engine that will run."""
     if engine not in ENGINES:
         raise ChoiceError(
@@ -42,7 +44,9 @@ def _engine(robot, frame: str, engine: str):
         return "robot", None
     chain = robot.chain(frame)
     if engine == "auto":
-        engine = "numba" if _engines.numba_available() else "numpy"
+        kernel = "solve_parallel"  # every auto batch of numba's size runs the parallel kernel
+        fast = jit.use_numba(rows, jit.IK_WARM_MIN, jit.IK_COLD_MIN, jit.IK_KERNELS, kernel)
+        engine = "numba" if fast and _engines.numba_available() else "numpy"
     return engine, chain
 
 
@@ -52,7 +56,10 @@ def run_engine(robot, frame, name, chain, Ts, seeds, mask, opts) -> lm.Raw:
     if name == "numba":
         if not _engines.numba_available():
             raise OptionalDependencyError("numba", "fast", "the compiled IK engine")
-        from robokin.ik._lm_numba import solve_numba
+        from robokin.ik._lm_numba import PARALLEL_MIN, solve_numba
+
+        kernel = "solve_parallel" if len(seeds) >= PARALLEL_MIN else "solve_serial"
+        jit.announce(jit.IK_KERNELS, kernel, "IK kernel")
 
         return solve_numba(chain, Ts, seeds, lower, upper, mask, opts)
     if name == "numpy":
@@ -117,7 +124,7 @@ def ik_batch(
     opts = lm.Options(
         float(tol_position), float(tol_orientation), int(max_iterations), int(restarts), int(seed)
     )
-    name, chain = _engine(robot, frame, engine)
+    name, chain = _engine(robot, frame, engine, N)
     raw = run_engine(robot, frame, name, chain, Ts, seeds, mask, opts)
     if q_preferred is not None:
         preferred = check_seeds(q_preferred, N, lower, upper, source=robot.source)

@@ -9,7 +9,8 @@ configurations Q (N, nq) through the job (raising or warning as
   cached on disk; it checks Q in the same pass. ``pip install 'robokin[fast]'``.
 - ``numpy``: the same product vectorised over chunks of configurations.
 - ``pinocchio``: a Python loop over ``pin.forwardKinematics`` (the reference).
-- ``auto``: numba if installed and N >= AUTO_NUMBA_MIN, else numpy.
+- ``auto``: numba if usable and N >= AUTO_NUMBA_MIN (announcing a compilation on
+  stderr), else numpy (:func:`robokin.jit.use_numba`).
 
 A new engine is one function added to :data:`ENGINES`.
 """
@@ -21,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robokin import jit
 from robokin.errors import EngineNotFound, OptionalDependencyError
 from robokin.kinematics.tree import Chain, fk_chain
 
@@ -61,19 +63,16 @@ class BatchJob:
     chunk: int = CHUNK
 
 
-_NUMBA: dict = {}
-
-
 def numba_available() -> bool:
-    """Whether numba can be imported (the ``fast`` extra)."""
-    if "ok" not in _NUMBA:
-        try:
-            import numba  # noqa: F401
+    """Whether numba imports and can cache its kernels (the ``fast`` extra; :mod:`robokin.jit`)."""
+    return jit.available()
 
-            _NUMBA["ok"] = True
-        except ImportError:
-            _NUMBA["ok"] = False
-    return _NUMBA["ok"]
+
+def use_numba(rows: int, kernel: str = "fk_chain") -> bool:
+    """The ``auto`` choice for ``rows`` configurations: numba from AUTO_NUMBA_MIN rows on."""
+    if rows < AUTO_NUMBA_MIN or not numba_available():
+        return False
+    return jit.use_numba(rows, AUTO_NUMBA_MIN, AUTO_NUMBA_MIN, jit.FK_KERNELS, kernel)
 
 
 def numba_kernels():
@@ -93,6 +92,7 @@ def numba_kernels():
 def fk_numba(job: BatchJob, Q: np.ndarray, out: np.ndarray) -> None:
     """The compiled engine (checks Q in the same pass when the q-map allows it)."""
     kernels = numba_kernels()
+    jit.announce(jit.FK_KERNELS, "fk_chain", "batch FK kernel")
     c = job.chain()
     if job.fused:
         lower, upper = job.lower, job.upper
@@ -137,7 +137,7 @@ def engine_named(name: str, rows: int, source: str | None = None):
 
     """
     if name == "auto":
-        name = "numba" if rows >= AUTO_NUMBA_MIN and numba_available() else "numpy"
+        name = "numba" if use_numba(rows) else "numpy"
     engine = ENGINES.get(name)
     if engine is None:
         raise EngineNotFound(
@@ -158,4 +158,5 @@ __all__ = [
     "fk_pinocchio",
     "numba_available",
     "numba_kernels",
+    "use_numba",
 ]

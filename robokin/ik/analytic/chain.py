@@ -18,6 +18,7 @@ from functools import cached_property
 
 import numpy as np
 
+from robokin import jit
 from robokin.dh.table import DHTable
 from robokin.dh.transforms import row_matrix, split_row
 from robokin.kinematics import engines, tree
@@ -132,7 +133,8 @@ class Chain:
         qa = np.ascontiguousarray(Q.reshape(-1, self.n))
         out = np.empty((qa.shape[0], 4, 4))
         c = self.tree_chain
-        if engines.numba_available():
+        if engines.use_numba(len(qa), "fk_chain_serial"):  # a few rows: numpy, no compilation
+            jit.announce(jit.FK_KERNELS, "fk_chain_serial", "batch FK kernel")
             free = np.full(self.n, np.inf)
             engines.numba_kernels().fk_chain_serial(
                 qa, c.R, c.p, c.kind, c.axis, c.column, c.R_frame, c.p_frame, -free, free, out

@@ -289,7 +289,8 @@ def test_verification_fk_equals_pinocchio(numba, monkeypatch, rng):
     for structure in ("elbow_spherical_wrist", "stanford", "ur_parallel", "spherical_rrp"):
         table = random_table(rng, structure)
         robot = robokin.load(table)
-        Q = rng.uniform(table.lower_limits(), table.upper_limits(), (300, table.nq))
-        got = Chain.from_table(table).fk(Q.reshape(3, 100, -1)).reshape(300, 4, 4)
+        N = 3 * 700  # at least AUTO_NUMBA_MIN rows: the compiled kernel when numba is on
+        Q = rng.uniform(table.lower_limits(), table.upper_limits(), (N, table.nq))
+        got = Chain.from_table(table).fk(Q.reshape(3, 700, -1)).reshape(N, 4, 4)
         ref = robot.fk_batch(Q, engine="pinocchio")
         np.testing.assert_allclose(got, ref, atol=1e-12, rtol=0, err_msg=structure)

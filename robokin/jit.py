@@ -1,0 +1,221 @@
+"""numba on demand: is it usable, is a kernel's on-disk cache warm, and the compile notice.
+
+Importing numba costs about 0.7 s and compiling robokin's kernels 10-60 s, so
+the engines' ``auto`` choice asks :func:`use_numba`: numba for a job of at
+least ``cold_min`` rows (worth a compilation, announced on stderr first by
+:func:`announce`), or of at least ``warm_min`` rows when the kernel's cache is
+already on disk (:func:`cache_warm`); below that, the numpy engines, which
+need no compilation.
+
+:func:`cache_warm` reads numba's own cache index without importing numba: the
+folder numba would use (``NUMBA_CACHE_DIR``, the ``__pycache__`` beside the
+source, or the user's cache folder), the index file
+``<module>.<function>-<line>.py<XY>.nbi``, its numba version and its stamp
+(the SHA-256 of the source file). It cannot see the CPU part of numba's key,
+so a cache copied from another machine counts as warm and is then recompiled.
+
+``python -m robokin.jit`` compiles every kernel ahead (for an install step).
+"""
+
+from __future__ import annotations
+
+import ast
+import hashlib
+import importlib.util
+import io
+import os
+import pickle
+import sys
+from functools import cache
+from pathlib import Path
+
+from robokin import cachedirs
+
+FK_KERNELS = "robokin.kinematics._numba_kernels"
+IK_KERNELS = "robokin.ik._lm_numba"
+#: ``auto`` IK: numba from this many targets when its cache is warm (importing numba
+#: and loading the kernel, ~1 s, against ~2-7 ms per target for numpy) ...
+IK_WARM_MIN = 64
+#: ... and from this many when it must compile (~15-60 s, the numpy time of ~5000 targets).
+IK_COLD_MIN = 2048
+#: Typical compilation time [s] of each entry point on an idle 2-core machine.
+COMPILE_SECONDS = {
+    (FK_KERNELS, "fk_chain"): 10,
+    (FK_KERNELS, "fk_chain_serial"): 8,
+    (FK_KERNELS, "count_bad"): 3,
+    (IK_KERNELS, "solve_serial"): 15,
+    (IK_KERNELS, "solve_parallel"): 25,
+}
+_STATE: dict = {"announced": set()}
+
+
+def _origin(module: str) -> Path | None:
+    spec = importlib.util.find_spec(module)
+    return None if spec is None or not spec.origin else Path(spec.origin)
+
+
+def installed() -> bool:
+    """Whether numba can be found (without importing it)."""
+    return importlib.util.find_spec("numba") is not None
+
+
+def available() -> bool:
+    """Whether numba imports and can cache robokin's kernels (a writable folder found first).
+
+    Without any writable cache folder numba's ``cache=True`` would fail on
+    import, so the numba engines count as unavailable and the numpy ones run.
+    """
+    if "ok" not in _STATE:
+        ok = installed()
+        if ok:
+            dirs = [p.parent for p in map(_origin, (FK_KERNELS, IK_KERNELS)) if p is not None]
+            ok = cachedirs.numba_cache_ready(dirs)
+        if ok:
+            try:
+                import numba  # noqa: F401
+            except ImportError:
+                ok = False
+        _STATE["ok"] = ok
+    return _STATE["ok"]
+
+
+@cache
+def _first_line(path: str, function: str, stamp: tuple) -> int | None:
+    """Numba's line of ``function`` in ``path``: its first decorator's (``co_firstlineno``)."""
+    tree = ast.parse(Path(path).read_bytes())
+    for node in tree.body:
+        if isinstance(node, ast.FunctionDef) and node.name == function:
+            return min([node.lineno] + [d.lineno for d in node.decorator_list])
+    return None
+
+
+def cache_folder(source: Path) -> Path:
+    """The folder numba caches the functions of ``source`` in (its locators, in order)."""
+    parent = source.resolve().parent
+    sub = f"{parent.name}_{hashlib.sha1(str(parent).encode()).hexdigest()}"
+    given = os.environ.get("NUMBA_CACHE_DIR")
+    if given and cachedirs.writable(given):
+        return Path(given) / sub
+    if cachedirs.writable(parent / "__pycache__"):
+        return parent / "__pycache__"
+    return cachedirs.user_cache_home() / "numba" / sub
+
+
+class _Anything:
+    """What every global of a cache index unpickles to (nothing of numba is imported)."""
+
+    def __new__(cls, *args, **kwargs):  # noqa: D102
+        return object.__new__(cls)
+
+    def __init__(self, *args, **kwargs):
+        pass
+
+    def __call__(self, *args, **kwargs):
+        return _Anything()
+
+    def __setstate__(self, state):
+        pass
+
+
+class _IndexReader(pickle.Unpickler):
+    def find_class(self, module, name):  # never a real class: no code runs
+        return _Anything
+
+
+def cache_warm(module: str, function: str) -> bool:
+    """Whether numba's on-disk cache holds a compiled ``module.function`` for its source now.
+
+    False when numba or the module is missing, the index is absent, written by
+    another numba version, empty, or stamped for another version of the source.
+    A True answer is remembered for the process (a cache does not go cold).
+    """
+    key = ("warm", module, function)
+    if not _STATE.get(key):
+        _STATE[key] = _index_matches(module, function)
+    return _STATE[key]
+
+
+def _index_matches(module: str, function: str) -> bool:
+    source = _origin(module)
+    if source is None or not installed():
+        return False
+    try:
+        from importlib.metadata import version
+
+        st = source.stat()
+        line = _first_line(str(source), function, (st.st_mtime, st.st_size))
+        if line is None:
+            return False
+        tag = f"py{sys.version_info[0]}{sys.version_info[1]}"
+        index = cache_folder(source) / f"{source.stem}.{function}-{line}.{tag}.nbi"
+        with open(index, "rb") as f:
+            if _IndexReader(f).load() != version("numba"):
+                return False
+            stamp, overloads = _IndexReader(io.BytesIO(f.read())).load()
+        return stamp == hashlib.sha256(source.read_bytes()).digest() and bool(overloads)
+    except Exception:  # noqa: BLE001 (a missing, partial or foreign index: not warm)
+        return False
+
+
+def use_numba(rows: int, warm_min: int, cold_min: int, module: str, function: str) -> bool:
+    """The ``auto`` choice for a job of ``rows`` rows running ``module.function``.
+
+    True when numba is usable and either ``rows >= cold_min`` (worth compiling)
+    or ``rows >= warm_min`` and the kernel's cache is warm.
+    """
+    if rows < min(warm_min, cold_min) or not available():
+        return False
+    return rows >= cold_min or cache_warm(module, function)
+
+
+def announce(module: str, function: str, what: str) -> None:
+    """One line on stderr before ``module.function`` is compiled (once per process, if cold)."""
+    key = (module, function)
+    if key in _STATE["announced"]:
+        return
+    _STATE["announced"].add(key)
+    if cache_warm(module, function):
+        return
+    seconds = COMPILE_SECONDS.get(key, 10)
+    print(
+        f"robokin: compiling the {what} once (about {seconds} s, more on a busy machine); "
+        "later runs load it from the cache",
+        file=sys.stderr,
+        flush=True,
+    )
+
+
+def compile_all(log=None) -> None:
+    """Compile (or load) every kernel robokin has, on a small job each (an install step).
+
+    Args:
+        log: ``log(message)`` for progress (default: print on stderr).
+    """
+    import numpy as np
+
+    import robokin
+    from robokin.kinematics import engines as _engines
+
+    log = log or (lambda message: print(message, file=sys.stderr, flush=True))
+    robot = robokin.load("ur5")
+    rng = np.random.default_rng(0)
+    Q = robot.lower + rng.random((4096, robot.nq)) * (robot.upper - robot.lower)
+    log("robokin: compiling the batch FK kernels ...")
+    Ts = robot.fk_batch(Q, engine="numba")
+    kernels = _engines.numba_kernels()
+    kernels.count_bad(Q, robot.lower, robot.upper)
+    c = robot.chain()
+    free = np.full(robot.nq, np.inf)
+    kernels.fk_chain_serial(
+        Q, c.R, c.p, c.kind, c.axis, c.column, c.R_frame, c.p_frame, -free, free, Ts
+    )
+    log("robokin: compiling the IK kernels ...")
+    robot.ik_batch(Ts[:1], engine="numba")
+    robot.ik_batch(Ts[:64], engine="numba")
+    log("robokin: every kernel compiled and cached")
+
+
+if __name__ == "__main__":
+    if not available():
+        sys.exit("robokin: numba is not installed or has no writable cache folder")
+    compile_all()

@@ -1,0 +1,141 @@
+"""numba on demand: the cache-warm check, the auto choices, the compile notice."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from robokin import jit
+
+ROOT = Path(__file__).resolve().parent.parent
+pytestmark = pytest.mark.skipif(not jit.installed(), reason="numba is not installed")
+
+
+def run_python(code: str, env_extra: dict | None = None, cwd=None) -> subprocess.CompletedProcess:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), env.get("PYTHONPATH")]))
+    env.update(env_extra or {})
+    return subprocess.run(
+        [sys.executable, "-c", textwrap.dedent(code)],
+        env=env,
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+
+
+def test_cache_warm_follows_numbas_own_cache(tmp_path, monkeypatch):
+    """False before numba has cached the function, True after, False once the source changes."""
+    pkg = tmp_path / "src"
+    pkg.mkdir()
+    source = pkg / "tiny_kernel.py"
+    source.write_text(
+        "import numba\n\n\n@numba.njit(cache=True)\n"
+        "def twice(x):\n    return 2 * x\n\n\n@numba.njit(cache=True)\ndef other(x):\n"
+        "    return x\n"
+    )
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(cache))
+    monkeypatch.syspath_prepend(str(pkg))
+    assert not jit.cache_warm("tiny_kernel", "twice")
+    done = run_python(
+        "import tiny_kernel; assert tiny_kernel.twice(2.0) == 4.0",
+        {"NUMBA_CACHE_DIR": str(cache)},
+        cwd=pkg,
+    )
+    assert done.returncode == 0, done.stderr
+    jit._STATE.clear()  # the remembered answers
+    jit._STATE["announced"] = set()
+    assert jit.cache_warm("tiny_kernel", "twice")
+    assert not jit.cache_warm("tiny_kernel", "other")  # never called: not compiled
+    assert not jit.cache_warm("tiny_kernel", "missing")
+    source.write_text(source.read_text() + "\n# edited\n")  # numba's stamp: the source's hash
+    jit._STATE.clear()
+    jit._STATE["announced"] = set()
+    assert not jit.cache_warm("tiny_kernel", "twice")
+
+
+def test_use_numba_thresholds(monkeypatch):
+    monkeypatch.setattr(jit, "available", lambda: True)
+    warm = {"value": False}
+    monkeypatch.setattr(jit, "cache_warm", lambda module, function: warm["value"])
+    assert not jit.use_numba(10, 64, 2048, "m", "f")
+    assert not jit.use_numba(100, 64, 2048, "m", "f")  # cold: not worth compiling
+    assert jit.use_numba(5000, 64, 2048, "m", "f")  # big: worth it
+    warm["value"] = True
+    assert jit.use_numba(100, 64, 2048, "m", "f")
+    assert not jit.use_numba(10, 64, 2048, "m", "f")
+    monkeypatch.setattr(jit, "available", lambda: False)
+    assert not jit.use_numba(5000, 64, 2048, "m", "f")
+
+
+def test_announce_prints_once_and_only_when_cold(monkeypatch, capsys):
+    monkeypatch.setitem(jit._STATE, "announced", set())
+    monkeypatch.setattr(jit, "cache_warm", lambda module, function: function == "warm")
+    jit.announce(jit.FK_KERNELS, "fk_chain", "batch FK kernel")
+    jit.announce(jit.FK_KERNELS, "fk_chain", "batch FK kernel")
+    jit.announce(jit.FK_KERNELS, "warm", "batch FK kernel")
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1
+    assert "compiling the batch FK kernel once (about 10 s" in err[0]
+    assert "later runs load it from the cache" in err[0]
+
+
+def test_small_jobs_never_import_numba(tmp_path):
+    """A single IK target, every closed-form solution and a small FK batch need no compilation."""
+    done = run_python(
+        """
+        import sys
+        import numpy as np
+        import robokin
+        r = robokin.load("ur5")
+        T = r.fk(np.full(6, 0.3))
+        assert r.ik(T).success
+        assert len(r.ik_all(T)) > 0
+        r.fk_batch(np.zeros((100, 6)))
+        r.ik_batch(np.repeat(T[None], 8, axis=0))
+        print("numba" in sys.modules)
+        """,
+        {"NUMBA_CACHE_DIR": str(tmp_path / "empty-cache")},
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "False"
+    assert done.stderr == ""  # nothing to announce
+
+
+def test_auto_ik_takes_numba_for_a_big_batch_only_when_warm(monkeypatch):
+    """The choice of ``auto`` for a batch between IK_WARM_MIN and IK_COLD_MIN targets."""
+    import robokin
+    from robokin.ik import solve
+
+    robot = robokin.load("ur5")
+    rows = (jit.IK_WARM_MIN + jit.IK_COLD_MIN) // 2
+    monkeypatch.setattr(jit, "cache_warm", lambda module, function: False)
+    assert solve._engine(robot, "tool0", "auto", rows)[0] == "numpy"
+    assert solve._engine(robot, "tool0", "auto", jit.IK_COLD_MIN)[0] == "numba"
+    monkeypatch.setattr(jit, "cache_warm", lambda module, function: True)
+    assert solve._engine(robot, "tool0", "auto", rows)[0] == "numba"
+    assert solve._engine(robot, "tool0", "auto", 1)[0] == "numpy"
+
+
+@pytest.mark.slow
+def test_a_cold_big_batch_says_it_compiles(tmp_path):
+    """From an empty cache a big FK batch prints the notice, once; the next run loads it."""
+    code = """
+        import numpy as np, robokin
+        r = robokin.load("ur5")
+        r.fk_batch(np.zeros((5000, 6)))
+        r.fk_batch(np.zeros((5000, 6)))
+        """
+    env = {"NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    first = run_python(code, env)
+    assert first.returncode == 0, first.stderr
+    assert first.stderr.count("compiling the batch FK kernel once") == 1
+    second = run_python(code, env)
+    assert second.returncode == 0 and "compiling" not in second.stderr
