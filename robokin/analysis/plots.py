@@ -12,6 +12,9 @@ DEX = "#08519c"
 
 def require_matplotlib():
     """Import matplotlib with the Agg backend, or raise OptionalDependencyError."""
+    from robokin.cachedirs import matplotlib_config_ready
+
+    matplotlib_config_ready()  # a writable MPLCONFIGDIR (read-only HOME: a private temp one)
     try:
         import matplotlib
 
