@@ -126,12 +126,13 @@ def test_auto_ik_takes_numba_for_a_big_batch_only_when_warm(monkeypatch):
 
 @pytest.mark.slow
 def test_a_cold_big_batch_says_it_compiles(tmp_path):
-    """From an empty cache a big FK batch prints the notice, once; the next run loads it."""
+    """From an empty cache the compiled FK prints the notice, once; the next run loads it."""
     code = """
         import numpy as np, robokin
         r = robokin.load("ur5")
-        r.fk_batch(np.zeros((5000, 6)))
-        r.fk_batch(np.zeros((5000, 6)))
+        r.fk_batch(np.zeros((5000, 6)), engine="numba")
+        r.fk_batch(np.zeros((5000, 6)), engine="numba")
+        r.fk_batch(np.zeros((5000, 6)))  # auto: warm now, so numba without a word
         """
     env = {"NUMBA_CACHE_DIR": str(tmp_path / "cache")}
     first = run_python(code, env)

@@ -17,7 +17,7 @@ __all__ = [
 ]
 
 
-def demo_section(out_dir) -> str:
+def demo_section(out_dir, progress=None) -> str:
     """Write the planar_2r / planar_3r workspace plots and a self-motion plot.
 
     Returns:
@@ -34,7 +34,9 @@ def demo_section(out_dir) -> str:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     lines = []
+    progress = progress or (lambda message: None)
     for name in ("planar_2r", "planar_3r"):
+        progress(f"workspace of {name} ...")
         robot = robokin.load(name)
         a = [row.a for row in robot.table.rows]
         # full range: 2R an annulus 4 pi a1 a2; 3R (a3 < a1 - a2) a disk of radius sum(a)
@@ -47,6 +49,7 @@ def demo_section(out_dir) -> str:
             f"{name}: reachable {ws.measure:.4f} m^2 (exact {exact:.4f}), "
             f"dexterous {dx.measure:.4f} m^2 -> {path}"
         )
+    progress("self-motion of planar_3r ...")
     robot = robokin.load("planar_3r")
     res = redundancy(robot, "planar")
     sm = self_motion(robot, res.q, "planar")

@@ -7,9 +7,10 @@ import time
 import numpy as np
 
 TARGETS = 200  # random reachable targets per arm
+SAME = 1e-6  # [rad, m] largest joint difference of one configuration
 
 
-def demo_section(out_dir) -> str:
+def demo_section(out_dir, progress=None) -> str:
     """Solve random reachable targets of every catalog arm, numerically and in closed form.
 
     Targets are the FK of random q inside the limits (seeded). For each arm:
@@ -18,23 +19,32 @@ def demo_section(out_dir) -> str:
     solutions per target, whether the generating q is among them, and the
     largest FK error of any returned solution (checked with ``robot.fk``).
 
+    Args:
+        out_dir: Unused (the section writes no file).
+        progress: ``progress(message)`` before each arm (default: nothing).
+
     Returns:
         A short multi-line summary, one line per arm.
     """
     import robokin
-    from robokin import catalog
+    from robokin import catalog, jit
     from robokin.analysis.redundancy import task_rows
     from robokin.ik.analytic import solver_for
 
     lines = [f"inverse kinematics: {TARGETS} random reachable targets per arm (FK of q in limits)"]
     rng = np.random.default_rng(0)
-    for name in catalog.names():
+    progress = progress or (lambda message: None)
+    names = catalog.names()
+    for k, name in enumerate(names, 1):
         robot = robokin.load(name)
         Q = robot.lower + rng.random((TARGETS, robot.nq)) * (robot.upper - robot.lower)
         Ts = robot.fk_batch(Q)
         solver = solver_for(robot.table) if not robot.is_closed_chain else None
         task = solver.task if solver is not None else _task_of(robot)
-        robot.ik_batch(Ts[:32], task=task)  # compile or load the (parallel) kernel untimed
+        progress(f"inverse kinematics: {name} ({k}/{len(names)})")
+        # untimed: load the engine the timed batch runs (numba from IK_WARM_MIN targets
+        # when its cache is warm; numpy, which needs no compilation, otherwise)
+        robot.ik_batch(Ts[: jit.IK_WARM_MIN], task=task)
         start = time.perf_counter()
         result = robot.ik_batch(Ts, task=task)
         per_solve = (time.perf_counter() - start) / TARGETS
@@ -44,18 +54,15 @@ def demo_section(out_dir) -> str:
         )
         if solver is not None:
             rows = task_rows(task)
+            revolute = np.isin(np.arange(robot.nq), _revolute_columns(robot))
             counts, distinct, found, worst = [], [], 0, 0.0
             for q, T in zip(Q, Ts, strict=True):
-                sols = robot.ik_all(T, task=task)
+                sols = np.reshape(robot.ik_all(T, task=task), (-1, robot.nq))
                 counts.append(len(sols))
-                kept: list[np.ndarray] = []
-                for s in sols:  # configurations, the 2 pi copies of an angle counted once
-                    if not any(_same(robot, s, k) for k in kept):
-                        kept.append(s)
-                distinct.append(len(kept))
-                found += any(_same(robot, s, q) for s in sols)
-                for s in sols:
-                    e = _task_error(robot.fk(s), T)[rows]
+                distinct.append(_distinct(sols, revolute))
+                found += bool(len(sols)) and bool((_gaps(sols, q, revolute) < SAME).any())
+                if len(sols):
+                    e = _task_errors(robot.fk_batch(sols), T)[:, rows]
                     worst = max(worst, float(np.abs(e).max()))
             copies = ""
             if np.mean(counts) > np.mean(distinct):
@@ -76,19 +83,32 @@ def _task_of(robot) -> str:
     return "planar_pose" if robot.is_closed_chain else "position"
 
 
-def _task_error(T: np.ndarray, T_target: np.ndarray) -> np.ndarray:
-    """[p - p*; log3(R R*^T)] (6,) [m, rad]."""
+def _task_errors(Ts: np.ndarray, T_target: np.ndarray) -> np.ndarray:
+    """[p - p*; log3(R R*^T)] (N, 6) of poses Ts (N, 4, 4) [m, rad]."""
     from robokin.spatial import log3
 
-    return np.concatenate([T[:3, 3] - T_target[:3, 3], log3(T[:3, :3] @ T_target[:3, :3].T)])
+    R = Ts[:, :3, :3] @ T_target[:3, :3].T
+    return np.concatenate([Ts[:, :3, 3] - T_target[:3, 3], log3(R)], axis=1)
 
 
-def _same(robot, a: np.ndarray, b: np.ndarray) -> bool:
-    """Whether two q are the same configuration (revolute angles modulo 2 pi)."""
-    d = np.asarray(a) - np.asarray(b)
-    revolute = np.isin(np.arange(robot.nq), _revolute_columns(robot))
+def _gaps(A: np.ndarray, b: np.ndarray, revolute: np.ndarray) -> np.ndarray:
+    """Largest joint difference (..., ) of A (..., nq) from b, revolute angles modulo 2 pi."""
+    d = A - b
     d = np.where(revolute, (d + np.pi) % (2 * np.pi) - np.pi, d)
-    return bool(np.abs(d).max() < 1e-6)
+    return np.abs(d).max(axis=-1)
+
+
+def _distinct(S: np.ndarray, revolute: np.ndarray) -> int:
+    """Configurations among solutions S (n, nq): the 2 pi copies of an angle counted once.
+
+    Greedy in S's order: a solution is new unless within SAME of one kept before.
+    """
+    same = _gaps(S[:, None, :], S[None, :, :], revolute) < SAME
+    kept: list[int] = []
+    for i in range(len(S)):
+        if not same[i, kept].any():
+            kept.append(i)
+    return len(kept)
 
 
 def _revolute_columns(robot) -> list[int]:

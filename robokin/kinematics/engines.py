@@ -9,8 +9,9 @@ configurations Q (N, nq) through the job (raising or warning as
   cached on disk; it checks Q in the same pass. ``pip install 'robokin[fast]'``.
 - ``numpy``: the same product vectorised over chunks of configurations.
 - ``pinocchio``: a Python loop over ``pin.forwardKinematics`` (the reference).
-- ``auto``: numba if usable and N >= AUTO_NUMBA_MIN (announcing a compilation on
-  stderr), else numpy (:func:`robokin.jit.use_numba`).
+- ``auto``: numba if usable and N >= AUTO_NUMBA_MIN with a warm cache, or
+  N >= AUTO_NUMBA_COLD_MIN (announcing the compilation on stderr), else numpy
+  (:func:`use_numba`, :mod:`robokin.jit`).
 
 A new engine is one function added to :data:`ENGINES`.
 """
@@ -29,6 +30,9 @@ from robokin.kinematics.tree import Chain, fk_chain
 #: ``auto`` uses numba from this many configurations on (below, numpy is as quick
 #: and a process need not import numba at all).
 AUTO_NUMBA_MIN = 2048
+#: ... when the kernel's cache is warm; from this many when it must compile (~10 s,
+#: what numpy takes for ~3e7 rows), so small jobs never wait for a compilation.
+AUTO_NUMBA_COLD_MIN = 1_000_000
 #: Configurations per chunk of the numpy engine.
 CHUNK = 32768
 
@@ -69,10 +73,14 @@ def numba_available() -> bool:
 
 
 def use_numba(rows: int, kernel: str = "fk_chain") -> bool:
-    """The ``auto`` choice for ``rows`` configurations: numba from AUTO_NUMBA_MIN rows on."""
+    """The ``auto`` choice for ``rows`` configurations of a kernel of ``_numba_kernels``.
+
+    numba from AUTO_NUMBA_MIN rows when its cache is warm, from AUTO_NUMBA_COLD_MIN
+    when it must compile first; else numpy.
+    """
     if rows < AUTO_NUMBA_MIN or not numba_available():
         return False
-    return jit.use_numba(rows, AUTO_NUMBA_MIN, AUTO_NUMBA_MIN, jit.FK_KERNELS, kernel)
+    return jit.use_numba(rows, AUTO_NUMBA_MIN, AUTO_NUMBA_COLD_MIN, jit.FK_KERNELS, kernel)
 
 
 def numba_kernels():
@@ -147,6 +155,7 @@ def engine_named(name: str, rows: int, source: str | None = None):
 
 
 __all__ = [
+    "AUTO_NUMBA_COLD_MIN",
     "AUTO_NUMBA_MIN",
     "CHUNK",
     "ENGINES",

@@ -206,7 +206,7 @@ class JointMap:
         if len(Q) >= COMPILED_CHECK_MIN:
             from robokin.kinematics import engines
 
-            if engines.numba_available():
+            if engines.use_numba(len(Q), "count_bad"):
                 nonfinite, outside = engines.numba_kernels().count_bad(Q, lo, hi)
                 return int(nonfinite), int(outside)
         nonfinite = outside = 0

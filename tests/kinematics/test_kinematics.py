@@ -658,8 +658,10 @@ def test_fk_batch_many_blocks_every_joint_kind(engine, tmp_path):
 
 def test_batch_check_counts_compiled_equal_numpy(monkeypatch):
     """JointMap.count_bad: the compiled count equals the numpy one (NaN, inf, out of limits)."""
+    from robokin import jit
     from robokin.kinematics.joints import COMPILED_CHECK_MIN
 
+    monkeypatch.setattr(jit, "cache_warm", lambda module, function: True)  # compiled from N
     robot = robokin.load("stanford")
     rng = np.random.default_rng(31)
     N = max(COMPILED_CHECK_MIN, 1000) + 333

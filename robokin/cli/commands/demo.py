@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 import sys
 import time
 from pathlib import Path
@@ -112,10 +113,9 @@ def run(args) -> int:  # noqa: D103
     )
     rows, failed = [], []
     start = time.perf_counter()
-    tty = sys.stderr.isatty()
+    progress = Progress()
     for k, name in enumerate(names, 1):
-        if tty:
-            print(f"  [{k}/{len(names)}] {name:<30}", end="\r", file=sys.stderr, flush=True)
+        progress(f"building {name} ({k}/{len(names)})")
         try:
             rows.append(build_and_check(name, out, rng))
         except RobokinError as err:
@@ -130,8 +130,7 @@ def run(args) -> int:  # noqa: D103
                     "deviation": float("nan"),
                 }
             )
-    if tty:
-        print(" " * 40, end="\r", file=sys.stderr)
+    progress.done()
     print()
     _print_table(rows)
     worst = max((r["deviation"] for r in rows if r["arm"] not in failed), default=0.0)
@@ -140,13 +139,38 @@ def run(args) -> int:  # noqa: D103
         f"{time.perf_counter() - start:.1f} s; worst FK deviation {worst:.1e} (tolerance 1e-12)"
     )
     status = 0 if worst < 1e-12 and not failed else 1
-    for section in _sections():
-        print()
-        summary = section(out)
+    for label, section in _sections():
+        print(flush=True)
+        progress(f"{label} ...")
+        if "progress" in inspect.signature(section).parameters:
+            summary = section(out, progress=progress)
+        else:
+            summary = section(out)
+        progress.done()
         if isinstance(summary, str):
-            print(summary)
-    _view(names, out, serve=not args.no_view)
+            print(summary, flush=True)
+    _view(names, out, serve=not args.no_view, progress=progress)
     return status
+
+
+class Progress:
+    """Progress on stderr: one line rewritten in place on a terminal, else one line each."""
+
+    def __init__(self, stream=None):
+        self.stream = stream or sys.stderr
+        self.tty = self.stream.isatty()
+
+    def __call__(self, message: str) -> None:
+        """Show ``message`` (the step about to run)."""
+        if self.tty:
+            print(f"\r  {message[:70]:<72}", end="", file=self.stream, flush=True)
+        else:
+            print(f"robokin demo: {message}", file=self.stream, flush=True)
+
+    def done(self) -> None:
+        """Clear the line on a terminal."""
+        if self.tty:
+            print("\r" + " " * 76 + "\r", end="", file=self.stream, flush=True)
 
 
 def _sections():
@@ -154,29 +178,38 @@ def _sections():
     import importlib
 
     found = []
-    for module in ("robokin.ik", "robokin.analysis", "robokin.calibration"):
+    for module, label in (
+        ("robokin.ik", "inverse kinematics"),
+        ("robokin.analysis", "workspace and redundancy"),
+        ("robokin.calibration", "calibration"),
+    ):
         try:
             mod = importlib.import_module(module)
         except ImportError:
             continue
         if hasattr(mod, "demo_section"):
-            found.append(mod.demo_section)
+            found.append((label, mod.demo_section))
     return found
 
 
-def _view(names, out: Path, serve: bool) -> None:
+def _view(names, out: Path, serve: bool, progress=None) -> None:
     """Write every arm into one standalone page; then serve it live unless told not to."""
     import robokin
+
+    progress = progress or Progress()
+    progress("writing the viewer page of every arm ...")
     from robokin import viewer
 
     robots = [robokin.load(name) for name in names]
     page = out / "catalog.html"
-    print()
     try:
         viewer.write_catalog_html(robots, page)
     except OptionalDependencyError as err:
-        print(f"viewer skipped: {err.what}")
+        progress.done()
+        print(f"\nviewer skipped: {err.what}")
         return
+    progress.done()
+    print()
     print(f"viewer: every arm in one standalone page: {page} (open it from file://)")
     if serve:
         print("viewer: serving live on 127.0.0.1; Ctrl-C stops (robokin demo --no-view skips this)")

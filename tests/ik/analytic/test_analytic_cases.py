@@ -282,10 +282,12 @@ def test_an_empty_batch_gives_empty_arrays(name):
 def test_verification_fk_equals_pinocchio(numba, monkeypatch, rng):
     """The closed forms check their candidates with the shared batch FK of their axis chain
     (compiled, or numpy without numba): equal to the Pinocchio model of the table."""
+    from robokin import jit
     from robokin.ik.analytic.chain import Chain
     from robokin.kinematics import engines
 
     monkeypatch.setattr(engines, "numba_available", lambda: numba)
+    monkeypatch.setattr(jit, "cache_warm", lambda module, function: True)  # no cold threshold
     for structure in ("elbow_spherical_wrist", "stanford", "ur_parallel", "spherical_rrp"):
         table = random_table(rng, structure)
         robot = robokin.load(table)
