@@ -102,7 +102,12 @@ def _distinct(S: np.ndarray, revolute: np.ndarray) -> int:
     """Configurations among solutions S (n, nq): the 2 pi copies of an angle counted once.
 
     Greedy in S's order: a solution is new unless within SAME of one kept before.
+    Exact copies (equal to 1e-9 once the angles are wrapped) are dropped first, so
+    the pairwise gaps are taken over a handful of rows, not over every 2 pi copy.
     """
+    wrapped = np.where(revolute, (S + np.pi) % (2 * np.pi) - np.pi, S)
+    _, first = np.unique(np.round(wrapped / 1e-9), axis=0, return_index=True)
+    S = S[np.sort(first)]
     same = _gaps(S[:, None, :], S[None, :, :], revolute) < SAME
     kept: list[int] = []
     for i in range(len(S)):
