@@ -88,7 +88,8 @@ def test_announce_prints_once_and_only_when_cold(monkeypatch, capsys):
 
 
 def test_small_jobs_never_import_numba(tmp_path):
-    """A single IK target, every closed-form solution and a small FK batch need no compilation."""
+    """A single IK target, every closed-form solution, a small FK batch and the viewer's
+    Cartesian jog (robot.ik per step) need no compilation: numba is not even imported."""
     done = run_python(
         """
         import sys
@@ -100,6 +101,9 @@ def test_small_jobs_never_import_numba(tmp_path):
         assert len(r.ik_all(T)) > 0
         r.fk_batch(np.zeros((100, 6)))
         r.ik_batch(np.repeat(T[None], 8, axis=0))
+        from robokin.viewer.jog import jog
+        q, message = jog(r, np.full(6, 0.3), "z", 0.01)
+        assert message is None, message
         print("numba" in sys.modules)
         """,
         {"NUMBA_CACHE_DIR": str(tmp_path / "empty-cache")},
