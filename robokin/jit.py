@@ -50,6 +50,11 @@ _STATE: dict = {"announced": set()}
 
 
 def _origin(module: str) -> Path | None:
+    """The source file of ``module`` (robokin's own found without importing its packages)."""
+    head, _, rest = module.partition(".")
+    if head == "robokin" and rest:
+        path = Path(__file__).resolve().parent.joinpath(*rest.split(".")).with_suffix(".py")
+        return path if path.is_file() else None
     spec = importlib.util.find_spec(module)
     return None if spec is None or not spec.origin else Path(spec.origin)
 
@@ -101,6 +106,21 @@ def cache_folder(source: Path) -> Path:
     return cachedirs.user_cache_home() / "numba" / sub
 
 
+@cache
+def numba_version() -> str | None:
+    """The installed numba's version, from its dist-info folder's name (no import)."""
+    spec = importlib.util.find_spec("numba")
+    if spec is None or not spec.origin:
+        return None
+    site = Path(spec.origin).parent.parent
+    found = sorted(site.glob("numba-*.dist-info"))
+    if len(found) == 1:
+        return found[0].name[len("numba-") : -len(".dist-info")]
+    from importlib.metadata import version
+
+    return version("numba")
+
+
 class _Anything:
     """What every global of a cache index unpickles to (nothing of numba is imported)."""
 
@@ -140,8 +160,6 @@ def _index_matches(module: str, function: str) -> bool:
     if source is None or not installed():
         return False
     try:
-        from importlib.metadata import version
-
         st = source.stat()
         line = _first_line(str(source), function, (st.st_mtime, st.st_size))
         if line is None:
@@ -149,7 +167,7 @@ def _index_matches(module: str, function: str) -> bool:
         tag = f"py{sys.version_info[0]}{sys.version_info[1]}"
         index = cache_folder(source) / f"{source.stem}.{function}-{line}.{tag}.nbi"
         with open(index, "rb") as f:
-            if _IndexReader(f).load() != version("numba"):
+            if _IndexReader(f).load() != numba_version():
                 return False
             stamp, overloads = _IndexReader(io.BytesIO(f.read())).load()
         return stamp == hashlib.sha256(source.read_bytes()).digest() and bool(overloads)
