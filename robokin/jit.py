@@ -53,7 +53,8 @@ def _origin(module: str) -> Path | None:
     """The source file of ``module`` (robokin's own found without importing its packages)."""
     head, _, rest = module.partition(".")
     if head == "robokin" and rest:
-        path = Path(__file__).resolve().parent.joinpath(*rest.split(".")).with_suffix(".py")
+        here = Path(os.path.abspath(__file__)).parent  # as numba sees it: abspath, links kept
+        path = here.joinpath(*rest.split(".")).with_suffix(".py")
         return path if path.is_file() else None
     spec = importlib.util.find_spec(module)
     return None if spec is None or not spec.origin else Path(spec.origin)
@@ -96,7 +97,7 @@ def _first_line(path: str, function: str, stamp: tuple) -> int | None:
 
 def cache_folder(source: Path) -> Path:
     """The folder numba caches the functions of ``source`` in (its locators, in order)."""
-    parent = source.resolve().parent
+    parent = Path(os.path.abspath(source)).parent  # numba: os.path.abspath, not resolve
     sub = f"{parent.name}_{hashlib.sha1(str(parent).encode()).hexdigest()}"
     given = os.environ.get("NUMBA_CACHE_DIR")
     if given and cachedirs.writable(given):
