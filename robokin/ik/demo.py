@@ -44,7 +44,8 @@ def demo_section(out_dir, progress=None) -> str:
         progress(f"inverse kinematics: {name} ({k}/{len(names)})")
         # untimed: load the engine the timed batch runs (numba from IK_WARM_MIN targets
         # when its cache is warm; numpy, which needs no compilation, otherwise)
-        robot.ik_batch(Ts[: jit.IK_WARM_MIN], task=task)
+        if not robot.is_closed_chain:  # a closed chain runs robot.fk: nothing to load
+            robot.ik_batch(Ts[: jit.IK_WARM_MIN], task=task)
         start = time.perf_counter()
         result = robot.ik_batch(Ts, task=task)
         per_solve = (time.perf_counter() - start) / TARGETS
