@@ -110,6 +110,12 @@ def measure(cmd: list[str], env_of, repeat: int) -> tuple[float, float, int]:
     return min(runs)
 
 
+def _verdict(fast: bool, talks: bool, succeeded: bool) -> str:
+    """``ok``, or what is wrong: ``slow`` (time), ``silent`` (a silence over 2 s), ``failed``."""
+    wrong = [w for w, good in (("slow", fast), ("silent", talks), ("failed", succeeded)) if not good]
+    return ",".join(wrong) or "ok"
+
+
 def main() -> int:  # noqa: D103
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--arms", default="ur5,stanford")
@@ -141,24 +147,30 @@ def main() -> int:  # noqa: D103
             for label, cmd in queries(arm, work):
                 warm, s_warm, st_w = measure(cmd, lambda: env_with(warm_dir), args.repeat)
                 cold, s_cold, st_c = measure(cmd, cold_env, args.repeat)
-                ok = warm <= WARM_LIMIT * ref and cold <= COLD_LIMIT * ref
-                ok = ok and max(s_warm, s_cold) <= SILENCE_LIMIT and st_w == st_c == 0
-                bad += [] if ok else [label]
+                verdict = _verdict(
+                    warm <= WARM_LIMIT * ref and cold <= COLD_LIMIT * ref,
+                    max(s_warm, s_cold) <= SILENCE_LIMIT,
+                    st_w == st_c == 0,
+                )
+                bad += [] if verdict == "ok" else [label]
                 print(
                     f"{label:<22} {warm:7.3f} {warm / ref:6.2f} {cold:7.3f} {cold / ref:6.2f} "
-                    f"{max(s_warm, s_cold):9.2f}  {st_w},{st_c} {'ok' if ok else 'OVER'}",
+                    f"{max(s_warm, s_cold):9.2f}  {st_w},{st_c} {verdict}",
                     flush=True,
                 )
         if args.demo:
             demo = robokin("demo", "--no-view", "--out", str(work / "demo"))
             warm, s_warm, st_w = timed(demo, env_with(warm_dir))
             cold, s_cold, st_c = timed(demo, cold_env())
-            ok = warm <= DEMO_WARM_LIMIT and cold <= DEMO_COLD_LIMIT
-            ok = ok and max(s_warm, s_cold) <= SILENCE_LIMIT
-            bad += [] if ok else ["demo"]
+            verdict = _verdict(
+                warm <= DEMO_WARM_LIMIT and cold <= DEMO_COLD_LIMIT,
+                max(s_warm, s_cold) <= SILENCE_LIMIT,
+                st_w == st_c == 0,
+            )
+            bad += [] if verdict == "ok" else ["demo"]
             print(
                 f"{'demo --no-view':<22} {warm:7.1f} {'':>6} {cold:7.1f} {'':>6} "
-                f"{max(s_warm, s_cold):9.2f}  {st_w},{st_c} {'ok' if ok else 'OVER'} "
+                f"{max(s_warm, s_cold):9.2f}  {st_w},{st_c} {verdict} "
                 f"(targets {DEMO_WARM_LIMIT:.0f} s warm, {DEMO_COLD_LIMIT:.0f} s cold)"
             )
         print(
