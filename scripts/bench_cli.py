@@ -112,7 +112,8 @@ def measure(cmd: list[str], env_of, repeat: int) -> tuple[float, float, int]:
 
 def _verdict(fast: bool, talks: bool, succeeded: bool) -> str:
     """``ok``, or what is wrong: ``slow`` (time), ``silent`` (a silence over 2 s), ``failed``."""
-    wrong = [w for w, good in (("slow", fast), ("silent", talks), ("failed", succeeded)) if not good]
+    checks = (("slow", fast), ("silent", talks), ("failed", succeeded))
+    wrong = [what for what, good in checks if not good]
     return ",".join(wrong) or "ok"
 
 
