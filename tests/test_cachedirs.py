@@ -89,7 +89,10 @@ def test_matplotlib_gets_a_config_folder_without_a_warning(read_only_install):
         """,
     )
     assert done.returncode == 0, done.stderr
-    assert done.stderr == ""  # matplotlib warns when it has to make a temporary folder itself
+    # matplotlib warns when it has to make a temporary folder itself; a first run may still
+    # say it builds its font cache (when that takes over 5 s, on a busy machine)
+    lines = [ln for ln in done.stderr.splitlines() if "building the font cache" not in ln]
+    assert lines == [], done.stderr
     assert Path(done.stdout.strip()).parent == temp
 
 
