@@ -1,0 +1,68 @@
+"""The IK section of ``robokin demo``: its configuration count and its progress."""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+
+import robokin
+from robokin.cli.commands.demo import Progress
+from robokin.ik import demo
+
+
+def distinct_by_pairs(robot, sols) -> int:
+    """Reference: the greedy count over every pair, one solution at a time."""
+    revolute = [
+        k
+        for k, i in enumerate(robot.table.active_rows)
+        if robot.table.rows[i - 1].joint == "revolute"
+    ]
+    kept = []
+    for s in sols:
+        d = [np.asarray(s) - k for k in kept]
+        d = [
+            np.where(np.isin(np.arange(robot.nq), revolute), (x + np.pi) % (2 * np.pi) - np.pi, x)
+            for x in d
+        ]
+        if not any(np.abs(x).max() < demo.SAME for x in d):
+            kept.append(np.asarray(s))
+    return len(kept)
+
+
+def test_distinct_counts_configurations_as_the_pairwise_definition(rng):
+    robot = robokin.load("ur5")  # its closed form returns the 2 pi copies inside the limits
+    revolute = np.isin(np.arange(robot.nq), demo._revolute_columns(robot))
+    for _ in range(3):
+        q = rng.uniform(robot.lower, robot.upper)
+        sols = np.reshape(robot.ik_all(robot.fk(q)), (-1, robot.nq))
+        assert len(sols) > 8  # copies present: the count has something to merge
+        assert demo._distinct(sols, revolute) == distinct_by_pairs(robot, sols)
+    # near-copies: a solution 1e-7 rad away is the same configuration, 1e-5 is not
+    base = sols[:1]
+    near = np.vstack([base, base + 1e-7, base + 1e-5, base + 2 * np.pi * revolute])
+    assert demo._distinct(near, revolute) == distinct_by_pairs(robot, near) == 2
+
+
+def test_ik_section_reports_progress_per_arm(monkeypatch):
+    from robokin import catalog
+
+    monkeypatch.setattr(catalog, "names", lambda: ["planar_2r", "spherical"])
+    seen = []
+    text = demo.demo_section(None, progress=seen.append)
+    assert seen == [
+        "inverse kinematics: planar_2r (1/2)",
+        "inverse kinematics: spherical (2/2)",
+    ]
+    assert "planar_2r" in text and "spherical" in text and "own q found 100%" in text
+
+
+def test_progress_off_a_terminal_is_one_line_each():
+    stream = io.StringIO()
+    progress = Progress(stream)
+    progress("building ur5 (1/2)")
+    progress("building stanford (2/2)")
+    progress.done()
+    assert stream.getvalue() == (
+        "robokin demo: building ur5 (1/2)\nrobokin demo: building stanford (2/2)\n"
+    )
