@@ -59,6 +59,7 @@ def test_accuracy_first_order_agrees_with_monte_carlo():
     assert out["rms_mc"] == pytest.approx(out["rms_pred"], rel=0.15)
 
 
+@pytest.mark.slow
 def test_repeatability_monte_carlo_is_numpy_on_the_same_draws():
     """The chunked, merged covariance equals np.cov of the draws regenerated from the seeds."""
     from robokin.parallel import chunk_seeds, chunk_slices

@@ -86,6 +86,7 @@ def _sweep_member(P, links, limits, K=2000):
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_planar_3r_membership_against_a_phi_sweep_and_fk(seed):
     rng = np.random.default_rng(seed)
@@ -113,6 +114,7 @@ def test_planar_3r_detected_from_geometry_not_name():
     assert planar_3r_chain(_robot(spatial).table) is None
 
 
+@pytest.mark.slow
 def test_limited_planar_3r_within_one_percent_and_covered():
     ref = _planar_3r_reference()
     robot = _planar_3r()
@@ -128,6 +130,7 @@ def test_limited_planar_3r_within_one_percent_and_covered():
         assert coarse.error_estimate < 0.05 * ref
 
 
+@pytest.mark.slow
 def test_full_range_planar_3r_is_the_disk():
     robot = _planar_3r(((-PI, PI),) * 3)
     ws = workspace(robot)
