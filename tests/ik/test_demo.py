@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import io
+import re
+import time
 
 import numpy as np
 
@@ -59,10 +61,27 @@ def test_ik_section_reports_progress_per_arm(monkeypatch):
 
 def test_progress_off_a_terminal_is_one_line_each():
     stream = io.StringIO()
-    progress = Progress(stream)
+    progress = Progress(stream, every=0)
     progress("building ur5 (1/2)")
     progress("building stanford (2/2)")
     progress.done()
     assert stream.getvalue() == (
         "robokin demo: building ur5 (1/2)\nrobokin demo: building stanford (2/2)\n"
     )
+
+
+def test_progress_repeats_a_long_step_with_its_time():
+    stream = io.StringIO()
+    progress = Progress(stream, every=0.05)
+    progress("workspace of planar_2r ...")
+    time.sleep(0.5)
+    progress.done()
+    time.sleep(0.2)  # nothing after done
+    progress.close()
+    lines = stream.getvalue().splitlines()
+    assert lines[0] == "robokin demo: workspace of planar_2r ..."
+    assert len(lines) >= 3
+    assert all(
+        re.fullmatch(r"robokin demo: workspace of planar_2r \.\.\. \(\d+ s\)", x) for x in lines[1:]
+    )
+    assert len(stream.getvalue().splitlines()) == len(lines)

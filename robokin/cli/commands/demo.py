@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import inspect
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -111,9 +112,17 @@ def run(args) -> int:  # noqa: D103
         f"and checking FK at {SAMPLES} random configurations each",
         flush=True,
     )
+    progress = Progress()
+    try:
+        return _tour(names, out, rng, progress, serve=not args.no_view)
+    finally:
+        progress.close()
+
+
+def _tour(names, out: Path, rng, progress, serve: bool) -> int:
+    """Build and check every arm, run the sections, write (and serve) the viewer page."""
     rows, failed = [], []
     start = time.perf_counter()
-    progress = Progress()
     for k, name in enumerate(names, 1):
         progress(f"building {name} ({k}/{len(names)})")
         try:
@@ -149,28 +158,62 @@ def run(args) -> int:  # noqa: D103
         progress.done()
         if isinstance(summary, str):
             print(summary, flush=True)
-    _view(names, out, serve=not args.no_view, progress=progress)
+    _view(names, out, serve=serve, progress=progress)
     return status
 
 
 class Progress:
-    """Progress on stderr: one line rewritten in place on a terminal, else one line each."""
+    """Progress on stderr: one line rewritten in place on a terminal, else one line each.
 
-    def __init__(self, stream=None):
+    A step still running after ``every`` seconds is repeated with its elapsed
+    time (from a daemon thread), so the demo is never silent for longer.
+    """
+
+    def __init__(self, stream=None, every: float = 1.5):
         self.stream = stream or sys.stderr
         self.tty = self.stream.isatty()
+        self.every = every
+        self._lock = threading.Lock()
+        self._step: tuple[str, float] | None = None
+        self._shown = 0.0
+        self._wake = threading.Event()
+        self._thread: threading.Thread | None = None
 
     def __call__(self, message: str) -> None:
         """Show ``message`` (the step about to run)."""
+        with self._lock:
+            self._step = (message, time.perf_counter())
+            self._show(message)
+        if self._thread is None and self.every > 0:
+            self._thread = threading.Thread(target=self._repeat, daemon=True)
+            self._thread.start()
+
+    def _show(self, text: str) -> None:
         if self.tty:
-            print(f"\r  {message[:70]:<72}", end="", file=self.stream, flush=True)
+            print(f"\r  {text[:70]:<72}", end="", file=self.stream, flush=True)
         else:
-            print(f"robokin demo: {message}", file=self.stream, flush=True)
+            print(f"robokin demo: {text}", file=self.stream, flush=True)
+        self._shown = time.perf_counter()
+
+    def _repeat(self) -> None:
+        while not self._wake.wait(min(0.25, self.every / 2)):
+            with self._lock:
+                now = time.perf_counter()
+                if self._step is not None and now - self._shown >= self.every:
+                    message, start = self._step
+                    self._show(f"{message} ({now - start:.0f} s)")
 
     def done(self) -> None:
-        """Clear the line on a terminal."""
-        if self.tty:
-            print("\r" + " " * 76 + "\r", end="", file=self.stream, flush=True)
+        """The step finished: clear the line on a terminal."""
+        with self._lock:
+            self._step = None
+            if self.tty:
+                print("\r" + " " * 76 + "\r", end="", file=self.stream, flush=True)
+
+    def close(self) -> None:
+        """Stop repeating."""
+        self.done()
+        self._wake.set()
 
 
 def _sections():
