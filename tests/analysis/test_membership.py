@@ -139,6 +139,7 @@ def test_full_range_planar_3r_is_the_disk():
     assert abs(ws.measure - exact) <= ws.error_estimate < 0.002 * exact
 
 
+@pytest.mark.slow
 def test_polar_sweep_reference_is_exact_for_a_full_turn_joint_1():
     # full q1: the annulus |a1 - |B'|| .. a1 + |B'|, |B'| = |a2 + a3 e^{i q3}| over q3 in lim3
     lim3 = (0.5, 1.5)
@@ -167,6 +168,7 @@ def _anthropomorphic_6r(q1, q2, q3, d6, wrist=((-PI, PI),) * 3):
     )
 
 
+@pytest.mark.slow
 def test_full_range_6r_is_the_ball_and_the_estimate_covers():
     robot = _anthropomorphic_6r((-PI, PI), (-PI, PI), (-PI, PI), 0.1)
     exact = 4 / 3 * PI * 0.9**3  # wrist centres fill the ball 0.8, the tool 0.9
@@ -253,6 +255,7 @@ def _offset_6r_reference(d):
     return _offset_reference(_centre_boundary, _centre_section, d, 0.8 + d)
 
 
+@pytest.mark.slow
 def test_limited_6r_with_tool_offset_against_a_section_reference():
     d = 0.15
     robot = _anthropomorphic_6r((-PI, PI), LIM2, LIM3, d)
@@ -308,6 +311,7 @@ def _stanford_boundary(n):
     return np.concatenate(out)
 
 
+@pytest.mark.slow
 def test_stanford_catalog_against_its_section_reference():
     import robokin
 
@@ -322,6 +326,7 @@ def test_stanford_catalog_against_its_section_reference():
     assert abs(unrefined.measure / ref - 1) > 0.03  # what the refinement fixes
 
 
+@pytest.mark.slow
 def test_sampled_refinement_is_identical_through_the_process_executor():
     from robokin.parallel import LocalExecutor
 
@@ -333,6 +338,7 @@ def test_sampled_refinement_is_identical_through_the_process_executor():
     assert there.measure == here.measure and there.error_estimate == here.error_estimate
 
 
+@pytest.mark.slow
 def test_wrist_limits_are_honoured_against_numerical_ik():
     from robokin.analysis.ik_oracle import IKOracle
     from robokin.analysis.wrist_membership import wrist_membership

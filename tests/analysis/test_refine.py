@@ -55,6 +55,7 @@ def anthropomorphic_limited():
     return _arm([_row(PI / 2, 0, -PI / 2, PI / 2), _row(0, A2, *LIM2), _row(0, A3, *LIM3)])
 
 
+@pytest.mark.slow
 def test_limited_anthropomorphic_3r_within_one_percent(anthropomorphic_limited):
     ref = _anthropomorphic_reference()
     assert ref == pytest.approx(0.423, abs=1e-3)  # the IK membership figure
@@ -75,6 +76,7 @@ def planar_2r_limited():
     return _arm([_row(0, 0.5, *LIM_A), _row(0, 0.3, *LIM_B)])
 
 
+@pytest.mark.slow
 def test_limited_planar_2r_within_one_percent(planar_2r_limited):
     ref = _grid_integral(
         lambda x, y: two_link_member(x, y, 0.5, 0.3, LIM_A, LIM_B), (-0.8, -0.8), (0.8, 0.8), 1e-3

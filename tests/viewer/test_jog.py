@@ -52,6 +52,7 @@ def test_jog_moves_the_tool_by_the_step(name, frame):
             assert np.all(q_new >= robot.lower) and np.all(q_new <= robot.upper)
 
 
+@pytest.mark.slow
 def test_planar_arms_hold_orientation_when_they_can():
     p3 = robokin.load("planar_3r")
     q = np.array([0.3, 0.8, 0.2])
@@ -70,6 +71,7 @@ def test_planar_arms_hold_orientation_when_they_can():
     np.testing.assert_array_equal(q_same, q)
 
 
+@pytest.mark.slow
 def test_closed_chain_jog_keeps_the_loop_closed():
     robot = robokin.load("parallelogram")
     q = np.array([0.1, 0.2])
@@ -79,6 +81,7 @@ def test_closed_chain_jog_keeps_the_loop_closed():
     assert np.abs(robot.closure_error(robot.full_q(q_new))).max() < 1e-9
 
 
+@pytest.mark.slow
 def test_stops_at_a_joint_limit():
     robot = robokin.load("planar_2r")
     q = np.array([robot.upper[0] - 1e-4, 0.8])
