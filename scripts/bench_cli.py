@@ -137,8 +137,11 @@ def main() -> int:  # noqa: D103
         t = time.perf_counter()
         prime(warm_dir)
         print(f"  primed in {time.perf_counter() - t:.1f} s", flush=True)
-        ref, _, _ = measure(REFERENCE, lambda: env_with(warm_dir), args.repeat)
-        print(f"reference {' '.join(REFERENCE[1:])!r}: {ref:.3f} s (best of {args.repeat})")
+        ref_first, _, _ = measure(REFERENCE, lambda: env_with(warm_dir), args.repeat)
+        print(
+            f"reference {' '.join(REFERENCE[1:])!r}: {ref_first:.3f} s (best of {args.repeat}; "
+            "measured again beside each command, ratios to the smaller)"
+        )
         print(
             f"{'command':<22} {'warm s':>7} {'x ref':>6} {'cold s':>7} {'x ref':>6} "
             f"{'silence s':>9}  status"
@@ -148,6 +151,8 @@ def main() -> int:  # noqa: D103
             for label, cmd in queries(arm, work):
                 warm, s_warm, st_w = measure(cmd, lambda: env_with(warm_dir), args.repeat)
                 cold, s_cold, st_c = measure(cmd, cold_env, args.repeat)
+                # the reference again, beside the command (the machine's load drifts)
+                ref = min(ref_first, measure(REFERENCE, lambda: env_with(warm_dir), args.repeat)[0])
                 verdict = _verdict(
                     warm <= WARM_LIMIT * ref and cold <= COLD_LIMIT * ref,
                     max(s_warm, s_cold) <= SILENCE_LIMIT,
