@@ -38,6 +38,7 @@ def test_planar_2r_annulus_area(planar_2r):
     assert np.allclose(ws.bounds[:, :2], [[-0.8, -0.8], [0.8, 0.8]], atol=5e-3)
 
 
+@pytest.mark.slow
 def test_anthropomorphic_3r_shell_volume():
     ws = workspace(robokin.load("anthropomorphic_3r"))
     exact = 4 / 3 * np.pi * ((0.4 + 0.35) ** 3 - abs(0.4 - 0.35) ** 3)
@@ -68,6 +69,7 @@ def _ik_reachable(P, lim1, lim2, a1=0.5, a2=0.3):
     return out
 
 
+@pytest.mark.slow
 def test_limited_2r_both_elbows_against_ik_membership():
     lim1, lim2 = (-1.0, 2.0), (-2.0, 2.5)
     ws = workspace(_planar_2r(lim1, lim2))
@@ -82,6 +84,7 @@ def test_limited_2r_both_elbows_against_ik_membership():
     assert np.mean(got == inside[:20000]) > 0.98
 
 
+@pytest.mark.slow
 def test_estimator_converges_with_samples(planar_2r):
     exact = 4 * np.pi * 0.5 * 0.3
     errs = [
@@ -90,6 +93,7 @@ def test_estimator_converges_with_samples(planar_2r):
     assert errs[1] < errs[0]
 
 
+@pytest.mark.slow
 def test_planar_3r_reachable_disk_and_dexterous_rings():
     robot = robokin.load("planar_3r")
     ws = workspace(robot)
@@ -114,11 +118,13 @@ def test_planar_3r_reachable_disk_and_dexterous_rings():
     assert np.array_equal(got[far], pred[far])
 
 
+@pytest.mark.slow
 def test_planar_2r_has_no_dexterous_area(planar_2r):
     dx = dexterous(planar_2r, workspace(planar_2r, samples=2**16))
     assert dx.criterion == "circle" and dx.measure < 1e-3
 
 
+@pytest.mark.slow
 def test_anthropomorphic_6r_dexterous_ball():
     # wrist centres fill the ball |c| <= a2 + d4 = 0.8; tool offset d6 = 0.1 -> ball 0.7
     robot = robokin.load("anthropomorphic_6r")

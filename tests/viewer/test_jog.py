@@ -95,6 +95,7 @@ def test_stops_at_a_joint_limit():
     np.testing.assert_array_equal(q_new, q)
 
 
+@pytest.mark.slow
 def test_stops_at_a_singularity():
     robot = robokin.load("planar_2r")
     q = np.array([0.3, 0.0])  # stretched: the tool cannot move along the arm

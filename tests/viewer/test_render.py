@@ -8,9 +8,12 @@ from robokin.viewer.scene import Scene
 from robokin.viewer.screenshot import find_chromium, pixel_of, screenshot
 
 PIL = pytest.importorskip("PIL.Image")
-pytestmark = pytest.mark.skipif(
-    find_chromium() is None, reason="chromium not installed (apt-get install -y chromium)"
-)
+pytestmark = [
+    pytest.mark.skipif(
+        find_chromium() is None, reason="chromium not installed (apt-get install -y chromium)"
+    ),
+    pytest.mark.slow,  # headless Chromium renders every page: seconds per test
+]
 
 SIZE = (1024, 768)
 QA = [0.0, 1.2, 0.6, 0.0, 0.6, 0.0]

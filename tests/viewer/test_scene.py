@@ -35,6 +35,7 @@ def test_coincident_frames_share_one_label():
                 assert np.linalg.norm(P[f] - P[g[0]]) < 0.2 * arm.axis_length
 
 
+@pytest.mark.slow
 def test_catalog_arms_are_spaced_by_their_reach():
     scene = catalog_scene(catalog.names())
     arms, reach = scene.arms, scene.arm_reach
@@ -55,6 +56,7 @@ def _interp(track, n):
     return np.column_stack([np.interp(t, times, values[:, j]) for j in range(values.shape[1])])
 
 
+@pytest.mark.slow
 def test_sweep_tracks_reproduce_every_frame_with_fewer_keys():
     scene, arm = scene_for("stanford", sweep=True)
     Q = arm.sweep_q()
@@ -99,6 +101,7 @@ def test_camera_frames_the_arm(name):
     assert np.all(lo < base) and np.all(base < hi)  # the floor is under the arm
 
 
+@pytest.mark.slow
 def test_example_robot_data_meshes_resolve_by_default(tmp_path):
     """A foreign URDF with package:// meshes (example-robot-data's UR5) gets its visuals."""
     from robokin import viewer

@@ -16,9 +16,12 @@ from robokin.viewer.screenshot import find_chromium
 
 pytest.importorskip("websocket", reason="websocket-client (the test extra) drives Chromium")
 PIL = pytest.importorskip("PIL.Image")
-pytestmark = pytest.mark.skipif(
-    find_chromium() is None, reason="chromium not installed (apt-get install -y chromium)"
-)
+pytestmark = [
+    pytest.mark.skipif(
+        find_chromium() is None, reason="chromium not installed (apt-get install -y chromium)"
+    ),
+    pytest.mark.slow,  # headless Chromium renders every page: seconds per test
+]
 
 from robokin.viewer.browser import Browser, slider_timing  # noqa: E402
 
