@@ -151,6 +151,7 @@ def test_robust_loss_handles_gross_outliers_and_names_them(loss):
     assert rep["noise_sigma"]["position"] == pytest.approx(SIGMA, rel=0.25)
 
 
+@pytest.mark.slow
 def test_planned_poses_beat_random_poses():
     """Planned (O1) vs random poses of the same count: held-out error, median over seeds.
 
@@ -187,6 +188,7 @@ def test_plan_poses_index_beats_random(criterion):
     assert plan["index"] > plan["index_random"] > 0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["puma560", "stanford", "ur5", "panda", "anthropomorphic_6r"])
 @pytest.mark.parametrize("pose", [False, True])
 @pytest.mark.parametrize("identify", ["dh", "dh,base,tool"])

@@ -29,6 +29,7 @@ def test_fk_matches_pinocchio_of_rebuilt_urdf(name):
     assert np.allclose(ParamModel(table).gamma0, gamma, atol=0)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["planar_3r_mdh", "stanford"])
 def test_analytic_phi_equals_fd_rebuild(name):
     rng = np.random.default_rng(2)

@@ -16,6 +16,7 @@ def run(capsys, *argv):
     return code, out, err
 
 
+@pytest.mark.slow
 def test_workspace_json_planar(capsys, tmp_path):
     plot = tmp_path / "ws.png"
     code, out, _ = run(
@@ -40,6 +41,7 @@ def test_workspace_json_planar(capsys, tmp_path):
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+@pytest.mark.slow
 def test_workspace_json_spatial(capsys):
     code, out, _ = run(capsys, "workspace", "anthropomorphic_3r", "--samples", "65536", "--json")
     assert code == 0

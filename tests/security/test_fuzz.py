@@ -137,6 +137,7 @@ def table_texts(draw):
     return text
 
 
+@pytest.mark.slow
 @FUZZ
 @given(table_texts())
 def test_table_parser_raises_only_robokin_errors(text):
@@ -209,6 +210,7 @@ def urdf_texts(draw):
     return text
 
 
+@pytest.mark.slow
 @FUZZ
 @given(urdf_texts())
 def test_urdf_readers_raise_only_robokin_errors(text):
@@ -267,6 +269,7 @@ def csv_texts(draw):
     return text
 
 
+@pytest.mark.slow
 @FUZZ
 @given(csv_texts(), st.sampled_from([None, 1, 2, 3]))
 def test_csv_reader_raises_only_robokin_errors(text, nq):
