@@ -38,7 +38,8 @@ IK_KERNELS = "robokin.ik._lm_numba"
 IK_WARM_MIN = 64
 #: ... and from this many when it must compile (~15-60 s, the numpy time of ~5000 targets).
 IK_COLD_MIN = 2048
-#: Typical compilation time [s] of each entry point on an idle 2-core machine.
+#: Rough compilation time [s] of each entry point on an idle 2-core machine, for the
+#: notice (estimated, not measured idle; this session's loaded machine took 5-20x longer).
 COMPILE_SECONDS = {
     (FK_KERNELS, "fk_chain"): 10,
     (FK_KERNELS, "fk_chain_serial"): 8,
