@@ -133,6 +133,7 @@ def test_q_value_starting_with_minus_is_accepted():
     assert _join_values(["fk", "x", "--q", "-0.5,1.2"]) == ["fk", "x", "--q=-0.5,1.2"]
 
 
+@pytest.mark.slow
 def test_demo_builds_and_checks_serial_arms(capsys, tmp_path):
     code, out, _ = run(capsys, "demo", "--out", str(tmp_path), "--no-view")
     for name in ("stanford", "planar_3r_mdh", "anthropomorphic_6r"):

@@ -91,13 +91,14 @@ def test_batch_results_do_not_depend_on_the_batch_around_a_target():
     robot = robokin.load("puma560")
     rng = np.random.default_rng(23)
     Ts = robot.fk_batch(random_q(robot, 300, rng))
-    a = robot.ik_batch(Ts)
+    # the compiled kernel throughout (auto runs numpy for a single target)
+    a = robot.ik_batch(Ts, engine="numba")
     perm = rng.permutation(len(Ts))
-    b = robot.ik_batch(Ts[perm])
+    b = robot.ik_batch(Ts[perm], engine="numba")
     np.testing.assert_array_equal(a.q[perm], b.q)
     np.testing.assert_array_equal(a.iterations[perm], b.iterations)
     for k in (0, 17, 150, 299):  # and a single solve is row k of the batch
-        r = robot.ik(Ts[k])
+        r = robot.ik(Ts[k], engine="numba")
         np.testing.assert_array_equal(r.q, a.q[k])
         assert r.iterations == a.iterations[k]
     assert a.success.all()

@@ -112,6 +112,7 @@ def test_long_chain_is_rejected_by_fk_before_pinocchio(capsys, tmp_path):
     assert time.perf_counter() - start < 10.0
 
 
+@pytest.mark.slow
 def test_table_with_too_many_moving_rows(capsys, tmp_path):
     rows = "".join("  - {alpha: 0, a: 0.1, d: 0, theta: 0}\n" for _ in range(129))
     f = tmp_path / "many.yaml"

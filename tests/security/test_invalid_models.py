@@ -142,6 +142,7 @@ def test_measured_positions_of_1e300_are_rejected(capsys, tmp_path):
     assert code == 2 and stdout == "" and "line 4, column x" in err and not out.exists()
 
 
+@pytest.mark.slow
 def test_workspace_of_an_arc_is_not_negative(capsys, tmp_path):
     """A 1-DOF arm reaches an arc: its area is exactly 0 (Richardson gave -8.5e-6 m^2)."""
     f = tmp_path / "one.yaml"

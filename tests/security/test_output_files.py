@@ -156,6 +156,7 @@ def test_a_failing_rename_restores_the_outputs_already_placed(tmp_path, monkeypa
     assert len(calls) >= 2
 
 
+@pytest.mark.slow
 def test_plots_and_pages_keep_modes_too(capsys, tmp_path):
     """Files written outside the command layer (plots, pages) follow the same rules."""
     from robokin.outputs import write_atomic
