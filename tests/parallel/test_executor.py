@@ -97,6 +97,7 @@ def test_in_process_and_process_pool_agree_bit_for_bit():
         assert _run(ex, seed=8)["sum"] != one["sum"]
 
 
+@pytest.mark.slow
 def test_dask_cluster_gives_the_same_result(dask_address):
     with LocalExecutor(1) as ex:
         local = _run(ex)
@@ -134,6 +135,7 @@ def _have_ik() -> bool:
     return True
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not _have_ik(), reason="needs the IK solvers (robokin.ik)")
 @pytest.mark.parametrize("engine", ["analytic", "numerical"])
 def test_reachability_map_is_identical_on_every_engine(dask_address, engine):
@@ -178,6 +180,7 @@ def _same(a, b):
             assert np.array_equal(np.asarray(a[k]), np.asarray(b[k])), k
 
 
+@pytest.mark.slow
 def test_monte_carlo_accuracy_studies_are_identical_on_every_engine(dask_address):
     from robokin.analysis.accuracy import accuracy, repeatability
 
@@ -209,6 +212,7 @@ def test_calibration_study_is_identical_on_every_engine(dask_address):
     assert runs[0]["trials"] == 4
 
 
+@pytest.mark.slow
 def test_workspace_command_takes_workers_and_dask(dask_address, capsys):
     import json
 
@@ -302,6 +306,7 @@ def _nap(k):
     return k, os.getpid()
 
 
+@pytest.mark.slow
 def test_default_workers_start_a_pool_only_for_a_long_job(monkeypatch):
     monkeypatch.setattr(os, "cpu_count", lambda: 2)
     with LocalExecutor() as ex:  # the default: all cores, adaptive
@@ -320,6 +325,7 @@ def test_default_workers_start_a_pool_only_for_a_long_job(monkeypatch):
         assert ex._pool is not None
 
 
+@pytest.mark.slow
 def test_workers_used_names_where_the_job_ran():
     """A short job under the default count runs in-process (1 worker); workers=2 uses 2."""
     from robokin.parallel.executor import LocalExecutor

@@ -182,6 +182,7 @@ def test_plots_and_pages_keep_modes_too(capsys, tmp_path):
     assert stat.S_IMODE(os.stat(fresh).st_mode) == 0o644  # not mkstemp's 0600
 
 
+@pytest.mark.slow
 def test_reachability_outputs_are_all_or_nothing(capsys, tmp_path):
     """A failing --plot (missing folder) is found before the work; -o is not written."""
     ok, bad = tmp_path / "map.npz", tmp_path / "no" / "such" / "map.png"
