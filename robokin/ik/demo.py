@@ -7,35 +7,46 @@ import time
 import numpy as np
 
 TARGETS = 200  # random reachable targets per arm
+SAME = 1e-6  # [rad, m] largest joint difference of one configuration
 
 
-def demo_section(out_dir) -> str:
+def demo_section(out_dir, progress=None) -> str:
     """Solve random reachable targets of every catalog arm, numerically and in closed form.
 
     Targets are the FK of random q inside the limits (seeded). For each arm:
     the numerical batch solver's success rate and mean time per solve, and,
     where the table has a closed form, the structure found, the mean number of
     solutions per target, whether the generating q is among them, and the
-    largest FK error of any returned solution (checked with ``robot.fk``).
+    largest FK error of any returned solution (checked with ``robot.fk_batch``).
+
+    Args:
+        out_dir: Unused (the section writes no file).
+        progress: ``progress(message)`` before each arm (default: nothing).
 
     Returns:
         A short multi-line summary, one line per arm.
     """
     import robokin
-    from robokin import catalog
+    from robokin import catalog, jit
     from robokin.ik import ik_all
     from robokin.ik.analytic import solver_for
     from robokin.kinematics.task import task_error_from_poses, task_rows
 
     lines = [f"inverse kinematics: {TARGETS} random reachable targets per arm (FK of q in limits)"]
     rng = np.random.default_rng(0)
-    for name in catalog.names():
+    progress = progress or (lambda message: None)
+    names = catalog.names()
+    for k, name in enumerate(names, 1):
         robot = robokin.load(name)
         Q = robot.lower + rng.random((TARGETS, robot.nq)) * (robot.upper - robot.lower)
         Ts = robot.fk_batch(Q)
         solver = solver_for(robot)
         task = solver.task if solver is not None else _task_of(robot)
-        robot.ik_batch(Ts[:32], task=task)  # compile or load the (parallel) kernel untimed
+        progress(f"inverse kinematics: {name} ({k}/{len(names)})")
+        # untimed: load the engine the timed batch runs (numba from IK_WARM_MIN targets
+        # when its cache is warm; numpy, which needs no compilation, otherwise)
+        if not robot.is_closed_chain:  # a closed chain runs robot.fk: nothing to load
+            robot.ik_batch(Ts[: jit.IK_WARM_MIN], task=task)
         start = time.perf_counter()
         result = robot.ik_batch(Ts, task=task)
         per_solve = (time.perf_counter() - start) / TARGETS
@@ -45,14 +56,17 @@ def demo_section(out_dir) -> str:
         )
         if solver is not None:
             rows = task_rows(task)
+            revolute = np.isin(np.arange(robot.nq), _revolute_columns(robot))
             counts, distinct, found, worst = [], [], 0, 0.0
             for q, T in zip(Q, Ts, strict=True):
                 sols = robot.ik_all(T, task=task)  # configurations: one per 2 pi class
                 counts.append(len(ik_all(robot, T, task=task, copies=True)))
                 distinct.append(len(sols))
-                found += any(_same(robot, s, q) for s in sols)
-                for s in sols:
-                    e = task_error_from_poses(robot.fk(s), T)[rows]
+                if len(sols):
+                    S = np.array(sols)
+                    found += bool((_gaps(S, q, revolute) < SAME).any())
+                    poses = robot.fk_batch(S)
+                    e = task_error_from_poses(poses, np.broadcast_to(T, poses.shape))[:, rows]
                     worst = max(worst, float(np.abs(e).max()))
             copies = ""
             if np.mean(counts) > np.mean(distinct):
@@ -73,12 +87,11 @@ def _task_of(robot) -> str:
     return "planar_pose" if robot.is_closed_chain else "position"
 
 
-def _same(robot, a: np.ndarray, b: np.ndarray) -> bool:
-    """Whether two q are the same configuration (revolute angles modulo 2 pi)."""
-    d = np.asarray(a) - np.asarray(b)
-    revolute = np.isin(np.arange(robot.nq), _revolute_columns(robot))
+def _gaps(A: np.ndarray, b: np.ndarray, revolute: np.ndarray) -> np.ndarray:
+    """Largest joint difference (...,) of A (..., nq) from b, revolute angles modulo 2 pi."""
+    d = A - b
     d = np.where(revolute, (d + np.pi) % (2 * np.pi) - np.pi, d)
-    return bool(np.abs(d).max() < 1e-6)
+    return np.abs(d).max(axis=-1)
 
 
 def _revolute_columns(robot) -> list[int]:

@@ -9,7 +9,9 @@ configurations Q (N, nq) through the job (raising or warning as
   cached on disk; it checks Q in the same pass. ``pip install 'robokin[fast]'``.
 - ``numpy``: the same product vectorised over chunks of configurations.
 - ``pinocchio``: a Python loop over ``pin.forwardKinematics`` (the reference).
-- ``auto``: numba if installed and N >= AUTO_NUMBA_MIN, else numpy.
+- ``auto``: numba if usable and N >= AUTO_NUMBA_MIN with a warm cache, or
+  N >= AUTO_NUMBA_COLD_MIN (announcing the compilation on stderr), else numpy
+  (:func:`use_numba`, :mod:`robokin.jit`).
 
 A new engine is one function added to :data:`ENGINES`.
 """
@@ -21,12 +23,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robokin import jit
 from robokin.errors import EngineNotFound, OptionalDependencyError
 from robokin.kinematics.tree import Chain, fk_chain
 
 #: ``auto`` uses numba from this many configurations on (below, numpy is as quick
 #: and a process need not import numba at all).
 AUTO_NUMBA_MIN = 2048
+#: ... when the kernel's cache is warm; from this many when it must compile (~10 s,
+#: what numpy takes for ~3e7 rows), so small jobs never wait for a compilation.
+AUTO_NUMBA_COLD_MIN = 1_000_000
 #: Configurations per chunk of the numpy engine.
 CHUNK = 32768
 
@@ -61,19 +67,20 @@ class BatchJob:
     chunk: int = CHUNK
 
 
-_NUMBA: dict = {}
-
-
 def numba_available() -> bool:
-    """Whether numba can be imported (the ``fast`` extra)."""
-    if "ok" not in _NUMBA:
-        try:
-            import numba  # noqa: F401
+    """Whether numba imports and can cache its kernels (the ``fast`` extra; :mod:`robokin.jit`)."""
+    return jit.available()
 
-            _NUMBA["ok"] = True
-        except ImportError:
-            _NUMBA["ok"] = False
-    return _NUMBA["ok"]
+
+def use_numba(rows: int, kernel: str = "fk_chain") -> bool:
+    """The ``auto`` choice for ``rows`` configurations of a kernel of ``_numba_kernels``.
+
+    numba from AUTO_NUMBA_MIN rows when its cache is warm, from AUTO_NUMBA_COLD_MIN
+    when it must compile first; else numpy.
+    """
+    if rows < AUTO_NUMBA_MIN or not numba_available():
+        return False
+    return jit.use_numba(rows, AUTO_NUMBA_MIN, AUTO_NUMBA_COLD_MIN, jit.FK_KERNELS, kernel)
 
 
 def numba_kernels():
@@ -93,6 +100,7 @@ def numba_kernels():
 def fk_numba(job: BatchJob, Q: np.ndarray, out: np.ndarray) -> None:
     """The compiled engine (checks Q in the same pass when the q-map allows it)."""
     kernels = numba_kernels()
+    jit.announce(jit.FK_KERNELS, "fk_chain", "batch FK kernel")
     c = job.chain()
     if job.fused:
         lower, upper = job.lower, job.upper
@@ -137,7 +145,7 @@ def engine_named(name: str, rows: int, source: str | None = None):
 
     """
     if name == "auto":
-        name = "numba" if rows >= AUTO_NUMBA_MIN and numba_available() else "numpy"
+        name = "numba" if use_numba(rows) else "numpy"
     engine = ENGINES.get(name)
     if engine is None:
         raise EngineNotFound(
@@ -147,6 +155,7 @@ def engine_named(name: str, rows: int, source: str | None = None):
 
 
 __all__ = [
+    "AUTO_NUMBA_COLD_MIN",
     "AUTO_NUMBA_MIN",
     "CHUNK",
     "ENGINES",
@@ -158,4 +167,5 @@ __all__ = [
     "fk_pinocchio",
     "numba_available",
     "numba_kernels",
+    "use_numba",
 ]

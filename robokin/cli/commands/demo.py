@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import inspect
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -116,12 +118,19 @@ def run(args) -> int:  # noqa: D103
         f"and checking FK at {SAMPLES} random configurations each",
         flush=True,
     )
+    progress = Progress()
+    try:
+        return _tour(names, out, rng, progress, serve=not args.no_view)
+    finally:
+        progress.close()
+
+
+def _tour(names, out: Path, rng, progress, serve: bool) -> int:
+    """Build and check every arm, run the sections, write (and serve) the viewer page."""
     rows, failed = [], []
     start = time.perf_counter()
-    tty = sys.stderr.isatty()
     for k, name in enumerate(names, 1):
-        if tty:
-            print(f"  [{k}/{len(names)}] {name:<30}", end="\r", file=sys.stderr, flush=True)
+        progress(f"building {name} ({k}/{len(names)})")
         try:
             rows.append(build_and_check(name, out, rng))
         except RobokinError as err:
@@ -136,8 +145,7 @@ def run(args) -> int:  # noqa: D103
                     "deviation": float("nan"),
                 }
             )
-    if tty:
-        print(" " * 40, end="\r", file=sys.stderr)
+    progress.done()
     print()
     _print_table(rows)
     worst = max((r["deviation"] for r in rows if r["arm"] not in failed), default=0.0)
@@ -146,13 +154,72 @@ def run(args) -> int:  # noqa: D103
         f"{time.perf_counter() - start:.1f} s; worst FK deviation {worst:.1e} (tolerance 1e-12)"
     )
     status = 0 if worst < 1e-12 and not failed else 1
-    for section in _sections():
-        print()
-        summary = section(out)
+    for label, section in _sections():
+        print(flush=True)
+        progress(f"{label} ...")
+        if "progress" in inspect.signature(section).parameters:
+            summary = section(out, progress=progress)
+        else:
+            summary = section(out)
+        progress.done()
         if isinstance(summary, str):
-            print(summary)
-    _view(names, out, serve=not args.no_view)
+            print(summary, flush=True)
+    _view(names, out, serve=serve, progress=progress)
     return status
+
+
+class Progress:
+    """Progress on stderr: one line rewritten in place on a terminal, else one line each.
+
+    A step still running after ``every`` seconds is repeated with its elapsed
+    time (from a daemon thread), so the demo is never silent for longer.
+    """
+
+    def __init__(self, stream=None, every: float = 1.5):
+        self.stream = stream or sys.stderr
+        self.tty = self.stream.isatty()
+        self.every = every
+        self._lock = threading.Lock()
+        self._step: tuple[str, float] | None = None
+        self._shown = 0.0
+        self._wake = threading.Event()
+        self._thread: threading.Thread | None = None
+
+    def __call__(self, message: str) -> None:
+        """Show ``message`` (the step about to run)."""
+        with self._lock:
+            self._step = (message, time.perf_counter())
+            self._show(message)
+        if self._thread is None and self.every > 0:
+            self._thread = threading.Thread(target=self._repeat, daemon=True)
+            self._thread.start()
+
+    def _show(self, text: str) -> None:
+        if self.tty:
+            print(f"\r  {text[:70]:<72}", end="", file=self.stream, flush=True)
+        else:
+            print(f"robokin demo: {text}", file=self.stream, flush=True)
+        self._shown = time.perf_counter()
+
+    def _repeat(self) -> None:
+        while not self._wake.wait(min(0.25, self.every / 2)):
+            with self._lock:
+                now = time.perf_counter()
+                if self._step is not None and now - self._shown >= self.every:
+                    message, start = self._step
+                    self._show(f"{message} ({now - start:.0f} s)")
+
+    def done(self) -> None:
+        """The step finished: clear the line on a terminal."""
+        with self._lock:
+            self._step = None
+            if self.tty:
+                print("\r" + " " * 76 + "\r", end="", file=self.stream, flush=True)
+
+    def close(self) -> None:
+        """Stop repeating."""
+        self.done()
+        self._wake.set()
 
 
 def _sections():
@@ -160,29 +227,38 @@ def _sections():
     import importlib
 
     found = []
-    for module in ("robokin.ik", "robokin.analysis", "robokin.calibration"):
+    for module, label in (
+        ("robokin.ik", "inverse kinematics"),
+        ("robokin.analysis", "workspace and redundancy"),
+        ("robokin.calibration", "calibration"),
+    ):
         try:
             mod = importlib.import_module(module)
         except ImportError:
             continue
         if hasattr(mod, "demo_section"):
-            found.append(mod.demo_section)
+            found.append((label, mod.demo_section))
     return found
 
 
-def _view(names, out: Path, serve: bool) -> None:
+def _view(names, out: Path, serve: bool, progress=None) -> None:
     """Write every arm into one standalone page; then serve it live unless told not to."""
     import robokin
+
+    progress = progress or Progress()
+    progress("writing the viewer page of every arm ...")
     from robokin import viewer
 
     robots = [robokin.load(name) for name in names]
     page = out / "catalog.html"
-    print()
     try:
         viewer.write_catalog_html(robots, page)
     except OptionalDependencyError as err:
-        print(f"viewer skipped: {err.what}")
+        progress.done()
+        print(f"\nviewer skipped: {err.what}")
         return
+    progress.done()
+    print()
     print(f"viewer: every arm in one standalone page: {page} (open it from file://)")
     if serve:
         print("viewer: serving live on 127.0.0.1; Ctrl-C stops (robokin demo --no-view skips this)")

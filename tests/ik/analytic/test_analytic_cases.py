@@ -282,14 +282,17 @@ def test_an_empty_batch_gives_empty_arrays(name):
 def test_verification_fk_equals_pinocchio(numba, monkeypatch, rng):
     """The closed forms check their candidates with the shared batch FK of their axis chain
     (compiled, or numpy without numba): equal to the Pinocchio model of the table."""
+    from robokin import jit
     from robokin.ik.analytic.chain import AxisLines
     from robokin.kinematics import engines
 
     monkeypatch.setattr(engines, "numba_available", lambda: numba)
+    monkeypatch.setattr(jit, "cache_warm", lambda module, function: True)  # no cold threshold
     for structure in ("elbow_spherical_wrist", "stanford", "ur_parallel", "spherical_rrp"):
         table = random_table(rng, structure)
         robot = robokin.load(table)
-        Q = rng.uniform(table.lower_limits(), table.upper_limits(), (300, table.nq))
-        got = AxisLines.from_table(table).fk(Q.reshape(3, 100, -1)).reshape(300, 4, 4)
+        N = 3 * 700  # at least AUTO_NUMBA_MIN rows: the compiled kernel when numba is on
+        Q = rng.uniform(table.lower_limits(), table.upper_limits(), (N, table.nq))
+        got = AxisLines.from_table(table).fk(Q.reshape(3, 700, -1)).reshape(N, 4, 4)
         ref = robot.fk_batch(Q, engine="pinocchio")
         np.testing.assert_allclose(got, ref, atol=1e-12, rtol=0, err_msg=structure)
