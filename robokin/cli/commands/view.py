@@ -13,6 +13,7 @@ from robokin.cli.common import (
     write_output,
 )
 from robokin.cli.units import add_unit_arguments, units_from_args
+from robokin.errors import JointError
 
 NAME = "view"
 HELP = "show the arm with its DH frames in meshcat (127.0.0.1) or write a standalone page"
@@ -85,6 +86,11 @@ def run(args) -> int:  # noqa: D103
 
         q = user_q_to_si(load_robot(args), q, units_from_args(args))
     trajectory = viewer.q_rows_from_csv(args.trajectory) if args.trajectory else None
+    if trajectory is not None:  # its width, and one warning for rows outside the limits
+        try:
+            trajectory = load_robot(args).check_Q(trajectory)
+        except JointError as err:
+            raise JointError(err.what, source=args.trajectory, where=err.where) from err
     source, package_dirs = _source_and_package_dirs(args)
     scene, _ = viewer.scene_for(
         load_robot(args) if args.base or args.tip else source,
