@@ -33,9 +33,11 @@ from robokin import cachedirs
 
 FK_KERNELS = "robokin.kinematics._numba_kernels"
 IK_KERNELS = "robokin.ik._lm_numba"
-#: ``auto`` IK: numba from this many targets when its cache is warm (importing numba
-#: and loading the kernel, ~1 s, against ~2-7 ms per target for numpy) ...
-IK_WARM_MIN = 64
+#: ``auto`` IK: numba from this many targets when its cache is warm: a single solve
+#: too, since a program that solves one target usually solves many (importing numba
+#: and loading the kernel cost ~1 s once; then a solve takes ~0.3 ms against ~20 ms
+#: for numpy). One-shot commands choose numpy themselves (``robokin ik``) ...
+IK_WARM_MIN = 1
 #: ... and from this many when it must compile (~15-60 s, the numpy time of ~5000 targets).
 IK_COLD_MIN = 2048
 #: Rough compilation time [s] of each entry point on an idle 2-core machine, for the
@@ -183,9 +185,10 @@ def use_numba(rows: int, warm_min: int, cold_min: int, module: str, function: st
     True when numba is usable and either ``rows >= cold_min`` (worth compiling)
     or ``rows >= warm_min`` and the kernel's cache is warm.
     """
-    if rows < min(warm_min, cold_min) or not available():
+    if rows < min(warm_min, cold_min) or not installed():
         return False
-    return rows >= cold_min or cache_warm(module, function)
+    # the cache test reads files only: numba is imported only when it will run
+    return (rows >= cold_min or cache_warm(module, function)) and available()
 
 
 def announce(module: str, function: str, what: str) -> None:

@@ -114,7 +114,7 @@ def test_small_jobs_never_import_numba(tmp_path):
 
 
 def test_auto_ik_takes_numba_for_a_big_batch_only_when_warm(monkeypatch):
-    """The choice of ``auto`` for a batch between IK_WARM_MIN and IK_COLD_MIN targets."""
+    """The choice of ``auto``: numba when warm (one target too), or cold from IK_COLD_MIN."""
     import robokin
     from robokin.ik import solve
 
@@ -123,9 +123,11 @@ def test_auto_ik_takes_numba_for_a_big_batch_only_when_warm(monkeypatch):
     monkeypatch.setattr(jit, "cache_warm", lambda module, function: False)
     assert solve._engine(robot, "tool0", "auto", rows)[0] == "numpy"
     assert solve._engine(robot, "tool0", "auto", jit.IK_COLD_MIN)[0] == "numba"
+    assert solve._engine(robot, "tool0", "auto", 1)[0] == "numpy"
     monkeypatch.setattr(jit, "cache_warm", lambda module, function: True)
     assert solve._engine(robot, "tool0", "auto", rows)[0] == "numba"
-    assert solve._engine(robot, "tool0", "auto", 1)[0] == "numpy"
+    # warm, one target too: a program that solves one target usually solves many
+    assert solve._engine(robot, "tool0", "auto", 1)[0] == "numba"
 
 
 @pytest.mark.slow

@@ -8,6 +8,7 @@ import numpy as np
 
 TARGETS = 200  # random reachable targets per arm
 SAME = 1e-6  # [rad, m] largest joint difference of one configuration
+WARM_UP = 32  # targets of the untimed batch (the parallel kernel, as the timed batch)
 
 
 def demo_section(out_dir, progress=None) -> str:
@@ -46,7 +47,7 @@ def demo_section(out_dir, progress=None) -> str:
         # untimed: load the engine the timed batch runs (numba from IK_WARM_MIN targets
         # when its cache is warm; numpy, which needs no compilation, otherwise)
         if not robot.is_closed_chain:  # a closed chain runs robot.fk: nothing to load
-            robot.ik_batch(Ts[: jit.IK_WARM_MIN], task=task)
+            robot.ik_batch(Ts[: max(jit.IK_WARM_MIN, WARM_UP)], task=task)
         start = time.perf_counter()
         result = robot.ik_batch(Ts, task=task)
         per_solve = (time.perf_counter() - start) / TARGETS

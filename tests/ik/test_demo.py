@@ -32,18 +32,16 @@ def distinct_by_pairs(robot, sols) -> int:
     return len(kept)
 
 
-def test_distinct_counts_configurations_as_the_pairwise_definition(rng):
-    robot = robokin.load("ur5")  # its closed form returns the 2 pi copies inside the limits
-    revolute = np.isin(np.arange(robot.nq), demo._revolute_columns(robot))
+def test_ik_all_gives_one_solution_per_configuration_as_the_pairwise_definition(rng):
+    """What the demo counts: ik_all's configurations equal the greedy pairwise count of
+    every 2 pi copy (``copies=True``), and each configuration's copies are all listed."""
+    robot = robokin.load("ur5")  # +-2 pi limits: many 2 pi copies inside them
     for _ in range(3):
         q = rng.uniform(robot.lower, robot.upper)
-        sols = np.reshape(robot.ik_all(robot.fk(q)), (-1, robot.nq))
-        assert len(sols) > 8  # copies present: the count has something to merge
-        assert demo._distinct(sols, revolute) == distinct_by_pairs(robot, sols)
-    # near-copies: a solution 1e-7 rad away is the same configuration, 1e-5 is not
-    base = sols[:1]
-    near = np.vstack([base, base + 1e-7, base + 1e-5, base + 2 * np.pi * revolute])
-    assert demo._distinct(near, revolute) == distinct_by_pairs(robot, near) == 2
+        T = robot.fk(q)
+        every = robot.ik_all(T, copies=True)
+        assert len(every) > 8  # copies present: the count has something to merge
+        assert len(robot.ik_all(T)) == distinct_by_pairs(robot, every)
 
 
 def test_ik_section_reports_progress_per_arm(monkeypatch):

@@ -145,7 +145,8 @@ def run(args) -> int:  # noqa: D103
     if q0 is not None:
         warn_if_degree_like(q0, "--q0", units, revolute_mask(robot))
         q0 = units.q_to_si(q0, revolute_mask(robot))
-    result = robot.ik(T, frame, q0, args.task)
+    # one target in a one-shot process: numpy, no numba import or kernel load (~1 s)
+    result = robot.ik(T, frame, q0, args.task, engine="numpy")
     out = None
     if args.copies and not args.all:
         raise TargetError("--copies lists closed-form solutions: give --all", where="--copies")
