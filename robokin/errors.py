@@ -195,3 +195,7 @@ class Terminated(KeyboardInterrupt):
     def __init__(self, signum: int):
         super().__init__(f"signal {signum}")
         self.signum = signum
+
+
+class RobokinWarning(UserWarning):
+    """A warning about an input robokin still accepts (the command line prints it as one line)."""

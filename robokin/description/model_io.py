@@ -16,11 +16,12 @@ import os
 import re
 import sys
 import tempfile
+import warnings
 import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from robokin.errors import DescriptionError
+from robokin.errors import DescriptionError, RobokinWarning
 from robokin.limits import (
     MAX_JOINT_LIMIT,
     MAX_JOINTS,
@@ -274,6 +275,15 @@ def check_model(model, source: str | None = None) -> None:
                 )
 
 
+def _build(pin, text: str, mimic: bool):
+    """(model or None, Pinocchio's exception or None, captured C++ stderr) of one parse."""
+    with captured_stderr() as captured:
+        try:
+            return pin.buildModelFromXML(text, mimic=mimic), None, captured
+        except Exception as err:  # Pinocchio raises RuntimeError/ValueError on a bad URDF
+            return None, err, captured
+
+
 def model_from_urdf(text: str, source: str | None = None):
     """A ``pinocchio.Model`` from URDF text, checked before and after Pinocchio.
 
@@ -289,13 +299,18 @@ def model_from_urdf(text: str, source: str | None = None):
     import pinocchio as pin
 
     check_urdf_text(text, source)
-    with captured_stderr() as captured:
-        try:
-            model = pin.buildModelFromXML(text, mimic=True)  # a <mimic> follows its joint
-        except Exception as err:  # Pinocchio raises RuntimeError/ValueError on a bad URDF
-            failure = err
-        else:
-            failure = None
+    model, failure, captured = _build(pin, text, mimic=True)  # a <mimic> follows its joint
+    if failure is not None and "mimic" in str(failure).lower():
+        # Pinocchio honours a mimic only inside one kinematic tree (e.g. not a hand's
+        # mimic of a joint on another branch): such joints then move on their own
+        model, failure, captured = _build(pin, text, mimic=False)
+        if failure is None:
+            warnings.warn(
+                f"{source}: Pinocchio cannot honour its <mimic> tags here (a mimic of a "
+                "joint on another branch), so those joints move independently",
+                RobokinWarning,
+                stacklevel=2,
+            )
     if failure is not None:
         what = summary_from_stderr(captured[0], str(failure))
         raise DescriptionError(

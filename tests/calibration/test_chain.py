@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import difflib
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
-from tiago_fixture import tiago_urdf_and_tree
+from tiago_fixture import tiago_data, tiago_urdf_and_tree
 
 from robokin.calibration.chain import ChainModel
 from robokin.calibration.chain_fit import fit_chain, kabsch, rms
@@ -18,7 +17,7 @@ from robokin.cli.main import main
 from robokin.dh.transforms import T_from_xyz_rpy
 from robokin.extract.urdf_chain import tree_from_urdf_file, tree_from_urdf_text
 
-DATA = Path("/work/shared/data/tiago")
+DATA = tiago_data()
 TRAIN = DATA / "qualisys_2021-11-30_static_postures.csv"
 HELD = DATA / "qualisys_2021-11-26_static_postures.csv"
 JOINTS = ["torso_lift_joint"] + [f"arm_{k}_joint" for k in range(1, 8)]

@@ -3,19 +3,19 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
-from tiago_fixture import tiago_urdf_and_tree
+from tiago_fixture import tiago_data, tiago_urdf_and_tree
 
 from robokin.calibration.chain import ChainModel
 from robokin.calibration.chain_select import sequential_selection, tip_origin_candidates
 from robokin.cli.main import main
 
-DATA = Path("/work/shared/data/tiago")
+DATA = tiago_data()
 TRAIN = DATA / "qualisys_2021-11-30_static_postures.csv"
 HELD = DATA / "qualisys_2021-11-26_static_postures.csv"
+needs_data = pytest.mark.skipif(not TRAIN.exists(), reason="the TIAGo data are not on this machine")
 
 
 @pytest.fixture(scope="module")
@@ -96,6 +96,7 @@ def _run(path, tmp_path, *extra):
     return json.loads(rep.read_text())
 
 
+@needs_data
 def test_tiago_full_params_on_point_1_reaches_figaroh(tiago, tmp_path):
     """FIGAROH full_params on this split: 31 parameters, 1.64 mm fit, 3.07 mm held out."""
     path, _ = tiago
@@ -107,6 +108,7 @@ def test_tiago_full_params_on_point_1_reaches_figaroh(tiago, tmp_path):
     assert report["rms"]["validate"]["m1"] <= 3.22e-3
 
 
+@needs_data
 @pytest.mark.parametrize(
     "extra, what",
     [

@@ -38,7 +38,7 @@ def _pinocchio_reads(path: Path) -> bool:
 
 
 def test_every_name_loads_unless_pinocchio_itself_cannot_read_the_file():
-    refused = []
+    refused, bounded = [], []
     for name in robots_by_name.names():
         path = robots_by_name.urdf_of(name)
         if not _pinocchio_reads(path):
@@ -46,9 +46,15 @@ def test_every_name_loads_unless_pinocchio_itself_cannot_read_the_file():
             with pytest.raises(robokin.RobokinError):
                 robokin.load(name)
             continue
-        robot = robokin.load(name)
+        try:
+            robot = robokin.load(name)
+        except robokin.DescriptionError as err:  # a documented bound (robokin/limits.py)
+            assert "must be finite and at most" in err.what, (name, err.what)
+            bounded.append(name)
+            continue
         assert robot.source == str(path)
     assert len(refused) <= 2, refused  # today: ur_description:ur3 (no robot name)
+    assert bounded == ["iris"], bounded  # rotor joints limited to +-1e16 (MAX_JOINT_LIMIT)
 
 
 def test_catalog_names_win():

@@ -78,6 +78,9 @@ def _env() -> dict[str, str]:
     env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
     env["PYTHONPATH"] = str(ROOT)
     env["MPLBACKEND"] = "Agg"
+    shared = ROOT.parent / "shared" / "data" / "tiago"  # the real TIAGo sessions, if here
+    if shared.is_dir() and "ROBOKIN_TIAGO_DATA" not in env:
+        env["ROBOKIN_TIAGO_DATA"] = str(shared)
     return env
 
 
