@@ -29,7 +29,7 @@ import sys
 from functools import cache
 from pathlib import Path
 
-from robokin import cachedirs
+import robokin.cachedirs as cachedirs
 
 FK_KERNELS = "robokin.kinematics._numba_kernels"
 IK_KERNELS = "robokin.ik._lm_numba"
@@ -206,39 +206,3 @@ def announce(module: str, function: str, what: str) -> None:
         file=sys.stderr,
         flush=True,
     )
-
-
-def compile_all(log=None) -> None:
-    """Compile (or load) every kernel robokin has, on a small job each (an install step).
-
-    Args:
-        log: ``log(message)`` for progress (default: print on stderr).
-    """
-    import numpy as np
-
-    import robokin
-    from robokin.kinematics import engines as _engines
-
-    log = log or (lambda message: print(message, file=sys.stderr, flush=True))
-    robot = robokin.load("ur5")
-    rng = np.random.default_rng(0)
-    Q = robot.lower + rng.random((4096, robot.nq)) * (robot.upper - robot.lower)
-    log("robokin: compiling the batch FK kernels ...")
-    Ts = robot.fk_batch(Q, engine="numba")
-    kernels = _engines.numba_kernels()
-    kernels.count_bad(Q, robot.lower, robot.upper)
-    c = robot.chain()
-    free = np.full(robot.nq, np.inf)
-    kernels.fk_chain_serial(
-        Q, c.R, c.p, c.kind, c.axis, c.column, c.R_frame, c.p_frame, -free, free, Ts
-    )
-    log("robokin: compiling the IK kernels ...")
-    robot.ik_batch(Ts[:1], engine="numba")
-    robot.ik_batch(Ts[:64], engine="numba")
-    log("robokin: every kernel compiled and cached")
-
-
-if __name__ == "__main__":
-    if not available():
-        sys.exit("robokin: numba is not installed or has no writable cache folder")
-    compile_all()

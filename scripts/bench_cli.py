@@ -100,7 +100,7 @@ def queries(arm: str, tmp: Path) -> list[tuple[str, list[str]]]:
 
 def prime(cache_dir: str) -> None:
     """Fill ``cache_dir`` with every compiled kernel robokin has (what a warm install holds)."""
-    code = "import robokin.jit as j; j.compile_all()"
+    code = "import robokin.precompile as p; p.compile_all()"
     subprocess.run([sys.executable, "-c", code], env=env_with(cache_dir), check=True)
 
 

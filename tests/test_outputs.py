@@ -71,37 +71,22 @@ def test_sigterm_while_an_output_is_written_leaves_nothing(tmp_path, monkeypatch
 
 
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
-def test_a_stopped_command_says_so_in_one_line_and_exits_128_plus_the_signal(signum, capsys):
+def test_a_stopped_command_says_so_in_one_line_and_exits_128_plus_the_signal(
+    signum, capsys, monkeypatch
+):
     from robokin.cli import main as cli
+    from robokin.cli.commands import list as list_command
 
     def stop(args):
         if signum == signal.SIGINT:
             raise KeyboardInterrupt
         cli._raise_terminated(signum, None)
 
+    monkeypatch.setattr(list_command, "run", stop)  # build_parser binds each module's run
     before = signal.getsignal(signal.SIGTERM)
     try:
-        parser = cli.build_parser()
-        args = parser.parse_args(["list"])
-        args.run = stop
-        monkey = pytest.MonkeyPatch()
-        monkey.setattr(cli, "build_parser", lambda: _Fixed(parser, args))
-        try:
-            code = cli.main(["list"])
-        finally:
-            monkey.undo()
+        code = cli.main(["list"])
     finally:
         signal.signal(signal.SIGTERM, before)
     assert code == 128 + signum
     assert capsys.readouterr().err.strip() == f"robokin: list stopped by {signum.name}"
-
-
-class _Fixed:
-    def __init__(self, parser, args):
-        self.parser, self.args = parser, args
-
-    def parse_args(self, argv):
-        return self.args
-
-    def print_help(self):
-        self.parser.print_help()

@@ -149,6 +149,19 @@ class _Done:
         pass
 
 
+#: The resource tracker process starts with this interpreter's -W options: after a stop
+#: has killed the workers it would print "leaked semaphore objects" for the pool's own
+#: queues (nothing of the user's), a second line after the command's one.
+_TRACKER_QUIET = "ignore:resource_tracker:UserWarning"
+
+
+def _quiet_resource_tracker() -> None:
+    import sys
+
+    if _TRACKER_QUIET not in sys.warnoptions:
+        sys.warnoptions.append(_TRACKER_QUIET)
+
+
 class LocalExecutor(Executor):
     """Local worker processes (all cores by default); ``workers=1`` runs in-process.
 
@@ -181,6 +194,7 @@ class LocalExecutor(Executor):
             from concurrent.futures import ProcessPoolExecutor
 
             # forkserver/spawn: fork() is unsafe once numba's OpenMP threads run here
+            _quiet_resource_tracker()
             methods = mp.get_all_start_methods()
             ctx = mp.get_context("forkserver" if "forkserver" in methods else "spawn")
             self._others = set(mp.active_children())  # what is not this pool's

@@ -30,6 +30,8 @@ def _row_major(M: np.ndarray) -> list[float]:
 
 def _joint_kind(model, data, j: int, source=None) -> tuple[str, list[float]]:
     """('R' or 'P', unit axis in the joint frame) of Pinocchio joint j."""
+    if model.nqs[j] == 0 and "Mimic" in model.joints[j].shortname():
+        return "R", [0.0, 0.0, 1.0]  # a mimic (a finger) is drawn at its zero, never driven
     if model.nvs[j] != 1 or model.nqs[j] not in (1, 2):
         raise TeachNotSupported(
             f"joint {model.names[j]!r} ({model.joints[j].shortname()}) is not a one-DoF joint",
@@ -53,7 +55,9 @@ def _scalar_q(model, full_q: np.ndarray) -> list[float]:
     out = []
     for j in range(1, model.njoints):
         i = model.idx_qs[j]
-        if model.nqs[j] == 2:
+        if model.nqs[j] == 0:  # a mimic joint: no coordinate of its own
+            out.append(0.0)
+        elif model.nqs[j] == 2:
             out.append(float(np.arctan2(full_q[i + 1], full_q[i])))
         else:
             out.append(float(full_q[i]))

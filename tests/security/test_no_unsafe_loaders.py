@@ -26,6 +26,10 @@ ALLOWED = {
     ("dh/parse.py", "table_from_yaml", "yaml.load"),
 }
 SAFE_YAML_LOADERS = {"_StrictLoader", "SafeLoader", "CSafeLoader"}
+#: Modules that may import a pickle module, and why: jit.py reads numba's own cache
+#: index (written by numba beside robokin's kernels, which numba itself unpickles) with
+#: an Unpickler whose find_class returns an inert stand-in, so no real object is built.
+ALLOWED_IMPORTS = {("jit.py", "pickle")}
 
 
 def _dotted(node: ast.AST) -> str:
@@ -50,7 +54,7 @@ def findings(tree: ast.AST, rel: str) -> list[str]:
             if isinstance(node, ast.ImportFrom):
                 names = [node.module or ""]
             for name in names:
-                if name.split(".")[0] in UNSAFE_MODULES:
+                if name.split(".")[0] in UNSAFE_MODULES and (rel, name) not in ALLOWED_IMPORTS:
                     out.append(f"{rel}:{node.lineno}: imports {name}")
         if not isinstance(node, ast.Call):
             continue
