@@ -247,23 +247,32 @@ def _never_reading(port, path):
     return s
 
 
-def test_sockets_that_never_read_are_bounded():
-    """20 teach sockets that never read, and Python shows 20,000 configurations (400k messages)."""
+def _script_server(code: str, *args: str) -> Server:
+    """A Server running ``python -c code PORT ARGS`` (a script that serves a scene itself)."""
     port = _free_port()
     proc = subprocess.Popen(
-        [sys.executable, "-c", PRODUCER, str(port), "20000"],
+        [sys.executable, "-c", code, str(port), *args],
         stdin=subprocess.PIPE,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
     )
+    if "viewer: http://127.0.0.1" not in proc.stdout.readline():
+        proc.kill()
+        pytest.fail(f"the script did not serve: {proc.stderr.read()[-2000:]}")
+    server = Server.__new__(Server)
+    server.proc, server.port, server.base = proc, port, f"http://127.0.0.1:{port}"
+    return server
+
+
+def test_sockets_that_never_read_are_bounded():
+    """20 teach sockets that never read, and Python shows 20,000 configurations (400k messages)."""
+    server = _script_server(PRODUCER, "20000")
+    proc, port = server.proc, server.port
     readers = []
     try:
-        assert "viewer: http://127.0.0.1" in proc.stdout.readline()
         readers = [_never_reading(port, "/teach") for _ in range(20)]
         time.sleep(1.0)
-        server = Server.__new__(Server)
-        server.proc, server.port, server.base = proc, port, f"http://127.0.0.1:{port}"
         before = server.rss_mb()
         proc.stdin.write("go\n")
         proc.stdin.flush()
@@ -326,21 +335,12 @@ sys.stdin.readline()
 
 
 def test_clients_that_never_read_a_big_page_share_one_copy():
-    port = _free_port()
-    proc = subprocess.Popen(
-        [sys.executable, "-c", BIG_PAGE, str(port)],
-        stdin=subprocess.PIPE,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    server = _script_server(BIG_PAGE)
+    proc, port = server.proc, server.port
     readers = []
     try:
-        assert "viewer: http://127.0.0.1" in proc.stdout.readline()
         size = int(proc.stdout.readline())
         assert size > 20e6
-        server = Server.__new__(Server)
-        server.proc, server.port, server.base = proc, port, f"http://127.0.0.1:{port}"
         server.page_time(timeout=60)  # one client that reads: the page is built
         time.sleep(1.0)
         before = server.rss_mb()
