@@ -16,6 +16,7 @@ from collections.abc import Iterable
 from pathlib import Path
 
 from robokin.errors import OutputError
+from robokin.stops import check_stop
 
 
 def _new_mode(path: Path) -> int:
@@ -55,6 +56,7 @@ def write_files(outputs: Iterable[tuple[str | Path, str | bytes]]) -> None:
             with os.fdopen(fd, "wb") as handle:
                 handle.write(data.encode("utf-8") if isinstance(data, str) else data)
             os.chmod(tmp, _new_mode(path))
+        check_stop()  # a Ctrl-C or SIGTERM swallowed by a finaliser still stops the job here
         for tmp, path in staged:
             current = str(path)
             backup = _backup(path)

@@ -70,7 +70,7 @@ def test_sigterm_while_an_output_is_written_leaves_nothing(tmp_path, monkeypatch
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["INT", "TERM"])
 def test_a_stopped_command_says_so_in_one_line_and_exits_128_plus_the_signal(
     signum, capsys, monkeypatch
 ):
@@ -78,15 +78,54 @@ def test_a_stopped_command_says_so_in_one_line_and_exits_128_plus_the_signal(
     from robokin.cli.commands import list as list_command
 
     def stop(args):
-        if signum == signal.SIGINT:
-            raise KeyboardInterrupt
-        cli._raise_terminated(signum, None)
+        os.kill(os.getpid(), signum)  # the handler main installed raises at the next bytecode
+        time.sleep(5)
+        raise AssertionError("the signal did not stop the command")
 
     monkeypatch.setattr(list_command, "run", stop)  # build_parser binds each module's run
-    before = signal.getsignal(signal.SIGTERM)
+    before = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         code = cli.main(["list"])
     finally:
-        signal.signal(signal.SIGTERM, before)
+        for s, handler in before.items():
+            signal.signal(s, handler)
     assert code == 128 + signum
     assert capsys.readouterr().err.strip() == f"robokin: list stopped by {signum.name}"
+
+
+class _SignalInFinaliser:
+    """Sends a signal from its ``__del__``: the stop raised there is dropped by Python."""
+
+    def __init__(self, signum):
+        self.signum = signum
+
+    def __del__(self):
+        os.kill(os.getpid(), self.signum)
+        for _ in range(10_000):  # the handler runs here, inside __del__
+            pass
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["INT", "TERM"])
+def test_a_stop_swallowed_by_a_finaliser_still_stops_the_command_before_it_writes(
+    signum, tmp_path, capsys, monkeypatch
+):
+    from robokin.cli import main as cli
+    from robokin.cli.commands import convert
+
+    run = convert.run
+
+    def run_with_a_finaliser(args):
+        holder = _SignalInFinaliser(signum)
+        del holder  # "Exception ignored in ... __del__": the job runs on
+        return run(args)
+
+    monkeypatch.setattr(convert, "run", run_with_a_finaliser)
+    before = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        code = cli.main(["convert", "stanford", "-o", str(tmp_path / "arm.urdf")])
+    finally:
+        for s, handler in before.items():
+            signal.signal(s, handler)
+    assert code == 128 + signum
+    assert capsys.readouterr().err.strip() == f"robokin: convert stopped by {signum.name}"
+    assert list(tmp_path.iterdir()) == []

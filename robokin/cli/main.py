@@ -17,6 +17,7 @@ import sys
 import warnings
 
 import robokin.cli.commands as commands_package
+from robokin import stops
 from robokin.errors import RobokinError, Terminated
 
 VALUE_OPTIONS = ("--q", "--q0", "--T", "--xyz", "--rpy")  # options whose value may start with "-"
@@ -191,23 +192,6 @@ def _announce_source(args) -> None:
         print(f"robokin: note: {source}: {robots_by_name.SOURCE} {path}", file=sys.stderr)
 
 
-def _raise_terminated(signum, frame):
-    raise Terminated(signum)
-
-
-def _on_sigterm() -> None:
-    """SIGTERM (``kill PID``) unwinds like Ctrl-C: outputs rolled back, workers stopped.
-
-    Only in the main thread (signal handlers cannot be set elsewhere), and only
-    while the default action is in place (an embedding program's own handler wins).
-    """
-    try:
-        if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
-            signal.signal(signal.SIGTERM, _raise_terminated)
-    except ValueError:  # not the main thread
-        pass
-
-
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status.
 
@@ -215,10 +199,12 @@ def main(argv: list[str] | None = None) -> int:
     target not solved, a fit far above the noise), 2 bad input, 130 after
     SIGINT (Ctrl-C), 143 after SIGTERM.
     """
-    _on_sigterm()
+    stops.install()  # SIGTERM unwinds like Ctrl-C: outputs rolled back, workers stopped
     argv = _join_values(list(sys.argv[1:] if argv is None else argv))
     try:
-        return _run(argv)
+        status = _run(argv)
+        stops.check_stop()  # a stop that landed in a finaliser was swallowed there
+        return status
     except KeyboardInterrupt as stop:  # Ctrl-C, or SIGTERM as Terminated: nothing left behind
         signum = stop.signum if isinstance(stop, Terminated) else signal.SIGINT
         command = next((a for a in argv if not a.startswith("-")), "robokin")[:40]

@@ -14,6 +14,7 @@ from robokin.errors import ParallelError, RobokinError  # noqa: F401 (re-exporte
 from robokin.limits import MAX_WORKERS_PER_CORE
 from robokin.parallel.progress import Progress
 from robokin.parallel.worker import run_task, start_local_worker
+from robokin.stops import check_stop
 
 ENGINES: tuple[str, ...] = ("local", "dask")
 
@@ -96,6 +97,7 @@ class Executor:
         more = True
         try:
             while True:
+                check_stop()  # a signal swallowed by a finaliser still stops the job here
                 running = [f for f in pending if not f.done()]
                 while more and len(running) < window and len(pending) < ahead:
                     task = next(it, _END)
@@ -304,6 +306,7 @@ def run_job(
         for partial in executor.imap(fn, tasks):
             state = reduce(state, partial)
             bar.update()
+            check_stop()
     finally:
         bar.close()
     return state

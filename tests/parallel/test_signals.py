@@ -51,9 +51,9 @@ def _tagged(tag: str) -> list[int]:
     return pids
 
 
-def _start(tmp_path: Path, *argv: str):
+def _start(tmp_path: Path, *argv: str, env: dict | None = None):
     tag = uuid.uuid4().hex
-    env = {**os.environ, TAG: tag}
+    env = {**os.environ, **(env or {}), TAG: tag}
     proc = subprocess.Popen(
         [sys.executable, "-m", "robokin.cli", *argv],
         cwd=tmp_path,
@@ -114,6 +114,27 @@ def test_a_signal_stops_the_job_and_its_workers(tmp_path, argv, signum):
     lines = err.decode().strip().splitlines()
     assert lines == [f"robokin: {argv[0]} stopped by {signal.Signals(signum).name}"], lines
     assert list(tmp_path.iterdir()) == []  # no output, no temporary file
+    _assert_nothing_left(tag)
+
+
+@pytest.mark.slow
+def test_sigterm_while_the_kernels_compile_stops_the_job(tmp_path):
+    """A cold numba cache (as on a first run): the stop can land in one of numba's
+    finalisers, where Python drops the exception; it is recorded and raised again."""
+    work = tmp_path / "work"
+    work.mkdir()
+    argv = ["workspace", "puma560", "--samples", "2000000", "--workers", "2"]
+    proc, tag = _start(work, *argv, env={"NUMBA_CACHE_DIR": str(tmp_path / "cold-cache")})
+    _wait_for_workers(proc, tag, count=2)
+    proc.send_signal(signal.SIGTERM)
+    try:
+        out, err = proc.communicate(timeout=15)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        pytest.fail("the command did not stop within 15 s of the signal")
+    assert proc.returncode == 143, err
+    assert err.decode().strip().splitlines() == ["robokin: workspace stopped by SIGTERM"]
+    assert list(work.iterdir()) == []
     _assert_nothing_left(tag)
 
 
