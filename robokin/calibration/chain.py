@@ -11,7 +11,13 @@ included). Its parameters, in this order:
 - ``frame``: ``frame.x..frame.yaw``, a correction of the measurement frame
   T_meas_base applied on the left: T_meas_base' = T(xyz) R(rpy) @ T_meas_base
   (re-centred at every step by :func:`robokin.calibration.chain_fit.fit_chain`);
-- ``markers``: ``m<k>.x, m<k>.y, m<k>.z`` [m], each marker in the tip link.
+- ``markers``: ``m<k>.x, m<k>.y, m<k>.z`` [m], each marker in the tip link;
+- ``elasticity``: per moving joint ``J.compliance`` [rad/(N m) or m/N], a
+  deflection proportional to the gravity torque (force) the joint carries:
+  the joint moves by q + offset + compliance * tau(q), tau from the URDF's
+  inertias (Pinocchio's generalized gravity, every joint outside the chain
+  at its neutral value, gravity along -z of the URDF's root link). A chain
+  built without the URDF text has tau = 0 (the parameters have no effect).
 
 The FK is a vectorised numpy product of the joint origins and motions (the
 tests check it against Pinocchio on the same URDF).
@@ -27,7 +33,7 @@ from robokin.dh.transforms import T_from_xyz_rpy
 from robokin.errors import RobokinError
 from robokin.extract.urdf_chain import UrdfJoint, UrdfTree
 
-CHAIN_GROUPS = ("placements", "offsets", "frame", "markers", "full_params")
+CHAIN_GROUPS = ("placements", "offsets", "frame", "markers", "full_params", "elasticity")
 GROUP_ALIASES = {"dh": ("placements", "offsets"), "base": ("frame",), "tool": ("markers",)}
 SIX = ("x", "y", "z", "roll", "pitch", "yaw")
 
@@ -43,7 +49,7 @@ class ChainParameter:
 
 
 def parse_chain_groups(text: str) -> tuple[str, ...]:
-    """``--identify`` for a URDF chain: placements, offsets, frame, markers, full_params.
+    """``--identify`` for a URDF chain (groups of :data:`CHAIN_GROUPS`, or their aliases).
 
     ``dh`` means placements and offsets; ``base`` and ``tool`` mean ``frame``
     (the base link's pose in the measurement frame) and ``markers`` (the
@@ -113,9 +119,18 @@ class ChainModel:
         base: Base link name.
         tip: Tip link name (below ``base``).
         markers: Marker names (``m1`` ...).
+        urdf_text: The URDF text, for the gravity torques of ``elasticity``
+            (None: no torques, those parameters have no effect).
     """
 
-    def __init__(self, tree: UrdfTree, base: str, tip: str, markers: tuple[str, ...]):
+    def __init__(
+        self,
+        tree: UrdfTree,
+        base: str,
+        tip: str,
+        markers: tuple[str, ...],
+        urdf_text: str | None = None,
+    ):
         tree.check_link(base, "--base")
         tree.check_link(tip, "--tip")
         self.tree, self.base, self.tip = tree, base, tip
@@ -147,6 +162,9 @@ class ChainModel:
         for m in self.markers:
             for key in "xyz":
                 params.append(ChainParameter(f"{m}.{key}", "markers", "m", m))
+        for j in self.moving:
+            unit = "m/N" if j.kind == "prismatic" else "rad/(N m)"
+            params.append(ChainParameter(f"{j.name}.compliance", "elasticity", unit, j.name))
         self.parameters = tuple(params)
         self.names = [p.name for p in params]
         self.size = len(params)
@@ -154,7 +172,10 @@ class ChainModel:
         self.sl_place = slice(0, 6 * nm)
         self.sl_offset = slice(6 * nm, 7 * nm)
         self.sl_frame = slice(7 * nm, 7 * nm + 6)
-        self.sl_markers = slice(7 * nm + 6, self.size)
+        self.sl_markers = slice(7 * nm + 6, 7 * nm + 6 + 3 * len(self.markers))
+        self.sl_elastic = slice(self.sl_markers.stop, self.size)
+        self.urdf_text = urdf_text
+        self._torques: tuple[bytes, np.ndarray] | None = None
 
     def mask(self, groups) -> np.ndarray:
         """Boolean mask of the parameters in ``groups``."""
@@ -173,16 +194,36 @@ class ChainModel:
                 out.append(j.origin)
         return out
 
+    def torques(self, Q: np.ndarray) -> np.ndarray:
+        """Gravity torques [N m] (forces [N] for prismatic joints) (l, n) at joint values Q.
+
+        Zero without the URDF text; the last result is cached (a fit calls this
+        with the same Q many times).
+        """
+        Q = np.atleast_2d(np.asarray(Q, dtype=float))
+        if self.urdf_text is None:
+            return np.zeros(Q.shape)
+        key = Q.tobytes()
+        if self._torques is None or self._torques[0] != key:
+            self._torques = (key, gravity_torques(self.urdf_text, self.joint_names, Q))
+        return self._torques[1]
+
+    def joint_values(self, theta: np.ndarray, Q: np.ndarray) -> np.ndarray:
+        """Where the joints are (l, n): q + offset, + compliance * tau when it is nonzero."""
+        Q = np.atleast_2d(np.asarray(Q, dtype=float))
+        c = theta[self.sl_elastic]
+        out = Q + theta[self.sl_offset]
+        return out + c * self.torques(Q) if np.any(c) else out
+
     def tip_poses(self, theta: np.ndarray, Q: np.ndarray) -> np.ndarray:
         """Poses (l, 4, 4) of the tip link in the base link for joint values Q (l, n)."""
-        Q = np.atleast_2d(np.asarray(Q, dtype=float))
-        offsets = theta[self.sl_offset]
+        Q = self.joint_values(theta, Q)
         T = np.broadcast_to(np.eye(4), (len(Q), 4, 4)).copy()
         k = 0
         for j, origin in zip(self.joints, self.origins(theta), strict=True):
             T = T @ origin
             if j.is_moving:
-                T = T @ _axis_motion(j.axis, Q[:, k] + offsets[k], j.kind == "prismatic")
+                T = T @ _axis_motion(j.axis, Q[:, k], j.kind == "prismatic")
                 k += 1
         return T
 
@@ -197,3 +238,36 @@ class ChainModel:
         T = F @ self.tip_poses(theta, Q)
         m = self.marker_points(theta)
         return np.einsum("lij,kj->lki", T[:, :3, :3], m) + T[:, None, :3, 3]
+
+
+def gravity_torques(urdf_text: str, joint_names: list[str], Q: np.ndarray) -> np.ndarray:
+    """Pinocchio's generalized gravity at the named joints (l, n) [N m or N].
+
+    Every other joint of the URDF is at its neutral value; gravity is
+    (0, 0, -9.81) m/s^2 in the root link.
+
+    Raises:
+        RobokinError: Pinocchio cannot build the URDF.
+    """
+    import pinocchio as pin
+
+    try:
+        model = pin.buildModelFromXML(urdf_text)
+    except (RuntimeError, ValueError) as err:
+        raise RobokinError(
+            f"Pinocchio cannot build this URDF for the gravity torques: {err}",
+            source="--identify elasticity",
+        ) from err
+    data = model.createData()
+    q = pin.neutral(model)
+    joints = [model.joints[model.getJointId(n)] for n in joint_names]
+    out = np.empty((len(Q), len(joints)))
+    for row, values in enumerate(np.atleast_2d(Q)):
+        for j, v in zip(joints, values, strict=True):
+            if j.nq == 2:  # a continuous joint: (cos, sin)
+                q[j.idx_q : j.idx_q + 2] = np.cos(v), np.sin(v)
+            else:
+                q[j.idx_q] = v
+        g = pin.computeGeneralizedGravity(model, data, q)
+        out[row] = [g[j.idx_v] for j in joints]
+    return out

@@ -15,6 +15,10 @@
    every step.
 4. Judgement: the fitted residual RMS per coordinate against the noise
    sigma; far above (``FAR_ABOVE`` times) is a failed fit, reported as such.
+
+A URDF cannot hold a load-dependent deflection, so when the fit estimates
+joint compliances (``elasticity``) the URDF is written from
+:func:`geometry_fit`, the same fit without them.
 """
 
 from __future__ import annotations
@@ -110,6 +114,12 @@ class ChainFit:
     warnings: list[str] = field(default_factory=list)
     theta_registered: np.ndarray | None = None
     T_registered: np.ndarray | None = None
+
+    @property
+    def elastic(self) -> bool:
+        """Whether a joint compliance was estimated."""
+        sl = self.model.sl_elastic
+        return bool(np.any((self.kept >= sl.start) & (self.kept < sl.stop)))
 
     @property
     def failed(self) -> bool:
@@ -307,3 +317,21 @@ def fit_chain(
         theta_registered=theta0,
         T_registered=F0,
     )
+
+
+def geometry_fit(fit: ChainFit, data: MarkerData, options: dict) -> ChainFit:
+    """``fit`` itself, or when it estimated compliances the same fit without them.
+
+    The geometry a URDF can hold: joint origins and zeros only (the gravity
+    deflection cannot be written into a URDF, and the zero-load geometry of
+    an elastic fit is not the best rigid approximation).
+
+    Args:
+        fit: A fit of ``data``.
+        data: Its fitting data.
+        options: The keyword arguments of that :func:`fit_chain` call.
+    """
+    if not fit.elastic:
+        return fit
+    groups = tuple(g for g in fit.groups if g != "elasticity")
+    return fit_chain(fit.model, data, groups, **options)

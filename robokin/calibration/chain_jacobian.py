@@ -10,7 +10,8 @@ elementary motion the parameter drives, all in the measurement frame:
   (a revolute joint's offset about its axis; roll, pitch, yaw of a
   correction T(xyz) Rz(yaw) Ry(pitch) Rx(roll) about z, Rz(yaw) y and
   Rz(yaw) Ry(pitch) x of the frame before the rotation, through its origin);
-- a marker coordinate: dy = the tip link's axis, for that marker only.
+- a marker coordinate: dy = the tip link's axis, for that marker only;
+- a joint's compliance: its offset's column times the gravity torque tau(q).
 
 Valid at any parameter value (the rpy axes are those of the current
 angles); the tests check it against central finite differences.
@@ -59,7 +60,7 @@ def marker_jacobian(model: ChainModel, theta: np.ndarray, F: np.ndarray, Q: np.n
     d = theta[model.sl_frame]
     W = np.broadcast_to(T_from_xyz_rpy(d[:3], d[3:]) @ F, (n, 4, 4)).copy()
     place = theta[model.sl_place].reshape(-1, 6)
-    offsets = theta[model.sl_offset]
+    values = model.joint_values(theta, Q)
     records, k = [], 0
     for j in model.joints:
         if not j.is_moving:
@@ -68,7 +69,7 @@ def marker_jacobian(model: ChainModel, theta: np.ndarray, F: np.ndarray, Q: np.n
         A = W @ j.origin @ T_from_xyz_rpy(place[k, :3], (0.0, 0.0, 0.0))
         B = A @ T_from_xyz_rpy((0.0, 0.0, 0.0), place[k, 3:])
         records.append((A, B, j))
-        W = B @ _axis_motion(j.axis, Q[:, k] + offsets[k], j.kind == "prismatic")
+        W = B @ _axis_motion(j.axis, values[:, k], j.kind == "prismatic")
         k += 1
     m = model.marker_points(theta)
     Rt = W[:, :3, :3]
@@ -82,6 +83,10 @@ def marker_jacobian(model: ChainModel, theta: np.ndarray, F: np.ndarray, Q: np.n
             D[..., col] = u[:, None, :]
         else:
             D[..., col] = np.cross(u[:, None, :], Y - B[:, None, :3, 3])
+    tau = model.torques(Q) if model.urdf_text is not None else None
+    if tau is not None:
+        cols = np.arange(model.sl_offset.start, model.sl_offset.stop)
+        D[..., model.sl_elastic] = D[..., cols] * tau[:, None, None, :]
     I3 = np.broadcast_to(np.eye(3), (n, 3, 3))
     _six(D, Y, I3, d[3:], np.broadcast_to(d[:3], (n, 3)), model.sl_frame.start)
     for i in range(K):

@@ -85,6 +85,21 @@ def chain_report(fit: ChainFit, source: str, measurements: int, held_out=None) -
     return rep
 
 
+def add_urdf_section(rep: dict, geometry: ChainFit, held_out=None) -> None:
+    """``rep["urdf"]``: the rigid fit the URDF is written from, when it is not the main fit."""
+    model = geometry.model
+    markers = model.marker_points(geometry.theta)
+    rep["urdf"] = {
+        "identify": list(geometry.groups),
+        "identifiable": int(geometry.kept.size),
+        "frame": {"T_meas_base": geometry.T_meas_base.tolist()},
+        "markers": {name: markers[k].tolist() for k, name in enumerate(model.markers)},
+        "rms": {"fit": geometry.rms_after},
+    }
+    if held_out is not None:
+        rep["urdf"]["rms"]["validate"] = held_out["rms"]
+
+
 def chain_summary(rep: dict) -> str:
     """A few lines in plain words for the terminal."""
     mm = 1e3
@@ -106,6 +121,14 @@ def chain_summary(rep: dict) -> str:
             f"{v['validate']['overall'] * mm:.2f} mm calibrated "
             f"({v['validate_frame_refitted']['overall'] * mm:.2f} mm with the measurement "
             "frame fitted again)"
+        )
+    if "urdf" in rep:
+        u = rep["urdf"]["rms"]
+        held = f", held out {u['validate']['overall'] * mm:.2f} mm" if "validate" in u else ""
+        lines.append(
+            "the joint compliances (gravity deflection) are in the report; a URDF cannot "
+            f"hold them: it is written from the rigid fit ({', '.join(rep['urdf']['identify'])}"
+            f"): {u['fit']['overall'] * mm:.2f} mm on the fitting data{held}"
         )
     if rep["unidentifiable"]:
         shown = ", ".join(rep["unidentifiable"][:12])

@@ -26,6 +26,7 @@ from robokin.calibration.chain import ChainModel
 from robokin.calibration.chain_jacobian import marker_jacobian
 
 QR_TOL = 1e-6  # relative pivot of the tip-origin regressor below which a column is dependent
+NO_EFFECT = 1e-10  # column norm (relative to the largest) of a parameter with no effect
 NEAR_TOL = 1e-4  # orthogonal part of a unit column below which it is held (FIGAROH's default)
 POSES = 200
 
@@ -72,11 +73,13 @@ def sequential_selection(J: np.ndarray, first, rest, tol: float = NEAR_TOL):
     """
     basis = np.zeros((J.shape[0], 0))
     kept, held = [], []
-    for j in list(first) + list(rest):
+    order = list(first) + list(rest)
+    largest = max((float(np.linalg.norm(J[:, j])) for j in order), default=0.0)
+    for j in order:
         col = J[:, j]
         norm = np.linalg.norm(col)
         res, r = 0.0, col
-        if norm > 0:
+        if norm > NO_EFFECT * largest:
             r = col / norm
             for _ in range(2):  # re-orthogonalise for accuracy
                 r = r - basis @ (basis.T @ r)

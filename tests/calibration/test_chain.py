@@ -195,20 +195,95 @@ def test_tiago_real_data_plain_command(tiago, tmp_path, capsys):
     assert main(argv) == 0
     report = json.loads(rep.read_text())
     assert report["rms"]["fit"]["overall"] < 3e-3
-    assert report["rms"]["validate"]["overall"] < 5e-3
+    # the held-out day at or below FIGAROH's on this split: 3.22 mm on point 1 (its 30
+    # placement parameters, trained on point 1), 3.90 mm with 4 markers and offsets
+    assert report["rms"]["validate"]["m1"] <= 3.22e-3
+    assert report["rms"]["validate"]["overall"] <= 3.90e-3
     assert report["residuals"]["fit"]["nominal_unregistered"]["overall"] > 0.3
     assert set(report["markers"]) == {"m1", "m2", "m3", "m4"}
     assert np.asarray(report["frame"]["T_meas_base"]).shape == (4, 4)
-    # the written URDF reproduces the fit: the same residual through its own FK
+    compliance = {p["name"]: p for p in report["parameters"] if p["group"] == "elasticity"}
+    wrist = compliance["arm_6_joint.compliance"]  # the wrist's deflection under its load
+    assert wrist["identifiable"] and abs(wrist["estimated"]) > 5 * wrist["std"]
+    assert not compliance["arm_1_joint.compliance"]["identifiable"]  # vertical axis: no torque
+    # the written URDF reproduces the rigid fit (a URDF cannot hold the compliances):
+    # the same residual through its own FK
+    urdf = report["urdf"]
+    assert "elasticity" not in urdf["identify"]
     tree = tree_from_urdf_file(out)
     model = _model(tree)
     theta = np.zeros(model.size)
-    theta[model.sl_markers] = np.array([report["markers"][f"m{k}"] for k in range(1, 5)]).ravel()
+    theta[model.sl_markers] = np.array([urdf["markers"][f"m{k}"] for k in range(1, 5)]).ravel()
     data = read_marker_file(TRAIN, JOINTS)
-    F = np.asarray(report["frame"]["T_meas_base"])
+    F = np.asarray(urdf["frame"]["T_meas_base"])
     assert rms(model, theta, F, data)["overall"] == pytest.approx(
-        report["rms"]["fit"]["overall"], rel=1e-9
+        urdf["rms"]["fit"]["overall"], rel=1e-9
     )
+    assert urdf["rms"]["fit"]["overall"] > report["rms"]["fit"]["overall"]
+
+
+def test_gravity_torques_are_the_gradient_of_the_potential_energy(tiago):
+    import pinocchio as pin
+
+    from robokin.calibration.chain import gravity_torques
+
+    path, _ = tiago
+    text = path.read_text()
+    pm = pin.buildModelFromXML(text)
+    data = pm.createData()
+    rng = np.random.default_rng(11)
+    Q = rng.uniform(-1, 1, (4, 8)) * np.array([0.1] + [1.0] * 7)
+    tau = gravity_torques(text, JOINTS, Q)
+    idx = [pm.joints[pm.getJointId(n)].idx_q for n in JOINTS]
+    h = 1e-6
+    for k, q in enumerate(Q):
+        for i, j in enumerate(idx):
+            qp, qm = pin.neutral(pm), pin.neutral(pm)
+            qp[idx], qm[idx] = q, q
+            qp[j] += h
+            qm[j] -= h
+            dU = pin.computePotentialEnergy(pm, data, qp) - pin.computePotentialEnergy(pm, data, qm)
+            assert tau[k, i] == pytest.approx(dU / (2 * h), abs=1e-5), JOINTS[i]
+    assert np.abs(tau[:, 3]).max() > 1.0 and np.abs(tau[:, 1]).max() < 1e-9  # arm_1 vertical
+
+
+def test_compliances_jacobian_and_recovery(tiago):
+    """The compliance columns equal central differences; a simulated deflection is recovered."""
+    from robokin.calibration.chain_jacobian import marker_jacobian
+
+    path, tree = tiago
+    model = ChainModel(tree, "base_link", "wrist_ft_tool_link", ("m1", "m2"), path.read_text())
+    rng = np.random.default_rng(12)
+    theta = rng.normal(0.0, 0.01, model.size)
+    theta[model.sl_elastic] = rng.normal(0.0, 1e-3, len(model.moving))
+    F = T_from_xyz_rpy([0.2, 0.1, -0.3], [0.0, 0.0, 0.1])
+    Q = rng.uniform(-0.5, 0.5, (6, 8))
+    _, D = marker_jacobian(model, theta, F, Q)
+    h = 1e-7
+    for j in range(model.sl_offset.start, model.size):
+        tp, tm = theta.copy(), theta.copy()
+        tp[j] += h
+        tm[j] -= h
+        fd = (model.predict(tp, F, Q) - model.predict(tm, F, Q)) / (2 * h)
+        np.testing.assert_allclose(D[..., j], fd, atol=1e-7, err_msg=model.names[j])
+    # a truth that deflects under gravity (arm_2 and arm_6), 4 markers, frame unknown
+    markers = ("m1", "m2", "m3", "m4")
+    model = ChainModel(tree, "base_link", "wrist_ft_tool_link", markers, path.read_text())
+    truth = np.zeros(model.size)
+    truth[model.sl_markers] = rng.normal(0, 0.05, 12)
+    truth[model.sl_offset] = rng.normal(0, 0.005, 8) * np.array([0.1] + [1.0] * 7)
+    c2, c6 = (model.names.index(f"arm_{k}_joint.compliance") for k in (2, 6))
+    truth[[c2, c6]] = -4e-4, -2e-2
+    Q, Y = _simulate(model, truth, F, 60, 2e-4, rng)
+    data = marker_data_from_text(_csv(JOINTS, Q, Y), JOINTS)
+    fit = fit_chain(model, data, ("offsets", "elasticity"), sigma=2e-4)
+    assert fit.converged and not fit.failed and fit.elastic
+    sd = dict(zip(fit.kept.tolist(), np.sqrt(np.diag(fit.covariance)), strict=True))
+    for j in (c2, c6):
+        assert abs(fit.theta[j] - truth[j]) < 4 * sd[j], model.names[j]
+    assert fit.rms_after["overall"] < 1.5 * 2e-4 * np.sqrt(3)
+    rigid = fit_chain(model, data, ("offsets",), sigma=2e-4)
+    assert rigid.rms_after["overall"] > 3 * fit.rms_after["overall"]
 
 
 def test_fix_and_free_single_parameters_by_name(tiago):

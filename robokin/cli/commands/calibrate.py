@@ -11,6 +11,8 @@ HELP = "calibrate a DH table from measured tool poses (CSV), writing the calibra
 
 
 MIN_SIGMA, MAX_SIGMA = 1e-12, 1e3  # noise sigmas and plausible errors [m or rad]
+TABLE_DEFAULT = "dh"
+CHAIN_DEFAULT = "dh,elasticity"  # joint origins, zeros and gravity deflection
 
 
 def _positive(text: str) -> float:
@@ -46,12 +48,14 @@ def add_arguments(parser) -> None:  # noqa: D103
     )
     parser.add_argument(
         "--identify",
-        default="dh",
+        default=None,
         metavar="GROUPS",
-        help="parameter groups to estimate (default: dh). Tables: dh, base, tool, offsets "
+        help="parameter groups to estimate (default: dh for a table, dh,elasticity for a "
+        "URDF chain). Tables: dh, base, tool, offsets "
         "(joint zeros; frame and markers mean base and tool). URDF "
         "chains: dh (= placements,offsets), placements (joint origins), offsets (joint "
         "zeros), full_params (FIGAROH's level: the placements the tip origin determines), "
+        "elasticity (joint deflection proportional to the URDF's gravity torque), "
         "frame (measurement frame), markers (points on the tip link); the frame "
         "and the markers are always estimated when the file does not fix them",
     )
@@ -198,8 +202,9 @@ def run_chain(args) -> int:
     import sys
 
     from robokin.calibration.chain import ChainModel, parse_chain_groups
-    from robokin.calibration.chain_fit import fit_chain
+    from robokin.calibration.chain_fit import fit_chain, geometry_fit
     from robokin.calibration.chain_report import (
+        add_urdf_section,
         chain_report,
         chain_summary,
         failure_line,
@@ -214,7 +219,7 @@ def run_chain(args) -> int:
 
     if args.urdf:
         raise RobokinError("with a URDF source, -o writes the calibrated URDF", source="--urdf")
-    groups = parse_chain_groups(args.identify)
+    groups = parse_chain_groups(args.identify or CHAIN_DEFAULT)
     inputs = [args.source, args.measurements, args.validate]
     check_outputs([args.output, args.report, args.plot, args.report_html], inputs=inputs)
     text = read_text(args.source, DescriptionError, MAX_URDF_BYTES)
@@ -236,19 +241,23 @@ def run_chain(args) -> int:
             f"markers {','.join(held.markers)}, but the fitting data have {','.join(data.markers)}",
             source=args.validate,
         )
-    model = ChainModel(tree, base, tip, data.markers)
+    model = ChainModel(tree, base, tip, data.markers, urdf_text=text)
     sigma = args.sigma_position or 1e-3
     if args.sigma_position is not None and data.sigma is not None:
         from dataclasses import replace
 
         data = replace(data, sigma=None)  # the option overrides the file's sigma column
-    fit = fit_chain(model, data, groups, sigma=sigma, max_iter=args.max_iter, **_fix_free(args))
+    options = {"sigma": sigma, "max_iter": args.max_iter, **_fix_free(args)}
+    fit = fit_chain(model, data, groups, **options)
+    geometry = geometry_fit(fit, data, options)
     rep = chain_report(fit, args.source, data.n, None if held is None else validation(fit, held))
+    if geometry is not fit:
+        add_urdf_section(rep, geometry, None if held is None else validation(geometry, held))
     if fit.failed or (not fit.converged and not args.allow_unconverged):
         what = failure_line(rep) if fit.failed else f"not converged: {fit.message}"
         print(f"robokin: error: {args.measurements}: {what}", file=sys.stderr)
         return 1
-    out = urdf_with_origins(text, calibrated_origins(model, fit.theta), args.source)
+    out = urdf_with_origins(text, calibrated_origins(model, geometry.theta), args.source)
     outputs = [(args.output, out)]
     if args.report:
         outputs.append((args.report, json_text(rep, indent=1) + "\n"))
@@ -313,7 +322,7 @@ def run(args) -> int:  # noqa: D103
     result = calibrate(
         table,
         meas,
-        identify=args.identify,
+        identify=args.identify or TABLE_DEFAULT,
         weights=Weights(args.sigma_position or 1e-4, args.sigma_orientation),
         validate=held,
         max_iter=args.max_iter,
