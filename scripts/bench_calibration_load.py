@@ -7,6 +7,9 @@ by side in one run, so the figure does not depend on when it was taken:
 
 The solver limits BLAS to one thread (robokin.calibration.threads); with
 ``--threads-free`` it runs with numpy's default pool instead, for comparison.
+The CPU time of this process is printed as well: its ratio shows what the
+contention does to the work itself (caches, memory), apart from the share
+of the cores the scheduler gives it.
 """
 
 from __future__ import annotations
@@ -24,15 +27,17 @@ def _spin(stop):  # a busy process: pure Python arithmetic, one core
 
 
 def _time(table, meas, repeat, free):
+    """Best wall time and best CPU time of this process [s] over ``repeat`` runs."""
     import robokin.calibration.api as api
     from robokin.calibration import calibrate
 
-    best = float("inf")
+    best, best_cpu = float("inf"), float("inf")
     for _ in range(repeat):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         (api.calibrate.__wrapped__ if free else calibrate)(table, meas, identify="dh")
         best = min(best, time.perf_counter() - t)
-    return best
+        best_cpu = min(best_cpu, time.process_time() - c)
+    return best, best_cpu
 
 
 def main() -> None:
@@ -60,7 +65,15 @@ def main() -> None:
             p.join()
     mode = "default BLAS pool" if args.threads_free else "one BLAS thread"
     print(f"puma560, {args.poses} full poses, identify dh ({mode})")
-    print(f"idle: {idle:.3f} s   two busy processes: {loaded:.3f} s   ratio {loaded / idle:.2f}")
+    print(
+        f"idle: {idle[0]:.3f} s   two busy processes: {loaded[0]:.3f} s   "
+        f"ratio {loaded[0] / idle[0]:.2f}"
+    )
+    print(
+        f"CPU time of this process: {idle[1]:.3f} s and {loaded[1]:.3f} s, ratio "
+        f"{loaded[1] / idle[1]:.2f} (the work itself; the wall ratio adds the share of "
+        f"the cores: at best 1.5 for three busy processes on two cores)"
+    )
 
 
 if __name__ == "__main__":

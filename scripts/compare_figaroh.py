@@ -2,8 +2,10 @@
 
 Trains on qualisys_2021-11-30 (37 postures) and reports the held-out RMS of
 point 1 on qualisys_2021-11-26 (62 postures, another day), frames from the
-training day, for FIGAROH's ``joint_offset`` and ``full_params`` levels and
-robokin's matching ``--identify`` choices (and its default).
+training day, for FIGAROH's ``joint_offset`` and ``full_params`` levels, with
+and without its joint elasticity (``include_non_geometric``), and robokin's
+matching ``--identify`` choices; then robokin on all four markers, its
+default (``dh,elasticity``) last, with the held-out RMS over all markers too.
 
 FIGAROH runs in its own virtual environment (never a robokin dependency)
 through a small worker script written to a temporary folder;
@@ -39,7 +41,7 @@ tasks:
     enabled: true
     parameters:
       calibration_level: "full_params"
-      include_non_geometric: false
+      include_non_geometric: {non_geom}
       outlier_threshold: 0.05
     kinematics:
       base_frame: "universe"
@@ -124,8 +126,11 @@ def setup(venv: Path) -> None:
     subprocess.run([str(venv / "bin" / "pip"), "install", "figaroh"], check=True)
 
 
-def figaroh(venv: Path, urdf: str, data: Path, level: str) -> dict:
-    """FIGAROH's fit at ``level`` (``joint_offset``/``full_params``), point 1 [m]."""
+def figaroh(venv: Path, urdf: str, data: Path, level: str, non_geom: bool = False) -> dict:
+    """FIGAROH's fit at ``level`` (``joint_offset``/``full_params``), point 1 [m].
+
+    ``non_geom``: with FIGAROH's joint elasticity (``include_non_geometric``).
+    """
     python = venv / "bin" / "python"
     if not python.exists():
         raise SystemExit(f"no FIGAROH venv at {venv}: run with --setup")
@@ -133,7 +138,12 @@ def figaroh(venv: Path, urdf: str, data: Path, level: str) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         config, worker = Path(tmp) / "tiago.yaml", Path(tmp) / "worker.py"
         config.write_text(
-            CONFIG.format(joints=json.dumps(JOINTS), train=data / TRAIN, samples=samples)
+            CONFIG.format(
+                joints=json.dumps(JOINTS),
+                train=data / TRAIN,
+                samples=samples,
+                non_geom=str(non_geom).lower(),
+            )
         )
         worker.write_text(WORKER)
         argv = [str(python), str(worker), urdf, str(config), level]
@@ -143,7 +153,7 @@ def figaroh(venv: Path, urdf: str, data: Path, level: str) -> dict:
 
 
 def robokin(urdf: str, data: Path, identify: str, markers: str | None) -> dict:
-    """robokin's URDF-chain fit, point 1 RMS [m] on the training and held-out days."""
+    """robokin's URDF-chain fit: point 1 RMS [m] on both days, and all markers held out."""
     from dataclasses import replace
 
     from robokin.calibration.chain import ChainModel, parse_chain_groups
@@ -158,16 +168,22 @@ def robokin(urdf: str, data: Path, identify: str, markers: str | None) -> dict:
     train, held = (replace(d, warnings=[]) for d in (train, held))
     if markers:
         train, held = train.only(markers.split(",")), held.only(markers.split(","))
-    model = ChainModel(tree, "base_link", "wrist_ft_tool_link", train.markers)
+    text = Path(urdf).read_text()
+    model = ChainModel(tree, "base_link", "wrist_ft_tool_link", train.markers, urdf_text=text)
     fit = fit_chain(model, train, parse_chain_groups(identify))
+    out = validation(fit, held)["rms"]
     return {
         "parameters": int(fit.kept.size),
         "fit": fit.rms_after["m1"],
-        "held_out": validation(fit, held)["rms"]["m1"],
+        "held_out": out["m1"],
+        "held_out_all": out["overall"],
+        "markers": len(train.markers),
     }
 
 
 def main() -> None:  # noqa: D103
+    from robokin.cli.commands.calibrate import CHAIN_DEFAULT
+
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--venv", type=Path, default=Path("/work/peers/figaroh"))
     ap.add_argument("--setup", action="store_true", help="create the FIGAROH venv if missing")
@@ -178,27 +194,37 @@ def main() -> None:  # noqa: D103
     if args.setup:
         setup(args.venv)
     urdf = args.urdf or _tiago_urdf()
+    fig = lambda level, elastic=False: figaroh(args.venv, urdf, args.data, level, elastic)  # noqa: E731
+    rk = lambda identify, markers="m1": robokin(urdf, args.data, identify, markers)  # noqa: E731
     rows = [
-        ("offsets, point 1", figaroh(args.venv, urdf, args.data, "joint_offset"),
-         robokin(urdf, args.data, "offsets", "m1")),
-        ("full_params, point 1", figaroh(args.venv, urdf, args.data, "full_params"),
-         robokin(urdf, args.data, "full_params", "m1")),
-        ("robokin default (dh, 4 markers)", None, robokin(urdf, args.data, "dh", None)),
+        ("offsets, point 1", fig("joint_offset"), rk("offsets")),
+        ("full_params, point 1", fig("full_params"), rk("full_params")),
+        ("offsets + elasticity, point 1", fig("joint_offset", True), rk("offsets,elasticity")),
+        ("full_params + elasticity, point 1", fig("full_params", True),
+         rk("full_params,elasticity")),
+        ("offsets, 4 markers", None, rk("offsets", None)),
+        ("dh (rigid), 4 markers", None, rk("dh", None)),
+        (f"robokin default ({CHAIN_DEFAULT}), 4 markers", None, rk(CHAIN_DEFAULT, None)),
     ]  # fmt: skip
     if args.json:
         out = [{"setting": s, "figaroh": f, "robokin": r} for s, f, r in rows]
         print(json.dumps({"urdf": urdf, "rows": out}, indent=1))
         return
     print(f"TIAGo, train {TRAIN}, held out {HELD}; URDF {urdf}")
-    print("point 1 RMS [mm]        FIGAROH: params  fit  held-out | robokin: params  fit  held-out")
+    print(
+        f"{'RMS [mm]':44s} FIGAROH: params   fit  held-out |"
+        " robokin: params   fit  held-out  (all markers)"
+    )
     for setting, f, r in rows:
-        fig = (
+        fg = (
             ""
             if f is None
             else f"{f['parameters']:3d}  {f['fit'] * 1e3:5.2f}  {f['held_out'] * 1e3:5.2f}"
         )
-        rk = f"{r['parameters']:3d}  {r['fit'] * 1e3:5.2f}  {r['held_out'] * 1e3:5.2f}"
-        print(f"{setting:32s} {fig:>24s} | {rk}")
+        every = f"  ({r['held_out_all'] * 1e3:5.2f})" if r["markers"] > 1 else ""
+        rkr = f"{r['parameters']:3d}  {r['fit'] * 1e3:5.2f}  {r['held_out'] * 1e3:5.2f}{every}"
+        print(f"{setting:44s} {fg:>25s} | {rkr:>25s}")
+    print("point 1 (m1) unless 'all markers'; frames from the training day")
 
 
 if __name__ == "__main__":

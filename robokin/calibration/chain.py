@@ -13,10 +13,11 @@ included). Its parameters, in this order:
   (re-centred at every step by :func:`robokin.calibration.chain_fit.fit_chain`);
 - ``markers``: ``m<k>.x, m<k>.y, m<k>.z`` [m], each marker in the tip link;
 - ``elasticity``: per moving joint ``J.compliance`` [rad/(N m) or m/N], a
-  deflection proportional to the gravity torque (force) the joint carries:
-  the joint moves by q + offset + compliance * tau(q), tau from the URDF's
-  inertias (Pinocchio's generalized gravity, every joint outside the chain
-  at its neutral value, gravity along -z of the URDF's root link). A chain
+  deflection proportional to the torque (force) gravity exerts on the joint:
+  the joint stands at q + offset + compliance * tau(q), tau from the URDF's
+  inertias (minus Pinocchio's generalized gravity, every joint outside the
+  chain at its neutral value, gravity along -z of the URDF's root link), so
+  a joint that gives way under its load has a positive compliance. A chain
   built without the URDF text has tau = 0 (the parameters have no effect).
 
 The FK is a vectorised numpy product of the joint origins and motions (the
@@ -195,7 +196,7 @@ class ChainModel:
         return out
 
     def torques(self, Q: np.ndarray) -> np.ndarray:
-        """Gravity torques [N m] (forces [N] for prismatic joints) (l, n) at joint values Q.
+        """Torques [N m] (forces [N]) gravity exerts on the joints (l, n) at joint values Q.
 
         Zero without the URDF text; the last result is cached (a fit calls this
         with the same Q many times).
@@ -241,10 +242,11 @@ class ChainModel:
 
 
 def gravity_torques(urdf_text: str, joint_names: list[str], Q: np.ndarray) -> np.ndarray:
-    """Pinocchio's generalized gravity at the named joints (l, n) [N m or N].
+    """The torques (forces) gravity exerts on the named joints (l, n) [N m or N].
 
-    Every other joint of the URDF is at its neutral value; gravity is
-    (0, 0, -9.81) m/s^2 in the root link.
+    Minus Pinocchio's generalized gravity (the torque that holds the arm):
+    the direction the joint is pulled. Every other joint of the URDF is at
+    its neutral value; gravity is (0, 0, -9.81) m/s^2 in the root link.
 
     Raises:
         RobokinError: Pinocchio cannot build the URDF.
@@ -269,5 +271,5 @@ def gravity_torques(urdf_text: str, joint_names: list[str], Q: np.ndarray) -> np
             else:
                 q[j.idx_q] = v
         g = pin.computeGeneralizedGravity(model, data, q)
-        out[row] = [g[j.idx_v] for j in joints]
+        out[row] = [-g[j.idx_v] for j in joints]
     return out

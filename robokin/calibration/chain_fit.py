@@ -114,6 +114,7 @@ class ChainFit:
     warnings: list[str] = field(default_factory=list)
     theta_registered: np.ndarray | None = None
     T_registered: np.ndarray | None = None
+    Q: np.ndarray | None = None  # the fitting data's joint values (l, n)
 
     @property
     def elastic(self) -> bool:
@@ -316,6 +317,7 @@ def fit_chain(
         warnings=warnings,
         theta_registered=theta0,
         T_registered=F0,
+        Q=data.Q,
     )
 
 

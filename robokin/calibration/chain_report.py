@@ -13,10 +13,39 @@ def _finite(x):
     return float(x) if x is not None and math.isfinite(x) else None
 
 
+def outside_ranges(Q_fit: np.ndarray, Q: np.ndarray, names: list[str]) -> tuple[np.ndarray, list]:
+    """Rows of Q (l, n) with a joint outside the range the fitting data Q_fit covered.
+
+    Returns:
+        (mask (l,), names of the joints that leave their range).
+    """
+    lo, hi = Q_fit.min(axis=0), Q_fit.max(axis=0)
+    out = (Q < lo) | (Q > hi)
+    return out.any(axis=1), [n for n, o in zip(names, out.any(axis=0), strict=True) if o]
+
+
 def validation(fit: ChainFit, data) -> dict:
-    """Held-out RMS [m]: with the training frame, and with the frame re-registered."""
+    """Held-out RMS [m]: with the training frame, and with the frame re-registered.
+
+    ``outside``: the held-out postures with a joint outside the fitting data's
+    range (the model extrapolates there), their count, joints and RMS, and the
+    RMS of the others (``inside``).
+    """
     model = fit.model
     out = {"rms": rms(model, fit.theta, fit.T_meas_base, data)}
+    Q_fit = data.Q[:0] if fit.Q is None else fit.Q
+    mask, joints = (
+        outside_ranges(Q_fit, data.Q, model.joint_names)
+        if Q_fit.size
+        else (
+            np.zeros(data.n, bool),
+            [],
+        )
+    )
+    out["outside"] = {"postures": int(mask.sum()), "of": int(data.n), "joints": joints}
+    if mask.any() and not mask.all():
+        for key, rows in (("rms", np.flatnonzero(mask)), ("rms_inside", np.flatnonzero(~mask))):
+            out["outside"][key] = rms(model, fit.theta, fit.T_meas_base, data.subset(rows))
     F, _ = register(model, fit.theta, data, True, False)
     out["rms_frame_refitted"] = rms(model, fit.theta, F, data)
     # the nominal robot with the frame and markers registered on the fitting data
@@ -80,6 +109,19 @@ def chain_report(fit: ChainFit, source: str, measurements: int, held_out=None) -
     }
     if held_out is not None:
         rep["rms"]["validate"] = held_out["rms"]
+        rep["validate_outside_ranges"] = o = held_out["outside"]
+        if o["postures"]:
+            where = (
+                f" ({o['rms']['overall'] * 1e3:.2f} mm RMS there, "
+                f"{o['rms_inside']['overall'] * 1e3:.2f} mm on the others)"
+                if "rms" in o
+                else ""
+            )
+            rep["warnings"].append(
+                f"{o['postures']} of {o['of']} validation postures lie outside the joint "
+                f"ranges of the fitting data ({', '.join(o['joints'])}): the model "
+                f"extrapolates there{where}"
+            )
         rep["rms"]["validate_frame_refitted"] = held_out["rms_frame_refitted"]
         rep["residuals"]["validate"] = {"before": held_out["rms_before"], "after": held_out["rms"]}
     return rep

@@ -94,8 +94,42 @@ class Identifiability:
     predicted_std: dict = field(default_factory=dict)
 
 
+def compact(Phi_w: np.ndarray, r_w: np.ndarray | None = None):
+    """A small (P+1, P) matrix and (P+1,) vector with the Gram products of ``Phi_w``, ``r_w``.
+
+    The R factor of the QR of [Phi_w r_w]: S^T S = Phi_w^T Phi_w, S^T c =
+    Phi_w^T r_w and |S x - c| = |Phi_w x - r_w| for every x, so every column
+    norm, projection, singular value and least-squares fit below is the same
+    on (S, c) as on the tall (m, P) data, at a cost independent of m after one
+    QR. A matrix that is not tall is returned as it is.
+    """
+    m, P = Phi_w.shape
+    if m <= P + 1:
+        return Phi_w, r_w
+    A = np.column_stack([Phi_w, np.zeros(m) if r_w is None else r_w])
+    R = r_factor(A)
+    return R[:, :P], (None if r_w is None else R[:, P])
+
+
+def r_factor(A: np.ndarray) -> np.ndarray:
+    """The R factor of a QR of a tall A (m, n), by blocks of rows (TSQR).
+
+    Each block of ``max(512, 4 n)`` rows is factored while it sits in the
+    cache, then the stacked small factors once more: the same R (up to the
+    signs of its rows, which no Gram product sees) as one Householder QR, in
+    about half the time and with far less memory traffic.
+    """
+    m, n = A.shape
+    block = max(512, 4 * n)
+    if m <= 2 * block:
+        return np.linalg.qr(A, "r")
+    parts = [np.linalg.qr(A[i : i + block], "r") for i in range(0, m, block)]
+    return np.linalg.qr(np.vstack(parts), "r")
+
+
 def _structural(Phi_w, cand, rank_tol, prefer):
     """(kept, no-effect, dependent) candidate indices by pivoted Gram-Schmidt."""
+    Phi_w = compact(Phi_w)[0]
     norms = np.linalg.norm(Phi_w[:, cand], axis=0)
     top = norms.max() if norms.size else 0.0
     live_mask = norms > COLUMN_ZERO_TOL * top if top > 0 else np.zeros(cand.size, bool)
@@ -131,13 +165,16 @@ def _std_ratio(Phi_w, kept, prior, noise_scale):
     return noise_scale * np.sqrt(var)
 
 
-def _t_values(Phi_w, kept, r_w, delta):
-    """|estimate - nominal| / std of the kept parameters, and the estimate (one linearised step)."""
+def _t_values(Phi_w, kept, r_w, delta, rows):
+    """|estimate - nominal| / std of the kept parameters, and the estimate (one linearised step).
+
+    ``rows``: the number of equations (``Phi_w`` may be :func:`compact`'s).
+    """
     J = Phi_w[:, kept]
     D = np.linalg.norm(J, axis=0)
     step, *_ = np.linalg.lstsq(J / D, r_w, rcond=None)
     est = (0.0 if delta is None else delta[kept]) + step / D
-    m = max(J.shape[0] - len(kept), 1)
+    m = max(rows - len(kept), 1)
     scale = np.sqrt(max(float(np.sum((r_w - (J / D) @ step) ** 2)) / m, 1e-300))
     _, s, Vt = np.linalg.svd(np.linalg.qr(J / D, "r"))
     std = scale * np.sqrt(np.sum((Vt / s[:, None]) ** 2, axis=0)) / D
@@ -164,6 +201,7 @@ def select_identifiable(
     noise_scale: float = 1.0,
     r_w: np.ndarray | None = None,
     delta: np.ndarray | None = None,
+    rows: int | None = None,
 ) -> Identifiability:
     """Split the candidates of a whitened Phi (m, P) into kept and held columns.
 
@@ -173,16 +211,19 @@ def select_identifiable(
     residuals ``r_w`` (m,) and the parameters' distance from nominal ``delta``
     (P,), a parameter whose linearised estimate is at least ``SIGNIFICANT_T``
     of its std from nominal is significant and kept even when its std exceeds
-    its plausible error.
+    its plausible error. ``rows``: the number of equations when ``Phi_w`` and
+    ``r_w`` are already :func:`compact`'s (default ``Phi_w``'s row count).
     """
     cand = np.flatnonzero(candidates)
+    rows = Phi_w.shape[0] if rows is None else rows
+    Phi_w, r_w = compact(Phi_w, r_w)
     kept, dead, dependent, live = _structural(Phi_w, cand, rank_tol, prefer)
     reasons = {j: "no effect" for j in dead} | {j: "dependent" for j in dependent}
     if prior is not None and kept:
         while kept:
             ratio = _std_ratio(Phi_w, kept, prior, noise_scale)
             if r_w is not None:  # significant against the data, and of a plausible size
-                t, est = _t_values(Phi_w, kept, r_w, delta)
+                t, est = _t_values(Phi_w, kept, r_w, delta, rows)
                 sane = np.abs(est) <= SIGNIFICANT_MAX * prior[kept]
                 ratio[(t >= SIGNIFICANT_T) & sane] = 0.0
             worst = int(np.argmax(ratio))
@@ -196,6 +237,7 @@ def describe(
     Phi_w, candidates, kept, n_poses, rank_tol=1e-8, noise_scale=1.0, reasons=None, live=None
 ) -> Identifiability:
     """Identifiability indices of a chosen kept set (see :class:`Identifiability`)."""
+    Phi_w = compact(Phi_w)[0]
     cand = np.flatnonzero(candidates)
     kept_arr = np.array(sorted(int(j) for j in kept), dtype=int)
     held = np.array([j for j in cand if j not in set(kept_arr.tolist())], dtype=int)

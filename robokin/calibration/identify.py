@@ -30,6 +30,7 @@ from robokin.calibration.identifiability import (  # noqa: F401 - re-exported
     COLUMN_ZERO_TOL,
     Identifiability,
     Plausible,
+    compact,
     describe,
     select_identifiable,
     structural_count,
@@ -168,9 +169,9 @@ def _lm(model, meas, gamma, kept, w, loss, mask, max_iter, xtol, ftol, jac, lam=
         history.append(float(np.sum(r[mask] ** 2)))
         colscale = np.linalg.norm(J, axis=0)
         colscale[colscale == 0] = 1.0
-        Qf, Rf = np.linalg.qr(J / colscale)  # SVD of the small R factor: U = Qf Ur
-        Ur, s, Vt = np.linalg.svd(Rf)
-        g = Ur.T @ (Qf.T @ rr)
+        S, c_small = compact(J / colscale, rr)  # SVD of the small R factor of [J rr]
+        Ur, s, Vt = np.linalg.svd(S, full_matrices=False)
+        g = Ur.T @ c_small
         sigma = float(np.sqrt(np.sum(rr**2) / m_in))  # residual scale (whitened)
         small = max(xtol * (1.0 + float(np.linalg.norm(rr))), STAT_TOL * sigma)
         accepted = False
@@ -270,16 +271,19 @@ def solve(
         Phi, _ = jac(gamma)
         Phi_w = (Phi * w[None, :, None])[mask].reshape(-1, model.size)
         r_w = (residuals(model, gamma, meas) * w)[mask].reshape(-1)
+        S, c_small = compact(Phi_w, r_w)  # one QR serves the selection (and the end)
+        selected_at = (gamma.copy(), mask.copy(), S)
         ident = select_identifiable(
-            Phi_w,
+            S,
             candidates,
             int(mask.sum()),
             rank_tol,
             kept_prev,
             prior,
             noise_scale,
-            r_w=r_w,
+            r_w=c_small,
             delta=gamma - start,
+            rows=Phi_w.shape[0],
         )
         kept = ident.kept
         if fit is not None and set(kept.tolist()) == set(kept_prev.tolist()):
@@ -339,13 +343,16 @@ def solve(
         if not fit.converged:  # re-selecting around an unconverged estimate means nothing
             break
 
-    Phi, _ = jac(gamma)
-    Phi_w = (Phi * w[None, :, None])[mask].reshape(-1, model.size)
+    if np.array_equal(selected_at[0], gamma) and np.array_equal(selected_at[1], mask):
+        S = selected_at[2]  # Phi has not moved since the last selection
+    else:
+        Phi, _ = jac(gamma)
+        S = compact((Phi * w[None, :, None])[mask].reshape(-1, model.size))[0]
     r = residuals(model, gamma, meas) * w
     m, p = int(mask.sum()) * k, kept_prev.size
     scale2 = float(np.sum(r[mask] ** 2)) / (m - p) if m > p else float("nan")
     ident = describe(
-        Phi_w,
+        S,
         candidates,
         kept_prev.tolist(),
         int(mask.sum()),
@@ -354,9 +361,9 @@ def solve(
         ident.reasons,
     )
     if p:
-        Jk = Phi_w[:, ident.kept]
+        Jk = S[:, ident.kept]
         colscale = np.linalg.norm(Jk, axis=0)
-        _, s, Vt = np.linalg.svd(np.linalg.qr(Jk / colscale, "r"))
+        _, s, Vt = np.linalg.svd(Jk / colscale, full_matrices=False)
         cov = scale2 * ((Vt.T / s**2) @ Vt) / np.outer(colscale, colscale)
     else:
         cov = np.zeros((0, 0))

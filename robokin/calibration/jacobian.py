@@ -22,13 +22,54 @@ exp([Phi_r dgamma]) R.
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 
 from robokin.calibration.model import ParamModel, rpy_axes
 from robokin.spatial import log3
 
+_CACHE: list = []  # the last few nominal (model, gamma, Q, orientation, Phi, T), read-only
+_CACHE_SIZE = 3
+_CACHE_MAX_ELEMENTS = 4_000_000  # larger Phi are not kept (memory)
+_CACHE_LOCK = threading.Lock()
+
 
 def phi_analytic(
+    model: ParamModel, gamma: np.ndarray, Q: np.ndarray, orientation: bool
+) -> tuple[np.ndarray, np.ndarray]:
+    """Identification Jacobian from one FK pass (the last few results are reused).
+
+    One calibration asks for Phi at the nominal parameters and the measured
+    configurations several times (rank at the poses, the first solver step,
+    the pose-quality index); at the nominal parameters the same arguments
+    (equal arrays, the same model object) return the same read-only arrays
+    instead of a new FK pass. See :func:`phi_analytic_uncached` for the
+    arguments.
+    """
+    gamma = np.asarray(gamma, dtype=float)
+    Q = np.asarray(Q, dtype=float)
+    if not np.array_equal(gamma, model.gamma0):  # solver iterates do not repeat
+        return phi_analytic_uncached(model, gamma, Q, orientation)
+    with _CACHE_LOCK:
+        for entry in _CACHE:
+            m, g, q, o, Phi, T = entry
+            if m is model and o == orientation and q.shape == Q.shape and np.array_equal(q, Q):
+                if np.array_equal(g, gamma):
+                    _CACHE.remove(entry)
+                    _CACHE.insert(0, entry)
+                    return Phi, T
+    Phi, T = phi_analytic_uncached(model, gamma, Q, orientation)
+    if Phi.size <= _CACHE_MAX_ELEMENTS:
+        Phi.setflags(write=False)
+        T.setflags(write=False)
+        with _CACHE_LOCK:
+            _CACHE.insert(0, (model, gamma.copy(), Q.copy(), orientation, Phi, T))
+            del _CACHE[_CACHE_SIZE:]
+    return Phi, T
+
+
+def phi_analytic_uncached(
     model: ParamModel, gamma: np.ndarray, Q: np.ndarray, orientation: bool
 ) -> tuple[np.ndarray, np.ndarray]:
     """Identification Jacobian from one FK pass.

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robokin.calibration.identifiability import Plausible, structural_set
+from robokin.calibration.identifiability import Plausible, r_factor, structural_set
 from robokin.calibration.identify import Weights
 from robokin.calibration.jacobian import phi_analytic
 from robokin.calibration.model import ParamModel
@@ -49,7 +49,7 @@ def index_from_jacobian(J: np.ndarray, criterion: str) -> float:
     flat = J.reshape(-1, p)
     if flat.shape[0] < p:
         return 0.0
-    s = np.linalg.svd(np.linalg.qr(flat, "r"), compute_uv=False)
+    s = np.linalg.svd(r_factor(flat), compute_uv=False)
     if s.size < p or s[-1] <= 0:
         return 0.0
     if criterion == "O3":

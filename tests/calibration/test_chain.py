@@ -204,7 +204,7 @@ def test_tiago_real_data_plain_command(tiago, tmp_path, capsys):
     assert np.asarray(report["frame"]["T_meas_base"]).shape == (4, 4)
     compliance = {p["name"]: p for p in report["parameters"] if p["group"] == "elasticity"}
     wrist = compliance["arm_6_joint.compliance"]  # the wrist's deflection under its load
-    assert wrist["identifiable"] and abs(wrist["estimated"]) > 5 * wrist["std"]
+    assert wrist["identifiable"] and wrist["estimated"] > 5 * wrist["std"]  # it gives way
     assert not compliance["arm_1_joint.compliance"]["identifiable"]  # vertical axis: no torque
     # the written URDF reproduces the rigid fit (a URDF cannot hold the compliances):
     # the same residual through its own FK
@@ -222,7 +222,7 @@ def test_tiago_real_data_plain_command(tiago, tmp_path, capsys):
     assert urdf["rms"]["fit"]["overall"] > report["rms"]["fit"]["overall"]
 
 
-def test_gravity_torques_are_the_gradient_of_the_potential_energy(tiago):
+def test_gravity_torques_are_minus_the_gradient_of_the_potential_energy(tiago):
     import pinocchio as pin
 
     from robokin.calibration.chain import gravity_torques
@@ -243,7 +243,7 @@ def test_gravity_torques_are_the_gradient_of_the_potential_energy(tiago):
             qp[j] += h
             qm[j] -= h
             dU = pin.computePotentialEnergy(pm, data, qp) - pin.computePotentialEnergy(pm, data, qm)
-            assert tau[k, i] == pytest.approx(dU / (2 * h), abs=1e-5), JOINTS[i]
+            assert tau[k, i] == pytest.approx(-dU / (2 * h), abs=1e-5), JOINTS[i]
     assert np.abs(tau[:, 3]).max() > 1.0 and np.abs(tau[:, 1]).max() < 1e-9  # arm_1 vertical
 
 
@@ -273,7 +273,7 @@ def test_compliances_jacobian_and_recovery(tiago):
     truth[model.sl_markers] = rng.normal(0, 0.05, 12)
     truth[model.sl_offset] = rng.normal(0, 0.005, 8) * np.array([0.1] + [1.0] * 7)
     c2, c6 = (model.names.index(f"arm_{k}_joint.compliance") for k in (2, 6))
-    truth[[c2, c6]] = -4e-4, -2e-2
+    truth[[c2, c6]] = 4e-4, 2e-2
     Q, Y = _simulate(model, truth, F, 60, 2e-4, rng)
     data = marker_data_from_text(_csv(JOINTS, Q, Y), JOINTS)
     fit = fit_chain(model, data, ("offsets", "elasticity"), sigma=2e-4)
@@ -346,3 +346,28 @@ def test_example_robot_data_urdf_by_name(tmp_path, capsys):
     argv = ["calibrate", "tiago", str(TRAIN), "--base", "base_link", "--tip"]
     assert main(argv + ["wrist_ft_tool_link", "--identify", "offsets", "-o", str(out)]) == 0
     assert "<robot" in out.read_text()
+
+
+def test_validation_postures_outside_the_training_ranges_are_counted_and_warned(tiago):
+    from robokin.calibration.chain_report import chain_report, validation
+
+    _, tree = tiago
+    model = _model(tree, ("m1",))
+    rng = np.random.default_rng(13)
+    truth = np.zeros(model.size)
+    truth[model.sl_markers] = [0.05, 0.0, 0.07]
+    Q = rng.uniform(-0.4, 0.4, (30, 8)) * np.array([0.1] + [1.0] * 7)
+    Y = model.predict(truth, np.eye(4), Q)[:, :, :] + rng.normal(0, 1e-4, (30, 1, 3))
+    fit = fit_chain(model, marker_data_from_text(_csv(JOINTS, Q, Y), JOINTS), (), sigma=1e-4)
+    Qh = rng.uniform(-0.3, 0.3, (12, 8)) * np.array([0.1] + [1.0] * 7)
+    Qh[[2, 5, 7], 3] = 0.9  # arm_3 beyond anything fitted
+    Qh[7, 6] = -0.8  # and arm_6 once
+    Yh = model.predict(truth, np.eye(4), Qh)
+    held = validation(fit, marker_data_from_text(_csv(JOINTS, Qh, Yh), JOINTS))
+    assert held["outside"]["postures"] == 3 and held["outside"]["of"] == 12
+    assert held["outside"]["joints"] == ["arm_3_joint", "arm_6_joint"]
+    rep = chain_report(fit, "x", 30, held)
+    assert any("3 of 12 validation postures lie outside" in w for w in rep["warnings"])
+    inside = validation(fit, marker_data_from_text(_csv(JOINTS, Qh[:2], Yh[:2]), JOINTS))
+    assert inside["outside"]["postures"] == 0
+    assert not chain_report(fit, "x", 30, inside)["warnings"]
