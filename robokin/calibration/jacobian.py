@@ -52,12 +52,10 @@ def phi_analytic(
     if not np.array_equal(gamma, model.gamma0):  # solver iterates do not repeat
         return phi_analytic_uncached(model, gamma, Q, orientation)
     with _CACHE_LOCK:
-        for entry in _CACHE:
-            m, g, q, o, Phi, T = entry
+        for k, (m, g, q, o, Phi, T) in enumerate(_CACHE):
             if m is model and o == orientation and q.shape == Q.shape and np.array_equal(q, Q):
                 if np.array_equal(g, gamma):
-                    _CACHE.remove(entry)
-                    _CACHE.insert(0, entry)
+                    _CACHE.insert(0, _CACHE.pop(k))
                     return Phi, T
     Phi, T = phi_analytic_uncached(model, gamma, Q, orientation)
     if Phi.size <= _CACHE_MAX_ELEMENTS:

@@ -39,3 +39,22 @@ def test_selection_on_the_compact_factor_equals_the_selection_on_the_tall_matrix
     assert tall.reasons == small.reasons and tall.reasons[7] == "no effect"
     assert tall.reasons[4] == "dependent"
     np.testing.assert_allclose(tall.singular_values, small.singular_values, rtol=1e-9)
+
+
+def test_nominal_phi_is_reused_read_only_and_equal_to_a_fresh_one():
+    from robokin.calibration import jacobian
+    from robokin.calibration.model import ParamModel
+    from robokin.sources import table_from_source
+
+    model = ParamModel(table_from_source("puma560"))
+    rng = np.random.default_rng(23)
+    sets = [rng.uniform(-1, 1, (20, 6)) for _ in range(3)]
+    first = [jacobian.phi_analytic(model, model.gamma0, Q, True)[0] for Q in sets]
+    for k in (1, 0, 2, 1):  # hits at every position of the cache
+        Phi, _ = jacobian.phi_analytic(model, model.gamma0.copy(), sets[k].copy(), True)
+        assert Phi is first[k] and not Phi.flags.writeable
+        fresh, _ = jacobian.phi_analytic_uncached(model, model.gamma0, sets[k], True)
+        np.testing.assert_array_equal(Phi, fresh)
+    moved = model.gamma0 + 1e-3
+    assert jacobian.phi_analytic(model, moved, sets[0], True)[0] is not first[0]
+    assert jacobian.phi_analytic(model, model.gamma0, sets[0], False)[0] is not first[0]
