@@ -249,16 +249,17 @@ def gravity_torques(urdf_text: str, joint_names: list[str], Q: np.ndarray) -> np
     its neutral value; gravity is (0, 0, -9.81) m/s^2 in the root link.
 
     Raises:
-        RobokinError: Pinocchio cannot build the URDF.
+        RobokinError: Pinocchio cannot build the URDF (or it fails robokin's checks).
     """
     import pinocchio as pin
 
+    from robokin.description.model_io import model_from_urdf
+
     try:
-        model = pin.buildModelFromXML(urdf_text)
-    except (RuntimeError, ValueError) as err:
+        model = model_from_urdf(urdf_text, "the URDF")
+    except RobokinError as err:
         raise RobokinError(
-            f"Pinocchio cannot build this URDF for the gravity torques: {err}",
-            source="--identify elasticity",
+            f"no gravity torques for the compliances: {err}", source="--identify elasticity"
         ) from err
     data = model.createData()
     q = pin.neutral(model)

@@ -371,3 +371,20 @@ def test_validation_postures_outside_the_training_ranges_are_counted_and_warned(
     inside = validation(fit, marker_data_from_text(_csv(JOINTS, Qh[:2], Yh[:2]), JOINTS))
     assert inside["outside"]["postures"] == 0
     assert not chain_report(fit, "x", 30, inside)["warnings"]
+
+
+def test_without_inertias_the_compliances_have_no_effect_and_the_fit_is_rigid(tiago):
+    import re
+
+    path, tree = tiago
+    text = re.sub(r"<inertial>.*?</inertial>", "", path.read_text(), flags=re.S)
+    model = ChainModel(tree, "base_link", "wrist_ft_tool_link", ("m1", "m2"), text)
+    rng = np.random.default_rng(14)
+    truth = np.zeros(model.size)
+    truth[model.sl_markers] = rng.normal(0, 0.05, 6)
+    Q, Y = _simulate(model, truth, np.eye(4), 30, 1e-4, rng)
+    assert not model.torques(Q).any()
+    data = marker_data_from_text(_csv(JOINTS, Q, Y), JOINTS)
+    fit = fit_chain(model, data, ("offsets", "elasticity"), sigma=1e-4)
+    assert not fit.elastic and fit.converged
+    assert all(fit.held[j] == "no effect" for j in range(model.sl_elastic.start, model.size))

@@ -242,6 +242,12 @@ def run_chain(args) -> int:
             source=args.validate,
         )
     model = ChainModel(tree, base, tip, data.markers, urdf_text=text)
+    if args.identify is None and "elasticity" in groups:
+        try:
+            model.torques(data.Q)
+        except RobokinError as err:  # the default asked for them: go on without
+            print(f"robokin: warning: {err}; the compliances are not estimated", file=sys.stderr)
+            groups = tuple(g for g in groups if g != "elasticity")
     sigma = args.sigma_position or 1e-3
     if args.sigma_position is not None and data.sigma is not None:
         from dataclasses import replace
