@@ -84,6 +84,23 @@ def poses_identifiable(
     return structural_set(Phi_w, candidates, rank_tol)
 
 
+def _extrapolation(model, gamma, meas: Measurements, held: Measurements) -> list[str]:
+    """A warning when held-out poses have a joint outside the fitting data's range."""
+    from robokin.calibration.measurements import outside_ranges
+
+    names = [f"q{k}" for k in range(1, meas.Q.shape[1] + 1)]
+    mask, joints = outside_ranges(meas.Q, held.Q, names)
+    if not mask.any():
+        return []
+    e = np.linalg.norm(residuals(model, gamma, held)[:, :3], axis=1)
+    where = "" if mask.all() else f", {np.sqrt(np.mean(e[~mask] ** 2)):.3g} m on the others"
+    return [
+        f"{int(mask.sum())} of {held.n} validation poses lie outside the joint ranges of the "
+        f"fitting data ({', '.join(joints)}): the model extrapolates there (position "
+        f"error {np.sqrt(np.mean(e[mask] ** 2)):.3g} m RMS there{where})"
+    ]
+
+
 @dataclass
 class CalibrationResult:
     """What :func:`calibrate` found.
@@ -278,6 +295,8 @@ def calibrate(
             + ", ".join(str(int(j) + 1) for j in sol.outliers[:20])
             + (" ..." if sol.outliers.size > 20 else "")
         )
+    if validate is not None:
+        warnings += _extrapolation(model, sol.gamma, measurements, validate)
     # estimated noise (inlier poses): split the degrees of freedom in proportion to the rows
     inl = sol.inliers
     r = residuals(model, sol.gamma, measurements)[inl]

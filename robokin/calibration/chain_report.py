@@ -7,21 +7,11 @@ import math
 import numpy as np
 
 from robokin.calibration.chain_fit import FAR_ABOVE, ChainFit, register, rms
+from robokin.calibration.measurements import outside_ranges
 
 
 def _finite(x):
     return float(x) if x is not None and math.isfinite(x) else None
-
-
-def outside_ranges(Q_fit: np.ndarray, Q: np.ndarray, names: list[str]) -> tuple[np.ndarray, list]:
-    """Rows of Q (l, n) with a joint outside the range the fitting data Q_fit covered.
-
-    Returns:
-        (mask (l,), names of the joints that leave their range).
-    """
-    lo, hi = Q_fit.min(axis=0), Q_fit.max(axis=0)
-    out = (Q < lo) | (Q > hi)
-    return out.any(axis=1), [n for n, o in zip(names, out.any(axis=0), strict=True) if o]
 
 
 def validation(fit: ChainFit, data) -> dict:

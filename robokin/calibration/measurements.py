@@ -249,3 +249,14 @@ def write_measurements(path: str | Path, meas: Measurements) -> None:
     from robokin.description.urdf import write_atomic
 
     write_atomic(path, text_from_measurements(meas))
+
+
+def outside_ranges(Q_fit: np.ndarray, Q: np.ndarray, names: list[str]) -> tuple[np.ndarray, list]:
+    """Rows of Q (l, n) with a joint outside the range the fitting data Q_fit covered.
+
+    Returns:
+        (mask (l,), names of the joints that leave their range).
+    """
+    lo, hi = Q_fit.min(axis=0), Q_fit.max(axis=0)
+    out = (Q < lo) | (Q > hi)
+    return out.any(axis=1), [n for n, o in zip(names, out.any(axis=0), strict=True) if o]

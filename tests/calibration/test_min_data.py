@@ -119,3 +119,19 @@ def test_offsets_group_of_a_table_is_the_joint_zeros():
     }
     assert names == expected and len(names) == table.nq
     assert parse_identify("frame,markers") == ("base", "tool")
+
+
+def test_validation_poses_outside_the_fitting_ranges_are_warned_for_a_table():
+    table = table_from_source("puma560")
+    rng = np.random.default_rng(31)
+    Q = rng.uniform(-0.6, 0.6, (60, 6))
+    meas, truth = simulate(table, poses=60, noise=1e-5, seed=3, Q=Q)
+    Qh = rng.uniform(-0.5, 0.5, (20, 6))
+    Qh[[1, 4], 2] = 1.5  # q3 beyond the fitted range
+    held, _ = simulate(truth, poses=20, noise=1e-5, perturb=0.0, seed=4, Q=Qh)
+    result = calibrate(table, meas, identify="dh", validate=held)
+    hits = [w for w in result.warnings if "validation poses lie outside" in w]
+    assert len(hits) == 1 and hits[0].startswith("2 of 20") and "(q3)" in hits[0]
+    inside, _ = simulate(truth, poses=5, noise=1e-5, perturb=0.0, seed=5, Q=Qh[5:10])
+    result = calibrate(table, meas, identify="dh", validate=inside)
+    assert not any("validation poses lie outside" in w for w in result.warnings)
