@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from robokin.calibration.chain_fit import FAR_ABOVE, ChainFit, register, rms
+from robokin.calibration.measurements import outside_ranges
 
 
 def _finite(x):
@@ -14,9 +15,27 @@ def _finite(x):
 
 
 def validation(fit: ChainFit, data) -> dict:
-    """Held-out RMS [m]: with the training frame, and with the frame re-registered."""
+    """Held-out RMS [m]: with the training frame, and with the frame re-registered.
+
+    ``outside``: the held-out postures with a joint outside the fitting data's
+    range (the model extrapolates there), their count, joints and RMS, and the
+    RMS of the others (``inside``).
+    """
     model = fit.model
     out = {"rms": rms(model, fit.theta, fit.T_meas_base, data)}
+    Q_fit = data.Q[:0] if fit.Q is None else fit.Q
+    mask, joints = (
+        outside_ranges(Q_fit, data.Q, model.joint_names)
+        if Q_fit.size
+        else (
+            np.zeros(data.n, bool),
+            [],
+        )
+    )
+    out["outside"] = {"postures": int(mask.sum()), "of": int(data.n), "joints": joints}
+    if mask.any() and not mask.all():
+        for key, rows in (("rms", np.flatnonzero(mask)), ("rms_inside", np.flatnonzero(~mask))):
+            out["outside"][key] = rms(model, fit.theta, fit.T_meas_base, data.subset(rows))
     F, _ = register(model, fit.theta, data, True, False)
     out["rms_frame_refitted"] = rms(model, fit.theta, F, data)
     # the nominal robot with the frame and markers registered on the fitting data
@@ -80,9 +99,37 @@ def chain_report(fit: ChainFit, source: str, measurements: int, held_out=None) -
     }
     if held_out is not None:
         rep["rms"]["validate"] = held_out["rms"]
+        rep["validate_outside_ranges"] = o = held_out["outside"]
+        if o["postures"]:
+            where = (
+                f" ({o['rms']['overall'] * 1e3:.2f} mm RMS there, "
+                f"{o['rms_inside']['overall'] * 1e3:.2f} mm on the others)"
+                if "rms" in o
+                else ""
+            )
+            rep["warnings"].append(
+                f"{o['postures']} of {o['of']} validation postures lie outside the joint "
+                f"ranges of the fitting data ({', '.join(o['joints'])}): the model "
+                f"extrapolates there{where}"
+            )
         rep["rms"]["validate_frame_refitted"] = held_out["rms_frame_refitted"]
         rep["residuals"]["validate"] = {"before": held_out["rms_before"], "after": held_out["rms"]}
     return rep
+
+
+def add_urdf_section(rep: dict, geometry: ChainFit, held_out=None) -> None:
+    """``rep["urdf"]``: the rigid fit the URDF is written from, when it is not the main fit."""
+    model = geometry.model
+    markers = model.marker_points(geometry.theta)
+    rep["urdf"] = {
+        "identify": list(geometry.groups),
+        "identifiable": int(geometry.kept.size),
+        "frame": {"T_meas_base": geometry.T_meas_base.tolist()},
+        "markers": {name: markers[k].tolist() for k, name in enumerate(model.markers)},
+        "rms": {"fit": geometry.rms_after},
+    }
+    if held_out is not None:
+        rep["urdf"]["rms"]["validate"] = held_out["rms"]
 
 
 def chain_summary(rep: dict) -> str:
@@ -106,6 +153,14 @@ def chain_summary(rep: dict) -> str:
             f"{v['validate']['overall'] * mm:.2f} mm calibrated "
             f"({v['validate_frame_refitted']['overall'] * mm:.2f} mm with the measurement "
             "frame fitted again)"
+        )
+    if "urdf" in rep:
+        u = rep["urdf"]["rms"]
+        held = f", held out {u['validate']['overall'] * mm:.2f} mm" if "validate" in u else ""
+        lines.append(
+            "the joint compliances (gravity deflection) are in the report; a URDF cannot "
+            f"hold them: it is written from the rigid fit ({', '.join(rep['urdf']['identify'])}"
+            f"): {u['fit']['overall'] * mm:.2f} mm on the fitting data{held}"
         )
     if rep["unidentifiable"]:
         shown = ", ".join(rep["unidentifiable"][:12])
