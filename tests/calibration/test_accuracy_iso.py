@@ -86,3 +86,16 @@ def test_predicted_rp_matches_pinocchio_samples(capsys):
     ref = pose_accuracy(P, robot.fk(np.array(q))[:3, 3])["RP_l"]
     assert abs(out["RP_l"] - ref) < 0.05 * ref
     assert out["AP_P"] > 0
+
+
+def test_the_plan_is_written_and_said_once(tmp_path, capsys):
+    out = tmp_path / "positions.csv"
+    assert (
+        main(["accuracy", "--plan", "--center", "0.5,0,0.4", "--side", "0.2", "-o", str(out)]) == 0
+    )
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert [line for line in captured.err.splitlines() if line.startswith("wrote")] == [
+        f"wrote {out} (the five ISO 9283 test positions, metres)"
+    ]
+    assert len(out.read_text().strip().splitlines()) == 1 + 5  # header and the five positions

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 from robokin.cli.common import check_outputs, print_json, write_outputs
 from robokin.errors import MeasurementError, RobokinError
 
@@ -71,8 +73,8 @@ def _plan(args) -> int:
     text = "pose,x,y,z\n" + "".join(
         f"{k + 1},{p[0]!r},{p[1]!r},{p[2]!r}\n" for k, p in enumerate(P.tolist())
     )
-    write_outputs([(args.output, text)])
-    print(f"wrote {args.output} (the five ISO 9283 test positions, metres)")
+    write_outputs([(args.output, text)], announce=False)
+    print(f"wrote {args.output} (the five ISO 9283 test positions, metres)", file=sys.stderr)
     return 0
 
 
