@@ -176,25 +176,13 @@ def _fix_free(args) -> dict:
 
 def _urdf_path(source: str) -> str | None:
     """SOURCE as a URDF file: a .urdf/.xml path, or an example-robot-data robot by name."""
-    from pathlib import Path
-
-    from robokin import catalog
+    from robokin import robots_by_name
     from robokin.sources import is_urdf
 
     if is_urdf(source):
         return source
-    if "/" in source or Path(source).exists() or source in catalog.names():
-        return None
-    try:
-        from importlib.metadata import PackageNotFoundError, distribution
-
-        files = distribution("example-robot-data").files or []
-    except PackageNotFoundError:  # pragma: no cover - a dependency
-        return None
-    for f in files:
-        if str(f).endswith(f"/{source}.urdf") and "/robots/" in f"/{f}":
-            return str(f.locate())
-    return None
+    path = robots_by_name.resolve(source)
+    return None if path is source else str(path)
 
 
 def run_chain(args) -> int:
