@@ -33,6 +33,7 @@ import robokin.cachedirs as cachedirs
 
 FK_KERNELS = "robokin.kinematics._numba_kernels"
 IK_KERNELS = "robokin.ik._lm_numba"
+CLOSED_FORM_KERNELS = "robokin.ik.analytic._compiled_kernels"
 #: ``auto`` IK: numba from this many targets when its cache is warm: a single solve
 #: too, since a program that solves one target usually solves many (importing numba
 #: and loading the kernel cost ~1 s once; then a solve takes ~0.3 ms against ~20 ms
@@ -48,6 +49,7 @@ COMPILE_SECONDS = {
     (FK_KERNELS, "count_bad"): 3,
     (IK_KERNELS, "solve_serial"): 15,
     (IK_KERNELS, "solve_parallel"): 25,
+    (CLOSED_FORM_KERNELS, "solve_closed_form"): 30,
 }
 _STATE: dict = {"announced": set()}
 
@@ -77,7 +79,8 @@ def available() -> bool:
     if "ok" not in _STATE:
         ok = installed()
         if ok:
-            dirs = [p.parent for p in map(_origin, (FK_KERNELS, IK_KERNELS)) if p is not None]
+            kernels = (FK_KERNELS, IK_KERNELS, CLOSED_FORM_KERNELS)
+            dirs = [p.parent for p in map(_origin, kernels) if p is not None]
             ok = cachedirs.numba_cache_ready(dirs)
         if ok:
             try:

@@ -39,6 +39,14 @@ def compile_all(log=None) -> None:
     log("robokin: compiling the IK kernels ...")
     robot.ik_batch(Ts[:1], engine="numba")
     robot.ik_batch(Ts[:64], engine="numba")
+    log("robokin: compiling the closed-form IK kernel ...")
+    from robokin.ik.all_solutions import solver_of
+    from robokin.ik.analytic.compiled import compiled_for
+
+    packed = compiled_for(solver_of(robot), robot)
+    packed.solve_batch(Ts[:2])
+    packed.ik_all(Ts[0].copy(), None)
+    packed.ik_all(Ts[0].copy(), Q[0].copy())
     log("robokin: every kernel compiled and cached")
 
 

@@ -294,6 +294,38 @@ def run_robokin(robot, solver, Ts, n1) -> dict:
     return out
 
 
+def warm_kernels() -> list[str]:
+    """Fill numba's cache first (robokin never compiles for one call: it would answer in numpy)."""
+    from robokin import jit
+    from robokin.ik.analytic import compiled
+
+    if not jit.available():
+        return ["numba unavailable: robokin's single calls ran the numpy paths"]
+    kernels = ((jit.IK_KERNELS, "solve_serial"), (compiled.KERNELS, compiled.ENTRY))
+    if all(jit.cache_warm(m, f) for m, f in kernels):
+        return []
+    from robokin.precompile import compile_all
+
+    compile_all()
+    return ["numba's cache was cold: python -m robokin.precompile ran first (not timed)"]
+
+
+def paths_taken(arms) -> list[str]:
+    """Which path robokin's single calls took (the compiled one is the one to time)."""
+    from robokin.ik import all_solutions, solve
+
+    out = []
+    for arm, a in arms.items():
+        robot, T = a["robot"], a["Ts"][0]
+        fast_all = all_solutions._compiled_ik_all(robot, T, "pose", None) is not None
+        fast_ik = solve._fast_ik(robot, T, None, None, "pose", {}) is not None
+        out.append(
+            f"{arm}: robot.ik_all(T) {'compiled kernel' if fast_all else 'numpy path'}, "
+            f"robot.ik(T) {'serial kernel, cached arguments' if fast_ik else 'ik_batch path'}"
+        )
+    return out
+
+
 # ---------------------------------------------------------------- checks with robokin's FK
 
 
@@ -402,8 +434,10 @@ def main() -> None:
                 continue
             arms[arm]["peers"].append(name)
 
-    for a in arms.values():  # warm-up: numba's compile or cache load is not timed
+    notes.extend(warm_kernels())
+    for a in arms.values():  # warm-up: numba's cache load is not timed
         run_robokin(a["robot"], a["solver"], a["Ts"][:2], 2)
+    notes.extend(paths_taken(arms))
     results = {arm: {"robokin": [], **{p: [] for p in a["peers"]}} for arm, a in arms.items()}
     for rnd in range(args.rounds):
         for arm, a in arms.items():

@@ -29,8 +29,8 @@ import weakref
 
 import numpy as np
 
-from robokin.errors import NotSupported
-from robokin.ik.target import check_targets, error_norms
+from robokin.errors import NotSupported, RobokinError
+from robokin.ik.target import as_one_target, check_targets, error_norms
 from robokin.kinematics.task import task_error_from_poses, task_mask, task_rows
 
 #: Largest position [m] / orientation [rad] error of a kept closed-form solution.
@@ -124,6 +124,10 @@ def ik_all(
         JointError: q0 of the wrong length or not finite.
 
     """
+    if free is None and not copies and frame in (None, robot.default_frame):
+        fast = _compiled_ik_all(robot, T, task, q0)
+        if fast is not None:
+            return fast
     mask = task_mask(task)
     Ts = check_targets(T, source=robot.source)
     if np.ndim(T) != 2:
@@ -190,6 +194,53 @@ def ik_all(
         order = np.argsort([float(np.linalg.norm(q - q0)) for q in out], kind="stable")
         out, labels = [out[k] for k in order], [labels[k] for k in order]
     return Solutions(out, labels, solver.structure)
+
+
+_READY = [False]
+
+
+def _compiled_ik_all(robot, T, task, q0) -> Solutions | None:
+    """``ik_all`` of one target on the compiled kernel, or None (the numpy path answers).
+
+    None when numba's cache of the kernel is not warm (no compilation for one
+    call), the structure has no kernel, or anything needs the numpy path's
+    checks and messages (a malformed T, q0 or task).
+    """
+    if not _READY[0]:
+        from robokin.ik.analytic.compiled import ready
+
+        if not ready(1):
+            return None
+        _READY[0] = True
+    from robokin.ik.analytic.compiled import compiled_for
+
+    solver = solver_of(robot)
+    fast = None if solver is None else compiled_for(solver, robot)
+    if fast is None:
+        return None
+    usable = fast.tasks.get(task)
+    if usable is None:
+        try:
+            usable = bool(np.all(task_mask(task)))  # the kernel checks every pose row
+        except RobokinError:
+            usable = False
+        fast.tasks[task] = usable
+    if not usable:
+        return None
+    T = as_one_target(T)
+    if T is None:
+        return None
+    if q0 is not None:
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                q0 = np.array(robot.check_q(q0, strict=False), dtype=np.float64)
+        except RobokinError:
+            return None
+    out = fast.ik_all(T, q0)
+    if out is None:  # T failed a check: the numpy path raises the error
+        return None
+    return Solutions(out[0], out[1], solver.structure)
 
 
 def free_joint_solver(robot, free) -> tuple:

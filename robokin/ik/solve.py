@@ -14,19 +14,30 @@ over ``robot.fk`` / ``robot.jacobian``, which solve the loop closure.
 
 from __future__ import annotations
 
+import math
+import weakref
 from dataclasses import replace
 
 import numpy as np
 
 from robokin import jit
-from robokin.errors import ChoiceError, OptionalDependencyError
+from robokin.errors import ChoiceError, OptionalDependencyError, RobokinError
 from robokin.ik import lm
+from robokin.ik import restarts as _restarts
 from robokin.ik.evaluate import chain_evaluator, joint_periods, robot_evaluator
 from robokin.ik.nullspace import refine_toward
 from robokin.ik.result import IKBatchResult, IKResult
-from robokin.ik.target import TargetError, check_seeds, check_solver_counts, check_targets
+from robokin.ik.target import (
+    ORTHONORMAL_TOL,
+    TargetError,
+    as_one_target,
+    check_seeds,
+    check_solver_counts,
+    check_targets,
+)
 from robokin.kinematics import engines as _engines
 from robokin.kinematics.task import task_mask
+from robokin.limits import MAX_TARGET_COORDINATE
 
 ENGINES: tuple[str, ...] = ("auto", "numba", "numpy")
 #: Iterations of the correction after each null-space step (no restarts).
@@ -147,8 +158,14 @@ def ik_batch(
 def ik(robot, T, frame: str | None = None, q0=None, task: str = "pose", **options) -> IKResult:
     """Solve the IK of ``frame`` for one target T (4, 4): :func:`ik_batch` with N = 1.
 
-    ``q0`` is (nq,); the keyword options are those of :func:`ik_batch`.
+    ``q0`` is (nq,); the keyword options are those of :func:`ik_batch`. With
+    the numba kernel's cache warm, one call goes straight to the serial kernel
+    on arguments cached per robot, frame and task (:mod:`robokin.ik.single`):
+    the same algorithm and result as the batch with N = 1.
     """
+    result = _fast_ik(robot, T, frame, q0, task, options)
+    if result is not None:
+        return result
     try:
         shape = np.shape(T)
     except ValueError:  # ragged nested lists
@@ -161,3 +178,139 @@ def ik(robot, T, frame: str | None = None, q0=None, task: str = "pose", **option
             raise TargetError(f"{name} must be ({robot.nq},)", source=robot.source, where=name)
     Ts = T[None] if isinstance(T, np.ndarray) else [T]
     return ik_batch(robot, Ts, frame, q0, task, **options)[0]
+
+
+# ---------------------------------------------------------------- one call, compiled
+
+#: The options :func:`_fast_ik` passes on (any other goes through :func:`ik_batch`).
+_FAST_OPTIONS = frozenset(("tol_position", "tol_orientation", "max_iterations", "restarts", "seed"))
+_DEFAULTS = lm.Options()
+_ARGS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+_WARM = [False]
+
+
+class _Cached:
+    """The serial kernel's constant arguments for one robot, frame and task."""
+
+    __slots__ = ("chain", "limits", "lower", "upper", "mask", "mid", "params", "frame", "task")
+
+    def __init__(self, robot, frame: str, task: str):
+        from robokin.ik._lm_numba import _params
+
+        c = robot.chain(frame)
+        lower, upper = robot.lower, robot.upper
+        box_lo, box_hi = _restarts.sampling_box(lower, upper)
+        # the types solve_numba passes (one compiled specialisation serves both)
+        self.chain = (c.R, c.p, c.kind, c.axis, c.column, c.R_frame, c.p_frame)
+        self.limits = (lower, upper, box_lo, box_hi, joint_periods(c, robot.nq))
+        self.lower, self.upper, self.params = lower, upper, _params()
+        self.mask = np.asarray(task_mask(task), dtype=np.int64)
+        self.mid = check_seeds(None, 1, lower, upper)
+        self.frame, self.task = frame, task
+
+
+def _rigid(T) -> np.ndarray | None:
+    """T as a (1, 4, 4) float64 array when it passes every check of check_targets, else None."""
+    T = as_one_target(T)
+    if T is None:
+        return None
+    v = T.ravel().tolist()
+    if not all(map(math.isfinite, v)) or v[12:] != [0.0, 0.0, 0.0, 1.0]:
+        return None
+    if max(abs(v[3]), abs(v[7]), abs(v[11])) > MAX_TARGET_COORDINATE:
+        return None
+    c = (v[0:12:4], v[1:12:4], v[2:12:4])  # the columns of R
+    for i in range(3):
+        for k in range(i, 3):
+            d = c[i][0] * c[k][0] + c[i][1] * c[k][1] + c[i][2] * c[k][2]
+            if abs(d - (i == k)) > ORTHONORMAL_TOL:
+                return None
+    x, y, z = c
+    det = (
+        x[0] * (y[1] * z[2] - y[2] * z[1])
+        - y[0] * (x[1] * z[2] - x[2] * z[1])
+        + z[0] * (x[1] * y[2] - x[2] * y[1])
+    )
+    if det < 0:
+        return None
+    return T[None]
+
+
+def _fast_ik(robot, T, frame, q0, task, options) -> IKResult | None:
+    """One solve on the serial kernel, or None: then ik_batch answers.
+
+    None for a cold cache, a closed chain, a null-space goal, another engine,
+    or an input whose error ik_batch reports.
+    """
+    if options and not _FAST_OPTIONS.issuperset(options):
+        engine = options.get("engine", "auto")
+        if engine not in ("auto", "numba") or not _FAST_OPTIONS.issuperset(
+            k for k in options if k != "engine"
+        ):
+            return None
+        options = {k: v for k, v in options.items() if k != "engine"}
+    if not _WARM[0]:
+        # auto's choice for one target (solve_parallel's cache, as _engine asks), and
+        # the kernel that runs it warm too: no compilation
+        if not jit.use_numba(1, jit.IK_WARM_MIN, jit.IK_COLD_MIN, jit.IK_KERNELS, "solve_parallel"):
+            return None
+        if not jit.cache_warm(jit.IK_KERNELS, "solve_serial"):
+            return None
+        if not _engines.numba_available():
+            return None
+        _WARM[0] = True
+    frame = robot.default_frame if frame is None else frame
+    try:
+        per_robot = _ARGS[robot]
+    except KeyError:
+        per_robot = _ARGS.setdefault(robot, {})
+    except TypeError:  # not weak-referenceable
+        return None
+    cached = per_robot.get((frame, task))
+    if cached is None:
+        if robot.is_closed_chain or frame not in robot.frame_names:
+            return None
+        try:
+            cached = _Cached(robot, frame, task)
+        except RobokinError:  # an unknown task, or a frame off the chain: ik_batch says so
+            return None
+        per_robot[(frame, task)] = cached
+    Ts = _rigid(T)
+    if Ts is None:
+        return None
+    if q0 is None:
+        seeds = cached.mid
+    else:
+        if np.ndim(q0) != 1:
+            return None
+        try:
+            seeds = check_seeds(q0, 1, cached.lower, cached.upper)
+        except RobokinError:
+            return None
+        seeds.setflags(write=False)  # as the mid-limits seeds: one compiled type
+    try:
+        if options:
+            counts = {
+                k: v for k, v in options.items() if k not in ("tol_position", "tol_orientation")
+            }
+            check_solver_counts(robot.source, **counts)
+        o = replace(_DEFAULTS, **options)
+        opts = lm.Options(
+            float(o.tol_position), float(o.tol_orientation), int(o.max_iterations),
+            int(o.restarts), int(o.seed),
+        )  # fmt: skip
+    except (RobokinError, TypeError, ValueError):
+        return None
+    from robokin.ik._lm_numba import solve_serial
+
+    n = robot.nq
+    Q, PE, OE = np.empty((1, n)), np.empty(1), np.empty(1)
+    IT, OK = np.empty(1, dtype=np.int64), np.empty(1, dtype=np.bool_)
+    base = np.uint64((opts.seed * _restarts.GOLDEN) & 0xFFFFFFFFFFFFFFFF)
+    settings = (opts.tol_position, opts.tol_orientation, opts.max_iterations, opts.restarts, base)
+    index = _restarts.target_keys(Ts)
+    c = cached
+    solve_serial(
+        c.chain, Ts, seeds, c.limits, c.mask, settings, index, c.params, (Q, PE, OE, IT, OK)
+    )
+    return IKResult(bool(OK[0]), Q[0], float(PE[0]), float(OE[0]), int(IT[0]), frame, task)

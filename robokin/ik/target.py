@@ -53,6 +53,28 @@ def check_targets(Ts, source: str | None = None) -> np.ndarray:
     return np.ascontiguousarray(Ts)
 
 
+def as_one_target(T) -> np.ndarray | None:
+    """T as a writeable C-order float64 (4, 4) array (T itself when it is one), or None.
+
+    The cheap first step of the single-call paths: a None (not numbers, another
+    shape) sends the call to the full checks of :func:`check_targets`.
+    """
+    if not (
+        type(T) is np.ndarray
+        and T.dtype == np.float64
+        and T.shape == (4, 4)
+        and T.flags.c_contiguous
+        and T.flags.writeable
+    ):
+        try:
+            T = np.array(T, dtype=np.float64)
+        except (TypeError, ValueError):
+            return None
+        if T.shape != (4, 4):
+            return None
+    return T
+
+
 def check_solver_counts(source=None, **counts) -> None:
     """``restarts``, ``max_iterations`` and ``seed``: whole numbers inside their bounds.
 

@@ -96,6 +96,11 @@ class AnalyticSolver:
             raise TargetError("a target has NaN or inf entries")
         if len(Ts) == 0:
             return np.zeros((0, self.branches, self.nq)), np.zeros((0, self.branches), bool)
+        from robokin.ik.analytic.compiled import compiled_batch
+
+        fast = compiled_batch(self, Ts)  # the same arithmetic compiled, when its cache is warm
+        if fast is not None:
+            return fast
         if len(Ts) <= CHUNK:
             return self._solve_chunk(Ts)
         # chunks stay in cache; numpy releases the GIL, so threads share the cores

@@ -1,0 +1,787 @@
+"""The closed forms of ``ur_parallel`` and the spherical-wrist 6R arms, compiled (numba).
+
+Imported lazily (numba is the optional ``fast`` extra) by
+:mod:`robokin.ik.analytic.compiled`, which packs an arm's geometry once into
+two arrays, ``F`` (float64: tolerances, axis lines, limits, the structure's
+constants) and ``flags`` (int64: structure, joint kinds), with the offsets below.
+:func:`solve_closed_form` then solves N targets one after the other with the
+numpy solvers' arithmetic, step for step (:mod:`robokin.ik.analytic.ur`,
+:mod:`~robokin.ik.analytic.arms`, :mod:`~robokin.ik.analytic.position`,
+:mod:`~robokin.ik.analytic.wrist`, :mod:`~robokin.ik.analytic.base`): the
+branch candidates, the polishing of near misses, the copy nearest the middle
+of the limits, the limits, the FK check and the duplicates; with ``full`` set
+also what :func:`robokin.ik.all_solutions.ik_all` adds: the distinct
+configurations (modulo 2 pi), the pose check, the branch labels, the copy
+nearest q0 (or in [-pi, pi]) and the order by distance to q0. The
+tolerances are arguments (in ``F``), not globals, so numba's disk cache never
+keeps a stale value. ``nogil``: threads can share the cores on a big batch.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from robokin.kinematics._numba_chain import task_error_from_poses
+
+TWO_PI = 2.0 * math.pi
+# F: tolerances
+P_ROOT, P_ZERO, P_LIMIT, P_VERIFY, P_DUP, P_POLISH_FROM, P_POLISH_STEPS = 0, 1, 2, 3, 4, 5, 6
+P_DAMP, P_DONE, P_SAME, P_MATCH, P_MAXC, P_ORTHO = 7, 8, 9, 10, 11, 12
+# F: the arm (6 joints)
+O_W, O_P, O_M, O_MINV = 16, 34, 52, 68  # w (6, 3), p (6, 3), M (4, 4), M^-1 (4, 4)
+O_LO, O_HI, O_MID, O_REF = 84, 90, 96, 102  # the solver's limits, middles, representatives
+O_RLO, O_RHI, O_ULO, O_UHI = 108, 114, 120, 126  # ik_all's ranges, the robot's raw limits
+O_S = 132  # the structure's constants
+SIZE = O_S + 48
+# flags: structure (0 ur_parallel, 1 decoupled), labelled, position kind (0 intersect,
+# 1 parallel), its equation j, prismatic (6), revolute for ik_all (6)
+I_KIND, I_LABEL, I_POS, I_J, I_PRIS, I_REV = 0, 1, 2, 3, 4, 10
+I_SIZE = 16
+KIND_UR, KIND_DECOUPLED = 0, 1
+# ur_parallel constants at O_S
+U_N0, U_S, U_P0, U_DELTA, U_PN, U_SB, U_E1, U_E2 = 0, 3, 6, 9, 10, 13, 14, 17
+U_PP0, U_A2B2, U_ABRE, U_ABIM, U_E, U_Q1A, U_Q1B, U_K5, U_G5 = 20, 23, 24, 25, 26, 29, 32, 35, 37
+# decoupled constants at O_S
+D_CT, D_O1, D_O2, D_U, D_EA, D_EB, D_CJ, D_UHAT, D_UNORM = 0, 3, 6, 9, 12, 15, 18, 21, 23
+D_X6, D_C45, D_W45, D_CENTRE, D_UU, D_W1U, D_UW2, D_W1W2, D_W6W5 = (
+    24,
+    27,
+    28,
+    31,
+    34,
+    35,
+    36,
+    37,
+    38,
+)
+D_W45SQ = 39
+BRANCHES = 8
+# info (N, INFO_SIZE) int64 per target: status, count, ok (8), labels (8)
+INFO_STATUS, INFO_COUNT, INFO_OK, INFO_LABEL = 0, 1, 2, 2 + BRANCHES
+INFO_SIZE = 2 + 2 * BRANCHES
+
+
+@numba.njit(cache=True, inline="always")
+def _v(F, o):
+    return F[o], F[o + 1], F[o + 2]
+
+
+@numba.njit(cache=True, inline="always")
+def _dot(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+@numba.njit(cache=True, inline="always")
+def _cross(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+@numba.njit(cache=True, inline="always")
+def _sub(a, b):
+    return a[0] - b[0], a[1] - b[1], a[2] - b[2]
+
+
+@numba.njit(cache=True, inline="always")
+def _add(a, b):
+    return a[0] + b[0], a[1] + b[1], a[2] + b[2]
+
+
+@numba.njit(cache=True, inline="always")
+def _scale(a, s):
+    return a[0] * s, a[1] * s, a[2] * s
+
+
+@numba.njit(cache=True, inline="always")
+def _rotate(w, v, c, s):
+    """Vector v rotated about the unit axis w by the angle (cos c, sin s) (chain.rotate)."""
+    x, y, z = v
+    k = (w[0] * x + w[1] * y + w[2] * z) * (1.0 - c)
+    return (
+        x * c + (w[1] * z - w[2] * y) * s + w[0] * k,
+        y * c + (w[2] * x - w[0] * z) * s + w[1] * k,
+        z * c + (w[0] * y - w[1] * x) * s + w[2] * k,
+    )
+
+
+@numba.njit(cache=True, inline="always")
+def _move_cs(F, flags, i, q, c, s, x):
+    """Point x moved by joint i at q, c = cos q, s = sin q (AxisLines.move)."""
+    w = _v(F, O_W + 3 * i)
+    if flags[I_PRIS + i]:
+        return _add(x, _scale(w, q))
+    p = _v(F, O_P + 3 * i)
+    return _add(_rotate(w, _sub(x, p), c, s), p)
+
+
+@numba.njit(cache=True, inline="always")
+def _move(F, flags, i, q, x):
+    """Point x moved by joint i at q (AxisLines.move)."""
+    return _move_cs(F, flags, i, q, math.cos(q), math.sin(q), x)
+
+
+@numba.njit(cache=True, inline="always")
+def _mat(A, v):
+    """A[:3, :3] @ v."""
+    return (
+        A[0, 0] * v[0] + A[0, 1] * v[1] + A[0, 2] * v[2],
+        A[1, 0] * v[0] + A[1, 1] * v[1] + A[1, 2] * v[2],
+        A[2, 0] * v[0] + A[2, 1] * v[1] + A[2, 2] * v[2],
+    )
+
+
+@numba.njit(cache=True, inline="always")
+def _mat_t(A, v):
+    """A[:3, :3]^T @ v."""
+    return (
+        A[0, 0] * v[0] + A[1, 0] * v[1] + A[2, 0] * v[2],
+        A[0, 1] * v[0] + A[1, 1] * v[1] + A[2, 1] * v[2],
+        A[0, 2] * v[0] + A[1, 2] * v[1] + A[2, 2] * v[2],
+    )
+
+
+@numba.njit(cache=True)
+def _pymod(a, b):
+    """The float modulo of numpy (the sign of b: Python's ``%``, which numba follows)."""
+    return a % b
+
+
+@numba.njit(cache=True)
+def _angle_to(w, u, v, zero_tol):
+    """Subproblem 1 (subproblems.angle_to): (angle, free)."""
+    au = _dot(u, w)
+    av = _dot(v, w)
+    ux, uy, uz = u[0] - au * w[0], u[1] - au * w[1], u[2] - au * w[2]
+    vx, vy, vz = v[0] - av * w[0], v[1] - av * w[1], v[2] - av * w[2]
+    cross = w[0] * (uy * vz - uz * vy) + w[1] * (uz * vx - ux * vz) + w[2] * (ux * vy - uy * vx)
+    dot = ux * vx + uy * vy + uz * vz
+    tol2 = zero_tol * zero_tol
+    free = (ux * ux + uy * uy + uz * uz < tol2) or (vx * vx + vy * vy + vz * vz < tol2)
+    return (0.0 if free else math.atan2(cross, dot)), free
+
+
+@numba.njit(cache=True)
+def _cos_sin(A, B, C, root_tol, zero_tol):
+    """Both x with A cos x + B sin x = C (subproblems.solve_cos_sin): x0, x1, ok0, ok1."""
+    h = math.hypot(A, B)
+    scale = max(max(h, abs(C)), 1e-300)
+    degenerate = h < zero_tol * max(scale, 1.0)
+    free = degenerate and abs(C) < zero_tol
+    ratio = 0.0 if degenerate else C / h
+    reachable = abs(ratio) <= 1.0 + root_tol and not degenerate
+    if free:
+        return 0.0, 0.0, True, reachable
+    base = math.atan2(B, A)
+    half = math.acos(min(max(ratio, -1.0), 1.0))
+    return base + half, base - half, reachable, reachable
+
+
+@numba.njit(cache=True)
+def _quadratic(c0, c1, c2):
+    """Real roots of c0 + c1 t + c2 t^2 (position.quadratic_roots): t0, t1, ok."""
+    linear = abs(c2) < 1e-12 * (abs(c1) + abs(c0) + 1e-300)
+    if linear:
+        if abs(c1) > 1e-300:
+            lin = -c0 / c1
+            return lin, lin, True
+        return 0.0, 0.0, False
+    disc = c1 * c1 - 4 * c2 * c0
+    ok = disc >= -1e-12 * (c1 * c1 + abs(4 * c2 * c0))
+    sq = math.sqrt(max(disc, 0.0))
+    qv = -0.5 * (c1 + (sq if c1 >= 0 else -sq))
+    if qv == 0.0:
+        return 0.0, 0.0, ok
+    return qv / c2, c0 / qv, ok
+
+
+# ---------------------------------------------------------------- candidates
+
+
+@numba.njit(cache=True)
+def _pair(F, flags, Qt, Q, ok, slot, q1, q4sum, q5, q6, okab, s):
+    """The planar pair 2, 3 of ur_parallel (planar.TwoParallel) -> branches slot, slot + 1."""
+    S = O_S
+    p1 = _v(F, O_P + 3)
+    X = _sub(Qt, p1)
+    xe1, xe2 = _dot(X, _v(F, S + U_E1)), _dot(X, _v(F, S + U_E2))
+    X2 = xe1 * xe1 + xe2 * xe2
+    root, zero = F[P_ROOT], F[P_ZERO]
+    rhs = 0.5 * (X2 - F[S + U_A2B2])
+    ph0, ph1, ok0, ok1 = _cos_sin(F[S + U_ABRE], -F[S + U_ABIM], rhs, root, zero)
+    pn = _v(F, S + U_PN)
+    for c in range(2):
+        qb = F[S + U_SB] * (ph0 if c == 0 else ph1)
+        moved = _move(F, flags, 2, qb, _v(F, S + U_PP0))
+        qa, free = _angle_to(pn, _sub(moved, p1), X, zero)
+        if free:
+            qa = F[O_REF + 1]
+        q4 = s[2] * (q4sum - s[0] * qa - s[1] * qb)
+        k = slot + c
+        Q[k, 0], Q[k, 1], Q[k, 2], Q[k, 3], Q[k, 4], Q[k, 5] = q1, qa, qb, q4, q5, q6
+        ok[k] = okab and (ok0 if c == 0 else ok1)
+
+
+@numba.njit(cache=True)
+def _candidates_ur(T, F, flags, TM, Q, ok):
+    """The 8 branches of ur_parallel (ur.ThreeParallel._candidates) for one target."""
+    S = O_S
+    root, zero = F[P_ROOT], F[P_ZERO]
+    for i in range(3):
+        for j in range(4):
+            s = 0.0
+            for k in range(4):
+                s += T[i, k] * F[O_MINV + 4 * k + j]
+            TM[i, j] = s
+    tp = (TM[0, 3], TM[1, 3], TM[2, 3])
+    w0, w4, w5 = _v(F, O_W), _v(F, O_W + 12), _v(F, O_W + 15)
+    n0 = _v(F, S + U_N0)
+    E = _v(F, S + U_E)
+    x = _sub(_add(_mat(TM, _v(F, S + U_P0)), tp), _v(F, O_P))
+    w1n = _dot(w0, n0)
+    A, B = _dot(x, _v(F, S + U_Q1A)), _dot(x, _v(F, S + U_Q1B))
+    q1a, q1b, ok1a, ok1b = _cos_sin(A, B, F[S + U_DELTA] - w1n * _dot(x, w0), root, zero)
+    w6t = _mat(TM, w5)
+    k5a, k5b = F[S + U_K5], F[S + U_K5 + 1]
+    h = math.hypot(k5a, k5b)
+    base = math.atan2(k5b, k5a)
+    kk = _dot(n0, w4) * _dot(w4, w5)
+    s = _v(F, S + U_S)
+    p3 = _v(F, O_P + 9)
+    for a in range(2):
+        q1 = q1a if a == 0 else q1b
+        c1, s1 = math.cos(q1), math.sin(q1)
+        n1 = _rotate(w0, n0, c1, s1)
+        aa = _dot(n1, w6t)
+        cr = _cross(n1, w6t)
+        disc = F[S + U_G5] + _dot(cr, cr) + 2.0 * aa * kk
+        half = math.atan2(math.sqrt(max(disc, 0.0)), aa - kk)
+        ok5 = disc >= -1e-12 * h * h
+        u = _mat_t(TM, n1)
+        for b in range(2):
+            q5 = base + half if b == 0 else base - half
+            okab = (ok1a if a == 0 else ok1b) and ok5
+            c5, s5 = math.cos(q5), math.sin(q5)
+            q6, free6 = _angle_to(w5, u, _rotate(w4, n0, c5, -s5), zero)
+            if free6:
+                q6 = F[O_REF + 5]
+            e = _rotate(w5, _rotate(w4, E, c5, -s5), math.cos(q6), -math.sin(q6))
+            e = _rotate(w0, _mat(TM, e), c1, -s1)
+            theta, _ = _angle_to(n0, E, e, zero)
+            Qb = _move(F, flags, 5, -q6, _move(F, flags, 4, -q5, p3))
+            Qt = _move(F, flags, 0, -q1, _add(_mat(TM, Qb), tp))
+            _pair(F, flags, Qt, Q, ok, 4 * a + 2 * b, q1, theta, q5, q6, okab, s)
+
+
+@numba.njit(cache=True)
+def _position(F, flags, P, Q, ok):
+    """(q1, q2, q3) of the 4 branches placing the wrist centre (position.ThreeJointPosition).
+
+    Axes 1, 2 meeting or parallel (the equation in q3 alone); fills Q[2 b, :3] for
+    branch b and ok[2 b].
+    """
+    S = O_S
+    root, zero = F[P_ROOT], F[P_ZERO]
+    w1, w2 = _v(F, O_W), _v(F, O_W + 3)
+    x = _sub(P, _v(F, S + D_O1))
+    r0 = 0.5 * (_dot(x, x) - F[S + D_UU])
+    r1 = _dot(x, w1) - F[S + D_W1U]
+    j = flags[I_J]
+    rj = r0 if j == 0 else r1
+    g0, g1, g2 = rj - F[S + D_CJ], -F[S + D_CJ + 1], -F[S + D_CJ + 2]
+    if flags[I_PRIS + 2]:
+        t0, t1, okq = _quadratic(g0, g1, g2)
+        ok30, ok31 = okq, okq
+    else:
+        t0, t1, ok30, ok31 = _cos_sin(g1, g2, -g0, root, zero)
+    o2, ea, eb = _v(F, S + D_O2), _v(F, S + D_EA), _v(F, S + D_EB)
+    uh0, uh1 = F[S + D_UHAT], F[S + D_UHAT + 1]
+    P0 = _v(F, S + D_CENTRE)
+    for i in range(2):
+        q3 = t0 if i == 0 else t1
+        v3 = _move(F, flags, 2, q3, P0)
+        w = _sub(v3, o2)
+        Wa, Wb = _dot(w, ea), _dot(w, eb)
+        w2w = _dot(w, w2)
+        C1 = 0.5 * _dot(w, w) + F[S + D_UW2] * w2w
+        C2 = F[S + D_W1W2] * w2w
+        d = ((r1 - C2) if j == 0 else (r0 - C1)) / F[S + D_UNORM]
+        W2 = Wa * Wa + Wb * Wb
+        h2 = W2 - d * d
+        okh = h2 >= -1e-9 * (W2 + 1e-300) - 1e-18
+        h = math.sqrt(max(h2, 0.0))
+        for k in range(2):
+            hk = h if k == 0 else -h
+            z0 = d * uh0 + hk * (-uh1)
+            z1 = d * uh1 + hk * uh0
+            if W2 < zero * zero:
+                q2 = F[O_REF + 1]
+            else:
+                q2 = math.atan2(z1, z0) - math.atan2(Wb, Wa)
+            v2 = _move(F, flags, 1, q2, v3)
+            q1, free1 = _angle_to(w1, _sub(v2, _v(F, S + D_O1)), x, zero)
+            if free1:
+                q1 = F[O_REF]
+            b = 2 * i + k
+            Q[2 * b, 0], Q[2 * b, 1], Q[2 * b, 2] = q1, q2, q3
+            ok[2 * b] = (ok30 if i == 0 else ok31) and okh
+
+
+@numba.njit(cache=True)
+def _wrist(F, y, u, Q, ok, slot):
+    """(q4, q5, q6) of the two wrist branches (wrist.Wrist.solve_vectors) -> slot, slot + 1."""
+    S = O_S
+    zero = F[P_ZERO]
+    w4, w5, w6 = _v(F, O_W + 9), _v(F, O_W + 12), _v(F, O_W + 15)
+    c = F[S + D_C45]
+    w45 = _v(F, S + D_W45)
+    x6 = _v(F, S + D_X6)
+    yw4 = _dot(y, w4)
+    a = (yw4 - c * F[S + D_W6W5]) / (1 - c * c)
+    b = (F[S + D_W6W5] - c * yw4) / (1 - c * c)
+    yp = _sub(y, _scale(w4, yw4))
+    g2 = _dot(yp, yp) / (1 - c * c) - b * b
+    okw = (1.0 - a * a - b * b - 2 * a * b * c) / F[S + D_W45SQ] >= -1e-12
+    g = math.sqrt(max(g2, 0.0))
+    lo, hi = F[O_LO + 5], F[O_HI + 5]
+    for k in range(2):
+        gk = g if k == 0 else -g
+        z = _add(_add(_scale(w4, a), _scale(w5, b)), _scale(w45, gk))
+        q5, _ = _angle_to(w5, w6, z, zero)
+        q4, free4 = _angle_to(w4, z, y, zero)
+        if free4:
+            q4 = F[O_REF + 3]
+        y6 = _rotate(w4, u, math.cos(q4), -math.sin(q4))
+        y6 = _rotate(w5, y6, math.cos(q5), -math.sin(q5))
+        q6, _ = _angle_to(w6, x6, y6, zero)
+        if free4:  # on the continuum q4 + sigma q6 = const, q6 into its limits
+            mid = 0.5 * (lo + hi)
+            q6w = mid + _pymod(q6 - mid + math.pi, TWO_PI) - math.pi
+            q6c = min(max(q6w, lo), hi)
+            zw4 = _dot(z, w4)
+            sigma = 1.0 if zw4 > 0 else (-1.0 if zw4 < 0 else 0.0)
+            q4 = q4 - sigma * (q6c - q6w)
+            q6 = q6c
+        Q[slot + k, 3], Q[slot + k, 4], Q[slot + k, 5] = q4, q5, q6
+        ok[slot + k] = okw
+
+
+@numba.njit(cache=True)
+def _candidates_decoupled(T, F, flags, RT, Q, ok):
+    """The 8 branches of a spherical-wrist 6R arm (arms.Decoupled._candidates)."""
+    S = O_S
+    C = _add(_mat(T, _v(F, S + D_CT)), (T[0, 3], T[1, 3], T[2, 3]))
+    _position(F, flags, C, Q, ok)
+    M = O_M
+    # RT (3, 4) scratch: R_T R_M^T
+    for i in range(3):
+        for j in range(3):
+            RT[i, j] = (
+                T[i, 0] * F[M + 4 * j] + T[i, 1] * F[M + 4 * j + 1] + T[i, 2] * F[M + 4 * j + 2]
+            )
+    y0, u0 = _mat(RT, _v(F, O_W + 15)), _mat(RT, _v(F, S + D_X6))
+    for b in range(4):
+        y, u = y0, u0
+        for k in range(3):
+            if not flags[I_PRIS + k]:
+                q = Q[2 * b, k]
+                c, s = math.cos(q), math.sin(q)
+                w = _v(F, O_W + 3 * k)
+                y, u = _rotate(w, y, c, -s), _rotate(w, u, c, -s)
+        ok3 = ok[2 * b]
+        _wrist(F, y, u, Q, ok, 2 * b)
+        for k in range(3):
+            Q[2 * b + 1, k] = Q[2 * b, k]
+        ok[2 * b] = ok3 and ok[2 * b]
+        ok[2 * b + 1] = ok3 and ok[2 * b + 1]
+
+
+# ---------------------------------------------------------------- checks
+
+
+@numba.njit(cache=True)
+def _fk(F, flags, q, T):
+    """T (4, 4) of tool0 at q on the axis lines: Tr(p1) Rot(w1, q1) Tr(p2 - p1) ... Tr(-p6) M."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+    x0, x1, x2 = 0.0, 0.0, 0.0
+    prev = (0.0, 0.0, 0.0)
+    for k in range(6):
+        pk = _v(F, O_P + 3 * k)
+        d0, d1, d2 = _sub(pk, prev)
+        prev = pk
+        x0 += r00 * d0 + r01 * d1 + r02 * d2
+        x1 += r10 * d0 + r11 * d1 + r12 * d2
+        x2 += r20 * d0 + r21 * d1 + r22 * d2
+        ux, uy, uz = _v(F, O_W + 3 * k)
+        v = q[k]
+        if flags[I_PRIS + k]:
+            x0 += (r00 * ux + r01 * uy + r02 * uz) * v
+            x1 += (r10 * ux + r11 * uy + r12 * uz) * v
+            x2 += (r20 * ux + r21 * uy + r22 * uz) * v
+            continue
+        c, s = math.cos(v), math.sin(v)
+        t = 1.0 - c
+        m00, m01, m02 = t * ux * ux + c, t * ux * uy - s * uz, t * ux * uz + s * uy
+        m10, m11, m12 = t * ux * uy + s * uz, t * uy * uy + c, t * uy * uz - s * ux
+        m20, m21, m22 = t * ux * uz - s * uy, t * uy * uz + s * ux, t * uz * uz + c
+        r00, r01, r02 = (
+            r00 * m00 + r01 * m10 + r02 * m20,
+            r00 * m01 + r01 * m11 + r02 * m21,
+            r00 * m02 + r01 * m12 + r02 * m22,
+        )
+        r10, r11, r12 = (
+            r10 * m00 + r11 * m10 + r12 * m20,
+            r10 * m01 + r11 * m11 + r12 * m21,
+            r10 * m02 + r11 * m12 + r12 * m22,
+        )
+        r20, r21, r22 = (r20 * m00 + r21 * m10 + r22 * m20, r20 * m01 + r21 * m11 + r22 * m21,
+                         r20 * m02 + r21 * m12 + r22 * m22)  # fmt: skip
+    M = O_M
+    d0, d1, d2 = F[M + 3] - prev[0], F[M + 7] - prev[1], F[M + 11] - prev[2]
+    T[0, 3] = x0 + r00 * d0 + r01 * d1 + r02 * d2
+    T[1, 3] = x1 + r10 * d0 + r11 * d1 + r12 * d2
+    T[2, 3] = x2 + r20 * d0 + r21 * d1 + r22 * d2
+    for j in range(3):
+        a, b, c = F[M + j], F[M + 4 + j], F[M + 8 + j]
+        T[0, j] = r00 * a + r01 * b + r02 * c
+        T[1, j] = r10 * a + r11 * b + r12 * c
+        T[2, j] = r20 * a + r21 * b + r22 * c
+    T[3, 0] = T[3, 1] = T[3, 2] = 0.0
+    T[3, 3] = 1.0
+
+
+@numba.njit(cache=True)
+def _pose_error(A, Tt):
+    """max(|dp|, |R - R_t|_F / sqrt 2) (AnalyticSolver.task_error on ``pose``)."""
+    d0, d1, d2 = A[0, 3] - Tt[0, 3], A[1, 3] - Tt[1, 3], A[2, 3] - Tt[2, 3]
+    ep = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    sq = 0.0
+    for r in range(3):
+        for k in range(3):
+            sq += (A[r, k] - Tt[r, k]) ** 2
+    return max(ep, math.sqrt(sq / 2.0))
+
+
+@numba.njit(cache=True)
+def _moved_axes(F, flags, q, P, W, CS):
+    """Points P (6, 3), directions W (6, 3) of the axes at q (polish.moved_axes).
+
+    CS (6, 2) receives cos q, sin q.
+    """
+    for k in range(6):
+        CS[k, 0], CS[k, 1] = math.cos(q[k]), math.sin(q[k])
+    for i in range(6):
+        pi_, wi = _v(F, O_P + 3 * i), _v(F, O_W + 3 * i)
+        for k in range(i - 1, -1, -1):
+            c, s = CS[k, 0], CS[k, 1]
+            pi_ = _move_cs(F, flags, k, q[k], c, s, pi_)
+            if not flags[I_PRIS + k]:
+                wi = _rotate(_v(F, O_W + 3 * k), wi, c, s)
+        P[i, 0], P[i, 1], P[i, 2] = pi_
+        W[i, 0], W[i, 1], W[i, 2] = wi
+
+
+@numba.njit(cache=True)
+def _polish(F, flags, q, Tt, A, P, W, CS, J, G, rhs):
+    """Gauss-Newton steps of q (6,) towards Tt on ``pose`` (polish.polish, one row)."""
+    for _ in range(int(F[P_POLISH_STEPS])):
+        _fk(F, flags, q, A)
+        e = np.empty(6)
+        for i in range(3):
+            e[i] = Tt[i, 3] - A[i, 3]
+        # E = R_t R^T, dw from its skew part
+        E = np.empty((3, 3))
+        for i in range(3):
+            for j in range(3):
+                E[i, j] = Tt[i, 0] * A[j, 0] + Tt[i, 1] * A[j, 1] + Tt[i, 2] * A[j, 2]
+        e[3] = 0.5 * (E[2, 1] - E[1, 2])
+        e[4] = 0.5 * (E[0, 2] - E[2, 0])
+        e[5] = 0.5 * (E[1, 0] - E[0, 1])
+        big = 0.0
+        for i in range(6):
+            big = max(big, abs(e[i]))
+        if not big > F[P_DONE]:
+            return
+        _moved_axes(F, flags, q, P, W, CS)
+        x = (A[0, 3], A[1, 3], A[2, 3])
+        for k in range(6):
+            wk = (W[k, 0], W[k, 1], W[k, 2])
+            if flags[I_PRIS + k]:
+                lin, ang = wk, (0.0, 0.0, 0.0)
+            else:
+                lin, ang = _cross(wk, _sub(x, (P[k, 0], P[k, 1], P[k, 2]))), wk
+            J[0, k], J[1, k], J[2, k] = lin
+            J[3, k], J[4, k], J[5, k] = ang
+        for a in range(6):
+            s = 0.0
+            for r in range(6):
+                s += J[r, a] * e[r]
+            rhs[a] = s
+            for b in range(6):
+                s = 0.0
+                for r in range(6):
+                    s += J[r, a] * J[r, b]
+                G[a, b] = s + (F[P_DAMP] if a == b else 0.0)
+        # LU with partial pivoting (numpy.linalg.solve's method)
+        for c in range(6):
+            piv = c
+            for r in range(c + 1, 6):
+                if abs(G[r, c]) > abs(G[piv, c]):
+                    piv = r
+            if piv != c:
+                for k in range(6):
+                    G[c, k], G[piv, k] = G[piv, k], G[c, k]
+                rhs[c], rhs[piv] = rhs[piv], rhs[c]
+            for r in range(c + 1, 6):
+                f = G[r, c] / G[c, c]
+                for k in range(c, 6):
+                    G[r, k] -= f * G[c, k]
+                rhs[r] -= f * rhs[c]
+        for c in range(5, -1, -1):
+            s = rhs[c]
+            for k in range(c + 1, 6):
+                s -= G[c, k] * rhs[k]
+            rhs[c] = s / G[c, c]
+        for k in range(6):
+            q[k] += rhs[k]
+
+
+@numba.njit(cache=True)
+def _check_target(T, F):
+    """0 for a rigid transform; else the first failed check of check_targets (1-4)."""
+    for i in range(4):
+        for j in range(4):
+            if not math.isfinite(T[i, j]):
+                return 1
+    for i in range(3):
+        if abs(T[i, 3]) > F[P_MAXC]:
+            return 2
+    if abs(T[3, 0]) > 1e-12 or abs(T[3, 1]) > 1e-12 or abs(T[3, 2]) > 1e-12:
+        return 3
+    if abs(T[3, 3] - 1.0) > 1e-12:
+        return 3
+    for i in range(3):
+        for k in range(3):
+            s = T[0, i] * T[0, k] + T[1, i] * T[1, k] + T[2, i] * T[2, k]
+            if abs(s - (1.0 if i == k else 0.0)) > F[P_ORTHO]:
+                return 4
+    det = (
+        T[0, 0] * (T[1, 1] * T[2, 2] - T[1, 2] * T[2, 1])
+        - T[0, 1] * (T[1, 0] * T[2, 2] - T[1, 2] * T[2, 0])
+        + T[0, 2] * (T[1, 0] * T[2, 1] - T[1, 1] * T[2, 0])
+    )
+    return 4 if det < 0 else 0
+
+
+@numba.njit(cache=True)
+def _finish(T, F, flags, Q, ok, poses, P, W, CS, J, G, rhs):
+    """AnalyticSolver._solve_chunk on one target's candidates Q (8, 6), ok (8,).
+
+    poses (8, 4, 4) receives each valid candidate's FK. The check reuses the
+    pose computed before the 2 pi wrap unless polishing or clipping moved q
+    (the wrap itself changes the pose by rounding only, ~1e-16 against the
+    check's 1e-9): one FK per candidate instead of two.
+    """
+    lt = F[P_LIMIT]
+    for s in range(BRANCHES):
+        for k in range(6):
+            if not math.isfinite(Q[s, k]):
+                ok[s] = False
+        if not ok[s]:
+            Q[s, :] = 0.0
+            continue
+        A = poses[s]
+        _fk(F, flags, Q[s], A)
+        err = _pose_error(A, T)
+        moved = err > F[P_VERIFY] and err < F[P_POLISH_FROM]
+        if moved:
+            _polish(F, flags, Q[s], T, A, P, W, CS, J, G, rhs)
+        for k in range(6):
+            v = Q[s, k]
+            if not flags[I_PRIS + k]:
+                mid = F[O_MID + k]
+                v = mid + _pymod(v - mid + math.pi, TWO_PI) - math.pi
+            lo, hi = F[O_LO + k], F[O_HI + k]
+            if v < lo - lt or v > hi + lt:
+                ok[s] = False
+            elif v < lo or v > hi:
+                v = min(max(v, lo), hi)
+                moved = True
+            Q[s, k] = v
+        if not ok[s]:
+            Q[s, :] = 0.0
+        elif moved:
+            _fk(F, flags, Q[s], A)
+            ok[s] = _pose_error(A, T) <= F[P_VERIFY]
+        else:
+            ok[s] = err <= F[P_VERIFY]
+    for i in range(BRANCHES):
+        for j in range(i + 1, BRANCHES):
+            if ok[i] and ok[j]:
+                same = True
+                for k in range(6):
+                    if not abs(Q[i, k] - Q[j, k]) < F[P_DUP]:
+                        same = False
+                if same:
+                    ok[j] = False
+    for s in range(BRANCHES):
+        if not ok[s]:
+            Q[s, :] = 0.0
+
+
+# ---------------------------------------------------------------- what ik_all adds
+
+
+@numba.njit(cache=True)
+def _label(F, flags, q, P, W, CS):
+    """Branch index shoulder_right * 4 + elbow_up * 2 + noflip (labels._spatial)."""
+    _moved_axes(F, flags, q, P, W, CS)
+    ur = flags[I_KIND] == KIND_UR
+    wp = _v(F, O_S + (U_P0 if ur else D_CENTRE))
+    for k in range(3 if ur else 2, -1, -1):
+        wp = _move_cs(F, flags, k, q[k], CS[k, 0], CS[k, 1], wp)
+    c = (P[3, 0], P[3, 1], P[3, 2]) if ur else wp
+    w1 = _v(F, O_W)
+    w2 = (W[1, 0], W[1, 1], W[1, 2])
+    p0 = (P[0, 0], P[0, 1], P[0, 2])
+    right = _dot(_cross(w1, w2), _sub(wp, p0)) >= 0
+    p1, p2 = (P[1, 0], P[1, 1], P[1, 2]), (P[2, 0], P[2, 1], P[2, 2])
+    s = _sub(p1, _scale(w2, _dot(_sub(p1, c), w2)))
+    e = _sub(p2, _scale(w2, _dot(_sub(p2, c), w2)))
+    d = _sub(c, s)
+    es = _sub(e, s)
+    off = _sub(es, _scale(d, _dot(es, d) / max(_dot(d, d), 1e-300)))
+    side = _dot(off, w1)
+    if abs(side) <= 1e-12 * max(1.0, math.sqrt(_dot(off, off))):
+        side = -_dot(w2, _cross(es, d))
+    up = side >= 0
+    noflip = _dot(_cross((W[3, 0], W[3, 1], W[3, 2]), (W[4, 0], W[4, 1], W[4, 2])),
+                  (W[5, 0], W[5, 1], W[5, 2])) >= 0  # fmt: skip
+    return 4 * int(right) + 2 * int(up) + int(noflip)
+
+
+@numba.njit(cache=True)
+def _representative(F, flags, q, q0, near, out):
+    """The 2 pi copy of q nearest q0 (near), else in [-pi, pi], else nearest mid (ik_all)."""
+    for i in range(6):
+        out[i] = q[i]
+        lo, hi = F[O_RLO + i], F[O_RHI + i]
+        if not (flags[I_REV + i] and hi - lo > TWO_PI):
+            continue
+        mid = 0.5 * (lo + hi)
+        k0 = math.ceil((lo - 1e-10 - q[i]) / TWO_PI)
+        k1 = math.floor((hi + 1e-10 - q[i]) / TWO_PI)
+        best, bflag, bkey = q[i], 2, np.inf
+        for m in range(int(k1 - k0) + 1):
+            c = min(max(q[i] + TWO_PI * (k0 + m), lo), hi)
+            if near:
+                flag, key = 0, abs(c - q0[i])
+            else:
+                flag, key = (1 if abs(c) > math.pi + 1e-12 else 0), abs(c - mid)
+            if flag < bflag or (flag == bflag and key < bkey):
+                best, bflag, bkey = c, flag, key
+        out[i] = best
+
+
+@numba.njit(cache=True)
+def _all_solutions(T, F, flags, q0, near, Q, ok, R, lab, poses, P, W, CS, e, Es):
+    """Distinct, checked, labelled representatives R[:count] (ik_all), sorted by q0 if near.
+
+    The pose check (log3, as ik_all's) runs on the poses _finish computed.
+    """
+    keep = np.empty(BRANCHES, dtype=np.int64)
+    n = 0
+    for s in range(BRANCHES):
+        if not ok[s]:
+            continue
+        dup = False
+        for m in range(n):
+            same = True
+            for k in range(6):
+                d = Q[s, k] - Q[keep[m], k]
+                if flags[I_REV + k]:
+                    d = _pymod(d + math.pi, TWO_PI) - math.pi
+                if not abs(d) < F[P_SAME]:
+                    same = False
+                    break
+            if same:
+                dup = True
+                break
+        if not dup:
+            keep[n] = s
+            n += 1
+    mask = np.ones(6, dtype=np.int64)
+    count = 0
+    for m in range(n):
+        q = Q[keep[m]]
+        _, pe, oe = task_error_from_poses(poses[keep[m]], T, mask, e, Es)
+        good = pe <= F[P_MATCH] and oe <= F[P_MATCH]
+        for k in range(6):
+            if q[k] < F[O_ULO + k] - 1e-12 or q[k] > F[O_UHI + k] + 1e-12:
+                good = False
+        if not good:
+            continue
+        lab[count] = _label(F, flags, q, P, W, CS) if flags[I_LABEL] else -1
+        _representative(F, flags, q, q0, near, R[count])
+        count += 1
+    if near:  # stable insertion sort by distance to q0
+        dist = np.empty(count)
+        for m in range(count):
+            s = 0.0
+            for k in range(6):
+                s += (R[m, k] - q0[k]) ** 2
+            dist[m] = math.sqrt(s)
+        tmp = np.empty(6)
+        for m in range(1, count):
+            j = m
+            while j > 0 and dist[j - 1] > dist[j]:
+                dist[j - 1], dist[j] = dist[j], dist[j - 1]
+                lab[j - 1], lab[j] = lab[j], lab[j - 1]
+                tmp[:] = R[j - 1]
+                R[j - 1] = R[j]
+                R[j] = tmp
+                j -= 1
+    return count
+
+
+@numba.njit(cache=True, nogil=True)
+def solve_closed_form(Ts, F, flags, q0, full, Q, R, info):
+    """Solve targets Ts (N, 4, 4), one after the other.
+
+    Per target t: the branch candidates Q[t] (8, 6) and their flags
+    info[t, INFO_OK:] as AnalyticSolver.solve_batch; with ``full`` (1; 2: sorted
+    by q0 (6,)) also ik_all's distinct representatives R[t, :count] (R: (N, 8, 6)),
+    their label indices info[t, INFO_LABEL:] and count = info[t, INFO_COUNT].
+    info[t, INFO_STATUS]: 0, or the target check that failed (full only; no
+    solve then).
+    """
+    poses = np.empty((BRANCHES, 4, 4))
+    TM = np.empty((3, 4))
+    P, W, CS = np.empty((6, 3)), np.empty((6, 3)), np.empty((6, 2))
+    J, G, rhs = np.empty((6, 6)), np.empty((6, 6)), np.empty(6)
+    e, Es = np.empty(6), np.empty((3, 3))
+    ok = np.empty(BRANCHES, dtype=np.bool_)
+    lab = np.empty(BRANCHES, dtype=np.int64)
+    for t in range(Ts.shape[0]):
+        T = Ts[t]
+        status = _check_target(T, F) if full else 0  # solve_batch: checked already
+        info[t, INFO_STATUS] = status
+        count = 0
+        ok[:] = False
+        if status != 0:
+            Q[t, :, :] = 0.0
+        else:
+            if flags[I_KIND] == KIND_UR:
+                _candidates_ur(T, F, flags, TM, Q[t], ok)
+            else:
+                _candidates_decoupled(T, F, flags, TM, Q[t], ok)
+            _finish(T, F, flags, Q[t], ok, poses, P, W, CS, J, G, rhs)
+            if full:
+                count = _all_solutions(
+                    T, F, flags, q0, full == 2, Q[t], ok, R[t], lab, poses, P, W, CS, e, Es
+                )
+        info[t, INFO_COUNT] = count
+        for s in range(BRANCHES):
+            info[t, INFO_OK + s] = ok[s]
+            info[t, INFO_LABEL + s] = lab[s] if s < count else -1

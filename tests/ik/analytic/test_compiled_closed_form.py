@@ -1,0 +1,248 @@
+"""The compiled closed forms give what the numpy solvers give: solve_batch and ik_all.
+
+Reference: the numpy solvers themselves (robokin.ik.analytic, each tested
+against brute-force searches elsewhere), run with the compiled path switched
+off, on the same targets: random ones, singular ones, unreachable ones.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from ik_reference import random_table
+
+import robokin
+from robokin.errors import TargetError
+from robokin.ik import all_solutions
+from robokin.ik.analytic import compiled, solver_for
+
+pytest.importorskip("numba")
+
+ARMS = ("ur5", "puma560", "stanford", "anthropomorphic_6r")
+STRUCTURES = ("ur_parallel", "elbow_spherical_wrist", "stanford", "general_spherical_wrist")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def warm_kernel():
+    """Compile (or load) the kernel once, so that the compiled path is the one tested."""
+    robot = robokin.load("ur5")
+    packed = compiled.compiled_for(all_solutions.solver_of(robot), robot)
+    packed.ik_all(robot.fk(np.zeros(6)), None)
+    assert compiled.ready(1), "the kernel's cache is not warm after compiling it"
+
+
+@pytest.fixture
+def calls(monkeypatch):
+    """The number of kernel calls (the compiled path was taken)."""
+    count = [0]
+    real = compiled.kernel()
+
+    def counted(*args):
+        count[0] += 1
+        return real(*args)
+
+    monkeypatch.setattr(compiled, "_KERNEL", [counted])
+    return count
+
+
+def numpy_ik_all(monkeypatch, robot, T, **kw):
+    with monkeypatch.context() as m:
+        m.setattr(all_solutions, "_compiled_ik_all", lambda *a: None)
+        m.setattr(compiled, "compiled_batch", lambda *a: None)  # its solve_batch too
+        return robokin.ik.ik_all(robot, T, **kw)
+
+
+def numpy_batch(monkeypatch, solver, Ts):
+    with monkeypatch.context() as m:
+        m.setattr(compiled, "compiled_batch", lambda *a: None)
+        return solver.solve_batch(Ts)
+
+
+def targets(robot, rng, n=40):
+    """FK of n random q, then 6 singular ones (wrist aligned or flipped, elbow stretched)."""
+    Q = rng.uniform(robot.lower, robot.upper, (n, robot.nq))
+    special = Q[:6].copy()
+    special[0, 4], special[1, 4], special[2, 4] = 0.0, 1e-8, np.pi  # wrist
+    special[3, 2], special[4, 2] = 0.0, np.pi  # elbow
+    special[5, 1:] = 0.0
+    return robot.fk_batch(np.clip(np.vstack([Q, special]), robot.lower, robot.upper))
+
+
+def wrapped(d):
+    return np.mod(d + np.pi, 2 * np.pi) - np.pi
+
+
+def distinct_mod_2pi(Q):
+    out = []
+    for q in Q:
+        if all(np.abs(wrapped(q - p)).max() > 1e-7 for p in out):
+            out.append(q)
+    return out
+
+
+def assert_same_batch(a, b, exact=None):
+    """Equal flags and q on the targets ``exact`` (default all).
+
+    On the others (singular targets) the same solutions modulo 2 pi, within 1e-6:
+    a q5 one rounding away from +-pi wraps to either end of its range, in either
+    solver (a 2 pi copy is then kept as a second branch), and a double root (the
+    stretched elbow) has only ~8 digits in either (both pass the 1e-9 FK check).
+    """
+    (Qa, oka), (Qb, okb) = a, b
+    exact = np.arange(len(oka)) if exact is None else exact
+    assert np.array_equal(oka[exact], okb[exact])
+    assert np.abs(Qa[exact] - Qb[exact]).max() < 1e-9
+    for t in np.setdiff1d(np.arange(len(oka)), exact):
+        A, B = distinct_mod_2pi(Qa[t][oka[t]]), distinct_mod_2pi(Qb[t][okb[t]])
+        assert len(A) == len(B)
+        assert all(min(np.abs(wrapped(x - y)).max() for y in B) < 1e-6 for x in A)
+
+
+def assert_same_solutions(a, b, exact=True):
+    """Same structure, labels and q.
+
+    Where not ``exact`` (a singular target), q as in assert_same_batch's singular
+    case, and labels only from the same set: on a singular configuration the two
+    branches meet, and the sign test that names them is decided by rounding.
+    """
+    assert type(a) is all_solutions.Solutions and a.structure == b.structure
+    assert len(a) == len(b)
+    assert a.labels == b.labels if exact else set(a.labels) <= set(compiled.LABELS) | {None}
+    for x, y in zip(a, b, strict=True):
+        assert np.abs(x - y).max() < 1e-9 if exact else np.abs(wrapped(x - y)).max() < 1e-6
+
+
+@pytest.mark.parametrize("name", ARMS)
+def test_batch_equals_the_numpy_solver_on_catalog_arms(name, rng, monkeypatch, calls):
+    robot = robokin.load(name)
+    s = solver_for(robot)
+    Ts = targets(robot, rng)
+    far = Ts[:1].copy()
+    far[0, :3, 3] += 5.0  # beyond reach
+    Ts = np.concatenate([Ts, far])
+    got = s.solve_batch(Ts)
+    assert calls[0] == 1
+    assert got[1].any() and not got[1][-1].any()
+    random = np.r_[np.arange(40), len(Ts) - 1]
+    assert_same_batch(got, numpy_batch(monkeypatch, s, Ts), exact=random)
+
+
+@pytest.mark.parametrize("structure", STRUCTURES)
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_batch_equals_the_numpy_solver_on_random_tables(structure, seed, monkeypatch):
+    rng = np.random.default_rng(seed)
+    table = random_table(rng, structure)
+    s = solver_for(table)
+    assert s is not None and s.structure == structure
+    packed = compiled.compiled_for(s)
+    if packed is None:  # a layout the kernel does not cover (skew axes 1, 2)
+        assert structure == "general_spherical_wrist" and s.position.kind == "skew"
+        return
+    robot = robokin.load(table)
+    Ts = targets(robot, rng)
+    got = packed.solve_batch(np.ascontiguousarray(Ts))
+    assert_same_batch(got, numpy_batch(monkeypatch, s, Ts), exact=np.arange(40))
+
+
+@pytest.mark.parametrize(("field", "kind"), [("alpha", "parallel"), ("a", "intersect")])
+def test_batch_equals_the_numpy_solver_for_axes_1_2_parallel_or_meeting(field, kind, monkeypatch):
+    """general_spherical_wrist with Pieper's two special cases (the equation in q3 alone)."""
+    rng = np.random.default_rng(7)
+    table = random_table(rng, "general_spherical_wrist")
+    rows = list(table.rows)
+    rows[0] = replace(rows[0], **{field: 0.0})
+    table = table.with_rows(rows)
+    s = solver_for(table)
+    assert s.structure == "general_spherical_wrist" and s.position.kind == kind
+    robot = robokin.load(table)
+    Ts = np.ascontiguousarray(targets(robot, rng))
+    got = compiled.compiled_for(s).solve_batch(Ts)
+    assert got[1].sum() > len(Ts)
+    assert_same_batch(got, numpy_batch(monkeypatch, s, Ts), exact=np.arange(40))
+
+
+@pytest.mark.parametrize("name", ARMS)
+def test_ik_all_equals_the_numpy_path(name, rng, monkeypatch, calls):
+    robot = robokin.load(name)
+    Ts = targets(robot, rng, n=30)
+    q0s = rng.uniform(robot.lower, robot.upper, (len(Ts), robot.nq))
+    for k, T in enumerate(Ts):
+        exact = k < 30
+        assert_same_solutions(robot.ik_all(T), numpy_ik_all(monkeypatch, robot, T), exact)
+        q0 = q0s[k]
+        assert_same_solutions(
+            robokin.ik.ik_all(robot, T, q0=q0), numpy_ik_all(monkeypatch, robot, T, q0=q0), exact
+        )
+    assert calls[0] == 2 * len(Ts)
+
+
+def test_ik_all_on_a_random_ur_type_and_a_list_target(rng, monkeypatch, calls):
+    robot = robokin.load(random_table(rng, "ur_parallel"))
+    T = robot.fk(rng.uniform(robot.lower, robot.upper))
+    got = robot.ik_all(T.tolist())
+    assert calls[0] == 1 and got
+    assert all(label is not None for label in got.labels)
+    assert_same_solutions(got, numpy_ik_all(monkeypatch, robot, T))
+
+
+def test_copies_and_free_joints_give_the_numpy_paths_answers(rng, monkeypatch, calls):
+    robot = robokin.load("ur5")
+    T = robot.fk(rng.uniform(-1, 1, 6))
+    got = robokin.ik.ik_all(robot, T, copies=True)
+    assert calls[0] == 1  # the batch kernel, for the one copy per branch
+    want = numpy_ik_all(monkeypatch, robot, T, copies=True)
+    assert len(got) > 8 and got.labels == want.labels
+    assert np.abs(np.array(got) - np.array(want)).max() < 1e-9
+    panda = robokin.load("panda")
+    q = np.array([0.1, -0.3, 0.2, -2.0, 0.1, 1.8, 0.5])
+    got = robokin.ik.ik_all(panda, panda.fk(q), free={6: 0.5})
+    assert calls[0] == 1  # the held joint's solver is a reversed arm: no kernel
+    assert_same_solutions(got, numpy_ik_all(monkeypatch, panda, panda.fk(q), free={6: 0.5}))
+
+
+def test_a_cold_cache_answers_with_numpy(rng, monkeypatch, calls):
+    monkeypatch.setattr(all_solutions, "_READY", [False])
+    monkeypatch.setattr(compiled.jit, "cache_warm", lambda module, function: False)
+    robot = robokin.load("puma560")
+    T = robot.fk(rng.uniform(robot.lower, robot.upper))
+    assert robot.ik_all(T)
+    s = solver_for(robot)
+    s.solve_batch(np.repeat(T[None], 10, axis=0))
+    assert calls[0] == 0
+
+
+@pytest.mark.parametrize(
+    "change",
+    [
+        lambda T: T.__setitem__((0, 0), np.nan),
+        lambda T: T.__setitem__((3, 3), 2.0),
+        lambda T: T.__setitem__((0, 1), 0.3),
+        lambda T: T.__setitem__((0, 3), 2e6),
+        lambda T: T.__setitem__((slice(0, 3), 0), -T[:3, 0]),
+    ],
+)
+def test_bad_targets_raise_the_numpy_paths_error(change, monkeypatch):
+    robot = robokin.load("ur5")
+    T = robot.fk(np.full(6, 0.3))
+    change(T)
+    with pytest.raises(TargetError) as fast:
+        robot.ik_all(T)
+    with pytest.raises(TargetError) as slow:
+        numpy_ik_all(monkeypatch, robot, T)
+    assert str(fast.value) == str(slow.value)
+
+
+def test_a_changed_geometry_is_seen(rng, monkeypatch):
+    """The comparison can fail: the kernel run on a wrong axis gives other answers."""
+    robot = robokin.load("ur5")
+    s = solver_for(robot)
+    packed = compiled.compiled_for(s)
+    Ts = np.ascontiguousarray(targets(robot, rng, n=10))
+    from robokin.ik.analytic import _compiled_kernels as L
+
+    wrong = compiled.CompiledClosedForm(s, packed.F.copy(), packed.flags)
+    wrong.F[L.O_S + L.U_DELTA] += 1e-3  # the height of axes 5, 6 above axis 1, by 1 mm
+    with pytest.raises(AssertionError):
+        assert_same_batch(wrong.solve_batch(Ts), numpy_batch(monkeypatch, s, Ts), np.arange(10))
