@@ -124,7 +124,7 @@ def ik_all(
         JointError: q0 of the wrong length or not finite.
 
     """
-    if free is None and not copies and frame in (None, robot.default_frame):
+    if free is None and not copies and (frame is None or frame == robot.default_frame):
         fast = _compiled_ik_all(robot, T, task, q0)
         if fast is not None:
             return fast
@@ -196,7 +196,8 @@ def ik_all(
     return Solutions(out, labels, solver.structure)
 
 
-_READY = [False]
+#: [compiled_for] once the kernel's cache was found warm (it stays warm), else empty
+_READY: list = []
 
 
 def _compiled_ik_all(robot, T, task, q0) -> Solutions | None:
@@ -206,16 +207,14 @@ def _compiled_ik_all(robot, T, task, q0) -> Solutions | None:
     call), the structure has no kernel, or anything needs the numpy path's
     checks and messages (a malformed T, q0 or task).
     """
-    if not _READY[0]:
-        from robokin.ik.analytic.compiled import ready
+    if not _READY:
+        from robokin.ik.analytic.compiled import compiled_for, ready
 
         if not ready(1):
             return None
-        _READY[0] = True
-    from robokin.ik.analytic.compiled import compiled_for
-
+        _READY.append(compiled_for)
     solver = solver_of(robot)
-    fast = None if solver is None else compiled_for(solver, robot)
+    fast = None if solver is None else _READY[0](solver, robot)
     if fast is None:
         return None
     usable = fast.tasks.get(task)

@@ -15,6 +15,7 @@ over ``robot.fk`` / ``robot.jacobian``, which solve the loop closure.
 from __future__ import annotations
 
 import math
+import struct
 import weakref
 from dataclasses import replace
 
@@ -185,6 +186,11 @@ def ik(robot, T, frame: str | None = None, q0=None, task: str = "pose", **option
 #: The options :func:`_fast_ik` passes on (any other goes through :func:`ik_batch`).
 _FAST_OPTIONS = frozenset(("tol_position", "tol_orientation", "max_iterations", "restarts", "seed"))
 _DEFAULTS = lm.Options()
+_MASK64 = 0xFFFFFFFFFFFFFFFF
+_DEFAULT_SETTINGS = (
+    _DEFAULTS.tol_position, _DEFAULTS.tol_orientation, _DEFAULTS.max_iterations,
+    _DEFAULTS.restarts, np.uint64((_DEFAULTS.seed * 0x9E3779B97F4A7C15) & _MASK64),
+)  # fmt: skip
 _ARGS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 _WARM = [False]
 
@@ -234,6 +240,38 @@ def _rigid(T) -> np.ndarray | None:
     if det < 0:
         return None
     return T[None]
+
+
+def _settings(robot, options: dict) -> tuple | None:
+    """The kernel's settings tuple (as solve_numba builds it), or None: ik_batch reports."""
+    try:
+        counts = {k: v for k, v in options.items() if k not in ("tol_position", "tol_orientation")}
+        check_solver_counts(robot.source, **counts)
+        o = replace(_DEFAULTS, **options)
+        tol_p, tol_o = float(o.tol_position), float(o.tol_orientation)
+    except (RobokinError, TypeError, ValueError):
+        return None
+    base = np.uint64((int(o.seed) * _restarts.GOLDEN) & _MASK64)
+    return (tol_p, tol_o, int(o.max_iterations), int(o.restarts), base)
+
+
+def target_key(T: np.ndarray) -> np.ndarray:
+    """(1,) uint64: :func:`robokin.ik.restarts.target_keys` of one target T (4, 4), in Python ints.
+
+    The same splitmix64 hash of the 12 numbers of T's top rows, without numpy's
+    per-call cost on 12 numbers (about 25 small array operations).
+    """
+    acc = 0
+    words = struct.unpack("=12Q", T[:3].tobytes())
+    for j, word in enumerate(words, start=1):
+        acc ^= (_mix64((word + j * _restarts.GOLDEN) & _MASK64) * _restarts.K_JOINT) & _MASK64
+    return np.array([_mix64(acc)], dtype=np.uint64)
+
+
+def _mix64(z: int) -> int:
+    z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & _MASK64
+    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & _MASK64
+    return z ^ (z >> 31)
 
 
 def _fast_ik(robot, T, frame, q0, task, options) -> IKResult | None:
@@ -288,27 +326,17 @@ def _fast_ik(robot, T, frame, q0, task, options) -> IKResult | None:
         except RobokinError:
             return None
         seeds.setflags(write=False)  # as the mid-limits seeds: one compiled type
-    try:
-        if options:
-            counts = {
-                k: v for k, v in options.items() if k not in ("tol_position", "tol_orientation")
-            }
-            check_solver_counts(robot.source, **counts)
-        o = replace(_DEFAULTS, **options)
-        opts = lm.Options(
-            float(o.tol_position), float(o.tol_orientation), int(o.max_iterations),
-            int(o.restarts), int(o.seed),
-        )  # fmt: skip
-    except (RobokinError, TypeError, ValueError):
-        return None
+    settings = _DEFAULT_SETTINGS
+    if options:
+        settings = _settings(robot, options)
+        if settings is None:
+            return None
     from robokin.ik._lm_numba import solve_serial
 
     n = robot.nq
     Q, PE, OE = np.empty((1, n)), np.empty(1), np.empty(1)
     IT, OK = np.empty(1, dtype=np.int64), np.empty(1, dtype=np.bool_)
-    base = np.uint64((opts.seed * _restarts.GOLDEN) & 0xFFFFFFFFFFFFFFFF)
-    settings = (opts.tol_position, opts.tol_orientation, opts.max_iterations, opts.restarts, base)
-    index = _restarts.target_keys(Ts)
+    index = target_key(Ts[0])
     c = cached
     solve_serial(
         c.chain, Ts, seeds, c.limits, c.mask, settings, index, c.params, (Q, PE, OE, IT, OK)

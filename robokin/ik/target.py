@@ -60,12 +60,8 @@ def as_one_target(T) -> np.ndarray | None:
     shape) sends the call to the full checks of :func:`check_targets`.
     """
     if not (
-        type(T) is np.ndarray
-        and T.dtype == np.float64
-        and T.shape == (4, 4)
-        and T.flags.c_contiguous
-        and T.flags.writeable
-    ):
+        type(T) is np.ndarray and T.dtype == np.float64 and T.shape == (4, 4) and T.flags.carray
+    ):  # carray: C-contiguous, aligned and writeable
         try:
             T = np.array(T, dtype=np.float64)
         except (TypeError, ValueError):

@@ -129,3 +129,13 @@ def test_other_paths_are_left_to_ik_batch(rng, monkeypatch, calls):
     monkeypatch.setattr(solve.jit, "cache_warm", lambda module, function: False)
     assert robot.ik(T).success
     assert calls[0] == 0
+
+
+def test_the_target_key_is_the_batch_paths(rng):
+    from robokin.ik.restarts import target_keys
+
+    Ts = rng.normal(size=(50, 4, 4)) * 10.0 ** rng.integers(-8, 4, (50, 1, 1))
+    Ts[0] = np.eye(4)
+    Ts[1, 0, 0] = -0.0
+    for T in Ts:
+        assert np.array_equal(solve.target_key(T), target_keys(T[None]))

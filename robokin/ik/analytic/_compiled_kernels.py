@@ -633,20 +633,37 @@ def _finish(T, F, flags, Q, ok, poses, P, W, CS, J, G, rhs):
 # ---------------------------------------------------------------- what ik_all adds
 
 
+@numba.njit(cache=True, inline="always")
+def _moved(F, flags, k0, q, CS, x, direction):
+    """Point (or direction) x moved by joints k0, k0 - 1, ..., 0 (polish.moved_axes' order)."""
+    for k in range(k0, -1, -1):
+        c, s = CS[k, 0], CS[k, 1]
+        if not direction:
+            x = _move_cs(F, flags, k, q[k], c, s, x)
+        elif not flags[I_PRIS + k]:
+            x = _rotate(_v(F, O_W + 3 * k), x, c, s)
+    return x
+
+
 @numba.njit(cache=True)
-def _label(F, flags, q, P, W, CS):
-    """Branch index shoulder_right * 4 + elbow_up * 2 + noflip (labels._spatial)."""
-    _moved_axes(F, flags, q, P, W, CS)
+def _label(F, flags, q, CS):
+    """Branch index shoulder_right * 4 + elbow_up * 2 + noflip (labels._spatial).
+
+    Only the axes the names need are moved: points of axes 1-4, directions of
+    axes 2, 4, 5, 6, and the wrist point.
+    """
+    for k in range(6):
+        CS[k, 0], CS[k, 1] = math.cos(q[k]), math.sin(q[k])
     ur = flags[I_KIND] == KIND_UR
     wp = _v(F, O_S + (U_P0 if ur else D_CENTRE))
-    for k in range(3 if ur else 2, -1, -1):
-        wp = _move_cs(F, flags, k, q[k], CS[k, 0], CS[k, 1], wp)
-    c = (P[3, 0], P[3, 1], P[3, 2]) if ur else wp
+    wp = _moved(F, flags, 3 if ur else 2, q, CS, wp, False)
+    p0 = _v(F, O_P)
+    p1 = _moved(F, flags, 0, q, CS, _v(F, O_P + 3), False)
+    p2 = _moved(F, flags, 1, q, CS, _v(F, O_P + 6), False)
+    c = _moved(F, flags, 2, q, CS, _v(F, O_P + 9), False) if ur else wp
     w1 = _v(F, O_W)
-    w2 = (W[1, 0], W[1, 1], W[1, 2])
-    p0 = (P[0, 0], P[0, 1], P[0, 2])
+    w2 = _moved(F, flags, 0, q, CS, _v(F, O_W + 3), True)
     right = _dot(_cross(w1, w2), _sub(wp, p0)) >= 0
-    p1, p2 = (P[1, 0], P[1, 1], P[1, 2]), (P[2, 0], P[2, 1], P[2, 2])
     s = _sub(p1, _scale(w2, _dot(_sub(p1, c), w2)))
     e = _sub(p2, _scale(w2, _dot(_sub(p2, c), w2)))
     d = _sub(c, s)
@@ -656,8 +673,10 @@ def _label(F, flags, q, P, W, CS):
     if abs(side) <= 1e-12 * max(1.0, math.sqrt(_dot(off, off))):
         side = -_dot(w2, _cross(es, d))
     up = side >= 0
-    noflip = _dot(_cross((W[3, 0], W[3, 1], W[3, 2]), (W[4, 0], W[4, 1], W[4, 2])),
-                  (W[5, 0], W[5, 1], W[5, 2])) >= 0  # fmt: skip
+    w4 = _moved(F, flags, 2, q, CS, _v(F, O_W + 9), True)
+    w5 = _moved(F, flags, 3, q, CS, _v(F, O_W + 12), True)
+    w6 = _moved(F, flags, 4, q, CS, _v(F, O_W + 15), True)
+    noflip = _dot(_cross(w4, w5), w6) >= 0
     return 4 * int(right) + 2 * int(up) + int(noflip)
 
 
@@ -685,12 +704,11 @@ def _representative(F, flags, q, q0, near, out):
 
 
 @numba.njit(cache=True)
-def _all_solutions(T, F, flags, q0, near, Q, ok, R, lab, poses, P, W, CS, e, Es):
+def _all_solutions(T, F, flags, q0, near, Q, ok, R, lab, poses, CS, e, Es, keep, dist, tmp):
     """Distinct, checked, labelled representatives R[:count] (ik_all), sorted by q0 if near.
 
     The pose check (log3, as ik_all's) runs on the poses _finish computed.
     """
-    keep = np.empty(BRANCHES, dtype=np.int64)
     n = 0
     for s in range(BRANCHES):
         if not ok[s]:
@@ -711,7 +729,7 @@ def _all_solutions(T, F, flags, q0, near, Q, ok, R, lab, poses, P, W, CS, e, Es)
         if not dup:
             keep[n] = s
             n += 1
-    mask = np.ones(6, dtype=np.int64)
+    mask = keep[BRANCHES:]  # ones: every pose row
     count = 0
     for m in range(n):
         q = Q[keep[m]]
@@ -722,17 +740,15 @@ def _all_solutions(T, F, flags, q0, near, Q, ok, R, lab, poses, P, W, CS, e, Es)
                 good = False
         if not good:
             continue
-        lab[count] = _label(F, flags, q, P, W, CS) if flags[I_LABEL] else -1
+        lab[count] = _label(F, flags, q, CS) if flags[I_LABEL] else -1
         _representative(F, flags, q, q0, near, R[count])
         count += 1
     if near:  # stable insertion sort by distance to q0
-        dist = np.empty(count)
         for m in range(count):
             s = 0.0
             for k in range(6):
                 s += (R[m, k] - q0[k]) ** 2
             dist[m] = math.sqrt(s)
-        tmp = np.empty(6)
         for m in range(1, count):
             j = m
             while j > 0 and dist[j - 1] > dist[j]:
@@ -763,6 +779,8 @@ def solve_closed_form(Ts, F, flags, q0, full, Q, R, info):
     e, Es = np.empty(6), np.empty((3, 3))
     ok = np.empty(BRANCHES, dtype=np.bool_)
     lab = np.empty(BRANCHES, dtype=np.int64)
+    keep = np.ones(BRANCHES + 6, dtype=np.int64)  # distinct slots, then the task mask
+    dist, tmp = np.empty(BRANCHES), np.empty(6)
     for t in range(Ts.shape[0]):
         T = Ts[t]
         status = _check_target(T, F) if full else 0  # solve_batch: checked already
@@ -779,7 +797,22 @@ def solve_closed_form(Ts, F, flags, q0, full, Q, R, info):
             _finish(T, F, flags, Q[t], ok, poses, P, W, CS, J, G, rhs)
             if full:
                 count = _all_solutions(
-                    T, F, flags, q0, full == 2, Q[t], ok, R[t], lab, poses, P, W, CS, e, Es
+                    T,
+                    F,
+                    flags,
+                    q0,
+                    full == 2,
+                    Q[t],
+                    ok,
+                    R[t],
+                    lab,
+                    poses,
+                    CS,
+                    e,
+                    Es,
+                    keep,
+                    dist,
+                    tmp,
                 )
         info[t, INFO_COUNT] = count
         for s in range(BRANCHES):

@@ -22,6 +22,7 @@ its layout constants) is imported only once :func:`ready` said it may run.
 from __future__ import annotations
 
 import os
+import threading
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -76,6 +77,7 @@ class CompiledClosedForm:
         self.labelled = bool(flags[1])
         self.tasks: dict[str, bool] = {}
         self._q0 = np.zeros(6)
+        self._scratch = threading.local()
         self._labels = LABELS if self.labelled else (None,) * len(LABELS)
         from robokin.ik.analytic import _compiled_kernels as L
 
@@ -99,11 +101,12 @@ class CompiledClosedForm:
 
         T is a writeable C-order float64 (4, 4) array, q0 a float64 (6,) one or None.
         """
-        Q, R, info = (
-            np.empty((1, 8, 6)),
-            np.empty((1, 8, 6)),
-            np.empty((1, self._info), dtype=np.int64),
-        )
+        try:  # this thread's scratch (the kernel releases the GIL: threads may share a solver)
+            Q, info = self._scratch.arrays
+        except AttributeError:
+            Q, info = np.empty((1, 8, 6)), np.empty((1, self._info), dtype=np.int64)
+            self._scratch.arrays = Q, info
+        R = np.empty((1, 8, 6))  # the solutions returned: a new array per call
         if q0 is None:
             kernel()(T[None], self.F, self.flags, self._q0, 1, Q, R, info)
         else:

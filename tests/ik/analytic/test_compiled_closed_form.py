@@ -203,7 +203,7 @@ def test_copies_and_free_joints_give_the_numpy_paths_answers(rng, monkeypatch, c
 
 
 def test_a_cold_cache_answers_with_numpy(rng, monkeypatch, calls):
-    monkeypatch.setattr(all_solutions, "_READY", [False])
+    monkeypatch.setattr(all_solutions, "_READY", [])
     monkeypatch.setattr(compiled.jit, "cache_warm", lambda module, function: False)
     robot = robokin.load("puma560")
     T = robot.fk(rng.uniform(robot.lower, robot.upper))
