@@ -29,7 +29,7 @@ import weakref
 
 import numpy as np
 
-from robokin.errors import NotSupported, RobokinError
+from robokin.errors import ChoiceError, NotSupported, RobokinError
 from robokin.ik.target import as_one_target, check_targets, error_norms
 from robokin.kinematics.task import task_error_from_poses, task_mask, task_rows
 
@@ -95,6 +95,7 @@ def ik_all(
     q0=None,
     copies: bool = False,
     free: dict | None = None,
+    engine: str = "auto",
 ) -> Solutions:
     """Every solution q (nq,) inside the limits that puts ``frame`` at T on ``task``.
 
@@ -110,6 +111,9 @@ def ik_all(
             [rad or m] and solve for the others (IKFast's free joint: a 7-axis
             arm such as the Panda becomes a 6-axis one, so a caller can sweep
             its redundancy); the solutions have q[j] == value exactly.
+        engine: ``auto`` (the compiled kernel when numba's cache of it is warm:
+            :mod:`robokin.ik.analytic.compiled`) or ``numpy`` (never numba: a
+            one-shot command, where importing numba would cost more).
 
     Returns:
         A :class:`Solutions` (possibly empty: unreachable), one q per
@@ -122,12 +126,20 @@ def ik_all(
         TargetError: Malformed T.
         TaskError: Unknown task.
         JointError: q0 of the wrong length or not finite.
+        ChoiceError: Unknown engine.
 
     """
-    if free is None and not copies and (frame is None or frame == robot.default_frame):
-        fast = _compiled_ik_all(robot, T, task, q0)
-        if fast is not None:
-            return fast
+    if engine not in ("auto", "numpy"):
+        raise ChoiceError(
+            f"unknown ik_all engine {engine!r}; valid: auto, numpy",
+            source=robot.source,
+            where="engine",
+        )
+    fast = engine == "auto"
+    if fast and free is None and not copies and (frame is None or frame == robot.default_frame):
+        answer = _compiled_ik_all(robot, T, task, q0)
+        if answer is not None:
+            return answer
     mask = task_mask(task)
     Ts = check_targets(T, source=robot.source)
     if np.ndim(T) != 2:
@@ -164,7 +176,8 @@ def ik_all(
     if fixed is not None:  # the held joint keeps its value, no copies of it
         revolute[fixed[0]] = False
     if hasattr(solver, "solve_batch"):  # one copy per branch
-        Qb, ok = solver.solve_batch(Ts[:1])
+        # numpy: the solver's own vectorised pass (solve_batch takes the kernel when warm)
+        Qb, ok = solver.solve_batch(Ts[:1]) if fast else solver._solve_chunk(Ts[:1])
         Q = Qb[0][ok[0]]
         if fixed is not None:
             Q = np.insert(Q, fixed[0], fixed[1], axis=1)

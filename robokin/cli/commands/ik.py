@@ -120,7 +120,7 @@ def _solutions(robot, T, frame, task, result, q0, copies):
     from robokin.ik.target import error_norms
     from robokin.kinematics.task import task_error_from_poses, task_mask
 
-    solutions = ik_all(robot, T, frame, task, q0=q0, copies=copies)
+    solutions = ik_all(robot, T, frame, task, q0=q0, copies=copies, engine="numpy")
     if result.success or not solutions:
         return solutions, result
     q = min(solutions, key=lambda s: float(np.linalg.norm(s - result.q)))

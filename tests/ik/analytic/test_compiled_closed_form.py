@@ -202,6 +202,16 @@ def test_copies_and_free_joints_give_the_numpy_paths_answers(rng, monkeypatch, c
     assert_same_solutions(got, numpy_ik_all(monkeypatch, panda, panda.fk(q), free={6: 0.5}))
 
 
+def test_the_numpy_engine_never_takes_the_kernel(rng, monkeypatch, calls):
+    robot = robokin.load("ur5")
+    T = robot.fk(rng.uniform(robot.lower, robot.upper))
+    got = robokin.ik.ik_all(robot, T, engine="numpy")
+    assert calls[0] == 0
+    assert_same_solutions(got, numpy_ik_all(monkeypatch, robot, T))
+    with pytest.raises(robokin.RobokinError, match="engine"):
+        robokin.ik.ik_all(robot, T, engine="fortran")
+
+
 def test_a_cold_cache_answers_with_numpy(rng, monkeypatch, calls):
     monkeypatch.setattr(all_solutions, "_READY", [])
     monkeypatch.setattr(compiled.jit, "cache_warm", lambda module, function: False)
