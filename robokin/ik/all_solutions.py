@@ -29,8 +29,8 @@ import weakref
 
 import numpy as np
 
-from robokin.errors import NotSupported
-from robokin.ik.target import check_targets, error_norms
+from robokin.errors import ChoiceError, NotSupported, RobokinError
+from robokin.ik.target import as_one_target, check_targets, error_norms
 from robokin.kinematics.task import task_error_from_poses, task_mask, task_rows
 
 #: Largest position [m] / orientation [rad] error of a kept closed-form solution.
@@ -95,6 +95,7 @@ def ik_all(
     q0=None,
     copies: bool = False,
     free: dict | None = None,
+    engine: str = "auto",
 ) -> Solutions:
     """Every solution q (nq,) inside the limits that puts ``frame`` at T on ``task``.
 
@@ -110,6 +111,9 @@ def ik_all(
             [rad or m] and solve for the others (IKFast's free joint: a 7-axis
             arm such as the Panda becomes a 6-axis one, so a caller can sweep
             its redundancy); the solutions have q[j] == value exactly.
+        engine: ``auto`` (the compiled kernel when numba's cache of it is warm:
+            :mod:`robokin.ik.analytic.compiled`) or ``numpy`` (never numba: a
+            one-shot command, where importing numba would cost more).
 
     Returns:
         A :class:`Solutions` (possibly empty: unreachable), one q per
@@ -122,8 +126,20 @@ def ik_all(
         TargetError: Malformed T.
         TaskError: Unknown task.
         JointError: q0 of the wrong length or not finite.
+        ChoiceError: Unknown engine.
 
     """
+    if engine not in ("auto", "numpy"):
+        raise ChoiceError(
+            f"unknown ik_all engine {engine!r}; valid: auto, numpy",
+            source=robot.source,
+            where="engine",
+        )
+    fast = engine == "auto"
+    if fast and free is None and not copies and (frame is None or frame == robot.default_frame):
+        answer = _compiled_ik_all(robot, T, task, q0)
+        if answer is not None:
+            return answer
     mask = task_mask(task)
     Ts = check_targets(T, source=robot.source)
     if np.ndim(T) != 2:
@@ -160,7 +176,8 @@ def ik_all(
     if fixed is not None:  # the held joint keeps its value, no copies of it
         revolute[fixed[0]] = False
     if hasattr(solver, "solve_batch"):  # one copy per branch
-        Qb, ok = solver.solve_batch(Ts[:1])
+        # numpy: the solver's own vectorised pass (solve_batch takes the kernel when warm)
+        Qb, ok = solver.solve_batch(Ts[:1]) if fast else solver._solve_chunk(Ts[:1])
         Q = Qb[0][ok[0]]
         if fixed is not None:
             Q = np.insert(Q, fixed[0], fixed[1], axis=1)
@@ -190,6 +207,52 @@ def ik_all(
         order = np.argsort([float(np.linalg.norm(q - q0)) for q in out], kind="stable")
         out, labels = [out[k] for k in order], [labels[k] for k in order]
     return Solutions(out, labels, solver.structure)
+
+
+#: [compiled_for] once the kernel's cache was found warm (it stays warm), else empty
+_READY: list = []
+
+
+def _compiled_ik_all(robot, T, task, q0) -> Solutions | None:
+    """``ik_all`` of one target on the compiled kernel, or None (the numpy path answers).
+
+    None when numba's cache of the kernel is not warm (no compilation for one
+    call), the structure has no kernel, or anything needs the numpy path's
+    checks and messages (a malformed T, q0 or task).
+    """
+    if not _READY:
+        from robokin.ik.analytic.compiled import compiled_for, ready
+
+        if not ready(1):
+            return None
+        _READY.append(compiled_for)
+    solver = solver_of(robot)
+    fast = None if solver is None else _READY[0](solver, robot)
+    if fast is None:
+        return None
+    usable = fast.tasks.get(task)
+    if usable is None:
+        try:
+            usable = bool(np.all(task_mask(task)))  # the kernel checks every pose row
+        except RobokinError:
+            usable = False
+        fast.tasks[task] = usable
+    if not usable:
+        return None
+    T = as_one_target(T)
+    if T is None:
+        return None
+    if q0 is not None:
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                q0 = np.array(robot.check_q(q0, strict=False), dtype=np.float64)
+        except RobokinError:
+            return None
+    out = fast.ik_all(T, q0)
+    if out is None:  # T failed a check: the numpy path raises the error
+        return None
+    return Solutions(out[0], out[1], solver.structure)
 
 
 def free_joint_solver(robot, free) -> tuple:
