@@ -219,6 +219,17 @@ def R_from_quaternion(quat: np.ndarray) -> np.ndarray:
     return R
 
 
+def quaternion_from_R(R: np.ndarray) -> np.ndarray:
+    """Unit quaternions (l, 4), x, y, z, w with w >= 0, of rotations (l, 3, 3) (Pinocchio's)."""
+    import pinocchio as pin
+
+    out = np.empty((len(R), 4))
+    for k, Rk in enumerate(R):
+        out[k] = pin.Quaternion(np.asarray(Rk)).normalized().coeffs()
+    out[out[:, 3] < 0] *= -1.0
+    return out
+
+
 __all__ = [
     "R_from_axis_angle",
     "R_from_quaternion",
@@ -231,6 +242,7 @@ __all__ = [
     "exp3",
     "joint_motion_from_twist",
     "log3",
+    "quaternion_from_R",
     "rot_x",
     "rot_y",
     "rot_z",

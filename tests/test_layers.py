@@ -12,6 +12,47 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1] / "robokin"
 #: Packages robokin.kinematics must not import (they are built on top of it).
 ABOVE_KINEMATICS = ("ik", "analysis", "calibration", "viewer", "parallel", "cli", "robot")
+#: The bottom layer: data, descriptions and small helpers (they may import each other).
+BASE = {
+    "robokin.cachedirs",
+    "robokin.catalog",
+    "robokin.description",
+    "robokin.dh",
+    "robokin.errors",
+    "robokin.extract",
+    "robokin.jit",
+    "robokin.limits",
+    "robokin.names",
+    "robokin.notes",
+    "robokin.outputs",
+    "robokin.plotting",
+    "robokin.registry",
+    "robokin.robots_by_name",
+    "robokin.sources",
+    "robokin.spatial",
+    "robokin.textfile",
+}
+#: The layers, lowest first (docs/DEVELOPING.md draws them). Above the bottom
+#: layer a package imports only itself and packages of lower layers: two
+#: packages on one layer (ik and parallel; calibration and analysis) are
+#: siblings that never import each other.
+LAYERS = (
+    BASE,
+    {"robokin.kinematics"},
+    {"robokin.ik", "robokin.parallel"},
+    {"robokin.calibration", "robokin.analysis"},
+    {"robokin.viewer"},
+    {"robokin.export"},
+    {"robokin.robot"},
+    {"robokin"},
+    {"robokin.precompile"},
+    {"robokin.cli"},
+)
+#: Known exceptions (module -> package it may import against the layers), each with its reason.
+EXCEPTIONS = {
+    # the IK section of ``robokin demo`` times robot.ik_batch / ik_all through the facade
+    ("robokin.ik.demo", "robokin"): "the demo section loads robots through robokin.load",
+}
 
 
 def module_name(path: Path) -> str:
@@ -103,6 +144,46 @@ def test_kinematics_imports_no_layer_above_it():
         if package_of(target) in {f"robokin.{p}" for p in ABOVE_KINEMATICS}
     )
     assert not bad, "\n".join(bad)
+
+
+def layer_of(package: str) -> int:
+    found = [k for k, layer in enumerate(LAYERS) if package in layer]
+    assert found, f"{package} is on no layer of tests/test_layers.py: add it to LAYERS"
+    return found[0]
+
+
+def layer_violations(g: dict[str, set[str]]) -> list[str]:
+    """Imports of a package of a higher layer, or of a sibling above the bottom layer."""
+    bad = []
+    for name, targets in sorted(g.items()):
+        own = package_of(name)
+        here = layer_of(own)
+        for target in sorted(targets):
+            other = package_of(target)
+            there = layer_of(other)
+            if other == own or there < here or (here == there == 0):
+                continue
+            if (name, other) not in EXCEPTIONS:
+                bad.append(f"{name} imports {target} (layer {there} from layer {here})")
+    return bad
+
+
+def test_every_package_imports_only_lower_layers():
+    bad = layer_violations(graph())
+    assert not bad, "\n".join(bad)
+
+
+def test_the_layer_check_sees_siblings_and_upward_imports():
+    """analysis -> calibration (siblings) and kinematics -> ik (upward) are caught; down is not."""
+    g = {
+        "robokin.analysis.accuracy": {"robokin.calibration.model", "robokin.kinematics.tree"},
+        "robokin.kinematics.tree": {"robokin.ik.solve", "robokin.spatial"},
+        "robokin.spatial": {"robokin.errors"},
+    }
+    assert layer_violations(g) == [
+        "robokin.analysis.accuracy imports robokin.calibration.model (layer 3 from layer 3)",
+        "robokin.kinematics.tree imports robokin.ik.solve (layer 2 from layer 1)",
+    ]
 
 
 def test_no_import_cycle_spans_two_packages():

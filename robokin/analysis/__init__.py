@@ -27,9 +27,9 @@ def demo_section(out_dir, progress=None) -> str:
 
     import numpy as np
 
-    import robokin
     from robokin.analysis.plots import plot_self_motion, plot_workspace
     from robokin.analysis.redundancy import redundancy, self_motion
+    from robokin.kinematics.factory import load
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -37,7 +37,7 @@ def demo_section(out_dir, progress=None) -> str:
     progress = progress or (lambda message: None)
     for name in ("planar_2r", "planar_3r"):
         progress(f"workspace of {name} ...")
-        robot = robokin.load(name)
+        robot = load(name)
         a = [row.a for row in robot.table.rows]
         # full range: 2R an annulus 4 pi a1 a2; 3R (a3 < a1 - a2) a disk of radius sum(a)
         exact = 4 * np.pi * a[0] * a[1] if len(a) == 2 else np.pi * sum(a) ** 2
@@ -50,7 +50,7 @@ def demo_section(out_dir, progress=None) -> str:
             f"dexterous {dx.measure:.4f} m^2 -> {path}"
         )
     progress("self-motion of planar_3r ...")
-    robot = robokin.load("planar_3r")
+    robot = load("planar_3r")
     res = redundancy(robot, "planar")
     sm = self_motion(robot, res.q, "planar")
     path = out / "self_motion_planar_3r.png"

@@ -5,8 +5,8 @@
   (J_p: position rows of the LOCAL_WORLD_ALIGNED Jacobian).
 - Accuracy: DH parameter errors dgamma (a, alpha, d, theta per row) move the
   *mean* pose away from the commanded one: dp ~= Phi dgamma, Phi = dp/dgamma by
-  central finite differences of the calibration parameter model's FK
-  (:class:`robokin.calibration.model.ParamModel`).
+  central finite differences of the DH table's FK with its numbers varied
+  (:class:`robokin.kinematics.dh_chain.DHChain`, the FK calibration uses).
   For dgamma ~ N(0, Sigma_g): E|dp|^2 = trace(Phi Sigma_g Phi^T).
 
 Both predictions are checked against Monte Carlo. The Monte-Carlo samples run
@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from robokin.calibration.model import ParamModel
+from robokin.kinematics.dh_chain import DHChain, DHParams
 from robokin.parallel import LocalExecutor, chunk_seeds, chunk_slices, run_job
 from robokin.parallel.moments import Moments
 from robokin.parallel.robots import robot_from_spec, spec_from_robot
@@ -33,39 +33,32 @@ FK_PER_CHUNK = 1.0e5  # repeatability: joint samples per chunk (batched FK, ~0.0
 TABLES_PER_CHUNK = 100  # accuracy: perturbed tables per chunk (~1 ms each)
 
 
-def _row_major(model: ParamModel) -> np.ndarray:
-    """Indices into the model's parameter vector of (a, alpha, d, theta) of row 1, row 2, ..."""
-    rows = range(1, model.n_rows + 1)
-    return np.array([model.index(kind, row) for row in rows for kind in ROW_KINDS], dtype=int)
+def _shifted(params: DHParams, dgamma: np.ndarray) -> DHParams:
+    """``params`` with (a, alpha, d, theta) of row 1, row 2, ... shifted by dgamma (4 N,)."""
+    dg = np.asarray(dgamma, float).reshape(-1, len(ROW_KINDS))
+    return params.shifted(**{k: dg[:, j] for j, k in enumerate(ROW_KINDS)})
 
 
-def _tool_p(model: ParamModel, gamma: np.ndarray, q) -> np.ndarray:
-    return model.tool_poses(gamma, np.asarray(q, float)[None, :])[0, :3, 3]
-
-
-def _gamma(model: ParamModel, dgamma: np.ndarray) -> np.ndarray:
-    gamma = model.gamma0.copy()
-    gamma[_row_major(model)] += dgamma
-    return gamma
+def _tool_p(chain: DHChain, params: DHParams, q) -> np.ndarray:
+    return chain.tool_poses(params, np.asarray(q, float)[None, :])[0, :3, 3]
 
 
 def perturbed(table, dgamma: np.ndarray):
     """A copy of ``table`` with row parameters shifted by dgamma (4 per row: a, alpha, d, theta)."""
-    model = ParamModel(table)
-    return model.table_from_gamma(_gamma(model, np.asarray(dgamma, float)))
+    DHChain(table)  # refuses a closed chain
+    return _shifted(DHParams.from_table(table), dgamma).table(table)
 
 
 def dh_jacobian(table, q, eps: float = 1e-7) -> np.ndarray:
     """Phi (3, 4N): d tool position / d (a, alpha, d, theta) of every row, central differences."""
-    model = ParamModel(table)
+    chain, params = DHChain(table), DHParams.from_table(table)
     n = 4 * table.n_rows
     Phi = np.empty((3, n))
     for k in range(n):
         e = np.zeros(n)
         e[k] = eps
-        Phi[:, k] = (_tool_p(model, _gamma(model, e), q) - _tool_p(model, _gamma(model, -e), q)) / (
-            2 * eps
-        )
+        plus, minus = _shifted(params, e), _shifted(params, -e)
+        Phi[:, k] = (_tool_p(chain, plus, q) - _tool_p(chain, minus, q)) / (2 * eps)
     return Phi
 
 
@@ -149,11 +142,11 @@ def repeatability(
 def _accuracy_chunk(task):
     """Worker side: (moments of the offsets, the first offsets, max |MC - linear|) of a chunk."""
     table, q, sig, Phi, n, seedseq = task
-    model = ParamModel(table)
+    chain, params = DHChain(table), DHParams.from_table(table)
     rng = np.random.default_rng(seedseq)
-    p0 = _tool_p(model, model.gamma0, q)
+    p0 = _tool_p(chain, params, q)
     dG = sig * rng.standard_normal((n, len(sig)))
-    off = np.array([_tool_p(model, _gamma(model, dg), q) - p0 for dg in dG]).reshape(n, 3)
+    off = np.array([_tool_p(chain, _shifted(params, dg), q) - p0 for dg in dG]).reshape(n, 3)
     lin = dG @ Phi.T
     err = float(np.max(np.linalg.norm(off - lin, axis=1))) if n else 0.0
     return Moments.of(off), off[:KEEP], err

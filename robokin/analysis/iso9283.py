@@ -75,20 +75,21 @@ def predict_ap_rp(
     Returns:
         ``RP_l``, ``AP_P`` [m] and the samples used.
     """
-    from robokin.calibration.model import ParamModel
+    from robokin.kinematics.dh_chain import DHChain, DHParams
 
-    model = ParamModel(table)
+    chain, nominal = DHChain(table), DHParams.from_table(table)
     rng = np.random.default_rng(seed)
     q = np.asarray(q, dtype=float)
-    p0 = model.tool_poses(model.gamma0, q[None])[0, :3, 3]
+    p0 = chain.tool_poses(nominal, q[None])[0, :3, 3]
     Q = q + rng.normal(0.0, sigma_q, (samples, len(q)))
-    P = model.tool_poses(model.gamma0, Q)[:, :3, 3]
+    P = chain.tool_poses(nominal, Q)[:, :3, 3]
     rp = pose_accuracy(P, p0)["RP_l"]
-    n = model.n_rows
+    n = chain.n_rows
     scale = np.concatenate([np.full(n, sigma_len), np.full(n, sigma_ang)] * 2)  # a alpha d theta
     offsets = np.empty(samples)
     for k in range(samples):
-        gamma = model.gamma0.copy()
-        gamma[: 4 * n] += rng.normal(0.0, 1.0, 4 * n) * scale
-        offsets[k] = np.linalg.norm(model.tool_poses(gamma, q[None])[0, :3, 3] - p0)
+        dg = (rng.normal(0.0, 1.0, 4 * n) * scale).reshape(4, n)
+        shifted = nominal.shifted(a=dg[0], alpha=dg[1], d=dg[2], theta=dg[3])
+        T = chain.tool_poses(shifted, q[None])
+        offsets[k] = np.linalg.norm(T[0, :3, 3] - p0)
     return {"RP_l": rp, "AP_P": float(np.sqrt(np.mean(offsets**2))), "samples": samples}

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from robokin.spatial import R_from_quaternion
+from robokin.spatial import R_from_quaternion, quaternion_from_R
 
 PHI = np.sqrt(2.0)
 PSI = 1.533751168755204288118041
@@ -58,8 +58,6 @@ def planar_orientations(
     k: int, R0: np.ndarray, normal=(0.0, 0.0, 1.0), seed: int | None = 0
 ) -> np.ndarray:
     """K orientations (K, 4) xyzw: Rot(normal, phi_k) @ R0, phi_k evenly spaced."""
-    from robokin.calibration.measurements import quaternion_from_R
-
     u = 0.0 if not seed else float(np.random.default_rng(seed).random())
     phi = 2 * np.pi * (np.arange(int(k)) + u) / k
     n = np.asarray(normal, float) / np.linalg.norm(normal)

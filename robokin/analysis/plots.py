@@ -4,42 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from robokin.errors import OptionalDependencyError
+from robokin.plotting import require_matplotlib, save_atomic  # noqa: F401 (re-exported)
 
 REACH = "#9ecae1"
 DEX = "#08519c"
-
-
-def require_matplotlib():
-    """Import matplotlib with the Agg backend, or raise OptionalDependencyError."""
-    from robokin.cachedirs import matplotlib_config_ready
-
-    matplotlib_config_ready()  # a writable MPLCONFIGDIR (read-only HOME: a private temp one)
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError as err:
-        raise OptionalDependencyError("matplotlib", "plots", "plotting") from err
-    return plt
-
-
-def save_atomic(fig, path) -> None:
-    """Save a figure as PNG, atomically and keeping an overwritten file's mode."""
-    import io
-
-    from robokin.outputs import write_atomic
-
-    buffer = io.BytesIO()
-    try:
-        fig.savefig(buffer, dpi=110, format="png")
-        write_atomic(path, buffer.getvalue())
-    finally:
-        fig.clf()
-        import matplotlib.pyplot as plt
-
-        plt.close(fig)
 
 
 def _image(ax, occ, mask, color, label, mirror=False):

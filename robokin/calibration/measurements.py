@@ -29,7 +29,7 @@ from robokin.limits import (
     MAX_CSV_ROWS,
     MAX_MEASURED_VALUE,
 )
-from robokin.spatial import R_from_quaternion
+from robokin.spatial import R_from_quaternion, quaternion_from_R  # noqa: F401 (re-exported)
 from robokin.textfile import csv_cells, read_text
 
 QUATERNION_TOL = 1e-6
@@ -79,17 +79,6 @@ def header(nq: int, orientation: bool) -> list[str]:
     """The column names of a measurement file."""
     cols = [f"q{k}" for k in range(1, nq + 1)] + list(POSITION_COLUMNS)
     return cols + list(QUATERNION_COLUMNS) if orientation else cols
-
-
-def quaternion_from_R(R: np.ndarray) -> np.ndarray:
-    """Unit quaternions (l, 4), x, y, z, w with w >= 0, of rotations (l, 3, 3)."""
-    import pinocchio as pin
-
-    out = np.empty((len(R), 4))
-    for k, Rk in enumerate(R):
-        out[k] = pin.Quaternion(np.asarray(Rk)).normalized().coeffs()
-    out[out[:, 3] < 0] *= -1.0
-    return out
 
 
 def read_measurements(path: str | Path, nq: int | None = None) -> Measurements:

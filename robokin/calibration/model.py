@@ -11,9 +11,10 @@ vector always has 5 N + 12 entries; ``--identify`` and the parameterisation
 In an ``mdh`` table the ``a`` and ``alpha`` of row i are the notes' a_{i-1}
 and alpha_{i-1}; the parameter names (``a_2``, ``alpha_2``) use the row number.
 
-The FK here is the library's own vectorised numpy product of the DH rows
-(the same formulas as :func:`robokin.dh.transforms.dh_matrix`); the tests
-check it against the Pinocchio model built from the URDF.
+The FK is :meth:`robokin.kinematics.dh_chain.DHChain.frames` (each row split
+as the URDF writer splits it, the joint motion applied by the batch FK's
+``apply_joint``); the tests check it against the Pinocchio model built from
+the URDF.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ import numpy as np
 from robokin.dh.table import DHTable, Pose
 from robokin.dh.transforms import T_from_xyz_rpy, rpy_from_R
 from robokin.errors import TableError
+from robokin.kinematics.dh_chain import DHChain, DHParams
 
 KINDS = ("a", "alpha", "d", "theta", "beta")
 PARAMETERIZATIONS = ("auto", "dh", "hayati")
@@ -118,17 +120,11 @@ class ParamModel:
         self.parameters: tuple[Parameter, ...] = tuple(params)
         self.names = [p.name for p in params]
         self.gamma0 = self.gamma_from_table(table)
-        # Row structure used by the FK.
-        self.parents = np.array([r.parent for r in table.rows], dtype=int)
-        joint_of_row = {row: k for k, row in enumerate(table.active_rows)}
-        self.q_index = np.array([joint_of_row.get(i, -1) for i in range(1, self.n_rows + 1)])
-        self.revolute = np.array([r.joint == "revolute" for r in table.rows])
-        self.prismatic = np.array([r.joint == "prismatic" for r in table.rows])
-        chain, k = [], self.n_rows
-        while k > 0:
-            chain.append(k)
-            k = int(self.parents[k - 1])
-        self.chain = tuple(sorted(chain))  # rows on the path link_0 -> link_N
+        # Row structure used by the FK (and by the identification Jacobian).
+        self.dh = DHChain(table)
+        self.parents, self.q_index = self.dh.parents, self.dh.q_index
+        self.revolute, self.prismatic = self.dh.revolute, self.dh.prismatic
+        self.chain = self.dh.path  # rows on the path link_0 -> link_N
 
     @property
     def size(self) -> int:
@@ -196,6 +192,11 @@ class ParamModel:
         tool = T_from_xyz_rpy(gamma[5 * n + 6 : 5 * n + 9], gamma[5 * n + 9 : 5 * n + 12])
         return a, alpha, d, theta, beta, base, tool
 
+    def params(self, gamma: np.ndarray) -> DHParams:
+        """The table numbers of ``gamma`` (the FK's input)."""
+        a, alpha, d, theta, beta, base, tool = self.split(gamma)
+        return DHParams(a, alpha, d, theta, beta, base, tool)
+
     def frames(self, gamma: np.ndarray, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """World poses of every DH frame and of ``tool0``.
 
@@ -207,65 +208,11 @@ class ParamModel:
             ``T`` (N + 1, l, 4, 4): poses of link_0 .. link_N in base_link;
             ``T_tool`` (l, 4, 4): pose of tool0 in base_link.
         """
-        Q = np.atleast_2d(np.asarray(Q, dtype=float))
-        n_poses = Q.shape[0]
-        a, alpha, d, theta, beta, base, tool = self.split(gamma)
-        T = np.empty((self.n_rows + 1, n_poses, 4, 4))
-        T[0] = base
-        for i in range(self.n_rows):
-            th = np.full(n_poses, theta[i])
-            di = np.full(n_poses, d[i])
-            if self.q_index[i] >= 0:
-                if self.revolute[i]:
-                    th = th + Q[:, self.q_index[i]]
-                else:
-                    di = di + Q[:, self.q_index[i]]
-            A = dh_batch(alpha[i], a[i], di, th, self.convention, beta[i])
-            T[i + 1] = T[self.parents[i]] @ A
-        return T, T[self.n_rows] @ tool
+        return self.dh.frames(self.params(gamma), Q)
 
     def tool_poses(self, gamma: np.ndarray, Q: np.ndarray) -> np.ndarray:
         """Poses (l, 4, 4) of tool0 in base_link for configurations Q (l, nq)."""
         return self.frames(gamma, Q)[1]
-
-
-def dh_batch(
-    alpha: float,
-    a: float,
-    d: np.ndarray,
-    theta: np.ndarray,
-    convention: str,
-    beta: float = 0.0,
-) -> np.ndarray:
-    """Vectorised :func:`robokin.dh.transforms.dh_matrix`: (l, 4, 4) for d, theta (l,)."""
-    if beta:
-        return _hayati_batch(alpha, a, d, theta, convention, beta)
-    n_poses = len(theta)
-    ca, sa = np.cos(alpha), np.sin(alpha)
-    ct, st = np.cos(theta), np.sin(theta)
-    A = np.zeros((n_poses, 4, 4))
-    A[:, 3, 3] = 1.0
-    if convention == "dh":
-        A[:, 0, 0], A[:, 0, 1], A[:, 0, 2], A[:, 0, 3] = ct, -st * ca, st * sa, a * ct
-        A[:, 1, 0], A[:, 1, 1], A[:, 1, 2], A[:, 1, 3] = st, ct * ca, -ct * sa, a * st
-        A[:, 2, 1], A[:, 2, 2], A[:, 2, 3] = sa, ca, d
-    else:
-        A[:, 0, 0], A[:, 0, 1], A[:, 0, 3] = ct, -st, a
-        A[:, 1, 0], A[:, 1, 1], A[:, 1, 2], A[:, 1, 3] = st * ca, ct * ca, -sa, -sa * d
-        A[:, 2, 0], A[:, 2, 1], A[:, 2, 2], A[:, 2, 3] = st * sa, ct * sa, ca, ca * d
-    return A
-
-
-def _hayati_batch(alpha, a, d, theta, convention, beta) -> np.ndarray:
-    """:func:`dh_batch` of a Hayati row (beta != 0)."""
-    cb, sb = np.cos(beta), np.sin(beta)
-    Ry = np.array([[cb, 0.0, sb, 0.0], [0.0, 1.0, 0.0, 0.0], [-sb, 0.0, cb, 0.0], [0, 0, 0, 1.0]])
-    if convention == "dh":  # Rz(theta) Tz(d) Tx(a) Rx(alpha) | Ry(beta)
-        return dh_batch(alpha, a, d, theta, "dh") @ Ry
-    # Rx(alpha) Ry(beta) | Tx(a) Rz(theta) Tz(d): the mdh product with alpha = 0 after B
-    ca, sa = np.cos(alpha), np.sin(alpha)
-    Rx = np.array([[1.0, 0, 0, 0], [0, ca, -sa, 0], [0, sa, ca, 0], [0, 0, 0, 1.0]])
-    return (Rx @ Ry) @ dh_batch(0.0, a, d, theta, "mdh")
 
 
 def rpy_axes(rpy) -> np.ndarray:

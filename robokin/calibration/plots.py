@@ -25,7 +25,7 @@ def png_from_parts(per_pose: dict, params: list, corr_names: list, corr) -> byte
         corr_names: Names of the correlation matrix rows.
         corr: Correlation matrix (p, p).
     """
-    from robokin.analysis.plots import require_matplotlib
+    from robokin.plotting import require_matplotlib
 
     plt = require_matplotlib()
     fig, axes = plt.subplots(1, 3, figsize=(17, 5.2), gridspec_kw={"width_ratios": [1.3, 1, 1]})

@@ -74,14 +74,24 @@ def split_row(row: DHRow, convention: str) -> tuple[np.ndarray, np.ndarray]:
     """Split a row into the constant parts before and after its joint motion.
 
     ``A_i(q) = pre @ M(q) @ post`` where M is Rz(q) or Tz(q) about the joint
-    frame's z axis. Standard DH: pre = Rz(theta) Tz(d), post = Tx(a) Rx(alpha)
-    Ry(beta). Modified DH: pre = Rx(alpha) Ry(beta) Tx(a) Rz(theta) Tz(d), post = I.
+    frame's z axis (:func:`split_params` of the row's numbers).
+    """
+    return split_params(row.a, row.alpha, row.d, row.theta, convention, row.beta)
+
+
+def split_params(
+    a: float, alpha: float, d: float, theta: float, convention: str, beta: float = 0.0
+) -> tuple[np.ndarray, np.ndarray]:
+    """(pre, post) (4, 4) of a row with these numbers [m, rad]: ``A(q) = pre @ M(q) @ post``.
+
+    Standard DH: pre = Rz(theta) Tz(d), post = Tx(a) Rx(alpha) Ry(beta).
+    Modified DH: pre = Rx(alpha) Ry(beta) Tx(a) Rz(theta) Tz(d), post = I.
     """
     if convention == "dh":
-        post = trans(x=row.a) @ rot_x(row.alpha)
-        return rot_z(row.theta) @ trans(z=row.d), post @ rot_y(row.beta) if row.beta else post
-    pre = rot_x(row.alpha) @ rot_y(row.beta) if row.beta else rot_x(row.alpha)
-    return pre @ trans(x=row.a) @ rot_z(row.theta) @ trans(z=row.d), np.eye(4)
+        post = trans(x=a) @ rot_x(alpha)
+        return rot_z(theta) @ trans(z=d), post @ rot_y(beta) if beta else post
+    pre = rot_x(alpha) @ rot_y(beta) if beta else rot_x(alpha)
+    return pre @ trans(x=a) @ rot_z(theta) @ trans(z=d), np.eye(4)
 
 
 def frames_from_table(table: DHTable, q_moving: Sequence[float]) -> dict[str, np.ndarray]:
