@@ -74,7 +74,18 @@ class JointError(RobokinError):
 
 
 class ChoiceError(RobokinError):
-    """An option has a value outside its finite set of choices."""
+    """An option has a value outside its finite set of choices.
+
+    Attributes:
+        choice: The value given (None when not recorded).
+        choices: The valid values (empty when not recorded).
+
+    """
+
+    def __init__(self, what: str, *, source=None, where=None, choice=None, choices=()):
+        self.choice = choice
+        self.choices = tuple(choices)
+        super().__init__(what, source=source, where=where)
 
 
 class ReferenceNotFound(ChoiceError):

@@ -8,7 +8,7 @@ puts tool0 there on the task's coordinates. Engines, chosen by name:
   arm has one for this task; every branch it returns is wrapped into the limits
   (revolute joints, by multiples of 2 pi) and re-checked with forward
   kinematics, so a solver slip cannot count as a reachable target.
-- ``numerical``: ``robot.ik_batch`` from mid-limits, then from ``restarts - 1``
+- ``numerical``: :func:`robokin.ik.ik_batch` from mid-limits, then from ``restarts - 1``
   seeded random configurations for the targets still unsolved; success is the
   solver's (inside the limits, within 1e-6 m / 1e-6 rad). A numerical failure
   can be a missed solution, so this engine can only under-count.
@@ -23,15 +23,15 @@ from __future__ import annotations
 import numpy as np
 
 from robokin.errors import IKUnavailable, RobokinError  # noqa: F401 (re-exported)
+from robokin.registry import Registry
 
-ENGINES: tuple[str, ...] = ("auto", "analytic", "numerical")
 TASKS: tuple[str, ...] = ("pose", "position", "planar", "planar_pose")
 TOL = 1e-6
 
 
 def revolute_mask(robot) -> np.ndarray:
     """(nq,) True where q_i is an angle (a revolute joint; wraps by 2 pi)."""
-    table = getattr(robot, "table", None)
+    table = robot.table
     if table is None:
         return np.zeros(robot.nq, bool)
     return np.array([table.rows[i - 1].joint == "revolute" for i in table.active_rows])
@@ -73,18 +73,59 @@ def task_errors(T: np.ndarray, Ts: np.ndarray, task: str) -> tuple[np.ndarray, n
 
 
 def _analytic_solver(robot, task: str):
-    """The closed-form solver for ``task`` or None (IK package absent, no closed form)."""
-    table = getattr(robot, "table", None)
-    if table is None:
-        return None
-    try:
-        from robokin.ik.analytic import solver_for
-    except ImportError:
-        return None
-    solver = solver_for(table)
-    if solver is None or getattr(solver, "task", None) != task:
-        return None
-    return solver
+    """The closed-form solver for ``task`` or None (no closed form for this robot and task)."""
+    from robokin.ik.analytic import solver_for
+
+    table = robot.table
+    solver = None if table is None else solver_for(table)
+    return solver if solver is not None and solver.task == task else None
+
+
+def reach_analytic(oracle: IKOracle, Ts: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """Every closed-form branch wrapped into the limits and re-checked with FK."""
+    Q, valid = oracle.solver.solve_batch(Ts)
+    oracle.queries += len(Ts)
+    Q, valid = np.asarray(Q, float), np.asarray(valid, bool)
+    n, s, nq = Q.shape
+    robot = oracle.robot
+    inside, Qw = wrap_into_limits(Q, robot.lower, robot.upper, oracle.revolute)
+    cand = valid & inside
+    ok = np.zeros((n, s), bool)
+    idx = np.argwhere(cand)
+    if len(idx):
+        T = robot.fk_batch(Qw[idx[:, 0], idx[:, 1]])
+        pe, oe = task_errors(T, Ts[idx[:, 0]], oracle.task)
+        ok[idx[:, 0], idx[:, 1]] = (pe <= TOL) & (oe <= TOL)
+    return ok.any(axis=1)
+
+
+def reach_numerical(oracle: IKOracle, Ts: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """The numerical IK from mid-limits, then from seeded random starts for the unsolved."""
+    from robokin.ik.solve import ik_batch
+
+    robot = oracle.robot
+    lo, hi = np.asarray(robot.lower, float), np.asarray(robot.upper, float)
+    ok = np.zeros(len(Ts), bool)
+    for k in range(oracle.restarts):
+        todo = np.flatnonzero(~ok)
+        if len(todo) == 0:
+            break
+        q0 = None if k == 0 else lo + rng.random((len(todo), len(lo))) * (hi - lo)
+        res = ik_batch(robot, Ts[todo], q0=q0, task=oracle.task)
+        oracle.queries += len(todo)
+        ok[todo] = np.asarray(res.success, bool)
+    return ok
+
+
+def _auto(robot, task: str) -> str:
+    return "analytic" if _analytic_solver(robot, task) is not None else "numerical"
+
+
+#: The oracle's engines: ``engine(oracle, Ts, rng) -> (N,) bool``.
+ORACLE_ENGINES: Registry = Registry("IK engine", auto=_auto)
+ORACLE_ENGINES.register("analytic", reach_analytic)
+ORACLE_ENGINES.register("numerical", reach_numerical)
+ENGINES: tuple[str, ...] = ORACLE_ENGINES.names()
 
 
 class IKOracle:
@@ -99,30 +140,24 @@ class IKOracle:
     Attributes:
         kind: ``analytic`` or ``numerical`` (the engine actually used).
         queries: IK queries answered so far (targets x starts tried).
+
+    Raises:
+        IKUnavailable: An unknown task, or ``analytic`` without a closed form.
+        ChoiceError: An unknown engine (the message lists the valid ones).
     """
 
     def __init__(self, robot, task: str = "pose", engine: str = "auto", restarts: int = 4):
         if task not in TASKS:
             raise IKUnavailable(f"unknown task {task!r}; valid: {', '.join(TASKS)}")
-        if engine not in ENGINES:
-            raise IKUnavailable(f"unknown IK engine {engine!r}; valid: {', '.join(ENGINES)}")
         self.robot, self.task, self.restarts = robot, task, max(1, int(restarts))
         self.queries = 0
-        self.solver = None if engine == "numerical" else _analytic_solver(robot, task)
-        if self.solver is not None:
-            self.kind = "analytic"
-        elif engine == "analytic":
+        self.kind = ORACLE_ENGINES.resolve(engine, robot.source, "engine", robot=robot, task=task)
+        self.solver = _analytic_solver(robot, task) if self.kind == "analytic" else None
+        if self.kind == "analytic" and self.solver is None:
             raise IKUnavailable(
-                f"no closed-form inverse kinematics for task {task!r}",
-                source=getattr(robot, "source", None),
+                f"no closed-form inverse kinematics for task {task!r}", source=robot.source
             )
-        elif hasattr(robot, "ik_batch"):
-            self.kind = "numerical"
-        else:
-            raise IKUnavailable(
-                "inverse kinematics is not available (no closed form, no robot.ik_batch)",
-                source=getattr(robot, "source", None),
-            )
+        self._reach = ORACLE_ENGINES.get(self.kind)
         self.revolute = revolute_mask(robot)
 
     def reachable(self, Ts: np.ndarray, rng: np.random.Generator | None = None) -> np.ndarray:
@@ -130,37 +165,7 @@ class IKOracle:
         Ts = np.asarray(Ts, float).reshape(-1, 4, 4)
         if len(Ts) == 0:
             return np.zeros(0, bool)
-        if self.kind == "analytic":
-            return self._analytic(Ts)
-        return self._numerical(Ts, rng if rng is not None else np.random.default_rng(0))
-
-    def _analytic(self, Ts: np.ndarray) -> np.ndarray:
-        Q, valid = self.solver.solve_batch(Ts)
-        self.queries += len(Ts)
-        Q, valid = np.asarray(Q, float), np.asarray(valid, bool)
-        n, s, nq = Q.shape
-        inside, Qw = wrap_into_limits(Q, self.robot.lower, self.robot.upper, self.revolute)
-        cand = valid & inside
-        ok = np.zeros((n, s), bool)
-        idx = np.argwhere(cand)
-        if len(idx):
-            T = self.robot.fk_batch(Qw[idx[:, 0], idx[:, 1]])
-            pe, oe = task_errors(T, Ts[idx[:, 0]], self.task)
-            ok[idx[:, 0], idx[:, 1]] = (pe <= TOL) & (oe <= TOL)
-        return ok.any(axis=1)
-
-    def _numerical(self, Ts: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        lo, hi = np.asarray(self.robot.lower, float), np.asarray(self.robot.upper, float)
-        ok = np.zeros(len(Ts), bool)
-        for k in range(self.restarts):
-            todo = np.flatnonzero(~ok)
-            if len(todo) == 0:
-                break
-            q0 = None if k == 0 else lo + rng.random((len(todo), len(lo))) * (hi - lo)
-            res = self.robot.ik_batch(Ts[todo], q0=q0, task=self.task)
-            self.queries += len(todo)
-            ok[todo] = np.asarray(res.success, bool)
-        return ok
+        return self._reach(self, Ts, rng if rng is not None else np.random.default_rng(0))
 
 
 def targets(P: np.ndarray, R: np.ndarray) -> np.ndarray:
@@ -175,6 +180,7 @@ def targets(P: np.ndarray, R: np.ndarray) -> np.ndarray:
 
 __all__ = [
     "ENGINES",
+    "ORACLE_ENGINES",
     "TASKS",
     "IKOracle",
     "IKUnavailable",

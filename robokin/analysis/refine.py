@@ -55,17 +55,11 @@ import numpy as np
 from robokin.analysis.ik_oracle import IKOracle, IKUnavailable, targets
 from robokin.parallel import LocalExecutor, chunk_seeds, chunk_slices, run_job
 from robokin.parallel.robots import robot_from_spec, spec_from_robot
+from robokin.registry import Registry
 
 BUDGET = {"analytic": 4.0e5, "numerical": 3.0e4}  # membership queries per refinement
 POINTS_PER_CELL = (8, 256)
 PAD = 3
-KINDS: tuple[str, ...] = (
-    "analytic",
-    "planar_3r",
-    "wrist_centre",
-    "wrist_directions",
-    "numerical",
-)
 
 
 @dataclass
@@ -111,35 +105,53 @@ def membership_task(chart) -> str:
     return "planar" if chart.kind == "plane" else "position"
 
 
+def _ik_test(robot, chart, kind: str):
+    """The IK oracle of ``kind`` (``analytic`` or ``numerical``) if it applies."""
+    if chart.kind == "plane" and abs(abs(chart.basis[2][2]) - 1.0) > 1e-9:
+        return None  # the planar IK task is x, y: the arm's plane must be z = const
+    try:
+        oracle = IKOracle(robot, membership_task(chart), kind)
+    except IKUnavailable:
+        return None
+    return oracle if oracle.kind == kind else None
+
+
+def _planar_3r_test(robot, chart, kind: str):
+    """The exact planar 3R test, in the arm's plane."""
+    from robokin.analysis.planar_membership import Planar3RMembership, planar_3r_chain
+
+    chain = planar_3r_chain(robot.table) if chart.kind == "plane" else None
+    try:
+        return Planar3RMembership(chain) if chain is not None else None
+    except ValueError:
+        return None
+
+
+def _wrist_test(robot, chart, kind: str):
+    """The spherical-wrist tests (``wrist_centre``, ``wrist_directions``), in space."""
+    from robokin.analysis.wrist_membership import wrist_membership
+
+    test = wrist_membership(robot.table) if chart.kind != "plane" else None
+    return test if test is not None and test.kind == kind else None
+
+
+#: The membership tests, closed forms first: ``build(robot, chart, kind) -> test or None``.
+MEMBERSHIP_TESTS: Registry = Registry("membership test")
+MEMBERSHIP_TESTS.register("analytic", _ik_test)
+MEMBERSHIP_TESTS.register("planar_3r", _planar_3r_test)
+MEMBERSHIP_TESTS.register("wrist_centre", _wrist_test)
+MEMBERSHIP_TESTS.register("wrist_directions", _wrist_test)
+MEMBERSHIP_TESTS.register("numerical", _ik_test)
+KINDS: tuple[str, ...] = MEMBERSHIP_TESTS.registered()
+
+
 def membership_for(robot, chart, kind: str):
     """The membership test ``kind`` for ``robot`` in ``chart``, or None if it does not apply.
 
     Raises:
-        IKUnavailable: ``kind`` is not one of :data:`KINDS`.
+        ChoiceError: ``kind`` is not one of :data:`KINDS`.
     """
-    table = getattr(robot, "table", None)
-    if kind in ("analytic", "numerical"):
-        if chart.kind == "plane" and abs(abs(chart.basis[2][2]) - 1.0) > 1e-9:
-            return None  # the planar IK task is x, y: the arm's plane must be z = const
-        try:
-            oracle = IKOracle(robot, membership_task(chart), kind)
-        except IKUnavailable:
-            return None
-        return oracle if oracle.kind == kind else None
-    if kind == "planar_3r":
-        from robokin.analysis.planar_membership import Planar3RMembership, planar_3r_chain
-
-        chain = planar_3r_chain(table) if chart.kind == "plane" else None
-        try:
-            return Planar3RMembership(chain) if chain is not None else None
-        except ValueError:
-            return None
-    if kind in ("wrist_centre", "wrist_directions"):
-        from robokin.analysis.wrist_membership import wrist_membership
-
-        test = wrist_membership(table) if chart.kind != "plane" else None
-        return test if test is not None and test.kind == kind else None
-    raise IKUnavailable(f"unknown membership test {kind!r}; valid: {', '.join(KINDS)}")
+    return MEMBERSHIP_TESTS.get(kind, source=robot.source)(robot, chart, kind)
 
 
 def membership_oracle(robot, chart, engine: str = "auto"):
@@ -163,7 +175,7 @@ def membership_oracle(robot, chart, engine: str = "auto"):
     if engine != "auto":
         raise IKUnavailable(
             f"no {engine} membership test for this arm in the {chart.kind} chart",
-            source=getattr(robot, "source", None),
+            source=robot.source,
         )
     return None
 

@@ -25,6 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 from robokin.calibration.model import ParamModel, rpy_axes
+from robokin.kinematics.tree import linear_column
 from robokin.spatial import log3
 
 
@@ -49,11 +50,8 @@ def phi_analytic(
     J = np.zeros((n_poses, 6, model.size))
 
     def rotation(col: int, u: np.ndarray, c: np.ndarray) -> None:
-        v = p - c  # u x v, written out (np.cross costs more than the arithmetic here)
-        u = np.broadcast_to(u, v.shape)
-        J[:, 0, col] = u[:, 1] * v[:, 2] - u[:, 2] * v[:, 1]
-        J[:, 1, col] = u[:, 2] * v[:, 0] - u[:, 0] * v[:, 2]
-        J[:, 2, col] = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+        u = np.broadcast_to(u, p.shape)  # the joint Jacobian's column: [u x (p - c); u]
+        J[:, :3, col] = linear_column(u, p - c, prismatic=False)
         J[:, 3:, col] = u
 
     def translation(col: int, u: np.ndarray) -> None:

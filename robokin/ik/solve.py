@@ -18,56 +18,31 @@ from dataclasses import replace
 
 import numpy as np
 
-from robokin import jit
-from robokin.errors import ChoiceError, OptionalDependencyError
 from robokin.ik import lm
-from robokin.ik.evaluate import chain_evaluator, joint_periods, robot_evaluator
+from robokin.ik.engines import IK_ENGINES, solve_closed_chain
+from robokin.ik.evaluate import chain_evaluator, robot_evaluator
 from robokin.ik.nullspace import refine_toward
 from robokin.ik.result import IKBatchResult, IKResult
 from robokin.ik.target import TargetError, check_seeds, check_solver_counts, check_targets
-from robokin.kinematics import engines as _engines
 from robokin.kinematics.task import task_mask
 
-ENGINES: tuple[str, ...] = ("auto", "numba", "numpy")
+ENGINES: tuple[str, ...] = IK_ENGINES.names()
 #: Iterations of the correction after each null-space step (no restarts).
 CORRECTION_ITERATIONS = 30
 
 
 def _engine(robot, frame: str, engine: str, rows: int = 1):
     """(name, chain or None) of the engine that will run."""
-    if engine not in ENGINES:
-        raise ChoiceError(
-            f"unknown IK engine {engine!r}; valid: {', '.join(ENGINES)}",
-            source=robot.source,
-            where="engine",
-        )
+    IK_ENGINES.check(engine, source=robot.source, where="engine")
     if robot.is_closed_chain:  # closed chain: fk/jacobian close the loop
         return "robot", None
-    chain = robot.chain(frame)
-    if engine == "auto":
-        kernel = "solve_parallel"  # every auto batch of numba's size runs the parallel kernel
-        fast = jit.use_numba(rows, jit.IK_WARM_MIN, jit.IK_COLD_MIN, jit.IK_KERNELS, kernel)
-        engine = "numba" if fast and _engines.numba_available() else "numpy"
-    return engine, chain
+    return IK_ENGINES.resolve(engine, rows=rows), robot.chain(frame)
 
 
 def run_engine(robot, frame, name, chain, Ts, seeds, mask, opts) -> lm.Raw:
     """Run one engine on targets Ts (N, 4, 4) from seeds (N, nq)."""
-    lower, upper = robot.lower, robot.upper
-    if name == "numba":
-        if not _engines.numba_available():
-            raise OptionalDependencyError("numba", "fast", "the compiled IK engine")
-        from robokin.ik._lm_numba import PARALLEL_MIN, solve_numba
-
-        kernel = "solve_parallel" if len(seeds) >= PARALLEL_MIN else "solve_serial"
-        jit.announce(jit.IK_KERNELS, kernel, "IK kernel")
-
-        return solve_numba(chain, Ts, seeds, lower, upper, mask, opts)
-    if name == "numpy":
-        evaluate, period = chain_evaluator(chain, robot.nq), joint_periods(chain, robot.nq)
-    else:  # closed chain: no joint wraps
-        evaluate, period = robot_evaluator(robot, frame), None
-    return lm.solve(evaluate, Ts, seeds, lower, upper, mask, opts, period)
+    solve = solve_closed_chain if chain is None else IK_ENGINES.get(name)
+    return solve(robot, frame, chain, Ts, seeds, mask, opts)
 
 
 def ik_batch(

@@ -13,7 +13,8 @@ configurations Q (N, nq) through the job (raising or warning as
   N >= AUTO_NUMBA_COLD_MIN (announcing the compilation on stderr), else numpy
   (:func:`use_numba`, :mod:`robokin.jit`).
 
-A new engine is one function added to :data:`ENGINES`.
+A new engine is one function registered in :data:`ENGINES` (a
+:class:`robokin.registry.Registry`, which also decides ``auto``).
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ import numpy as np
 from robokin import jit
 from robokin.errors import EngineNotFound, OptionalDependencyError
 from robokin.kinematics.tree import Chain, fk_chain
+from robokin.registry import Registry
 
 #: ``auto`` uses numba from this many configurations on (below, numpy is as quick
 #: and a process need not import numba at all).
@@ -128,13 +130,19 @@ def fk_pinocchio(job: BatchJob, Q: np.ndarray, out: np.ndarray) -> None:
     job.poses(Q, out)
 
 
-ENGINES: dict[str, Callable[[BatchJob, np.ndarray, np.ndarray], None]] = {
-    "numba": fk_numba,
-    "numpy": fk_numpy,
-    "pinocchio": fk_pinocchio,
-}
+def _auto(rows: int = 1) -> str:
+    return "numba" if use_numba(rows) else "numpy"
+
+
+#: The batch-FK engines: ``engine(job, Q, out) -> None``.
+ENGINES: Registry[Callable[[BatchJob, np.ndarray, np.ndarray], None]] = Registry(
+    "engine", EngineNotFound, _auto
+)
+ENGINES.register("numba", fk_numba, lambda: numba_available())
+ENGINES.register("numpy", fk_numpy)
+ENGINES.register("pinocchio", fk_pinocchio)
 #: Valid ``engine=`` names.
-ENGINE_NAMES: tuple[str, ...] = ("auto", *ENGINES)
+ENGINE_NAMES: tuple[str, ...] = ENGINES.names()
 
 
 def engine_named(name: str, rows: int, source: str | None = None):
@@ -144,14 +152,7 @@ def engine_named(name: str, rows: int, source: str | None = None):
         EngineNotFound: Unknown name (a ChoiceError listing the valid ones).
 
     """
-    if name == "auto":
-        name = "numba" if use_numba(rows) else "numpy"
-    engine = ENGINES.get(name)
-    if engine is None:
-        raise EngineNotFound(
-            f"unknown engine {name!r}; valid: {', '.join(ENGINE_NAMES)}", source=source
-        )
-    return engine
+    return ENGINES.get(name, source=source, rows=rows)
 
 
 __all__ = [

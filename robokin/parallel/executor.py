@@ -14,8 +14,7 @@ from robokin.errors import ParallelError, RobokinError  # noqa: F401 (re-exporte
 from robokin.limits import MAX_WORKERS_PER_CORE
 from robokin.parallel.progress import Progress
 from robokin.parallel.worker import run_task, start_local_worker
-
-ENGINES: tuple[str, ...] = ("local", "dask")
+from robokin.registry import Registry
 
 
 def max_workers() -> int:
@@ -253,6 +252,26 @@ class LocalExecutor(Executor):
         self._pool = None
 
 
+def local_executor(workers: int | None, address: str | None, timeout: float | None, quiet: bool):
+    """Local processes (``address``, ``timeout``, ``quiet`` are the Dask engine's)."""
+    return LocalExecutor(workers)
+
+
+def dask_executor(workers: int | None, address: str | None, timeout: float | None, quiet: bool):
+    """The Dask cluster at ``address`` (``workers`` is the cluster's own business)."""
+    from robokin.parallel.dask_executor import DEFAULT_TIMEOUT, DaskExecutor
+
+    return DaskExecutor(address, DEFAULT_TIMEOUT if timeout is None else timeout, quiet=quiet)
+
+
+#: The executors: ``make(workers, address, timeout, quiet) -> Executor``;
+#: ``auto`` is ``dask`` when a scheduler address is given, else ``local``.
+EXECUTORS: Registry = Registry("executor", auto=lambda address=None: "dask" if address else "local")
+EXECUTORS.register("local", local_executor)
+EXECUTORS.register("dask", dask_executor)
+ENGINES: tuple[str, ...] = EXECUTORS.registered()
+
+
 def executor_for(
     workers: int | None = None,
     dask: str | None = None,
@@ -267,12 +286,8 @@ def executor_for(
         dask_timeout: Bound of every wait on the Dask cluster [s] (None: the default).
         quiet: No log records of Dask's own (the command line's choice).
     """
-    if dask:
-        from robokin.parallel.dask_executor import DEFAULT_TIMEOUT, DaskExecutor
-
-        timeout = DEFAULT_TIMEOUT if dask_timeout is None else dask_timeout
-        return DaskExecutor(dask, timeout, quiet=quiet)
-    return LocalExecutor(workers)
+    make = EXECUTORS.get("auto", address=dask)
+    return make(workers, dask, dask_timeout, quiet)
 
 
 def run_job(
@@ -311,6 +326,7 @@ def run_job(
 
 __all__ = [
     "ENGINES",
+    "EXECUTORS",
     "Executor",
     "LocalExecutor",
     "ParallelError",

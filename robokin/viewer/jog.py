@@ -29,6 +29,7 @@ from robokin.ik.solve import ik
 from robokin.kinematics.opspace import ChoiceError
 from robokin.kinematics.robot import JointLimitWarning
 from robokin.kinematics.task import task_error_from_poses, task_rows
+from robokin.registry import Registry
 
 AXES = ("x", "y", "z", "rx", "ry", "rz")
 FRAMES = ("base", "tool")
@@ -101,19 +102,12 @@ def solve_dls(robot, q, target, frame=None, task="pose"):
     return _solve(robot, q, target, frame, task, "numpy")
 
 
-#: How a jog finds the joints, by name (``auto``: ``ik``).
-SOLVERS = {"ik": solve_ik, "dls": solve_dls}
-
-
-def _solver(robot, name: str):
-    if name == "auto":
-        name = "ik"
-    if name not in SOLVERS:
-        raise ChoiceError(
-            f"unknown jog solver {name!r}; valid: auto, {', '.join(SOLVERS)}",
-            source=getattr(robot, "source", None),
-        )
-    return SOLVERS[name]
+#: How a jog finds the joints: ``solve(robot, q, target, frame, task) -> (q, error norm)``
+#: (``auto``: ``ik``).
+JOG_SOLVERS: Registry = Registry("jog solver", auto=lambda: "ik")
+JOG_SOLVERS.register("ik", solve_ik)
+JOG_SOLVERS.register("dls", solve_dls)
+SOLVERS: tuple[str, ...] = JOG_SOLVERS.registered()
 
 
 _GENERIC_RANK: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
@@ -179,12 +173,12 @@ def jog(robot, q, axis: str, step: float, frame: str = "base", tool=None, task=N
         ChoiceError: Unknown axis or frame.
         JointError: q is not a valid joint vector.
     """
-    source = getattr(robot, "source", None)
+    source = robot.source
     if axis not in AXES:
         raise ChoiceError(f"unknown jog axis {axis!r}; valid: {', '.join(AXES)}", source=source)
     if frame not in FRAMES:
         raise ChoiceError(f"unknown jog frame {frame!r}; valid: {', '.join(FRAMES)}", source=source)
-    solve = _solver(robot, solver)
+    solve = JOG_SOLVERS.get(solver, source=source)
     q = robot.check_q(q)
     step = float(step)
     what = f"{'+' if step >= 0 else '-'}{axis} ({frame})"
