@@ -351,7 +351,7 @@ def reachability(
     seconds = time.perf_counter() - t0
     from robokin.dh.parse import yaml_from_table
 
-    table = getattr(robot, "table", None)
+    table = robot.table
     meta = {
         "engine": executor.name,
         "workers": executor.workers_used,

@@ -31,12 +31,10 @@ def joint_box(robot) -> tuple[np.ndarray, np.ndarray]:
     if not (np.all(np.isfinite(lower)) and np.all(np.isfinite(upper))):
         raise SamplingError(
             "every joint needs finite limits to sample the joint box",
-            source=getattr(robot, "source", None),
+            source=robot.source,
         )
     if np.any(lower > upper):
-        raise SamplingError(
-            "a joint has lower limit > upper limit", source=getattr(robot, "source", None)
-        )
+        raise SamplingError("a joint has lower limit > upper limit", source=robot.source)
     return lower, upper
 
 

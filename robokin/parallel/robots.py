@@ -33,7 +33,7 @@ def spec_from_robot(robot) -> RobotSpec:
     """The spec of ``robot``; the robot itself is cached for in-process tasks."""
     key = hashlib.sha256(f"{robot.urdf}\0{robot.default_frame}".encode()).hexdigest()
     _CACHE.setdefault(key, robot)
-    table = getattr(robot, "table", None)
+    table = robot.table
     urdf = None if table is not None else robot.urdf
     return RobotSpec(key, table, urdf, robot.source, robot.default_frame, type(robot))
 

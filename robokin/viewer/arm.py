@@ -61,12 +61,13 @@ class ArmView:
         self.data = self.model.createData()
         self.path = f"{ROOT}/{name}"
         self.offset = np.eye(4) if offset is None else np.asarray(offset, dtype=float)
-        self.q_map = q_map if q_map is not None else getattr(robot, "full_q", None)
+        self.q_map = q_map if q_map is not None else robot.full_q
         self.visual_model = visual_model_from_urdf(
-            self.model, robot.urdf, package_dirs, source=getattr(robot, "source", None)
+            self.model, robot.urdf, package_dirs, source=robot.source
         )
         self.visual_data = self.visual_model.createData()
-        self._scales = [np.append(o.meshScale, 1.0) for o in self.visual_model.geometryObjects]
+        #: Per visual, (4,) column scales of its node transform (meshcat scales a mesh by them).
+        self.scales = [np.append(o.meshScale, 1.0) for o in self.visual_model.geometryObjects]
         self._visual_ids = {
             name: k for k, name in enumerate(o.name for o in self.visual_model.geometryObjects)
         }
@@ -95,7 +96,7 @@ class ArmView:
     @property
     def nq(self) -> int:
         """Number of joint values :meth:`display` takes."""
-        return int(getattr(self.robot, "nq", self.model.nq))
+        return int(self.robot.nq)
 
     def limits(self) -> tuple[np.ndarray, np.ndarray]:
         """Joint ranges (lower, upper) a page draws (sweeps, sliders, framing).
@@ -105,8 +106,8 @@ class ArmView:
         """
         from robokin.limits import MAX_DRAWN_RANGE
 
-        lower = np.asarray(getattr(self.robot, "lower", self.model.lowerPositionLimit), float)
-        upper = np.asarray(getattr(self.robot, "upper", self.model.upperPositionLimit), float)
+        lower = np.asarray(self.robot.lower, float)
+        upper = np.asarray(self.robot.upper, float)
         lower = np.where(np.isfinite(lower) & (lower > -MAX_DRAWN_RANGE), lower, -np.pi)
         upper = np.where(np.isfinite(upper) & (upper < MAX_DRAWN_RANGE), upper, np.pi)
         return np.minimum(lower, upper), np.maximum(lower, upper)
@@ -124,12 +125,12 @@ class ArmView:
         if q.shape != (self.model.nq,):
             raise JointError(
                 f"expected {self.model.nq} joint values, got {q.size}",
-                source=getattr(self.robot, "source", None),
+                source=self.robot.source,
             )
         if not np.all(np.isfinite(q)):
             raise JointError(
                 f"joint values must be finite, got {q.tolist()}",
-                source=getattr(self.robot, "source", None),
+                source=self.robot.source,
             )
         return q
 
@@ -139,7 +140,7 @@ class ArmView:
         rng = np.random.default_rng(seed)
         return [self.home()] + [rng.uniform(lower, upper) for _ in range(n)]
 
-    def _valid(self, qs) -> list[np.ndarray]:
+    def valid(self, qs) -> list[np.ndarray]:
         """The configurations of ``qs`` that ``full_q`` accepts (closed chains may not)."""
         out = []
         for q in qs:
@@ -152,7 +153,7 @@ class ArmView:
 
     def _label_groups(self) -> list[list[str]]:
         """Frames whose origins coincide (within COINCIDENT axis lengths) at every sample q."""
-        qs = self._valid(self.sample_q(6, seed=1)) or [self.home()]
+        qs = self.valid(self.sample_q(6, seed=1)) or [self.home()]
         P = np.stack([self.origins(q) for q in qs])  # (S, n, 3)
         groups = coincident_groups(P, COINCIDENT * self.axis_length)
         return [[self.frames[k] for k in g] for g in groups]
@@ -207,7 +208,7 @@ class ArmView:
             for k, fid in enumerate(self.frame_ids):
                 out[n, nv + k] = data.oMf[fid].homogeneous
         if nv:  # meshcat scales a mesh by its transform's columns
-            out[:, :nv] *= np.array(self._scales)[None, :, None, :]
+            out[:, :nv] *= np.array(self.scales)[None, :, None, :]
         return out
 
     def transforms(self, q) -> dict[str, np.ndarray]:

@@ -41,7 +41,7 @@ def catalog_scene(robots: Iterable, columns: int | None = None, **kwargs) -> Sce
     columns = columns or int(np.ceil(np.sqrt(len(arms))))
     reach, top = [], []
     for arm in arms:
-        P = np.vstack([arm.bounds_points(q) for q in arm._valid(arm.sample_q()) or [arm.q]])
+        P = np.vstack([arm.bounds_points(q) for q in arm.valid(arm.sample_q()) or [arm.q]])
         reach.append(max(float(np.max(np.linalg.norm(P[:, :2], axis=1))), 0.1))
         top.append(float(arm.bounds_points(arm.q)[:, 2].max()))
     gap = 0.2 * float(np.median(reach))

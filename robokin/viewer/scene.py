@@ -24,6 +24,7 @@ from collections.abc import Sequence
 import numpy as np
 import pinocchio as pin
 
+from robokin.kinematics.robot import RobotModel
 from robokin.viewer._deps import require_meshcat
 from robokin.viewer.animation import Animation
 from robokin.viewer.arm import ROOT, ArmView
@@ -119,7 +120,7 @@ class Scene:
         Keyword arguments go to :class:`ArmView` (``frames``, ``labels``,
         ``show_frames``, ``package_dirs``, ``q_map``).
         """
-        if not hasattr(robot, "model"):
+        if not isinstance(robot, RobotModel):  # a name or a file
             from robokin.kinematics.factory import load  # the model: the viewer is below the facade
 
             robot = load(robot)
@@ -173,7 +174,7 @@ class Scene:
         mg = require_meshcat().geometry
         if points is None:
             points = np.vstack(
-                [a.bounds_in_scene(a._valid(a.sample_q()) or [a.q]) for a in self.arms]
+                [a.bounds_in_scene(a.valid(a.sample_q()) or [a.q]) for a in self.arms]
                 or [np.zeros((1, 3))]
             )
         P = np.asarray(points, dtype=float).reshape(-1, 3)

@@ -128,6 +128,8 @@ class ViewerServer:
         self._clients: dict = {}  # scene websocket -> its Outbox
         self._ready = threading.Event()
         self._loop: asyncio.AbstractEventLoop | None = None
+        #: The teach endpoint's jog thread (``teach_routes`` sets it; :meth:`close` stops it).
+        self.jog_worker = None
         self._page_cache: tuple = (None, b"")
         self._pending: dict = {}  # scene commands the loop has not sent yet
         self._pending_lock = threading.Lock()
@@ -253,6 +255,11 @@ class ViewerServer:
                 if outbox.closed:
                     self._clients.pop(client, None)
 
+    @property
+    def loop(self) -> asyncio.AbstractEventLoop | None:
+        """The server's event loop (None before it starts; closed after :meth:`close`)."""
+        return self._loop
+
     def close(self) -> None:
         """Stop serving and release the port (idempotent)."""
         self.scene.window.remove_listener(self._broadcast)
@@ -261,7 +268,8 @@ class ViewerServer:
             return
 
         def stop():
-            self._jog_worker.shutdown(wait=False)
+            if self.jog_worker is not None:
+                self.jog_worker.shutdown(wait=False)
             self.guard.stop()
             self._http.stop()
             for client in list(self._clients):

@@ -1,7 +1,8 @@
 """The teach panel's kinematic tree: what the page needs to move the arm by itself.
 
-:func:`teach_spec` reads an arm's Pinocchio model (joint placements, joint
-kinds and axes, frame and visual placements) into a small JSON-able dict; the
+:func:`teach_spec` reads an arm's kinematic tree (the joint placements, kinds
+and axes of :class:`robokin.kinematics.tree.Tree`, the arrays every FK engine
+evaluates) and its frame and visual placements into a small JSON-able dict; the
 page's JavaScript (:mod:`robokin.viewer.teach_js`) computes forward kinematics
 from it in float64 and moves the meshcat nodes of the arm, so the standalone
 page needs no server. For a closed chain the spec also holds the passive
@@ -22,32 +23,25 @@ import numpy as np
 import pinocchio as pin
 
 from robokin.errors import RobokinError, TeachNotSupported  # noqa: F401 (re-exported)
+from robokin.kinematics.tree import PRISMATIC, UNSUPPORTED
 
 
 def _row_major(M: np.ndarray) -> list[float]:
     return [float(v) for v in np.asarray(M, dtype=float).reshape(-1)]
 
 
-def _joint_kind(model, data, j: int, source=None) -> tuple[str, list[float]]:
-    """('R' or 'P', unit axis in the joint frame) of Pinocchio joint j."""
+def _joint_kind(robot, j: int) -> tuple[str, list[float]]:
+    """('R' or 'P', unit axis in the joint frame) of Pinocchio joint j, from the robot's tree."""
+    model, tree = robot.model, robot.qmap.tree
     if model.nqs[j] == 0 and "Mimic" in model.joints[j].shortname():
         return "R", [0.0, 0.0, 1.0]  # a mimic (a finger) is drawn at its zero, never driven
-    if model.nvs[j] != 1 or model.nqs[j] not in (1, 2):
+    if tree.kind[j] == UNSUPPORTED:
         raise TeachNotSupported(
-            f"joint {model.names[j]!r} ({model.joints[j].shortname()}) is not a one-DoF joint",
-            source=source,
+            f"joint {model.names[j]!r} ({model.joints[j].shortname()}) is not a one-DoF "
+            "revolute or prismatic joint",
+            source=robot.source,
         )
-    S = np.asarray(data.joints[j].S, dtype=float).reshape(-1)
-    v, w = S[:3], S[3:]
-    if np.linalg.norm(v) < 1e-12 and np.linalg.norm(w) > 0:
-        return "R", (w / np.linalg.norm(w)).tolist()
-    if np.linalg.norm(w) < 1e-12 and np.linalg.norm(v) > 0:
-        return "P", (v / np.linalg.norm(v)).tolist()
-    raise TeachNotSupported(
-        f"joint {model.names[j]!r} ({model.joints[j].shortname()}) is neither revolute nor "
-        "prismatic",
-        source=source,
-    )
+    return ("P" if tree.kind[j] == PRISMATIC else "R"), [float(v) for v in tree.axis[j]]
 
 
 def _scalar_q(model, full_q: np.ndarray) -> list[float]:
@@ -85,20 +79,19 @@ def teach_spec(arm, q=None) -> dict:
         TeachNotSupported: A joint is not a one-DoF revolute/prismatic joint.
     """
     robot, model = arm.robot, arm.model
-    source = getattr(robot, "source", None)
-    data = model.createData()
-    pin.forwardKinematics(model, data, pin.neutral(model))
-    names = list(getattr(robot, "joint_names", []))
-    passive = list(getattr(robot, "passive_joints", []))
+    source = robot.source
+    tree = robot.qmap.tree  # the joint placements and axes every FK engine evaluates
+    names = list(robot.joint_names)
+    passive = list(robot.passive_joints)
     joints = []
     for j in range(1, model.njoints):
-        kind, axis = _joint_kind(model, data, j, source)
+        kind, axis = _joint_kind(robot, j)
         name = model.names[j]
         joints.append(
             {
                 "name": name,
                 "parent": int(model.parents[j]) - 1,
-                "M": _row_major(model.jointPlacements[j].homogeneous),
+                "M": _row_major(pin.SE3(tree.R[j], tree.p[j]).homogeneous),
                 "kind": kind,
                 "axis": axis,
                 "active": names.index(name) if name in names else None,
@@ -109,8 +102,8 @@ def teach_spec(arm, q=None) -> dict:
     if undriven and passive:  # an open chain's other joints stay at 0, as in the robot
         raise TeachNotSupported(f"joints not driven by q: {', '.join(undriven)}", source=source)
     # the robot's own limits (+-inf for a continuous joint: its slider spans +-180 deg)
-    lower = np.asarray(getattr(robot, "lower", arm.limits()[0]), dtype=float)
-    upper = np.asarray(getattr(robot, "upper", arm.limits()[1]), dtype=float)
+    lower = np.asarray(robot.lower, dtype=float)
+    upper = np.asarray(robot.upper, dtype=float)
     by_name = {jt["name"]: jt for jt in joints}
     active = [
         {
@@ -122,8 +115,8 @@ def teach_spec(arm, q=None) -> dict:
         for n, lo, hi in zip(names, lower, upper, strict=True)
     ]
     frame_names = list(arm.frames)
-    tool = getattr(robot, "default_frame", None) or ("tool0" if model.existFrame("tool0") else None)
-    closure = getattr(robot, "closure", None) if passive else None
+    tool = robot.default_frame
+    closure = robot.closure if passive else None
     loops_named = [(lp.frame_a, lp.frame_b) for lp in closure.loops] if closure else []
     for extra in [tool, *(f for pair in loops_named for f in pair)]:
         if extra is not None and extra not in frame_names:
@@ -139,7 +132,7 @@ def teach_spec(arm, q=None) -> dict:
             }
         )
     nodes = []
-    for obj, scale in zip(arm.visual_model.geometryObjects, arm._scales, strict=True):
+    for obj, scale in zip(arm.visual_model.geometryObjects, arm.scales, strict=True):
         nodes.append(
             {
                 "path": f"visuals/{obj.name}",

@@ -136,7 +136,7 @@ def teach_routes(server) -> list:
     clients: dict = {}  # teach websocket -> its Outbox
     budget = WorkBudget()  # jogs of all sockets share part of the server's time
     worker = ThreadPoolExecutor(1, thread_name_prefix="robokin-jog")  # one jog at a time
-    server._jog_worker = worker  # shut down by server.close()
+    server.jog_worker = worker  # shut down by server.close()
 
     def send_q(q, skip=None) -> None:  # on the server's loop
         text = json.dumps({"type": "q", "q": [float(v) for v in q]})
@@ -156,7 +156,7 @@ def teach_routes(server) -> list:
             send_q(q)
 
     def on_display(arm, q) -> None:  # any thread (Python's arm.display)
-        loop = server._loop
+        loop = server.loop
         if loop is None or loop.is_closed():  # the server is gone
             if on_display in server.scene.q_listeners:
                 server.scene.q_listeners.remove(on_display)

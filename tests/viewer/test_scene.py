@@ -41,7 +41,7 @@ def test_catalog_arms_are_spaced_by_their_reach():
     arms, reach = scene.arms, scene.arm_reach
     for i, a in enumerate(arms):
         # the reach really bounds the arm over fresh configurations
-        for q in a._valid(a.sample_q(6, seed=3)):
+        for q in a.valid(a.sample_q(6, seed=3)):
             P = a.bounds_points(q)
             assert np.max(np.linalg.norm(P[:, :2], axis=1)) <= reach[a.name] * 1.05 + 0.05
         for b in arms[i + 1 :]:
