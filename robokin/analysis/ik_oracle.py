@@ -23,6 +23,8 @@ from __future__ import annotations
 import numpy as np
 
 from robokin.errors import IKUnavailable, RobokinError  # noqa: F401 (re-exported)
+from robokin.kinematics.task import task_error_from_poses, task_rows
+from robokin.kinematics.tree import PRISMATIC
 from robokin.registry import Registry
 
 TASKS: tuple[str, ...] = ("pose", "position", "planar", "planar_pose")
@@ -32,9 +34,17 @@ TOL = 1e-6
 def revolute_mask(robot) -> np.ndarray:
     """(nq,) True where q_i is an angle (a revolute joint; wraps by 2 pi)."""
     table = robot.table
-    if table is None:
-        return np.zeros(robot.nq, bool)
-    return np.array([table.rows[i - 1].joint == "revolute" for i in table.active_rows])
+    if table is not None:
+        return np.array([table.rows[i - 1].joint == "revolute" for i in table.active_rows])
+    mask = np.zeros(robot.nq, bool)
+    if robot.is_closed_chain:
+        return mask
+    try:  # a foreign URDF: the joint kinds of its tool's chain
+        chain = robot.chain()
+    except RobokinError:  # a joint batch FK cannot evaluate: nothing wraps
+        return mask
+    mask[chain.column[chain.kind != PRISMATIC]] = True
+    return mask
 
 
 def wrap_into_limits(Q: np.ndarray, lower, upper, revolute, tol: float = 1e-9):
@@ -54,30 +64,25 @@ def wrap_into_limits(Q: np.ndarray, lower, upper, revolute, tol: float = 1e-9):
 def task_errors(T: np.ndarray, Ts: np.ndarray, task: str) -> tuple[np.ndarray, np.ndarray]:
     """(position error [m], orientation error [rad]) of poses T against targets Ts.
 
-    Only the task's coordinates count: ``position`` ignores rotation,
-    ``planar`` uses x, y, ``planar_pose`` x, y and the angle about z.
+    The norms of the task's position rows and of its angular rows of the task
+    error :func:`robokin.kinematics.task.task_error_from_poses` (``position``
+    ignores rotation, ``planar`` uses x, y, ``planar_pose`` x, y and wz).
     """
-    dp = T[:, :3, 3] - Ts[:, :3, 3]
-    if task in ("planar", "planar_pose"):
-        pos = np.hypot(dp[:, 0], dp[:, 1])
-    else:
-        pos = np.linalg.norm(dp, axis=1)
-    if task in ("position", "planar"):
-        return pos, np.zeros(len(T))
-    if task == "planar_pose":
-        phi = np.arctan2(T[:, 1, 0], T[:, 0, 0]) - np.arctan2(Ts[:, 1, 0], Ts[:, 0, 0])
-        return pos, np.abs((phi + np.pi) % (2 * np.pi) - np.pi)
-    Rerr = np.einsum("nji,njk->nik", Ts[:, :3, :3], T[:, :3, :3])
-    c = np.clip((np.trace(Rerr, axis1=1, axis2=2) - 1) / 2, -1.0, 1.0)
-    return pos, np.arccos(c)
+    e = task_error_from_poses(np.asarray(T, float), np.asarray(Ts, float))
+    rows = task_rows(task)
+    linear, angular = [r for r in rows if r < 3], [r for r in rows if r >= 3]
+    return np.linalg.norm(e[:, linear], axis=1), np.linalg.norm(e[:, angular], axis=1)
 
 
 def _analytic_solver(robot, task: str):
-    """The closed-form solver for ``task`` or None (no closed form for this robot and task)."""
+    """The closed-form solver for ``task`` or None (no closed form for this robot and task).
+
+    A robot from a DH table is read through its table, a foreign URDF through
+    its kinematic model (:func:`robokin.ik.analytic.solver_for`).
+    """
     from robokin.ik.analytic import solver_for
 
-    table = robot.table
-    solver = None if table is None else solver_for(table)
+    solver = solver_for(robot.table if robot.table is not None else robot)
     return solver if solver is not None and solver.task == task else None
 
 

@@ -171,3 +171,20 @@ def test_orientation_count_is_bounded_in_the_library_too():
     robot = robokin.load("planar_2r")
     with pytest.raises(ReachabilityError, match="orientations"):
         reachability(robot, voxel=0.5, orientations=MAX_ORIENTATIONS + 1)
+
+
+def test_a_foreign_urdf_gets_the_closed_form_oracle():
+    """UR10 from example-robot-data (no table): analytic; FK poses inside the limits are reached."""
+    from robokin.analysis.ik_oracle import IKOracle, revolute_mask
+
+    robot = robokin.load("ur10")
+    assert robot.table is None
+    oracle = IKOracle(robot, "pose")
+    assert oracle.kind == "analytic"
+    assert revolute_mask(robot).all()
+    rng = np.random.default_rng(5)
+    Q = rng.uniform(robot.lower, robot.upper, (40, robot.nq))
+    assert oracle.reachable(robot.fk_batch(Q)).all()
+    far = robot.fk_batch(Q[:5])
+    far[:, :3, 3] += 10.0  # 10 m away: out of reach
+    assert not oracle.reachable(far).any()
