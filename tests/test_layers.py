@@ -30,6 +30,7 @@ BASE = {
     "robokin.robots_by_name",
     "robokin.sources",
     "robokin.spatial",
+    "robokin.stops",
     "robokin.textfile",
 }
 #: The layers, lowest first (docs/DEVELOPING.md draws them). Above the bottom

@@ -15,6 +15,7 @@ from robokin.limits import MAX_WORKERS_PER_CORE
 from robokin.parallel.progress import Progress
 from robokin.parallel.worker import run_task, start_local_worker
 from robokin.registry import Registry
+from robokin.stops import check_stop
 
 
 def max_workers() -> int:
@@ -95,6 +96,7 @@ class Executor:
         more = True
         try:
             while True:
+                check_stop()  # a signal swallowed by a finaliser still stops the job here
                 running = [f for f in pending if not f.done()]
                 while more and len(running) < window and len(pending) < ahead:
                     task = next(it, _END)
@@ -319,6 +321,7 @@ def run_job(
         for partial in executor.imap(fn, tasks):
             state = reduce(state, partial)
             bar.update()
+            check_stop()
     finally:
         bar.close()
     return state
