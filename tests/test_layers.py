@@ -9,6 +9,8 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1] / "robokin"
 #: Packages robokin.kinematics must not import (they are built on top of it).
 ABOVE_KINEMATICS = ("ik", "analysis", "calibration", "viewer", "parallel", "cli", "robot")
@@ -147,6 +149,25 @@ def test_kinematics_imports_no_layer_above_it():
     assert not bad, "\n".join(bad)
 
 
+def test_no_import_cycle_spans_two_packages():
+    g = graph()
+    bad = []
+    for component in strongly_connected(g):
+        packages = {package_of(m) for m in component}
+        if len(packages) > 1:
+            bad.append(f"{sorted(packages)}: {', '.join(sorted(component))}")
+    assert not bad, "\n".join(bad)
+
+
+def test_the_checks_see_lazy_imports_and_cycles(tmp_path):
+    """The graph reader finds a function-level import; the cycle finder finds a 3-cycle."""
+    path = tmp_path / "mod.py"
+    path.write_text("def f():\n    from robokin.ik import solve\n")
+    assert imports_of(path, "robokin.kinematics.mod", set(modules())) == {"robokin.ik.solve"}
+    components = strongly_connected({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}})
+    assert {"a", "b", "c"} in components
+
+
 def layer_of(package: str) -> int:
     found = [k for k, layer in enumerate(LAYERS) if package in layer]
     assert found, f"{package} is on no layer of tests/test_layers.py: add it to LAYERS"
@@ -169,6 +190,7 @@ def layer_violations(g: dict[str, set[str]]) -> list[str]:
     return bad
 
 
+@pytest.mark.slow
 def test_every_package_imports_only_lower_layers():
     bad = layer_violations(graph())
     assert not bad, "\n".join(bad)
@@ -185,22 +207,3 @@ def test_the_layer_check_sees_siblings_and_upward_imports():
         "robokin.analysis.accuracy imports robokin.calibration.model (layer 3 from layer 3)",
         "robokin.kinematics.tree imports robokin.ik.solve (layer 2 from layer 1)",
     ]
-
-
-def test_no_import_cycle_spans_two_packages():
-    g = graph()
-    bad = []
-    for component in strongly_connected(g):
-        packages = {package_of(m) for m in component}
-        if len(packages) > 1:
-            bad.append(f"{sorted(packages)}: {', '.join(sorted(component))}")
-    assert not bad, "\n".join(bad)
-
-
-def test_the_checks_see_lazy_imports_and_cycles(tmp_path):
-    """The graph reader finds a function-level import; the cycle finder finds a 3-cycle."""
-    path = tmp_path / "mod.py"
-    path.write_text("def f():\n    from robokin.ik import solve\n")
-    assert imports_of(path, "robokin.kinematics.mod", set(modules())) == {"robokin.ik.solve"}
-    components = strongly_connected({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}})
-    assert {"a", "b", "c"} in components
