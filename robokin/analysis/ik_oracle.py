@@ -122,8 +122,8 @@ def reach_numerical(oracle: IKOracle, Ts: np.ndarray, rng: np.random.Generator) 
     return ok
 
 
-def _auto(robot, task: str) -> str:
-    return "analytic" if _analytic_solver(robot, task) is not None else "numerical"
+def _auto(solver=None) -> str:
+    return "analytic" if solver is not None else "numerical"
 
 
 #: The oracle's engines: ``engine(oracle, Ts, rng) -> (N,) bool``.
@@ -156,8 +156,9 @@ class IKOracle:
             raise IKUnavailable(f"unknown task {task!r}; valid: {', '.join(TASKS)}")
         self.robot, self.task, self.restarts = robot, task, max(1, int(restarts))
         self.queries = 0
-        self.kind = ORACLE_ENGINES.resolve(engine, robot.source, "engine", robot=robot, task=task)
-        self.solver = _analytic_solver(robot, task) if self.kind == "analytic" else None
+        ORACLE_ENGINES.check(engine, robot.source, "engine")
+        self.solver = None if engine == "numerical" else _analytic_solver(robot, task)
+        self.kind = ORACLE_ENGINES.resolve(engine, solver=self.solver)
         if self.kind == "analytic" and self.solver is None:
             raise IKUnavailable(
                 f"no closed-form inverse kinematics for task {task!r}", source=robot.source
