@@ -15,7 +15,8 @@ count:
 - 6: axes 4, 5, 6 through one point (the wrist centre) and joints 1-3 as
   above -> ``elbow_spherical_wrist`` (the anthropomorphic 6R, the PUMA 560),
   ``stanford``, ``general_spherical_wrist``; axes 2, 3, 4 parallel, axis 1 not,
-  axes 5 and 6 meeting -> ``ur_parallel``; axes 1, 2, 3 parallel, axis 4
+  axes 5 and 6 meeting -> ``ur_parallel``, axes 5 and 6 skew ->
+  ``ur_parallel_skew`` (16 branches); axes 1, 2, 3 parallel, axis 4
   not, axes 5 and 6 meeting -> ``base_parallel``;
 - 6, none of these: the same tests on the arm read backwards (tool0 to base,
   :mod:`robokin.ik.analytic.reverse`) -> ``reversed_<structure>``: a
@@ -41,6 +42,7 @@ from robokin.ik.analytic.nearby import Nearby, spherical_wrist_nearby, ur_nearby
 from robokin.ik.analytic.planar import Planar
 from robokin.ik.analytic.reverse import Reversed, reversed_lines
 from robokin.ik.analytic.ur import ThreeParallel
+from robokin.ik.analytic.ur_skew import ThreeParallelSkew
 from robokin.ik.analytic.wrist import SphericalWrist
 
 
@@ -119,7 +121,10 @@ def _solver(name: str, chain: AxisLines) -> AnalyticSolver | None:
             and _all_parallel(chain, (1, 2, 3))
             and not parallel(chain.w[0], chain.w[1])
         ):
-            return ThreeParallel(name, chain)
+            try:
+                return ThreeParallel(name, chain)
+            except Unsolvable:  # axes 5, 6 skew
+                return ThreeParallelSkew(name, chain)
     if n == 6 and all(revolute) and _all_parallel(chain, (0, 1, 2)):
         if not parallel(chain.w[0], chain.w[3]):
             return BaseParallel(name, chain)
