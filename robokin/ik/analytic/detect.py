@@ -24,10 +24,15 @@ count:
   meeting with axes 3-5 parallel (a UR type reversed);
 - 6, still none, but within 1e-2 of a spherical wrist or a UR type (a
   calibrated arm): ``near_<structure>``, the idealised arm's closed form
-  polished on the arm (:mod:`robokin.ik.analytic.nearby`).
+  polished on the arm (:mod:`robokin.ik.analytic.nearby`), together with
+  the general 6R solver's candidates;
+- 6 revolute, none of these: ``general_6r``, every solution (up to 16) by
+  Raghavan and Roth's elimination (:mod:`robokin.ik.analytic.general6r`),
+  unless its self-check at construction fails (special geometry).
 
-Anything else (the Panda's 7 joints, a tree, a closed chain, degenerate
-layouts) has no solver here: :func:`solver_for` returns None.
+Anything else (the Panda's 7 joints, a tree, a closed chain, a 6-joint arm
+with a prismatic joint and no structure, degenerate layouts) has no solver
+here: :func:`solver_for` returns None.
 """
 
 from __future__ import annotations
@@ -38,6 +43,7 @@ from robokin.ik.analytic.arms import Decoupled, PositionArm
 from robokin.ik.analytic.base import AnalyticSolver, Unsolvable
 from robokin.ik.analytic.base_parallel import BaseParallel
 from robokin.ik.analytic.chain import AxisLines, common_point, parallel
+from robokin.ik.analytic.general6r import GeneralSixR
 from robokin.ik.analytic.nearby import Nearby, spherical_wrist_nearby, ur_nearby
 from robokin.ik.analytic.planar import Planar
 from robokin.ik.analytic.reverse import Reversed, reversed_lines
@@ -74,11 +80,22 @@ def solver_for_lines(name: str, chain: AxisLines) -> AnalyticSolver | None:
         if inner is not None:
             solver = Reversed(name, chain, inner)
     if solver is None and chain.n == 6:  # a calibrated arm: near an exact structure
+        general = _general(name, chain)
         for ideal in (spherical_wrist_nearby(chain), ur_nearby(chain)):
             inner = None if ideal is None else _attempt(name, ideal)
             if inner is not None:
-                return Nearby(name, chain, inner)
+                return Nearby(name, chain, inner, general)
+        return general  # any other 6R arm
     return solver
+
+
+def _general(name: str, chain: AxisLines) -> GeneralSixR | None:
+    if any(chain.prismatic):
+        return None
+    try:
+        return GeneralSixR(name, chain)
+    except Unsolvable:
+        return None
 
 
 def _attempt(name: str, chain: AxisLines) -> AnalyticSolver | None:

@@ -15,15 +15,22 @@ axes (every DH parameter moves by ~1e-3), and the closed forms' detection
    onto that solution; the base class checks every result by FK (1e-9) and
    drops duplicates.
 
-What it guarantees: every returned q is a solution (checked). What it can
-miss: a solution of the real arm with no counterpart among the idealised
-arm's branches (a general 6R can have up to 16; those beyond the structure's
-8 appear only far from the ideal geometry, e.g. near a singularity of it), and
-a branch whose polishing does not converge (a target close to a singular
-configuration, where two branches meet), and a branch the idealised arm
-cannot reach for that target (its roots complex: the target near the
-boundary of the workspace). The tests compare the result with a
-256-start numerical search on catalog arms perturbed by 1e-3.
+The candidates of the general 6R elimination
+(:mod:`robokin.ik.analytic.general6r`, all 16 roots) join those of the
+idealised arm when every joint is revolute: near an exact structure the
+elimination's pencil is nearly singular (the 16 roots degenerate to the
+structure's 8), and each method then covers the other's misses.
+
+What it guarantees: every returned q is a solution (checked). What the
+idealised arm's candidates alone can miss: a solution of the real arm with
+no counterpart among the idealised arm's branches (a general 6R can have up
+to 16; those beyond the structure's 8 appear only far from the ideal
+geometry, e.g. near a singularity of it), a branch whose polishing does not
+converge (a target close to a singular configuration, where two branches
+meet), and a branch the idealised arm cannot reach for that target (its
+roots complex: the target near the boundary of the workspace). The tests
+compare the result with a 256-start numerical search on catalog arms
+perturbed by 1e-3.
 """
 
 from __future__ import annotations
@@ -32,12 +39,15 @@ from dataclasses import replace
 
 import numpy as np
 
-from robokin.ik.analytic.base import Derived
+from robokin.ik.analytic.base import VERIFY_TOL, AnalyticSolver, Derived, wrap
 from robokin.ik.analytic.chain import AxisLines, closest_points
+from robokin.ik.analytic.polish import polish
 
 NEAR_TOL = 1e-2  # [m] and [rad]: how far from an exact structure an arm may be
-POLISH_FROM = 0.05  # [m] / [rad]: candidates of the idealised arm are polished from this far
+POLISH_FROM = 0.5  # [m] / [rad]: candidates are polished from this far
 STEPS = 8
+FULL_STEPS = 16  # Newton steps of the idealised candidates joined to the general roots
+COVERED = 0.05  # [rad]: an idealised candidate this close to a general root is not polished
 
 
 def spherical_wrist_nearby(chain: AxisLines) -> AxisLines | None:
@@ -86,9 +96,31 @@ class Nearby(Derived):
         name: The arm's name.
         chain: The arm's axis lines.
         inner: The closed form of the idealised lines.
+        general: The arm's general 6R solver, or None (a prismatic joint).
 
     """
 
     polish_from = POLISH_FROM
     polish_steps = STEPS
     prefix = "near"
+
+    def __init__(self, name: str, chain: AxisLines, inner: AnalyticSolver, general=None):
+        super().__init__(name, chain, inner)
+        self.general = general
+        if general is not None:
+            self.branches = inner.branches + general.branches
+
+    def _candidates(self, Ts):
+        Q, ok = self.inner._candidates(Ts)
+        if self.general is None:
+            return Q, ok
+        Qg, okg = self.general._candidates(Ts)  # first: a duplicate keeps the first copy
+        n, b = np.nonzero(okg)
+        good = np.zeros_like(okg)
+        good[n, b] = self.task_error(self.chain.fk(Qg[n, b]), Ts[n]) <= VERIFY_TOL
+        # an idealised candidate next to a root already found would only converge to it
+        d = np.abs(wrap(Q[:, :, None] - Qg[:, None], 0.0)).max(axis=-1)  # (N, S, S_general)
+        ok = ok & np.all(np.isfinite(Q), axis=-1) & ~np.any(good[:, None] & (d < COVERED), -1)
+        n, b = np.nonzero(ok)  # the others, polished to the end as the general roots are
+        Q[n, b] = polish(self.chain, self.task, Q[n, b], Ts[n], FULL_STEPS)
+        return np.concatenate([Qg, Q], axis=1), np.concatenate([okg, ok], axis=1)

@@ -173,10 +173,9 @@ def _table(rows):
         _table([_row(np.pi / 2, 0.3, 0.1), _row(0.0, 0.4, 0.0)]),  # 2 joints, axes not parallel
         _table([_row(0.0, 0.0, 0.0, "prismatic"), _row(np.pi / 2, 0.3, 0.0), _row(0, 0.2, 0)]),
         _table([_row(0.3, 0.2, 0.1) for _ in range(4)]),
-        _table([_row(0.4 + 0.1 * k, 0.2, 0.1 * k) for k in range(6)]),  # 6R, no wrist, no parallels
         _table([_row(np.pi / 2, 0.0, 0.0) for _ in range(5)] + [_row(0, 0, 0.1, "prismatic")]),
     ],
-    ids=["panda", "parallelogram", "2r_skew", "prr", "4r", "6r_general", "5r1p"],
+    ids=["panda", "parallelogram", "2r_skew", "prr", "4r", "5r1p"],
 )
 def test_no_solver_for_other_structures(table):
     assert solver_for(table) is None
