@@ -27,8 +27,10 @@ count:
   polished on the arm (:mod:`robokin.ik.analytic.nearby`), together with
   the general 6R solver's candidates;
 - 6 revolute, none of these: ``general_6r``, every solution (up to 16) by
-  Raghavan and Roth's elimination (:mod:`robokin.ik.analytic.general6r`),
-  unless its self-check at construction fails (special geometry).
+  Raghavan and Roth's elimination (:mod:`robokin.ik.analytic.general6r`), or
+  ``reversed_general_6r`` when its self-check at construction fails on the
+  arm but not on the arm read backwards (a special geometry, such as the
+  Panda with one of joints 1-3 held); None when both fail.
 
 Anything else (the Panda's 7 joints, a tree, a closed chain, a 6-joint arm
 with a prismatic joint and no structure, degenerate layouts) has no solver
@@ -89,11 +91,16 @@ def solver_for_lines(name: str, chain: AxisLines) -> AnalyticSolver | None:
     return solver
 
 
-def _general(name: str, chain: AxisLines) -> GeneralSixR | None:
+def _general(name: str, chain: AxisLines) -> AnalyticSolver | None:
+    """The general 6R solver, on the arm or (its self-check failed) on the arm reversed."""
     if any(chain.prismatic):
         return None
     try:
         return GeneralSixR(name, chain)
+    except Unsolvable:  # e.g. the Panda with joint 1 held: the reversed grouping works
+        pass
+    try:
+        return Reversed(name, chain, GeneralSixR(name, reversed_lines(chain)))
     except Unsolvable:
         return None
 

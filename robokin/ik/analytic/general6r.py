@@ -40,6 +40,11 @@ singular configuration), a pencil that is nearly singular for every x3
 where the 16 roots degenerate; arms near those are solved together with
 their idealised closed form, :mod:`robokin.ik.analytic.nearby`), and a
 root whose Newton polishing does not reach 1e-9 (FK drops it).
+
+The construction checks itself: 8 targets of seeded random q inside the
+limits must each give back their q, or it raises Unsolvable (a pencil
+singular for every x3; :mod:`robokin.ik.analytic.detect` then tries the arm
+read backwards, another grouping of the joints).
 """
 
 from __future__ import annotations
@@ -58,6 +63,7 @@ PHI = (0.6180339887, 1.2360679775, -0.7236067977)  # shifts of q3, q4, q5 [rad]
 BRANCHES = 24  # eigenvalues of the pencil (16 genuine at most)
 POLISH_STEPS = 6  # Newton steps on every real root (rows stop at 1e-14)
 PROBES, PROBE_SEED = 8, 20261220  # the construction's self-check
+
 # {1, cos, sin} in x = tan(t/2), times (1 + x^2): rows basis, columns x^0, x^1, x^2
 _HALF = np.array([[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 2.0, 0.0]])
 
@@ -155,9 +161,8 @@ class GeneralSixR(AnalyticSolver):
         n, b = np.nonzero(real)  # from here on, the real roots only
         x = x3[n, b].real
         Sig = Sigma[n]
-        _, _, Vh = np.linalg.svd(
-            Sig[:, 0] + x[:, None, None] * Sig[:, 1] + (x * x)[:, None, None] * Sig[:, 2]
-        )
+        A = Sig[:, 0] + x[:, None, None] * Sig[:, 1] + (x * x)[:, None, None] * Sig[:, 2]
+        _, _, Vh = np.linalg.svd(A)  # (near a structure, two singular values are small)
         m = Vh[:, -1, :].reshape(-1, 4, 3)  # the null vector: monomials x4^i x5^j
         x4 = np.sum(m[:, :3] * m[:, 1:], axis=(1, 2)) / np.maximum(
             np.sum(m[:, :3] ** 2, axis=(1, 2)), 1e-300
@@ -179,7 +184,7 @@ class GeneralSixR(AnalyticSolver):
         q[n, b, 2:5] = t + self.phi
         q[n, b, 5] = self._q6(TM[n], *(q[n, b, k] for k in range(5)))
         q[n, b] = polish(self.chain, "pose", q[n, b], Ts[n], POLISH_STEPS)
-        return q, real
+        return compact(q, real)
 
     def _pencil(self, K: np.ndarray) -> np.ndarray:
         """Sigma (N, 3, 12, 12) from the 6 equations' coefficients K (N, 6, 27) of x3^a x4^b x5^c.
@@ -222,3 +227,15 @@ def _pencil_eigenvalues(Sigma: np.ndarray) -> np.ndarray:
         with np.errstate(divide="ignore", invalid="ignore"):
             out[n] = (ar + 1j * ai) / beta
     return out
+
+
+def compact(Q: np.ndarray, ok: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(Q, ok) with each row's valid candidates first (in order), cut to the most any row has.
+
+    The base class compares every pair of candidates: 24 slots of which ~8 are real
+    would cost 276 comparisons per chunk, most of them between empty slots.
+    """
+    order = np.argsort(~ok, axis=1, kind="stable")
+    width = int(ok.sum(axis=1).max(initial=0))
+    order = order[:, :width]
+    return np.take_along_axis(Q, order[..., None], axis=1), np.take_along_axis(ok, order, axis=1)

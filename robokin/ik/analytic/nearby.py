@@ -41,6 +41,7 @@ import numpy as np
 
 from robokin.ik.analytic.base import VERIFY_TOL, AnalyticSolver, Derived, wrap
 from robokin.ik.analytic.chain import AxisLines, closest_points
+from robokin.ik.analytic.general6r import compact
 from robokin.ik.analytic.polish import polish
 
 NEAR_TOL = 1e-2  # [m] and [rad]: how far from an exact structure an arm may be
@@ -123,4 +124,4 @@ class Nearby(Derived):
         ok = ok & np.all(np.isfinite(Q), axis=-1) & ~np.any(good[:, None] & (d < COVERED), -1)
         n, b = np.nonzero(ok)  # the others, polished to the end as the general roots are
         Q[n, b] = polish(self.chain, self.task, Q[n, b], Ts[n], FULL_STEPS)
-        return np.concatenate([Qg, Q], axis=1), np.concatenate([okg, ok], axis=1)
+        return compact(np.concatenate([Qg, Q], axis=1), np.concatenate([okg, ok], axis=1))

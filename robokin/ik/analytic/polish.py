@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from robokin.ik.analytic.chain import AxisLines, rotate
+from robokin.ik.analytic.chain import AxisLines
 
 STEPS = 4
 DAMPING = 1e-12
@@ -23,15 +23,38 @@ DONE_TOL = 1e-14  # [m] / [rad]: a row this close stops
 def moved_axes(chain: AxisLines, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(points (..., n, 3), directions (..., n, 3)) of the joint axes at Q (..., n) [m]."""
     lead = Q.shape[:-1]
-    P = np.broadcast_to(chain.p, lead + chain.p.shape).copy()
-    W = np.broadcast_to(chain.w, lead + chain.w.shape).copy()
-    for i in range(1, chain.n):
-        for k in range(i - 1, -1, -1):
-            P[..., i, :] = chain.move(k, Q[..., k], P[..., i, :])
-            if not chain.prismatic[k]:
-                c, s = np.cos(Q[..., k]), np.sin(Q[..., k])
-                W[..., i, :] = rotate(chain.w[k], W[..., i, :], c, s)
-    return P, W
+    _, P, W = fk_and_axes(chain, Q.reshape(-1, chain.n))
+    return P.reshape(lead + P.shape[1:]), W.reshape(lead + W.shape[1:])
+
+
+def fk_and_axes(chain: AxisLines, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(T (K, 4, 4) of tool0, axis points (K, n, 3), axis directions (K, n, 3)) at Q (K, n).
+
+    One pass along the chain: G_i = e_1 ... e_i as (R, t); axis i at q is
+    (G_(i-1) p_i, R_(i-1) w_i), and T = G_n M.
+    """
+    K, n = Q.shape
+    R = np.broadcast_to(np.eye(3), (K, 3, 3))
+    t = np.zeros((K, 3))
+    P, W = np.empty((K, n, 3)), np.empty((K, n, 3))
+    for i in range(n):
+        w, p = chain.w[i], chain.p[i]
+        P[:, i] = R @ p + t
+        W[:, i] = R @ w
+        if chain.prismatic[i]:
+            t = t + Q[:, i, None] * W[:, i]
+            continue
+        S = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+        c, s = np.cos(Q[:, i])[:, None, None], np.sin(Q[:, i])[:, None, None]
+        E = np.eye(3) + s * S + (1.0 - c) * (S @ S)  # Rodrigues
+        RE = R @ E
+        t = t + R @ p - RE @ p  # e_i x = E (x - p) + p
+        R = RE
+    T = np.zeros((K, 4, 4))
+    T[:, :3, :3] = R @ chain.M[:3, :3]
+    T[:, :3, 3] = R @ chain.M[:3, 3] + t
+    T[:, 3, 3] = 1.0
+    return T, P, W
 
 
 def polish(
@@ -43,7 +66,7 @@ def polish(
     active = np.arange(len(Q))
     for _ in range(steps):
         q, Tt = Q[active], Ts[active]
-        T = chain.fk(q)
+        T, P, W = fk_and_axes(chain, q)
         x = T[:, :3, 3]
         dp = Tt[:, :3, 3] - x
         if task == "position":
@@ -58,8 +81,8 @@ def polish(
         going = np.abs(e).max(axis=-1) > DONE_TOL  # converged rows stop here
         if not np.any(going):
             break
-        active, q, e, x = active[going], q[going], e[going], x[going]
-        P, W = moved_axes(chain, q)
+        active, e, x, P, W = active[going], e[going], x[going], P[going], W[going]
+        q = q[going]
         lin = np.where(prismatic[:, None], W, np.cross(W, x[:, None, :] - P))
         if task == "position":
             J = np.swapaxes(lin, 1, 2)

@@ -13,6 +13,7 @@ from ik_reference import _len, _rev, dedupe_mod_2pi, numerical_union, serial_tab
 from test_calibrated_arms import perturbed
 
 import robokin
+from robokin.ik import all_solutions
 from robokin.ik.all_solutions import solver_of
 from robokin.ik.analytic import solver_for
 from robokin.ik.analytic.detect import lines_of_robot
@@ -150,3 +151,19 @@ def test_a_table_with_no_structure_gets_the_general_solver():
     assert solver_of(robot).structure == "general_6r"
     for q in in_limits(robot, rng, 2):
         check_against_the_references(robot, q, rng)
+
+
+@pytest.mark.parametrize("held", [0, 1, 2])
+def test_panda_with_a_shoulder_joint_held_is_solved_backwards(held):
+    """Joint 1, 2 or 3 held: no decomposition; the elimination on the reversed arm."""
+    robot = robokin.load("panda")
+    rng = np.random.default_rng(67 + held)
+    for q in in_limits(robot, rng, 3):
+        T = robot.fk(q)
+        sols = all_solutions.ik_all(robot, T, free={held: q[held]})
+        assert sols.structure == "reversed_general_6r"
+        assert any(np.abs(s - q).max() < 1e-7 for s in sols)
+        for s in sols:
+            assert s[held] == q[held]
+            assert np.all((s >= robot.lower) & (s <= robot.upper))
+            assert np.abs(robot.fk(s) - T).max() < 1e-10
