@@ -34,7 +34,7 @@ What it guarantees: every real solution of a generic 6R arm is a real
 eigenvalue of the pencil, so for a target at which the solutions are
 distinct and away from singular configurations, all of them (up to 16) are
 found. What can miss a root: an eigenvalue whose imaginary part rounding
-pushes above REAL_TOL (two solutions about to merge: a target near a
+pushes above REAL_TOL (1e-2, relative) (two solutions about to merge: a target near a
 singular configuration), a pencil that is nearly singular for every x3
 (special geometry: exactly or nearly a spherical wrist, three parallel axes,
 where the 16 roots degenerate; arms near those are solved together with
@@ -58,10 +58,10 @@ from robokin.ik.analytic.subproblems import angle_to
 
 GRID = 4  # samples per angle for the fits (3 suffice for degree 1; 4 give a residual)
 FIT_TOL = 1e-9  # relative residual of P's fit (the span property)
-REAL_TOL = 1e-4  # |Im x3| / (1 + |x3|) below which an eigenvalue counts as real
+REAL_TOL = 1e-2  # |Im x3| / (1 + |x3|) below which an eigenvalue is tried as real
 PHI = (0.6180339887, 1.2360679775, -0.7236067977)  # shifts of q3, q4, q5 [rad]
 BRANCHES = 24  # eigenvalues of the pencil (16 genuine at most)
-POLISH_STEPS = 6  # Newton steps on every real root (rows stop at 1e-14)
+POLISH_STEPS = 30  # Newton steps on every real root (rows stop at 1e-14)
 PROBES, PROBE_SEED = 8, 20261220  # the construction's self-check
 
 # {1, cos, sin} in x = tan(t/2), times (1 + x^2): rows basis, columns x^0, x^1, x^2
@@ -151,11 +151,12 @@ class GeneralSixR(AnalyticSolver):
         N = len(Ts)
         TM = Ts @ np.linalg.inv(self.chain.M)
         Q = np.einsum("nkf,bk->nfb", self._right(TM, *self._t12), self._fit12)  # (N, 14, 9)
-        Pn = np.broadcast_to(self.P, (N, 14, 27)).copy()
-        Pn[:, :, 0] -= Q[:, :, 0]  # the constant of the right side, moved left
+        q0 = Q[:, :, 0]  # the constant of the right side, moved left: P - q0 e_0^T
         U, S, Vt = np.linalg.svd(Q[:, :, 1:])  # Q's other columns (N, 14, 8)
         L = np.swapaxes(U[:, :, 8:], 1, 2)  # (N, 6, 14): its left null space
-        Sigma = self._pencil((L @ Pn) @ self._poly)  # (N, 3, 12, 12)
+        LP = L @ self.P
+        LP[:, :, 0] -= np.einsum("nef,nf->ne", L, q0)
+        Sigma = self._pencil(LP @ self._poly)  # (N, 3, 12, 12)
         x3 = _pencil_eigenvalues(Sigma)  # (N, 24)
         real = np.isfinite(x3) & (np.abs(x3.imag) < REAL_TOL * (1.0 + np.abs(x3)))
         n, b = np.nonzero(real)  # from here on, the real roots only
@@ -173,7 +174,7 @@ class GeneralSixR(AnalyticSolver):
         t = 2.0 * np.arctan(np.stack([x, x4, x5], axis=-1))  # shifted q3, q4, q5
         basis = _trig_basis(t)
         b345 = np.einsum("ki,kj,kl->kijl", basis[:, 0], basis[:, 1], basis[:, 2]).reshape(-1, 27)
-        rhs = np.einsum("kfc,kc->kf", Pn[n], b345)  # (K, 14)
+        rhs = b345 @ self.P.T - q0[n] * b345[:, :1]  # (K, 14)
         # least squares Q X_12 = rhs through Q's SVD; X_12 = (c2, s2, c1, c1 c2, c1 s2, s1, ...)
         Sinv = np.where(S > 1e-12 * S[:, :1], 1.0 / np.where(S > 0, S, 1.0), 0.0)
         y = np.einsum("kfj,kf->kj", U[n, :, :8], rhs) * Sinv[n]
@@ -184,7 +185,9 @@ class GeneralSixR(AnalyticSolver):
         q[n, b, 2:5] = t + self.phi
         q[n, b, 5] = self._q6(TM[n], *(q[n, b, k] for k in range(5)))
         q[n, b] = polish(self.chain, "pose", q[n, b], Ts[n], POLISH_STEPS)
-        return compact(q, real)
+        err = np.full(real.shape, np.inf)
+        err[n, b] = self.task_error(self.chain.fk(q[n, b]), Ts[n])
+        return compact(q, real, err)
 
     def _pencil(self, K: np.ndarray) -> np.ndarray:
         """Sigma (N, 3, 12, 12) from the 6 equations' coefficients K (N, 6, 27) of x3^a x4^b x5^c.
@@ -229,13 +232,14 @@ def _pencil_eigenvalues(Sigma: np.ndarray) -> np.ndarray:
     return out
 
 
-def compact(Q: np.ndarray, ok: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(Q, ok) with each row's valid candidates first (in order), cut to the most any row has.
+def compact(Q: np.ndarray, ok: np.ndarray, err: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(Q, ok): per row the valid candidates first, most accurate first, cut to the widest row.
 
-    The base class compares every pair of candidates: 24 slots of which ~8 are real
-    would cost 276 comparisons per chunk, most of them between empty slots.
+    The base class keeps the first of two duplicates, so the sharper copy of a root that
+    two eigenvalues reached survives; and it compares every pair of candidates: 24 slots
+    of which ~8 are real would cost 276 comparisons per chunk.
     """
-    order = np.argsort(~ok, axis=1, kind="stable")
+    order = np.argsort(np.where(ok, err, np.inf), axis=1, kind="stable")
     width = int(ok.sum(axis=1).max(initial=0))
     order = order[:, :width]
     return np.take_along_axis(Q, order[..., None], axis=1), np.take_along_axis(ok, order, axis=1)

@@ -47,7 +47,7 @@ from robokin.ik.analytic.polish import polish
 NEAR_TOL = 1e-2  # [m] and [rad]: how far from an exact structure an arm may be
 POLISH_FROM = 0.5  # [m] / [rad]: candidates are polished from this far
 STEPS = 8
-FULL_STEPS = 16  # Newton steps of the idealised candidates joined to the general roots
+FULL_STEPS = 30  # Newton steps of the idealised candidates joined to the general roots
 COVERED = 0.05  # [rad]: an idealised candidate this close to a general root is not polished
 
 
@@ -115,13 +115,17 @@ class Nearby(Derived):
         Q, ok = self.inner._candidates(Ts)
         if self.general is None:
             return Q, ok
-        Qg, okg = self.general._candidates(Ts)  # first: a duplicate keeps the first copy
+        Qg, okg = self.general._candidates(Ts)
         n, b = np.nonzero(okg)
-        good = np.zeros_like(okg)
-        good[n, b] = self.task_error(self.chain.fk(Qg[n, b]), Ts[n]) <= VERIFY_TOL
+        err_g = np.full(okg.shape, np.inf)
+        err_g[n, b] = self.task_error(self.chain.fk(Qg[n, b]), Ts[n])
+        good = err_g <= VERIFY_TOL
         # an idealised candidate next to a root already found would only converge to it
         d = np.abs(wrap(Q[:, :, None] - Qg[:, None], 0.0)).max(axis=-1)  # (N, S, S_general)
         ok = ok & np.all(np.isfinite(Q), axis=-1) & ~np.any(good[:, None] & (d < COVERED), -1)
         n, b = np.nonzero(ok)  # the others, polished to the end as the general roots are
         Q[n, b] = polish(self.chain, self.task, Q[n, b], Ts[n], FULL_STEPS)
-        return compact(np.concatenate([Qg, Q], axis=1), np.concatenate([okg, ok], axis=1))
+        err = np.full(ok.shape, np.inf)
+        err[n, b] = self.task_error(self.chain.fk(Q[n, b]), Ts[n])
+        Q, ok, err = (np.concatenate(v, axis=1) for v in ((Qg, Q), (okg, ok), (err_g, err)))
+        return compact(Q, ok, err)  # the sharpest copy of a root first: duplicates keep it
