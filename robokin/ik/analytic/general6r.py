@@ -23,7 +23,8 @@ residual is checked), Q per target from 4 x 4 samples. Then, per target:
 3. det Sigma(x3) = 0 is a generalised eigenvalue problem of size 24
    (scipy's QZ); its real eigenvalues give q3 (16 at most are genuine, the
    8 others sit at x3 = +-i);
-4. the null vector of Sigma(x3) gives x4 and x5, the least-squares solution
+4. the null vector of Sigma(x3) (the eigenvector's monomial part) gives x4
+   and x5, the least-squares solution
    of Q X_12 = P X_345 gives (cos, sin) of q1 and q2, and q6 is subproblem 1
    on the orientation;
 5. every candidate takes Newton steps on the arm's own lines
@@ -157,20 +158,13 @@ class GeneralSixR(AnalyticSolver):
         LP = L @ self.P
         LP[:, :, 0] -= np.einsum("nef,nf->ne", L, q0)
         Sigma = self._pencil(LP @ self._poly)  # (N, 3, 12, 12)
-        x3 = _pencil_eigenvalues(Sigma)  # (N, 24)
+        x3, V = _pencil_eigenvalues(Sigma)  # (N, 24), eigenvectors' monomial part (N, 24, 12)
         real = np.isfinite(x3) & (np.abs(x3.imag) < REAL_TOL * (1.0 + np.abs(x3)))
         n, b = np.nonzero(real)  # from here on, the real roots only
         x = x3[n, b].real
-        Sig = Sigma[n]
-        A = Sig[:, 0] + x[:, None, None] * Sig[:, 1] + (x * x)[:, None, None] * Sig[:, 2]
-        _, _, Vh = np.linalg.svd(A)  # (near a structure, two singular values are small)
-        m = Vh[:, -1, :].reshape(-1, 4, 3)  # the null vector: monomials x4^i x5^j
-        x4 = np.sum(m[:, :3] * m[:, 1:], axis=(1, 2)) / np.maximum(
-            np.sum(m[:, :3] ** 2, axis=(1, 2)), 1e-300
-        )
-        x5 = np.sum(m[:, :, :2] * m[:, :, 1:], axis=(1, 2)) / np.maximum(
-            np.sum(m[:, :, :2] ** 2, axis=(1, 2)), 1e-300
-        )
+        m = V[n, b].reshape(-1, 4, 3)  # the null vector of Sigma(x3): monomials x4^i x5^j
+        x4 = _ratio(m[:, :3], m[:, 1:])
+        x5 = _ratio(m[:, :, :2], m[:, :, 1:])
         t = 2.0 * np.arctan(np.stack([x, x4, x5], axis=-1))  # shifted q3, q4, q5
         basis = _trig_basis(t)
         b345 = np.einsum("ki,kj,kl->kijl", basis[:, 0], basis[:, 1], basis[:, 2]).reshape(-1, 27)
@@ -212,8 +206,13 @@ class GeneralSixR(AnalyticSolver):
         return q6
 
 
-def _pencil_eigenvalues(Sigma: np.ndarray) -> np.ndarray:
-    """The roots x (N, 24) of det(Sigma_0 + x Sigma_1 + x^2 Sigma_2) (QZ; inf where beta = 0)."""
+def _pencil_eigenvalues(Sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Roots x (N, 24) of det(Sigma_0 + x Sigma_1 + x^2 Sigma_2), and null vectors (N, 24, 12).
+
+    LAPACK's QZ (``dggev``) on the companion pencil A z = x B z, z = (v, x v);
+    x is inf where beta = 0. The null vector v of Sigma(x) is read from z (the
+    half of larger norm); a complex pair's vectors are (re +- i im) of two columns.
+    """
     from scipy.linalg import lapack
 
     ggev = lapack.get_lapack_funcs(("ggev",), dtype=float)[0]
@@ -222,14 +221,31 @@ def _pencil_eigenvalues(Sigma: np.ndarray) -> np.ndarray:
     B = np.eye(24, order="F")
     A[:12, 12:] = np.eye(12)
     out = np.empty((N, 24), dtype=complex)
+    ai = np.empty((N, 24))
+    Z = np.empty((N, 24, 24))
     scale = np.abs(Sigma).max(axis=(1, 2, 3))
     for n in range(N):
         s = Sigma[n] / scale[n]
         A[12:, :12], A[12:, 12:], B[12:, 12:] = -s[0], -s[1], s[2]
-        ar, ai, beta, *_ = ggev(A, B, compute_vl=0, compute_vr=0)
+        ar, ai[n], beta, _, Z[n], *_ = ggev(A, B, compute_vl=0, compute_vr=1)
         with np.errstate(divide="ignore", invalid="ignore"):
-            out[n] = (ar + 1j * ai) / beta
-    return out
+            out[n] = (ar + 1j * ai[n]) / beta
+    Z = np.swapaxes(Z, 1, 2).astype(complex)  # (N, eigenvalue, 24)
+    # a complex pair (ai > 0 first, then ai < 0): columns j, j + 1 are re, im
+    first = ai > 0
+    j = np.nonzero(first)
+    Z[j[0], j[1]] = Z[j[0], j[1]].real + 1j * Z[j[0], j[1] + 1].real
+    Z[j[0], j[1] + 1] = np.conj(Z[j[0], j[1]])
+    top, bottom = Z[..., :12], Z[..., 12:]
+    use_top = np.linalg.norm(top, axis=-1) >= np.linalg.norm(bottom, axis=-1)
+    return out, np.where(use_top[..., None], top, bottom)
+
+
+def _ratio(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The real x that best fits b = x a (K, ...): least squares over the trailing axes."""
+    num = np.sum(np.conj(a) * b, axis=(1, 2))
+    den = np.sum(np.abs(a) ** 2, axis=(1, 2))
+    return (num / np.maximum(den, 1e-300)).real
 
 
 def compact(Q: np.ndarray, ok: np.ndarray, err: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
