@@ -61,7 +61,8 @@ GRID = 4  # samples per angle for the fits (3 suffice for degree 1; 4 give a res
 FIT_TOL = 1e-9  # relative residual of P's fit (the span property)
 REAL_TOL = 1e-2  # |Im x3| / (1 + |x3|) below which an eigenvalue is tried as real
 PHI = (0.6180339887, 1.2360679775, -0.7236067977)  # shifts of q3, q4, q5 [rad]
-BRANCHES = 24  # eigenvalues of the pencil (16 genuine at most)
+EIGENVALUES = 24  # of the pencil; 16 genuine at most
+BRANCHES = 16  # candidates kept per target (the most accurate first)
 POLISH_STEPS = 30  # Newton steps on every real root (rows stop at 1e-14)
 PROBES, PROBE_SEED = 8, 20261220  # the construction's self-check
 
@@ -173,7 +174,7 @@ class GeneralSixR(AnalyticSolver):
         Sinv = np.where(S > 1e-12 * S[:, :1], 1.0 / np.where(S > 0, S, 1.0), 0.0)
         y = np.einsum("kfj,kf->kj", U[n, :, :8], rhs) * Sinv[n]
         X = np.einsum("kji,kj->ki", Vt[n], y)
-        q = np.zeros((N, BRANCHES, 6))
+        q = np.zeros((N, EIGENVALUES, 6))
         q[n, b, 0] = np.arctan2(X[:, 5], X[:, 2])
         q[n, b, 1] = np.arctan2(X[:, 1], X[:, 0])
         q[n, b, 2:5] = t + self.phi
@@ -181,7 +182,7 @@ class GeneralSixR(AnalyticSolver):
         q[n, b] = polish(self.chain, "pose", q[n, b], Ts[n], POLISH_STEPS)
         err = np.full(real.shape, np.inf)
         err[n, b] = self.task_error(self.chain.fk(q[n, b]), Ts[n])
-        return compact(q, real, err)
+        return compact(q, real, err, BRANCHES)
 
     def _pencil(self, K: np.ndarray) -> np.ndarray:
         """Sigma (N, 3, 12, 12) from the 6 equations' coefficients K (N, 6, 27) of x3^a x4^b x5^c.
@@ -248,14 +249,12 @@ def _ratio(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return (num / np.maximum(den, 1e-300)).real
 
 
-def compact(Q: np.ndarray, ok: np.ndarray, err: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(Q, ok): per row the valid candidates first, most accurate first, cut to the widest row.
+def compact(Q: np.ndarray, ok: np.ndarray, err: np.ndarray, width: int):
+    """(Q, ok) (N, width, ...): per row the valid candidates first, the most accurate first.
 
     The base class keeps the first of two duplicates, so the sharper copy of a root that
-    two eigenvalues reached survives; and it compares every pair of candidates: 24 slots
-    of which ~8 are real would cost 276 comparisons per chunk.
+    two eigenvalues reached survives. The width is fixed (every chunk of a batch gives the
+    same shape); a genuine root (FK error ~1e-14) is never behind an unconverged one.
     """
-    order = np.argsort(np.where(ok, err, np.inf), axis=1, kind="stable")
-    width = int(ok.sum(axis=1).max(initial=0))
-    order = order[:, :width]
+    order = np.argsort(np.where(ok, err, np.inf), axis=1, kind="stable")[:, :width]
     return np.take_along_axis(Q, order[..., None], axis=1), np.take_along_axis(ok, order, axis=1)

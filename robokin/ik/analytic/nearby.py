@@ -128,4 +128,4 @@ class Nearby(Derived):
         err = np.full(ok.shape, np.inf)
         err[n, b] = self.task_error(self.chain.fk(Q[n, b]), Ts[n])
         Q, ok, err = (np.concatenate(v, axis=1) for v in ((Qg, Q), (okg, ok), (err_g, err)))
-        return compact(Q, ok, err)  # the sharpest copy of a root first: duplicates keep it
+        return compact(Q, ok, err, self.branches)  # the sharpest copy of a root first

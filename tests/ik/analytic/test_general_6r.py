@@ -167,3 +167,21 @@ def test_panda_with_a_shoulder_joint_held_is_solved_backwards(held):
             assert s[held] == q[held]
             assert np.all((s >= robot.lower) & (s <= robot.upper))
             assert np.abs(robot.fk(s) - T).max() < 1e-10
+
+
+def test_batches_of_several_chunks_give_the_small_batch_solutions():
+    """More than CHUNK targets run in chunks: one shape, and per target the same solution set."""
+    from robokin.ik.analytic.base import CHUNK
+
+    rng = np.random.default_rng(68)
+    robot = perturbed("puma560", rng)
+    solver = solver_of(robot)
+    Q = in_limits(robot, rng, CHUNK + 40)
+    Ts = robot.fk_batch(Q)
+    S, ok = solver.solve_batch(Ts)
+    assert S.shape == (len(Ts), solver.branches, 6) and ok.any(axis=1).all()
+    for i in (0, CHUNK - 1, CHUNK, CHUNK + 39):
+        Si, oki = solver.solve_batch(Ts[i : i + 1])
+        A, B = S[i][ok[i]], Si[0][oki[0]]
+        assert len(A) == len(B)
+        assert all(np.abs(wrapped(B - a)).max(axis=1).min() < 1e-9 for a in A)
