@@ -15,7 +15,8 @@ count:
 - 6: axes 4, 5, 6 through one point (the wrist centre) and joints 1-3 as
   above -> ``elbow_spherical_wrist`` (the anthropomorphic 6R, the PUMA 560),
   ``stanford``, ``general_spherical_wrist``; axes 2, 3, 4 parallel, axis 1 not,
-  axes 5 and 6 meeting -> ``ur_parallel``; axes 1, 2, 3 parallel, axis 4
+  axes 5 and 6 meeting -> ``ur_parallel``, axes 5 and 6 skew ->
+  ``ur_parallel_skew`` (16 branches); axes 1, 2, 3 parallel, axis 4
   not, axes 5 and 6 meeting -> ``base_parallel``;
 - 6, none of these: the same tests on the arm read backwards (tool0 to base,
   :mod:`robokin.ik.analytic.reverse`) -> ``reversed_<structure>``: a
@@ -23,10 +24,17 @@ count:
   meeting with axes 3-5 parallel (a UR type reversed);
 - 6, still none, but within 1e-2 of a spherical wrist or a UR type (a
   calibrated arm): ``near_<structure>``, the idealised arm's closed form
-  polished on the arm (:mod:`robokin.ik.analytic.nearby`).
+  polished on the arm (:mod:`robokin.ik.analytic.nearby`), together with
+  the general 6R solver's candidates;
+- 6 revolute, none of these: ``general_6r``, every solution (up to 16) by
+  Raghavan and Roth's elimination (:mod:`robokin.ik.analytic.general6r`), or
+  ``reversed_general_6r`` when its self-check at construction fails on the
+  arm but not on the arm read backwards (a special geometry, such as the
+  Panda with one of joints 1-3 held); None when both fail.
 
-Anything else (the Panda's 7 joints, a tree, a closed chain, degenerate
-layouts) has no solver here: :func:`solver_for` returns None.
+Anything else (the Panda's 7 joints, a tree, a closed chain, a 6-joint arm
+with a prismatic joint and no structure, degenerate layouts) has no solver
+here: :func:`solver_for` returns None.
 """
 
 from __future__ import annotations
@@ -37,10 +45,12 @@ from robokin.ik.analytic.arms import Decoupled, PositionArm
 from robokin.ik.analytic.base import AnalyticSolver, Unsolvable
 from robokin.ik.analytic.base_parallel import BaseParallel
 from robokin.ik.analytic.chain import AxisLines, common_point, parallel
+from robokin.ik.analytic.general6r import GeneralSixR
 from robokin.ik.analytic.nearby import Nearby, spherical_wrist_nearby, ur_nearby
 from robokin.ik.analytic.planar import Planar
 from robokin.ik.analytic.reverse import Reversed, reversed_lines
 from robokin.ik.analytic.ur import ThreeParallel
+from robokin.ik.analytic.ur_skew import ThreeParallelSkew
 from robokin.ik.analytic.wrist import SphericalWrist
 
 
@@ -72,11 +82,27 @@ def solver_for_lines(name: str, chain: AxisLines) -> AnalyticSolver | None:
         if inner is not None:
             solver = Reversed(name, chain, inner)
     if solver is None and chain.n == 6:  # a calibrated arm: near an exact structure
+        general = _general(name, chain)
         for ideal in (spherical_wrist_nearby(chain), ur_nearby(chain)):
             inner = None if ideal is None else _attempt(name, ideal)
             if inner is not None:
-                return Nearby(name, chain, inner)
+                return Nearby(name, chain, inner, general)
+        return general  # any other 6R arm
     return solver
+
+
+def _general(name: str, chain: AxisLines) -> AnalyticSolver | None:
+    """The general 6R solver, on the arm or (its self-check failed) on the arm reversed."""
+    if any(chain.prismatic):
+        return None
+    try:
+        return GeneralSixR(name, chain)
+    except Unsolvable:  # e.g. the Panda with joint 1 held: the reversed grouping works
+        pass
+    try:
+        return Reversed(name, chain, GeneralSixR(name, reversed_lines(chain)))
+    except Unsolvable:
+        return None
 
 
 def _attempt(name: str, chain: AxisLines) -> AnalyticSolver | None:
@@ -119,7 +145,10 @@ def _solver(name: str, chain: AxisLines) -> AnalyticSolver | None:
             and _all_parallel(chain, (1, 2, 3))
             and not parallel(chain.w[0], chain.w[1])
         ):
-            return ThreeParallel(name, chain)
+            try:
+                return ThreeParallel(name, chain)
+            except Unsolvable:  # axes 5, 6 skew
+                return ThreeParallelSkew(name, chain)
     if n == 6 and all(revolute) and _all_parallel(chain, (0, 1, 2)):
         if not parallel(chain.w[0], chain.w[3]):
             return BaseParallel(name, chain)
