@@ -177,7 +177,7 @@ def ik_all(
         revolute[fixed[0]] = False
     if hasattr(solver, "solve_batch"):  # one copy per branch
         # numpy: the solver's own vectorised pass (solve_batch takes the kernel when warm)
-        Qb, ok = solver.solve_batch(Ts[:1]) if fast else solver._solve_chunk(Ts[:1])
+        Qb, ok = solver.solve_batch(Ts[:1]) if fast else solver.solve_chunk(Ts[:1])
         Q = Qb[0][ok[0]]
         if fixed is not None:
             Q = np.insert(Q, fixed[0], fixed[1], axis=1)

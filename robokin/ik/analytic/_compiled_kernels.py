@@ -576,7 +576,7 @@ def _check_target(T, F):
 
 @numba.njit(cache=True)
 def _finish(T, F, flags, Q, ok, poses, P, W, CS, J, G, rhs):
-    """AnalyticSolver._solve_chunk on one target's candidates Q (8, 6), ok (8,).
+    """AnalyticSolver.solve_chunk on one target's candidates Q (8, 6), ok (8,).
 
     poses (8, 4, 4) receives each valid candidate's FK. The check reuses the
     pose computed before the 2 pi wrap unless polishing or clipping moved q

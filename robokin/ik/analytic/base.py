@@ -60,11 +60,12 @@ class AnalyticSolver:
         self.name = name
         self.chain = chain
         self.nq = chain.n
-        self._revolute = ~np.array(chain.prismatic, dtype=bool)
-        self._lo, self._hi = chain.lower, chain.upper
-        self._mid = 0.5 * (self._lo + self._hi)
+        #: per joint: revolute (True) or prismatic; the limits [rad or m] and their middle
+        self.revolute = ~np.array(chain.prismatic, dtype=bool)
+        self.lower, self.upper = chain.lower, chain.upper
+        self.middle = 0.5 * (self.lower + self.upper)
         #: a free joint (continuum) takes its middle of limits
-        self.ref = np.where(self._revolute, wrap(self._mid, 0.0), self._mid)
+        self.ref = np.where(self.revolute, wrap(self.middle, 0.0), self.middle)
         self.normal = chain.w[0]  # plane normal of the planar tasks
 
     def __repr__(self) -> str:
@@ -102,21 +103,22 @@ class AnalyticSolver:
         if fast is not None:
             return fast
         if len(Ts) <= CHUNK:
-            return self._solve_chunk(Ts)
+            return self.solve_chunk(Ts)
         # chunks stay in cache; numpy releases the GIL, so threads share the cores
         chunks = [Ts[i : i + CHUNK] for i in range(0, len(Ts), CHUNK)]
         with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
-            parts = list(pool.map(self._solve_chunk, chunks))
+            parts = list(pool.map(self.solve_chunk, chunks))
         return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
 
-    def _solve_chunk(self, Ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def solve_chunk(self, Ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`solve_batch` on one chunk of targets, on the calling thread."""
         Q, ok = self._candidates(Ts)
         ok = ok & np.all(np.isfinite(Q), axis=-1)
         if self.task in ("pose", "position"):
             Q = self._polish_near_misses(Q, ok, Ts)
-        Q = np.where(self._revolute, wrap(Q, self._mid), Q)
-        ok &= np.all((Q >= self._lo - LIMIT_TOL) & (Q <= self._hi + LIMIT_TOL), axis=-1)
-        Q = np.clip(np.where(ok[..., None], Q, 0.0), self._lo, self._hi)
+        Q = np.where(self.revolute, wrap(Q, self.middle), Q)
+        ok &= np.all((Q >= self.lower - LIMIT_TOL) & (Q <= self.upper + LIMIT_TOL), axis=-1)
+        Q = np.clip(np.where(ok[..., None], Q, 0.0), self.lower, self.upper)
         Q = np.where(ok[..., None], Q, 0.0)
         n, b = np.nonzero(ok)  # check only the candidates still standing
         ok[n, b] = self.task_error(self.chain.fk(Q[n, b]), Ts[n]) <= VERIFY_TOL
@@ -162,7 +164,7 @@ class AnalyticSolver:
 
     def copies(self, q: np.ndarray) -> list[np.ndarray]:
         """Every 2 pi copy of solution q (nq,) inside the limits (q itself among them)."""
-        return angle_copies(q, self._lo, self._hi, self._revolute)
+        return angle_copies(q, self.lower, self.upper, self.revolute)
 
     def task_error(self, T: np.ndarray, Tt: np.ndarray) -> np.ndarray:
         """Largest error [m] or [rad] of poses T against targets Tt on the task."""

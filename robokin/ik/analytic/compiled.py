@@ -187,7 +187,7 @@ def _pack(solver, robot) -> CompiledClosedForm | None:
     F[L.O_P : L.O_P + 18] = chain.p.ravel()
     F[L.O_M : L.O_M + 16] = chain.M.ravel()
     F[L.O_MINV : L.O_MINV + 16] = np.linalg.inv(chain.M).ravel()
-    for off, v in ((L.O_LO, solver._lo), (L.O_HI, solver._hi), (L.O_MID, solver._mid)):
+    for off, v in ((L.O_LO, solver.lower), (L.O_HI, solver.upper), (L.O_MID, solver.middle)):
         F[off : off + 6] = v
     F[L.O_REF : L.O_REF + 6] = solver.ref
     flags = np.zeros(L.I_SIZE, dtype=np.int64)
@@ -195,7 +195,7 @@ def _pack(solver, robot) -> CompiledClosedForm | None:
     flags[L.I_LABEL] = solver.structure in SPATIAL
     flags[L.I_PRIS : L.I_PRIS + 6] = chain.prismatic
     if robot is None:
-        revolute, lower, upper = solver._revolute, solver._lo, solver._hi
+        revolute, lower, upper = solver.revolute, solver.lower, solver.upper
         raw_lo, raw_hi = lower, upper
     else:
         revolute, lower, upper = _all().joint_ranges(robot)

@@ -122,7 +122,7 @@ class GeneralSixR(AnalyticSolver):
             Unsolvable: A probe's q was not among the solutions (special geometry).
         """
         rng = np.random.default_rng(PROBE_SEED)
-        q = self._lo + rng.random((PROBES, 6)) * (self._hi - self._lo)
+        q = self.lower + rng.random((PROBES, 6)) * (self.upper - self.lower)
         Q, ok = self.solve_batch(self.chain.fk(q))
         d = np.abs(np.mod(Q - q[:, None] + np.pi, 2 * np.pi) - np.pi).max(axis=-1)
         if not np.all(np.any(ok & (d < 1e-6), axis=-1)):
