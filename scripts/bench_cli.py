@@ -4,10 +4,15 @@ One run measures, side by side:
 
 - the reference: ``python -c "import pinocchio, numpy"``;
 - each single query (``fk``, ``jacobian``, ``ik``, ``ik --all``, ``show``,
-  ``convert``) of each arm, warm (numba's on-disk cache present: a cache
-  directory primed once by this script) and cold (``NUMBA_CACHE_DIR`` an empty
-  folder made fresh for every run, as on the first call after an install);
+  ``convert``) of each arm, warm (numba's on-disk cache primed once by this
+  script, robokin's URDF cache filled by one untimed run) and cold
+  (``NUMBA_CACHE_DIR`` and ``ROBOKIN_CACHE_DIR`` empty folders made fresh for
+  every run, as on the first call after an install);
 - ``robokin demo --no-view`` warm and cold (``--demo``; it takes minutes).
+
+Python's bytecode is kept in a private ``PYTHONPYCACHEPREFIX`` for every run
+(an install compiles it; with ``PYTHONDONTWRITEBYTECODE`` set, every process
+would compile robokin's sources again, ~0.15 s).
 
 It prints each time, its ratio to the reference, and the longest silence (the
 longest stretch with nothing on stdout or stderr, start and exit included).
@@ -61,11 +66,19 @@ def timed(cmd: list[str], env: dict) -> tuple[float, float, int]:
     return end - start, max(silence, end - last), status
 
 
-def env_with(cache_dir: str) -> dict:
-    """The environment with robokin from this checkout and numba's cache in ``cache_dir``."""
+def env_with(cache_dir: str, pycache: str) -> dict:
+    """The environment with robokin from this checkout and its caches in ``cache_dir``.
+
+    ``cache_dir`` holds numba's cache and robokin's own (generated URDF); Python's
+    bytecode goes to ``pycache`` (kept between runs, as an install compiles it:
+    ``PYTHONDONTWRITEBYTECODE`` would make every run compile robokin's sources).
+    """
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), env.get("PYTHONPATH")]))
-    env["NUMBA_CACHE_DIR"] = cache_dir
+    env["NUMBA_CACHE_DIR"] = str(Path(cache_dir) / "numba")
+    env["ROBOKIN_CACHE_DIR"] = str(Path(cache_dir) / "robokin")
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    env["PYTHONPYCACHEPREFIX"] = pycache
     return env
 
 
@@ -98,16 +111,21 @@ def queries(arm: str, tmp: Path) -> list[tuple[str, list[str]]]:
     ]
 
 
-def prime(cache_dir: str) -> None:
-    """Fill ``cache_dir`` with every compiled kernel robokin has (what a warm install holds)."""
+def prime(env: dict) -> None:
+    """Fill the caches of ``env`` with every compiled kernel robokin has (a warm install)."""
     code = "import robokin.precompile as p; p.compile_all()"
-    subprocess.run([sys.executable, "-c", code], env=env_with(cache_dir), check=True)
+    subprocess.run([sys.executable, "-c", code], env=env, check=True)
 
 
 def measure(cmd: list[str], env_of, repeat: int) -> tuple[float, float, int]:
     """The fastest of ``repeat`` runs (each with the environment ``env_of()``), its silence."""
     runs = [timed(cmd, env_of()) for _ in range(repeat)]
     return min(runs)
+
+
+def warm_up(cmd: list[str], env: dict) -> None:
+    """One untimed run: bytecode compiled and robokin's caches filled, as after a first use."""
+    subprocess.run(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
 def _verdict(fast: bool, talks: bool, succeeded: bool) -> str:
@@ -124,20 +142,24 @@ def main() -> int:  # noqa: D103
     parser.add_argument("--demo", action="store_true", help="also robokin demo, warm and cold")
     args = parser.parse_args()
     work = Path(tempfile.mkdtemp(prefix="robokin-bench-cli-"))
-    warm_dir = str(work / "warm-cache")
+    warm_dir, pycache = str(work / "warm-cache"), str(work / "pycache")
     cold_dirs: list[Path] = []
 
-    def cold_env() -> dict:
+    def warm_env() -> dict:
+        return env_with(warm_dir, pycache)
+
+    def cold_env() -> dict:  # numba's and robokin's caches empty: the first call after install
         fresh = work / f"cold-cache-{len(cold_dirs)}"
         cold_dirs.append(fresh)
-        return env_with(str(fresh))
+        return env_with(str(fresh), pycache)
 
     try:
-        print(f"priming the warm numba cache in {warm_dir} ...", flush=True)
+        print(f"priming the warm caches in {warm_dir} ...", flush=True)
         t = time.perf_counter()
-        prime(warm_dir)
+        prime(warm_env())
+        warm_up(REFERENCE, warm_env())
         print(f"  primed in {time.perf_counter() - t:.1f} s", flush=True)
-        ref_first, _, _ = measure(REFERENCE, lambda: env_with(warm_dir), args.repeat)
+        ref_first, _, _ = measure(REFERENCE, warm_env, args.repeat)
         print(
             f"reference {' '.join(REFERENCE[1:])!r}: {ref_first:.3f} s (best of {args.repeat}; "
             "measured again beside each command, ratios to the smaller)"
@@ -149,10 +171,11 @@ def main() -> int:  # noqa: D103
         bad = []
         for arm in args.arms.split(","):
             for label, cmd in queries(arm, work):
-                warm, s_warm, st_w = measure(cmd, lambda: env_with(warm_dir), args.repeat)
+                warm_up(cmd, warm_env())
+                warm, s_warm, st_w = measure(cmd, warm_env, args.repeat)
                 cold, s_cold, st_c = measure(cmd, cold_env, args.repeat)
                 # the reference again, beside the command (the machine's load drifts)
-                ref = min(ref_first, measure(REFERENCE, lambda: env_with(warm_dir), args.repeat)[0])
+                ref = min(ref_first, measure(REFERENCE, warm_env, args.repeat)[0])
                 verdict = _verdict(
                     warm <= WARM_LIMIT * ref and cold <= COLD_LIMIT * ref,
                     max(s_warm, s_cold) <= SILENCE_LIMIT,
@@ -166,7 +189,7 @@ def main() -> int:  # noqa: D103
                 )
         if args.demo:
             demo = robokin("demo", "--no-view", "--out", str(work / "demo"))
-            warm, s_warm, st_w = timed(demo, env_with(warm_dir))
+            warm, s_warm, st_w = timed(demo, warm_env())
             cold, s_cold, st_c = timed(demo, cold_env())
             verdict = _verdict(
                 warm <= DEMO_WARM_LIMIT and cold <= DEMO_COLD_LIMIT,

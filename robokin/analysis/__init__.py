@@ -35,13 +35,15 @@ def demo_section(out_dir, progress=None) -> str:
     out.mkdir(parents=True, exist_ok=True)
     lines = []
     progress = progress or (lambda message: None)
-    for name in ("planar_2r", "planar_3r"):
+    # planar_2r's dexterous set is empty and its reachable area refined exactly: 2**16
+    # samples suffice; planar_3r's dexterous disk needs 2**18 (2**16: ~6% off its exact area)
+    for name, samples in (("planar_2r", 2**16), ("planar_3r", 2**18)):
         progress(f"workspace of {name} ...")
         robot = robokin.load(name)
         a = [row.a for row in robot.table.rows]
         # full range: 2R an annulus 4 pi a1 a2; 3R (a3 < a1 - a2) a disk of radius sum(a)
         exact = 4 * np.pi * a[0] * a[1] if len(a) == 2 else np.pi * sum(a) ** 2
-        ws = workspace(robot)
+        ws = workspace(robot, samples=samples)
         dx = dexterous(robot, ws)
         path = out / f"workspace_{name}.png"
         plot_workspace(ws, path, dex=dx, title=name)

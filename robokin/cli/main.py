@@ -66,34 +66,50 @@ def command_hint(word: str, names: list[str]) -> str:
     return f"unknown command {word[:40]!r}; {hint}commands: {', '.join(names)} (robokin --help)"
 
 
+ORDER = [
+    "list",
+    "show",
+    "convert",
+    "fk",
+    "jacobian",
+    "workspace",
+    "redundancy",
+    "calibrate",
+    "simulate",
+    "view",
+    "dh-from-urdf",
+    "demo",
+]
+
+
+def command_names() -> list[str]:
+    """Every command's name, from the module files of :mod:`robokin.cli.commands` (no import).
+
+    A command module ``plan_poses.py`` is the command ``plan-poses`` (its ``NAME``).
+    """
+    found = pkgutil.iter_modules(commands_package.__path__)
+    names = [info.name.replace("_", "-") for info in found]
+    order = {name: k for k, name in enumerate(ORDER)}
+    return sorted(names, key=lambda name: (order.get(name, 99), name))
+
+
+def command_module(name: str):
+    """The module of the command ``name`` (imported now)."""
+    return importlib.import_module(f"{commands_package.__name__}.{name.replace('-', '_')}")
+
+
 def _commands():
-    mods = []
-    for info in pkgutil.iter_modules(commands_package.__path__):
-        mods.append(importlib.import_module(f"{commands_package.__name__}.{info.name}"))
-    order = {
-        name: k
-        for k, name in enumerate(
-            [
-                "list",
-                "show",
-                "convert",
-                "fk",
-                "jacobian",
-                "workspace",
-                "redundancy",
-                "calibrate",
-                "simulate",
-                "view",
-                "dh-from-urdf",
-                "demo",
-            ]
-        )
-    }
-    return sorted(mods, key=lambda m: (order.get(m.NAME, 99), m.NAME))
+    return [command_module(name) for name in command_names()]
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser with every subcommand."""
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The argument parser with every subcommand.
+
+    Args:
+        only: Import and set up this command alone; the others are listed by
+            name with no options (a single query then imports only what its
+            command needs). None: every command, with its help line.
+    """
     parser = _Parser(
         prog="robokin",
         description="DH tables to URDF, kinematics, workspace, "
@@ -103,7 +119,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     parser.add_argument("--version", action="version", version=f"robokin {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    for mod in _commands():
+    for name in command_names():
+        if only is not None and name != only:
+            sub.add_parser(name)
+            continue
+        mod = command_module(name)
         p = sub.add_parser(
             mod.NAME,
             help=mod.HELP,
@@ -149,14 +169,11 @@ def examples_epilog(mod) -> str | None:
     return "examples:\n" + "\n".join(f"  {line}" for line in lines)
 
 
-def _unknown_command(argv: list[str], parser: argparse.ArgumentParser) -> str | None:
+def _unknown_command(argv: list[str], names: list[str]) -> str | None:
     """The error line when the first word of argv is not a command, else None."""
-    words = [w for w in argv if not w.startswith("-")]
-    if not words or (argv and argv[0].startswith("-")):
+    if not argv or argv[0].startswith("-"):
         return None
-    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-    names = list(sub.choices)
-    return None if words[0] in names else command_hint(words[0], names)
+    return None if argv[0] in names else command_hint(argv[0], names)
 
 
 def _join_values(argv: list[str]) -> list[str]:
@@ -228,11 +245,13 @@ def main(argv: list[str] | None = None) -> int:
 
 def _run(argv: list[str]) -> int:
     """Parse and run one command (stops by a signal are :func:`main`'s business)."""
-    parser = build_parser()
-    unknown = _unknown_command(argv, parser)
+    names = command_names()
+    unknown = _unknown_command(argv, names)
     if unknown:
         print(PREFIX + unknown, file=sys.stderr)
         return 2
+    # a command given: only its module is imported (`robokin --help` imports them all)
+    parser = build_parser(only=argv[0] if argv and argv[0] in names else None)
     try:
         args, extra = parser.parse_known_args(argv)
         if extra:  # reported by the command's parser, which knows its options

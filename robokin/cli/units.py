@@ -85,6 +85,39 @@ def add_unit_arguments(parser) -> None:
     )
 
 
+def add_length_argument(parser) -> None:
+    """Add ``--mm`` alone (a command whose values are lengths, areas and volumes, no angles)."""
+    parser.add_argument(
+        "--mm",
+        action="store_true",
+        help="lengths in millimetres, read and printed (areas mm^2, volumes mm^3); default m",
+    )
+
+
+def scaled(obj: dict, units: Units, powers: dict[str, int]) -> dict:
+    """A copy of the JSON-ready ``obj`` with SI values in the user's length unit.
+
+    Args:
+        obj: Nested dicts of numbers and lists.
+        units: The user's units.
+        powers: ``{"key": p}`` or ``{"outer.inner": p}``: the value is in m^p
+            (1 a length, 2 an area, 3 a volume; a list: every entry); a key
+            that is absent or None is left alone.
+    """
+    out = dict(obj)
+    inner: dict[str, dict[str, int]] = {}
+    for key, p in powers.items():
+        head, dot, rest = key.partition(".")
+        if dot:
+            inner.setdefault(head, {})[rest] = p
+        elif out.get(key) is not None:
+            out[key] = (np.asarray(out[key], dtype=float) / units.length_scale**p).tolist()
+    for head, sub in inner.items():
+        if isinstance(out.get(head), dict):
+            out[head] = scaled(out[head], units, sub)
+    return out
+
+
 def units_from_args(args) -> Units:
     """The Units of parsed arguments (SI when the command has no unit options)."""
     return Units(deg=getattr(args, "deg", False), mm=getattr(args, "mm", False))

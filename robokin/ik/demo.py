@@ -7,6 +7,7 @@ import time
 import numpy as np
 
 TARGETS = 200  # random reachable targets per arm
+CLOSED_FORM_TARGETS = 50  # the first of them, solved in closed form too (Python, ~10-60 ms each)
 SAME = 1e-6  # [rad, m] largest joint difference of one configuration
 WARM_UP = 32  # targets of the untimed batch (the parallel kernel, as the timed batch)
 
@@ -33,7 +34,10 @@ def demo_section(out_dir, progress=None) -> str:
     from robokin.ik.analytic import solver_for
     from robokin.kinematics.task import task_error_from_poses, task_rows
 
-    lines = [f"inverse kinematics: {TARGETS} random reachable targets per arm (FK of q in limits)"]
+    lines = [
+        f"inverse kinematics: {TARGETS} random reachable targets per arm (FK of q in limits), "
+        f"the first {CLOSED_FORM_TARGETS} also in closed form"
+    ]
     rng = np.random.default_rng(0)
     progress = progress or (lambda message: None)
     names = catalog.names()
@@ -59,7 +63,7 @@ def demo_section(out_dir, progress=None) -> str:
             rows = task_rows(task)
             revolute = np.isin(np.arange(robot.nq), _revolute_columns(robot))
             counts, distinct, found, worst = [], [], 0, 0.0
-            for q, T in zip(Q, Ts, strict=True):
+            for q, T in zip(Q[:CLOSED_FORM_TARGETS], Ts[:CLOSED_FORM_TARGETS], strict=True):
                 sols = robot.ik_all(T, task=task)  # configurations: one per 2 pi class
                 counts.append(len(ik_all(robot, T, task=task, copies=True)))
                 distinct.append(len(sols))
@@ -75,7 +79,8 @@ def demo_section(out_dir, progress=None) -> str:
             line += (
                 f"; closed form ({solver.structure}): {np.mean(distinct):.2f} solutions/target"
                 + copies
-                + f", own q found {100 * found / TARGETS:.0f}%, max FK error {worst:.1e}"
+                + f", own q found {100 * found / CLOSED_FORM_TARGETS:.0f}%"
+                + f", max FK error {worst:.1e}"
             )
         lines.append(line)
     return "\n".join(lines)

@@ -151,16 +151,18 @@ def from_table(
     source: str | None = None,
     tip: str | None = None,
     cls=None,
+    cache: bool = False,
 ):
     """A robot from a DH table (via its xacro model and URDF).
 
     ``source`` names the robot in messages (default: the table's source or
     name); ``tip`` a frame to use as the default instead of ``tool0``; ``cls``
-    the class to build (default: :class:`robokin.kinematics.robot.RobotModel`).
+    the class to build (default: :class:`robokin.kinematics.robot.RobotModel`);
+    ``cache`` keeps the URDF on disk (:mod:`robokin.description.urdf_cache`).
     """
     source = source or table.source or table.name
     return _robot_class(cls)(
-        urdf_from_table(table), table=table, source=source, strict=strict, tip=tip
+        urdf_from_table(table, cache=cache), table=table, source=source, strict=strict, tip=tip
     )
 
 
@@ -191,9 +193,8 @@ def load(source, strict: bool = False, base: str | None = None, tip: str | None 
     check_table_base(base, str(getattr(source, "name", source)))
     if isinstance(source, DHTable):
         return from_table(source, strict=strict, tip=tip, cls=cls)
-    return from_table(
-        table_from_source(source), strict=strict, source=str(source), tip=tip, cls=cls
-    )
+    table = table_from_source(source)  # a catalog arm or a file: its URDF is worth keeping
+    return from_table(table, strict=strict, source=str(source), tip=tip, cls=cls, cache=True)
 
 
 __all__ = ["Assembly", "assemble", "from_table", "from_urdf", "load"]

@@ -268,6 +268,7 @@ def test_limited_6r_with_tool_offset_against_a_section_reference():
     assert ws.error_estimate < 0.02 * ref
 
 
+@pytest.mark.slow
 def test_6r_tool_at_wrist_centre_is_exact_against_the_half_space_reference():
     # q1 in [-pi/2, pi/2]: V = pi * integral over the section of |r| (as test_refine.py)
     robot = _anthropomorphic_6r((-PI / 2, PI / 2), LIM2, LIM3, 0.0)

@@ -88,6 +88,7 @@ def test_limited_planar_2r_within_one_percent(planar_2r_limited):
     assert ws.to_dict()["estimator"]["refinement"]["membership"] == "analytic"
 
 
+@pytest.mark.slow
 def test_single_elbow_2r_against_change_of_variables():
     # q2 in [0.3, 2.5]: FK is injective, area = a1 a2 (hi1 - lo1) (cos lo2 - cos hi2)
     lo1, hi1, lo2, hi2 = -PI / 2, PI / 2, 0.3, 2.5
@@ -97,6 +98,7 @@ def test_single_elbow_2r_against_change_of_variables():
     assert abs(ws.measure - exact) <= ws.error_estimate
 
 
+@pytest.mark.slow
 def test_error_estimate_covers_the_true_error_over_seeds(planar_2r_limited):
     lo1, hi1, lo2, hi2 = -PI / 2, PI / 2, 0.3, 2.5
     robot = _arm([_row(0, 0.5, lo1, hi1), _row(0, 0.3, lo2, hi2)])

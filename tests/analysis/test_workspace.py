@@ -46,6 +46,7 @@ def test_anthropomorphic_3r_shell_volume():
     assert abs(ws.measure / exact - 1) < 0.02
 
 
+@pytest.mark.slow
 def test_limited_2r_single_elbow_change_of_variables():
     # q2 in [0.3, 2.5] (one elbow sign): the FK map is injective, so the area is
     # the integral of |det J| = a1 a2 |sin q2| over the joint box.

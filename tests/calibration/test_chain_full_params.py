@@ -56,6 +56,7 @@ def _origin_jacobian_pinocchio(path, model, Q, cols, h=1e-6):
     return J
 
 
+@pytest.mark.slow
 def test_tip_origin_candidates_are_a_basis_of_the_origin_regressor(tiago):
     path, tree = tiago
     model = ChainModel(tree, "base_link", "wrist_ft_tool_link", ("m1",))
@@ -155,6 +156,7 @@ def test_analytic_chain_jacobian_equals_central_differences(tiago):
         np.testing.assert_allclose(D[..., j], fd, atol=1e-8, err_msg=model.names[j])
 
 
+@pytest.mark.slow
 def test_chain_fit_std_is_honest_over_noise_draws(tiago):
     """Reported std against the spread of the estimates over 20 noise draws."""
     from robokin.calibration.chain_fit import fit_chain

@@ -44,6 +44,7 @@ def test_plan_poses_bad_input(tmp_path, capsys, bad):
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_simulate_planned_hayati_truth_then_calibrate(tmp_path, capsys):
     poses, meas, truth = tmp_path / "p.csv", tmp_path / "m.csv", tmp_path / "t.yaml"
     out, report = tmp_path / "c.yaml", tmp_path / "r.json"

@@ -99,6 +99,7 @@ def test_parallel_axes_misalignment_needs_hayati_rows(pose):
 
 
 @pytest.mark.parametrize(("pose", "draws"), [(False, 40), (True, 40)])
+@pytest.mark.slow
 def test_std_is_honest_z_scores_have_unit_spread(pose, draws):
     """Monte Carlo: (estimate - truth) / std over repeated noise draws has spread ~1."""
     rng = np.random.default_rng(31 + pose)

@@ -28,6 +28,7 @@ def test_fifteen_full_puma_poses_calibrate_near_the_noise_floor(seed):
     assert result.validate_before["position_rms"] > 10 * floor
 
 
+@pytest.mark.slow
 def test_ten_pose_plan_is_accepted(tmp_path, capsys):
     plan, meas, out = tmp_path / "plan.csv", tmp_path / "m.csv", tmp_path / "cal.yaml"
     assert main(["plan-poses", "puma560", "--poses", "10", "--pose", "-o", str(plan)]) == 0
@@ -91,6 +92,7 @@ def test_table_fit_far_above_the_noise_exits_1(tmp_path, capsys):
     assert "measurement noise estimated from the residuals" in text
 
 
+@pytest.mark.slow
 def test_plot_and_html_report(tmp_path, capsys):
     meas, held, out = tmp_path / "m.csv", tmp_path / "h.csv", tmp_path / "cal.yaml"
     png, page = tmp_path / "cal.png", tmp_path / "cal.html"

@@ -3,6 +3,7 @@
 import json
 
 import numpy as np
+import pytest
 
 import robokin
 from robokin.cli.main import main
@@ -55,6 +56,7 @@ def test_xyz_rpy_and_negative_values(capsys):
     )
 
 
+@pytest.mark.slow
 def test_unreachable_exits_1_and_still_prints_json(capsys):
     code, out, _ = run(capsys, "ik", "ur5", "--xyz", "4,0,0", "--task", "position", "--json")
     assert code == 1

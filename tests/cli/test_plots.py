@@ -33,6 +33,7 @@ def _legends_outside(fig):
         assert not box.overlaps(area), f"legend over the data of {ax.get_title()!r}"
 
 
+@pytest.mark.slow
 def test_workspace_projections_have_colour_bars_and_legends_outside(figures):
     from robokin.analysis.workspace import workspace
 

@@ -21,6 +21,7 @@ def run(capsys, *argv):
     return code, out, err
 
 
+@pytest.mark.slow
 def test_every_shipped_urdf_has_exactly_one_name():
     paths = [robots_by_name.urdf_of(n) for n in robots_by_name.names()]
     assert sorted(str(p.relative_to(robots_dir())) for p in paths) == urdf_files()
@@ -37,6 +38,7 @@ def _pinocchio_reads(path: Path) -> bool:
     return True
 
 
+@pytest.mark.slow
 def test_every_name_loads_unless_pinocchio_itself_cannot_read_the_file():
     refused, bounded = [], []
     for name in robots_by_name.names():
@@ -81,6 +83,7 @@ def test_catalog_names_print_no_source_note(capsys):
     assert code == 0 and err == ""
 
 
+@pytest.mark.slow
 def test_list_all_shows_the_example_robots_with_their_source(capsys):
     code, out, _ = run(capsys, "list", "--all", "--json")
     data = json.loads(out)

@@ -143,3 +143,40 @@ def test_plausibility_limits():
         bad = table_from_dict(base | {"links": [{"alpha": 6.3, "a": 0, "d": 10.5, "theta": 0}]})
     assert implausible_units(ok) == []
     assert len(implausible_units(bad)) == 2
+
+
+def test_workspace_mm_prints_lengths_areas_and_bounds_in_mm(capsys):
+    argv = ("workspace", "planar_2r", "--samples", "1024", "--json")
+    _, out, _ = run(capsys, *argv)
+    si = json.loads(out)
+    code, out, _ = run(capsys, *argv, "--mm")
+    mm = json.loads(out)
+    assert code == 0 and si["dimension"] == mm["dimension"] == 2
+    assert mm["unit"] == "mm^2" and si["unit"] == "m^2"
+    assert mm["measure"] == pytest.approx(si["measure"] * 1e6, rel=1e-12)
+    assert np.allclose(mm["bounds_world"], np.array(si["bounds_world"]) * 1000, rtol=1e-12)
+    est_si, est_mm = si["estimator"], mm["estimator"]
+    assert est_mm["error_estimate"] == pytest.approx(est_si["error_estimate"] * 1e6)
+    assert est_mm["resolution"] == pytest.approx(est_si["resolution"] * 1000)
+    assert mm["dexterous"]["radius"] == pytest.approx(si["dexterous"]["radius"] * 1000)
+    assert mm["dexterous"]["measure"] == pytest.approx(si["dexterous"]["measure"] * 1e6)
+    assert mm["units"]["length"] == "mm" and "units" not in si
+    code, out, _ = run(capsys, *argv[:-1], "--mm")
+    assert f"measure {mm['measure']:.6g} mm^2" in out and "(mm)" in out
+
+
+@pytest.mark.slow
+def test_reachability_mm_reads_the_voxel_and_prints_in_mm(capsys):
+    argv = ("reachability", "planar_2r", "--orientations", "2", "--json")
+    _, out, _ = run(capsys, *argv, "--voxel", "0.2")
+    si = json.loads(out)
+    code, out, _ = run(capsys, *argv, "--voxel", "200", "--mm")
+    mm = json.loads(out)
+    assert code == 0 and mm["voxel"] == pytest.approx(200) and si["voxel"] == 0.2
+    assert mm["voxels"] == si["voxels"] and mm["reachable_voxels"] == si["reachable_voxels"]
+    assert mm["area_reachable"] == pytest.approx(si["area_reachable"] * 1e6)
+    assert mm["volume_reachable"] == pytest.approx(si["volume_reachable"] * 1e9)
+    assert np.allclose(mm["origin"], np.array(si["origin"]) * 1000)
+    assert mm["units"]["length"] == "mm"
+    code, out, err = run(capsys, "reachability", "planar_2r", "--voxel", "2e6", "--mm")
+    assert code == 2 and "--voxel" in err and "1e+06] mm, got 2e+06" in err  # 2 km

@@ -80,6 +80,7 @@ def test_beta_in_degrees_and_bad_beta():
         table_from_yaml(text.replace("beta: 0.5", "beta: lots"))
 
 
+@pytest.mark.slow
 def test_robot_fk_and_jacobian_with_beta(rng):
     """FK, batch FK and the Jacobian of a Hayati table: reference product, finite differences."""
     for table in TABLES[:8]:

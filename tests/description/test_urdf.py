@@ -42,12 +42,14 @@ IDS = [t.name for t in TABLES]
 
 
 @pytest.mark.parametrize("table", TABLES, ids=IDS)
+@pytest.mark.slow
 def test_every_frame_equals_independent_dh_product(table):
     rng = np.random.default_rng(zlib.crc32(table.name.encode()))
     assert_frames_match(urdf_from_table(table), table, rng)
 
 
 @pytest.mark.parametrize("table", TABLES[:12], ids=IDS[:12])
+@pytest.mark.slow
 def test_structure_names_limits_visuals_inertials(table):
     root = ET.fromstring(urdf_from_table(table))
     assert root.get("name") == table.name
@@ -82,6 +84,7 @@ def test_structure_names_limits_visuals_inertials(table):
 
 
 @pytest.mark.parametrize("name", catalog.names())
+@pytest.mark.slow
 def test_loaders_accept_catalog_urdfs(name, tmp_path):
     urdf = urdf_from_table(catalog.load_table(name))
     path = tmp_path / f"{name}.urdf"
@@ -107,6 +110,7 @@ def test_loaders_accept_catalog_urdfs(name, tmp_path):
     assert mj.ngeom == visual.ngeoms
 
 
+@pytest.mark.slow
 def test_yourdfpy_agrees_with_reference(tmp_path, rng):
     import yourdfpy
 
@@ -154,6 +158,7 @@ def test_xacro_command_processes_committed_models(tmp_path):
     assert out.returncode == 0, out.stderr
 
 
+@pytest.mark.slow
 def test_committed_models_are_fresh():
     result = subprocess.run(
         [sys.executable, str(ROOT / "scripts" / "generate_models.py"), "--check"],

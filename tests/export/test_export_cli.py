@@ -71,6 +71,7 @@ def test_existing_output_refused_unless_force(capsys, tmp_path):
         (["no_such_arm", "--format", "mjcf", "-o", "{d}/a.xml"], "not a catalog arm"),
     ],
 )
+@pytest.mark.slow
 def test_bad_input_is_exit_2_one_line_nothing_written(capsys, tmp_path, argv, what):
     argv = [a.replace("{d}", str(tmp_path)) for a in argv]
     code, out, err = run(capsys, "export", *argv)
@@ -96,6 +97,7 @@ def test_an_input_is_never_replaced_even_with_force(capsys, tmp_path):
     assert listing(tmp_path) == ["arm", "arm/arm.yaml"]
 
 
+@pytest.mark.slow
 def test_a_failed_rename_leaves_nothing_and_restores_what_force_replaced(tmp_path, monkeypatch):
     import robokin
     from robokin.errors import OutputError

@@ -65,6 +65,7 @@ def test_catalog_arm_tool0_site_and_dh_frames_equal_fk(name, tmp_path):
 
 
 @pytest.mark.parametrize(("relative", "frame"), FOREIGN)
+@pytest.mark.slow
 def test_foreign_urdf_frame_and_meshes(relative, frame, tmp_path, capsys):
     robot = robokin.load(str(urdf_path(relative)))
     model, written = load_export(robot, tmp_path, frame=frame)
@@ -118,6 +119,7 @@ def loaded_parallelogram(tmp_path):
 
 
 @pytest.mark.parametrize("gravity", [(0, 0, -9.81), (0, -9.81, 0), (-9.81, 0, 0)])
+@pytest.mark.slow
 def test_parallelogram_stays_closed_under_gravity(gravity, tmp_path):
     """2 s under gravity (as exported: -z, normal to the arm's plane; and in its plane)."""
     robot, model = loaded_parallelogram(tmp_path)
@@ -155,6 +157,7 @@ def test_parallelogram_without_the_loop_constraint_falls_open(tmp_path):
     assert np.linalg.norm(data.site_xpos[a] - data.site_xpos[b]) > 1e-3
 
 
+@pytest.mark.slow
 def test_mimic_joint_becomes_a_joint_equality(tmp_path):
     robot = robokin.load(str(urdf_path("panda_description/urdf/panda.urdf")))
     model, _ = load_export(robot, tmp_path, frame="panda_hand")

@@ -113,6 +113,7 @@ def test_rviz_config_and_closed_chain_note(package):
     assert "URDF cannot close the loop" in readme and "joint_2, joint_3" in readme
 
 
+@pytest.mark.slow
 def test_open_chain_package_has_no_loop_note(tmp_path):
     export(robokin.load("ur5"), "ros2", tmp_path / "ur5_description")
     assert "loop" not in (tmp_path / "ur5_description" / "README.md").read_text()

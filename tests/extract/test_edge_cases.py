@@ -81,6 +81,7 @@ TIPS = {
 
 @pytest.mark.parametrize("convention", ["dh", "mdh"])
 @pytest.mark.parametrize("case", sorted(AXES))
+@pytest.mark.slow
 def test_exact_fk_with_same_q(case, convention):
     urdf = AXES[case]
     table = table_from_urdf_text(urdf, convention=convention)

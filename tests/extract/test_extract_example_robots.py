@@ -42,6 +42,7 @@ def test_the_listed_urdfs_are_shipped():
 @pytest.mark.parametrize(
     ("relative", "base", "tip"), ARMS, ids=[f"{r.split('/')[-1]}:{t}" for r, _, t in ARMS]
 )
+@pytest.mark.slow
 def test_extracted_table_has_the_urdf_fk(relative, base, tip, convention):
     path = robots_dir() / relative
     table = table_from_urdf(path, base=base, tip=tip, convention=convention)

@@ -61,6 +61,7 @@ def _open_chain(name):
 
 @pytest.mark.parametrize("convention", ["dh", "mdh"])
 @pytest.mark.parametrize("name", catalog.names())
+@pytest.mark.slow
 def test_catalog_arm_round_trip(name, convention):
     table = _open_chain(name)
     first = _round_trip(table, convention, np.random.default_rng(11))
@@ -113,6 +114,7 @@ def random_table(rng, k):
 
 
 @pytest.mark.parametrize("k", range(40))
+@pytest.mark.slow
 def test_random_table_round_trip(k):
     rng = np.random.default_rng(1000 + k)
     table = random_table(rng, k)

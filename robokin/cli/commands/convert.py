@@ -6,6 +6,7 @@ import sys
 
 from robokin.cli.common import check_outputs, write_outputs
 from robokin.description import urdf_from_xacro_text, xacro_from_table
+from robokin.description.urdf_cache import cached_urdf
 from robokin.sources import table_from_source
 
 NAME = "convert"
@@ -31,7 +32,7 @@ def run(args) -> int:  # noqa: D103
     check_outputs([args.output, args.xacro], inputs=[args.source])
     table = table_from_source(args.source)
     xacro_text = xacro_from_table(table)
-    urdf = urdf_from_xacro_text(xacro_text, source=args.source)
+    urdf = cached_urdf(xacro_text, lambda text: urdf_from_xacro_text(text, source=args.source))
     outputs = [(args.xacro, xacro_text)] if args.xacro else []
     if args.output:
         outputs.append((args.output, urdf))

@@ -13,6 +13,7 @@ import numpy as np
 from robokin import catalog
 from robokin.cli.common import write_output, write_outputs
 from robokin.description import urdf_from_xacro_text, xacro_from_table
+from robokin.description.urdf_cache import cached_urdf
 from robokin.description.xacro_model import MACROS_FILE
 from robokin.dh.transforms import frames_from_table
 from robokin.errors import OptionalDependencyError, OutputError, RobokinError
@@ -50,7 +51,7 @@ def build_and_check(name: str, out: Path, rng: np.random.Generator) -> dict:
 
     table = catalog.load_table(name)
     xacro_text = xacro_from_table(table, include=MACROS_FILE.name)
-    urdf = urdf_from_xacro_text(xacro_from_table(table), source=name)
+    urdf = cached_urdf(xacro_from_table(table), lambda text: urdf_from_xacro_text(text, name))
     urdf_path = out / "urdf" / f"{name}.urdf"
     write_outputs(
         [(out / "xacro" / f"{name}.urdf.xacro", xacro_text), (urdf_path, urdf)], announce=False

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from robokin.cli.common import (
     add_robot_arguments,
     bounded_int,
@@ -12,6 +14,7 @@ from robokin.cli.common import (
     seed_value,
     write_output,
 )
+from robokin.cli.units import add_length_argument, scaled, units_from_args
 from robokin.limits import MAX_SAMPLES
 from robokin.parallel.options import add_executor_arguments
 
@@ -22,6 +25,7 @@ HELP = "reachable (and dexterous) workspace: area m^2 of a planar arm, else volu
 EXAMPLES = [
     "robokin workspace planar_3r",
     "robokin workspace stanford --samples 20000 --plot stanford.png --json",
+    "robokin workspace puma560 --mm",
 ]
 
 
@@ -47,6 +51,23 @@ def add_arguments(parser) -> None:  # noqa: D103
     parser.add_argument("--no-dexterous", action="store_true", help="skip the dexterous workspace")
     add_executor_arguments(parser)  # the boundary refinement and the dexterous IK
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    add_length_argument(parser)
+
+
+def in_units(out: dict, units) -> dict:
+    """The JSON object of a workspace with lengths, areas or volumes in ``units``."""
+    if units.is_si:
+        return out
+    m = out["dimension"]  # the measure is an area (m = 2) or a volume (m = 3)
+    powers = {"measure": m, "bounds": 1, "bounds_world": 1}
+    powers |= {f"estimator.{k}": m for k in ("raw_measure", "error_estimate")}
+    powers["estimator.resolution"] = 1
+    powers |= {f"estimator.refinement.{k}": m for k in ("measure", "error_estimate", "sigma")}
+    powers |= {"estimator.refinement.sampling_bias": m, "estimator.refinement.h": 1}
+    powers |= {"dexterous.measure": m, "dexterous.raw_measure": m, "dexterous.radius": 1}
+    out = scaled(out, units, powers)
+    out["unit"] = out["unit"].replace("m^", units.length + "^")
+    return out | {"units": units.to_dict()}
 
 
 def run(args) -> int:  # noqa: D103
@@ -79,18 +100,24 @@ def run(args) -> int:  # noqa: D103
     out = ws.to_dict()
     if dex is not None:
         out["dexterous"] = dex.to_dict()
+    units = units_from_args(args)
+    out = in_units(out, units)
     if args.json:
         print_json(out)
         return 0
     how = f"chart {ws.chart.kind}"
     if ws.refinement is not None:
         how += f", boundary refined by {ws.refinement.membership} IK membership"
+    unit, est = out["unit"], out["estimator"]
     print(
         f"{robot.name}: {ws.samples} samples, dimension {ws.dimension}, "
-        f"measure {ws.measure:.6g} {ws.unit} (+- {ws.error_estimate:.2g}, {how})"
+        f"measure {out['measure']:.6g} {unit} (+- {est['error_estimate']:.2g}, {how})"
     )
-    print(f"bounds min {ws.bounds[0].round(4).tolist()} max {ws.bounds[1].round(4).tolist()}")
+    digits = 1 if units.mm else 4  # 0.1 mm either way
+    lo, hi = (np.round(b, digits).tolist() for b in out["bounds_world"])
+    print(f"bounds min {lo} max {hi}" + (" (mm)" if units.mm else ""))
     if dex is not None:
-        m = "n/a" if dex.measure is None else f"{dex.measure:.6g} {ws.unit}"
+        d = out["dexterous"]
+        m = "n/a" if d["measure"] is None else f"{d['measure']:.6g} {unit}"
         print(f"dexterous: {m} ({dex.reason})")
     return 0

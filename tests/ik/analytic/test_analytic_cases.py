@@ -38,6 +38,7 @@ def on_continuum(a, b, free) -> bool:
 
 
 @pytest.mark.parametrize("name", ["anthropomorphic_6r", "puma560", "stanford"])
+@pytest.mark.slow
 def test_aligned_wrist_gives_one_representative_per_branch(name, rng):
     table = load_table(name)
     s = solver_for(table)
@@ -71,6 +72,7 @@ def test_stretched_elbow_is_a_double_root(rng):
         assert len(sols) == 2  # shoulder left / right, elbow branches merged
 
 
+@pytest.mark.slow
 def test_ur_wrist_singularity_and_stretched_elbow(rng):
     table = load_table("ur5")
     s = solver_for(table)
@@ -81,6 +83,7 @@ def test_ur_wrist_singularity_and_stretched_elbow(rng):
         assert_solutions(table, s, Tt, s.solve(Tt))
 
 
+@pytest.mark.slow
 def test_wrist_centre_on_the_axis_of_joint_1(rng):
     table = load_table("anthropomorphic_6r")
     s = solver_for(table)
@@ -202,6 +205,7 @@ def test_detection_ignores_the_name(rng):
         "ur5",
     ],
 )
+@pytest.mark.slow
 def test_batch_equals_solve_per_target(name, rng):
     table = load_table(name)
     s = solver_for(table)
@@ -279,6 +283,7 @@ def test_an_empty_batch_gives_empty_arrays(name):
 
 
 @pytest.mark.parametrize("numba", [True, False])
+@pytest.mark.slow
 def test_verification_fk_equals_pinocchio(numba, monkeypatch, rng):
     """The closed forms check their candidates with the shared batch FK of their axis chain
     (compiled, or numpy without numba): equal to the Pinocchio model of the table."""

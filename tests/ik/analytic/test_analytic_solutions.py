@@ -56,6 +56,7 @@ def check_target(table, s, Tt, rng, starts=300):
 
 
 @pytest.mark.parametrize("name", sorted(CATALOG))
+@pytest.mark.slow
 def test_catalog_arm_solution_sets(name, rng):
     table = load_table(name)
     s = solver_for(table)
