@@ -43,7 +43,9 @@ def demo_section(out_dir, progress=None) -> str:
     names = catalog.names()
     for k, name in enumerate(names, 1):
         robot = robokin.load(name)
-        Q = robot.lower + rng.random((TARGETS, robot.nq)) * (robot.upper - robot.lower)
+        # a closed chain solves its loop closure in every FK (~25 ms a solve): fewer targets
+        n = CLOSED_FORM_TARGETS if robot.is_closed_chain else TARGETS
+        Q = robot.lower + rng.random((n, robot.nq)) * (robot.upper - robot.lower)
         Ts = robot.fk_batch(Q)
         solver = solver_for(robot)
         task = solver.task if solver is not None else _task_of(robot)
@@ -54,10 +56,11 @@ def demo_section(out_dir, progress=None) -> str:
             robot.ik_batch(Ts[: max(jit.IK_WARM_MIN, WARM_UP)], task=task)
         start = time.perf_counter()
         result = robot.ik_batch(Ts, task=task)
-        per_solve = (time.perf_counter() - start) / TARGETS
+        per_solve = (time.perf_counter() - start) / n
         line = (
             f"  {name:<20} task {task:<11} numerical {100 * result.success.mean():6.2f}%"
-            f" {per_solve * 1e3:7.3f} ms/solve"
+            + (f" of {n}" if n != TARGETS else "")
+            + f" {per_solve * 1e3:7.3f} ms/solve"
         )
         if solver is not None:
             rows = task_rows(task)
