@@ -56,6 +56,7 @@ def run(env, code: str) -> subprocess.CompletedProcess:
 
 
 @pytest.mark.skipif(not jit.installed(), reason="numba is not installed")
+@pytest.mark.slow
 def test_numba_kernels_load_with_no_writable_cache_folder(read_only_install):
     env, temp = read_only_install
     done = run(
@@ -75,6 +76,7 @@ def test_numba_kernels_load_with_no_writable_cache_folder(read_only_install):
     assert folder.stat().st_mode & 0o077 == 0  # private
 
 
+@pytest.mark.slow
 def test_matplotlib_gets_a_config_folder_without_a_warning(read_only_install):
     pytest.importorskip("matplotlib")
     env, temp = read_only_install

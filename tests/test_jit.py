@@ -30,6 +30,7 @@ def run_python(code: str, env_extra: dict | None = None, cwd=None) -> subprocess
     )
 
 
+@pytest.mark.slow
 def test_cache_warm_follows_numbas_own_cache(tmp_path, monkeypatch):
     """False before numba has cached the function, True after, False once the source changes."""
     pkg = tmp_path / "src"
@@ -87,6 +88,7 @@ def test_announce_prints_once_and_only_when_cold(monkeypatch, capsys):
     assert "later runs load it from the cache" in err[0]
 
 
+@pytest.mark.slow
 def test_small_jobs_never_import_numba(tmp_path):
     """A single IK target, every closed-form solution, a small FK batch and the viewer's
     Cartesian jog (robot.ik per step) need no compilation: numba is not even imported."""

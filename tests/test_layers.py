@@ -9,6 +9,8 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1] / "robokin"
 #: Packages robokin.kinematics must not import (they are built on top of it).
 ABOVE_KINEMATICS = ("ik", "analysis", "calibration", "viewer", "parallel", "cli", "robot")
@@ -94,6 +96,7 @@ def strongly_connected(g: dict[str, set[str]]) -> list[set[str]]:
     return out
 
 
+@pytest.mark.slow
 def test_kinematics_imports_no_layer_above_it():
     bad = sorted(
         f"{name} imports {target}"
@@ -105,6 +108,7 @@ def test_kinematics_imports_no_layer_above_it():
     assert not bad, "\n".join(bad)
 
 
+@pytest.mark.slow
 def test_no_import_cycle_spans_two_packages():
     g = graph()
     bad = []

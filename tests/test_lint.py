@@ -14,6 +14,7 @@ RUFF = shutil.which("ruff") or str(Path(sys.executable).parent / "ruff")
 
 
 @pytest.mark.parametrize("args", [["check", "."], ["format", "--check", "."]])
+@pytest.mark.slow
 def test_ruff(args):
     if not Path(RUFF).exists():
         pytest.skip("ruff is not installed (pip install 'robokin[test]')")

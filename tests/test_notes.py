@@ -28,6 +28,7 @@ def _pin_frame(table, q, frame):
 
 
 @pytest.mark.parametrize("name", SERIAL)
+@pytest.mark.slow
 def test_closed_form_equals_urdf_and_dh_product(name, rng):
     table = catalog.load_table(name)
     _, closed_form = CLOSED_FORMS[name]
@@ -38,6 +39,7 @@ def test_closed_form_equals_urdf_and_dh_product(name, rng):
         assert np.abs(_pin_frame(table, q, frame) - T).max() < 1e-12
 
 
+@pytest.mark.slow
 def test_planar_3r_mdh_tool0_equals_planar_3r(rng):
     dh, mdh = catalog.load_table("planar_3r"), catalog.load_table("planar_3r_mdh")
     for _ in range(10):

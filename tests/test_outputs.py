@@ -29,6 +29,7 @@ def _complete(data: bytes) -> bool:
     )
 
 
+@pytest.mark.slow
 def test_two_processes_writing_one_output_leave_one_complete_file(tmp_path):
     target = tmp_path / "out.bin"
     writers = [

@@ -7,6 +7,7 @@ import re
 import time
 
 import numpy as np
+import pytest
 
 import robokin
 from robokin.cli.commands.demo import Progress
@@ -44,6 +45,7 @@ def test_ik_all_gives_one_solution_per_configuration_as_the_pairwise_definition(
         assert len(robot.ik_all(T)) == distinct_by_pairs(robot, every)
 
 
+@pytest.mark.slow
 def test_ik_section_reports_progress_per_arm(monkeypatch):
     from robokin import catalog
 

@@ -33,6 +33,7 @@ def test_joint_periods_are_a_full_turn_for_revolute_joints_only():
 
 
 @pytest.mark.parametrize("engine", ["numba", "numpy"])
+@pytest.mark.slow
 def test_a_full_turn_joint_wraps_at_its_limit(engine):
     """Seed at q1 = -3.0, solution at q1 = +3.0 (0.28 rad away across the +-pi limit)."""
     robot = robokin.load("anthropomorphic_6r")  # every joint in [-pi, pi]
@@ -71,6 +72,7 @@ def test_stalled_attempts_restart_before_their_iteration_budget():
         assert attempts * lm.STALL_WINDOW <= r.iterations < attempts * lm.Options().max_iterations
 
 
+@pytest.mark.slow
 def test_engines_take_the_same_steps_through_restarts():
     """Wraps, stalls and the restart draws (nearest of CANDIDATES) in both engines."""
     for name in ("anthropomorphic_6r", "puma560"):
@@ -86,6 +88,7 @@ def test_engines_take_the_same_steps_through_restarts():
         np.testing.assert_allclose(a.q[same], b.q[same], atol=1e-9)
 
 
+@pytest.mark.slow
 def test_batch_results_do_not_depend_on_the_batch_around_a_target():
     """Work items of the parallel kernel reuse scratch arrays: no state leaks between targets."""
     robot = robokin.load("puma560")

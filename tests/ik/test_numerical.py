@@ -36,6 +36,7 @@ def inside(robot, Q):
 
 @pytest.mark.parametrize("engine", ["numba", "numpy"])
 @pytest.mark.parametrize("name", ARMS)
+@pytest.mark.slow
 def test_batch_solutions_reach_the_targets(name, engine):
     robot = robokin.load(name)
     rng = np.random.default_rng(12)
@@ -69,6 +70,7 @@ def test_single_is_batch_with_one_target():
         assert set(vars(r)) >= {"success", "q", "position_error", "orientation_error", "iterations"}
 
 
+@pytest.mark.slow
 def test_engines_agree_on_success():
     robot = robokin.load("ur5")
     rng = np.random.default_rng(4)
@@ -82,6 +84,7 @@ def test_engines_agree_on_success():
     np.testing.assert_allclose(a.q[same], b.q[same], atol=1e-6)
 
 
+@pytest.mark.slow
 def test_tight_limits_are_never_violated():
     table = robokin.load("puma560").table
     rng = np.random.default_rng(5)

@@ -20,6 +20,7 @@ def configurations(robot, rng, n):
 
 
 @pytest.mark.parametrize("name", ROBOTS)
+@pytest.mark.slow
 def test_numpy_fk_jacobian_is_pinocchios(name):
     robot = robokin.load(name)
     Q = configurations(robot, np.random.default_rng(5), 8)

@@ -139,6 +139,7 @@ def fd_jacobian(robot, q, frame, h=1e-6):
 
 
 @pytest.mark.parametrize("source", ["parallelogram", str(FOURBAR)])
+@pytest.mark.slow
 def test_jacobian_matches_finite_differences(source, rng):
     robot = robokin.load(source)
     lower, upper = robot.lower, robot.upper
@@ -209,6 +210,7 @@ def fourbar_analytic(crank, r1=0.6, r2=0.2, r3=0.7, r4=0.5, upper=True):
     return P, coupler, rocker
 
 
+@pytest.mark.slow
 def test_fourbar_matches_circle_intersection():
     robot = robokin.load(str(FOURBAR))
     table = robot.table
@@ -226,6 +228,7 @@ def test_fourbar_matches_circle_intersection():
         assert np.linalg.norm(robot.closure_error(full)) < 1e-12
 
 
+@pytest.mark.slow
 def test_fourbar_branch_follows_the_start():
     robot = robokin.load(str(FOURBAR))
     table = robot.table
@@ -292,6 +295,7 @@ def fourbar_dict(r1, r2, r3, r4, crank0, limits=(-math.pi, math.pi)):
     }
 
 
+@pytest.mark.slow
 def test_non_grashof_fourbar_closes_only_in_its_range():
     # ground 0.6, crank 0.5, coupler 0.4, rocker 0.3: the loop closes while
     # |O4 - B| <= 0.7, i.e. |crank| <= acos(0.2) = 1.369 rad; reference crank = pi/3
@@ -321,6 +325,7 @@ def test_inline_fourbar_of_other_dimensions(rng):
         assert np.linalg.norm(robot.closure_error(robot.full_q(np.array([q])))) < 1e-12
 
 
+@pytest.mark.slow
 def test_urdf_round_trip_is_the_same_closed_chain(tmp_path, rng):
     for source in ("parallelogram", str(FOURBAR)):
         robot = robokin.load(source)
@@ -348,6 +353,7 @@ def test_committed_urdf_records_the_loop():
     )
 
 
+@pytest.mark.slow
 def test_standard_parsers_accept_the_closed_chain_urdf(tmp_path):
     path = ROOT / "urdf" / "parallelogram.urdf"
     yourdfpy = pytest.importorskip("yourdfpy")

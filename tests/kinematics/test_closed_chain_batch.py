@@ -62,6 +62,7 @@ def corners(robot):
 
 
 @pytest.mark.parametrize("source", ["parallelogram", str(FOURBAR)])
+@pytest.mark.slow
 def test_batch_equals_per_row_fk(source):
     robot = robokin.load(source)
     rng = np.random.default_rng(20240611)
@@ -76,6 +77,7 @@ def test_batch_equals_per_row_fk(source):
         np.testing.assert_allclose(full[k], robot.full_q(Q[k]), rtol=0, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_fourbar_far_from_reference_keeps_the_upper_branch():
     robot = robokin.load(str(FOURBAR))
     Q = np.linspace(-math.pi, math.pi, 361)[:, None]
@@ -98,6 +100,7 @@ def test_other_frames_and_chunks():
     assert robot.fk_batch(np.zeros((0, robot.nq))).shape == (0, 4, 4)
 
 
+@pytest.mark.slow
 def test_inline_fourbar_random_reference():
     rng = np.random.default_rng(3)
     dims = (1.0, 0.3, 1.1, 0.8)  # crank-rocker
@@ -110,6 +113,7 @@ def test_inline_fourbar_random_reference():
     np.testing.assert_allclose(batch[:, :3, 3], tips, rtol=0, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_impossible_loop_raises_as_per_row():
     # non-Grashof: closes only while |crank| <= acos(0.2) = 1.369 rad; reference at pi/3
     robot = robokin.load(fourbar_table(0.6, 0.5, 0.4, 0.3, math.pi / 3, source="nongrashof"))

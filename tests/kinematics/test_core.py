@@ -242,6 +242,7 @@ def test_huge_q_of_a_closed_chain_returns_promptly(capsys):
 # ----------------------------------------------------------------- frame=None
 
 
+@pytest.mark.slow
 def test_commands_take_the_default_frame_of_a_urdf_without_tool0(two_r, two_r_limited, capsys):
     robot = robokin.load(two_r)
     assert "tool0" not in robot.frame_names

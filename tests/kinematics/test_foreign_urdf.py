@@ -147,6 +147,7 @@ def test_cli_base_and_tip(capsys):
     assert "no link 'nope'" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_teach_spec_of_a_foreign_urdf_keeps_its_other_joints_at_zero():
     pytest.importorskip("meshcat")
     from robokin import viewer

@@ -18,6 +18,7 @@ def load(source):
 
 
 @pytest.mark.parametrize("source", SOURCES)
+@pytest.mark.slow
 def test_axis_lines_give_the_jacobian_at_zero(source):
     robot = load(source)
     m = robot.kinematic_model

@@ -390,6 +390,7 @@ def test_zyz_theta_pi_and_rpy_singularity():
 
 
 @pytest.mark.parametrize("engine", ["numba", "numpy", "pinocchio"])
+@pytest.mark.slow
 def test_fk_batch_equals_per_call(engine, robots):
     rng = np.random.default_rng(13)
     cases = [robots(n) for n in OPEN_ARMS] + [
@@ -554,6 +555,7 @@ def test_cli_fk_json(capsys, robots):
     assert code == 0 and "link_2" in out and "zyz" in out
 
 
+@pytest.mark.slow
 def test_cli_jacobian_json(capsys, robots):
     q = np.array([0.3, -0.2, 0.6, 0.1, 0.5, -0.7])
     text = ",".join(map(str, q))
@@ -601,6 +603,7 @@ def test_cli_jacobian_json(capsys, robots):
         ),
     ],
 )
+@pytest.mark.slow
 def test_cli_errors_exit_2_one_line(capsys, argv, what):
     code, out, err = run_cli(capsys, *argv)
     assert code == 2 and out == ""

@@ -80,6 +80,7 @@ def test_usable_addresses_are_read():
     assert check_address("tcp://[::1]:8786") == ("::1", 8786)
 
 
+@pytest.mark.slow
 def test_a_bad_address_is_one_line_at_once(tmp_path):
     code, out, err, seconds = _robokin(tmp_path, "workspace", "planar_2r", "--dask", "ucx://x:1")
     _one_line(code, err)
@@ -115,6 +116,7 @@ def silent_server():
         server.close()
 
 
+@pytest.mark.slow
 def test_a_server_that_never_answers_fails_within_the_timeout(silent_server, tmp_path):
     code, out, err, seconds = _robokin(
         tmp_path, "workspace", "planar_2r", "--dask", silent_server, "--dask-timeout", "2",
@@ -126,6 +128,7 @@ def test_a_server_that_never_answers_fails_within_the_timeout(silent_server, tmp
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow
 def test_nothing_listening_fails_within_the_timeout(tmp_path):
     port = _free_port()
     code, out, err, seconds = _robokin(

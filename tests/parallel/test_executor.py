@@ -200,6 +200,7 @@ def test_monte_carlo_accuracy_studies_are_identical_on_every_engine(dask_address
     assert 0 < reps[0]["rms_mc"] and 0 < accs[0]["rms_mc"]
 
 
+@pytest.mark.slow
 def test_calibration_study_is_identical_on_every_engine(dask_address):
     from robokin.calibration.study import calibration_study
     from robokin.catalog import load_table
@@ -248,6 +249,7 @@ def test_glibc_thresholds_are_raised_for_a_task_and_restored(monkeypatch):
     assert calls == []
 
 
+@pytest.mark.slow
 def test_dask_workers_get_the_task_settings(dask_address):
     """On a nanny worker: the variable is set (the cause); a task runs with one kernel thread."""
     with DaskExecutor(dask_address) as ex:
@@ -290,6 +292,7 @@ def _sleepy(k):
     return k, t, time.time()
 
 
+@pytest.mark.slow
 def test_a_slow_task_does_not_idle_the_other_workers():
     with LocalExecutor(2) as ex:
         list(ex.imap(_sleepy, [1, 2, 3, 4]))  # start both workers

@@ -127,6 +127,7 @@ def test_sigkill_of_the_command_leaves_no_worker_running(tmp_path):
     assert not (tmp_path / "map.npz").exists()
 
 
+@pytest.mark.slow
 def test_terminated_is_a_keyboard_interrupt_with_its_signal():
     from robokin.errors import Terminated
 
@@ -134,6 +135,7 @@ def test_terminated_is_a_keyboard_interrupt_with_its_signal():
     assert isinstance(stop, KeyboardInterrupt) and stop.signum == signal.SIGTERM
 
 
+@pytest.mark.slow
 def test_an_owner_that_exited_is_gone_even_before_it_is_reaped():
     from robokin.parallel.worker import _gone
 

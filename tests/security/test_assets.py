@@ -128,6 +128,7 @@ def assert_no_secret(blob: bytes, secrets: dict, allowed: dict) -> None:
     assert allowed["png"] in blob
 
 
+@pytest.mark.slow
 def test_html_page_gets_no_byte_of_files_outside(hostile, tmp_path, capsys):
     urdf, pkgs, secrets, allowed = hostile
     page = tmp_path / "out.html"
@@ -141,6 +142,7 @@ def test_html_page_gets_no_byte_of_files_outside(hostile, tmp_path, capsys):
     assert_no_secret(decoded(page.read_text()), secrets, allowed)
 
 
+@pytest.mark.slow
 def test_live_scene_gets_no_byte_of_files_outside(hostile, capsys):
     from robokin import viewer
     from robokin.viewer.server import ViewerServer
@@ -171,6 +173,7 @@ def test_collada_is_sanitised_before_pinocchio_and_meshcat(hostile):
         assert "outside" not in name
 
 
+@pytest.mark.slow
 def test_the_check_sees_a_leak_when_confinement_is_off(hostile, tmp_path, capsys, monkeypatch):
     """Control: without confine_urdf, file:///, a symlink and a COLLADA texture do leak."""
     import robokin.viewer.assets as assets
@@ -230,6 +233,7 @@ def test_a_package_xml_two_folders_up_allows_nothing(tmp_path, capsys):
     assert "skipped 1 " in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_package_root_of_a_ros_layout_and_a_world_writable_one(tmp_path, capsys):
     """<pkg>/urdf/robot.urdf with <pkg>/package.xml: meshes in <pkg> are allowed,
     unless <pkg> is writable by anyone (then its package.xml may be anyone's)."""

@@ -149,6 +149,7 @@ def test_table_parser_raises_only_robokin_errors(text):
 
 @FUZZ
 @given(st.text(max_size=300))
+@pytest.mark.slow
 def test_table_parser_on_arbitrary_text(text):
     try:
         table_from_yaml(text, source="fuzz.yaml")

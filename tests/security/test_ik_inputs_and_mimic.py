@@ -14,6 +14,7 @@ from robokin.errors import TargetError
 from robokin.robot import Robot
 
 
+@pytest.mark.slow
 def test_ik_refuses_a_target_beyond_the_coordinate_bound(capsys):
     code, out, err = run(capsys, "ik", "planar_2r", "--xyz", "1e308,0,0")
     one_line_error(code, out, err)
@@ -46,6 +47,7 @@ def test_ik_counts_out_of_range_are_target_errors(options):
     assert caught.value.where == next(iter(options))
 
 
+@pytest.mark.slow
 def test_ik_counts_at_their_bounds_are_accepted():
     robot = Robot.load("planar_2r")
     T = robot.fk(np.array([0.3, 0.4]))

@@ -104,6 +104,7 @@ def test_link_and_joint_limits():
     assert text.count("<link ") == limits.MAX_JOINTS + 1 <= limits.MAX_LINKS
 
 
+@pytest.mark.slow
 def test_long_chain_is_rejected_by_fk_before_pinocchio(capsys, tmp_path):
     f = tmp_path / "long.urdf"
     f.write_text(chain_urdf(5000))  # 5000 joints used to segfault Pinocchio
@@ -130,6 +131,7 @@ def test_urdf_size_limit_on_text():
 # ----------------------------------------------------------------- CSV rows and cells
 
 
+@pytest.mark.slow
 def test_csv_row_limit():
     row = "0,0,0,0,0\n"
     text = "q1,q2,x,y,z\n" + row * limits.MAX_CSV_ROWS
@@ -186,6 +188,7 @@ def test_csv_column_limit():
         ["view", "planar_2r", "--port", "-1"],
     ],
 )
+@pytest.mark.slow
 def test_option_limits(capsys, tmp_path, monkeypatch, argv):
     monkeypatch.chdir(tmp_path)
     one_line_error(*run(capsys, *argv))
@@ -207,6 +210,7 @@ def comb_urdf(n: int) -> str:
     return "".join(parts) + "</robot>"
 
 
+@pytest.mark.slow
 def test_chain_extraction_is_linear_and_not_recursive():
     """A comb of 128 spine joints and 128 leaves: 256 leaves-to-root walks were quadratic;
     a chain of 1000 links recursed in descendants(). Both now take one pass."""

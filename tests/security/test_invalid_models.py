@@ -110,6 +110,7 @@ def test_json_text_refuses_nan_and_infinity():
         ["workspace", "planar_2r", "--samples", "1000", "--json"],
     ],
 )
+@pytest.mark.slow
 def test_json_outputs_are_strict_json(capsys, argv):
     code, out, _ = run(capsys, *argv)
     assert code == 0

@@ -55,6 +55,7 @@ def test_a_saved_map_loads_back(tmp_path):
     assert back.voxel == m.voxel and back.robot == "arm"
 
 
+@pytest.mark.slow
 def test_a_declared_3_gb_array_is_refused_without_allocating_it(tmp_path):
     path = tmp_path / "bomb.npz"
     path.write_bytes(bomb_bytes())

@@ -76,6 +76,7 @@ def findings(tree: ast.AST, rel: str) -> list[str]:
     return out
 
 
+@pytest.mark.slow
 def test_the_package_has_no_pickle_eval_exec_or_unsafe_yaml():
     found = []
     for path in sorted(PACKAGE.rglob("*.py")):

@@ -78,6 +78,7 @@ def test_bad_trajectory_files(capsys, tmp_path, content, message):
     assert not page.exists()
 
 
+@pytest.mark.slow
 def test_good_trajectory_still_works(capsys, tmp_path):
     f = tmp_path / "q.csv"
     f.write_text("q1,q2\n0,0\n0.1,0.2\n")
@@ -87,6 +88,7 @@ def test_good_trajectory_still_works(capsys, tmp_path):
     assert code == 0, err
 
 
+@pytest.mark.slow
 def test_matplotlib_errors_are_one_line(capsys, tmp_path, monkeypatch):
     pytest.importorskip("matplotlib")
     import robokin.analysis.plots as plots
@@ -101,6 +103,7 @@ def test_matplotlib_errors_are_one_line(capsys, tmp_path, monkeypatch):
     assert "matplotlib cannot draw the plot" in err and not png.exists()
 
 
+@pytest.mark.slow
 def test_workspace_plot_is_written_through_the_output_helper(capsys, tmp_path):
     pytest.importorskip("matplotlib")
     png = tmp_path / "w.png"

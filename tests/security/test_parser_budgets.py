@@ -88,6 +88,7 @@ def attributes_urdf(n: int) -> str:
     return f'<robot name="r"><link name="l0" {attributes}/></robot>'
 
 
+@pytest.mark.slow
 def test_700000_attributes_on_one_element_are_refused_at_once():
     text = attributes_urdf(700_000)  # 8.3 MB, under the URDF size limit
     assert len(text) < limits.MAX_URDF_BYTES
@@ -205,6 +206,7 @@ WORST = [  # (reader, head, fragment): the shapes that were slow, filled to the 
 
 
 @pytest.mark.parametrize(("kind", "head", "fragment"), WORST)
+@pytest.mark.slow
 def test_the_worst_shapes_at_the_size_limit_are_read_within_a_second(
     kind, head, fragment, tmp_path
 ):
@@ -217,6 +219,7 @@ def test_the_worst_shapes_at_the_size_limit_are_read_within_a_second(
 
 
 @pytest.mark.parametrize("kind", sorted(READERS))
+@pytest.mark.slow
 def test_any_bytes_within_the_limit_load_or_fail_cleanly_within_a_second(kind, tmp_path):
     read, limit, suffix = READERS[kind]
     path = tmp_path / f"input{suffix}"

@@ -55,18 +55,21 @@ def view_html(tmp_path, name, text, timeout=60):
         ('<sphere radius="0.1"/>', "nan 0 0", "cannot read a visual"),
     ],
 )
+@pytest.mark.slow
 def test_visual_sizes_are_bounded_and_finite(tmp_path, geometry, origin, what):
     code, err, page, _ = view_html(tmp_path, "r.urdf", urdf(geometry, origin))
     assert code == 2 and err.startswith("robokin: error: ") and err.count("\n") == 1, err
     assert what in err and not page.exists()
 
 
+@pytest.mark.slow
 def test_lower_above_upper_still_draws_a_page(tmp_path):
     code, err, page, _ = view_html(tmp_path, "r.urdf", urdf(limits='1" upper="-1'))
     assert code == 0, err
     assert "internal error" not in err and page.stat().st_size > 10_000
 
 
+@pytest.mark.slow
 def test_a_huge_prismatic_range_is_refused_quickly(tmp_path):
     """The table's 1e9 m stroke makes a 1e9 m rail visual: refused in seconds with one line."""
     from robokin.catalog import path_of
@@ -78,6 +81,7 @@ def test_a_huge_prismatic_range_is_refused_quickly(tmp_path):
     assert seconds < 30 and not page.exists()
 
 
+@pytest.mark.slow
 def test_a_long_arm_within_the_bounds_draws_quickly(tmp_path):
     """100 joint origins of 1e4 m (MAX_LENGTH) make a 1e6 m arm: the floor grid stays small."""
     links = '<link name="base_link"/>' + "".join(f'<link name="l{k}"/>' for k in range(101))
@@ -110,6 +114,7 @@ def test_label_text_is_bounded():
     assert w * h < 64 * 64 * MAX_LABEL_CHARS and aspect < MAX_LABEL_CHARS
 
 
+@pytest.mark.slow
 def test_comment_opener_in_a_name_is_escaped(tmp_path):
     name = "x&lt;!--&lt;script&gt;"  # the link is named <!--<script>
     code, err, page, _ = view_html(tmp_path, "r.urdf", urdf(name=name))
@@ -118,6 +123,7 @@ def test_comment_opener_in_a_name_is_escaped(tmp_path):
     assert "<!--" not in text and "<\\u0021--<script>" in text
 
 
+@pytest.mark.slow
 def test_a_fragment_that_is_not_percent_encoding_is_ignored(tmp_path):
     """``#q=%`` made decodeURIComponent throw: the teach panel never opened."""
     pytest.importorskip("websocket", reason="websocket-client drives Chromium")

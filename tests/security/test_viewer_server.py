@@ -114,6 +114,7 @@ def _replies(ws, count, timeout=10.0):
     return [json.loads(ws.recv()) for _ in range(count)]
 
 
+@pytest.mark.slow
 def test_bad_messages_are_answered_with_short_errors(planar):
     ws = planar.teach()
     deep = "[" * 5000 + "]" * 5000
@@ -157,6 +158,7 @@ def test_bad_messages_are_answered_with_short_errors(planar):
     assert "Traceback" not in err and "RecursionError" not in err, err[-2000:]
 
 
+@pytest.mark.slow
 def test_oversized_message_closes_only_that_socket(planar):
     ws = planar.teach()
     ws.send("[" + " " * (WS_MAX_MESSAGE_BYTES + 10) + "]")
@@ -168,6 +170,7 @@ def test_oversized_message_closes_only_that_socket(planar):
     assert planar.page_time() < 2.0
 
 
+@pytest.mark.slow
 def test_huge_jog_step_is_refused_at_once(tmp_path):
     urdf = tmp_path / "wheel.urdf"
     urdf.write_text(WHEEL)
@@ -186,6 +189,7 @@ def test_huge_jog_step_is_refused_at_once(tmp_path):
         server.stop()
 
 
+@pytest.mark.slow
 def test_flood_and_many_sockets_leave_the_page_answering(planar):
     sockets = [planar.teach() for _ in range(50)]
     flood = json.dumps({"type": "q", "q": [0.3, 0.8]})
@@ -265,6 +269,7 @@ def _script_server(code: str, *args: str) -> Server:
     return server
 
 
+@pytest.mark.slow
 def test_sockets_that_never_read_are_bounded():
     """20 teach sockets that never read, and Python shows 20,000 configurations (400k messages)."""
     server = _script_server(PRODUCER, "20000")
@@ -289,6 +294,7 @@ def test_sockets_that_never_read_are_bounded():
         proc.communicate(timeout=10)
 
 
+@pytest.mark.slow
 def test_socket_count_is_capped(planar):
     from robokin.limits import MAX_WEBSOCKETS
 
@@ -304,6 +310,7 @@ def test_socket_count_is_capped(planar):
         ws.close()
 
 
+@pytest.mark.slow
 def test_half_open_requests_do_not_lock_out_a_real_one():
     server = Server("planar_2r", nofile=1024)
     half_open = []
@@ -334,6 +341,7 @@ sys.stdin.readline()
 """
 
 
+@pytest.mark.slow
 def test_clients_that_never_read_a_big_page_share_one_copy():
     server = _script_server(BIG_PAGE)
     proc, port = server.proc, server.port

@@ -40,6 +40,7 @@ def _expected(T, axis, step, frame):
 
 @pytest.mark.parametrize("name", ["anthropomorphic_6r", "stanford", "panda", "puma560"])
 @pytest.mark.parametrize("frame", ["base", "tool"])
+@pytest.mark.slow
 def test_jog_moves_the_tool_by_the_step(name, frame):
     robot = robokin.load(name)
     q = _mid(robot, 3)

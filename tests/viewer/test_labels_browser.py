@@ -40,6 +40,7 @@ def _overlaps(rects):
 
 
 @pytest.mark.parametrize("name", ["puma560", "anthropomorphic_6r", "stanford"])
+@pytest.mark.slow
 def test_frame_labels_do_not_cover_each_other(name, tmp_path):
     scene, arm = scene_for(name)
     page = tmp_path / f"{name}.html"

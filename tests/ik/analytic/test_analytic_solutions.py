@@ -71,6 +71,7 @@ def test_catalog_arm_solution_sets(name, rng):
 
 @pytest.mark.parametrize("structure", STRUCTURES)
 @pytest.mark.parametrize("seed", [1, 2])
+@pytest.mark.slow
 def test_random_table_solution_sets(structure, seed):
     rng = np.random.default_rng(1000 + seed)
     table = random_table(rng, structure)
@@ -84,6 +85,7 @@ def test_random_table_solution_sets(structure, seed):
 
 
 @pytest.mark.parametrize("structure", STRUCTURES)
+@pytest.mark.slow
 def test_tight_limits_keep_every_solution_inside(structure):
     rng = np.random.default_rng(77)
     table = random_table(rng, structure, tight=0.6)
@@ -155,6 +157,7 @@ def test_eight_solutions_for_generic_poses(rng):
 
 
 @pytest.mark.parametrize("seed", [3, 4])
+@pytest.mark.slow
 def test_first_two_axes_parallel_third_not(seed):
     """Pieper's other special case: the height along w1 is the equation in q3 alone."""
     rng = np.random.default_rng(seed)

@@ -28,6 +28,7 @@ def perturbed(name, rng, size=1e-3):
 
 
 @pytest.mark.parametrize("name", ["puma560", "ur5", "anthropomorphic_6r"])
+@pytest.mark.slow
 def test_perturbed_catalog_arms_get_every_solution(name):
     rng = np.random.default_rng(sum(map(ord, name)))
     for k in range(2):

@@ -55,6 +55,7 @@ def table_of(rng, kind: str) -> DHTable:
         ("base_parallel", "base_parallel"),
     ],
 )
+@pytest.mark.slow
 def test_decomposed_classes_get_every_solution(kind, structure):
     rng = np.random.default_rng(sum(map(ord, kind)))
     for k in range(4):
