@@ -135,6 +135,14 @@ def _verdict(fast: bool, talks: bool, succeeded: bool) -> str:
     return ",".join(wrong) or "ok"
 
 
+def _load() -> str:
+    """The machine's load averages (a loaded machine makes every ratio noisy)."""
+    try:
+        return ", ".join(f"{v:.1f}" for v in os.getloadavg())
+    except OSError:
+        return "unknown"
+
+
 def main() -> int:  # noqa: D103
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--arms", default="ur5,stanford")
@@ -154,6 +162,7 @@ def main() -> int:  # noqa: D103
         return env_with(str(fresh), pycache)
 
     try:
+        print(f"load average (1, 5, 15 min): {_load()} on {os.cpu_count()} cores", flush=True)
         print(f"priming the warm caches in {warm_dir} ...", flush=True)
         t = time.perf_counter()
         prime(warm_env())
@@ -202,6 +211,7 @@ def main() -> int:  # noqa: D103
                 f"{max(s_warm, s_cold):9.2f}  {st_w},{st_c} {verdict} "
                 f"(targets {DEMO_WARM_LIMIT:.0f} s warm, {DEMO_COLD_LIMIT:.0f} s cold)"
             )
+        print(f"load average (1, 5, 15 min) at the end: {_load()} on {os.cpu_count()} cores")
         print(
             f"targets: warm <= {WARM_LIMIT}x, cold <= {COLD_LIMIT}x the reference, "
             f"silence <= {SILENCE_LIMIT} s; over: {', '.join(bad) or 'none'}"

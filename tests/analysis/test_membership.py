@@ -282,6 +282,7 @@ def test_6r_tool_at_wrist_centre_is_exact_against_the_half_space_reference():
     assert abs(ws.measure - ref) <= ws.error_estimate
 
 
+@pytest.mark.slow
 def test_6r_without_spherical_wrist_is_not_refined_by_default():
     import robokin
 

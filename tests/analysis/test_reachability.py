@@ -85,6 +85,7 @@ needs_ik = pytest.mark.skipif(not _have_ik(), reason="needs the closed-form IK (
 
 
 @needs_ik
+@pytest.mark.slow
 def test_planar_3r_index_equals_exact_fraction():
     robot = _planar_3r_limited()
     m = reachability(robot, voxel=0.04, orientations=24, seed=3)
@@ -107,6 +108,7 @@ def test_planar_3r_index_equals_exact_fraction():
 
 
 @needs_ik
+@pytest.mark.slow
 def test_map_file_round_trip_and_cli(tmp_path, capsys):
     out = tmp_path / "map.npz"
     plot = tmp_path / "map.png"

@@ -30,6 +30,7 @@ def _planar_2r(lim1, lim2):
     )
 
 
+@pytest.mark.slow
 def test_planar_2r_annulus_area(planar_2r):
     ws = workspace(planar_2r)
     exact = 4 * np.pi * 0.5 * 0.3

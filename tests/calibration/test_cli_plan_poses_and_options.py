@@ -13,6 +13,7 @@ from robokin.cli.main import main
 from robokin.dh.parse import table_from_file
 
 
+@pytest.mark.slow
 def test_plan_poses_csv_and_json(tmp_path, capsys):
     out = tmp_path / "poses.csv"
     args = ["plan-poses", "puma560", "--poses", "25", "--candidates", "300", "--seed", "2"]

@@ -80,6 +80,7 @@ def test_puma_default_weights_also_converge():
 
 
 @pytest.mark.parametrize("pose", [False, True])
+@pytest.mark.slow
 def test_parallel_axes_misalignment_needs_hayati_rows(pose):
     """A tilt of joint 3's axis about y_2 (beta_2 = 1 mrad) is not a standard DH table."""
     rng = np.random.default_rng(21)
@@ -131,6 +132,7 @@ def test_std_is_honest_z_scores_have_unit_spread(pose, draws):
 
 
 @pytest.mark.parametrize("loss", ["huber", "cauchy"])
+@pytest.mark.slow
 def test_robust_loss_handles_gross_outliers_and_names_them(loss):
     rng = np.random.default_rng(41)
     nominal, truth = puma_truth(rng)
@@ -183,6 +185,7 @@ def test_planned_poses_beat_random_poses():
 
 
 @pytest.mark.parametrize("criterion", ["O1", "O3", "D"])
+@pytest.mark.slow
 def test_plan_poses_index_beats_random(criterion):
     plan = plan_poses(load_table("stanford"), 25, candidates=300, criterion=criterion, seed=3)
     assert plan["Q"].shape == (25, 6)
@@ -209,6 +212,7 @@ def test_solver_converges_on_every_case(name, pose, identify):
     assert held_out(result.table, truth) < 2.5 * floor
 
 
+@pytest.mark.slow
 def test_mdh_hayati_rows_recover_a_parallel_misalignment():
     """The same with a modified-DH PUMA (dh-from-urdf of the catalog arm): beta on row 3."""
     from robokin.calibration.model import hayati_rows

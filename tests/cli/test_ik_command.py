@@ -64,6 +64,7 @@ def test_unreachable_exits_1_and_still_prints_json(capsys):
     assert set(data) == KEYS and data["success"] is False and data["position_error"] > 2.5
 
 
+@pytest.mark.slow
 def test_bad_input_exits_2_with_one_line(capsys):
     for argv in (
         ["ik", "ur5", "--xyz", "1,2"],
@@ -102,6 +103,7 @@ def test_all_adds_solutions(capsys):
         assert np.linalg.norm(robot.fk(np.array(s))[:2, 3] - T[:2, 3]) < 1e-9
 
 
+@pytest.mark.slow
 def test_all_prints_labelled_configurations_and_copies_on_request(capsys):
     robot = robokin.load("ur5")
     T = robot.fk(np.array([0.3, -1.0, 1.2, 0.4, 0.9, -2.5]))

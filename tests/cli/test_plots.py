@@ -46,6 +46,7 @@ def test_workspace_projections_have_colour_bars_and_legends_outside(figures):
     _legends_outside(fig)
 
 
+@pytest.mark.slow
 def test_self_motion_colour_bar_and_legends_outside(figures):
     from robokin.analysis.redundancy import redundancy, self_motion
 

@@ -65,6 +65,7 @@ def test_catalog_names_win():
     assert robots_by_name.urdf_of("panda_description:panda").name == "panda.urdf"
 
 
+@pytest.mark.slow
 def test_fk_by_name_matches_pinocchio_on_the_file(capsys):
     q = np.array([0.3, -1.1, 0.9, -0.4, 1.2, 0.5])
     code, out, err = run(capsys, "fk", "ur10", "--q", ",".join(map(str, q)), "--json")

@@ -143,10 +143,11 @@ def test_an_unsafe_or_disabled_cache_folder_is_not_used(cache_dir, monkeypatch):
 
 def test_the_cache_keeps_at_most_max_files(cache_dir, monkeypatch):
     monkeypatch.setattr(urdf_cache, "MAX_FILES", 3)
-    make, _ = counting_make()
-    for name in catalog.names()[:5]:
-        urdf_cache.cached_urdf(xacro_from_table(catalog.load_table(name)), make)
-    assert len(list(cache_dir.glob("*.urdf"))) == 3
+    texts = [f"<robot name='r{k}'/>" for k in range(5)]
+    for text in texts:
+        assert urdf_cache.cached_urdf(text, str.upper) == text.upper()
+    kept = {p.name for p in cache_dir.glob("*.urdf")}
+    assert len(kept) == 3 and f"{urdf_cache.key_of(texts[-1])}.urdf" in kept  # the newest
 
 
 def test_a_robot_from_the_cache_is_the_robot_without_it(cache_dir, monkeypatch, rng):

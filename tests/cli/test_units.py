@@ -145,6 +145,7 @@ def test_plausibility_limits():
     assert len(implausible_units(bad)) == 2
 
 
+@pytest.mark.slow
 def test_workspace_mm_prints_lengths_areas_and_bounds_in_mm(capsys):
     argv = ("workspace", "planar_2r", "--samples", "1024", "--json")
     _, out, _ = run(capsys, *argv)

@@ -140,6 +140,7 @@ def test_mujoco_tool_site_matches(tmp_path, rng):
     assert np.abs(data.xmat[body].reshape(3, 3) - expected[:3, :3]).max() < 1e-9
 
 
+@pytest.mark.slow
 def test_xacro_command_processes_committed_models(tmp_path):
     xacro_cmd = shutil.which("xacro") or str(Path(sys.executable).parent / "xacro")
     for name in ("stanford", "planar_3r_mdh"):
@@ -179,6 +180,7 @@ def _strip_banner(text):
     return [ln for ln in text.splitlines() if not ln.startswith("<!-- |") and "=====" not in ln]
 
 
+@pytest.mark.slow
 def test_committed_urdf_equals_in_memory_conversion():
     for name in catalog.names():
         committed = (ROOT / "urdf" / f"{name}.urdf").read_text()

@@ -55,6 +55,7 @@ def test_numpy_task_error_sign_and_log():
     np.testing.assert_allclose(task_error_from_poses(T[0], Tt[0]), e[0])
 
 
+@pytest.mark.slow
 def test_compiled_twins_agree_with_numpy():
     pytest.importorskip("numba")
     from robokin.kinematics._numba_chain import fk_jacobian

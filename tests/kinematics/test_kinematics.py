@@ -659,6 +659,7 @@ def test_fk_batch_many_blocks_every_joint_kind(engine, tmp_path):
         robot.fk_batch(Q, engine=engine)
 
 
+@pytest.mark.slow
 def test_batch_check_counts_compiled_equal_numpy(monkeypatch):
     """JointMap.count_bad: the compiled count equals the numpy one (NaN, inf, out of limits)."""
     from robokin import jit

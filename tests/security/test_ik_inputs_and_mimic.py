@@ -89,6 +89,7 @@ def _erd_panda() -> Path | None:
     return Path(found[0].locate()) if found else None
 
 
+@pytest.mark.slow
 def test_the_published_panda_fingers_match_yourdfpy():
     yourdfpy = pytest.importorskip("yourdfpy")
     path = _erd_panda()
