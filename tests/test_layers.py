@@ -138,6 +138,7 @@ def strongly_connected(g: dict[str, set[str]]) -> list[set[str]]:
     return out
 
 
+@pytest.mark.slow
 def test_kinematics_imports_no_layer_above_it():
     bad = sorted(
         f"{name} imports {target}"
@@ -149,6 +150,7 @@ def test_kinematics_imports_no_layer_above_it():
     assert not bad, "\n".join(bad)
 
 
+@pytest.mark.slow
 def test_no_import_cycle_spans_two_packages():
     g = graph()
     bad = []

@@ -30,6 +30,7 @@ def _planar_2r(lim1, lim2):
     )
 
 
+@pytest.mark.slow
 def test_planar_2r_annulus_area(planar_2r):
     ws = workspace(planar_2r)
     exact = 4 * np.pi * 0.5 * 0.3
@@ -46,6 +47,7 @@ def test_anthropomorphic_3r_shell_volume():
     assert abs(ws.measure / exact - 1) < 0.02
 
 
+@pytest.mark.slow
 def test_limited_2r_single_elbow_change_of_variables():
     # q2 in [0.3, 2.5] (one elbow sign): the FK map is injective, so the area is
     # the integral of |det J| = a1 a2 |sin q2| over the joint box.

@@ -13,6 +13,7 @@ from robokin.cli.main import main
 from robokin.dh.parse import table_from_file
 
 
+@pytest.mark.slow
 def test_plan_poses_csv_and_json(tmp_path, capsys):
     out = tmp_path / "poses.csv"
     args = ["plan-poses", "puma560", "--poses", "25", "--candidates", "300", "--seed", "2"]
@@ -44,6 +45,7 @@ def test_plan_poses_bad_input(tmp_path, capsys, bad):
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_simulate_planned_hayati_truth_then_calibrate(tmp_path, capsys):
     poses, meas, truth = tmp_path / "p.csv", tmp_path / "m.csv", tmp_path / "t.yaml"
     out, report = tmp_path / "c.yaml", tmp_path / "r.json"
