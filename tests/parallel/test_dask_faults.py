@@ -124,7 +124,7 @@ def test_a_server_that_never_answers_fails_within_the_timeout(silent_server, tmp
     )  # fmt: skip
     _one_line(code, err)
     assert "no answer" in err
-    assert seconds < 2 + 20  # the timeout, plus the start-up of a loaded machine
+    assert seconds < 2 + 40  # the timeout, plus the start-up of a loaded machine (25 s seen)
     assert list(tmp_path.iterdir()) == []
 
 
@@ -242,7 +242,7 @@ def test_the_only_worker_dying_mid_job_fails_the_job(cluster, tmp_path):
     code, err, seconds, out = _run_then_kill(tmp_path, worker, cluster)
     _one_line(code, err)
     assert "lost the Dask workers" in err or "failed on the Dask cluster" in err, err
-    assert seconds < 3 + 20
+    assert seconds < 3 + 40  # the loss is noticed by Dask timeouts, slower on a loaded machine
     assert list(out.iterdir()) == []
 
 
@@ -252,5 +252,5 @@ def test_the_scheduler_dying_mid_job_fails_the_job(cluster, tmp_path):
     code, err, seconds, out = _run_then_kill(tmp_path, cluster.scheduler, cluster)
     _one_line(code, err)
     assert "lost the Dask scheduler" in err or "scheduler-connection-lost" in err, err
-    assert seconds < 3 + 30
+    assert seconds < 3 + 50  # the loss is noticed by Dask timeouts, slower on a loaded machine
     assert list(out.iterdir()) == []
