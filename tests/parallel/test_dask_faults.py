@@ -69,7 +69,7 @@ def test_addresses_robokin_cannot_use_are_refused_before_any_connection(address)
     start = time.monotonic()
     with pytest.raises(ParallelError) as err:
         check_address(address)
-    assert time.monotonic() - start < 1.0  # a connection attempt would wait out its 10 s timeout
+    assert time.monotonic() - start < 1.0  # the text is checked, no connection is tried
     assert err.value.where == "--dask"
     assert "\n" not in err.value.what and len(err.value.what) < 300
 
