@@ -18,6 +18,7 @@ import sys
 from robokin.errors import Terminated
 
 _pending: int | None = None
+_pool_killed = False
 
 
 def _stop(signum: int) -> KeyboardInterrupt:
@@ -40,26 +41,43 @@ def _quiet_dropped_stops(unraisable) -> None:
 _previous_hook = sys.unraisablehook
 
 
-def install() -> None:
+def install() -> tuple:
     """Handle SIGINT and SIGTERM by recording them and raising their stop.
 
     Only in the main thread (signal handlers cannot be set elsewhere), and only
     where Python's defaults are in place (an embedding program's own handler
     wins). Forgets a signal recorded before. A stop dropped in a finaliser is
     not printed as "Exception ignored in ..." (the command says it stopped).
+
+    Returns:
+        What :func:`restore` needs to put everything back.
     """
     global _pending, _previous_hook
     _pending = None
+    previous = ({}, sys.unraisablehook)
     if sys.unraisablehook is not _quiet_dropped_stops:
         _previous_hook = sys.unraisablehook
         sys.unraisablehook = _quiet_dropped_stops
     defaults = {signal.SIGINT: signal.default_int_handler, signal.SIGTERM: signal.SIG_DFL}
     for signum, default in defaults.items():
         try:
-            if signal.getsignal(signum) in (default, _on_signal):
+            handler = signal.getsignal(signum)
+            if handler in (default, _on_signal):
                 signal.signal(signum, _on_signal)
+                previous[0][signum] = handler
         except ValueError:  # not the main thread
-            return
+            break
+    return previous
+
+
+def restore(previous: tuple) -> None:
+    """Undo :func:`install`: the handlers and hook it replaced, no signal recorded."""
+    global _pending
+    handlers, hook = previous
+    for signum, handler in handlers.items():
+        signal.signal(signum, handler)
+    sys.unraisablehook = hook
+    _pending = None
 
 
 def pending() -> int | None:
@@ -76,3 +94,14 @@ def check_stop() -> None:
     """
     if _pending is not None:
         raise _stop(_pending)
+
+
+def note_pool_killed() -> None:
+    """Record that this process killed a pool of worker processes (see :func:`pool_killed`)."""
+    global _pool_killed
+    _pool_killed = True
+
+
+def pool_killed() -> bool:
+    """Whether this process killed a worker pool: the command line then leaves at once."""
+    return _pool_killed

@@ -17,6 +17,7 @@ ROOT = Path(__file__).resolve().parents[1] / "robokin"
 EXCEPTIONS = {
     ("kinematics/fastpath.py", "_fid_of"): "the fast paths are RobotModel's own, built with it",
     ("parallel/worker.py", "_exit"): "os._exit: how a forked worker leaves without cleanup",
+    ("cli/main.py", "_exit"): "os._exit: a process that killed its worker pool leaves at once",
     ("cli/main.py", "_actions"): "argparse has no public list of a parser's actions",
     ("cli/main.py", "_SubParsersAction"): "argparse's subcommand action has no public name",
 }

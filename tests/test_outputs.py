@@ -10,6 +10,7 @@ import time
 
 import pytest
 
+from robokin import stops
 from robokin.cli.main import main
 
 WRITER = """
@@ -124,6 +125,9 @@ def test_a_stop_swallowed_by_a_finaliser_still_stops_the_command_before_it_write
     before = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         code = cli.main(["convert", "stanford", "-o", str(tmp_path / "arm.urdf")])
+        # nothing of the stop is left for the rest of the process
+        assert stops.pending() is None
+        assert {s: signal.getsignal(s) for s in before} == before
     finally:
         for s, handler in before.items():
             signal.signal(s, handler)

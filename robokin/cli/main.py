@@ -215,8 +215,23 @@ def main(argv: list[str] | None = None) -> int:
     Exit status: 0 success, 1 a checked result that is not good enough (an IK
     target not solved, a fit far above the noise), 2 bad input, 130 after
     SIGINT (Ctrl-C), 143 after SIGTERM.
+
+    As the program (``argv`` None), a process whose worker pool was killed
+    (a stop or an error mid-job) leaves with ``os._exit`` once its outputs are
+    rolled back and its line printed: CPython 3.11's exit handler for process
+    pools can otherwise hang joining the pool's manager thread (CPython issue
+    94777) or print a traceback racing its close.
     """
-    stops.install()  # SIGTERM unwinds like Ctrl-C: outputs rolled back, workers stopped
+    status = _main(argv)
+    if argv is None and stops.pool_killed():
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(status)
+    return status
+
+
+def _main(argv: list[str] | None) -> int:
+    previous = stops.install()  # SIGTERM unwinds like Ctrl-C: outputs rolled back, workers stopped
     argv = _join_values(list(sys.argv[1:] if argv is None else argv))
     try:
         status = _run(argv)
@@ -227,6 +242,8 @@ def main(argv: list[str] | None = None) -> int:
         command = next((a for a in argv if not a.startswith("-")), "robokin")[:40]
         print(f"robokin: {command} stopped by {signal.Signals(signum).name}", file=sys.stderr)
         return 128 + int(signum)
+    finally:
+        stops.restore(previous)
 
 
 def _run(argv: list[str]) -> int:

@@ -15,7 +15,7 @@ from robokin.limits import MAX_WORKERS_PER_CORE
 from robokin.parallel.progress import Progress
 from robokin.parallel.worker import run_task, start_local_worker
 from robokin.registry import Registry
-from robokin.stops import check_stop
+from robokin.stops import check_stop, note_pool_killed
 
 
 def max_workers() -> int:
@@ -251,6 +251,7 @@ class LocalExecutor(Executor):
             process.kill()
         for process in workers:
             process.join(timeout=5)
+        note_pool_killed()  # the command line leaves by os._exit (robokin.cli.main.main)
         self._pool = None
 
 
