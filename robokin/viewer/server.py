@@ -23,6 +23,7 @@ import itertools
 import socket
 import threading
 
+from robokin import stops
 from robokin.errors import PortInUse, RobokinError  # noqa: F401 (re-exported)
 from robokin.limits import (
     HTTP_HEADER_TIMEOUT_S,
@@ -300,6 +301,7 @@ class ViewerServer:
             while self._thread.is_alive():
                 self._thread.join(0.5)
         except KeyboardInterrupt:
+            stops.handled()  # Ctrl-C is how a served viewer ends: a normal exit
             if not quiet:
                 print("\nviewer stopped", flush=True)
         finally:
