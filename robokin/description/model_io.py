@@ -21,12 +21,14 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
+from robokin import names
 from robokin.errors import DescriptionError, RobokinWarning
 from robokin.limits import (
     MAX_JOINT_LIMIT,
     MAX_JOINTS,
     MAX_LENGTH,
     MAX_LINKS,
+    MAX_LOOPS,
     MAX_MOVING_JOINTS,
     MAX_URDF_BYTES,
     MAX_XML_ATTRIBUTES,
@@ -171,7 +173,8 @@ def check_urdf_text(text: str, source: str | None = None) -> None:
     """The checks on the text, before any parser allocates for it.
 
     Raises:
-        DescriptionError: Too large, entity declarations, crowded or deep XML
+        DescriptionError: Too large, entity declarations, more than MAX_LOOPS
+            loop records, crowded or deep XML
             (:func:`check_xml_shape`, :func:`check_xml_depth`), not XML, a robot,
             link or joint name with a control character, too many joints or
             links, a zero or non-finite axis, a non-finite or absurd origin
@@ -183,6 +186,8 @@ def check_urdf_text(text: str, source: str | None = None) -> None:
         )
     if "<!ENTITY" in text:
         raise DescriptionError("XML entity declarations are not allowed in a URDF", source=source)
+    if text.count(f"<{names.LOOP_TAG}") > MAX_LOOPS:  # an upper bound: comments count too
+        raise DescriptionError(f"more than {MAX_LOOPS} <{names.LOOP_TAG}> records", source=source)
     check_xml_shape(text, source)
     try:
         root = ET.fromstring(text)

@@ -27,7 +27,7 @@ from robokin.extract.urdf_chain import tree_from_urdf_text
 from robokin.kinematics.joints import JointMap
 from robokin.kinematics.qmap import OpenChain
 from robokin.kinematics.tip import select_arm, subtree_urdf
-from robokin.limits import MAX_LOOPS, MAX_URDF_BYTES
+from robokin.limits import MAX_URDF_BYTES
 from robokin.sources import is_urdf, table_from_source
 from robokin.textfile import read_text
 
@@ -81,8 +81,6 @@ def assemble(
     if table is None and not closed:
         return _foreign(urdf, source, base, tip)
     check_table_base(base, source)
-    if urdf.count(f"<{names.LOOP_TAG}") > MAX_LOOPS:  # before any XML parser: a text count
-        raise DescriptionError(f"more than {MAX_LOOPS} <{names.LOOP_TAG}> records", source=source)
     model = model_from_urdf(urdf, source)
     if tip is not None and not model.existFrame(tip):
         raise FrameNotFound(f"no link {tip!r} (--tip)", source=source)
