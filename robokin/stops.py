@@ -96,12 +96,6 @@ def check_stop() -> None:
         raise _stop(_pending)
 
 
-def handled() -> None:
-    """Forget the recorded signal: the code caught its stop on purpose (Ctrl-C ends a server)."""
-    global _pending
-    _pending = None
-
-
 def note_pool_killed() -> None:
     """Record that this process killed a pool of worker processes (see :func:`pool_killed`)."""
     global _pool_killed

@@ -288,23 +288,19 @@ class ViewerServer:
         self.close()
 
     def serve_forever(self, quiet: bool = False) -> None:
-        """Block until Ctrl-C (SIGINT) or SIGTERM, then close; no traceback."""
-        import signal
+        """Block until Ctrl-C (SIGINT) or SIGTERM, then close; no traceback.
 
-        def on_term(signum, frame):
-            raise KeyboardInterrupt
-
-        previous = None
-        if threading.current_thread() is threading.main_thread():
-            previous = signal.signal(signal.SIGTERM, on_term)
+        Either signal is how a served viewer ends, so it returns normally: the
+        command line's stop handling (:mod:`robokin.stops`) serves while it waits
+        and is put back as it was, with no stop left recorded.
+        """
+        previous = stops.install()
         try:
             while self._thread.is_alive():
                 self._thread.join(0.5)
-        except KeyboardInterrupt:
-            stops.handled()  # Ctrl-C is how a served viewer ends: a normal exit
+        except KeyboardInterrupt:  # SIGTERM raises Terminated, a KeyboardInterrupt
             if not quiet:
                 print("\nviewer stopped", flush=True)
         finally:
             self.close()
-            if previous is not None:
-                signal.signal(signal.SIGTERM, previous)
+            stops.restore(previous)
