@@ -24,6 +24,7 @@ import math
 import numba
 import numpy as np
 
+from robokin.ik.analytic.subproblems import STRETCH_TOL
 from robokin.kinematics._numba_chain import task_error_from_poses
 
 TWO_PI = 2.0 * math.pi
@@ -174,7 +175,10 @@ def _cos_sin(A, B, C, root_tol, zero_tol):
     if free:
         return 0.0, 0.0, True, reachable
     base = math.atan2(B, A)
-    half = math.acos(min(max(ratio, -1.0), 1.0))
+    if abs(ratio) > 1.0 - STRETCH_TOL:  # the double root (subproblems.STRETCH_TOL)
+        half = 0.0 if ratio > 0.0 else math.pi
+    else:
+        half = math.acos(ratio)
     return base + half, base - half, reachable, reachable
 
 

@@ -12,6 +12,10 @@ import numpy as np
 
 ROOT_TOL = 1e-12  # relative slack of |cos| <= 1 at a stretched/folded configuration
 ZERO_TOL = 1e-10  # [m] or [-]: a radius this small is a point on the axis
+#: |cos| this close to 1 is the double root itself (the stretched or folded elbow):
+#: rounding of a few ulps there splits it into two roots sqrt(2 * 4e-16) = 3e-8 rad
+#: apart, whose other joints then differ by more than DUPLICATE_TOL. 64 ulps: 1.7e-7 rad.
+STRETCH_TOL = 64 * np.finfo(float).eps
 
 
 def angle_to(w: np.ndarray, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -46,7 +50,8 @@ def solve_cos_sin(A, B, C) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     ratio = np.where(degenerate, 0.0, C / np.where(degenerate, 1.0, h))
     reachable = (np.abs(ratio) <= 1.0 + ROOT_TOL) & ~degenerate
     base = np.arctan2(B, A)
-    half = np.arccos(np.clip(ratio, -1.0, 1.0))
+    ratio = np.where(np.abs(ratio) > 1.0 - STRETCH_TOL, np.sign(ratio), ratio)
+    half = np.arccos(ratio)
     x = np.stack([base + half, base - half], axis=-1)
     ok = np.stack([reachable | free, reachable], axis=-1)
     x = np.where(free[..., None], 0.0, x)
