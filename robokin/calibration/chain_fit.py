@@ -29,7 +29,12 @@ import numpy as np
 
 from robokin.calibration.chain import ChainModel, apply_fix_free
 from robokin.calibration.chain_jacobian import marker_jacobian
-from robokin.calibration.chain_select import sequential_selection, tip_origin_candidates
+from robokin.calibration.chain_select import (
+    orientation_measured,
+    rigid_groups,
+    sequential_selection,
+    tip_origin_candidates,
+)
 from robokin.calibration.identifiability import _structural
 from robokin.calibration.marker_file import MarkerData
 from robokin.calibration.threads import single_threaded
@@ -322,11 +327,14 @@ def fit_chain(
 
 
 def geometry_fit(fit: ChainFit, data: MarkerData, options: dict) -> ChainFit:
-    """``fit`` itself, or when it estimated compliances the same fit without them.
+    """``fit`` itself, or when it estimated compliances a rigid fit of the same data.
 
     The geometry a URDF can hold: joint origins and zeros only (the gravity
     deflection cannot be written into a URDF, and the zero-load geometry of
-    an elastic fit is not the best rigid approximation).
+    an elastic fit is not the best rigid approximation). Its groups are
+    :func:`~robokin.calibration.chain_select.rigid_groups`: the fit's without
+    ``elasticity``, at the ``full_params`` level when the data do not measure
+    the tip's orientation (one or two markers, or markers on a line).
 
     Args:
         fit: A fit of ``data``.
@@ -335,5 +343,6 @@ def geometry_fit(fit: ChainFit, data: MarkerData, options: dict) -> ChainFit:
     """
     if not fit.elastic:
         return fit
-    groups = tuple(g for g in fit.groups if g != "elasticity")
-    return fit_chain(fit.model, data, groups, **options)
+    markers = fit.model.marker_points(fit.theta)
+    seen = orientation_measured(markers, data.observed, fit.sigma)
+    return fit_chain(fit.model, data, rigid_groups(fit.groups, seen), **options)

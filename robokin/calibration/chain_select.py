@@ -91,3 +91,44 @@ def sequential_selection(J: np.ndarray, first, rest, tol: float = NEAR_TOL):
         else:
             held.append(int(j))
     return sorted(kept), held
+
+
+def orientation_measured(markers: np.ndarray, observed: np.ndarray, sigma: float) -> bool:
+    """Whether the data measure the tip link's orientation about every axis at most poses.
+
+    A pose does when three or more of its markers are seen (all three
+    coordinates) and their points in the tip link are not on one line: the
+    second singular value of the centred points [m] exceeds the noise
+    ``sigma`` [m] (a lever arm shorter than the noise resolves no rotation).
+    Without that, the directions only a marker's lever arm about the tip
+    origin sees are judged from one or two points.
+
+    Args:
+        markers: Marker positions (K, 3) in the tip link [m].
+        observed: Mask (l, K, 3) of the measured coordinates.
+        sigma: Position noise std of a coordinate [m].
+    """
+    full = observed.all(axis=2)
+    poses = 0
+    for seen in full:
+        pts = markers[seen]
+        if len(pts) >= 3 and np.linalg.svd(pts - pts.mean(axis=0), compute_uv=False)[1] > sigma:
+            poses += 1
+    return 2 * poses >= len(full) > 0
+
+
+def rigid_groups(groups: tuple[str, ...], orientation: bool) -> tuple[str, ...]:
+    """The groups of the rigid fit a URDF is written from, after an elastic fit of ``groups``.
+
+    ``groups`` without ``elasticity``; when the data do not measure the tip's
+    orientation (:func:`orientation_measured`), every placement level becomes
+    ``full_params`` (the placements the tip origin determines; joint zeros
+    are their rotations about the axes): the lever-arm directions the full
+    level adds are then seen through one or two points only.
+    """
+    rigid = tuple(g for g in groups if g != "elasticity")
+    if orientation or "placements" not in rigid and "full_params" not in rigid:
+        return rigid
+    return ("full_params",) + tuple(
+        g for g in rigid if g not in ("placements", "offsets", "full_params")
+    )
