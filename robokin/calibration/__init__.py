@@ -14,6 +14,7 @@ docs/calibration.md.
 from robokin.calibration.api import CalibrationResult, calibrate, errors
 from robokin.calibration.chain import ChainModel
 from robokin.calibration.chain_fit import ChainFit, fit_chain
+from robokin.calibration.chain_use import CalibratedChain
 from robokin.calibration.demo import demo_section
 from robokin.calibration.identify import Weights
 from robokin.calibration.jacobian import phi_analytic, phi_rebuild
@@ -30,6 +31,7 @@ from robokin.calibration.simulate import measure, perturb_table, simulate
 from robokin.calibration.study import calibration_study
 
 __all__ = [
+    "CalibratedChain",
     "CalibrationResult",
     "ChainFit",
     "ChainModel",

@@ -127,6 +127,15 @@ class ChainFit:
         sl = self.model.sl_elastic
         return bool(np.any((self.kept >= sl.start) & (self.kept < sl.stop)))
 
+    def calibrated(self):
+        """This fit as a :class:`~robokin.calibration.chain_use.CalibratedChain`.
+
+        It gives the poses at given joint readings, the gravity deflection included.
+        """
+        from robokin.calibration.chain_use import CalibratedChain
+
+        return CalibratedChain(self.model, self.theta.copy(), self.T_meas_base.copy())
+
     @property
     def failed(self) -> bool:
         """Whether the fitted residual (per coordinate) stays far above the noise sigma."""

@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from robokin.calibration.chain_fit import FAR_ABOVE, ChainFit, register, rms
+from robokin.calibration.chain_use import text_digest
 from robokin.calibration.measurements import outside_ranges
 
 
@@ -68,6 +69,7 @@ def chain_report(fit: ChainFit, source: str, measurements: int, held_out=None) -
     rep = {
         "robot": model.tree.name,
         "source": source,
+        "source_sha256": None if model.urdf_text is None else text_digest(model.urdf_text),
         "base": model.base,
         "tip": model.tip,
         "joints": model.joint_names,

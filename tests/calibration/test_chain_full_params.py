@@ -194,3 +194,24 @@ def test_chain_fit_std_is_honest_over_noise_draws(tiago):
     z = (est - est.mean(axis=0)) / std  # pooled z-scores about the mean estimate
     spread = np.sqrt(np.sum(z**2) / (z.size - len(cols)))
     assert 0.8 <= spread <= 1.25, spread
+
+
+def test_orientation_measured_needs_three_points_off_one_line_at_most_poses():
+    from robokin.calibration.chain_select import orientation_measured, rigid_groups
+
+    plate = np.array([[0.0, 0, 0], [0.1, 0, 0], [0.1, 0.1, 0], [0.0, 0.1, 0]])
+    seen = np.ones((10, 4, 3), bool)
+    assert orientation_measured(plate, seen, 1e-3)
+    assert not orientation_measured(plate[:2], seen[:, :2], 1e-3)  # two points: a line
+    line = plate * [1, 0, 0] + [[0, 0, 0], [0, 0, 0], [0.2, 0, 0], [0.3, 0, 0]]
+    assert not orientation_measured(line, seen, 1e-3)
+    assert not orientation_measured(plate, seen, 0.2)  # lever arms below the noise
+    few = seen.copy()
+    few[:6, 1:] = False  # 6 of 10 poses see one marker only
+    assert not orientation_measured(plate, few, 1e-3)
+    few[5, 1:] = True  # 5 of 10: half
+    assert orientation_measured(plate, few, 1e-3)
+    groups = ("placements", "offsets", "frame", "markers", "elasticity")
+    assert rigid_groups(groups, True) == ("placements", "offsets", "frame", "markers")
+    assert rigid_groups(groups, False) == ("full_params", "frame", "markers")
+    assert rigid_groups(("offsets", "frame", "elasticity"), False) == ("offsets", "frame")

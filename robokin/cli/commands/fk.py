@@ -61,13 +61,13 @@ def user_q_to_si(robot: Robot, q: np.ndarray, units: Units, option: str = "--q")
     return units.q_to_si(q, revolute)
 
 
-def robot_and_q(args) -> tuple[Robot, np.ndarray, str]:
-    """Load the robot, parse and check --q, resolve --frame.
+def robot_and_q(args, robot: Robot | None = None) -> tuple[Robot, np.ndarray, str]:
+    """Load the robot (unless given), parse and check --q, resolve --frame.
 
     An out-of-limit value is an error with ``--strict``, else one warning line
     on stderr.
     """
-    robot = load_robot(args)
+    robot = load_robot(args) if robot is None else robot
     q = user_q_to_si(robot, q_from_text(args.q), units_from_args(args))
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", JointLimitWarning)
@@ -101,12 +101,53 @@ def format_matrix(M: np.ndarray, row_labels=None, col_labels=None, width: int = 
 
 def add_arguments(parser) -> None:  # noqa: D103
     add_source_q_frame(parser)
+    parser.add_argument(
+        "--calibration",
+        metavar="R.json",
+        help="apply a URDF-chain calibration (the report of robokin calibrate --report; "
+        "SOURCE is the URDF it calibrated): corrected joint origins and zeros, and the "
+        "joints' gravity deflection at q",
+    )
+
+
+def calibrated_robot_and_q(args) -> tuple[Robot, np.ndarray, str, dict]:
+    """:func:`robot_and_q` with ``--calibration``: the calibrated robot and deflected q.
+
+    Returns:
+        (robot with the calibrated joint origins, joint values where the joints
+        stand (q + compliance * gravity torque, SI), frame, details for the output).
+    """
+    from robokin.calibration.chain_use import CalibratedChain
+    from robokin.errors import RobokinError
+
+    cal = CalibratedChain.from_report(args.calibration, args.source)
+    args.base = args.base or cal.model.base
+    args.tip = args.tip or cal.model.tip
+    robot = Robot(cal.urdf_text(), source=args.source, base=args.base, tip=args.tip)
+    robot, q, frame = robot_and_q(args, robot)
+    names = list(robot.joint_names)
+    missing = [n for n in cal.joint_names if n not in names]
+    if missing:
+        raise RobokinError(
+            f"q of {args.base} -> {args.tip} lacks the calibrated joints {', '.join(missing)}",
+            source="--calibration",
+        )
+    idx = [names.index(n) for n in cal.joint_names]
+    bend = np.zeros_like(q)
+    bend[idx] = cal.deflection(q[idx])[0] + 0.0  # + 0.0: no "-0.0"
+    return robot, q + bend, frame, {"report": args.calibration, "deflection": bend}
 
 
 def run(args) -> int:  # noqa: D103
-    robot, q, frame = robot_and_q(args)
+    extra = None
+    if getattr(args, "calibration", None):
+        robot, q_stand, frame, extra = calibrated_robot_and_q(args)
+        q = q_stand - extra["deflection"]
+    else:
+        robot, q, frame = robot_and_q(args)
+        q_stand = q
     with already_checked():
-        T = robot.fk(q, frame, strict=False)
+        T = robot.fk(q_stand, frame, strict=False)
     R = T[:3, :3]
     units = units_from_args(args)
     T = T.copy()
@@ -118,12 +159,19 @@ def run(args) -> int:  # noqa: D103
         "zyz": angles_from_R(R, "zyz") / units.angle_scale,
     }
     q = units.q_from_si(q, revolute_mask(robot))
+    if extra is not None:
+        bend = units.q_from_si(extra["deflection"], revolute_mask(robot))
+        extra = {"report": extra["report"], "deflection": bend, "joint_values": q + bend}
     if args.json:
         obj = {"frame": frame, "q": q, "T": T, "x": x}
+        obj = obj if extra is None else obj | {"calibration": extra}
         print_json(obj if units.is_si else obj | {"units": units.to_dict()})
         return 0
     vec = "  ".join(f"{v:.6f}" for v in q)
     print(f"{robot.name}: frame {frame} in base_link at q = [{vec}]")
+    if extra is not None:
+        bend = "  ".join(f"{v:.6f}" for v in extra["deflection"])
+        print(f"calibrated by {extra['report']}; gravity deflection of the joints: [{bend}]")
     print("T =")
     print(format_matrix(T))
     print(f"p    {'[' + units.length + ']':<6} {format_matrix(p).strip()}")
