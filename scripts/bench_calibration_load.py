@@ -1,49 +1,72 @@
 """Calibration time on 1000 poses of a 6-axis arm, idle and beside two busy processes.
 
-Prints both timings (best of a few runs each) and their ratio, measured side
-by side in one run, so the figure does not depend on when it was taken:
+One calibration takes well under a second, so the scheduler's noise decides
+a single timing. The runs are therefore interleaved: two busy processes are
+started once and switched on and off; each round times one calibration
+without them and one beside them, in alternating order (idle first in even
+rounds, loaded first in odd ones, so a drift of the machine's own load
+cancels), and gives one loaded/idle ratio. Printed: the median of those
+per-round ratios with their quartiles and range, the ratio of the median
+times and of the best times, the same for this process's CPU time, and the
+share of a core the process got (CPU / wall; wall ratio = CPU ratio x share
+ratio):
 
-    python scripts/bench_calibration_load.py [--poses 1000] [--repeat 3]
+    python scripts/bench_calibration_load.py [--poses 1000] [--rounds 21]
 
 The solver limits BLAS to one thread (robokin.calibration.threads); with
 ``--threads-free`` it runs with numpy's default pool instead, for comparison.
-The CPU time of this process is printed as well: its ratio shows what the
-contention does to the work itself (caches, memory), apart from the share
-of the cores the scheduler gives it.
+The CPU-time ratio shows what the contention does to the work itself
+(caches, memory), apart from the share of the cores the scheduler gives it;
+three busy processes on two cores cannot do better than 1.5 in wall time.
 """
 
 from __future__ import annotations
 
 import argparse
 import multiprocessing as mp
+import os
 import time
 
+import numpy as np
 
-def _spin(stop):  # a busy process: pure Python arithmetic, one core
+SETTLE = 0.2  # [s] after switching the busy processes on, before timing
+
+
+def _spin(run, stop):  # a busy process: pure Python arithmetic, one core, while ``run`` is set
     x = 0
     while not stop.is_set():
+        if not run.wait(0.05):
+            continue
         for _ in range(10000):
             x += 1
 
 
-def _time(table, meas, repeat, free):
-    """Best wall time and best CPU time of this process [s] over ``repeat`` runs."""
+def _once(table, meas, free) -> tuple[float, float]:
+    """Wall and CPU time of this process [s] of one calibration."""
     import robokin.calibration.api as api
     from robokin.calibration import calibrate
 
-    best, best_cpu = float("inf"), float("inf")
-    for _ in range(repeat):
-        t, c = time.perf_counter(), time.process_time()
-        (api.calibrate.__wrapped__ if free else calibrate)(table, meas, identify="dh")
-        best = min(best, time.perf_counter() - t)
-        best_cpu = min(best_cpu, time.process_time() - c)
-    return best, best_cpu
+    t, c = time.perf_counter(), time.process_time()
+    (api.calibrate.__wrapped__ if free else calibrate)(table, meas, identify="dh")
+    return time.perf_counter() - t, time.process_time() - c
+
+
+def _summary(name: str, idle: np.ndarray, loaded: np.ndarray) -> str:
+    r = loaded / idle
+    q1, med, q3 = np.percentile(r, [25, 50, 75])
+    return (
+        f"{name}: idle median {np.median(idle):.3f} s (best {idle.min():.3f}), loaded median "
+        f"{np.median(loaded):.3f} s (best {loaded.min():.3f})\n"
+        f"  loaded/idle per round: median {med:.2f} (quartiles {q1:.2f}-{q3:.2f}, range "
+        f"{r.min():.2f}-{r.max():.2f}); ratio of medians {np.median(loaded) / np.median(idle):.2f}"
+        f", of best times {loaded.min() / idle.min():.2f}"
+    )
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--poses", type=int, default=1000)
-    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--rounds", type=int, default=21)
     parser.add_argument("--threads-free", action="store_true")
     args = parser.parse_args()
     from robokin.calibration import simulate
@@ -51,28 +74,44 @@ def main() -> None:
 
     table = table_from_source("puma560")
     meas, _ = simulate(table, poses=args.poses, noise=1e-5, orientation=True, seed=0)
-    _time(table, meas, 1, args.threads_free)  # warm up
-    idle = _time(table, meas, args.repeat, args.threads_free)
-    stop = mp.Event()
-    busy = [mp.Process(target=_spin, args=(stop,)) for _ in range(2)]
+    _once(table, meas, args.threads_free)  # warm up
+    run, stop = mp.Event(), mp.Event()
+    busy = [mp.Process(target=_spin, args=(run, stop)) for _ in range(2)]
     for p in busy:
         p.start()
+    times = {False: [], True: []}  # loaded? -> [(wall, cpu)]
+    load_before = os.getloadavg()[0]
     try:
-        loaded = _time(table, meas, args.repeat, args.threads_free)
+        for k in range(args.rounds):
+            for loaded in (False, True) if k % 2 == 0 else (True, False):
+                if loaded:
+                    run.set()
+                    time.sleep(SETTLE)
+                else:
+                    run.clear()
+                    time.sleep(SETTLE)
+                times[loaded].append(_once(table, meas, args.threads_free))
+            run.clear()
     finally:
         stop.set()
+        run.set()
         for p in busy:
             p.join()
+    idle, loaded = np.array(times[False]), np.array(times[True])
     mode = "default BLAS pool" if args.threads_free else "one BLAS thread"
-    print(f"puma560, {args.poses} full poses, identify dh ({mode})")
     print(
-        f"idle: {idle[0]:.3f} s   two busy processes: {loaded[0]:.3f} s   "
-        f"ratio {loaded[0] / idle[0]:.2f}"
+        f"puma560, {args.poses} full poses, identify dh ({mode}); {args.rounds} rounds, "
+        f"idle and loaded interleaved; load average {load_before:.2f} before, "
+        f"{os.getloadavg()[0]:.2f} after (1 min, {os.cpu_count()} cores)"
     )
+    print(_summary("wall", idle[:, 0], loaded[:, 0]))
+    print(_summary("CPU of this process", idle[:, 1], loaded[:, 1]))
+    share_idle = np.median(idle[:, 1] / idle[:, 0])
+    share_loaded = np.median(loaded[:, 1] / loaded[:, 0])
     print(
-        f"CPU time of this process: {idle[1]:.3f} s and {loaded[1]:.3f} s, ratio "
-        f"{loaded[1] / idle[1]:.2f} (the work itself; the wall ratio adds the share of "
-        f"the cores: at best 1.5 for three busy processes on two cores)"
+        f"share of a core this process got (CPU / wall, median): idle {share_idle:.2f}, loaded "
+        f"{share_loaded:.2f}, ratio {share_idle / share_loaded:.2f} (the scheduler's part of the "
+        "wall ratio; with nothing else running at most 1 and 2/3, a ratio of 1.5)"
     )
 
 
