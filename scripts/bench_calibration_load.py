@@ -9,7 +9,9 @@ cancels), and gives one loaded/idle ratio. Printed: the median of those
 per-round ratios with their quartiles and range, the ratio of the median
 times and of the best times, the same for this process's CPU time, and the
 share of a core the process got (CPU / wall; wall ratio = CPU ratio x share
-ratio):
+ratio). A reference job (a pure-Python loop of about one calibration's CPU
+time) is timed in the same rounds: its ratio is what the machine's
+scheduler gives any job of that length beside the two busy processes:
 
     python scripts/bench_calibration_load.py [--poses 1000] [--rounds 21]
 
@@ -51,6 +53,18 @@ def _once(table, meas, free) -> tuple[float, float]:
     return time.perf_counter() - t, time.process_time() - c
 
 
+def _reference_job(n: int) -> None:
+    x = 0
+    for i in range(n):
+        x += i
+
+
+def _timed(job) -> tuple[float, float]:
+    t, c = time.perf_counter(), time.process_time()
+    job()
+    return time.perf_counter() - t, time.process_time() - c
+
+
 def _summary(name: str, idle: np.ndarray, loaded: np.ndarray) -> str:
     r = loaded / idle
     q1, med, q3 = np.percentile(r, [25, 50, 75])
@@ -75,29 +89,35 @@ def main() -> None:
     table = table_from_source("puma560")
     meas, _ = simulate(table, poses=args.poses, noise=1e-5, orientation=True, seed=0)
     _once(table, meas, args.threads_free)  # warm up
+    # the reference job: pure Python of about one calibration's CPU time, timed in the
+    # same rounds: the loaded/idle ratio any job of that length gets on this machine
+    cpu = min(_once(table, meas, args.threads_free)[1] for _ in range(3))
+    per = min(_timed(lambda: _reference_job(10**6))[1] for _ in range(3)) / 10**6
+    n_ref = max(1, int(cpu / per))
+    jobs = {
+        "calibration": lambda: _once(table, meas, args.threads_free),
+        "reference": lambda: _timed(lambda: _reference_job(n_ref)),
+    }
     run, stop = mp.Event(), mp.Event()
     busy = [mp.Process(target=_spin, args=(run, stop)) for _ in range(2)]
     for p in busy:
         p.start()
-    times = {False: [], True: []}  # loaded? -> [(wall, cpu)]
+    times = {(j, b): [] for j in jobs for b in (False, True)}  # (job, loaded?) -> [(wall, cpu)]
     load_before = os.getloadavg()[0]
     try:
         for k in range(args.rounds):
             for loaded in (False, True) if k % 2 == 0 else (True, False):
-                if loaded:
-                    run.set()
-                    time.sleep(SETTLE)
-                else:
-                    run.clear()
-                    time.sleep(SETTLE)
-                times[loaded].append(_once(table, meas, args.threads_free))
+                (run.set if loaded else run.clear)()
+                time.sleep(SETTLE)
+                for name in jobs if k % 4 < 2 else reversed(list(jobs)):
+                    times[name, loaded].append(jobs[name]())
             run.clear()
     finally:
         stop.set()
         run.set()
         for p in busy:
             p.join()
-    idle, loaded = np.array(times[False]), np.array(times[True])
+    idle, loaded = np.array(times["calibration", False]), np.array(times["calibration", True])
     mode = "default BLAS pool" if args.threads_free else "one BLAS thread"
     print(
         f"puma560, {args.poses} full poses, identify dh ({mode}); {args.rounds} rounds, "
@@ -112,6 +132,14 @@ def main() -> None:
         f"share of a core this process got (CPU / wall, median): idle {share_idle:.2f}, loaded "
         f"{share_loaded:.2f}, ratio {share_idle / share_loaded:.2f} (the scheduler's part of the "
         "wall ratio; with nothing else running at most 1 and 2/3, a ratio of 1.5)"
+    )
+    ref_idle, ref_loaded = np.array(times["reference", False]), np.array(times["reference", True])
+    print(
+        _summary(
+            f"reference job (pure Python, {n_ref} additions, in the same rounds), wall",
+            ref_idle[:, 0],
+            ref_loaded[:, 0],
+        )
     )
 
 

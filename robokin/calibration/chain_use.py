@@ -69,7 +69,7 @@ class CalibratedChain:
     def deflection(self, Q) -> np.ndarray:
         """Gravity deflection c tau(q) of each joint (l, n) [rad or m] at readings Q (l, n)."""
         Q = self._Q(Q)
-        return self.theta[self.model.sl_elastic] * self.model.torques(Q)
+        return self.theta[self.model.sl_elastic] * self.model.torques(Q) + 0.0  # no -0.0
 
     def joint_values(self, Q) -> np.ndarray:
         """Where the joints stand (l, n): q + offset + c tau(q), readings Q (l, n) [rad or m]."""

@@ -134,7 +134,7 @@ def calibrated_robot_and_q(args) -> tuple[Robot, np.ndarray, str, dict]:
         )
     idx = [names.index(n) for n in cal.joint_names]
     bend = np.zeros_like(q)
-    bend[idx] = cal.deflection(q[idx])[0] + 0.0  # + 0.0: no "-0.0"
+    bend[idx] = cal.deflection(q[idx])[0]
     return robot, q + bend, frame, {"report": args.calibration, "deflection": bend}
 
 
