@@ -173,7 +173,7 @@ def _calibrate(path, train, held, tmp_path, *extra):
     return out, json.loads(rep.read_text())
 
 
-def test_tiago_report_read_back_predicts_the_held_out_day_as_scored(tiago_files, tmp_path):
+def test_tiago_report_read_back_predicts_the_held_out_day_as_scored(tiago_files, tmp_path, capsys):
     from robokin.calibration.marker_file import read_marker_file
 
     path, train, held = tiago_files
@@ -184,6 +184,15 @@ def test_tiago_report_read_back_predicts_the_held_out_day_as_scored(tiago_files,
     err = np.sum((data.Y - cal.markers(data.Q)) ** 2, axis=2)  # (l, K)
     assert np.sqrt(err.mean()) == pytest.approx(report["rms"]["validate"]["overall"], rel=1e-9)
     assert np.sqrt(err[:, 0].mean()) == pytest.approx(report["rms"]["validate"]["m1"], rel=1e-9)
+    # robokin fk --calibration: Pinocchio's FK of the calibrated URDF at the deflected q
+    rep = tmp_path / "r.json"
+    q = data.Q[7]
+    capsys.readouterr()
+    argv = ["fk", str(path), "--calibration", str(rep), "--q", ",".join(repr(float(v)) for v in q)]
+    assert main(argv + ["--json"]) == 0
+    fk = json.loads(capsys.readouterr().out)
+    np.testing.assert_allclose(fk["T"], cal.tip_poses(q)[0], atol=1e-9)
+    assert fk["calibration"]["joint_values"] == pytest.approx(q + cal.deflection(q)[0], abs=1e-12)
     # FIGAROH's 3.90 mm on point 1, trained on 4 markers: the written (rigid) URDF on its own
     assert "placements" in report["urdf"]["identify"]  # 4 markers measure the orientation
     written = _tiago_written_urdf_held_out(out, None, train, held)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 import warnings
 from contextlib import contextmanager
+from pathlib import Path
 
 import numpy as np
 
@@ -117,10 +118,18 @@ def calibrated_robot_and_q(args) -> tuple[Robot, np.ndarray, str, dict]:
         (robot with the calibrated joint origins, joint values where the joints
         stand (q + compliance * gravity torque, SI), frame, details for the output).
     """
+    from robokin import robots_by_name
     from robokin.calibration.chain_use import CalibratedChain
     from robokin.errors import RobokinError
+    from robokin.sources import is_urdf
 
-    cal = CalibratedChain.from_report(args.calibration, args.source)
+    source = robots_by_name.resolve(args.source)  # an example-robot-data name -> its URDF
+    if not is_urdf(source):
+        raise RobokinError(
+            "a calibration report applies to the URDF it calibrated; give that URDF as SOURCE",
+            source="--calibration",
+        )
+    cal = CalibratedChain.from_report(args.calibration, Path(source))
     args.base = args.base or cal.model.base
     args.tip = args.tip or cal.model.tip
     robot = Robot(cal.urdf_text(), source=args.source, base=args.base, tip=args.tip)
