@@ -19,6 +19,9 @@ MAX_URDF_BYTES = 10_000_000
 MAX_CSV_BYTES = 16_000_000
 """A measurement or trajectory CSV file [bytes]."""
 
+MAX_REPORT_BYTES = 16_000_000
+"""A calibration report (JSON) read back [bytes]."""
+
 MAX_MESH_BYTES = 32_000_000
 """One mesh (STL, OBJ, COLLADA) or texture file the viewer loads [bytes]
 (example-robot-data's largest, go1's, is 28.8 MB)."""

@@ -109,15 +109,15 @@ class CalibratedChain:
                 one calibrated (its SHA-256 differs from ``source_sha256``).
         """
         from robokin.extract.urdf_chain import tree_from_urdf_text
-        from robokin.limits import MAX_URDF_BYTES
+        from robokin.limits import MAX_REPORT_BYTES, MAX_URDF_BYTES
         from robokin.textfile import read_text
 
         where = str(report) if not isinstance(report, dict) else "the report"
         if not isinstance(report, dict):
             try:
-                report = json.loads(Path(report).read_text())
-            except (OSError, ValueError) as err:
-                raise RobokinError(f"cannot read the report: {err}", source=where) from err
+                report = json.loads(read_text(report, RobokinError, MAX_REPORT_BYTES))
+            except ValueError as err:
+                raise RobokinError(f"not JSON: {err}", source=where) from err
         need = ("base", "tip", "joints", "parameters", "markers", "frame", "source_sha256")
         missing = [k for k in need if not isinstance(report, dict) or k not in report]
         if missing:
@@ -148,10 +148,24 @@ class CalibratedChain:
             )
         markers = tuple(report["markers"])
         model = ChainModel(tree, report["base"], report["tip"], markers, urdf_text=text)
-        theta = np.zeros(model.size)
-        index = {n: k for k, n in enumerate(model.names)}
-        for p in report["parameters"]:
-            theta[index[p["name"]]] = p["estimated"]
-        theta[model.sl_markers] = np.asarray([report["markers"][m] for m in markers]).ravel()
-        T = np.asarray(report["frame"]["T_meas_base"], dtype=float)
+        try:
+            theta, T = _estimates(model, report)
+        except (KeyError, TypeError, ValueError) as err:
+            raise RobokinError(f"malformed report: {err!r}"[:200], source=where) from err
         return cls(model, theta, T)
+
+
+def _estimates(model: ChainModel, report: dict) -> tuple[np.ndarray, np.ndarray]:
+    """(theta, T_meas_base) of a report; KeyError/ValueError when they are not there."""
+    theta = np.zeros(model.size)
+    index = {n: k for k, n in enumerate(model.names)}
+    for p in report["parameters"]:
+        theta[index[p["name"]]] = float(p["estimated"])
+    m = [report["markers"][name] for name in model.markers]
+    theta[model.sl_markers] = np.asarray(m, dtype=float).reshape(-1)
+    T = np.asarray(report["frame"]["T_meas_base"], dtype=float)
+    if T.shape != (4, 4):
+        raise ValueError(f"frame.T_meas_base has shape {T.shape}, not (4, 4)")
+    if not (np.isfinite(theta).all() and np.isfinite(T).all()):
+        raise ValueError("a value is not finite")
+    return theta, T

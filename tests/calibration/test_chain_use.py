@@ -134,6 +134,13 @@ def test_a_urdf_other_than_the_calibrated_one_is_refused(tmp_path, capsys):
     rep.write_text(json.dumps({"robot": "x"}))
     with pytest.raises(RobokinError, match="not the report of a URDF-chain calibration"):
         CalibratedChain.from_report(rep, URDF)
+    bad = report_dict()
+    bad["parameters"][0]["estimated"] = "NaN"
+    with pytest.raises(RobokinError, match="malformed report"):
+        CalibratedChain.from_report(bad, URDF)
+    bad["parameters"][0] = {"name": "j9.offset", "estimated": 0.0}
+    with pytest.raises(RobokinError, match="malformed report.*j9.offset"):
+        CalibratedChain.from_report(bad, URDF)
 
 
 def _tiago_written_urdf_held_out(out_urdf, markers, train, held):
