@@ -159,10 +159,16 @@ def chain_summary(rep: dict) -> str:
     if "urdf" in rep:
         u = rep["urdf"]["rms"]
         held = f", held out {u['validate']['overall'] * mm:.2f} mm" if "validate" in u else ""
+        why = (
+            "; full_params: these markers do not give the tip's orientation"
+            if "full_params" in rep["urdf"]["identify"] and "full_params" not in rep["identify"]
+            else ""
+        )
         lines.append(
-            "the joint compliances (gravity deflection) are in the report; a URDF cannot "
-            f"hold them: it is written from the rigid fit ({', '.join(rep['urdf']['identify'])}"
-            f"): {u['fit']['overall'] * mm:.2f} mm on the fitting data{held}"
+            "the joint compliances (gravity deflection) are in the report (robokin fk "
+            "--calibration applies them); a URDF cannot hold them: it is written from the rigid "
+            f"fit ({', '.join(rep['urdf']['identify'])}{why}): {u['fit']['overall'] * mm:.2f} mm "
+            f"on the fitting data{held}"
         )
     if rep["unidentifiable"]:
         shown = ", ".join(rep["unidentifiable"][:12])
