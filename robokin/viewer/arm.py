@@ -178,6 +178,20 @@ class ArmView:
             pts.extend(corners @ M.rotation.T + M.translation)
         return np.array(pts, dtype=float).reshape(-1, 3)
 
+    def drawn_points(self, q) -> np.ndarray:
+        """(M, 3) points bounding what a page draws of the arm at q, in its base [m].
+
+        :meth:`bounds_points` and the tips of the frame triads (each axis
+        ``axis_length`` along the frame's x, y and z).
+        """
+        P = self.bounds_points(q)  # leaves the frames' placements at q in self.data
+        tips = [
+            M.translation + self.axis_length * M.rotation[:, k]
+            for M in (self.data.oMf[i] for i in self.frame_ids)
+            for k in range(3)
+        ]
+        return np.vstack([P, np.reshape(tips, (-1, 3))])
+
     def bounds_in_scene(self, qs) -> np.ndarray:
         """:meth:`bounds_points` at each q of ``qs``, stacked, in scene coordinates [m]."""
         P = np.vstack([self.bounds_points(q) for q in qs])

@@ -242,7 +242,7 @@ def catalog_scene(robots: Iterable, columns: int | None = None, **kwargs) -> Sce
     view = _View.from_direction(CATALOG_VIEW)
     pngs = [label_png(arm.name, px=72) for arm in added]
     arms = [
-        _Arm.of(arm.bounds_points(arm.q), view, aspect)
+        _Arm.of(arm.drawn_points(arm.q), view, aspect)
         for arm, (_, aspect) in zip(added, pngs, strict=True)
     ]
     h0 = 0.25 * float(np.median([max(a.height, 1e-3) for a in arms]))
