@@ -1,9 +1,10 @@
 """The catalog scene: every arm at its home q, packed in rows, named in front of it.
 
 :func:`catalog_scene` packs the arms as the camera sees them: each arm's
-home-q bounds (what shows above the floor) projected on the picture, a box
-per arm with its name label just below it (in front of it on the floor), in
-rows (small arms in front) chosen so the whole fills a 4:3 picture. It backs
+home-q bounds (frames, triads, visuals; what shows above the floor) on the
+picture, a box per arm with its name label just below it (in front of it on
+the floor), in rows (small arms in front) chosen so the arms look biggest in a
+4:3 picture. It backs
 ``robokin view --catalog`` and :func:`robokin.viewer.write_catalog_html`.
 """
 
@@ -217,14 +218,16 @@ def catalog_scene(robots: Iterable, columns: int | None = None, **kwargs) -> Sce
     """Every arm at its home q, in rows, each named by a label in front of it.
 
     The layout works on the picture seen from :data:`CATALOG_VIEW`: each
-    arm's home-q bounds (frames and visuals; what is below the floor is hidden
-    by it) with its label, a box just below it, is a cell; the cells are
-    packed in rows with gaps, small arms in front, and of the ways to cut them
-    into rows the one where the arms look biggest, framed to FILL of a 4:3
-    picture, is taken. The floor bounds of neighbouring rows are kept apart
-    too, so no two arms overlap on the floor or on the picture. The labels are
-    sized with the arms (a quarter of the median arm's height on the picture,
-    4-5.5 % of the whole) and zoom with them.
+    arm's home-q bounds (frames, triads and visuals; what is below the floor
+    is hidden by it) with its label, a box just below it, is a cell; the
+    cells are packed in rows with gaps, small arms in front, and of the ways
+    to cut them into rows the one where the arms look biggest, framed to FILL
+    of a 4:3 picture, is taken. The floor bounds of neighbouring rows are kept
+    apart too, and the gaps widen (up to 6 times) while perspective still
+    makes boxes touch (:func:`_clash`), so no two arms overlap on the floor or
+    on the picture. The labels are sized with the arms (a quarter of the
+    median arm's height on the picture, 4-5.5 % of the whole) and zoom with
+    them.
 
     Args:
         robots: Robots or sources (catalog names, table or URDF paths).
@@ -245,12 +248,10 @@ def catalog_scene(robots: Iterable, columns: int | None = None, **kwargs) -> Sce
         _Arm.of(arm.drawn_points(arm.q), view, aspect)
         for arm, (_, aspect) in zip(added, pngs, strict=True)
     ]
-    h0 = 0.25 * float(np.median([max(a.height, 1e-3) for a in arms]))
-    h = h0
-    for _ in range(2):  # the label height against the whole picture's
-        _, _, P = _layout(arms, h, CELL_GAP * h, view, columns)
-        tall = float(np.ptp(P @ view.u))
-        h = float(np.clip(h0, 0.04 * tall, 0.055 * tall))
+    h = 0.25 * float(np.median([max(a.height, 1e-3) for a in arms]))
+    _, _, P = _layout(arms, h, CELL_GAP * h, view, columns)
+    tall = float(np.ptp(P @ view.u))  # the label height against the whole picture's
+    h = float(np.clip(h, 0.04 * tall, 0.055 * tall))
     gap = CELL_GAP * h
     for _ in range(6):  # wider gaps until perspective makes nothing overlap
         offsets, scene.camera, _ = _layout(arms, h, gap, view, columns)

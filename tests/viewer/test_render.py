@@ -1,10 +1,11 @@
-"""The standalone page, rendered in headless Chromium: the arm is where it should be."""
+"""The standalone pages, rendered in headless Chromium: arms and labels are where they should be."""
 
 import numpy as np
 import pytest
+from catalog_picture import catalog_picture
 
 from robokin.viewer import scene_for
-from robokin.viewer.scene import Scene
+from robokin.viewer.scene import Scene, catalog_scene
 from robokin.viewer.screenshot import find_chromium, pixel_of, screenshot
 
 PIL = pytest.importorskip("PIL.Image")
@@ -87,3 +88,48 @@ def test_two_configurations_give_different_pictures(images):
     pa, pb = (pixel_of(images[k]["tool0"], cam, SIZE) for k in ("pts_a", "pts_b"))
     assert np.hypot(pa[0] - pb[0], pa[1] - pb[1]) > 40
     assert _differs(b, images["empty"], pb)
+
+
+CATALOG = ["planar_2r", "stanford", "ur5", "spherical_wrist"]
+
+
+@pytest.fixture(scope="module")
+def catalog_images(tmp_path_factory):
+    """The catalog page of a few arms, and the same floor and view without them."""
+    tmp = tmp_path_factory.mktemp("catalog")
+    scene = catalog_scene(CATALOG)
+    empty = Scene()
+    empty.fov = scene.fov
+    empty.draw_floor(scene.floor_points)
+    return {
+        "page": _render(scene, scene.camera, tmp, "page"),
+        "empty": _render(empty, scene.camera, tmp, "empty"),
+        "boxes": catalog_picture(scene, SIZE),
+    }
+
+
+def test_catalog_draws_only_inside_the_arms_and_labels_boxes(catalog_images):
+    page, empty = catalog_images["page"], catalog_images["empty"]
+    arms, labels = catalog_images["boxes"]
+    changed = np.abs(page - empty).sum(axis=2) > 40
+    changed[:30] = changed[-60:] = False  # the "Open Controls" bar, the captions
+    inside = np.zeros_like(changed)
+    for x0, y0, x1, y1 in [*arms.values(), *labels.values()]:
+        inside[max(int(y0) - 3, 0) : int(y1) + 4, max(int(x0) - 3, 0) : int(x1) + 4] = True
+    assert changed.sum() > 0.01 * changed.size  # the arms are drawn
+    assert (changed & ~inside).sum() < 0.002 * changed.sum()  # nothing outside their boxes
+
+
+def test_catalog_labels_are_drawn_where_expected(catalog_images):
+    page, empty = catalog_images["page"], catalog_images["empty"]
+    arms, labels = catalog_images["boxes"]
+    dark = page.sum(axis=2) < 150  # the labels' text (arms' links are coloured or grey)
+    for name, (x0, y0, x1, y1) in labels.items():
+        box = (slice(int(y0) + 1, int(y1)), slice(int(x0) + 1, int(x1)))
+        assert dark[box].mean() > 0.02, name  # text in the box
+        # the box's rim is the label's white background, brighter than the floor
+        rim = page[int(y0) + 2, int(x0) + 4 : int(x1) - 4]
+        assert rim.mean() > empty[int(y0) + 2, int(x0) + 4 : int(x1) - 4].mean() - 5, name
+    for name, (x0, y0, x1, y1) in arms.items():
+        box = (slice(int(y0), int(y1) + 1), slice(int(x0), int(x1) + 1))
+        assert (np.abs(page[box] - empty[box]).sum(axis=2) > 40).mean() > 0.02, name
