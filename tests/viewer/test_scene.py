@@ -59,6 +59,15 @@ def test_small_catalogs_too(names):
     assert max(span) >= 0.6
 
 
+def test_catalog_rows_of_a_given_length():
+    scene = catalog_scene(catalog.names()[:6], columns=2)
+    check_catalog(scene, (1280, 800))
+    position, target = scene.camera
+    ahead = (target - position) * [1.0, 1.0, 0.0]  # into the picture, on the floor
+    depth = [a.offset[:3, 3] @ ahead / np.linalg.norm(ahead) for a in scene.arms]
+    assert len(np.unique(np.round(depth, 6))) == 3  # three rows of two
+
+
 def test_floor_gap_and_picture_checks_can_fail():
     """The helpers above see an overlap: two arms on one spot, a label on an arm."""
     scene = catalog_scene(["planar_2r", "planar_3r"])
