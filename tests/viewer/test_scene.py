@@ -4,7 +4,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import umsgpack
+from catalog_picture import check_catalog, decoded, floor_gap
 
 from robokin import catalog
 from robokin.viewer import scene_for
@@ -14,16 +14,12 @@ from robokin.viewer.screenshot import pixel_of
 SIZE = (1024, 768)
 
 
-def _decoded(scene):
-    return [umsgpack.unpackb(m) for m in scene.window.messages()]
-
-
 def test_coincident_frames_share_one_label():
     scene, arm = scene_for("stanford")
     groups = {tuple(g) for g in arm.label_groups}
     assert ("link_3", "link_4", "link_5") in groups  # the spherical wrist
     assert ("link_2",) in groups
-    paths = {m["path"] for m in _decoded(scene) if m["type"] == "set_object"}
+    paths = {m["path"] for m in decoded(scene) if m["type"] == "set_object"}
     labels = {p.split("/")[-2] for p in paths if p.endswith("/label")}
     assert labels == {g[0] for g in arm.label_groups}
     # every frame is in exactly one group, and frames in a group really coincide
@@ -36,17 +32,53 @@ def test_coincident_frames_share_one_label():
 
 
 @pytest.mark.slow
-def test_catalog_arms_are_spaced_by_their_reach():
+@pytest.mark.parametrize("size", [(1280, 800), (1024, 768)])
+def test_catalog_arms_fill_the_picture_apart_and_named(size):
     scene = catalog_scene(catalog.names())
-    arms, reach = scene.arms, scene.arm_reach
-    for i, a in enumerate(arms):
-        # the reach really bounds the arm over fresh configurations
-        for q in a.valid(a.sample_q(6, seed=3)):
-            P = a.bounds_points(q)
-            assert np.max(np.linalg.norm(P[:, :2], axis=1)) <= reach[a.name] * 1.05 + 0.05
-        for b in arms[i + 1 :]:
-            d = np.linalg.norm(a.offset[:2, 3] - b.offset[:2, 3])
-            assert d >= reach[a.name] + reach[b.name], (a.name, b.name)
+    arms, labels, span = check_catalog(scene, size)
+    # arms and labels fill 85 % of a 4:3 picture's width or height, and 2/3 of the other
+    assert max(span) >= 0.8 and min(span) >= 0.65, span
+    # each arm big in the picture: the median arm is a sixth of its height across
+    size_of = [max(b[2] - b[0], b[3] - b[1]) for b in arms.values()]
+    assert np.median(size_of) >= size[1] / 6, size_of
+    # the home-q floor bounds of any two arms are disjoint, with a margin
+    P = {a.name: a.bounds_in_scene([a.q]) for a in scene.arms}
+    names = list(P)
+    for i, a in enumerate(names):
+        for b in names[i + 1 :]:
+            assert floor_gap(P[a], P[b]) > 0.03, (a, b)
+
+
+@pytest.mark.parametrize(
+    "names",
+    [["planar_2r", "stanford", "ur5"], ["spherical_wrist"], ["puma560", "panda", "planar_3r"]],
+)
+def test_small_catalogs_too(names):
+    scene = catalog_scene(names)
+    arms, _, span = check_catalog(scene, (1280, 800))
+    assert max(span) >= 0.6
+
+
+def test_catalog_rows_of_a_given_length():
+    scene = catalog_scene(catalog.names()[:6], columns=2)
+    check_catalog(scene, (1280, 800))
+    position, target = scene.camera
+    ahead = (target - position) * [1.0, 1.0, 0.0]  # into the picture, on the floor
+    depth = [a.offset[:3, 3] @ ahead / np.linalg.norm(ahead) for a in scene.arms]
+    assert len(np.unique(np.round(depth, 6))) == 3  # three rows of two
+
+
+def test_floor_gap_and_picture_checks_can_fail():
+    """The helpers above see an overlap: two arms on one spot, a label on an arm."""
+    scene = catalog_scene(["planar_2r", "planar_3r"])
+    a, b = scene.arms
+    P, Q = a.bounds_in_scene([a.q]), b.bounds_in_scene([b.q])
+    assert floor_gap(P, Q) > 0
+    assert floor_gap(P, P + [0.05, 0.0, 0.0]) < 0
+    b.offset = a.offset.copy()
+    scene.vis[b.path].set_transform(b.offset)
+    with pytest.raises(AssertionError, match="overlap|covers"):
+        check_catalog(scene, (1280, 800))
 
 
 def _interp(track, n):
@@ -61,7 +93,7 @@ def test_sweep_tracks_reproduce_every_frame_with_fewer_keys():
     scene, arm = scene_for("stanford", sweep=True)
     Q = arm.sweep_q()
     T = arm.transforms_batch(Q)
-    (anim,) = [m for m in _decoded(scene) if m["type"] == "set_animation"]
+    (anim,) = [m for m in decoded(scene) if m["type"] == "set_animation"]
     by_path = {c["path"]: c["clip"] for c in anim["animations"]}
     assert len(by_path) == len(arm.node_paths())
     keys = total = 0
