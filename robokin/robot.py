@@ -50,9 +50,27 @@ class Robot(RobotModel):
         limits), with ``.labels``; sorted by distance to ``q0`` when given;
         ``free={j: value}`` holds joint j (a 7-axis arm's free joint).
         """
+        if q0 is None and free is None and not copies and task == "pose":
+            try:  # the per-robot compiled entry (kept once built)
+                one = self._ik_all_one
+            except AttributeError:
+                from robokin.ik.all_solutions import single_call
+
+                one = single_call(self)  # None: numba's cache is cold (asked again)
+                if one is not None:
+                    self._ik_all_one = one
+            if one and (frame is None or frame == self.default_frame):
+                found = one(T)
+                if found is not None:
+                    return found
         from robokin.ik.all_solutions import ik_all
 
         return ik_all(self, T, frame, task, q0=q0, copies=copies, free=free)
+
+    def __getstate__(self) -> dict:
+        state = super().__getstate__()
+        state.pop("_ik_all_one", None)  # a closure over the compiled kernel: rebuilt on use
+        return state
 
     def workspace(self, **options):
         """The reachable workspace (options as there): :func:`robokin.analysis.workspace`."""

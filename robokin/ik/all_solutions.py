@@ -30,7 +30,7 @@ import weakref
 import numpy as np
 
 from robokin.errors import ChoiceError, NotSupported, RobokinError
-from robokin.ik.target import as_one_target, check_targets, error_norms
+from robokin.ik.target import check_targets, error_norms
 from robokin.kinematics.task import task_error_from_poses, task_mask, task_rows
 
 #: Largest position [m] / orientation [rad] error of a kept closed-form solution.
@@ -50,6 +50,8 @@ class Solutions(list):
 
     List operations that build a new list (slicing, ``+``) return a plain list.
     """
+
+    __slots__ = ("labels", "structure")
 
     def __init__(self, qs=(), labels=None, structure: str = ""):
         super().__init__(qs)
@@ -213,12 +215,15 @@ def ik_all(
 _READY: list = []
 
 
-def _compiled_ik_all(robot, T, task, q0) -> Solutions | None:
-    """``ik_all`` of one target on the compiled kernel, or None (the numpy path answers).
+def single_call(robot):
+    """``robot``'s entry ``one(T, q0=None)`` -> Solutions | None for one target on the kernel.
 
-    None when numba's cache of the kernel is not warm (no compilation for one
-    call), the structure has no kernel, or anything needs the numpy path's
-    checks and messages (a malformed T, q0 or task).
+    Built once per robot (kept with its solver) and called by ``robot.ik_all``
+    for every target: the kernel checks T (a None sends the call to the numpy
+    path, which raises the error) and returns ik_all's answer for ``task=pose``
+    on the default frame. None: numba's cache of the kernel is not warm (no
+    compilation for one call: asked again next time); False: no kernel for
+    this arm (no closed form, or a structure the kernel does not cover).
     """
     if not _READY:
         from robokin.ik.analytic.compiled import compiled_for, ready
@@ -229,19 +234,43 @@ def _compiled_ik_all(robot, T, task, q0) -> Solutions | None:
     solver = solver_of(robot)
     fast = None if solver is None else _READY[0](solver, robot)
     if fast is None:
+        return False
+    try:
+        return fast.one
+    except AttributeError:
+        fast.one = fast.single(_maker(solver.structure))
+        return fast.one
+
+
+def _maker(structure: str):
+    """make(qs, labels) -> Solutions(qs, labels, structure), without __init__'s copies."""
+    new = list.__new__
+
+    def make(qs: list, labels: list) -> Solutions:
+        out = new(Solutions)
+        out += qs
+        out.labels, out.structure = labels, structure
+        return out
+
+    return make
+
+
+def _compiled_ik_all(robot, T, task, q0) -> Solutions | None:
+    """``ik_all`` of one target on the compiled kernel, or None (the numpy path answers).
+
+    None when numba's cache of the kernel is not warm (no compilation for one
+    call), the structure has no kernel, or anything needs the numpy path's
+    checks and messages (a malformed T, q0 or task).
+    """
+    one = single_call(robot)
+    if not one:
         return None
-    usable = fast.tasks.get(task)
-    if usable is None:
+    if task != "pose":
         try:
-            usable = bool(np.all(task_mask(task)))  # the kernel checks every pose row
+            if not np.all(task_mask(task)):  # the kernel checks every pose row
+                return None
         except RobokinError:
-            usable = False
-        fast.tasks[task] = usable
-    if not usable:
-        return None
-    T = as_one_target(T)
-    if T is None:
-        return None
+            return None
     if q0 is not None:
         try:
             with warnings.catch_warnings():
@@ -249,10 +278,7 @@ def _compiled_ik_all(robot, T, task, q0) -> Solutions | None:
                 q0 = np.array(robot.check_q(q0, strict=False), dtype=np.float64)
         except RobokinError:
             return None
-    out = fast.ik_all(T, q0)
-    if out is None:  # T failed a check: the numpy path raises the error
-        return None
-    return Solutions(out[0], out[1], solver.structure)
+    return one(T, q0)
 
 
 def free_joint_solver(robot, free) -> tuple:

@@ -142,6 +142,22 @@ def _mat_t(A, v):
     )
 
 
+@numba.njit(cache=True, inline="always")
+def _cos_sin_of(q):
+    """(cos q, sin q) from one tangent: q = m pi + r, |r| <= pi / 2, t = tan(r / 2).
+
+    About half the time of math.cos and math.sin (the FK checks' main cost),
+    within a few units in the last place of them.
+    """
+    m = math.floor(q * (1.0 / math.pi) + 0.5)  # an int (NaN, inf: any; t is NaN then)
+    t = math.tan(0.5 * (q - m * math.pi))
+    d = 1.0 / (1.0 + t * t)
+    c, s = (1.0 - t * t) * d, 2.0 * t * d
+    if m & 1:
+        return -c, -s
+    return c, s
+
+
 @numba.njit(cache=True)
 def _pymod(a, b):
     """The float modulo of numpy (the sign of b: Python's ``%``, which numba follows)."""
@@ -401,52 +417,33 @@ def _candidates_decoupled(T, F, flags, RT, Q, ok):
 
 
 @numba.njit(cache=True)
-def _fk(F, flags, q, T):
-    """T (4, 4) of tool0 at q on the axis lines: Tr(p1) Rot(w1, q1) Tr(p2 - p1) ... Tr(-p6) M."""
-    r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
-    x0, x1, x2 = 0.0, 0.0, 0.0
-    prev = (0.0, 0.0, 0.0)
-    for k in range(6):
-        pk = _v(F, O_P + 3 * k)
-        d0, d1, d2 = _sub(pk, prev)
-        prev = pk
-        x0 += r00 * d0 + r01 * d1 + r02 * d2
-        x1 += r10 * d0 + r11 * d1 + r12 * d2
-        x2 += r20 * d0 + r21 * d1 + r22 * d2
-        ux, uy, uz = _v(F, O_W + 3 * k)
+def _fk(F, flags, q, T, CS):
+    """T (4, 4) of tool0 at q on the axis lines: e_1(q1) ... e_6(q6) M (product of exponentials).
+
+    From joint 6 back to joint 1, each joint moves M's origin and its first two
+    columns (the third is their cross product); CS (6, 2) receives cos q, sin q
+    of the revolute joints (for _label).
+    """
+    M = O_M
+    x0, x1, x2 = F[M + 3], F[M + 7], F[M + 11]
+    a0, a1, a2 = F[M], F[M + 4], F[M + 8]
+    b0, b1, b2 = F[M + 1], F[M + 5], F[M + 9]
+    for k in range(5, -1, -1):
+        w = _v(F, O_W + 3 * k)
         v = q[k]
         if flags[I_PRIS + k]:
-            x0 += (r00 * ux + r01 * uy + r02 * uz) * v
-            x1 += (r10 * ux + r11 * uy + r12 * uz) * v
-            x2 += (r20 * ux + r21 * uy + r22 * uz) * v
+            x0, x1, x2 = x0 + w[0] * v, x1 + w[1] * v, x2 + w[2] * v
             continue
-        c, s = math.cos(v), math.sin(v)
-        t = 1.0 - c
-        m00, m01, m02 = t * ux * ux + c, t * ux * uy - s * uz, t * ux * uz + s * uy
-        m10, m11, m12 = t * ux * uy + s * uz, t * uy * uy + c, t * uy * uz - s * ux
-        m20, m21, m22 = t * ux * uz - s * uy, t * uy * uz + s * ux, t * uz * uz + c
-        r00, r01, r02 = (
-            r00 * m00 + r01 * m10 + r02 * m20,
-            r00 * m01 + r01 * m11 + r02 * m21,
-            r00 * m02 + r01 * m12 + r02 * m22,
-        )
-        r10, r11, r12 = (
-            r10 * m00 + r11 * m10 + r12 * m20,
-            r10 * m01 + r11 * m11 + r12 * m21,
-            r10 * m02 + r11 * m12 + r12 * m22,
-        )
-        r20, r21, r22 = (r20 * m00 + r21 * m10 + r22 * m20, r20 * m01 + r21 * m11 + r22 * m21,
-                         r20 * m02 + r21 * m12 + r22 * m22)  # fmt: skip
-    M = O_M
-    d0, d1, d2 = F[M + 3] - prev[0], F[M + 7] - prev[1], F[M + 11] - prev[2]
-    T[0, 3] = x0 + r00 * d0 + r01 * d1 + r02 * d2
-    T[1, 3] = x1 + r10 * d0 + r11 * d1 + r12 * d2
-    T[2, 3] = x2 + r20 * d0 + r21 * d1 + r22 * d2
-    for j in range(3):
-        a, b, c = F[M + j], F[M + 4 + j], F[M + 8 + j]
-        T[0, j] = r00 * a + r01 * b + r02 * c
-        T[1, j] = r10 * a + r11 * b + r12 * c
-        T[2, j] = r20 * a + r21 * b + r22 * c
+        c, s = _cos_sin_of(v)
+        CS[k, 0], CS[k, 1] = c, s
+        p = _v(F, O_P + 3 * k)
+        x0, x1, x2 = _add(_rotate(w, (x0 - p[0], x1 - p[1], x2 - p[2]), c, s), p)
+        a0, a1, a2 = _rotate(w, (a0, a1, a2), c, s)
+        b0, b1, b2 = _rotate(w, (b0, b1, b2), c, s)
+    T[0, 0], T[1, 0], T[2, 0] = a0, a1, a2
+    T[0, 1], T[1, 1], T[2, 1] = b0, b1, b2
+    T[0, 2], T[1, 2], T[2, 2] = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+    T[0, 3], T[1, 3], T[2, 3] = x0, x1, x2
     T[3, 0] = T[3, 1] = T[3, 2] = 0.0
     T[3, 3] = 1.0
 
@@ -486,7 +483,7 @@ def _moved_axes(F, flags, q, P, W, CS):
 def _polish(F, flags, q, Tt, A, P, W, CS, J, G, rhs):
     """Gauss-Newton steps of q (6,) towards Tt on ``pose`` (polish.polish, one row)."""
     for _ in range(int(F[P_POLISH_STEPS])):
-        _fk(F, flags, q, A)
+        _fk(F, flags, q, A, CS)
         e = np.empty(6)
         for i in range(3):
             e[i] = Tt[i, 3] - A[i, 3]
@@ -575,10 +572,11 @@ def _check_target(T, F):
 
 
 @numba.njit(cache=True)
-def _finish(T, F, flags, Q, ok, poses, P, W, CS, J, G, rhs):
+def _finish(T, F, flags, Q, ok, poses, CSb, P, W, CS, J, G, rhs):
     """AnalyticSolver.solve_chunk on one target's candidates Q (8, 6), ok (8,).
 
-    poses (8, 4, 4) receives each valid candidate's FK. The check reuses the
+    poses (8, 4, 4) receives each valid candidate's FK, CSb (8, 6, 2) the cos, sin
+    of its q. The check reuses the
     pose computed before the 2 pi wrap unless polishing or clipping moved q
     (the wrap itself changes the pose by rounding only, ~1e-16 against the
     check's 1e-9): one FK per candidate instead of two.
@@ -592,7 +590,7 @@ def _finish(T, F, flags, Q, ok, poses, P, W, CS, J, G, rhs):
             Q[s, :] = 0.0
             continue
         A = poses[s]
-        _fk(F, flags, Q[s], A)
+        _fk(F, flags, Q[s], A, CSb[s])
         err = _pose_error(A, T)
         moved = err > F[P_VERIFY] and err < F[P_POLISH_FROM]
         if moved:
@@ -612,7 +610,7 @@ def _finish(T, F, flags, Q, ok, poses, P, W, CS, J, G, rhs):
         if not ok[s]:
             Q[s, :] = 0.0
         elif moved:
-            _fk(F, flags, Q[s], A)
+            _fk(F, flags, Q[s], A, CSb[s])
             ok[s] = _pose_error(A, T) <= F[P_VERIFY]
         else:
             ok[s] = err <= F[P_VERIFY]
@@ -649,11 +647,10 @@ def _moved(F, flags, k0, q, CS, x, direction):
 def _label(F, flags, q, CS):
     """Branch index shoulder_right * 4 + elbow_up * 2 + noflip (labels._spatial).
 
-    Only the axes the names need are moved: points of axes 1-4, directions of
-    axes 2, 4, 5, 6, and the wrist point.
+    CS (6, 2): cos q, sin q (from _finish's FK check of q, or of q before its
+    2 pi wrap: the same up to rounding). Only the axes the names need are
+    moved: points of axes 1-4, directions of axes 2, 4, 5, 6, and the wrist point.
     """
-    for k in range(6):
-        CS[k, 0], CS[k, 1] = math.cos(q[k]), math.sin(q[k])
     ur = flags[I_KIND] == KIND_UR
     wp = _v(F, O_S + (U_P0 if ur else D_CENTRE))
     wp = _moved(F, flags, 3 if ur else 2, q, CS, wp, False)
@@ -688,6 +685,14 @@ def _representative(F, flags, q, q0, near, out):
         lo, hi = F[O_RLO + i], F[O_RHI + i]
         if not (flags[I_REV + i] and hi - lo > TWO_PI):
             continue
+        v = q[i]
+        if near:  # the copy nearest q0, when no other copy can be as near
+            c = v + TWO_PI * round((q0[i] - v) / TWO_PI)
+            if lo <= c <= hi and abs(c - q0[i]) < math.pi - 1e-9:
+                out[i] = c
+                continue
+        elif lo <= v <= hi and abs(v) < math.pi - 1e-9:  # the one copy in [-pi, pi]
+            continue
         mid = 0.5 * (lo + hi)
         k0 = math.ceil((lo - 1e-10 - q[i]) / TWO_PI)
         k1 = math.floor((hi + 1e-10 - q[i]) / TWO_PI)
@@ -704,7 +709,7 @@ def _representative(F, flags, q, q0, near, out):
 
 
 @numba.njit(cache=True)
-def _all_solutions(T, F, flags, q0, near, Q, ok, R, lab, poses, CS, e, Es, keep, dist, tmp):
+def _all_solutions(T, F, flags, q0, near, Q, ok, R, lab, poses, CSb, e, Es, keep, dist, tmp):
     """Distinct, checked, labelled representatives R[:count] (ik_all), sorted by q0 if near.
 
     The pose check (log3, as ik_all's) runs on the poses _finish computed.
@@ -740,7 +745,7 @@ def _all_solutions(T, F, flags, q0, near, Q, ok, R, lab, poses, CS, e, Es, keep,
                 good = False
         if not good:
             continue
-        lab[count] = _label(F, flags, q, CS) if flags[I_LABEL] else -1
+        lab[count] = _label(F, flags, q, CSb[keep[m]]) if flags[I_LABEL] else -1
         _representative(F, flags, q, q0, near, R[count])
         count += 1
     if near:  # stable insertion sort by distance to q0
@@ -775,6 +780,7 @@ def solve_closed_form(Ts, F, flags, q0, full, Q, R, info):
     poses = np.empty((BRANCHES, 4, 4))
     TM = np.empty((3, 4))
     P, W, CS = np.empty((6, 3)), np.empty((6, 3)), np.empty((6, 2))
+    CSb = np.empty((BRANCHES, 6, 2))
     J, G, rhs = np.empty((6, 6)), np.empty((6, 6)), np.empty(6)
     e, Es = np.empty(6), np.empty((3, 3))
     ok = np.empty(BRANCHES, dtype=np.bool_)
@@ -794,7 +800,7 @@ def solve_closed_form(Ts, F, flags, q0, full, Q, R, info):
                 _candidates_ur(T, F, flags, TM, Q[t], ok)
             else:
                 _candidates_decoupled(T, F, flags, TM, Q[t], ok)
-            _finish(T, F, flags, Q[t], ok, poses, P, W, CS, J, G, rhs)
+            _finish(T, F, flags, Q[t], ok, poses, CSb, P, W, CS, J, G, rhs)
             if full:
                 count = _all_solutions(
                     T,
@@ -807,7 +813,7 @@ def solve_closed_form(Ts, F, flags, q0, full, Q, R, info):
                     R[t],
                     lab,
                     poses,
-                    CS,
+                    CSb,
                     e,
                     Es,
                     keep,

@@ -68,14 +68,12 @@ class CompiledClosedForm:
         F: float64 constants (tolerances, axis lines, limits, the structure's).
         flags: int64 flags (structure, joint kinds).
         labelled: Whether the structure names its branches.
-        tasks: ik_all's tasks seen: whether the kernel answers them (every pose row).
 
     """
 
     def __init__(self, solver, F: np.ndarray, flags: np.ndarray):
         self.solver, self.F, self.flags = solver, F, flags
         self.labelled = bool(flags[1])
-        self.tasks: dict[str, bool] = {}
         self._q0 = np.zeros(6)
         self._scratch = threading.local()
         self._labels = LABELS if self.labelled else (None,) * len(LABELS)
@@ -101,22 +99,47 @@ class CompiledClosedForm:
 
         T is a writeable C-order float64 (4, 4) array, q0 a float64 (6,) one or None.
         """
-        try:  # this thread's scratch (the kernel releases the GIL: threads may share a solver)
-            Q, info = self._scratch.arrays
-        except AttributeError:
-            Q, info = np.empty((1, 8, 6)), np.empty((1, self._info), dtype=np.int64)
-            self._scratch.arrays = Q, info
-        R = np.empty((1, 8, 6))  # the solutions returned: a new array per call
-        if q0 is None:
-            kernel()(T[None], self.F, self.flags, self._q0, 1, Q, R, info)
-        else:
-            kernel()(T[None], self.F, self.flags, q0, 2, Q, R, info)
-        row = info[0].tolist()
-        status, n = row[0], row[1]
-        if status:
-            return None
-        names = self._labels
-        return list(R[0, :n]), [names[k] for k in row[self._label0 : self._label0 + n]]
+        return self.single(lambda qs, labels: (qs, labels))(T, q0)
+
+    def single(self, make):
+        """The one-target entry ``one(T, q0=None)``: ``make(solutions, labels)``, or None.
+
+        None when T is not a (4, 4) array of numbers or fails a check of
+        :func:`robokin.ik.target.check_targets` (the caller's full path then
+        raises the error). q0 is None or a checked float64 (6,) array. Built
+        once per ``make`` by the caller and kept (``robot.ik_all``'s per-call
+        path): everything it needs is bound here, nothing is looked up per call.
+        """
+        call, F, flags, zero = kernel(), self.F, self.flags, self._q0
+        names, label0, scratch = self._labels, self._label0, self._scratch
+        shape, info_shape = (1, 8, 6), (1, self._info)
+        float64, ndarray, empty = np.dtype("float64"), np.ndarray, np.empty
+        as_one_target = _target().as_one_target
+
+        def one(T, q0=None):
+            if not (
+                type(T) is ndarray and T.dtype is float64 and T.shape == (4, 4) and T.flags.carray
+            ):
+                T = as_one_target(T)
+                if T is None:
+                    return None
+            try:  # this thread's scratch (the kernel releases the GIL: threads may share it)
+                Q, info = scratch.arrays
+            except AttributeError:
+                Q, info = empty(shape), empty(info_shape, dtype=np.int64)
+                scratch.arrays = Q, info
+            R = empty(shape)  # the solutions returned: a new array per call
+            if q0 is None:
+                call(T[None], F, flags, zero, 1, Q, R, info)
+            else:
+                call(T[None], F, flags, q0, 2, Q, R, info)
+            row = info[0].tolist()
+            if row[0]:
+                return None
+            n = row[1]
+            return make(list(R[0, :n]), [names[k] for k in row[label0 : label0 + n]])
+
+        return one
 
 
 #: A batch is split over the cores from this many targets per thread.
