@@ -156,9 +156,11 @@ def ik_all(
             f"closed-form IK is for the default frame {robot.default_frame!r}, not {frame!r}",
             source=robot.source,
         )
-    solver, fixed = solver_of(robot), None
-    if free is not None:
-        solver, fixed = free_joint_solver(robot, free)
+    solver, fixed, move = solver_of(robot), None, None
+    if free is not None:  # the arm with joint j held solves the target moved: L T R
+        from robokin.ik.free_joint import held_solver
+
+        solver, fixed, move = held_solver(robot, free)
     if solver is None:
         raise NotSupported(
             "no closed-form inverse kinematics for this arm's geometry; use robot.ik",
@@ -179,7 +181,8 @@ def ik_all(
         revolute[fixed[0]] = False
     if hasattr(solver, "solve_batch"):  # one copy per branch
         # numpy: the solver's own vectorised pass (solve_batch takes the kernel when warm)
-        Qb, ok = solver.solve_batch(Ts[:1]) if fast else solver.solve_chunk(Ts[:1])
+        Tm = Ts[:1] if move is None else move[0] @ Ts[:1] @ move[1]
+        Qb, ok = solver.solve_batch(Tm) if fast else solver.solve_chunk(Tm)
         Q = Qb[0][ok[0]]
         if fixed is not None:
             Q = np.insert(Q, fixed[0], fixed[1], axis=1)
@@ -279,30 +282,6 @@ def _compiled_ik_all(robot, T, task, q0) -> Solutions | None:
         except RobokinError:
             return None
     return one(T, q0)
-
-
-def free_joint_solver(robot, free) -> tuple:
-    """(solver of the arm with one joint held, (j, value)); solver None without a closed form.
-
-    Raises:
-        NotSupported: Not exactly one held joint.
-        JointError: Its index is not a joint, or its value not finite.
-    """
-    from robokin.errors import JointError
-    from robokin.ik.analytic.detect import lines_of_robot, solver_for_lines
-
-    if not isinstance(free, dict) or len(free) != 1:
-        raise NotSupported("free takes one {joint_index: value}", source=robot.source)
-    ((j, value),) = free.items()
-    if not isinstance(j, (int, np.integer)) or not 0 <= j < robot.nq:
-        raise JointError(f"free joint index {j!r} is not in 0..{robot.nq - 1}", source=robot.source)
-    value = float(value)
-    if not np.isfinite(value):
-        raise JointError(f"free joint value {value!r} is not finite", source=robot.source)
-    lines = None if robot.is_closed_chain else lines_of_robot(robot)
-    if lines is None:
-        return None, None
-    return solver_for_lines(robot.name, lines.with_joint_fixed(int(j), value)), (int(j), value)
 
 
 def joint_ranges(robot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

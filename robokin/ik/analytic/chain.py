@@ -135,18 +135,22 @@ class AxisLines:
         if not self.prismatic[j]:
             c, s = np.cos(value), np.sin(value)
             w[after] = rotate(self.w[j], w[after], c, s)
-        E = np.eye(4)
-        E[:3, 3] = self.move(j, np.asarray(value, dtype=float), np.zeros(3))
-        if not self.prismatic[j]:
-            E[:3, :3] = rotate(self.w[j], np.eye(3), np.cos(value), np.sin(value)).T
         return AxisLines(
             prismatic=tuple(self.prismatic[i] for i in keep),
             w=w[keep],
             p=p[keep],
-            M=E @ self.M,
+            M=self.motion(j, value) @ self.M,
             lower=self.lower[keep],
             upper=self.upper[keep],
         )
+
+    def motion(self, j: int, value: float) -> np.ndarray:
+        """e_j(value) (4, 4): the rigid motion of joint j at ``value`` [rad or m] (base frame)."""
+        E = np.eye(4)
+        E[:3, 3] = self.move(j, np.asarray(value, dtype=float), np.zeros(3))
+        if not self.prismatic[j]:
+            E[:3, :3] = rotate(self.w[j], np.eye(3), np.cos(value), np.sin(value)).T
+        return E
 
     def move(self, i: int, q: np.ndarray, x: np.ndarray) -> np.ndarray:
         """Points x (..., 3) moved by joint i at q (...) [m]."""

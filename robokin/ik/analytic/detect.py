@@ -91,6 +91,26 @@ def solver_for_lines(name: str, chain: AxisLines) -> AnalyticSolver | None:
     return solver
 
 
+def solver_like(name: str, chain: AxisLines, structure: str) -> AnalyticSolver | None:
+    """The solver of ``structure`` (as solver_for_lines named it) on this arm, tried alone.
+
+    For a family of arms that share a structure (a 7-axis arm with a middle
+    joint held at one value after another): the other structures' attempts,
+    and a general 6R self-check that fails, are not repeated. Where
+    ``structure`` does not fit this arm (a ``near_`` one, a special value),
+    :func:`solver_for_lines` decides.
+    """
+    inner = structure.removeprefix("reversed_")
+    lines = reversed_lines(chain) if inner != structure else chain
+    try:
+        solver = GeneralSixR(name, lines) if inner == "general_6r" else _solver(name, lines)
+    except Unsolvable:
+        solver = None
+    if solver is None or solver.structure != inner:
+        return solver_for_lines(name, chain)
+    return solver if inner == structure else Reversed(name, chain, solver)
+
+
 def _general(name: str, chain: AxisLines) -> AnalyticSolver | None:
     """The general 6R solver, on the arm or (its self-check failed) on the arm reversed."""
     if any(chain.prismatic):
