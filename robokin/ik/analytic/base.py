@@ -122,9 +122,9 @@ class AnalyticSolver:
         Q = np.where(ok[..., None], Q, 0.0)
         n, b = np.nonzero(ok)  # check only the candidates still standing
         ok[n, b] = self.task_error(self.chain.fk(Q[n, b]), Ts[n]) <= VERIFY_TOL
-        for i, j in itertools.combinations(range(Q.shape[1]), 2):
-            same = ok[:, i] & np.all(np.abs(Q[:, i] - Q[:, j]) < DUPLICATE_TOL, axis=-1)
-            ok[:, j] &= ~same
+        for i in range(Q.shape[1] - 1):  # a later copy of a kept candidate goes
+            same = np.all(np.abs(Q[:, i + 1 :] - Q[:, i : i + 1]) < DUPLICATE_TOL, axis=-1)
+            ok[:, i + 1 :] &= ~(ok[:, i : i + 1] & same)
         Q = np.where(ok[..., None], Q, 0.0)
         return Q, ok
 
