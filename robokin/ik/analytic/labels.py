@@ -76,20 +76,27 @@ def labels(solver, Q: np.ndarray) -> list[str | None]:
     points = np.broadcast_to(solver.P0 if ur else solver.centre, (len(Q), 3))
     for k in range(3 if ur else 2, -1, -1):  # moved by the joints before it
         points = chain.move(k, Q[:, k], points)
-    rows = zip(Ps, Ws, points, strict=True)
-    return [_spatial(chain, P, W, wp, P[3] if ur else wp) for P, W, wp in rows]
+    return _spatial(chain, Ps, Ws, points, Ps[:, 3] if ur else points)
 
 
-def _spatial(chain, P, W, wrist_point, c) -> str:
-    """shoulder-elbow-wrist from the axes (P, W) at one q (see the module)."""
-    w1, w2 = chain.w[0], W[1]
-    shoulder = "right" if np.cross(w1, w2) @ (wrist_point - P[0]) >= 0 else "left"
-    s, e = _in_plane(P[1], c, w2), _in_plane(P[2], c, w2)
-    d = c - s
-    off = (e - s) - d * ((e - s) @ d) / max(d @ d, 1e-300)  # e off the line s-c
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.einsum("...i,...i->...", a, b)
+
+
+def _spatial(chain, P, W, wrist_point, c) -> list[str]:
+    """shoulder-elbow-wrist from the axes P, W (S, 6, 3) at S solutions (see the module)."""
+    w1, w2 = chain.w[0], W[:, 1]
+    right = _dot(np.cross(w1, w2), wrist_point - P[:, 0]) >= 0
+    s = P[:, 1] - w2 * _dot(P[:, 1] - c, w2)[:, None]  # in the plane through c normal to w2
+    e = P[:, 2] - w2 * _dot(P[:, 2] - c, w2)[:, None]
+    d, es = c - s, e - s
+    off = es - d * (_dot(es, d) / np.maximum(_dot(d, d), 1e-300))[:, None]  # e off the line s-c
     side = off @ w1
-    if abs(side) <= 1e-12 * max(1.0, np.linalg.norm(off)):
-        side = -(w2 @ np.cross(e - s, d))  # line s-c along axis 1: the turning sense
-    elbow = "up" if side >= 0 else "down"
-    wrist = "noflip" if np.cross(W[3], W[4]) @ W[5] >= 0 else "flip"
-    return f"{shoulder}-{elbow}-{wrist}"
+    along = np.abs(side) <= 1e-12 * np.maximum(1.0, np.linalg.norm(off, axis=-1))
+    # line s-c along axis 1: the turning sense
+    side = np.where(along, -_dot(w2, np.cross(es, d)), side)
+    noflip = _dot(np.cross(W[:, 3], W[:, 4]), W[:, 5]) >= 0
+    return [
+        f"{'right' if r else 'left'}-{'up' if u else 'down'}-{'noflip' if f else 'flip'}"
+        for r, u, f in zip(right.tolist(), (side >= 0).tolist(), noflip.tolist(), strict=True)
+    ]
