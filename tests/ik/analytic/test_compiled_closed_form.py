@@ -256,3 +256,24 @@ def test_a_changed_geometry_is_seen(rng, monkeypatch):
     wrong.F[L.O_S + L.U_DELTA] += 1e-3  # the height of axes 5, 6 above axis 1, by 1 mm
     with pytest.raises(AssertionError):
         assert_same_batch(wrong.solve_batch(Ts), numpy_batch(monkeypatch, s, Ts), np.arange(10))
+
+
+def test_the_kept_entry_is_not_pickled_and_threads_share_it(rng, calls):
+    """robot.ik_all keeps its compiled entry on the robot: a pickled robot rebuilds it, and
+    threads calling one robot at once (the kernel releases the GIL) get the serial answers."""
+    import pickle
+    from concurrent.futures import ThreadPoolExecutor
+
+    robot = robokin.load("ur5")
+    Ts = targets(robot, rng, n=60)[:60]
+    serial = [robot.ik_all(T) for T in Ts]
+    assert "_ik_all_one" in vars(robot) and calls[0] == len(Ts)
+    again = pickle.loads(pickle.dumps(robot))
+    assert "_ik_all_one" not in vars(again)
+    for T, want in zip(Ts[:5], serial, strict=False):
+        assert_same_solutions(again.ik_all(T), want)
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        for _ in range(3):
+            got = list(pool.map(robot.ik_all, Ts))
+            for a, b in zip(got, serial, strict=True):
+                assert_same_solutions(a, b)
