@@ -142,22 +142,6 @@ def _mat_t(A, v):
     )
 
 
-@numba.njit(cache=True, inline="always")
-def _cos_sin_of(q):
-    """(cos q, sin q) from one tangent: q = m pi + r, |r| <= pi / 2, t = tan(r / 2).
-
-    About half the time of math.cos and math.sin (the FK checks' main cost),
-    within a few units in the last place of them.
-    """
-    m = math.floor(q * (1.0 / math.pi) + 0.5)  # an int (NaN, inf: any; t is NaN then)
-    t = math.tan(0.5 * (q - m * math.pi))
-    d = 1.0 / (1.0 + t * t)
-    c, s = (1.0 - t * t) * d, 2.0 * t * d
-    if m & 1:
-        return -c, -s
-    return c, s
-
-
 @numba.njit(cache=True)
 def _pymod(a, b):
     """The float modulo of numpy (the sign of b: Python's ``%``, which numba follows)."""
@@ -421,8 +405,9 @@ def _fk(F, flags, q, T, CS):
     """T (4, 4) of tool0 at q on the axis lines: e_1(q1) ... e_6(q6) M (product of exponentials).
 
     From joint 6 back to joint 1, each joint moves M's origin and its first two
-    columns (the third is their cross product); CS (6, 2) receives cos q, sin q
-    of the revolute joints (for _label).
+    columns (the third is their cross product: three vectors turned per joint,
+    not a 3 x 3 product); CS (6, 2) receives cos q, sin q of the revolute
+    joints (for _label).
     """
     M = O_M
     x0, x1, x2 = F[M + 3], F[M + 7], F[M + 11]
@@ -434,7 +419,7 @@ def _fk(F, flags, q, T, CS):
         if flags[I_PRIS + k]:
             x0, x1, x2 = x0 + w[0] * v, x1 + w[1] * v, x2 + w[2] * v
             continue
-        c, s = _cos_sin_of(v)
+        c, s = math.cos(v), math.sin(v)
         CS[k, 0], CS[k, 1] = c, s
         p = _v(F, O_P + 3 * k)
         x0, x1, x2 = _add(_rotate(w, (x0 - p[0], x1 - p[1], x2 - p[2]), c, s), p)
