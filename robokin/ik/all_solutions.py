@@ -30,7 +30,7 @@ import weakref
 import numpy as np
 
 from robokin.errors import ChoiceError, NotSupported, RobokinError
-from robokin.ik.target import as_one_target, check_targets, error_norms
+from robokin.ik.target import check_targets, error_norms
 from robokin.kinematics.task import task_error_from_poses, task_mask, task_rows
 
 #: Largest position [m] / orientation [rad] error of a kept closed-form solution.
@@ -50,6 +50,8 @@ class Solutions(list):
 
     List operations that build a new list (slicing, ``+``) return a plain list.
     """
+
+    __slots__ = ("labels", "structure")
 
     def __init__(self, qs=(), labels=None, structure: str = ""):
         super().__init__(qs)
@@ -154,9 +156,11 @@ def ik_all(
             f"closed-form IK is for the default frame {robot.default_frame!r}, not {frame!r}",
             source=robot.source,
         )
-    solver, fixed = solver_of(robot), None
-    if free is not None:
-        solver, fixed = free_joint_solver(robot, free)
+    solver, fixed, move = solver_of(robot), None, None
+    if free is not None:  # the arm with joint j held solves the target moved: L T R
+        from robokin.ik.free_joint import held_solver
+
+        solver, fixed, move = held_solver(robot, free)
     if solver is None:
         raise NotSupported(
             "no closed-form inverse kinematics for this arm's geometry; use robot.ik",
@@ -177,7 +181,8 @@ def ik_all(
         revolute[fixed[0]] = False
     if hasattr(solver, "solve_batch"):  # one copy per branch
         # numpy: the solver's own vectorised pass (solve_batch takes the kernel when warm)
-        Qb, ok = solver.solve_batch(Ts[:1]) if fast else solver.solve_chunk(Ts[:1])
+        Tm = Ts[:1] if move is None else move[0] @ Ts[:1] @ move[1]
+        Qb, ok = solver.solve_batch(Tm) if fast else solver.solve_chunk(Tm)
         Q = Qb[0][ok[0]]
         if fixed is not None:
             Q = np.insert(Q, fixed[0], fixed[1], axis=1)
@@ -213,12 +218,15 @@ def ik_all(
 _READY: list = []
 
 
-def _compiled_ik_all(robot, T, task, q0) -> Solutions | None:
-    """``ik_all`` of one target on the compiled kernel, or None (the numpy path answers).
+def single_call(robot):
+    """``robot``'s entry ``one(T, q0=None)`` -> Solutions | None for one target on the kernel.
 
-    None when numba's cache of the kernel is not warm (no compilation for one
-    call), the structure has no kernel, or anything needs the numpy path's
-    checks and messages (a malformed T, q0 or task).
+    Built once per robot (kept with its solver) and called by ``robot.ik_all``
+    for every target: the kernel checks T (a None sends the call to the numpy
+    path, which raises the error) and returns ik_all's answer for ``task=pose``
+    on the default frame. None: numba's cache of the kernel is not warm (no
+    compilation for one call: asked again next time); False: no kernel for
+    this arm (no closed form, or a structure the kernel does not cover).
     """
     if not _READY:
         from robokin.ik.analytic.compiled import compiled_for, ready
@@ -229,19 +237,43 @@ def _compiled_ik_all(robot, T, task, q0) -> Solutions | None:
     solver = solver_of(robot)
     fast = None if solver is None else _READY[0](solver, robot)
     if fast is None:
+        return False
+    try:
+        return fast.one
+    except AttributeError:
+        fast.one = fast.single(_maker(solver.structure))
+        return fast.one
+
+
+def _maker(structure: str):
+    """make(qs, labels) -> Solutions(qs, labels, structure), without __init__'s copies."""
+    new = list.__new__
+
+    def make(qs: list, labels: list) -> Solutions:
+        out = new(Solutions)
+        out += qs
+        out.labels, out.structure = labels, structure
+        return out
+
+    return make
+
+
+def _compiled_ik_all(robot, T, task, q0) -> Solutions | None:
+    """``ik_all`` of one target on the compiled kernel, or None (the numpy path answers).
+
+    None when numba's cache of the kernel is not warm (no compilation for one
+    call), the structure has no kernel, or anything needs the numpy path's
+    checks and messages (a malformed T, q0 or task).
+    """
+    one = single_call(robot)
+    if not one:
         return None
-    usable = fast.tasks.get(task)
-    if usable is None:
+    if task != "pose":
         try:
-            usable = bool(np.all(task_mask(task)))  # the kernel checks every pose row
+            if not np.all(task_mask(task)):  # the kernel checks every pose row
+                return None
         except RobokinError:
-            usable = False
-        fast.tasks[task] = usable
-    if not usable:
-        return None
-    T = as_one_target(T)
-    if T is None:
-        return None
+            return None
     if q0 is not None:
         try:
             with warnings.catch_warnings():
@@ -249,34 +281,7 @@ def _compiled_ik_all(robot, T, task, q0) -> Solutions | None:
                 q0 = np.array(robot.check_q(q0, strict=False), dtype=np.float64)
         except RobokinError:
             return None
-    out = fast.ik_all(T, q0)
-    if out is None:  # T failed a check: the numpy path raises the error
-        return None
-    return Solutions(out[0], out[1], solver.structure)
-
-
-def free_joint_solver(robot, free) -> tuple:
-    """(solver of the arm with one joint held, (j, value)); solver None without a closed form.
-
-    Raises:
-        NotSupported: Not exactly one held joint.
-        JointError: Its index is not a joint, or its value not finite.
-    """
-    from robokin.errors import JointError
-    from robokin.ik.analytic.detect import lines_of_robot, solver_for_lines
-
-    if not isinstance(free, dict) or len(free) != 1:
-        raise NotSupported("free takes one {joint_index: value}", source=robot.source)
-    ((j, value),) = free.items()
-    if not isinstance(j, (int, np.integer)) or not 0 <= j < robot.nq:
-        raise JointError(f"free joint index {j!r} is not in 0..{robot.nq - 1}", source=robot.source)
-    value = float(value)
-    if not np.isfinite(value):
-        raise JointError(f"free joint value {value!r} is not finite", source=robot.source)
-    lines = None if robot.is_closed_chain else lines_of_robot(robot)
-    if lines is None:
-        return None, None
-    return solver_for_lines(robot.name, lines.with_joint_fixed(int(j), value)), (int(j), value)
+    return one(T, q0)
 
 
 def joint_ranges(robot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
