@@ -12,10 +12,11 @@ Header columns, in any order:
 - an optional ``sigma`` column [m]: the position std of each row's coordinates;
 - anything else is ignored, with one warning listing the columns.
 
-The section 5 format (``q1..qn,x,y,z[,qx,qy,qz,qw]``, tool0 in base_link) is
-read too: it becomes one marker at the tip link's origin (known), measured in
-base_link (a known frame); a full pose adds three markers 0.1 m along the tip
-axes, so the orientation is fitted as positions.
+The section 5 format (``q1..qn,x,y,z[,qx,qy,qz,qw]``, tool0 in base_link;
+joint columns by name in any order, a ``sigma`` column, other columns ignored
+with a warning) is read too: it becomes one marker at the tip link's origin
+(known), measured in base_link (a known frame); a full pose adds three
+markers 0.1 m along the tip axes, so the orientation is fitted as positions.
 """
 
 from __future__ import annotations
@@ -124,8 +125,8 @@ def read_marker_file(path: str | Path, joint_names: list[str]) -> MarkerData:
     return marker_data_from_text(text, joint_names, source=str(path))
 
 
-def _from_section5(text: str, n: int, source: str) -> MarkerData:
-    meas = measurements_from_text(text, source=source, nq=n)
+def _from_section5(text: str, joint_names: list[str], source: str) -> MarkerData:
+    meas = measurements_from_text(text, source=source, nq=len(joint_names), joint_names=joint_names)
     pts = [meas.p]
     known = [np.zeros(3)]
     if meas.has_orientation:
@@ -134,7 +135,8 @@ def _from_section5(text: str, n: int, source: str) -> MarkerData:
             known.append(AXIS_LENGTH * np.eye(3)[k])
     Y = np.stack(pts, axis=1)
     names = tuple(f"m{k + 1}" for k in range(Y.shape[1]))
-    return MarkerData(meas.Q, Y, None, names, np.array(known), True, source)
+    known = np.array(known)
+    return MarkerData(meas.Q, Y, meas.sigma, names, known, True, source, list(meas.warnings))
 
 
 def marker_data_from_text(
@@ -145,7 +147,7 @@ def marker_data_from_text(
     where = f"line {lines[0][0]}"
     n = len(joint_names)
     if {"x", "y", "z"} <= set(names):
-        return _from_section5(text, n, source)
+        return _from_section5(text, joint_names, source)
     dup = sorted({c for c in names if names.count(c) > 1})
     if dup:
         raise MeasurementError(

@@ -3,9 +3,13 @@
 A measurement file is CSV with one header line, then one line per measured
 pose: ``q1..qn`` (active joints, SI: rad or m), then ``x,y,z`` (position of
 tool0 in base_link [m]) or ``x,y,z,qx,qy,qz,qw`` (full pose; unit quaternion,
-Hamilton convention, scalar last). Blank lines and lines starting with ``#``
-are ignored. Every problem raises :class:`~robokin.errors.MeasurementError`
-naming the file, the line (and column) and what is wrong.
+Hamilton convention, scalar last). As contract section 5.1 allows, the joint
+columns may instead be named by the source's joints (``joint_1,...`` for a
+table), in any order, an optional ``sigma`` column [m] gives each row's
+position std, and columns the format does not name are ignored with one
+warning. Blank lines and lines starting with ``#`` are ignored. Every
+problem raises :class:`~robokin.errors.MeasurementError` naming the file,
+the line (and column) and what is wrong.
 
 A quaternion whose norm differs from 1 by more than :data:`QUATERNION_TOL`
 is rejected (it is not a rotation, or it was written with too few digits);
@@ -17,6 +21,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -47,12 +52,16 @@ class Measurements:
         p: Measured tool0 positions in base_link (l, 3) [m].
         R: Measured tool0 orientations (l, 3, 3), or None for position-only data.
         source: File the data came from, for messages.
+        sigma: Per-row position std (l,) [m] from a ``sigma`` column, or None.
+        warnings: What the reader noticed (ignored columns), one line each.
     """
 
     Q: np.ndarray
     p: np.ndarray
     R: np.ndarray | None = None
     source: str = "<measurements>"
+    sigma: np.ndarray | None = None
+    warnings: tuple[str, ...] = ()
 
     @property
     def n(self) -> int:
@@ -81,13 +90,17 @@ def header(nq: int, orientation: bool) -> list[str]:
     return cols + list(QUATERNION_COLUMNS) if orientation else cols
 
 
-def read_measurements(path: str | Path, nq: int | None = None) -> Measurements:
+def read_measurements(
+    path: str | Path, nq: int | None = None, joint_names: list[str] | None = None
+) -> Measurements:
     """Read and validate a measurement file.
 
     Args:
         path: The CSV file.
         nq: Expected number of joint columns (the table's active joints), or
             None to accept any.
+        joint_names: The source's joint names (in q order), which may name the
+            joint columns instead of ``q1..qn``.
 
     Raises:
         MeasurementError: Missing/unreadable file, wrong header, wrong number
@@ -95,11 +108,14 @@ def read_measurements(path: str | Path, nq: int | None = None) -> Measurements:
             non-unit quaternion, or no data lines.
     """
     text = read_text(path, MeasurementError, MAX_FILE_BYTES)
-    return measurements_from_text(text, source=str(path), nq=nq)
+    return measurements_from_text(text, source=str(path), nq=nq, joint_names=joint_names)
 
 
 def measurements_from_text(
-    text: str, source: str = "<measurements>", nq: int | None = None
+    text: str,
+    source: str = "<measurements>",
+    nq: int | None = None,
+    joint_names: list[str] | None = None,
 ) -> Measurements:
     """Parse measurement CSV text (see :func:`read_measurements`)."""
     lines, names = data_lines(text, source)
@@ -108,8 +124,12 @@ def measurements_from_text(
     n_q = sum(1 for c in names if c.startswith("q") and c[1:].isdigit())
     orientation = len(names) - n_q == 7
     expected = header(n_q, orientation)
+    if (names != expected or n_q == 0) and set(POSITION_COLUMNS) <= set(names):
+        return _by_column_names(lines, names, source, nq, joint_names)
     if names != expected or n_q == 0:
         kinds = "x,y,z or x,y,z,qx,qy,qz,qw"
+        if any(re.match(r"^m\d+\.[xyz]$", c) for c in names):
+            kinds += " (marker columns m<k>.x,... are read with a URDF source)"
         raise MeasurementError(
             f"bad header {','.join(names)[:120]!r}; expected q1..qn then {kinds}",
             source=source,
@@ -128,18 +148,78 @@ def measurements_from_text(
     Q, p = data[:, :n_q], data[:, n_q : n_q + 3]
     R = None
     if orientation:
-        quat = data[:, n_q + 3 :]
-        norm = np.linalg.norm(quat, axis=1)
-        bad = np.flatnonzero(np.abs(norm - 1.0) > QUATERNION_TOL)
-        if bad.size:
-            k = bad[0]
-            raise MeasurementError(
-                f"quaternion norm {norm[k]:.9g} is not 1 (tolerance {QUATERNION_TOL:g})",
-                source=source,
-                where=f"line {lines[k + 1][0]}, columns qx,qy,qz,qw",
-            )
-        R = R_from_quaternion(quat / norm[:, None])
+        R = _rotations(data[:, n_q + 3 :], lines, source)
     return Measurements(Q=Q, p=p, R=R, source=source)
+
+
+def _rotations(quat: np.ndarray, lines: list[tuple[int, str]], source: str) -> np.ndarray:
+    """Rotation matrices (l, 3, 3) of unit quaternions (l, 4) xyzw, checked."""
+    norm = np.linalg.norm(quat, axis=1)
+    bad = np.flatnonzero(np.abs(norm - 1.0) > QUATERNION_TOL)
+    if bad.size:
+        k = bad[0]
+        raise MeasurementError(
+            f"quaternion norm {norm[k]:.9g} is not 1 (tolerance {QUATERNION_TOL:g})",
+            source=source,
+            where=f"line {lines[k + 1][0]}, columns qx,qy,qz,qw",
+        )
+    return R_from_quaternion(quat / norm[:, None])
+
+
+def _by_column_names(lines, names, source, nq, joint_names) -> Measurements:
+    """A file whose columns are found by name (contract 5.1): see the module docstring."""
+    where = f"line {lines[0][0]}"
+    dup = sorted({c for c in names if names.count(c) > 1})
+    if dup:
+        raise MeasurementError(
+            f"repeated columns: {', '.join(dup)[:200]}", source=source, where=where
+        )
+    col = {c: i for i, c in enumerate(names)}
+    n = len(joint_names) if joint_names is not None else nq
+    if n is None:
+        n = sum(1 for c in names if c.startswith("q") and c[1:].isdigit())
+    by_number = [col.get(f"q{k}") for k in range(1, n + 1)]
+    by_name = [col.get(j) for j in joint_names or ()]
+    if joint_names and None not in by_name:
+        jcols = by_name
+    elif n and None not in by_number:
+        jcols = by_number
+    else:
+        named = f"{','.join(joint_names)} (any order) or " if joint_names else ""
+        raise MeasurementError(
+            f"bad header {','.join(names)[:120]!r}: not a column for every joint; "
+            f"expected {named}q1..q{n}",
+            source=source,
+            where=where,
+        )
+    quat = [col.get(c) for c in QUATERNION_COLUMNS]
+    if any(c is not None for c in quat) and None in quat:
+        raise MeasurementError("a full pose needs all of qx,qy,qz,qw", source=source, where=where)
+    orientation = quat[0] is not None
+    used = set(jcols) | {col[c] for c in POSITION_COLUMNS} | set(quat if orientation else ())
+    sig_col = col.get("sigma")
+    used |= {sig_col} - {None}
+    ignored = [c for i, c in enumerate(names) if i not in used]
+    data = parse_rows(lines[1:], names, source, skip=[col[c] for c in ignored])
+    if len(data) == 0:
+        raise MeasurementError("no measurements after the header", source=source)
+    sigma = None if sig_col is None else data[:, sig_col]
+    if sigma is not None and not (sigma > 0).all():
+        k = int(np.flatnonzero(~(sigma > 0))[0])
+        raise MeasurementError(
+            f"sigma must be positive [m], got {sigma[k]!r}",
+            source=source,
+            where=f"line {lines[1 + k][0]}, column sigma",
+        )
+    R = _rotations(data[:, quat], lines, source) if orientation else None
+    warnings = ()
+    if ignored:
+        warnings = (
+            f"{source}: ignored {len(ignored)} column(s) the format does not name: "
+            + ", ".join(ignored)[:300],
+        )
+    p = data[:, [col[c] for c in POSITION_COLUMNS]]
+    return Measurements(data[:, jcols], p, R, source, sigma, warnings)
 
 
 def data_lines(text: str, source: str) -> tuple[list[tuple[int, str]], list[str]]:

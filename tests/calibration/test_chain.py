@@ -388,3 +388,25 @@ def test_without_inertias_the_compliances_have_no_effect_and_the_fit_is_rigid(ti
     fit = fit_chain(model, data, ("offsets", "elasticity"), sigma=1e-4)
     assert not fit.elastic and fit.converged
     assert all(fit.held[j] == "no effect" for j in range(model.sl_elastic.start, model.size))
+
+
+def test_section5_file_with_joint_names_any_order_and_sigma():
+    # contract 5.1 also for x,y,z files: joints by name in any order, sigma,
+    # other columns ignored once; the same data as the q1..qn file
+    rng = np.random.default_rng(5)
+    Q, p = rng.normal(size=(4, 2)), rng.normal(size=(4, 3))
+    plain = "q1,q2,x,y,z\n" + "\n".join(
+        ",".join(repr(float(v)) for v in [*q, *y]) for q, y in zip(Q, p, strict=True)
+    )
+    sigma = rng.uniform(1e-4, 1e-3, 4)
+    rows = zip(Q, p, sigma, strict=True)
+    named = "z,b,note,x,a,y,sigma\n" + "\n".join(
+        ",".join(repr(float(v)) for v in [y[2], q[1], 7.0, y[0], q[0], y[1], s]) for q, y, s in rows
+    )
+    ref = marker_data_from_text(plain + "\n", ["a", "b"])
+    data = marker_data_from_text(named + "\n", ["a", "b"])
+    np.testing.assert_array_equal(data.Q, Q)
+    np.testing.assert_array_equal(data.Y, ref.Y)
+    np.testing.assert_array_equal(data.sigma, sigma)
+    np.testing.assert_array_equal(data.known_markers, ref.known_markers)
+    assert data.known_frame and len(data.warnings) == 1 and "note" in data.warnings[0]

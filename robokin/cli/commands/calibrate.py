@@ -174,6 +174,27 @@ def _fix_free(args) -> dict:
     return {"fix": names(args.fix), "free": names(args.free)}
 
 
+# options of the table fit that a URDF chain fit does not have: (attribute, default)
+TABLE_ONLY = {
+    "--loss": ("loss", "l2"),
+    "--parameterization": ("parameterization", "auto"),
+    "--plausible": ("plausible", None),
+    "--criterion": ("criterion", "O1"),
+}
+
+
+def _refuse_table_only_options(args) -> None:
+    """A URDF chain fit refuses the table fit's options rather than ignore them."""
+    for option, (attr, default) in TABLE_ONLY.items():
+        if getattr(args, attr) != default:
+            raise RobokinError(
+                f"applies to a DH table source only; a URDF chain fit is plain least "
+                f"squares (leave {option} out)",
+                source=args.source,
+                where=option,
+            )
+
+
 def _urdf_path(source: str) -> str | None:
     """SOURCE as a URDF file: a .urdf/.xml path, or an example-robot-data robot by name."""
     from robokin import robots_by_name
@@ -207,6 +228,7 @@ def run_chain(args) -> int:
 
     if args.urdf:
         raise RobokinError("with a URDF source, -o writes the calibrated URDF", source="--urdf")
+    _refuse_table_only_options(args)
     groups = parse_chain_groups(args.identify or CHAIN_DEFAULT)
     inputs = [args.source, args.measurements, args.validate]
     check_outputs([args.output, args.report, args.plot, args.report_html], inputs=inputs)
@@ -221,9 +243,7 @@ def run_chain(args) -> int:
     if args.markers:
         data = data.only(args.markers.split(","))
         held = None if held is None else held.only(args.markers.split(","))
-    for d in (data, held):
-        for w in [] if d is None else d.warnings:
-            print(f"robokin: warning: {w}", file=sys.stderr)
+    _print_warnings((data, held))
     if held is not None and held.markers != data.markers:
         raise RobokinError(
             f"markers {','.join(held.markers)}, but the fitting data have {','.join(data.markers)}",
@@ -288,6 +308,38 @@ def _pictures(args, rep: dict, per_pose: dict, summary: str) -> list:
     return out
 
 
+def _print_warnings(data_sets) -> None:
+    import sys
+
+    for d in data_sets:
+        for w in [] if d is None else d.warnings:
+            print(f"robokin: warning: {w}", file=sys.stderr)
+
+
+def _table_sigma(args, meas) -> float:
+    """The position sigma [m] of a table fit: the option, else a sigma column, else 1e-4.
+
+    A table fit weighs every pose alike, so a sigma column must hold one value.
+    """
+    if args.sigma_position is not None or meas.sigma is None:
+        return args.sigma_position or 1e-4
+    sigma = float(meas.sigma[0])
+    if not (meas.sigma == sigma).all():
+        raise RobokinError(
+            "a sigma column that varies from row to row is read for URDF chains only; "
+            "for a table give one value with --sigma-position",
+            source=args.measurements,
+            where="column sigma",
+        )
+    if not MIN_SIGMA <= sigma <= MAX_SIGMA:
+        raise RobokinError(
+            f"sigma must be from {MIN_SIGMA:g} to {MAX_SIGMA:g} m, got {sigma!r}",
+            source=args.measurements,
+            where="column sigma",
+        )
+    return sigma
+
+
 def run(args) -> int:  # noqa: D103
     from robokin.calibration import Weights, calibrate, read_measurements
 
@@ -301,6 +353,7 @@ def run(args) -> int:  # noqa: D103
         raise RobokinError("--base and --tip choose a chain of a URDF source", source="--base")
     from robokin.calibration.report import summary_from_result
     from robokin.dh.parse import yaml_from_table
+    from robokin.names import joint as joint_name
 
     if args.max_iter < 1:
         raise RobokinError(f"must be at least 1, got {args.max_iter}", source="--max-iter")
@@ -311,13 +364,17 @@ def run(args) -> int:  # noqa: D103
     check_outputs([args.output, args.urdf, args.report, args.plot, args.report_html], inputs=inputs)
     table = table_from_source(args.source)
     check_calibratable(table)
-    meas = read_measurements(args.measurements, nq=table.nq)
-    held = read_measurements(args.validate, nq=table.nq) if args.validate else None
+    joints = [joint_name(i) for i in table.active_rows]
+    meas = read_measurements(args.measurements, nq=table.nq, joint_names=joints)
+    held = (
+        read_measurements(args.validate, nq=table.nq, joint_names=joints) if args.validate else None
+    )
+    _print_warnings([meas, held])
     result = calibrate(
         table,
         meas,
         identify=args.identify or TABLE_DEFAULT,
-        weights=Weights(args.sigma_position or 1e-4, args.sigma_orientation),
+        weights=Weights(_table_sigma(args, meas), args.sigma_orientation),
         validate=held,
         max_iter=args.max_iter,
         strict=not args.allow_unconverged,
