@@ -27,13 +27,13 @@ def table_from_source(source: str | Path) -> DHTable:
 
     """
     text = str(source)
+    if is_urdf(text):  # with or without a folder in the path
+        raise TableError(
+            "a URDF file has no DH table here; use a catalog name or a table "
+            "file (robokin dh-from-urdf extracts a table)",
+            source=text,
+        )
     if isinstance(source, Path) or Path(text).suffix.lower() in TABLE_SUFFIXES or "/" in text:
-        if is_urdf(text):
-            raise TableError(
-                "a URDF file has no DH table here; use a catalog name or a table "
-                "file (robokin dh-from-urdf extracts a table)",
-                source=text,
-            )
         return table_from_file(text)
     if text in catalog.names():
         return catalog.load_table(text)
