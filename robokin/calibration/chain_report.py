@@ -50,12 +50,16 @@ def chain_report(fit: ChainFit, source: str, measurements: int, held_out=None) -
     sd = np.sqrt(np.maximum(np.diag(fit.covariance), 0.0))
     std = dict(zip(fit.kept.tolist(), sd, strict=True))
     params = []
+    start = np.zeros(model.size) if fit.theta_registered is None else fit.theta_registered
     for j in np.flatnonzero(fit.candidates):
         p = model.parameters[j]
         entry = {
             "name": p.name,
             "group": p.group,
             "unit": p.unit,
+            # where the fit started: 0 for a correction to the URDF, the
+            # registered value for the frame and the markers
+            "nominal": float(start[j]),
             "estimated": float(fit.theta[j]),
             "identifiable": int(j) in std,
             "std": _finite(std.get(int(j))),

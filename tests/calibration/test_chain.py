@@ -410,3 +410,32 @@ def test_section5_file_with_joint_names_any_order_and_sigma():
     np.testing.assert_array_equal(data.sigma, sigma)
     np.testing.assert_array_equal(data.known_markers, ref.known_markers)
     assert data.known_frame and len(data.warnings) == 1 and "note" in data.warnings[0]
+
+
+def test_report_parameters_keep_name_nominal_estimated_std_identifiable(tmp_path, capsys):
+    # contract 7: every report's parameter entries keep name, nominal,
+    # estimated, std, identifiable -- a URDF chain's too. A held parameter
+    # stays at its nominal; a correction to the URDF starts from 0.
+    from robokin.description.urdf import urdf_from_table
+    from robokin.sources import table_from_source
+
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(urdf_from_table(table_from_source("anthropomorphic_3r")))
+    meas, rep = tmp_path / "m.csv", tmp_path / "r.json"
+    argv = ["simulate", "anthropomorphic_3r", "--poses", "30", "--noise", "2e-5", "--seed", "3"]
+    assert main(argv + ["-o", str(meas)]) == 0
+    assert (
+        main(
+            ["calibrate", str(urdf), str(meas), "-o", str(tmp_path / "c.urdf")]
+            + ["--identify", "dh", "--report", str(rep)]
+        )
+        == 0
+    )
+    params = json.loads(rep.read_text())["parameters"]
+    assert params and any(p["identifiable"] for p in params)
+    for p in params:
+        assert {"name", "nominal", "estimated", "std", "identifiable"} <= set(p)
+        if p["group"] in ("placements", "offsets"):
+            assert p["nominal"] == 0.0
+        if not p["identifiable"]:
+            assert p["estimated"] == p["nominal"] and p["std"] is None
