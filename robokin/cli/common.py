@@ -20,8 +20,13 @@ from robokin.limits import MAX_PORT, MAX_SEED, MIN_PORT
 from robokin.outputs import write_files
 
 
-def q_from_text(text: str | None, source: str = "--q") -> np.ndarray | None:
-    """Parse ``--q`` (comma-separated SI values, e.g. ``-0.5,1.2``)."""
+def q_from_text(
+    text: str | None, option: str = "--q", source: str | None = None
+) -> np.ndarray | None:
+    """Parse ``--q`` (comma-separated SI values, e.g. ``-0.5,1.2``).
+
+    Errors read ``<source>: <option>: <what>`` (the SOURCE argument, if given).
+    """
     if text is None:
         return None
     values = []
@@ -30,9 +35,11 @@ def q_from_text(text: str | None, source: str = "--q") -> np.ndarray | None:
         try:
             value = float(part)
         except ValueError as err:
-            raise JointError(f"value {k} is not a number: {part[:40]!r}", source=source) from err
+            raise JointError(
+                f"value {k} is not a number: {part[:40]!r}", source=source, where=option
+            ) from err
         if not math.isfinite(value):
-            raise JointError(f"value {k} is not finite: {part[:40]!r}", source=source)
+            raise JointError(f"value {k} is not finite: {part[:40]!r}", source=source, where=option)
         values.append(value)
     return np.array(values)
 

@@ -136,3 +136,24 @@ def test_show_prints_beta(capsys, tmp_path):
     code, out, _ = run(capsys, "show", str(path), "--json")
     betas = [link["beta"] for link in json.loads(out)["links"]]
     assert betas == pytest.approx([0.01, 0.0])
+
+
+@pytest.mark.parametrize(
+    ("argv", "option", "what"),
+    [
+        (["fk", "planar_2r", "--q", "0.1,a"], "--q", "value 2 is not a number"),
+        (["fk", "planar_2r", "--q", "0.1"], "--q", "expected 2 joint values"),
+        (["jacobian", "planar_2r", "--q", "0.1,0.2,0.3"], "--q", "expected 2 joint values"),
+        (["redundancy", "planar_2r", "--task", "planar", "--q", "nan,0"], "--q", "not finite"),
+        (["ik", "planar_2r", "--xyz", "0.5,0.1,0", "--q0", "x,0"], "--q0", "not a number"),
+        (["view", "planar_2r", "--q", "0,b", "--html", "OUT"], "--q", "not a number"),
+    ],
+)
+def test_bad_joint_values_name_source_and_option(capsys, tmp_path, argv, option, what):
+    # contract 3: one line `robokin: error: <source>: <where>: <what>`
+    argv = [str(tmp_path / "p.html") if a == "OUT" else a for a in argv]
+    code, out, err = run(capsys, *argv)
+    assert code == 2 and out == ""
+    line = one_error_line(err)
+    assert line.startswith(f"{PREFIX}planar_2r: {option}: ") and what in line, line
+    assert not (tmp_path / "p.html").exists()

@@ -17,6 +17,7 @@ from robokin.cli.units import (
     units_from_args,
     warn_if_degree_like,
 )
+from robokin.errors import JointError
 from robokin.kinematics import JointLimitWarning
 from robokin.kinematics.opspace import SINGULAR_TOL, angles_from_R
 from robokin.robot import Robot
@@ -69,10 +70,15 @@ def robot_and_q(args, robot: Robot | None = None) -> tuple[Robot, np.ndarray, st
     on stderr.
     """
     robot = load_robot(args) if robot is None else robot
-    q = user_q_to_si(robot, q_from_text(args.q), units_from_args(args))
+    q = user_q_to_si(robot, q_from_text(args.q, source=args.source), units_from_args(args))
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", JointLimitWarning)
-        q = robot.check_q(q, strict=args.strict)
+        try:
+            q = robot.check_q(q, strict=args.strict)
+        except JointError as err:  # name the option: <source>: --q: <what>
+            if err.where is not None:
+                raise
+            raise JointError(err.what, source=err.source, where="--q") from err
     for w in caught:
         print(f"robokin: warning: {w.message}", file=sys.stderr)
     frame = robot.default_frame if args.frame is None else args.frame

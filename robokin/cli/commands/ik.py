@@ -135,7 +135,7 @@ def run(args) -> int:  # noqa: D103
 
     task_rows(args.task)  # validate before loading
     T = target_from_args(args)
-    q0 = q_from_text(args.q0, source="--q0")
+    q0 = q_from_text(args.q0, "--q0", source=args.source)
     robot = load_robot(args)
     frame = robot.default_frame if args.frame is None else args.frame
     robot.frame_id(frame)

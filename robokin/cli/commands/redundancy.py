@@ -45,7 +45,7 @@ def run(args) -> int:  # noqa: D103
     from robokin.analysis.redundancy import redundancy, task_rows
 
     task_rows(args.task)  # validate before loading
-    q = q_from_text(args.q)
+    q = q_from_text(args.q, source=args.source)
     check_outputs([args.self_motion], inputs=[args.source])
     robot = load_robot(args)
     units = units_from_args(args)

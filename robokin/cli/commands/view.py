@@ -80,7 +80,7 @@ def run(args) -> int:  # noqa: D103
     from robokin import viewer
 
     check_outputs([args.html], inputs=[args.source, args.trajectory])
-    q = q_from_text(args.q)
+    q = q_from_text(args.q, source=args.source)
     if q is not None and not units_from_args(args).is_si:
         from robokin.cli.commands.fk import user_q_to_si
 
