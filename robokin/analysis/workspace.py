@@ -114,6 +114,11 @@ class WorkspaceResult:
         world: A subsample (<= 50000) of tool points in world coordinates.
         refinement: The boundary refinement by IK membership, if one was made
             (then ``measure`` and ``error_estimate`` are the refined ones).
+        converged: False when the samples were too few to extrapolate: the
+            extrapolation came out at or below zero for a set of positive
+            measure (the arm's tool point moves in every direction of its
+            space), so the fine grid left interior cells empty. ``measure`` is
+            then the raw occupied measure and ``error_estimate`` as large.
     """
 
     samples: int
@@ -132,6 +137,7 @@ class WorkspaceResult:
     X: np.ndarray | None = None
     world: np.ndarray | None = None
     refinement: object | None = None
+    converged: bool = True
 
     @property
     def unit(self) -> str:
@@ -166,6 +172,7 @@ class WorkspaceResult:
             "error_estimate": self.error_estimate,
             "sampling": self.method,
             "seed": self.seed,
+            "converged": self.converged,
         }
         if self.refinement is not None:
             est["name"] = "occupancy grid + boundary refinement by IK membership"
@@ -261,6 +268,24 @@ def choose_chart(robot, P: np.ndarray, symmetry: bool = True) -> Chart:
     return Chart("space")
 
 
+def positive_measure(
+    robot, Q: np.ndarray, frame: str | None, chart: Chart, probes: int = 8
+) -> bool:
+    """Whether the tool point sweeps a set of positive area (plane) or volume.
+
+    True when the position Jacobian reaches rank 2 (plane chart) or 3 at one of
+    ``probes`` of the samples Q: the tool point then moves in every direction
+    of its space there, so its workspace has an interior. A 1-joint arm's arc
+    (rank 1) has measure zero, which the extrapolation rightly gives as 0.
+    """
+    need = 2 if chart.kind == "plane" else 3
+    for q in Q[:: max(1, len(Q) // probes)][:probes]:
+        J = robot.jacobian(q, frame, "world")[:3]
+        if np.linalg.matrix_rank(J, tol=1e-9 * max(1.0, float(np.abs(J).max()))) >= need:
+            return True
+    return False
+
+
 def measure_points(
     X: np.ndarray, dim: int, radial: bool, samples_per_cell: float | None = None
 ) -> tuple[float, float, float, float, Occupancy]:
@@ -314,6 +339,21 @@ def workspace(
     X = chart.to_chart(P)
     radial = chart.kind == "axis"
     measure, raw, err, h, occ = measure_points(X, chart.dim, radial, samples_per_cell)
+    converged = measure > 0.0 or not positive_measure(robot, Q, frame, chart)
+    if not converged:  # 2 m(h) - m(2h) <= 0 for a solid set: the grid is too fine for Q
+        measure, err = raw, raw
+        import warnings
+
+        from robokin.errors import RobokinWarning
+
+        warnings.warn(
+            f"workspace of {getattr(robot, 'name', 'the arm')}: {len(Q)} samples are too few "
+            f"to extrapolate its {'area' if chart.kind == 'plane' else 'volume'} (the grid "
+            f"at h = {h:.3g} m leaves inside cells empty); the raw occupied measure {raw:.3g} is "
+            "given, +- as much: use more samples (--samples, 4x or more)",
+            RobokinWarning,
+            stacklevel=2,
+        )
     refinement = None
     if refine != "none":
         from robokin.analysis.refine import membership_oracle
@@ -340,6 +380,7 @@ def workspace(
         X=X,
         world=P[:: max(1, len(P) // 50000)],
         refinement=refinement,
+        converged=converged or refinement is not None,
     )
 
 

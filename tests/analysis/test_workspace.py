@@ -7,6 +7,7 @@ import robokin
 from robokin.analysis import dexterous, planar_3r_dexterous_radii, workspace
 from robokin.analysis.sampling import SamplingError, unit_samples
 from robokin.dh.parse import table_from_dict
+from robokin.errors import RobokinWarning
 from robokin.robot import Robot
 
 
@@ -160,3 +161,39 @@ def test_sampling_methods_fill_unit_cube():
         assert abs(U.mean() - 0.5) < 0.05
     with pytest.raises(SamplingError):
         unit_samples(10, 2, "bogus")
+
+
+def _seven_joint_limited():
+    rows = [(-0.5, 0, 0.3), (0.5, 0, 0), (-0.5, 0.05, 0.4), (0.5, -0.05, 0), (-0.5, 0, 0.35)]
+    rows += [(0.5, 0, 0), (0, 0, 0.1)]
+    links = [
+        {"alpha": f"{s}*pi", "a": a, "d": d, "theta": 0, "limits": [-2.8, 2.8]} for s, a, d in rows
+    ]
+    return Robot.from_table(table_from_dict({"name": "arm7", "convention": "dh", "links": links}))
+
+
+def test_too_few_samples_are_not_a_zero_volume():
+    # 2000 samples of a 7-joint arm: the fine grid leaves inside cells empty and
+    # 2 m(h) - m(2h) < 0; a volume of 0 +- 0 would be a wrong, confident answer
+    arm = _seven_joint_limited()
+    with pytest.warns(RobokinWarning, match="too few"):
+        ws = workspace(arm, samples=2000, refine="none")
+    assert not ws.converged and ws.to_dict()["estimator"]["converged"] is False
+    assert ws.measure == ws.raw_measure > 0.1 and ws.error_estimate == ws.measure
+    dense = workspace(arm, samples=100_000, refine="none")  # the same arm, sampled enough
+    assert dense.converged and dense.measure > 1.5
+
+
+def test_an_arc_has_zero_area_without_a_warning(recwarn):
+    arm = Robot.from_table(
+        table_from_dict(
+            {
+                "name": "arc",
+                "convention": "dh",
+                "links": [{"alpha": 0, "a": 0.5, "d": 0, "theta": 0}],
+            }
+        )
+    )
+    ws = workspace(arm, samples=2000, refine="none")
+    assert ws.converged and ws.measure < 1e-3
+    assert not [w for w in recwarn if issubclass(w.category, RobokinWarning)]
