@@ -20,6 +20,8 @@ so a cache copied from another machine counts as warm and is then recompiled.
 from __future__ import annotations
 
 import ast
+import contextlib
+import contextvars
 import hashlib
 import importlib.util
 import io
@@ -34,6 +36,7 @@ import robokin.cachedirs as cachedirs
 FK_KERNELS = "robokin.kinematics._numba_kernels"
 IK_KERNELS = "robokin.ik._lm_numba"
 CLOSED_FORM_KERNELS = "robokin.ik.analytic._compiled_kernels"
+GENERAL_6R_KERNELS = "robokin.ik.analytic._general6r_kernels"
 #: ``auto`` IK: numba from this many targets when its cache is warm: a single solve
 #: too, since a program that solves one target usually solves many (importing numba
 #: and loading the kernel cost ~1 s once; then a solve takes ~0.3 ms against ~20 ms
@@ -50,6 +53,8 @@ COMPILE_SECONDS = {
     (IK_KERNELS, "solve_serial"): 15,
     (IK_KERNELS, "solve_parallel"): 25,
     (CLOSED_FORM_KERNELS, "solve_closed_form"): 30,
+    (GENERAL_6R_KERNELS, "general_candidates"): 30,
+    (GENERAL_6R_KERNELS, "polish_rows"): 10,
 }
 _STATE: dict = {"announced": set()}
 
@@ -79,7 +84,7 @@ def available() -> bool:
     if "ok" not in _STATE:
         ok = installed()
         if ok:
-            kernels = (FK_KERNELS, IK_KERNELS, CLOSED_FORM_KERNELS)
+            kernels = (FK_KERNELS, IK_KERNELS, CLOSED_FORM_KERNELS, GENERAL_6R_KERNELS)
             dirs = [p.parent for p in map(_origin, kernels) if p is not None]
             ok = cachedirs.numba_cache_ready(dirs)
         if ok:
@@ -186,12 +191,26 @@ def use_numba(rows: int, warm_min: int, cold_min: int, module: str, function: st
     """The ``auto`` choice for a job of ``rows`` rows running ``module.function``.
 
     True when numba is usable and either ``rows >= cold_min`` (worth compiling)
-    or ``rows >= warm_min`` and the kernel's cache is warm.
+    or ``rows >= warm_min`` and the kernel's cache is warm; False inside
+    :func:`numpy_only`.
     """
-    if rows < min(warm_min, cold_min) or not installed():
+    if rows < min(warm_min, cold_min) or _NUMPY_ONLY.get() or not installed():
         return False
     # the cache test reads files only: numba is imported only when it will run
     return (rows >= cold_min or cache_warm(module, function)) and available()
+
+
+_NUMPY_ONLY = contextvars.ContextVar("robokin_numpy_only", default=False)
+
+
+@contextlib.contextmanager
+def numpy_only():
+    """Within this context (this thread), :func:`use_numba` says False: the numpy engines run."""
+    token = _NUMPY_ONLY.set(True)
+    try:
+        yield
+    finally:
+        _NUMPY_ONLY.reset(token)
 
 
 def announce(module: str, function: str, what: str) -> None:

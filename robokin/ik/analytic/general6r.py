@@ -52,10 +52,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from robokin import jit
+from robokin.ik.analytic import polish as _polish
 from robokin.ik.analytic.base import AnalyticSolver, Unsolvable
 from robokin.ik.analytic.chain import AxisLines, perpendicular_unit, rotate
 from robokin.ik.analytic.polish import polish
-from robokin.ik.analytic.subproblems import angle_to
+from robokin.ik.analytic.subproblems import ZERO_TOL, angle_to
 
 GRID = 4  # samples per angle for the fits (3 suffice for degree 1; 4 give a residual)
 FIT_TOL = 1e-9  # relative residual of P's fit (the span property)
@@ -65,6 +67,9 @@ EIGENVALUES = 24  # of the pencil; 16 genuine at most
 BRANCHES = 16  # candidates kept per target (the most accurate first)
 POLISH_STEPS = 30  # Newton steps on every real root (rows stop at 1e-14)
 PROBES, PROBE_SEED = 8, 20261220  # the construction's self-check
+KERNELS, ENTRY = jit.GENERAL_6R_KERNELS, "general_candidates"
+#: a cold kernel is compiled for a batch of at least this many targets (as the closed forms')
+COLD_MIN = 200_000
 
 # {1, cos, sin} in x = tan(t/2), times (1 + x^2): rows basis, columns x^0, x^1, x^2
 _HALF = np.array([[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 2.0, 0.0]])
@@ -113,6 +118,14 @@ class GeneralSixR(AnalyticSolver):
         self._fit12 = np.linalg.pinv(self._basis12)  # (9, 16)
         self._poly = np.einsum("ai,bj,ck->abcijk", _HALF, _HALF, _HALF).reshape(27, 27)
         self.e6 = perpendicular_unit(chain.w[5])
+        self._packed = tuple(
+            np.ascontiguousarray(a, dtype=float)
+            for a in (
+                [REAL_TOL, POLISH_STEPS, _polish.DAMPING, _polish.DONE_TOL, ZERO_TOL],
+                chain.w, chain.p, chain.M, np.linalg.inv(chain.M), self.P, self._fit12,
+                t1, t2, self._poly, self.phi, self.e6,
+            )
+        )  # fmt: skip
         self._self_check()
 
     def _self_check(self) -> None:
@@ -150,6 +163,32 @@ class GeneralSixR(AnalyticSolver):
     # --- per target
 
     def _candidates(self, Ts):
+        """(Q (N, 16, 6), ok (N, 16)): the compiled path when its cache is warm, else QZ."""
+        if jit.use_numba(len(Ts), 1, COLD_MIN, KERNELS, ENTRY):
+            return compact(*self.compiled_roots(Ts)[:3], BRANCHES)
+        return compact(*self.qz_roots(Ts), BRANCHES)
+
+    def compiled_roots(self, Ts):
+        """:meth:`qz_roots` on the compiled kernel (compiles it if cold), the same arithmetic.
+
+        A target on which the kernel's LAPACK call fails is solved by
+        :meth:`qz_roots`. Returns (Q, real, err, the indices of those targets).
+        """
+        jit.announce(KERNELS, ENTRY, "general 6R kernel")
+        from robokin.ik.analytic._general6r_kernels import general_candidates
+
+        N = len(Ts)
+        Ts = np.array(Ts, dtype=float, order="C")
+        Q, err = np.empty((N, EIGENVALUES, 6)), np.empty((N, EIGENVALUES))
+        real, status = np.empty((N, EIGENVALUES), dtype=bool), np.empty(N, dtype=np.int64)
+        general_candidates(Ts, *self._packed, Q, real, err, status)
+        declined = np.flatnonzero(status)
+        if len(declined):
+            Q[declined], real[declined], err[declined] = self.qz_roots(Ts[declined])
+        return Q, real, err, declined
+
+    def qz_roots(self, Ts):
+        """(Q (N, 24, 6), real (N, 24), err (N, 24)): every polished root, numpy and QZ."""
         N = len(Ts)
         TM = Ts @ np.linalg.inv(self.chain.M)
         Q = np.einsum("nkf,bk->nfb", self._right(TM, *self._t12), self._fit12)  # (N, 14, 9)
@@ -182,7 +221,7 @@ class GeneralSixR(AnalyticSolver):
         q[n, b] = polish(self.chain, "pose", q[n, b], Ts[n], POLISH_STEPS)
         err = np.full(real.shape, np.inf)
         err[n, b] = self.task_error(self.chain.fk(q[n, b]), Ts[n])
-        return compact(q, real, err, BRANCHES)
+        return q, real, err
 
     def _pencil(self, K: np.ndarray) -> np.ndarray:
         """Sigma (N, 3, 12, 12) from the 6 equations' coefficients K (N, 6, 27) of x3^a x4^b x5^c.

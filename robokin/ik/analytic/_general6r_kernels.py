@@ -1,0 +1,387 @@
+"""The general 6R elimination and the Newton polishing, compiled (numba), target by target.
+
+Imported lazily (numba is the optional ``fast`` extra) by
+:mod:`robokin.ik.analytic.general6r` and :mod:`robokin.ik.analytic.polish`
+once :func:`robokin.jit.use_numba` said the cache is warm. The arithmetic is
+that of the numpy solvers, step for step; the pencil's generalised
+eigenvalue problem goes to the same LAPACK routine (``dggev``, QZ, through
+scipy's Cython LAPACK), called by symbol name. (A reduction to a standard
+eigenproblem by the pencil's leading matrix is not used: for a calibrated
+PUMA that matrix, and Sigma(x) at any shift, has a condition number of
+~1e6, and the reduction merged close real roots into complex pairs.)
+A target on which dggev reports an error gets status 1 (the caller solves
+it with numpy). The tolerances are arguments, so numba's disk cache never
+keeps a stale value.
+"""
+
+from __future__ import annotations
+
+import math
+
+import llvmlite.binding
+import numba
+import numpy as np
+from numba import types
+from numba.extending import get_cython_function_address
+
+# LAPACK's dggev (QZ) from scipy's Cython LAPACK, the routine the numpy path calls, by
+# symbol name: numba's cache keeps the name, the address is registered at every import
+llvmlite.binding.add_symbol(
+    "robokin_dggev", get_cython_function_address("scipy.linalg.cython_lapack", "dggev")
+)
+_dggev = types.ExternalFunction("robokin_dggev", types.void(*([types.voidptr] * 17)))
+LWORK = 4096  # dggev's workspace (its minimum for n = 24 is 192)
+
+# F of general_candidates: tolerances and the pencil's reduction
+G_REAL, G_STEPS, G_DAMP, G_DONE, G_ZERO = 0, 1, 2, 3, 4
+G_SIZE = 5
+
+
+@numba.njit(cache=True, inline="always")
+def _rotate(w, v, c, s):
+    """Rotate v (3,) about the unit axis w by the angle (cos c, sin s) (chain.rotate)."""
+    x, y, z = v[0], v[1], v[2]
+    k = (w[0] * x + w[1] * y + w[2] * z) * (1.0 - c)
+    out = np.empty(3)
+    out[0] = x * c + (w[1] * z - w[2] * y) * s + w[0] * k
+    out[1] = y * c + (w[2] * x - w[0] * z) * s + w[1] * k
+    out[2] = z * c + (w[0] * y - w[1] * x) * s + w[2] * k
+    return out
+
+
+@numba.njit(cache=True)
+def _fk_axes(W, Pp, M, prismatic, q, T, P, Wq, R, E):
+    """T (4, 4) of tool0 at q, and the joint axes' points P (n, 3), directions Wq (n, 3).
+
+    polish.fk_and_axes for one row: G_i = e_1 ... e_i as (R, t), Rodrigues per
+    joint (E, R (3, 3) scratch). Written out in scalars (no BLAS call per 3 x 3).
+    """
+    n = len(q)
+    R[:] = 0.0
+    R[0, 0] = R[1, 1] = R[2, 2] = 1.0
+    t0 = t1 = t2 = 0.0
+    for i in range(n):
+        w0, w1, w2 = W[i, 0], W[i, 1], W[i, 2]
+        p0, p1, p2 = Pp[i, 0], Pp[i, 1], Pp[i, 2]
+        for r in range(3):
+            P[i, r] = R[r, 0] * p0 + R[r, 1] * p1 + R[r, 2] * p2 + (t0, t1, t2)[r]
+            Wq[i, r] = R[r, 0] * w0 + R[r, 1] * w1 + R[r, 2] * w2
+        if prismatic[i]:
+            t0 += q[i] * Wq[i, 0]
+            t1 += q[i] * Wq[i, 1]
+            t2 += q[i] * Wq[i, 2]
+            continue
+        c, s = math.cos(q[i]), math.sin(q[i])
+        k = 1.0 - c
+        # E = I + s [w]x + (1 - c) [w]x^2, [w]x^2 = w w^T - I (w a unit vector)
+        E[0, 0] = 1.0 + k * (w0 * w0 - 1.0)
+        E[1, 1] = 1.0 + k * (w1 * w1 - 1.0)
+        E[2, 2] = 1.0 + k * (w2 * w2 - 1.0)
+        E[0, 1] = -s * w2 + k * w0 * w1
+        E[1, 0] = s * w2 + k * w0 * w1
+        E[0, 2] = s * w1 + k * w0 * w2
+        E[2, 0] = -s * w1 + k * w0 * w2
+        E[1, 2] = -s * w0 + k * w1 * w2
+        E[2, 1] = s * w0 + k * w1 * w2
+        # t += R p - R E p = R (p - E p); R = R E
+        d0 = p0 - (E[0, 0] * p0 + E[0, 1] * p1 + E[0, 2] * p2)
+        d1 = p1 - (E[1, 0] * p0 + E[1, 1] * p1 + E[1, 2] * p2)
+        d2 = p2 - (E[2, 0] * p0 + E[2, 1] * p1 + E[2, 2] * p2)
+        t0 += R[0, 0] * d0 + R[0, 1] * d1 + R[0, 2] * d2
+        t1 += R[1, 0] * d0 + R[1, 1] * d1 + R[1, 2] * d2
+        t2 += R[2, 0] * d0 + R[2, 1] * d1 + R[2, 2] * d2
+        for r in range(3):
+            a0, a1, a2 = R[r, 0], R[r, 1], R[r, 2]
+            R[r, 0] = a0 * E[0, 0] + a1 * E[1, 0] + a2 * E[2, 0]
+            R[r, 1] = a0 * E[0, 1] + a1 * E[1, 1] + a2 * E[2, 1]
+            R[r, 2] = a0 * E[0, 2] + a1 * E[1, 2] + a2 * E[2, 2]
+    for r in range(3):
+        for k in range(3):
+            T[r, k] = R[r, 0] * M[0, k] + R[r, 1] * M[1, k] + R[r, 2] * M[2, k]
+    T[0, 3] = R[0, 0] * M[0, 3] + R[0, 1] * M[1, 3] + R[0, 2] * M[2, 3] + t0
+    T[1, 3] = R[1, 0] * M[0, 3] + R[1, 1] * M[1, 3] + R[1, 2] * M[2, 3] + t1
+    T[2, 3] = R[2, 0] * M[0, 3] + R[2, 1] * M[1, 3] + R[2, 2] * M[2, 3] + t2
+    T[3, 0] = T[3, 1] = T[3, 2] = 0.0
+    T[3, 3] = 1.0
+
+
+@numba.njit(cache=True)
+def _solve_in_place(A, b):
+    """Solve A x = b in place (b := x; A overwritten), Gaussian elimination with pivoting."""
+    n = len(b)
+    for k in range(n):
+        piv, big = k, abs(A[k, k])
+        for r in range(k + 1, n):
+            if abs(A[r, k]) > big:
+                piv, big = r, abs(A[r, k])
+        if piv != k:
+            for c in range(n):
+                A[k, c], A[piv, c] = A[piv, c], A[k, c]
+            b[k], b[piv] = b[piv], b[k]
+        for r in range(k + 1, n):
+            f = A[r, k] / A[k, k]
+            for c in range(k, n):
+                A[r, c] -= f * A[k, c]
+            b[r] -= f * b[k]
+    for k in range(n - 1, -1, -1):
+        v = b[k]
+        for c in range(k + 1, n):
+            v -= A[k, c] * b[c]
+        b[k] = v / A[k, k]
+
+
+@numba.njit(cache=True)
+def _polish_row(W, Pp, M, prismatic, pose, q, Tt, steps, damping, done_tol):
+    """Take Gauss-Newton steps of q (n,) towards Tt in place (polish.polish for one row)."""
+    n = len(q)
+    m = 6 if pose else 3
+    T = np.empty((4, 4))
+    P, Wq = np.empty((n, 3)), np.empty((n, 3))
+    R, E = np.empty((3, 3)), np.empty((3, 3))
+    e = np.empty(6)
+    J = np.zeros((6, n))
+    A = np.empty((n, n))
+    g = np.empty(n)
+    for _ in range(steps):
+        _fk_axes(W, Pp, M, prismatic, q, T, P, Wq, R, E)
+        for k in range(3):
+            e[k] = Tt[k, 3] - T[k, 3]
+        big = max(abs(e[0]), abs(e[1]), abs(e[2]))
+        if pose:  # E = R_t R^T, near I
+            for a in range(3):
+                for b in range(3):
+                    E[a, b] = Tt[a, 0] * T[b, 0] + Tt[a, 1] * T[b, 1] + Tt[a, 2] * T[b, 2]
+            e[3] = 0.5 * (E[2, 1] - E[1, 2])
+            e[4] = 0.5 * (E[0, 2] - E[2, 0])
+            e[5] = 0.5 * (E[1, 0] - E[0, 1])
+            big = max(big, abs(e[3]), abs(e[4]), abs(e[5]))
+        if big <= done_tol:
+            break
+        x0, x1, x2 = T[0, 3], T[1, 3], T[2, 3]
+        for i in range(n):
+            w0, w1, w2 = Wq[i, 0], Wq[i, 1], Wq[i, 2]
+            if prismatic[i]:
+                J[0, i], J[1, i], J[2, i] = w0, w1, w2
+                J[3, i] = J[4, i] = J[5, i] = 0.0
+                continue
+            r0, r1, r2 = x0 - P[i, 0], x1 - P[i, 1], x2 - P[i, 2]
+            J[0, i] = w1 * r2 - w2 * r1
+            J[1, i] = w2 * r0 - w0 * r2
+            J[2, i] = w0 * r1 - w1 * r0
+            J[3, i], J[4, i], J[5, i] = w0, w1, w2
+        for a in range(n):
+            v = 0.0
+            for k in range(m):
+                v += J[k, a] * e[k]
+            g[a] = v
+            for b in range(a, n):
+                v = 0.0
+                for k in range(m):
+                    v += J[k, a] * J[k, b]
+                A[a, b] = v
+                A[b, a] = v
+            A[a, a] += damping
+        _solve_in_place(A, g)
+        for a in range(n):
+            q[a] += g[a]
+
+
+@numba.njit(cache=True, nogil=True)
+def polish_rows(W, Pp, M, prismatic, pose, Q, Ts, steps, damping, done_tol):
+    """polish.polish: Q (K, n) polished towards Ts (K, 4, 4) in place, row by row."""
+    for k in range(len(Q)):
+        _polish_row(W, Pp, M, prismatic, pose, Q[k], Ts[k], steps, damping, done_tol)
+
+
+@numba.njit(cache=True)
+def _pose_error(W, Pp, M, prismatic, q, Tt):
+    """AnalyticSolver.task_error on ``pose`` of FK(q) against Tt [m] / [rad]."""
+    n = len(q)
+    T = np.empty((4, 4))
+    P, Wq = np.empty((n, 3)), np.empty((n, 3))
+    _fk_axes(W, Pp, M, prismatic, q, T, P, Wq, np.empty((3, 3)), np.empty((3, 3)))
+    dp = 0.0
+    for k in range(3):
+        dp += (T[k, 3] - Tt[k, 3]) ** 2
+    sq = 0.0
+    for r in range(3):
+        for k in range(3):
+            sq += (T[r, k] - Tt[r, k]) ** 2
+    return max(math.sqrt(dp), math.sqrt(sq / 2.0))
+
+
+@numba.njit(cache=True)
+def _fourteen(p, u, out):
+    pp = p @ p
+    pu = p @ u
+    out[0:3] = p
+    out[3:6] = u
+    out[6] = pp
+    out[7] = pu
+    out[8] = p[1] * u[2] - p[2] * u[1]
+    out[9] = p[2] * u[0] - p[0] * u[2]
+    out[10] = p[0] * u[1] - p[1] * u[0]
+    out[11:14] = pp * u - 2.0 * pu * p
+
+
+@numba.njit(cache=True, nogil=True)
+def general_candidates(
+    Ts, F, W, Pp, M, Minv, P14, fit12, t1, t2, poly, phi, e6, Q, real, err, status
+):
+    """GeneralSixR._candidates before ``compact``, target by target (see the module).
+
+    Args:
+        Ts: (N, 4, 4) targets.
+        F: (G_SIZE,) tolerances.
+        W: (6, 3) axis directions.
+        Pp: (6, 3) a point on each axis [m].
+        M: (4, 4) tool0 at q = 0.
+        Minv: M^-1.
+        P14: (14, 27) the left side's fit.
+        fit12: (9, 16) the right side's fit over the samples t1, t2.
+        t1: (16,) samples of q1 [rad].
+        t2: (16,) samples of q2 [rad].
+        poly: (27, 27) {1, cos, sin}^3 to the powers of x = tan(t / 2).
+        phi: (3,) shifts of q3, q4, q5 [rad].
+        e6: (3,) a unit vector normal to axis 6.
+        Q: (N, 24, 6) out: the polished candidates.
+        real: (N, 24) out: whether the eigenvalue was tried as real.
+        err: (N, 24) out: FK error [m, rad] (inf where not tried).
+        status: (N,) out: 0 done, 1 dggev failed (Q, real, err undefined there:
+            solve it with numpy).
+    """
+    prismatic = np.zeros(6, dtype=np.bool_)
+    real_tol, steps, damping, done = F[G_REAL], int(F[G_STEPS]), F[G_DAMP], F[G_DONE]
+    R14 = np.empty((16, 14))
+    f = np.empty(14)
+    AT, BT, VT = np.empty((24, 24)), np.empty((24, 24)), np.empty((24, 24))
+    V = np.empty((24, 24), dtype=np.complex128)
+    ar, ai, beta = np.empty(24), np.empty(24), np.empty(24)
+    jobvl, jobvr = np.array([ord("N")], dtype=np.int8), np.array([ord("V")], dtype=np.int8)
+    size, info = np.array([24], dtype=np.int32), np.zeros(1, dtype=np.int32)
+    lwork = np.array([LWORK], dtype=np.int32)
+    work = np.empty(LWORK)
+    for n in range(len(Ts)):
+        TM = Ts[n] @ Minv
+        x0 = TM[:3, :3] @ Pp[5] + TM[:3, 3]
+        u0 = TM[:3, :3] @ W[5]
+        for k in range(16):
+            c1, s1, c2, s2 = math.cos(t1[k]), math.sin(t1[k]), math.cos(t2[k]), math.sin(t2[k])
+            p = _rotate(W[0], x0 - Pp[0], c1, -s1) + Pp[0]
+            p = _rotate(W[1], p - Pp[1], c2, -s2) + Pp[1]
+            u = _rotate(W[1], _rotate(W[0], u0, c1, -s1), c2, -s2)
+            _fourteen(p - Pp[2], u, f)
+            R14[k] = f
+        Qf = (fit12 @ R14).T  # (14, 9)
+        q0 = Qf[:, 0].copy()
+        U, S, Vt = np.linalg.svd(np.ascontiguousarray(Qf[:, 1:]))
+        L = np.ascontiguousarray(U[:, 8:].T)  # (6, 14)
+        LP = L @ P14
+        LP[:, 0] -= L @ q0
+        K = LP @ poly  # (6, 27) over x3^a x4^b x5^c
+        Sig = np.zeros((3, 12, 12))
+        for a in range(3):
+            for e in range(6):
+                for b in range(3):
+                    for c in range(3):
+                        v = K[e, 9 * a + 3 * b + c]
+                        Sig[a, e, 3 * b + c] = v
+                        Sig[a, 6 + e, 3 * (b + 1) + c] = v
+        Sig /= np.abs(Sig).max()
+        # the companion pencil A z = x B z, z = (v, x v), A and B in Fortran order (AT = A^T)
+        AT[:] = 0.0
+        BT[:] = 0.0
+        for i in range(12):
+            AT[12 + i, i] = 1.0
+            BT[i, i] = 1.0
+            for j in range(12):
+                AT[j, 12 + i] = -Sig[0, i, j]
+                AT[12 + j, 12 + i] = -Sig[1, i, j]
+                BT[12 + j, 12 + i] = Sig[2, i, j]
+        _dggev(
+            jobvl.ctypes, jobvr.ctypes, size.ctypes, AT.ctypes, size.ctypes, BT.ctypes,
+            size.ctypes, ar.ctypes, ai.ctypes, beta.ctypes, VT.ctypes, size.ctypes, VT.ctypes,
+            size.ctypes, work.ctypes, lwork.ctypes, info.ctypes,
+        )  # fmt: skip
+        if info[0] != 0:
+            status[n] = 1
+            continue
+        status[n] = 0
+        # eigenvector j is row j of VT; a complex pair (ai > 0 first): rows j, j + 1 are re, im
+        for j in range(24):
+            if ai[j] > 0.0:
+                V[:, j] = VT[j] + 1j * VT[j + 1]
+            elif ai[j] < 0.0 and j > 0 and ai[j - 1] > 0.0:
+                V[:, j] = VT[j - 1] - 1j * VT[j]
+            else:
+                V[:, j] = VT[j]
+        Sinv = np.zeros(8)
+        for j in range(8):
+            if S[j] > 1e-12 * S[0]:
+                Sinv[j] = 1.0 / S[j]
+        for j in range(24):
+            Q[n, j] = 0.0
+            real[n, j] = False
+            err[n, j] = np.inf
+            if beta[j] == 0.0:
+                continue  # x3 = infinity
+            x3 = complex(ar[j] / beta[j], ai[j] / beta[j])
+            if not (np.isfinite(x3.real) and np.isfinite(x3.imag)):
+                continue
+            if abs(x3.imag) >= real_tol * (1.0 + abs(x3)):
+                continue
+            real[n, j] = True
+            # the null vector of Sigma(x3): the half of z of larger norm, monomials x4^i x5^j
+            off = 0 if np.linalg.norm(V[:12, j]) >= np.linalg.norm(V[12:, j]) else 12
+            m = np.empty((4, 3), dtype=np.complex128)
+            for i in range(4):
+                for jj in range(3):
+                    m[i, jj] = V[off + 3 * i + jj, j]
+            num, den = 0.0, 0.0
+            for i in range(3):
+                for jj in range(3):
+                    num += (np.conj(m[i, jj]) * m[i + 1, jj]).real
+                    den += abs(m[i, jj]) ** 2
+            x4 = num / max(den, 1e-300)
+            num, den = 0.0, 0.0
+            for i in range(4):
+                for jj in range(2):
+                    num += (np.conj(m[i, jj]) * m[i, jj + 1]).real
+                    den += abs(m[i, jj]) ** 2
+            x5 = num / max(den, 1e-300)
+            t3, t4, t5 = 2.0 * math.atan(x3.real), 2.0 * math.atan(x4), 2.0 * math.atan(x5)
+            b3 = (1.0, math.cos(t3), math.sin(t3))
+            b4 = (1.0, math.cos(t4), math.sin(t4))
+            b5 = (1.0, math.cos(t5), math.sin(t5))
+            b345 = np.empty(27)
+            for i in range(3):
+                for jj in range(3):
+                    for ll in range(3):
+                        b345[9 * i + 3 * jj + ll] = b3[i] * b4[jj] * b5[ll]
+            rhs = P14 @ b345 - q0 * b345[0]
+            y = (U[:, :8].T @ rhs) * Sinv
+            X = Vt.T @ y
+            q = Q[n, j]
+            q[0] = math.atan2(X[5], X[2])
+            q[1] = math.atan2(X[1], X[0])
+            q[2], q[3], q[4] = t3 + phi[0], t4 + phi[1], t5 + phi[2]
+            v = TM[:3, :3] @ e6
+            for i in range(5):
+                v = _rotate(W[i], v, math.cos(q[i]), -math.sin(q[i]))
+            q[5] = _angle_to(W[5], e6, v, F[G_ZERO])
+            _polish_row(W, Pp, M, prismatic, True, q, Ts[n], steps, damping, done)
+            err[n, j] = _pose_error(W, Pp, M, prismatic, q, Ts[n])
+
+
+@numba.njit(cache=True)
+def _angle_to(w, u, v, zero_tol):
+    """subproblems.angle_to for one pair (0 where u or v has no part normal to w)."""
+    au, av = u @ w, v @ w
+    a = u - au * w
+    b = v - av * w
+    cross = w[0] * (a[1] * b[2] - a[2] * b[1]) + w[1] * (a[2] * b[0] - a[0] * b[2])
+    cross += w[2] * (a[0] * b[1] - a[1] * b[0])
+    tol2 = zero_tol * zero_tol
+    if a @ a < tol2 or b @ b < tol2:
+        return 0.0
+    return math.atan2(cross, a @ b)
