@@ -55,6 +55,7 @@ COMPILE_SECONDS = {
     (CLOSED_FORM_KERNELS, "solve_closed_form"): 30,
     (GENERAL_6R_KERNELS, "general_candidates"): 30,
     (GENERAL_6R_KERNELS, "polish_rows"): 10,
+    (GENERAL_6R_KERNELS, "finish_pose"): 15,
 }
 _STATE: dict = {"announced": set()}
 

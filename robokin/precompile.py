@@ -47,6 +47,10 @@ def compile_all(log=None) -> None:
     packed.solve_batch(Ts[:2])
     packed.ik_all(Ts[0].copy(), None)
     packed.ik_all(Ts[0].copy(), Q[0].copy())
+    log("robokin: compiling the general 6R kernels ...")
+    from robokin.ik.analytic.general6r import compile_kernels
+
+    compile_kernels()
     log("robokin: every kernel compiled and cached")
 
 

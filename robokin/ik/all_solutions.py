@@ -29,6 +29,7 @@ import weakref
 
 import numpy as np
 
+from robokin import jit
 from robokin.errors import ChoiceError, NotSupported, RobokinError
 from robokin.ik.target import check_targets, error_norms
 from robokin.kinematics.task import task_error_from_poses, task_mask, task_rows
@@ -182,7 +183,11 @@ def ik_all(
     if hasattr(solver, "solve_batch"):  # one copy per branch
         # numpy: the solver's own vectorised pass (solve_batch takes the kernel when warm)
         Tm = Ts[:1] if move is None else move[0] @ Ts[:1] @ move[1]
-        Qb, ok = solver.solve_batch(Tm) if fast else solver.solve_chunk(Tm)
+        if fast:
+            Qb, ok = solver.solve_batch(Tm)
+        else:
+            with jit.numpy_only():  # no kernel inside the solver either (general 6R, polish)
+                Qb, ok = solver.solve_chunk(Tm)
         Q = Qb[0][ok[0]]
         if fixed is not None:
             Q = np.insert(Q, fixed[0], fixed[1], axis=1)

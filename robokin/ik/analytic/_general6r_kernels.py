@@ -385,3 +385,77 @@ def _angle_to(w, u, v, zero_tol):
     if a @ a < tol2 or b @ b < tol2:
         return 0.0
     return math.atan2(cross, a @ b)
+
+
+# F of finish_pose: the base class's tolerances and its polishing of near misses
+B_LIMIT, B_VERIFY, B_DUP, B_POLISH_FROM, B_POLISH_STEPS, B_DAMP, B_DONE = 0, 1, 2, 3, 4, 5, 6
+B_SIZE = 7
+
+
+@numba.njit(cache=True, nogil=True)
+def finish_pose(Q, ok, Ts, W, Pp, M, prismatic, revolute, middle, lower, upper, F):
+    """AnalyticSolver.solve_chunk after ``_candidates`` on the ``pose`` task, in place.
+
+    Per target: candidates with a non-finite entry go; those off by VERIFY ...
+    polish_from get polish_steps Newton steps; revolute angles take the copy
+    nearest the middle of the limits; candidates outside the limits (LIMIT
+    slack, then clipped) go; the FK check (VERIFY); a later copy (DUP) of a kept
+    candidate goes; dropped entries are 0.
+
+    Args:
+        Q: (N, S, n) candidates [rad, m], in/out.
+        ok: (N, S) their flags, in/out.
+        Ts: (N, 4, 4) targets.
+        W: (n, 3) axis directions.
+        Pp: (n, 3) a point on each axis [m].
+        M: (4, 4) tool0 at q = 0.
+        prismatic: (n,) joint kinds.
+        revolute: (n,) not prismatic.
+        middle: (n,) the middle of the limits.
+        lower: (n,) lower limits.
+        upper: (n,) upper limits.
+        F: (B_SIZE,) tolerances.
+    """
+    N, S, n = Q.shape
+    two_pi = 2.0 * math.pi
+    steps = int(F[B_POLISH_STEPS])
+    for t in range(N):
+        for b in range(S):
+            q = Q[t, b]
+            good = ok[t, b]
+            for i in range(n):
+                if not np.isfinite(q[i]):
+                    good = False
+            if not good:
+                q[:] = 0.0
+                ok[t, b] = False
+                continue
+            e = _pose_error(W, Pp, M, prismatic, q, Ts[t])
+            if e > F[B_VERIFY] and e < F[B_POLISH_FROM]:
+                _polish_row(W, Pp, M, prismatic, True, q, Ts[t], steps, F[B_DAMP], F[B_DONE])
+            for i in range(n):
+                if revolute[i]:
+                    q[i] = middle[i] + np.mod(q[i] - middle[i] + math.pi, two_pi) - math.pi
+                if q[i] < lower[i] - F[B_LIMIT] or q[i] > upper[i] + F[B_LIMIT]:
+                    good = False
+            if good:
+                for i in range(n):
+                    q[i] = min(max(q[i], lower[i]), upper[i])
+                good = _pose_error(W, Pp, M, prismatic, q, Ts[t]) <= F[B_VERIFY]
+            if not good:
+                q[:] = 0.0
+            ok[t, b] = good
+        for i in range(S - 1):  # a later copy of a kept candidate goes
+            if not ok[t, i]:
+                continue
+            for j in range(i + 1, S):
+                if not ok[t, j]:
+                    continue
+                same = True
+                for k in range(n):
+                    if abs(Q[t, j, k] - Q[t, i, k]) >= F[B_DUP]:
+                        same = False
+                        break
+                if same:
+                    ok[t, j] = False
+                    Q[t, j] = 0.0

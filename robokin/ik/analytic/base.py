@@ -24,6 +24,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
+from robokin import jit
 from robokin.errors import RobokinError, TargetError, Unsolvable  # noqa: F401 (re-exported)
 from robokin.ik.analytic.chain import AxisLines, perpendicular_unit
 
@@ -34,6 +35,8 @@ TWO_PI = 2.0 * np.pi
 
 
 CHUNK = 2048  # targets per vectorised pass (kept in cache, one per thread)
+KERNELS = jit.GENERAL_6R_KERNELS  # solve_chunk's checks compiled (finish_pose)
+COLD_MIN = 200_000  # targets from which a cold kernel is compiled (as the closed forms')
 
 
 class AnalyticSolver:
@@ -111,8 +114,14 @@ class AnalyticSolver:
         return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
 
     def solve_chunk(self, Ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`solve_batch` on one chunk of targets, on the calling thread."""
+        """:meth:`solve_batch` on one chunk of targets, on the calling thread.
+
+        On the ``pose`` task the checks after :meth:`_candidates` run compiled
+        when numba's cache of them is warm (the same arithmetic).
+        """
         Q, ok = self._candidates(Ts)
+        if self.task == "pose" and jit.use_numba(len(Ts), 1, COLD_MIN, KERNELS, "finish_pose"):
+            return self._finish_compiled(Q, ok, Ts)
         ok = ok & np.all(np.isfinite(Q), axis=-1)
         if self.task in ("pose", "position"):
             Q = self._polish_near_misses(Q, ok, Ts)
@@ -126,6 +135,29 @@ class AnalyticSolver:
             same = np.all(np.abs(Q[:, i + 1 :] - Q[:, i : i + 1]) < DUPLICATE_TOL, axis=-1)
             ok[:, i + 1 :] &= ~(ok[:, i : i + 1] & same)
         Q = np.where(ok[..., None], Q, 0.0)
+        return Q, ok
+
+    def _finish_compiled(self, Q, ok, Ts):
+        """The rest of :meth:`solve_chunk` on the kernel (``pose`` task)."""
+        from robokin.ik.analytic import polish
+        from robokin.ik.analytic._general6r_kernels import finish_pose
+
+        try:
+            packed = self._finish_packed
+        except AttributeError:
+            c = self.chain
+            F = [LIMIT_TOL, VERIFY_TOL, DUPLICATE_TOL, self.polish_from, self.polish_steps]
+            F += [polish.DAMPING, polish.DONE_TOL]
+            packed = tuple(
+                np.ascontiguousarray(a, dtype=float)
+                for a in (c.w, c.p, c.M, np.zeros(0), self.middle, self.lower, self.upper, F)
+            )
+            kinds = np.array(c.prismatic, dtype=bool), np.array(self.revolute, dtype=bool)
+            packed = packed[:3] + kinds + packed[4:]
+            self._finish_packed = packed
+        Q = np.array(Q, dtype=float, order="C")
+        ok = np.array(ok, dtype=bool, order="C")
+        finish_pose(Q, ok, np.array(Ts, dtype=float, order="C"), *packed)
         return Q, ok
 
     def _polish_near_misses(self, Q, ok, Ts):

@@ -194,15 +194,18 @@ class AxisLines:
         """(..., 4, 4) poses of tool0 in base_link at Q (..., n).
 
         The shared batch FK of :mod:`robokin.kinematics` on :attr:`tree_chain`:
-        the compiled kernel on the calling thread when numba is installed (the
-        solvers run their own threads), else the numpy engine.
+        the compiled kernel on the calling thread when numba's cache of it is
+        warm (the solvers run their own threads), else the numpy engine.
         """
         Q = np.asarray(Q, dtype=float)
         lead = Q.shape[:-1]
         qa = np.ascontiguousarray(Q.reshape(-1, self.n))
         out = np.empty((qa.shape[0], 4, 4))
         c = self.tree_chain
-        if engines.use_numba(len(qa), "fk_chain_serial"):  # a few rows: numpy, no compilation
+        # the kernel when its cache is warm, a few rows too (a single target's candidates:
+        # ~0.15 ms in numpy's engine); compiled first only for a job worth it
+        warm_min, cold_min = 1, engines.AUTO_NUMBA_COLD_MIN
+        if jit.use_numba(len(qa), warm_min, cold_min, jit.FK_KERNELS, "fk_chain_serial"):
             jit.announce(jit.FK_KERNELS, "fk_chain_serial", "batch FK kernel")
             free = np.full(self.n, np.inf)
             engines.numba_kernels().fk_chain_serial(

@@ -297,3 +297,24 @@ def compact(Q: np.ndarray, ok: np.ndarray, err: np.ndarray, width: int):
     """
     order = np.argsort(np.where(ok, err, np.inf), axis=1, kind="stable")[:, :width]
     return np.take_along_axis(Q, order[..., None], axis=1), np.take_along_axis(ok, order, axis=1)
+
+
+def compile_kernels() -> None:
+    """Compile (or load) the general 6R and polishing kernels on dummy inputs (precompile)."""
+    from robokin.ik.analytic import _general6r_kernels as G
+
+    W, P, M = np.eye(3)[[2, 1, 1, 2, 1, 2]], np.zeros((6, 3)), np.eye(4)
+    Ts = np.tile(np.eye(4), (1, 1, 1))
+    F = np.zeros(G.G_SIZE)
+    G.general_candidates(
+        Ts, F, W, P, M, M.copy(), np.zeros((14, 27)), np.zeros((9, 16)), np.zeros(16),
+        np.zeros(16), np.zeros((27, 27)), np.zeros(3), np.zeros(3), np.empty((1, 24, 6)),
+        np.empty((1, 24), dtype=bool), np.empty((1, 24)), np.empty(1, dtype=np.int64),
+    )  # fmt: skip
+    kinds = np.zeros(6, dtype=bool)
+    G.polish_rows(W, P, M, kinds, True, np.zeros((1, 6)), Ts, 1, _polish.DAMPING, _polish.DONE_TOL)
+    lim = np.ones(6)
+    G.finish_pose(
+        np.zeros((1, 2, 6)), np.ones((1, 2), dtype=bool), Ts, W, P, M, kinds, ~kinds,
+        0 * lim, -lim, lim, np.zeros(G.B_SIZE),
+    )  # fmt: skip

@@ -13,11 +13,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from robokin import jit
 from robokin.ik.analytic.chain import AxisLines
 
 STEPS = 4
 DAMPING = 1e-12
 DONE_TOL = 1e-14  # [m] / [rad]: a row this close stops
+#: the compiled steps (:mod:`robokin.ik.analytic._general6r_kernels`) run when numba's
+#: cache of them is warm, or for at least this many rows (compiled first)
+COLD_MIN = 200_000
 
 
 def moved_axes(chain: AxisLines, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -60,8 +64,24 @@ def fk_and_axes(chain: AxisLines, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray
 def polish(
     chain: AxisLines, task: str, Q: np.ndarray, Ts: np.ndarray, steps: int = STEPS
 ) -> np.ndarray:
-    """Q (K, n) after Gauss-Newton steps towards the targets Ts (K, 4, 4) on ``task``."""
+    """Q (K, n) after Gauss-Newton steps towards the targets Ts (K, 4, 4) on ``task``.
+
+    The same steps compiled, row by row, when numba's cache of them is warm
+    (:func:`robokin.jit.use_numba`).
+    """
     prismatic = np.array(chain.prismatic, dtype=bool)
+    if task in ("pose", "position") and jit.use_numba(
+        len(Q), 1, COLD_MIN, jit.GENERAL_6R_KERNELS, "polish_rows"
+    ):
+        jit.announce(jit.GENERAL_6R_KERNELS, "polish_rows", "polishing kernel")
+        from robokin.ik.analytic._general6r_kernels import polish_rows
+
+        out = np.array(Q, dtype=float, order="C")
+        M = np.ascontiguousarray(chain.M, dtype=float)
+        W, P = (np.ascontiguousarray(a, dtype=float) for a in (chain.w, chain.p))
+        Tc = np.array(Ts, dtype=float, order="C")
+        polish_rows(W, P, M, prismatic, task == "pose", out, Tc, steps, DAMPING, DONE_TOL)
+        return out
     Q = Q.copy()
     active = np.arange(len(Q))
     for _ in range(steps):
