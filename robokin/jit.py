@@ -56,6 +56,7 @@ COMPILE_SECONDS = {
     (GENERAL_6R_KERNELS, "general_candidates"): 30,
     (GENERAL_6R_KERNELS, "polish_rows"): 10,
     (GENERAL_6R_KERNELS, "finish_pose"): 15,
+    (GENERAL_6R_KERNELS, "decoupled_skew"): 15,
 }
 _STATE: dict = {"announced": set()}
 

@@ -459,3 +459,136 @@ def finish_pose(Q, ok, Ts, W, Pp, M, prismatic, revolute, middle, lower, upper, 
                 if same:
                     ok[t, j] = False
                     Q[t, j] = 0.0
+
+
+# S of decoupled_skew: the constants of a spherical-wrist arm whose axes 1, 2 are skew
+# (arms.Decoupled with ThreeJointPosition kind "skew", degree 4, and wrist.Wrist)
+S_CT, S_O1, S_O2, S_U, S_EA, S_EB, S_P0, S_X6 = 0, 3, 6, 9, 12, 15, 18, 21
+S_G, S_UINV, S_CC, S_K = 24, 28, 32, 42  # (2, 2), (2, 2), (2, 5), (5,)
+S_C45, S_W45, S_REF, S_ZERO, S_TRIG_TOL = 47, 48, 51, 57, 58
+S_SIZE = 59
+
+
+@numba.njit(cache=True)
+def _angle_free(w, u, v, zero_tol):
+    """subproblems.angle_to: (angle, free) for one pair."""
+    a = u - (u @ w) * w
+    b = v - (v @ w) * w
+    tol2 = zero_tol * zero_tol
+    if a @ a < tol2 or b @ b < tol2:
+        return 0.0, True
+    cross = w[0] * (a[1] * b[2] - a[2] * b[1]) + w[1] * (a[2] * b[0] - a[0] * b[2])
+    cross += w[2] * (a[0] * b[1] - a[1] * b[0])
+    return math.atan2(cross, a @ b), False
+
+
+@numba.njit(cache=True, nogil=True)
+def decoupled_skew(Ts, S, W, Pp, M, lower, upper, Q, ok):
+    """arms.Decoupled._candidates of a spherical-wrist arm with skew axes 1, 2 (degree 4).
+
+    Args:
+        Ts: (N, 4, 4) targets.
+        S: (S_SIZE,) the solver's constants (offsets S_*).
+        W: (6, 3) axis directions.
+        Pp: (6, 3) a point on each axis [m].
+        M: (4, 4) tool0 at q = 0.
+        lower: (6,) lower limits (joint 6's, for an aligned wrist).
+        upper: (6,) upper limits.
+        Q: (N, 8, 6) out: candidates, branch 2 * (position branch) + wrist branch.
+        ok: (N, 8) out: their flags.
+    """
+    zero = S[S_ZERO]
+    ct, o1, o2, u = S[S_CT : S_CT + 3], S[S_O1 : S_O1 + 3], S[S_O2 : S_O2 + 3], S[S_U : S_U + 3]
+    ea, eb, P0, x6 = S[S_EA : S_EA + 3], S[S_EB : S_EB + 3], S[S_P0 : S_P0 + 3], S[S_X6 : S_X6 + 3]
+    G = S[S_G : S_G + 4].reshape(2, 2)
+    Uinv = S[S_UINV : S_UINV + 4].reshape(2, 2)
+    Cc = S[S_CC : S_CC + 10].reshape(2, 5)
+    K = S[S_K : S_K + 5]
+    c45, w45, ref = S[S_C45], S[S_W45 : S_W45 + 3], S[S_REF : S_REF + 6]
+    w1, w2, w4, w5, w6 = W[0], W[1], W[3], W[4], W[5]
+    comp = np.zeros((4, 4), dtype=np.complex128)
+    MRT = np.ascontiguousarray(M[:3, :3].T)
+    for n in range(len(Ts)):
+        TR = np.ascontiguousarray(Ts[n, :3, :3])
+        C = TR @ ct + Ts[n, :3, 3]
+        x = C - o1
+        r0 = 0.5 * (x @ x - u @ u)
+        r1 = x @ w1 - w1 @ u
+        g0 = r0 * G[0, 0] + r1 * G[1, 0]
+        g1 = r0 * G[0, 1] + r1 * G[1, 1]
+        coef = K.copy()
+        coef[0] += g0 * r0 + g1 * r1
+        for k in range(5):
+            coef[k] -= 2.0 * (g0 * Cc[0, k] + g1 * Cc[1, k])
+        # subproblems.trig_poly_roots
+        a0, a1, b1, a2, b2 = coef[0], coef[1], coef[2], coef[3], coef[4]
+        c4 = 0.5 * complex(a2, -b2)
+        if c4 == 0.0 or not np.isfinite(coef).all():  # not a quartic: no candidates
+            Q[n] = 0.0
+            ok[n] = False
+            continue
+        comp[0, 0] = -0.5 * complex(a1, -b1) / c4
+        comp[0, 1] = -complex(a0, 0.0) / c4
+        comp[0, 2] = -0.5 * complex(a1, b1) / c4
+        comp[0, 3] = -0.5 * complex(a2, b2) / c4
+        comp[1, 0] = comp[2, 1] = comp[3, 2] = 1.0
+        z = np.linalg.eigvals(comp)
+        RT = TR @ MRT
+        y0, u0 = RT @ w6, RT @ x6
+        for m in range(4):
+            okp = abs(abs(z[m]) - 1.0) < S[S_TRIG_TOL]
+            q3 = math.atan2(z[m].imag, z[m].real)
+            for _ in range(4):
+                c, s, c2x, s2x = math.cos(q3), math.sin(q3), math.cos(2 * q3), math.sin(2 * q3)
+                f = a0 + a1 * c + b1 * s + a2 * c2x + b2 * s2x
+                df = -a1 * s + b1 * c - 2 * a2 * s2x + 2 * b2 * c2x
+                step = f / df if abs(df) > 1e-300 else 0.0
+                q3 -= min(max(step, -0.1), 0.1)
+            v3 = _rotate(W[2], P0 - Pp[2], math.cos(q3), math.sin(q3)) + Pp[2]
+            w = v3 - o2
+            Wa, Wb = w @ ea, w @ eb
+            w2w = w @ w2
+            D0 = r0 - (0.5 * (w @ w) + (u @ w2) * w2w)
+            D1 = r1 - (w1 @ w2) * w2w
+            z0 = D0 * Uinv[0, 0] + D1 * Uinv[0, 1]
+            z1 = D0 * Uinv[1, 0] + D1 * Uinv[1, 1]
+            if Wa * Wa + Wb * Wb < zero * zero:
+                q2 = ref[1]
+            else:
+                q2 = math.atan2(z1, z0) - math.atan2(Wb, Wa)
+            v2 = _rotate(w2, v3 - Pp[1], math.cos(q2), math.sin(q2)) + Pp[1]
+            q1, free1 = _angle_free(w1, v2 - o1, x, zero)
+            if free1:
+                q1 = ref[0]
+            # the wrist's vectors moved back by joints 1-3 (arms.unmove)
+            y, uu = y0.copy(), u0.copy()
+            for k, qk in ((0, q1), (1, q2), (2, q3)):
+                y = _rotate(W[k], y, math.cos(qk), -math.sin(qk))
+                uu = _rotate(W[k], uu, math.cos(qk), -math.sin(qk))
+            # wrist.Wrist.solve_vectors
+            a = (y @ w4 - c45 * (w6 @ w5)) / (1 - c45 * c45)
+            b = (w6 @ w5 - c45 * (y @ w4)) / (1 - c45 * c45)
+            yp = y - (y @ w4) * w4
+            g2 = (yp @ yp) / (1 - c45 * c45) - b * b
+            okw = (1.0 - a * a - b * b - 2 * a * b * c45) / (w45 @ w45) >= -1e-12
+            g = math.sqrt(max(g2, 0.0))
+            for h in range(2):
+                zw = a * w4 + b * w5 + (g if h == 0 else -g) * w45
+                q5, _ = _angle_free(w5, w6, zw, zero)
+                q4, free4 = _angle_free(w4, zw, y, zero)
+                if free4:
+                    q4 = ref[3]
+                y6 = _rotate(w5, _rotate(w4, uu, math.cos(q4), -math.sin(q4)),
+                             math.cos(q5), -math.sin(q5))  # fmt: skip
+                q6, _ = _angle_free(w6, x6, y6, zero)
+                if free4:  # on the continuum q4 + sigma q6 = const: q6 into its limits
+                    lo, hi = lower[5], upper[5]
+                    mid = 0.5 * (lo + hi)
+                    q6w = mid + np.mod(q6 - mid + math.pi, 2.0 * math.pi) - math.pi
+                    q6c = min(max(q6w, lo), hi)
+                    sigma = np.sign(zw @ w4)
+                    q4 = q4 - sigma * (q6c - q6w)
+                    q6 = q6c
+                row = Q[n, 2 * m + h]
+                row[0], row[1], row[2], row[3], row[4], row[5] = q1, q2, q3, q4, q5, q6
+                ok[n, 2 * m + h] = okp and okw

@@ -4,15 +4,20 @@ A 6-joint arm whose last three axes meet in the wrist centre c: joints 4-6
 do not move c, so joints 1-3 place it (:class:`ThreeJointPosition`, up to 4
 branches), target c_t = T M^-1 c; then the wrist gives the rotation
 (R1 R2 R3)^T R_T R_M^T (:class:`Wrist`, 2 branches each): 8 in all.
+With axes 1, 2 skew (a calibrated PUMA's idealised twin) the same arithmetic
+runs compiled when numba's cache of it is warm
+(:func:`robokin.ik.analytic._general6r_kernels.decoupled_skew`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from robokin.ik.analytic.base import AnalyticSolver
+from robokin import jit
+from robokin.ik.analytic.base import COLD_MIN, KERNELS, AnalyticSolver
 from robokin.ik.analytic.chain import AxisLines, parallel, rotate
 from robokin.ik.analytic.position import ThreeJointPosition
+from robokin.ik.analytic.subproblems import TRIG_ROOT_TOL, ZERO_TOL
 from robokin.ik.analytic.wrist import Wrist
 
 
@@ -67,6 +72,14 @@ class Decoupled(AnalyticSolver):
         self.c_tool = chain.M[:3, :3].T @ (centre - chain.M[:3, 3])  # centre in tool0
 
     def _candidates(self, Ts):
+        packed = self._skew_packed()
+        if packed is not None and jit.use_numba(len(Ts), 1, COLD_MIN, KERNELS, "decoupled_skew"):
+            from robokin.ik.analytic._general6r_kernels import decoupled_skew
+
+            N = len(Ts)
+            Q, ok = np.empty((N, 8, 6)), np.empty((N, 8), dtype=bool)
+            decoupled_skew(np.array(Ts, dtype=float, order="C"), *packed, Q, ok)
+            return Q, ok
         chain = self.chain
         N = Ts.shape[0]
         C = Ts[:, :3, :3] @ self.c_tool + Ts[:, :3, 3]
@@ -79,6 +92,32 @@ class Decoupled(AnalyticSolver):
         Qw, okw = self.wrist.solve_vectors(vecs[..., 0, :], vecs[..., 1, :])  # (N, 4, 2, 3)
         Q = np.concatenate([np.broadcast_to(Q3[:, :, None, :], Qw.shape), Qw], axis=-1)
         return Q.reshape(N, -1, 6), (ok3[..., None] & okw).reshape(N, -1)
+
+    def _skew_packed(self):
+        """The kernel's arrays for skew axes 1, 2 (a quartic in q3, all revolute), or None."""
+        try:
+            return self._packed
+        except AttributeError:
+            pass
+        pos, chain, packed = self.position, self.chain, None
+        if pos.kind == "skew" and pos.degree == 4 and not any(chain.prismatic):
+            from robokin.ik.analytic import _general6r_kernels as L
+
+            S = np.zeros(L.S_SIZE)
+            values = {
+                L.S_CT: self.c_tool, L.S_O1: pos.o1, L.S_O2: pos.o2, L.S_U: pos.u,
+                L.S_EA: pos.ea, L.S_EB: pos.eb, L.S_P0: pos.P0, L.S_X6: self.wrist.x6,
+                L.S_G: pos.G, L.S_UINV: pos.Uinv, L.S_CC: pos.Cc, L.S_K: pos.K,
+                L.S_C45: self.wrist.c45, L.S_W45: self.wrist.w45, L.S_REF: self.ref,
+                L.S_ZERO: ZERO_TOL, L.S_TRIG_TOL: TRIG_ROOT_TOL,
+            }  # fmt: skip
+            for off, v in values.items():
+                v = np.ravel(np.asarray(v, dtype=float))
+                S[off : off + len(v)] = v
+            arrays = (S, chain.w, chain.p, chain.M, chain.lower, chain.upper)
+            packed = tuple(np.ascontiguousarray(a, dtype=float) for a in arrays)
+        self._packed = packed
+        return packed
 
 
 def unmove(chain: AxisLines, k: int, q: np.ndarray, v: np.ndarray) -> np.ndarray:

@@ -313,6 +313,9 @@ def compile_kernels() -> None:
     )  # fmt: skip
     kinds = np.zeros(6, dtype=bool)
     G.polish_rows(W, P, M, kinds, True, np.zeros((1, 6)), Ts, 1, _polish.DAMPING, _polish.DONE_TOL)
+    S = np.zeros(G.S_SIZE)
+    G.decoupled_skew(Ts, S, W, P, M, -np.ones(6), np.ones(6), np.empty((1, 8, 6)),
+                     np.empty((1, 8), dtype=bool))  # fmt: skip
     lim = np.ones(6)
     G.finish_pose(
         np.zeros((1, 2, 6)), np.ones((1, 2), dtype=bool), Ts, W, P, M, kinds, ~kinds,

@@ -16,6 +16,7 @@ ZERO_TOL = 1e-10  # [m] or [-]: a radius this small is a point on the axis
 #: rounding of a few ulps there splits it into two roots sqrt(2 * 4e-16) = 3e-8 rad
 #: apart, whose other joints then differ by more than DUPLICATE_TOL. 64 ulps: 1.7e-7 rad.
 STRETCH_TOL = 64 * np.finfo(float).eps
+TRIG_ROOT_TOL = 1e-6  # how far from the unit circle a root of trig_poly_roots may lie
 
 
 def angle_to(w: np.ndarray, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -58,7 +59,7 @@ def solve_cos_sin(A, B, C) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return x, ok, free
 
 
-def trig_poly_roots(coef: np.ndarray, tol: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
+def trig_poly_roots(coef: np.ndarray, tol: float = TRIG_ROOT_TOL) -> tuple[np.ndarray, np.ndarray]:
     """Real roots of f(x) = a0 + a1 cos x + b1 sin x + a2 cos 2x + b2 sin 2x.
 
     Args:

@@ -142,3 +142,24 @@ def test_compiled_checks_of_solve_chunk_match_numpy(name, monkeypatch):
         assert len(A) == len(B) and all(np.abs(B - a).max(axis=1).min() < 1e-9 for a in A), n
         assert not np.any(fast[0][n][~fast[1][n]])  # dropped entries are 0
     assert not fast[1][-3:].any() and fast[1][:-3].any(axis=1).all()
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_compiled_skew_spherical_wrist_candidates_match_numpy(seed):
+    """A calibrated PUMA's idealised twin (axes 1, 2 skew): decoupled_skew against numpy."""
+    rng = np.random.default_rng(7500 + seed)
+    robot = perturbed("puma560", rng)
+    inner = solver_of(robot).inner
+    assert inner.structure == "general_spherical_wrist" and inner._skew_packed() is not None
+    Q = in_limits(robot, rng, 40)
+    Ts = robot.fk_batch(Q)
+    Ts[-2:, :3, 3] *= 50.0  # unreachable
+    fast = inner._candidates(Ts)
+    with jit.numpy_only():
+        slow = inner._candidates(Ts)
+    np.testing.assert_array_equal(fast[1], slow[1])
+    # rounding only: 3e-8 rad seen at q5 ~ 2e-3 (q4, q6 ill-conditioned near an aligned wrist)
+    np.testing.assert_allclose(fast[0][fast[1]], slow[0][slow[1]], atol=1e-6)
+    assert np.median(np.abs(fast[0][fast[1]] - slow[0][slow[1]])) < 1e-9
+    # the twin may have no real candidate near the edge of the workspace (the elimination's)
+    assert not fast[1][-2:].any() and fast[1][:-2].any(axis=1).mean() > 0.9
