@@ -303,11 +303,14 @@ def joint_ranges(robot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def distinct(revolute: np.ndarray, Q: np.ndarray) -> np.ndarray:
     """The rows of Q (S, nq) that are distinct configurations (revolute angles mod 2 pi)."""
-    keep: list[np.ndarray] = []
-    for q in Q:
-        if not any(same_configuration(revolute, q, k) for k in keep):
-            keep.append(q)
-    return np.array(keep).reshape(-1, Q.shape[-1])
+    d = Q[:, None] - Q[None]  # every pair at once, then the first of each group kept
+    d = np.where(revolute, np.mod(d + np.pi, TWO_PI) - np.pi, d)
+    same = np.all(np.abs(d) < SAME_TOL, axis=-1).tolist()
+    keep: list[int] = []
+    for i in range(len(Q)):
+        if not any(same[i][k] for k in keep):
+            keep.append(i)
+    return Q[keep].reshape(-1, Q.shape[-1])
 
 
 def same_configuration(revolute: np.ndarray, a: np.ndarray, b: np.ndarray) -> bool:

@@ -592,3 +592,19 @@ def decoupled_skew(Ts, S, W, Pp, M, lower, upper, Q, ok):
                 row = Q[n, 2 * m + h]
                 row[0], row[1], row[2], row[3], row[4], row[5] = q1, q2, q3, q4, q5, q6
                 ok[n, 2 * m + h] = okp and okw
+
+
+@numba.njit(cache=True, nogil=True)
+def pose_errors(W, Pp, M, prismatic, Q, Ts, out):
+    """AnalyticSolver.task_error(chain.fk(Q), Ts) on ``pose``: out (K,) for Q (K, n)."""
+    for k in range(len(Q)):
+        out[k] = _pose_error(W, Pp, M, prismatic, Q[k], Ts[k])
+
+
+@numba.njit(cache=True, nogil=True)
+def axes_rows(W, Pp, M, prismatic, Q, Ps, Ws):
+    """polish.moved_axes: the axis points Ps and directions Ws (K, n, 3) at Q (K, n)."""
+    n = Q.shape[1]
+    T, R, E = np.empty((4, 4)), np.empty((3, 3)), np.empty((3, 3))
+    for k in range(len(Q)):
+        _fk_axes(W, Pp, M, prismatic, Q[k], T, Ps[k], Ws[k], R, E)

@@ -164,9 +164,13 @@ class GeneralSixR(AnalyticSolver):
 
     def _candidates(self, Ts):
         """(Q (N, 16, 6), ok (N, 16)): the compiled path when its cache is warm, else QZ."""
+        return self.roots(Ts)[:2]
+
+    def roots(self, Ts):
+        """(Q (N, 16, 6), ok (N, 16), FK error (N, 16)), the most accurate first (compact)."""
         if jit.use_numba(len(Ts), 1, COLD_MIN, KERNELS, ENTRY):
-            return compact(*self.compiled_roots(Ts)[:3], BRANCHES)
-        return compact(*self.qz_roots(Ts), BRANCHES)
+            return compact(*self.compiled_roots(Ts)[:3], BRANCHES, with_error=True)
+        return compact(*self.qz_roots(Ts), BRANCHES, with_error=True)
 
     def compiled_roots(self, Ts):
         """:meth:`qz_roots` on the compiled kernel (compiles it if cold), the same arithmetic.
@@ -288,15 +292,20 @@ def _ratio(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return (num / np.maximum(den, 1e-300)).real
 
 
-def compact(Q: np.ndarray, ok: np.ndarray, err: np.ndarray, width: int):
+def compact(Q: np.ndarray, ok: np.ndarray, err: np.ndarray, width: int, with_error=False):
     """(Q, ok) (N, width, ...): per row the valid candidates first, the most accurate first.
+
+    With ``with_error``: (Q, ok, err), err reordered as well.
 
     The base class keeps the first of two duplicates, so the sharper copy of a root that
     two eigenvalues reached survives. The width is fixed (every chunk of a batch gives the
     same shape); a genuine root (FK error ~1e-14) is never behind an unconverged one.
     """
     order = np.argsort(np.where(ok, err, np.inf), axis=1, kind="stable")[:, :width]
-    return np.take_along_axis(Q, order[..., None], axis=1), np.take_along_axis(ok, order, axis=1)
+    Q, ok = np.take_along_axis(Q, order[..., None], axis=1), np.take_along_axis(ok, order, axis=1)
+    if with_error:
+        return Q, ok, np.take_along_axis(err, order, axis=1)
+    return Q, ok
 
 
 def compile_kernels() -> None:
@@ -316,6 +325,8 @@ def compile_kernels() -> None:
     S = np.zeros(G.S_SIZE)
     G.decoupled_skew(Ts, S, W, P, M, -np.ones(6), np.ones(6), np.empty((1, 8, 6)),
                      np.empty((1, 8), dtype=bool))  # fmt: skip
+    G.pose_errors(W, P, M, kinds, np.zeros((1, 6)), Ts, np.empty(1))
+    G.axes_rows(W, P, M, kinds, np.zeros((1, 6)), np.empty((1, 6, 3)), np.empty((1, 6, 3)))
     lim = np.ones(6)
     G.finish_pose(
         np.zeros((1, 2, 6)), np.ones((1, 2), dtype=bool), Ts, W, P, M, kinds, ~kinds,

@@ -42,7 +42,7 @@ import numpy as np
 from robokin.ik.analytic.base import VERIFY_TOL, AnalyticSolver, Derived, wrap
 from robokin.ik.analytic.chain import AxisLines, closest_points
 from robokin.ik.analytic.general6r import compact
-from robokin.ik.analytic.polish import polish
+from robokin.ik.analytic.polish import polish, pose_errors
 
 NEAR_TOL = 1e-2  # [m] and [rad]: how far from an exact structure an arm may be
 POLISH_FROM = 0.5  # [m] / [rad]: candidates are polished from this far
@@ -115,10 +115,14 @@ class Nearby(Derived):
         Q, ok = self.inner._candidates(Ts)
         if self.general is None:
             return Q, ok
-        Qg, okg = self.general._candidates(Ts)
-        n, b = np.nonzero(okg)
-        err_g = np.full(okg.shape, np.inf)
-        err_g[n, b] = self.task_error(self.chain.fk(Qg[n, b]), Ts[n])
+        if hasattr(self.general, "roots"):  # polished, FK error computed
+            Qg, okg, err_g = self.general.roots(Ts)
+            err_g = np.where(okg, err_g, np.inf)
+        else:  # the elimination on the arm read backwards
+            Qg, okg = self.general._candidates(Ts)
+            n, b = np.nonzero(okg)
+            err_g = np.full(okg.shape, np.inf)
+            err_g[n, b] = self.task_error(self.chain.fk(Qg[n, b]), Ts[n])
         good = err_g <= VERIFY_TOL
         # an idealised candidate next to a root already found would only converge to it
         d = np.abs(wrap(Q[:, :, None] - Qg[:, None], 0.0)).max(axis=-1)  # (N, S, S_general)
@@ -126,6 +130,7 @@ class Nearby(Derived):
         n, b = np.nonzero(ok)  # the others, polished to the end as the general roots are
         Q[n, b] = polish(self.chain, self.task, Q[n, b], Ts[n], FULL_STEPS)
         err = np.full(ok.shape, np.inf)
-        err[n, b] = self.task_error(self.chain.fk(Q[n, b]), Ts[n])
+        fast = pose_errors(self.chain, Q[n, b], Ts[n]) if self.task == "pose" else None
+        err[n, b] = self.task_error(self.chain.fk(Q[n, b]), Ts[n]) if fast is None else fast
         Q, ok, err = (np.concatenate(v, axis=1) for v in ((Qg, Q), (okg, ok), (err_g, err)))
         return compact(Q, ok, err, self.branches)  # the sharpest copy of a root first

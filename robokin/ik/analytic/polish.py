@@ -27,8 +27,36 @@ COLD_MIN = 200_000
 def moved_axes(chain: AxisLines, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(points (..., n, 3), directions (..., n, 3)) of the joint axes at Q (..., n) [m]."""
     lead = Q.shape[:-1]
-    _, P, W = fk_and_axes(chain, Q.reshape(-1, chain.n))
+    Q = Q.reshape(-1, chain.n)
+    if jit.use_numba(len(Q), 1, COLD_MIN, jit.GENERAL_6R_KERNELS, "axes_rows"):
+        from robokin.ik.analytic._general6r_kernels import axes_rows
+
+        P, W = np.empty(Q.shape + (3,)), np.empty(Q.shape + (3,))
+        axes_rows(*_packed(chain), np.array(Q, dtype=float, order="C"), P, W)
+    else:
+        _, P, W = fk_and_axes(chain, Q)
     return P.reshape(lead + P.shape[1:]), W.reshape(lead + W.shape[1:])
+
+
+def _packed(chain: AxisLines) -> tuple:
+    """(w, p, M, prismatic) as the kernels take them (C order, float64 / bool)."""
+    W, P, M = (np.ascontiguousarray(a, dtype=float) for a in (chain.w, chain.p, chain.M))
+    return W, P, M, np.array(chain.prismatic, dtype=bool)
+
+
+def pose_errors(chain: AxisLines, Q: np.ndarray, Ts: np.ndarray) -> np.ndarray | None:
+    """The ``pose`` task error (K,) [m, rad] of FK(Q) (K, n) against Ts (K, 4, 4), compiled.
+
+    As ``AnalyticSolver.task_error(chain.fk(Q), Ts)``; None when numba's cache
+    of the kernel is not warm (the caller computes it in numpy).
+    """
+    if not jit.use_numba(max(len(Q), 1), 1, COLD_MIN, jit.GENERAL_6R_KERNELS, "pose_errors"):
+        return None
+    from robokin.ik.analytic._general6r_kernels import pose_errors as kernel
+
+    out = np.empty(len(Q))
+    kernel(*_packed(chain), np.array(Q, dtype=float, order="C"), np.array(Ts, order="C"), out)
+    return out
 
 
 def fk_and_axes(chain: AxisLines, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -77,8 +105,7 @@ def polish(
         from robokin.ik.analytic._general6r_kernels import polish_rows
 
         out = np.array(Q, dtype=float, order="C")
-        M = np.ascontiguousarray(chain.M, dtype=float)
-        W, P = (np.ascontiguousarray(a, dtype=float) for a in (chain.w, chain.p))
+        W, P, M, _ = _packed(chain)
         Tc = np.array(Ts, dtype=float, order="C")
         polish_rows(W, P, M, prismatic, task == "pose", out, Tc, steps, DAMPING, DONE_TOL)
         return out
