@@ -604,7 +604,6 @@ def pose_errors(W, Pp, M, prismatic, Q, Ts, out):
 @numba.njit(cache=True, nogil=True)
 def axes_rows(W, Pp, M, prismatic, Q, Ps, Ws):
     """polish.moved_axes: the axis points Ps and directions Ws (K, n, 3) at Q (K, n)."""
-    n = Q.shape[1]
     T, R, E = np.empty((4, 4)), np.empty((3, 3)), np.empty((3, 3))
     for k in range(len(Q)):
         _fk_axes(W, Pp, M, prismatic, Q[k], T, Ps[k], Ws[k], R, E)
