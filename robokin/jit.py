@@ -57,6 +57,9 @@ COMPILE_SECONDS = {
     (GENERAL_6R_KERNELS, "polish_rows"): 10,
     (GENERAL_6R_KERNELS, "finish_pose"): 15,
     (GENERAL_6R_KERNELS, "decoupled_skew"): 15,
+    (GENERAL_6R_KERNELS, "pose_errors"): 5,
+    (GENERAL_6R_KERNELS, "axes_rows"): 5,
+    (GENERAL_6R_KERNELS, "spatial_labels"): 5,
 }
 _STATE: dict = {"announced": set()}
 

@@ -263,8 +263,9 @@ def general_candidates(
     work = np.empty(LWORK)
     for n in range(len(Ts)):
         TM = Ts[n] @ Minv
-        x0 = TM[:3, :3] @ Pp[5] + TM[:3, 3]
-        u0 = TM[:3, :3] @ W[5]
+        TR = np.ascontiguousarray(TM[:3, :3])
+        x0 = TR @ Pp[5] + TM[:3, 3]
+        u0 = TR @ W[5]
         for k in range(16):
             c1, s1, c2, s2 = math.cos(t1[k]), math.sin(t1[k]), math.cos(t2[k]), math.sin(t2[k])
             p = _rotate(W[0], x0 - Pp[0], c1, -s1) + Pp[0]
@@ -365,7 +366,7 @@ def general_candidates(
             q[0] = math.atan2(X[5], X[2])
             q[1] = math.atan2(X[1], X[0])
             q[2], q[3], q[4] = t3 + phi[0], t4 + phi[1], t5 + phi[2]
-            v = TM[:3, :3] @ e6
+            v = TR @ e6
             for i in range(5):
                 v = _rotate(W[i], v, math.cos(q[i]), -math.sin(q[i]))
             q[5] = _angle_to(W[5], e6, v, F[G_ZERO])
@@ -607,3 +608,38 @@ def axes_rows(W, Pp, M, prismatic, Q, Ps, Ws):
     T, R, E = np.empty((4, 4)), np.empty((3, 3)), np.empty((3, 3))
     for k in range(len(Q)):
         _fk_axes(W, Pp, M, prismatic, Q[k], T, Ps[k], Ws[k], R, E)
+
+
+@numba.njit(cache=True, nogil=True)
+def spatial_labels(W, Pp, M, prismatic, Q, point, ur, out):
+    """labels._spatial of solutions Q (K, 6): out (K, 3) = right, up, noflip (see labels).
+
+    ``point`` is the wrist centre (``ur``: the point P0 where axes 5, 6 meet),
+    moved by joints 3 ... 1 (``ur``: 4 ... 1) as ``chain.move`` does.
+    """
+    n = Q.shape[1]
+    T, R, E = np.empty((4, 4)), np.empty((3, 3)), np.empty((3, 3))
+    P, Wq = np.empty((n, 3)), np.empty((n, 3))
+    w1 = W[0]
+    for k in range(len(Q)):
+        q = Q[k]
+        _fk_axes(W, Pp, M, prismatic, q, T, P, Wq, R, E)
+        x = point.copy()
+        for j in range(3 if ur else 2, -1, -1):
+            if prismatic[j]:
+                x = x + q[j] * W[j]
+            else:
+                x = _rotate(W[j], x - Pp[j], math.cos(q[j]), math.sin(q[j])) + Pp[j]
+        c = P[3].copy() if ur else x
+        w2 = Wq[1]
+        n12 = np.cross(w1, w2)
+        out[k, 0] = n12 @ (x - P[0]) >= 0
+        s = P[1] - w2 * ((P[1] - c) @ w2)
+        e = P[2] - w2 * ((P[2] - c) @ w2)
+        d, es = c - s, e - s
+        off = es - d * ((es @ d) / max(d @ d, 1e-300))
+        side = off @ w1
+        if abs(side) <= 1e-12 * max(1.0, math.sqrt(off @ off)):
+            side = -(w2 @ np.cross(es, d))
+        out[k, 1] = side >= 0
+        out[k, 2] = np.cross(Wq[3], Wq[4]) @ Wq[5] >= 0

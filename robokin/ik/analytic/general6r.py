@@ -327,6 +327,8 @@ def compile_kernels() -> None:
                      np.empty((1, 8), dtype=bool))  # fmt: skip
     G.pose_errors(W, P, M, kinds, np.zeros((1, 6)), Ts, np.empty(1))
     G.axes_rows(W, P, M, kinds, np.zeros((1, 6)), np.empty((1, 6, 3)), np.empty((1, 6, 3)))
+    G.spatial_labels(W, P, M, kinds, np.zeros((1, 6)), np.zeros(3), False,
+                     np.empty((1, 3), dtype=bool))  # fmt: skip
     lim = np.ones(6)
     G.finish_pose(
         np.zeros((1, 2, 6)), np.ones((1, 2), dtype=bool), Ts, W, P, M, kinds, ~kinds,

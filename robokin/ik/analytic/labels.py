@@ -63,6 +63,11 @@ def labels(solver, Q: np.ndarray) -> list[str | None]:
     Q = np.asarray(Q, dtype=float).reshape(-1, chain.n)
     if structure not in SPATIAL + PLANAR or len(Q) == 0:
         return [None] * len(Q)
+    ur = structure == "ur_parallel"  # the pair 2, 3 places axis 4; axes 5, 6 meet at P0
+    if structure in SPATIAL:
+        fast = _compiled_spatial(chain, Q, solver.P0 if ur else solver.centre, ur)
+        if fast is not None:
+            return fast
     Ps, Ws = moved_axes(chain, Q)
     if structure in PLANAR:
         n = chain.w[0]
@@ -72,11 +77,29 @@ def labels(solver, Q: np.ndarray) -> list[str | None]:
             s, e = _in_plane(P[0], c, n), _in_plane(P[1], c, n)
             out.append("up" if n @ np.cross(e - s, c - s) <= 0 else "down")
         return out
-    ur = structure == "ur_parallel"  # the pair 2, 3 places axis 4; axes 5, 6 meet at P0
     points = np.broadcast_to(solver.P0 if ur else solver.centre, (len(Q), 3))
     for k in range(3 if ur else 2, -1, -1):  # moved by the joints before it
         points = chain.move(k, Q[:, k], points)
     return _spatial(chain, Ps, Ws, points, Ps[:, 3] if ur else points)
+
+
+def _compiled_spatial(chain, Q: np.ndarray, point: np.ndarray, ur: bool) -> list | None:
+    """:func:`_spatial`'s labels from the kernel, or None (numba's cache of it is not warm)."""
+    from robokin import jit
+    from robokin.ik.analytic.polish import COLD_MIN
+
+    if not jit.use_numba(len(Q), 1, COLD_MIN, jit.GENERAL_6R_KERNELS, "spatial_labels"):
+        return None
+    from robokin.ik.analytic._general6r_kernels import spatial_labels
+    from robokin.ik.analytic.polish import _packed
+
+    out = np.empty((len(Q), 3), dtype=bool)
+    point = np.ascontiguousarray(point, dtype=float)
+    spatial_labels(*_packed(chain), np.array(Q, dtype=float, order="C"), point, ur, out)
+    return [
+        f"{'right' if r else 'left'}-{'up' if u else 'down'}-{'noflip' if f else 'flip'}"
+        for r, u, f in out.tolist()
+    ]
 
 
 def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -163,3 +163,18 @@ def test_compiled_skew_spherical_wrist_candidates_match_numpy(seed):
     assert np.median(np.abs(fast[0][fast[1]] - slow[0][slow[1]])) < 1e-9
     # the twin may have no real candidate near the edge of the workspace (the elimination's)
     assert not fast[1][-2:].any() and fast[1][:-2].any(axis=1).mean() > 0.9
+
+
+@pytest.mark.parametrize("name", ["ur5", "puma560", "ur5_moved", "puma560_moved"])
+def test_compiled_branch_labels_match_numpy(name):
+    from robokin.ik.analytic.labels import labels
+
+    rng = np.random.default_rng(7600 + len(name))
+    robot = perturbed(name.removesuffix("_moved"), rng) if "_moved" in name else robokin.load(name)
+    solver = solver_of(robot)
+    Q = in_limits(robot, rng, 200)
+    fast = labels(solver, Q)
+    with jit.numpy_only():
+        slow = labels(solver, Q)
+    assert fast == slow and None not in fast
+    assert len(set(fast)) == 8  # every branch name occurs: the test sees all three bits
