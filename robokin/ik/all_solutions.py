@@ -206,13 +206,13 @@ def ik_all(
     own = Q if fixed is None else np.delete(Q, fixed[0], axis=1)  # the solver's joints
     names = branch_labels(solver, own) if hasattr(solver, "chain") else [None] * len(Q)
     out, labels = [], []
-    for q, name in zip(Q, names, strict=True):
-        if copies:
+    if copies:
+        for q, name in zip(Q, names, strict=True):
             choices = angle_copies(q, lower, upper, revolute)
-        else:
-            choices = [representative(revolute, lower, upper, q, q0)]
-        out.extend(choices)
-        labels.extend([name] * len(choices))
+            out.extend(choices)
+            labels.extend([name] * len(choices))
+    else:
+        out, labels = list(representatives(revolute, lower, upper, Q, q0)), list(names)
     if q0 is not None and out:
         order = np.argsort([float(np.linalg.norm(q - q0)) for q in out], kind="stable")
         out, labels = [out[k] for k in order], [labels[k] for k in order]
@@ -326,17 +326,30 @@ def representative(revolute, lower, upper, q: np.ndarray, q0) -> np.ndarray:
     Joint by joint (the criteria are sums over joints): each revolute angle
     takes, among its copies q_i + 2 pi k inside [lower_i, upper_i], the one
     nearest q0_i, or else one in [-pi, pi] nearest the middle of the limits,
-    or else the one nearest the middle.
+    or else the one nearest the middle. :func:`representatives` for one q.
     """
-    out = np.array(q, dtype=float)
+    return representatives(revolute, lower, upper, np.asarray(q, dtype=float)[None], q0)[0]
+
+
+def representatives(revolute, lower, upper, Q: np.ndarray, q0) -> np.ndarray:
+    """:func:`representative` of every row of Q (S, nq) at once."""
+    out = np.array(Q, dtype=float).reshape(-1, len(lower))
     mid = 0.5 * (lower + upper)
     for i in np.flatnonzero(revolute & (upper - lower > TWO_PI)):
-        k0 = np.ceil((lower[i] - 1e-10 - q[i]) / TWO_PI)
-        k1 = np.floor((upper[i] + 1e-10 - q[i]) / TWO_PI)
-        c = np.clip(q[i] + TWO_PI * np.arange(k0, k1 + 1), lower[i], upper[i])
+        q = out[:, i]
+        k0 = np.ceil((lower[i] - 1e-10 - q) / TWO_PI)
+        k1 = np.floor((upper[i] + 1e-10 - q) / TWO_PI)
+        if not len(q):
+            continue
+        k = np.arange(k0.min(), k1.max() + 1)  # the copies, k ascending (ties: the first)
+        inside = (k >= k0[:, None]) & (k <= k1[:, None])
+        c = np.clip(q[:, None] + TWO_PI * k, lower[i], upper[i])
         if q0 is not None:
-            out[i] = c[np.argmin(np.abs(c - q0[i]))]
-        else:
-            key = np.lexsort((np.abs(c - mid[i]), np.abs(c) > np.pi + 1e-12))
-            out[i] = c[key[0]]
+            key = np.where(inside, np.abs(c - q0[i]), np.inf)
+        else:  # first a copy in [-pi, pi], then the one nearest the middle
+            outer = np.abs(c) > np.pi + 1e-12
+            prefer = inside & ~outer
+            pool = np.where(np.any(prefer, axis=1, keepdims=True), prefer, inside)
+            key = np.where(pool, np.abs(c - mid[i]), np.inf)
+        out[:, i] = c[np.arange(len(q)), np.argmin(key, axis=1)]
     return out
