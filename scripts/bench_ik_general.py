@@ -136,6 +136,8 @@ def main() -> None:
             f" {ok.sum(axis=1).mean():5.2f}"
         )
         rows.append((name, size, robot, S, ok, Ts))
+    if args.union <= 0:
+        return
     print(f"\nagainst a {STARTS}-start numerical union, first {args.union} targets per arm")
     head = f"{'arm':<26} {'cf sols':>8} {'num sols':>9} {'num>cf':>7} {'cf>num':>7}"
     print(head + "  sigma_min(J) there")

@@ -277,6 +277,8 @@ def general_candidates(
         q0 = Qf[:, 0].copy()
         U, S, Vt = np.linalg.svd(np.ascontiguousarray(Qf[:, 1:]))
         L = np.ascontiguousarray(U[:, 8:].T)  # (6, 14)
+        U8T = np.ascontiguousarray(U[:, :8].T)  # (8, 14)
+        VtT = np.ascontiguousarray(Vt.T)
         LP = L @ P14
         LP[:, 0] -= L @ q0
         K = LP @ poly  # (6, 27) over x3^a x4^b x5^c
@@ -360,8 +362,8 @@ def general_candidates(
                     for ll in range(3):
                         b345[9 * i + 3 * jj + ll] = b3[i] * b4[jj] * b5[ll]
             rhs = P14 @ b345 - q0 * b345[0]
-            y = (U[:, :8].T @ rhs) * Sinv
-            X = Vt.T @ y
+            y = (U8T @ rhs) * Sinv
+            X = VtT @ y
             q = Q[n, j]
             q[0] = math.atan2(X[5], X[2])
             q[1] = math.atan2(X[1], X[0])

@@ -42,6 +42,14 @@ where the 16 roots degenerate; arms near those are solved together with
 their idealised closed form, :mod:`robokin.ik.analytic.nearby`), and a
 root whose Newton polishing does not reach 1e-9 (FK drops it).
 
+The compiled path: when numba's cache of it is warm (``python -m
+robokin.precompile``; :mod:`robokin.jit`, no silent compilation) steps 1-5
+run target by target in :func:`robokin.ik.analytic._general6r_kernels.general_candidates`,
+the same arithmetic and the same LAPACK routine (``dggev``, called by symbol
+from scipy's Cython LAPACK), so one target costs one QZ (~0.1-0.2 ms) and no
+Python per operation; otherwise (and inside :func:`robokin.jit.numpy_only`,
+``ik_all(engine="numpy")``) the numpy path above, batched over targets.
+
 The construction checks itself: 8 targets of seeded random q inside the
 limits must each give back their q, or it raises Unsolvable (a pencil
 singular for every x3; :mod:`robokin.ik.analytic.detect` then tries the arm

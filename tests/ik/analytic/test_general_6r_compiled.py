@@ -178,3 +178,28 @@ def test_compiled_branch_labels_match_numpy(name):
         slow = labels(solver, Q)
     assert fast == slow and None not in fast
     assert len(set(fast)) == 8  # every branch name occurs: the test sees all three bits
+
+
+def test_a_target_the_kernel_declines_is_solved_by_qz(monkeypatch):
+    """status 1 (dggev failed): that target's roots come from the numpy QZ path."""
+    from robokin.ik.analytic import _general6r_kernels as G
+
+    robot = arms()[0]
+    general = GeneralSixR(robot.name, lines_of_robot(robot))
+    rng = np.random.default_rng(7700)
+    Q = in_limits(robot, rng, 3)
+    Ts = robot.fk_batch(Q)
+    real = G.general_candidates
+
+    def failing_first(*args):
+        real(*args)
+        Qo, ok, err, status = args[-4:]
+        status[0], Qo[0], err[0] = 1, np.nan, -1.0  # what a failed call leaves: garbage
+
+    monkeypatch.setattr(G, "general_candidates", failing_first)
+    Qc, rc, ec, declined = general.compiled_roots(Ts)
+    np.testing.assert_array_equal(declined, [0])
+    fast, slow = solutions(Qc, rc, ec), solutions(*general.qz_roots(Ts))
+    for n in range(len(Ts)):
+        assert same_set(fast[n], slow[n])
+        assert any(np.abs(wrapped(s - Q[n])).max() < 1e-7 for s in fast[n])
