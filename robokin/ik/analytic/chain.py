@@ -205,8 +205,9 @@ class AxisLines:
         # the kernel when its cache is warm, a few rows too (a single target's candidates:
         # ~0.15 ms in numpy's engine); compiled first only for a job worth it
         warm_min, cold_min = 1, engines.AUTO_NUMBA_COLD_MIN
-        if engines.numba_available() and jit.use_numba(
-            len(qa), warm_min, cold_min, jit.FK_KERNELS, "fk_chain_serial"
+        if (
+            jit.use_numba(len(qa), warm_min, cold_min, jit.FK_KERNELS, "fk_chain_serial")
+            and engines.numba_available()  # (after: use_numba reads the cache, no import)
         ):
             jit.announce(jit.FK_KERNELS, "fk_chain_serial", "batch FK kernel")
             free = np.full(self.n, np.inf)
