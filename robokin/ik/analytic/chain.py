@@ -161,6 +161,12 @@ class AxisLines:
         return rotate(self.w[i], x - self.p[i], c, s) + self.p[i]
 
     @cached_property
+    def kernel_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(w, p, M, prismatic) as the compiled kernels take them (C order; built once)."""
+        W, P, M = (np.ascontiguousarray(a, dtype=float) for a in (self.w, self.p, self.M))
+        return W, P, M, np.array(self.prismatic, dtype=bool)
+
+    @cached_property
     def tree_chain(self) -> tree.Chain:
         """The chain as the batch FK engines read it (built once).
 

@@ -40,8 +40,7 @@ def moved_axes(chain: AxisLines, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]
 
 def _packed(chain: AxisLines) -> tuple:
     """(w, p, M, prismatic) as the kernels take them (C order, float64 / bool)."""
-    W, P, M = (np.ascontiguousarray(a, dtype=float) for a in (chain.w, chain.p, chain.M))
-    return W, P, M, np.array(chain.prismatic, dtype=bool)
+    return chain.kernel_arrays
 
 
 def pose_errors(chain: AxisLines, Q: np.ndarray, Ts: np.ndarray) -> np.ndarray | None:
