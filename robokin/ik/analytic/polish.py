@@ -96,6 +96,8 @@ def polish(
     The same steps compiled, row by row, when numba's cache of them is warm
     (:func:`robokin.jit.use_numba`).
     """
+    if len(Q) == 0:
+        return np.array(Q, dtype=float)
     prismatic = np.array(chain.prismatic, dtype=bool)
     if task in ("pose", "position") and jit.use_numba(
         len(Q), 1, COLD_MIN, jit.GENERAL_6R_KERNELS, "polish_rows"
