@@ -197,7 +197,7 @@ def ik_all(
     if len(Q):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            poses = robot.fk_batch(Q, robot.default_frame, engine="numpy")
+            poses = _poses(robot, Q, fast)
         pe, oe = error_norms(
             task_error_from_poses(poses, np.broadcast_to(Ts[0], poses.shape)), mask
         )
@@ -287,6 +287,27 @@ def _compiled_ik_all(robot, T, task, q0) -> Solutions | None:
         except RobokinError:
             return None
     return one(T, q0)
+
+
+def _poses(robot, Q: np.ndarray, fast: bool) -> np.ndarray:
+    """FK (S, 4, 4) of the default frame at Q (S, nq), for ik_all's check on the robot.
+
+    ``robot.fk_batch`` on numpy, or (``fast`` and its cache warm) the same chain
+    arrays through the compiled serial FK: ~0.3 ms less per call, its checks and
+    warnings (solutions are finite and inside the limits) skipped.
+    """
+    from robokin.kinematics import engines
+
+    kernel = "fk_chain_serial"
+    if not (fast and jit.use_numba(len(Q), 1, 1 << 62, jit.FK_KERNELS, kernel)):
+        return robot.fk_batch(Q, robot.default_frame, engine="numpy")
+    c = robot.chain(robot.default_frame)  # an open serial chain: its columns are q's
+    out, free = np.empty((len(Q), 4, 4)), np.full(robot.nq, np.inf)
+    Q = np.ascontiguousarray(Q, dtype=float)
+    engines.numba_kernels().fk_chain_serial(
+        Q, c.R, c.p, c.kind, c.axis, c.column, c.R_frame, c.p_frame, -free, free, out
+    )
+    return out
 
 
 def joint_ranges(robot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
