@@ -29,6 +29,7 @@ import weakref
 
 import numpy as np
 
+from robokin import jit
 from robokin.errors import ChoiceError, NotSupported, RobokinError
 from robokin.ik.target import check_targets, error_norms
 from robokin.kinematics.task import task_error_from_poses, task_mask, task_rows
@@ -182,7 +183,11 @@ def ik_all(
     if hasattr(solver, "solve_batch"):  # one copy per branch
         # numpy: the solver's own vectorised pass (solve_batch takes the kernel when warm)
         Tm = Ts[:1] if move is None else move[0] @ Ts[:1] @ move[1]
-        Qb, ok = solver.solve_batch(Tm) if fast else solver.solve_chunk(Tm)
+        if fast:
+            Qb, ok = solver.solve_batch(Tm)
+        else:
+            with jit.numpy_only():  # no kernel inside the solver either (general 6R, polish)
+                Qb, ok = solver.solve_chunk(Tm)
         Q = Qb[0][ok[0]]
         if fixed is not None:
             Q = np.insert(Q, fixed[0], fixed[1], axis=1)
@@ -192,7 +197,7 @@ def ik_all(
     if len(Q):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            poses = robot.fk_batch(Q, robot.default_frame, engine="numpy")
+            poses = _poses(robot, Q, fast)
         pe, oe = error_norms(
             task_error_from_poses(poses, np.broadcast_to(Ts[0], poses.shape)), mask
         )
@@ -201,13 +206,13 @@ def ik_all(
     own = Q if fixed is None else np.delete(Q, fixed[0], axis=1)  # the solver's joints
     names = branch_labels(solver, own) if hasattr(solver, "chain") else [None] * len(Q)
     out, labels = [], []
-    for q, name in zip(Q, names, strict=True):
-        if copies:
+    if copies:
+        for q, name in zip(Q, names, strict=True):
             choices = angle_copies(q, lower, upper, revolute)
-        else:
-            choices = [representative(revolute, lower, upper, q, q0)]
-        out.extend(choices)
-        labels.extend([name] * len(choices))
+            out.extend(choices)
+            labels.extend([name] * len(choices))
+    else:
+        out, labels = list(representatives(revolute, lower, upper, Q, q0)), list(names)
     if q0 is not None and out:
         order = np.argsort([float(np.linalg.norm(q - q0)) for q in out], kind="stable")
         out, labels = [out[k] for k in order], [labels[k] for k in order]
@@ -284,6 +289,27 @@ def _compiled_ik_all(robot, T, task, q0) -> Solutions | None:
     return one(T, q0)
 
 
+def _poses(robot, Q: np.ndarray, fast: bool) -> np.ndarray:
+    """FK (S, 4, 4) of the default frame at Q (S, nq), for ik_all's check on the robot.
+
+    ``robot.fk_batch`` on numpy, or (``fast`` and its cache warm) the same chain
+    arrays through the compiled serial FK: ~0.3 ms less per call, its checks and
+    warnings (solutions are finite and inside the limits) skipped.
+    """
+    from robokin.kinematics import engines
+
+    kernel = "fk_chain_serial"
+    if not (fast and jit.use_numba(len(Q), 1, 1 << 62, jit.FK_KERNELS, kernel)):
+        return robot.fk_batch(Q, robot.default_frame, engine="numpy")
+    c = robot.chain(robot.default_frame)  # an open serial chain: its columns are q's
+    out, free = np.empty((len(Q), 4, 4)), np.full(robot.nq, np.inf)
+    Q = np.ascontiguousarray(Q, dtype=float)
+    engines.numba_kernels().fk_chain_serial(
+        Q, c.R, c.p, c.kind, c.axis, c.column, c.R_frame, c.p_frame, -free, free, out
+    )
+    return out
+
+
 def joint_ranges(robot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(revolute (nq,) bool, lower, upper); an unbounded revolute joint gets [-pi, pi]."""
     from robokin.kinematics.tree import PRISMATIC
@@ -298,11 +324,14 @@ def joint_ranges(robot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def distinct(revolute: np.ndarray, Q: np.ndarray) -> np.ndarray:
     """The rows of Q (S, nq) that are distinct configurations (revolute angles mod 2 pi)."""
-    keep: list[np.ndarray] = []
-    for q in Q:
-        if not any(same_configuration(revolute, q, k) for k in keep):
-            keep.append(q)
-    return np.array(keep).reshape(-1, Q.shape[-1])
+    d = Q[:, None] - Q[None]  # every pair at once, then the first of each group kept
+    d = np.where(revolute, np.mod(d + np.pi, TWO_PI) - np.pi, d)
+    same = np.all(np.abs(d) < SAME_TOL, axis=-1).tolist()
+    keep: list[int] = []
+    for i in range(len(Q)):
+        if not any(same[i][k] for k in keep):
+            keep.append(i)
+    return Q[keep].reshape(-1, Q.shape[-1])
 
 
 def same_configuration(revolute: np.ndarray, a: np.ndarray, b: np.ndarray) -> bool:
@@ -318,17 +347,30 @@ def representative(revolute, lower, upper, q: np.ndarray, q0) -> np.ndarray:
     Joint by joint (the criteria are sums over joints): each revolute angle
     takes, among its copies q_i + 2 pi k inside [lower_i, upper_i], the one
     nearest q0_i, or else one in [-pi, pi] nearest the middle of the limits,
-    or else the one nearest the middle.
+    or else the one nearest the middle. :func:`representatives` for one q.
     """
-    out = np.array(q, dtype=float)
+    return representatives(revolute, lower, upper, np.asarray(q, dtype=float)[None], q0)[0]
+
+
+def representatives(revolute, lower, upper, Q: np.ndarray, q0) -> np.ndarray:
+    """:func:`representative` of every row of Q (S, nq) at once."""
+    out = np.array(Q, dtype=float).reshape(-1, len(lower))
     mid = 0.5 * (lower + upper)
     for i in np.flatnonzero(revolute & (upper - lower > TWO_PI)):
-        k0 = np.ceil((lower[i] - 1e-10 - q[i]) / TWO_PI)
-        k1 = np.floor((upper[i] + 1e-10 - q[i]) / TWO_PI)
-        c = np.clip(q[i] + TWO_PI * np.arange(k0, k1 + 1), lower[i], upper[i])
+        q = out[:, i]
+        k0 = np.ceil((lower[i] - 1e-10 - q) / TWO_PI)
+        k1 = np.floor((upper[i] + 1e-10 - q) / TWO_PI)
+        if not len(q):
+            continue
+        k = np.arange(k0.min(), k1.max() + 1)  # the copies, k ascending (ties: the first)
+        inside = (k >= k0[:, None]) & (k <= k1[:, None])
+        c = np.clip(q[:, None] + TWO_PI * k, lower[i], upper[i])
         if q0 is not None:
-            out[i] = c[np.argmin(np.abs(c - q0[i]))]
-        else:
-            key = np.lexsort((np.abs(c - mid[i]), np.abs(c) > np.pi + 1e-12))
-            out[i] = c[key[0]]
+            key = np.where(inside, np.abs(c - q0[i]), np.inf)
+        else:  # first a copy in [-pi, pi], then the one nearest the middle
+            outer = np.abs(c) > np.pi + 1e-12
+            prefer = inside & ~outer
+            pool = np.where(np.any(prefer, axis=1, keepdims=True), prefer, inside)
+            key = np.where(pool, np.abs(c - mid[i]), np.inf)
+        out[:, i] = c[np.arange(len(q)), np.argmin(key, axis=1)]
     return out

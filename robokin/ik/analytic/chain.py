@@ -161,6 +161,12 @@ class AxisLines:
         return rotate(self.w[i], x - self.p[i], c, s) + self.p[i]
 
     @cached_property
+    def kernel_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(w, p, M, prismatic) as the compiled kernels take them (C order; built once)."""
+        W, P, M = (np.ascontiguousarray(a, dtype=float) for a in (self.w, self.p, self.M))
+        return W, P, M, np.array(self.prismatic, dtype=bool)
+
+    @cached_property
     def tree_chain(self) -> tree.Chain:
         """The chain as the batch FK engines read it (built once).
 
@@ -194,15 +200,21 @@ class AxisLines:
         """(..., 4, 4) poses of tool0 in base_link at Q (..., n).
 
         The shared batch FK of :mod:`robokin.kinematics` on :attr:`tree_chain`:
-        the compiled kernel on the calling thread when numba is installed (the
-        solvers run their own threads), else the numpy engine.
+        the compiled kernel on the calling thread when numba's cache of it is
+        warm (the solvers run their own threads), else the numpy engine.
         """
         Q = np.asarray(Q, dtype=float)
         lead = Q.shape[:-1]
         qa = np.ascontiguousarray(Q.reshape(-1, self.n))
         out = np.empty((qa.shape[0], 4, 4))
         c = self.tree_chain
-        if engines.use_numba(len(qa), "fk_chain_serial"):  # a few rows: numpy, no compilation
+        # the kernel when its cache is warm, a few rows too (a single target's candidates:
+        # ~0.15 ms in numpy's engine); compiled first only for a job worth it
+        warm_min, cold_min = 1, engines.AUTO_NUMBA_COLD_MIN
+        if (
+            jit.use_numba(len(qa), warm_min, cold_min, jit.FK_KERNELS, "fk_chain_serial")
+            and engines.numba_available()  # (after: use_numba reads the cache, no import)
+        ):
             jit.announce(jit.FK_KERNELS, "fk_chain_serial", "batch FK kernel")
             free = np.full(self.n, np.inf)
             engines.numba_kernels().fk_chain_serial(

@@ -42,6 +42,14 @@ where the 16 roots degenerate; arms near those are solved together with
 their idealised closed form, :mod:`robokin.ik.analytic.nearby`), and a
 root whose Newton polishing does not reach 1e-9 (FK drops it).
 
+The compiled path: when numba's cache of it is warm (``python -m
+robokin.precompile``; :mod:`robokin.jit`, no silent compilation) steps 1-5
+run target by target in :func:`robokin.ik.analytic._general6r_kernels.general_candidates`,
+the same arithmetic and the same LAPACK routine (``dggev``, called by symbol
+from scipy's Cython LAPACK), so one target costs one QZ (~0.1-0.2 ms) and no
+Python per operation; otherwise (and inside :func:`robokin.jit.numpy_only`,
+``ik_all(engine="numpy")``) the numpy path above, batched over targets.
+
 The construction checks itself: 8 targets of seeded random q inside the
 limits must each give back their q, or it raises Unsolvable (a pencil
 singular for every x3; :mod:`robokin.ik.analytic.detect` then tries the arm
@@ -52,10 +60,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from robokin import jit
+from robokin.ik.analytic import polish as _polish
 from robokin.ik.analytic.base import AnalyticSolver, Unsolvable
 from robokin.ik.analytic.chain import AxisLines, perpendicular_unit, rotate
 from robokin.ik.analytic.polish import polish
-from robokin.ik.analytic.subproblems import angle_to
+from robokin.ik.analytic.subproblems import ZERO_TOL, angle_to
 
 GRID = 4  # samples per angle for the fits (3 suffice for degree 1; 4 give a residual)
 FIT_TOL = 1e-9  # relative residual of P's fit (the span property)
@@ -65,6 +75,9 @@ EIGENVALUES = 24  # of the pencil; 16 genuine at most
 BRANCHES = 16  # candidates kept per target (the most accurate first)
 POLISH_STEPS = 30  # Newton steps on every real root (rows stop at 1e-14)
 PROBES, PROBE_SEED = 8, 20261220  # the construction's self-check
+KERNELS, ENTRY = jit.GENERAL_6R_KERNELS, "general_candidates"
+#: a cold kernel is compiled for a batch of at least this many targets (as the closed forms')
+COLD_MIN = 200_000
 
 # {1, cos, sin} in x = tan(t/2), times (1 + x^2): rows basis, columns x^0, x^1, x^2
 _HALF = np.array([[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 2.0, 0.0]])
@@ -113,6 +126,14 @@ class GeneralSixR(AnalyticSolver):
         self._fit12 = np.linalg.pinv(self._basis12)  # (9, 16)
         self._poly = np.einsum("ai,bj,ck->abcijk", _HALF, _HALF, _HALF).reshape(27, 27)
         self.e6 = perpendicular_unit(chain.w[5])
+        self._packed = tuple(
+            np.ascontiguousarray(a, dtype=float)
+            for a in (
+                [REAL_TOL, POLISH_STEPS, _polish.DAMPING, _polish.DONE_TOL, ZERO_TOL],
+                chain.w, chain.p, chain.M, np.linalg.inv(chain.M), self.P, self._fit12,
+                t1, t2, self._poly, self.phi, self.e6,
+            )
+        )  # fmt: skip
         self._self_check()
 
     def _self_check(self) -> None:
@@ -150,6 +171,36 @@ class GeneralSixR(AnalyticSolver):
     # --- per target
 
     def _candidates(self, Ts):
+        """(Q (N, 16, 6), ok (N, 16)): the compiled path when its cache is warm, else QZ."""
+        return self.roots(Ts)[:2]
+
+    def roots(self, Ts):
+        """(Q (N, 16, 6), ok (N, 16), FK error (N, 16)), the most accurate first (compact)."""
+        if jit.use_numba(len(Ts), 1, COLD_MIN, KERNELS, ENTRY):
+            return compact(*self.compiled_roots(Ts)[:3], BRANCHES, with_error=True)
+        return compact(*self.qz_roots(Ts), BRANCHES, with_error=True)
+
+    def compiled_roots(self, Ts):
+        """:meth:`qz_roots` on the compiled kernel (compiles it if cold), the same arithmetic.
+
+        A target on which the kernel's LAPACK call fails is solved by
+        :meth:`qz_roots`. Returns (Q, real, err, the indices of those targets).
+        """
+        jit.announce(KERNELS, ENTRY, "general 6R kernel")
+        from robokin.ik.analytic._general6r_kernels import general_candidates
+
+        N = len(Ts)
+        Ts = np.array(Ts, dtype=float, order="C")
+        Q, err = np.empty((N, EIGENVALUES, 6)), np.empty((N, EIGENVALUES))
+        real, status = np.empty((N, EIGENVALUES), dtype=bool), np.empty(N, dtype=np.int64)
+        general_candidates(Ts, *self._packed, Q, real, err, status)
+        declined = np.flatnonzero(status)
+        if len(declined):
+            Q[declined], real[declined], err[declined] = self.qz_roots(Ts[declined])
+        return Q, real, err, declined
+
+    def qz_roots(self, Ts):
+        """(Q (N, 24, 6), real (N, 24), err (N, 24)): every polished root, numpy and QZ."""
         N = len(Ts)
         TM = Ts @ np.linalg.inv(self.chain.M)
         Q = np.einsum("nkf,bk->nfb", self._right(TM, *self._t12), self._fit12)  # (N, 14, 9)
@@ -182,7 +233,7 @@ class GeneralSixR(AnalyticSolver):
         q[n, b] = polish(self.chain, "pose", q[n, b], Ts[n], POLISH_STEPS)
         err = np.full(real.shape, np.inf)
         err[n, b] = self.task_error(self.chain.fk(q[n, b]), Ts[n])
-        return compact(q, real, err, BRANCHES)
+        return q, real, err
 
     def _pencil(self, K: np.ndarray) -> np.ndarray:
         """Sigma (N, 3, 12, 12) from the 6 equations' coefficients K (N, 6, 27) of x3^a x4^b x5^c.
@@ -249,12 +300,45 @@ def _ratio(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return (num / np.maximum(den, 1e-300)).real
 
 
-def compact(Q: np.ndarray, ok: np.ndarray, err: np.ndarray, width: int):
+def compact(Q: np.ndarray, ok: np.ndarray, err: np.ndarray, width: int, with_error=False):
     """(Q, ok) (N, width, ...): per row the valid candidates first, the most accurate first.
+
+    With ``with_error``: (Q, ok, err), err reordered as well.
 
     The base class keeps the first of two duplicates, so the sharper copy of a root that
     two eigenvalues reached survives. The width is fixed (every chunk of a batch gives the
     same shape); a genuine root (FK error ~1e-14) is never behind an unconverged one.
     """
     order = np.argsort(np.where(ok, err, np.inf), axis=1, kind="stable")[:, :width]
-    return np.take_along_axis(Q, order[..., None], axis=1), np.take_along_axis(ok, order, axis=1)
+    Q, ok = np.take_along_axis(Q, order[..., None], axis=1), np.take_along_axis(ok, order, axis=1)
+    if with_error:
+        return Q, ok, np.take_along_axis(err, order, axis=1)
+    return Q, ok
+
+
+def compile_kernels() -> None:
+    """Compile (or load) the general 6R and polishing kernels on dummy inputs (precompile)."""
+    from robokin.ik.analytic import _general6r_kernels as G
+
+    W, P, M = np.eye(3)[[2, 1, 1, 2, 1, 2]], np.zeros((6, 3)), np.eye(4)
+    Ts = np.tile(np.eye(4), (1, 1, 1))
+    F = np.zeros(G.G_SIZE)
+    G.general_candidates(
+        Ts, F, W, P, M, M.copy(), np.zeros((14, 27)), np.zeros((9, 16)), np.zeros(16),
+        np.zeros(16), np.zeros((27, 27)), np.zeros(3), np.zeros(3), np.empty((1, 24, 6)),
+        np.empty((1, 24), dtype=bool), np.empty((1, 24)), np.empty(1, dtype=np.int64),
+    )  # fmt: skip
+    kinds = np.zeros(6, dtype=bool)
+    G.polish_rows(W, P, M, kinds, True, np.zeros((1, 6)), Ts, 1, _polish.DAMPING, _polish.DONE_TOL)
+    S = np.zeros(G.S_SIZE)
+    G.decoupled_skew(Ts, S, W, P, M, -np.ones(6), np.ones(6), np.empty((1, 8, 6)),
+                     np.empty((1, 8), dtype=bool))  # fmt: skip
+    G.pose_errors(W, P, M, kinds, np.zeros((1, 6)), Ts, np.empty(1))
+    G.axes_rows(W, P, M, kinds, np.zeros((1, 6)), np.empty((1, 6, 3)), np.empty((1, 6, 3)))
+    G.spatial_labels(W, P, M, kinds, np.zeros((1, 6)), np.zeros(3), False,
+                     np.empty((1, 3), dtype=bool))  # fmt: skip
+    lim = np.ones(6)
+    G.finish_pose(
+        np.zeros((1, 2, 6)), np.ones((1, 2), dtype=bool), Ts, W, P, M, kinds, ~kinds,
+        0 * lim, -lim, lim, np.zeros(G.B_SIZE),
+    )  # fmt: skip

@@ -13,18 +13,49 @@ from __future__ import annotations
 
 import numpy as np
 
+from robokin import jit
 from robokin.ik.analytic.chain import AxisLines
 
 STEPS = 4
 DAMPING = 1e-12
 DONE_TOL = 1e-14  # [m] / [rad]: a row this close stops
+#: the compiled steps (:mod:`robokin.ik.analytic._general6r_kernels`) run when numba's
+#: cache of them is warm, or for at least this many rows (compiled first)
+COLD_MIN = 200_000
 
 
 def moved_axes(chain: AxisLines, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(points (..., n, 3), directions (..., n, 3)) of the joint axes at Q (..., n) [m]."""
     lead = Q.shape[:-1]
-    _, P, W = fk_and_axes(chain, Q.reshape(-1, chain.n))
+    Q = Q.reshape(-1, chain.n)
+    if jit.use_numba(len(Q), 1, COLD_MIN, jit.GENERAL_6R_KERNELS, "axes_rows"):
+        from robokin.ik.analytic._general6r_kernels import axes_rows
+
+        P, W = np.empty(Q.shape + (3,)), np.empty(Q.shape + (3,))
+        axes_rows(*_packed(chain), np.array(Q, dtype=float, order="C"), P, W)
+    else:
+        _, P, W = fk_and_axes(chain, Q)
     return P.reshape(lead + P.shape[1:]), W.reshape(lead + W.shape[1:])
+
+
+def _packed(chain: AxisLines) -> tuple:
+    """(w, p, M, prismatic) as the kernels take them (C order, float64 / bool)."""
+    return chain.kernel_arrays
+
+
+def pose_errors(chain: AxisLines, Q: np.ndarray, Ts: np.ndarray) -> np.ndarray | None:
+    """The ``pose`` task error (K,) [m, rad] of FK(Q) (K, n) against Ts (K, 4, 4), compiled.
+
+    As ``AnalyticSolver.task_error(chain.fk(Q), Ts)``; None when numba's cache
+    of the kernel is not warm (the caller computes it in numpy).
+    """
+    if not jit.use_numba(max(len(Q), 1), 1, COLD_MIN, jit.GENERAL_6R_KERNELS, "pose_errors"):
+        return None
+    from robokin.ik.analytic._general6r_kernels import pose_errors as kernel
+
+    out = np.empty(len(Q))
+    kernel(*_packed(chain), np.array(Q, dtype=float, order="C"), np.array(Ts, order="C"), out)
+    return out
 
 
 def fk_and_axes(chain: AxisLines, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -60,8 +91,25 @@ def fk_and_axes(chain: AxisLines, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray
 def polish(
     chain: AxisLines, task: str, Q: np.ndarray, Ts: np.ndarray, steps: int = STEPS
 ) -> np.ndarray:
-    """Q (K, n) after Gauss-Newton steps towards the targets Ts (K, 4, 4) on ``task``."""
+    """Q (K, n) after Gauss-Newton steps towards the targets Ts (K, 4, 4) on ``task``.
+
+    The same steps compiled, row by row, when numba's cache of them is warm
+    (:func:`robokin.jit.use_numba`).
+    """
+    if len(Q) == 0:
+        return np.array(Q, dtype=float)
     prismatic = np.array(chain.prismatic, dtype=bool)
+    if task in ("pose", "position") and jit.use_numba(
+        len(Q), 1, COLD_MIN, jit.GENERAL_6R_KERNELS, "polish_rows"
+    ):
+        jit.announce(jit.GENERAL_6R_KERNELS, "polish_rows", "polishing kernel")
+        from robokin.ik.analytic._general6r_kernels import polish_rows
+
+        out = np.array(Q, dtype=float, order="C")
+        W, P, M, _ = _packed(chain)
+        Tc = np.array(Ts, dtype=float, order="C")
+        polish_rows(W, P, M, prismatic, task == "pose", out, Tc, steps, DAMPING, DONE_TOL)
+        return out
     Q = Q.copy()
     active = np.arange(len(Q))
     for _ in range(steps):
