@@ -347,7 +347,7 @@ def workspace(
         from robokin.errors import RobokinWarning
 
         warnings.warn(
-            f"workspace of {getattr(robot, 'name', 'the arm')}: {len(Q)} samples are too few "
+            f"workspace of {robot.name}: {len(Q)} samples are too few "
             f"to extrapolate its {'area' if chart.kind == 'plane' else 'volume'} (the grid "
             f"at h = {h:.3g} m leaves inside cells empty); the raw occupied measure {raw:.3g} is "
             "given, +- as much: use more samples (--samples, 4x or more)",

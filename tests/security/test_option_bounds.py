@@ -6,6 +6,7 @@ to write files robokin itself refuses with exit 0.
 
 from __future__ import annotations
 
+import json
 import re
 import time
 
@@ -47,7 +48,8 @@ def test_workspace_on_1e308_prismatic_limits_is_one_line(capsys, tmp_path):
 def test_workspace_at_the_largest_prismatic_limit_works(capsys, tmp_path):
     path = prismatic_urdf(tmp_path, f"{limits.MAX_JOINT_LIMIT:g}")
     code, out, err = run(capsys, "workspace", path, "--samples", "1000", "--json")
-    assert code == 0 and err == "", err
+    # a 2e12 m by 0.6 m strip is too thin for 1000 samples: a warning says so, no error
+    assert code == 0 and "error" not in err and json.loads(out)["estimator"]["converged"] is False
 
 
 @pytest.mark.parametrize(
