@@ -138,7 +138,14 @@ def ik_all(
             source=robot.source,
             where="engine",
         )
-    fast = engine == "auto"
+    if engine == "numpy":  # no kernel anywhere below: solver build, checks, labels
+        with jit.numpy_only():
+            return _ik_all(robot, T, frame, task, q0, copies, free, fast=False)
+    return _ik_all(robot, T, frame, task, q0, copies, free, fast=True)
+
+
+def _ik_all(robot, T, frame, task, q0, copies, free, fast: bool) -> Solutions:
+    """:func:`ik_all` on the checked engine (``fast``: kernels allowed)."""
     if fast and free is None and not copies and (frame is None or frame == robot.default_frame):
         answer = _compiled_ik_all(robot, T, task, q0)
         if answer is not None:
@@ -183,11 +190,7 @@ def ik_all(
     if hasattr(solver, "solve_batch"):  # one copy per branch
         # numpy: the solver's own vectorised pass (solve_batch takes the kernel when warm)
         Tm = Ts[:1] if move is None else move[0] @ Ts[:1] @ move[1]
-        if fast:
-            Qb, ok = solver.solve_batch(Tm)
-        else:
-            with jit.numpy_only():  # no kernel inside the solver either (general 6R, polish)
-                Qb, ok = solver.solve_chunk(Tm)
+        Qb, ok = solver.solve_batch(Tm) if fast else solver.solve_chunk(Tm)
         Q = Qb[0][ok[0]]
         if fixed is not None:
             Q = np.insert(Q, fixed[0], fixed[1], axis=1)
@@ -204,7 +207,10 @@ def ik_all(
         inside = np.all((Q >= robot.lower - 1e-12) & (Q <= robot.upper + 1e-12), axis=1)
         Q = Q[(pe <= MATCH_TOL) & (oe <= MATCH_TOL) & inside]
     own = Q if fixed is None else np.delete(Q, fixed[0], axis=1)  # the solver's joints
-    names = branch_labels(solver, own) if hasattr(solver, "chain") else [None] * len(Q)
+    if not hasattr(solver, "chain"):
+        names = [None] * len(Q)
+    else:
+        names = branch_labels(solver, own)
     out, labels = [], []
     if copies:
         for q, name in zip(Q, names, strict=True):

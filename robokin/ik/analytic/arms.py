@@ -72,8 +72,11 @@ class Decoupled(AnalyticSolver):
         self.c_tool = chain.M[:3, :3].T @ (centre - chain.M[:3, 3])  # centre in tool0
 
     def _candidates(self, Ts):
-        packed = self._skew_packed()
-        if packed is not None and jit.use_numba(len(Ts), 1, COLD_MIN, KERNELS, "decoupled_skew"):
+        # the kernel's question first: packing imports the kernel module (numba, LAPACK)
+        if (
+            jit.use_numba(len(Ts), 1, COLD_MIN, KERNELS, "decoupled_skew")
+            and (packed := self._skew_packed()) is not None
+        ):
             from robokin.ik.analytic._general6r_kernels import decoupled_skew
 
             N = len(Ts)

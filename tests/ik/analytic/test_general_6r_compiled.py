@@ -203,3 +203,32 @@ def test_a_target_the_kernel_declines_is_solved_by_qz(monkeypatch):
     for n in range(len(Ts)):
         assert same_set(fast[n], slow[n])
         assert any(np.abs(wrapped(s - Q[n])).max() < 1e-7 for s in fast[n])
+
+
+@pytest.mark.parametrize("name", ["ur5", "puma560_moved"])
+def test_ik_all_numpy_engine_runs_no_kernel(name, monkeypatch):
+    """engine="numpy" (the command line's single query) runs no kernel, labels included.
+
+    Every cache is reported warm, so each use_numba question outside numpy_only
+    would say yes; the general 6R labels' kernel cost `robokin ik ur5 --all`
+    0.6 s of its 1.2 s (importing numba, scipy's LAPACK and loading the kernel).
+    """
+    rng = np.random.default_rng(7500 + len(name))
+    robot = perturbed("puma560", rng) if name.endswith("_moved") else robokin.load(name)
+    T = robot.fk(in_limits(robot, rng, 1)[0])
+    said_yes = []
+    real = jit.use_numba
+
+    def spy(rows, warm_min, cold_min, module, function):
+        answer = real(rows, warm_min, cold_min, module, function)
+        if answer:
+            said_yes.append(function)
+        return answer
+
+    monkeypatch.setattr(jit, "cache_warm", lambda module, function: True)
+    monkeypatch.setattr(jit, "available", lambda: True)
+    monkeypatch.setattr(jit, "use_numba", spy)
+    assert spy(1, 1, 10**9, jit.GENERAL_6R_KERNELS, "spatial_labels")  # the spy can see a yes
+    said_yes.clear()
+    sols = all_solutions.ik_all(robot, T, engine="numpy")
+    assert len(sols) >= 1 and said_yes == [], said_yes
