@@ -340,26 +340,14 @@ def distinct(revolute: np.ndarray, Q: np.ndarray) -> np.ndarray:
     return Q[keep].reshape(-1, Q.shape[-1])
 
 
-def same_configuration(revolute: np.ndarray, a: np.ndarray, b: np.ndarray) -> bool:
-    """Whether a and b differ only by 2 pi copies of revolute angles (within SAME_TOL)."""
-    d = a - b
-    d = np.where(revolute, np.mod(d + np.pi, TWO_PI) - np.pi, d)
-    return bool(np.all(np.abs(d) < SAME_TOL))
-
-
-def representative(revolute, lower, upper, q: np.ndarray, q0) -> np.ndarray:
-    """The 2 pi copy of q inside the limits nearest q0, else in [-pi, pi], else nearest mid.
+def representatives(revolute, lower, upper, Q: np.ndarray, q0) -> np.ndarray:
+    """The 2 pi copy of each row of Q (S, nq) inside the limits nearest q0, else in [-pi, pi].
 
     Joint by joint (the criteria are sums over joints): each revolute angle
     takes, among its copies q_i + 2 pi k inside [lower_i, upper_i], the one
     nearest q0_i, or else one in [-pi, pi] nearest the middle of the limits,
-    or else the one nearest the middle. :func:`representatives` for one q.
+    or else the one nearest the middle.
     """
-    return representatives(revolute, lower, upper, np.asarray(q, dtype=float)[None], q0)[0]
-
-
-def representatives(revolute, lower, upper, Q: np.ndarray, q0) -> np.ndarray:
-    """:func:`representative` of every row of Q (S, nq) at once."""
     out = np.array(Q, dtype=float).reshape(-1, len(lower))
     mid = 0.5 * (lower + upper)
     for i in np.flatnonzero(revolute & (upper - lower > TWO_PI)):
