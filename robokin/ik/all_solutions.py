@@ -207,10 +207,7 @@ def _ik_all(robot, T, frame, task, q0, copies, free, fast: bool) -> Solutions:
         inside = np.all((Q >= robot.lower - 1e-12) & (Q <= robot.upper + 1e-12), axis=1)
         Q = Q[(pe <= MATCH_TOL) & (oe <= MATCH_TOL) & inside]
     own = Q if fixed is None else np.delete(Q, fixed[0], axis=1)  # the solver's joints
-    if not hasattr(solver, "chain"):
-        names = [None] * len(Q)
-    else:
-        names = branch_labels(solver, own)
+    names = branch_labels(solver, own) if hasattr(solver, "chain") else [None] * len(Q)
     out, labels = [], []
     if copies:
         for q, name in zip(Q, names, strict=True):
