@@ -29,9 +29,12 @@ import numpy as np
 
 from robokin.calibration.measurements import (
     MAX_FILE_BYTES,
+    column_index,
     data_lines,
+    ignored_warnings,
     measurements_from_text,
     parse_rows,
+    row_sigmas,
 )
 from robokin.errors import MeasurementError
 from robokin.textfile import read_text
@@ -148,12 +151,7 @@ def marker_data_from_text(
     n = len(joint_names)
     if {"x", "y", "z"} <= set(names):
         return _from_section5(text, joint_names, source)
-    dup = sorted({c for c in names if names.count(c) > 1})
-    if dup:
-        raise MeasurementError(
-            f"repeated columns: {', '.join(dup)[:200]}", source=source, where=where
-        )
-    col = {c: i for i, c in enumerate(names)}
+    col = column_index(names, source, where)
     by_name = [col.get(j) for j in joint_names]
     by_number = [col.get(f"q{k}") for k in range(1, n + 1)]
     if all(c is not None for c in by_name):
@@ -203,23 +201,9 @@ def marker_data_from_text(
         for b, axis in enumerate("xyz"):
             if axis in markers[k]:
                 Y[:, a, b] = data[:, markers[k][axis]]
-    sigma = None
-    if sig_col is not None:
-        sigma = data[:, sig_col]
-        bad = np.flatnonzero(~(sigma > 0))
-        if bad.size:
-            raise MeasurementError(
-                f"sigma must be positive [m], got {sigma[bad[0]]!r}",
-                source=source,
-                where=f"line {lines[1 + bad[0]][0]}, column sigma",
-            )
+    sigma = row_sigmas(data, sig_col, lines, source)
     if not np.isfinite(Y).any():
         raise MeasurementError("no marker coordinate is measured", source=source)
-    warnings = []
-    if ignored:
-        warnings.append(
-            f"{source}: ignored {len(ignored)} column(s) the format does not name: "
-            + ", ".join(ignored)[:300]
-        )
+    warnings = list(ignored_warnings(source, ignored))
     names_out = tuple(f"m{k}" for k in ks)
     return MarkerData(data[:, jcols], Y, sigma, names_out, None, False, source, warnings)

@@ -169,12 +169,7 @@ def _rotations(quat: np.ndarray, lines: list[tuple[int, str]], source: str) -> n
 def _by_column_names(lines, names, source, nq, joint_names) -> Measurements:
     """A file whose columns are found by name (contract 5.1): see the module docstring."""
     where = f"line {lines[0][0]}"
-    dup = sorted({c for c in names if names.count(c) > 1})
-    if dup:
-        raise MeasurementError(
-            f"repeated columns: {', '.join(dup)[:200]}", source=source, where=where
-        )
-    col = {c: i for i, c in enumerate(names)}
+    col = column_index(names, source, where)
     n = len(joint_names) if joint_names is not None else nq
     if n is None:
         n = sum(1 for c in names if c.startswith("q") and c[1:].isdigit())
@@ -203,23 +198,45 @@ def _by_column_names(lines, names, source, nq, joint_names) -> Measurements:
     data = parse_rows(lines[1:], names, source, skip=[col[c] for c in ignored])
     if len(data) == 0:
         raise MeasurementError("no measurements after the header", source=source)
-    sigma = None if sig_col is None else data[:, sig_col]
-    if sigma is not None and not (sigma > 0).all():
-        k = int(np.flatnonzero(~(sigma > 0))[0])
-        raise MeasurementError(
-            f"sigma must be positive [m], got {sigma[k]!r}",
-            source=source,
-            where=f"line {lines[1 + k][0]}, column sigma",
-        )
+    sigma = row_sigmas(data, sig_col, lines, source)
     R = _rotations(data[:, quat], lines, source) if orientation else None
-    warnings = ()
-    if ignored:
-        warnings = (
-            f"{source}: ignored {len(ignored)} column(s) the format does not name: "
-            + ", ".join(ignored)[:300],
-        )
     p = data[:, [col[c] for c in POSITION_COLUMNS]]
-    return Measurements(data[:, jcols], p, R, source, sigma, warnings)
+    return Measurements(data[:, jcols], p, R, source, sigma, ignored_warnings(source, ignored))
+
+
+def column_index(names: list[str], source: str, where: str) -> dict[str, int]:
+    """Column name -> its index in the header; a repeated name is a MeasurementError."""
+    dup = sorted({c for c in names if names.count(c) > 1})
+    if dup:
+        raise MeasurementError(
+            f"repeated columns: {', '.join(dup)[:200]}", source=source, where=where
+        )
+    return {c: i for i, c in enumerate(names)}
+
+
+def row_sigmas(data: np.ndarray, column: int | None, lines, source: str) -> np.ndarray | None:
+    """The ``sigma`` column's values (l,) [m], checked positive, or None without one."""
+    if column is None:
+        return None
+    sigma = data[:, column]
+    bad = np.flatnonzero(~(sigma > 0))
+    if bad.size:
+        raise MeasurementError(
+            f"sigma must be positive [m], got {sigma[bad[0]]!r}",
+            source=source,
+            where=f"line {lines[1 + bad[0]][0]}, column sigma",
+        )
+    return sigma
+
+
+def ignored_warnings(source: str, ignored: list[str]) -> tuple[str, ...]:
+    """The one warning line naming the columns a reader ignored (none if none were)."""
+    if not ignored:
+        return ()
+    return (
+        f"{source}: ignored {len(ignored)} column(s) the format does not name: "
+        + ", ".join(ignored)[:300],
+    )
 
 
 def data_lines(text: str, source: str) -> tuple[list[tuple[int, str]], list[str]]:
