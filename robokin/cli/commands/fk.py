@@ -155,7 +155,7 @@ def calibrated_robot_and_q(args) -> tuple[Robot, np.ndarray, str, dict]:
 
 def run(args) -> int:  # noqa: D103
     extra = None
-    if getattr(args, "calibration", None):
+    if args.calibration:
         robot, q_stand, frame, extra = calibrated_robot_and_q(args)
         q = q_stand - extra["deflection"]
     else:
