@@ -13,6 +13,13 @@ FOV_DEG = 40.0  # vertical field of view the pages set (meshcat's default is 75)
 ASPECT = 4.0 / 3.0  # the picture shape :func:`camera_from_points` frames for
 
 
+def picture_axes(forward: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(right, up) unit axes of the picture of a camera looking along unit ``forward`` (z up)."""
+    r = np.cross(forward, [0.0, 0.0, 1.0])
+    r /= np.linalg.norm(r)
+    return r, np.cross(r, forward)
+
+
 def camera_from_points(
     P: np.ndarray, direction, margin: float = 1.0, fill: float = 0.65, fov: float = FOV_DEG
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -32,9 +39,7 @@ def camera_from_points(
     d = np.asarray(direction, dtype=float)
     d /= np.linalg.norm(d)
     f = -d
-    r = np.cross(f, [0.0, 0.0, 1.0])
-    r /= np.linalg.norm(r)
-    u = np.cross(r, f)
+    r, u = picture_axes(f)
     tan = np.tan(np.radians(fov) / 2.0)
     target = (P.min(axis=0) + P.max(axis=0)) / 2.0
     size = max(float(np.linalg.norm(P.max(axis=0) - P.min(axis=0))), 0.1)

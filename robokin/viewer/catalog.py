@@ -18,7 +18,7 @@ import numpy as np
 import pinocchio as pin
 
 from robokin.errors import RobokinError
-from robokin.viewer.camera import camera_from_points
+from robokin.viewer.camera import camera_from_points, picture_axes
 from robokin.viewer.labels import label_png, text_sprite
 
 if TYPE_CHECKING:
@@ -47,10 +47,9 @@ class _View:
     def from_direction(cls, direction) -> _View:
         d = np.asarray(direction, dtype=float)
         d = d / np.linalg.norm(d)
-        r = np.cross(-d, [0.0, 0.0, 1.0])
-        r /= np.linalg.norm(r)
+        r, u = picture_axes(-d)
         b = np.array([-d[0], -d[1], 0.0]) / np.linalg.norm(d[:2])
-        return cls(r=r, u=np.cross(r, -d), b=b)
+        return cls(r=r, u=u, b=b)
 
 
 @dataclass
@@ -189,9 +188,7 @@ def _clash(arms: list[_Arm], offsets: np.ndarray, h: float, view: _View, camera)
     """
     c, target = camera
     f = (target - c) / np.linalg.norm(target - c)
-    r = np.cross(f, [0.0, 0.0, 1.0])
-    r /= np.linalg.norm(r)
-    u = np.cross(r, f)
+    r, u = picture_axes(f)
 
     def box(P):
         D = P - c

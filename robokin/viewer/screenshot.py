@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from robokin.errors import BrowserError
-from robokin.viewer.camera import FOV_DEG
+from robokin.viewer.camera import FOV_DEG, picture_axes
 
 #: Chromium's flags for a headless run on a closed network (no background traffic).
 HEADLESS_FLAGS = (
@@ -76,9 +76,7 @@ def pixel_of(point, camera, size=(1024, 768), fov_deg: float = FOV_DEG) -> tuple
     """Where a world point [m] lands in the image for ``Scene.camera`` (position, target)."""
     c, t = (np.asarray(v, dtype=float) for v in camera)
     f = (t - c) / np.linalg.norm(t - c)
-    r = np.cross(f, [0.0, 0.0, 1.0])
-    r /= np.linalg.norm(r)
-    u = np.cross(r, f)
+    r, u = picture_axes(f)
     d = np.asarray(point, dtype=float) - c
     tan = np.tan(np.radians(fov_deg) / 2.0)
     w, h = size
