@@ -53,6 +53,8 @@ COMPILE_SECONDS = {
     (IK_KERNELS, "solve_serial"): 15,
     (IK_KERNELS, "solve_parallel"): 25,
     (CLOSED_FORM_KERNELS, "solve_closed_form"): 30,
+    (CLOSED_FORM_KERNELS, "solve_one"): 30,
+    (CLOSED_FORM_KERNELS, "label_rows"): 5,
     (GENERAL_6R_KERNELS, "general_candidates"): 30,
     (GENERAL_6R_KERNELS, "polish_rows"): 10,
     (GENERAL_6R_KERNELS, "finish_pose"): 15,

@@ -47,6 +47,9 @@ def compile_all(log=None) -> None:
     packed.solve_batch(Ts[:2])
     packed.ik_all(Ts[0].copy(), None)
     packed.ik_all(Ts[0].copy(), Q[0].copy())
+    from robokin.ik.analytic.compiled import LABEL_ROWS, kernel
+
+    kernel(LABEL_ROWS)(Q[:2].copy(), packed.F, packed.flags, np.empty(2, dtype=np.int64))
     log("robokin: compiling the general 6R kernels ...")
     from robokin.ik.analytic.general6r import compile_kernels
 

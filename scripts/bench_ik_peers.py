@@ -22,7 +22,10 @@ on random q before anything is timed (a mismatch skips that peer for that arm):
 - EAIK: ``HomogeneousRobot`` from robokin's frames link_0 ... link_5 and tool0
   at q = 0 (the joint axes H and offsets P of EAIK's ``HPRobot``, plus tool0's
   orientation in link_6); ``IK(T)`` single calls and ``IK_batched(Ts, 1)`` (one
-  thread), least-squares solutions dropped;
+  thread), least-squares solutions dropped; a second single-call row times
+  ``IK(T)`` with its exact solutions taken as an array
+  (``np.asarray(s.Q)[~is_LS]``), what a caller needs before using them
+  (robokin's call returns them distinct, checked and inside the limits);
 - rtb: ``DHRobot([RevoluteDH(d, a, alpha, offset=theta, qlim)], base, tool)`` from
   robokin's DH table; the C++ ``ETS.ik_LM`` with robokin's defaults (seed at
   mid-limits, 30 iterations, 100 searches, joint limits on) and tol = 5e-13 on
@@ -101,15 +104,19 @@ def build_rtb(job):
 
 def run_eaik(r, job, out):
     Ts, n1 = job["Ts"], int(job["single"])
-    times = np.empty(n1)
+    times, used = np.empty(n1), np.empty(n1)
     for k in range(n1):
         t = time.perf_counter(); r.IK(Ts[k]); times[k] = time.perf_counter() - t
+    for k in range(n1):  # the call and its exact solutions as an array, as a caller uses them
+        t = time.perf_counter()
+        s = r.IK(Ts[k]); np.asarray(s.Q).reshape(-1, 6)[~np.asarray(s.is_LS, bool)]
+        used[k] = time.perf_counter() - t
     t = time.perf_counter(); sols = r.IK_batched(Ts, 1); batch = time.perf_counter() - t
     Q = np.full((len(Ts), 16, 6), np.nan)
     for k, s in enumerate(sols):
         q = np.asarray(s.Q).reshape(-1, 6)[~np.asarray(s.is_LS, bool)][:16]
         Q[k, :len(q)] = q
-    np.savez(out, single=times, batch=batch / len(Ts), Q=Q)
+    np.savez(out, single=times, used=used, batch=batch / len(Ts), Q=Q)
 
 def run_rtb(ets, job, out):
     Ts, mid, tol = job["Ts"], job["mid"], float(job["rtb_tol"])
@@ -513,6 +520,14 @@ def report(arms, results, notes) -> dict:
             med(R, "ik_all") * ms,
             e_single * ms,
             rounds=one,
+        )
+        e_used = med(E, "used", lambda x: np.median(x)) if E else nan
+        row(
+            "ik_all single call, median [ms]",
+            "EAIK + exact Q array",
+            med(R, "ik_all") * ms,
+            e_used * ms,
+            rounds=spread(R, "ik_all", E, "used", np.median),
         )
         row(
             "closed form batch / target [ms]",

@@ -46,18 +46,36 @@ class Solutions(list):
 
     Attributes:
         labels: Per solution, its branch label (``"right-up-noflip"``, ``"up"``)
-            or None where the structure names no branches.
+            or None where the structure names no branches. The compiled single
+            call (``robot.ik_all(T)``) names them when ``labels`` is first read
+            (about 1 us of the call's 10 otherwise), for the solutions in the
+            list then.
         structure: The closed form's structure (``ur_parallel``, ...).
 
     List operations that build a new list (slicing, ``+``) return a plain list.
     """
 
-    __slots__ = ("labels", "structure")
+    __slots__ = ("_labels", "_labeller", "structure")
 
     def __init__(self, qs=(), labels=None, structure: str = ""):
         super().__init__(qs)
-        self.labels = list(labels) if labels is not None else [None] * len(self)
+        self._labels = list(labels) if labels is not None else [None] * len(self)
+        self._labeller = None
         self.structure = structure
+
+    @property
+    def labels(self) -> list:
+        """Per solution, its branch label or None (see the class)."""
+        if self._labels is None:
+            self._labels, self._labeller = self._labeller(self), None
+        return self._labels
+
+    @labels.setter
+    def labels(self, value) -> None:
+        self._labels, self._labeller = list(value), None
+
+    def __reduce__(self):  # copies and pickles carry the labels, never the labeller
+        return (Solutions, (list(self), self.labels, self.structure))
 
 
 _SOLVERS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
@@ -237,9 +255,9 @@ def single_call(robot):
     this arm (no closed form, or a structure the kernel does not cover).
     """
     if not _READY:
-        from robokin.ik.analytic.compiled import compiled_for, ready
+        from robokin.ik.analytic.compiled import ONE, compiled_for, ready
 
-        if not ready(1):
+        if not ready(1, ONE):
             return None
         _READY.append(compiled_for)
     solver = solver_of(robot)
@@ -254,13 +272,17 @@ def single_call(robot):
 
 
 def _maker(structure: str):
-    """make(qs, labels) -> Solutions(qs, labels, structure), without __init__'s copies."""
+    """make(qs, labeller) -> Solutions(qs, structure=structure), labelled when read.
+
+    ``labeller(solutions)`` gives the labels the first time ``labels`` is read;
+    no copies of __init__.
+    """
     new = list.__new__
 
-    def make(qs: list, labels: list) -> Solutions:
+    def make(qs: list, labeller) -> Solutions:
         out = new(Solutions)
         out += qs
-        out.labels, out.structure = labels, structure
+        out._labels, out._labeller, out.structure = None, labeller, structure
         return out
 
     return make

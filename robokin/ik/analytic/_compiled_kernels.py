@@ -204,8 +204,12 @@ def _quadratic(c0, c1, c2):
 
 
 @numba.njit(cache=True)
-def _pair(F, flags, Qt, Q, ok, slot, q1, q4sum, q5, q6, okab, s):
-    """The planar pair 2, 3 of ur_parallel (planar.TwoParallel) -> branches slot, slot + 1."""
+def _pair(F, flags, Qt, Q, ok, slot, q1, q4sum, q5, q6, okab, s, CSb, known, cs):
+    """The planar pair 2, 3 of ur_parallel (planar.TwoParallel) -> branches slot, slot + 1.
+
+    cs = (cos q1, sin q1, cos q5, sin q5, cos q6, sin q6), kept in CSb with those
+    of q3 (known: joints 1, 3, 5, 6; see _fk).
+    """
     S = O_S
     p1 = _v(F, O_P + 3)
     X = _sub(Qt, p1)
@@ -217,7 +221,8 @@ def _pair(F, flags, Qt, Q, ok, slot, q1, q4sum, q5, q6, okab, s):
     pn = _v(F, S + U_PN)
     for c in range(2):
         qb = F[S + U_SB] * (ph0 if c == 0 else ph1)
-        moved = _move(F, flags, 2, qb, _v(F, S + U_PP0))
+        cb, sb = math.cos(qb), math.sin(qb)
+        moved = _move_cs(F, flags, 2, qb, cb, sb, _v(F, S + U_PP0))
         qa, free = _angle_to(pn, _sub(moved, p1), X, zero)
         if free:
             qa = F[O_REF + 1]
@@ -225,11 +230,17 @@ def _pair(F, flags, Qt, Q, ok, slot, q1, q4sum, q5, q6, okab, s):
         k = slot + c
         Q[k, 0], Q[k, 1], Q[k, 2], Q[k, 3], Q[k, 4], Q[k, 5] = q1, qa, qb, q4, q5, q6
         ok[k] = okab and (ok0 if c == 0 else ok1)
+        CSb[k, 0, 0], CSb[k, 0, 1], CSb[k, 2, 0], CSb[k, 2, 1] = cs[0], cs[1], cb, sb
+        CSb[k, 4, 0], CSb[k, 4, 1], CSb[k, 5, 0], CSb[k, 5, 1] = cs[2], cs[3], cs[4], cs[5]
+        known[k] = 0b110101
 
 
 @numba.njit(cache=True)
-def _candidates_ur(T, F, flags, TM, Q, ok):
-    """The 8 branches of ur_parallel (ur.ThreeParallel._candidates) for one target."""
+def _candidates_ur(T, F, flags, TM, Q, ok, CSb, known):
+    """The 8 branches of ur_parallel (ur.ThreeParallel._candidates) for one target.
+
+    Each angle's cos and sin are taken once, and kept for the FK check (CSb, known).
+    """
     S = O_S
     root, zero = F[P_ROOT], F[P_ZERO]
     for i in range(3):
@@ -270,20 +281,22 @@ def _candidates_ur(T, F, flags, TM, Q, ok):
             q6, free6 = _angle_to(w5, u, _rotate(w4, n0, c5, -s5), zero)
             if free6:
                 q6 = F[O_REF + 5]
-            e = _rotate(w5, _rotate(w4, E, c5, -s5), math.cos(q6), -math.sin(q6))
+            c6, s6 = math.cos(q6), math.sin(q6)
+            e = _rotate(w5, _rotate(w4, E, c5, -s5), c6, -s6)
             e = _rotate(w0, _mat(TM, e), c1, -s1)
             theta, _ = _angle_to(n0, E, e, zero)
-            Qb = _move(F, flags, 5, -q6, _move(F, flags, 4, -q5, p3))
-            Qt = _move(F, flags, 0, -q1, _add(_mat(TM, Qb), tp))
-            _pair(F, flags, Qt, Q, ok, 4 * a + 2 * b, q1, theta, q5, q6, okab, s)
+            Qb = _move_cs(F, flags, 5, -q6, c6, -s6, _move_cs(F, flags, 4, -q5, c5, -s5, p3))
+            Qt = _move_cs(F, flags, 0, -q1, c1, -s1, _add(_mat(TM, Qb), tp))
+            cs = (c1, s1, c5, s5, c6, s6)
+            _pair(F, flags, Qt, Q, ok, 4 * a + 2 * b, q1, theta, q5, q6, okab, s, CSb, known, cs)
 
 
 @numba.njit(cache=True)
-def _position(F, flags, P, Q, ok):
+def _position(F, flags, P, Q, ok, CSb, known):
     """(q1, q2, q3) of the 4 branches placing the wrist centre (position.ThreeJointPosition).
 
     Axes 1, 2 meeting or parallel (the equation in q3 alone); fills Q[2 b, :3] for
-    branch b and ok[2 b].
+    branch b and ok[2 b], and CSb[2 b] with the cos, sin of q2, q3 (known; see _fk).
     """
     S = O_S
     root, zero = F[P_ROOT], F[P_ZERO]
@@ -304,7 +317,8 @@ def _position(F, flags, P, Q, ok):
     P0 = _v(F, S + D_CENTRE)
     for i in range(2):
         q3 = t0 if i == 0 else t1
-        v3 = _move(F, flags, 2, q3, P0)
+        c3, s3 = math.cos(q3), math.sin(q3)
+        v3 = _move_cs(F, flags, 2, q3, c3, s3, P0)
         w = _sub(v3, o2)
         Wa, Wb = _dot(w, ea), _dot(w, eb)
         w2w = _dot(w, w2)
@@ -323,18 +337,25 @@ def _position(F, flags, P, Q, ok):
                 q2 = F[O_REF + 1]
             else:
                 q2 = math.atan2(z1, z0) - math.atan2(Wb, Wa)
-            v2 = _move(F, flags, 1, q2, v3)
+            c2, s2 = math.cos(q2), math.sin(q2)
+            v2 = _move_cs(F, flags, 1, q2, c2, s2, v3)
             q1, free1 = _angle_to(w1, _sub(v2, _v(F, S + D_O1)), x, zero)
             if free1:
                 q1 = F[O_REF]
             b = 2 * i + k
             Q[2 * b, 0], Q[2 * b, 1], Q[2 * b, 2] = q1, q2, q3
             ok[2 * b] = (ok30 if i == 0 else ok31) and okh
+            CSb[2 * b, 1, 0], CSb[2 * b, 1, 1], CSb[2 * b, 2, 0], CSb[2 * b, 2, 1] = c2, s2, c3, s3
+            known[2 * b] = 0b110
 
 
 @numba.njit(cache=True)
-def _wrist(F, y, u, Q, ok, slot):
-    """(q4, q5, q6) of the two wrist branches (wrist.Wrist.solve_vectors) -> slot, slot + 1."""
+def _wrist(F, y, u, Q, ok, slot, CSb, known):
+    """(q4, q5, q6) of the two wrist branches (wrist.Wrist.solve_vectors) -> slot, slot + 1.
+
+    CSb, known: the cos, sin of q5, and of q4 unless the wrist is on its
+    continuum (q4 then moves after), as _fk takes them.
+    """
     S = O_S
     zero = F[P_ZERO]
     w4, w5, w6 = _v(F, O_W + 9), _v(F, O_W + 12), _v(F, O_W + 15)
@@ -356,8 +377,9 @@ def _wrist(F, y, u, Q, ok, slot):
         q4, free4 = _angle_to(w4, z, y, zero)
         if free4:
             q4 = F[O_REF + 3]
-        y6 = _rotate(w4, u, math.cos(q4), -math.sin(q4))
-        y6 = _rotate(w5, y6, math.cos(q5), -math.sin(q5))
+        c4, s4, c5, s5 = math.cos(q4), math.sin(q4), math.cos(q5), math.sin(q5)
+        y6 = _rotate(w4, u, c4, -s4)
+        y6 = _rotate(w5, y6, c5, -s5)
         q6, _ = _angle_to(w6, x6, y6, zero)
         if free4:  # on the continuum q4 + sigma q6 = const, q6 into its limits
             mid = 0.5 * (lo + hi)
@@ -369,14 +391,20 @@ def _wrist(F, y, u, Q, ok, slot):
             q6 = q6c
         Q[slot + k, 3], Q[slot + k, 4], Q[slot + k, 5] = q4, q5, q6
         ok[slot + k] = okw
+        CSb[slot + k, 3, 0], CSb[slot + k, 3, 1] = c4, s4
+        CSb[slot + k, 4, 0], CSb[slot + k, 4, 1] = c5, s5
+        known[slot + k] |= 0b10000 if free4 else 0b11000
 
 
 @numba.njit(cache=True)
-def _candidates_decoupled(T, F, flags, RT, Q, ok):
-    """The 8 branches of a spherical-wrist 6R arm (arms.Decoupled._candidates)."""
+def _candidates_decoupled(T, F, flags, RT, Q, ok, CSb, known):
+    """The 8 branches of a spherical-wrist 6R arm (arms.Decoupled._candidates).
+
+    Each angle's cos and sin are taken once, and kept for the FK check (CSb, known).
+    """
     S = O_S
     C = _add(_mat(T, _v(F, S + D_CT)), (T[0, 3], T[1, 3], T[2, 3]))
-    _position(F, flags, C, Q, ok)
+    _position(F, flags, C, Q, ok, CSb, known)
     M = O_M
     # RT (3, 4) scratch: R_T R_M^T
     for i in range(3):
@@ -387,16 +415,20 @@ def _candidates_decoupled(T, F, flags, RT, Q, ok):
     y0, u0 = _mat(RT, _v(F, O_W + 15)), _mat(RT, _v(F, S + D_X6))
     for b in range(4):
         y, u = y0, u0
+        q1 = Q[2 * b, 0]
+        CSb[2 * b, 0, 0], CSb[2 * b, 0, 1] = math.cos(q1), math.sin(q1)
+        known[2 * b] |= 0b1
         for k in range(3):
             if not flags[I_PRIS + k]:
-                q = Q[2 * b, k]
-                c, s = math.cos(q), math.sin(q)
+                c, s = CSb[2 * b, k, 0], CSb[2 * b, k, 1]
                 w = _v(F, O_W + 3 * k)
                 y, u = _rotate(w, y, c, -s), _rotate(w, u, c, -s)
-        ok3 = ok[2 * b]
-        _wrist(F, y, u, Q, ok, 2 * b)
         for k in range(3):
             Q[2 * b + 1, k] = Q[2 * b, k]
+            CSb[2 * b + 1, k, 0], CSb[2 * b + 1, k, 1] = CSb[2 * b, k, 0], CSb[2 * b, k, 1]
+        known[2 * b + 1] = known[2 * b]
+        ok3 = ok[2 * b]
+        _wrist(F, y, u, Q, ok, 2 * b, CSb, known)
         ok[2 * b] = ok3 and ok[2 * b]
         ok[2 * b + 1] = ok3 and ok[2 * b + 1]
 
@@ -405,13 +437,15 @@ def _candidates_decoupled(T, F, flags, RT, Q, ok):
 
 
 @numba.njit(cache=True)
-def _fk(F, flags, q, T, CS):
+def _fk(F, flags, q, T, CS, known):
     """T (4, 4) of tool0 at q on the axis lines: e_1(q1) ... e_6(q6) M (product of exponentials).
 
     From joint 6 back to joint 1, each joint moves M's origin and its first two
     columns (the third is their cross product: three vectors turned per joint,
-    not a 3 x 3 product); CS (6, 2) receives cos q, sin q of the revolute
-    joints (for _label).
+    not a 3 x 3 product); CS (6, 2) holds cos q, sin q of the revolute joints
+    (for _label): for joint k with bit k of ``known`` set it holds them already
+    (math.cos, math.sin of this q[k], taken while the candidate was built: the
+    sines and cosines are most of an FK's time), the others are computed here.
     """
     M = O_M
     x0, x1, x2 = F[M + 3], F[M + 7], F[M + 11]
@@ -423,8 +457,11 @@ def _fk(F, flags, q, T, CS):
         if flags[I_PRIS + k]:
             x0, x1, x2 = x0 + w[0] * v, x1 + w[1] * v, x2 + w[2] * v
             continue
-        c, s = math.cos(v), math.sin(v)
-        CS[k, 0], CS[k, 1] = c, s
+        if known >> k & 1:
+            c, s = CS[k, 0], CS[k, 1]
+        else:
+            c, s = math.cos(v), math.sin(v)
+            CS[k, 0], CS[k, 1] = c, s
         p = _v(F, O_P + 3 * k)
         x0, x1, x2 = _add(_rotate(w, (x0 - p[0], x1 - p[1], x2 - p[2]), c, s), p)
         a0, a1, a2 = _rotate(w, (a0, a1, a2), c, s)
@@ -472,7 +509,7 @@ def _moved_axes(F, flags, q, P, W, CS):
 def _polish(F, flags, q, Tt, A, P, W, CS, J, G, rhs):
     """Gauss-Newton steps of q (6,) towards Tt on ``pose`` (polish.polish, one row)."""
     for _ in range(int(F[P_POLISH_STEPS])):
-        _fk(F, flags, q, A, CS)
+        _fk(F, flags, q, A, CS, 0)
         e = np.empty(6)
         for i in range(3):
             e[i] = Tt[i, 3] - A[i, 3]
@@ -561,14 +598,15 @@ def _check_target(T, F):
 
 
 @numba.njit(cache=True)
-def _finish(T, F, flags, Q, ok, poses, CSb, P, W, CS, J, G, rhs):
+def _finish(T, F, flags, Q, ok, poses, CSb, known, errs, P, W, CS, J, G, rhs):
     """AnalyticSolver.solve_chunk on one target's candidates Q (8, 6), ok (8,).
 
     poses (8, 4, 4) receives each valid candidate's FK, CSb (8, 6, 2) the cos, sin
-    of its q. The check reuses the
-    pose computed before the 2 pi wrap unless polishing or clipping moved q
-    (the wrap itself changes the pose by rounding only, ~1e-16 against the
-    check's 1e-9): one FK per candidate instead of two.
+    of its q (those of the joints in the bitmask known[s] are there already:
+    see _fk), errs (8,) the pose error (_pose_error) of each kept one. The check
+    reuses the pose computed before the 2 pi wrap unless polishing or clipping
+    moved q (the wrap itself changes the pose by rounding only, ~1e-16 against
+    the check's 1e-9): one FK per candidate instead of two.
     """
     lt = F[P_LIMIT]
     for s in range(BRANCHES):
@@ -579,7 +617,7 @@ def _finish(T, F, flags, Q, ok, poses, CSb, P, W, CS, J, G, rhs):
             Q[s, :] = 0.0
             continue
         A = poses[s]
-        _fk(F, flags, Q[s], A, CSb[s])
+        _fk(F, flags, Q[s], A, CSb[s], known[s])
         err = _pose_error(A, T)
         moved = err > F[P_VERIFY] and err < F[P_POLISH_FROM]
         if moved:
@@ -599,10 +637,12 @@ def _finish(T, F, flags, Q, ok, poses, CSb, P, W, CS, J, G, rhs):
         if not ok[s]:
             Q[s, :] = 0.0
         elif moved:
-            _fk(F, flags, Q[s], A, CSb[s])
-            ok[s] = _pose_error(A, T) <= F[P_VERIFY]
+            _fk(F, flags, Q[s], A, CSb[s], 0)
+            err = _pose_error(A, T)
+            ok[s] = err <= F[P_VERIFY]
         else:
             ok[s] = err <= F[P_VERIFY]
+        errs[s] = err
     for i in range(BRANCHES):
         for j in range(i + 1, BRANCHES):
             if ok[i] and ok[j]:
@@ -698,10 +738,20 @@ def _representative(F, flags, q, q0, near, out):
 
 
 @numba.njit(cache=True)
-def _all_solutions(T, F, flags, q0, near, Q, ok, R, lab, poses, CSb, e, Es, keep, dist, tmp):
-    """Distinct, checked, labelled representatives R[:count] (ik_all), sorted by q0 if near.
+def _all_solutions(
+    T, F, flags, q0, near, labelled, Q, ok, R, lab, poses, CSb, errs, e, Es, keep, dist, tmp
+):
+    """Distinct, checked representatives R[:count] (ik_all), sorted by q0 if near.
 
-    The pose check (log3, as ik_all's) runs on the poses _finish computed.
+    With ``labelled``, lab[:count] receives their branch indices (else -1).
+
+    The pose check (log3, as ik_all's) runs on the poses _finish computed, and
+    only for a solution whose _finish error d = errs[s] is above MATCH / 2 (it
+    never is on a well-built arm): below, d bounds the check. With R the FK's
+    rotation and any target Rt, E = R Rt^T has |E - I|_F = |R - Rt|_F = sqrt 2 d
+    (R orthogonal), so the skew vector w of E has |w| <= 2 d, and log3's angle
+    is |w| / 2 (1 + theta^2 / 6) <= d (1 + 1e-18) for d <= 1e-9; the position
+    error is the same number in both.
     """
     n = 0
     for s in range(BRANCHES):
@@ -727,14 +777,16 @@ def _all_solutions(T, F, flags, q0, near, Q, ok, R, lab, poses, CSb, e, Es, keep
     count = 0
     for m in range(n):
         q = Q[keep[m]]
-        _, pe, oe = task_error_from_poses(poses[keep[m]], T, mask, e, Es)
-        good = pe <= F[P_MATCH] and oe <= F[P_MATCH]
+        good = errs[keep[m]] <= 0.5 * F[P_MATCH]
+        if not good:
+            _, pe, oe = task_error_from_poses(poses[keep[m]], T, mask, e, Es)
+            good = pe <= F[P_MATCH] and oe <= F[P_MATCH]
         for k in range(6):
             if q[k] < F[O_ULO + k] - 1e-12 or q[k] > F[O_UHI + k] + 1e-12:
                 good = False
         if not good:
             continue
-        lab[count] = _label(F, flags, q, CSb[keep[m]]) if flags[I_LABEL] else -1
+        lab[count] = _label(F, flags, q, CSb[keep[m]]) if labelled else -1
         _representative(F, flags, q, q0, near, R[count])
         count += 1
     if near:  # stable insertion sort by distance to q0
@@ -755,6 +807,82 @@ def _all_solutions(T, F, flags, q0, near, Q, ok, R, lab, poses, CSb, e, Es, keep
     return count
 
 
+#: float64 scratch of one target, carved by _views: poses (8, 4, 4), CSb (8, 6, 2), Q (8, 6),
+#: J, G (6, 6), P, W (6, 3), Es (3, 3), TM (3, 4), CS (6, 2), errs, dist (8), rhs, e, tmp (6)
+SCRATCH = 128 + 96 + 48 + 2 * 36 + 2 * 18 + 9 + 12 + 12 + 2 * 8 + 3 * 6
+
+
+@numba.njit(cache=True)
+def _views(S):
+    """The scratch arrays of one target, views of S (SCRATCH,) (no allocation per call)."""
+    o = 0
+    poses = S[o : o + 128].reshape((BRANCHES, 4, 4))
+    o += 128
+    CSb = S[o : o + 96].reshape((BRANCHES, 6, 2))
+    o += 96
+    Q = S[o : o + 48].reshape((BRANCHES, 6))
+    o += 48
+    J, G = S[o : o + 36].reshape((6, 6)), S[o + 36 : o + 72].reshape((6, 6))
+    o += 72
+    P, W = S[o : o + 18].reshape((6, 3)), S[o + 18 : o + 36].reshape((6, 3))
+    o += 36
+    Es, TM = S[o : o + 9].reshape((3, 3)), S[o + 9 : o + 21].reshape((3, 4))
+    o += 21
+    CS = S[o : o + 12].reshape((6, 2))
+    o += 12
+    errs, dist = S[o : o + 8], S[o + 8 : o + 16]
+    o += 16
+    rhs, e, tmp = S[o : o + 6], S[o + 6 : o + 12], S[o + 12 : o + 18]
+    return poses, CSb, Q, J, G, P, W, Es, TM, CS, errs, dist, rhs, e, tmp
+
+
+@numba.njit(cache=True)
+def _solve_target(T, F, flags, q0, full, labelled, Q, R, S, ok, lab, keep, known):
+    """One target: (status, count); Q (8, 6) and ok (8,) as solve_batch, R[:count] as ik_all.
+
+    labelled: lab[:count] receives the branch indices of R[:count] (see _all_solutions).
+
+    status: 0, or the target check that failed (full only; no solve then).
+    S: SCRATCH floats; ok, lab, known (8,), keep (8 + 6,) int scratch (keep's
+    last 6 must be ones: the task mask).
+    """
+    poses, CSb, _, J, G, P, W, Es, TM, CS, errs, dist, rhs, e, tmp = _views(S)
+    status = _check_target(T, F) if full else 0  # solve_batch: checked already
+    count = 0
+    ok[:] = False
+    known[:] = 0
+    if status != 0:
+        Q[:, :] = 0.0
+        return status, 0
+    if flags[I_KIND] == KIND_UR:
+        _candidates_ur(T, F, flags, TM, Q, ok, CSb, known)
+    else:
+        _candidates_decoupled(T, F, flags, TM, Q, ok, CSb, known)
+    _finish(T, F, flags, Q, ok, poses, CSb, known, errs, P, W, CS, J, G, rhs)
+    if full:
+        count = _all_solutions(
+            T,
+            F,
+            flags,
+            q0,
+            full == 2,
+            labelled,
+            Q,
+            ok,
+            R,
+            lab,
+            poses,
+            CSb,
+            errs,
+            e,
+            Es,
+            keep,
+            dist,
+            tmp,
+        )
+    return 0, count
+
+
 @numba.njit(cache=True, nogil=True)
 def solve_closed_form(Ts, F, flags, q0, full, Q, R, info):
     """Solve targets Ts (N, 4, 4), one after the other.
@@ -766,50 +894,44 @@ def solve_closed_form(Ts, F, flags, q0, full, Q, R, info):
     info[t, INFO_STATUS]: 0, or the target check that failed (full only; no
     solve then).
     """
-    poses = np.empty((BRANCHES, 4, 4))
-    TM = np.empty((3, 4))
-    P, W, CS = np.empty((6, 3)), np.empty((6, 3)), np.empty((6, 2))
-    CSb = np.empty((BRANCHES, 6, 2))
-    J, G, rhs = np.empty((6, 6)), np.empty((6, 6)), np.empty(6)
-    e, Es = np.empty(6), np.empty((3, 3))
+    S = np.empty(SCRATCH)
     ok = np.empty(BRANCHES, dtype=np.bool_)
-    lab = np.empty(BRANCHES, dtype=np.int64)
+    lab, known = np.empty(BRANCHES, dtype=np.int64), np.empty(BRANCHES, dtype=np.int64)
     keep = np.ones(BRANCHES + 6, dtype=np.int64)  # distinct slots, then the task mask
-    dist, tmp = np.empty(BRANCHES), np.empty(6)
     for t in range(Ts.shape[0]):
-        T = Ts[t]
-        status = _check_target(T, F) if full else 0  # solve_batch: checked already
+        labelled = flags[I_LABEL] != 0
+        status, count = _solve_target(
+            Ts[t], F, flags, q0, full, labelled, Q[t], R[t], S, ok, lab, keep, known
+        )
         info[t, INFO_STATUS] = status
-        count = 0
-        ok[:] = False
-        if status != 0:
-            Q[t, :, :] = 0.0
-        else:
-            if flags[I_KIND] == KIND_UR:
-                _candidates_ur(T, F, flags, TM, Q[t], ok)
-            else:
-                _candidates_decoupled(T, F, flags, TM, Q[t], ok)
-            _finish(T, F, flags, Q[t], ok, poses, CSb, P, W, CS, J, G, rhs)
-            if full:
-                count = _all_solutions(
-                    T,
-                    F,
-                    flags,
-                    q0,
-                    full == 2,
-                    Q[t],
-                    ok,
-                    R[t],
-                    lab,
-                    poses,
-                    CSb,
-                    e,
-                    Es,
-                    keep,
-                    dist,
-                    tmp,
-                )
         info[t, INFO_COUNT] = count
         for s in range(BRANCHES):
             info[t, INFO_OK + s] = ok[s]
             info[t, INFO_LABEL + s] = lab[s] if s < count else -1
+
+
+@numba.njit(cache=True, nogil=True)
+def solve_one(T, F, flags, q0, full, S, R):
+    """ik_all of one target T (4, 4) (``full`` 1; 2: sorted by q0 (6,)), the single call.
+
+    R (8, 6) receives the distinct representatives R[:count]; S is SCRATCH
+    floats of the caller's (per thread). Returns count, or -status when T
+    fails a check (status as solve_closed_form's). No labels: the caller asks
+    label_rows when they are read.
+    """
+    ok = np.empty(BRANCHES, dtype=np.bool_)
+    lab, known = np.empty(BRANCHES, dtype=np.int64), np.empty(BRANCHES, dtype=np.int64)
+    keep = np.ones(BRANCHES + 6, dtype=np.int64)
+    Q = _views(S)[2]
+    status, count = _solve_target(T, F, flags, q0, full, False, Q, R, S, ok, lab, keep, known)
+    return -status if status != 0 else count
+
+
+@numba.njit(cache=True, nogil=True)
+def label_rows(Q, F, flags, lab):
+    """lab[i]: the branch index of solution Q[i] (Q (n, 6), lab (n,) int64; -1: none)."""
+    CS = np.empty((6, 2))
+    for i in range(Q.shape[0]):
+        for k in range(6):
+            CS[k, 0], CS[k, 1] = math.cos(Q[i, k]), math.sin(Q[i, k])
+        lab[i] = _label(F, flags, Q[i], CS) if flags[I_LABEL] else -1

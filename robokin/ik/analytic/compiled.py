@@ -33,6 +33,10 @@ from robokin.limits import MAX_TARGET_COORDINATE
 
 KERNELS = jit.CLOSED_FORM_KERNELS
 ENTRY = "solve_closed_form"
+#: The single call's entry (one target, scratch from the caller, one int back).
+ONE = "solve_one"
+#: The branch labels of given solutions (read lazily by the single call's result).
+LABEL_ROWS = "label_rows"
 #: A cold kernel is compiled for a batch of at least this many targets (its compilation
 #: took 45-80 s on the loaded 2-core machine; the numpy solvers do ~1e5 targets/s).
 COLD_MIN = 200_000
@@ -42,22 +46,23 @@ LABELS = tuple(
 )
 
 
-def ready(rows: int) -> bool:
-    """Whether the compiled kernel may run a job of ``rows`` targets now (no silent compile)."""
-    return jit.use_numba(rows, 1, COLD_MIN, KERNELS, ENTRY)
+def ready(rows: int, entry: str = ENTRY) -> bool:
+    """Whether the compiled ``entry`` may run a job of ``rows`` targets now (no silent compile)."""
+    return jit.use_numba(rows, 1, COLD_MIN, KERNELS, entry)
 
 
-_KERNEL: list = []
+_KERNEL: dict = {}
 
 
-def kernel():
-    """The compiled entry point (imports numba; announces a cold compilation once)."""
-    if not _KERNEL:
-        jit.announce(KERNELS, ENTRY, "closed-form IK kernel")
-        from robokin.ik.analytic._compiled_kernels import solve_closed_form
+def kernel(entry: str = ENTRY):
+    """The compiled ``entry`` (imports numba; announces a cold compilation once)."""
+    try:
+        return _KERNEL[entry]
+    except KeyError:
+        jit.announce(KERNELS, entry, "closed-form IK kernel")
+        from robokin.ik.analytic import _compiled_kernels
 
-        _KERNEL.append(solve_closed_form)
-    return _KERNEL[0]
+        return _KERNEL.setdefault(entry, getattr(_compiled_kernels, entry))
 
 
 class CompiledClosedForm:
@@ -81,7 +86,7 @@ class CompiledClosedForm:
 
         self._info = L.INFO_SIZE
         self._ok = slice(L.INFO_OK, L.INFO_OK + L.BRANCHES)
-        self._label0 = L.INFO_LABEL
+        self._scratch_size = L.SCRATCH
 
     def solve_batch(self, Ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """As ``solver.solve_batch`` for checked targets Ts (N, 4, 4) (C order, float64)."""
@@ -99,20 +104,21 @@ class CompiledClosedForm:
 
         T is a writeable C-order float64 (4, 4) array, q0 a float64 (6,) one or None.
         """
-        return self.single(lambda qs, labels: (qs, labels))(T, q0)
+        return self.single(lambda qs, labeller: (qs, labeller(qs)))(T, q0)
 
     def single(self, make):
-        """The one-target entry ``one(T, q0=None)``: ``make(solutions, labels)``, or None.
+        """The one-target entry ``one(T, q0=None)``: ``make(solutions, labeller)``, or None.
 
         None when T is not a (4, 4) array of numbers or fails a check of
         :func:`robokin.ik.target.check_targets` (the caller's full path then
         raises the error). q0 is None or a checked float64 (6,) array. Built
         once per ``make`` by the caller and kept (``robot.ik_all``'s per-call
         path): everything it needs is bound here, nothing is looked up per call.
+        The kernel (``solve_one``) answers the count; ``labeller(qs)`` names
+        the branches of solutions qs when asked (:meth:`labeller`).
         """
-        call, F, flags, zero = kernel(), self.F, self.flags, self._q0
-        names, label0, scratch = self._labels, self._label0, self._scratch
-        shape, info_shape = (1, 8, 6), (1, self._info)
+        call, F, flags, zero = kernel(ONE), self.F, self.flags, self._q0
+        scratch, size, labeller = self._scratch, self._scratch_size, self.labeller()
         float64, ndarray, empty = np.dtype("float64"), np.ndarray, np.empty
         as_one_target = _target().as_one_target
 
@@ -124,22 +130,42 @@ class CompiledClosedForm:
                 if T is None:
                     return None
             try:  # this thread's scratch (the kernel releases the GIL: threads may share it)
-                Q, info = scratch.arrays
+                S = scratch.S
             except AttributeError:
-                Q, info = empty(shape), empty(info_shape, dtype=np.int64)
-                scratch.arrays = Q, info
-            R = empty(shape)  # the solutions returned: a new array per call
+                S = scratch.S = empty(size)
+            R = empty((8, 6))  # the solutions returned: a new array per call
             if q0 is None:
-                call(T[None], F, flags, zero, 1, Q, R, info)
+                n = call(T, F, flags, zero, 1, S, R)
             else:
-                call(T[None], F, flags, q0, 2, Q, R, info)
-            row = info[0].tolist()
-            if row[0]:
-                return None
-            n = row[1]
-            return make(list(R[0, :n]), [names[k] for k in row[label0 : label0 + n]])
+                n = call(T, F, flags, q0, 2, S, R)
+            return None if n < 0 else make(list(R[:n]), labeller)
 
         return one
+
+    def labeller(self):
+        """``labeller(qs)``: the branch labels of solutions qs (a list of (6,) q).
+
+        On the kernel (``label_rows``) when its cache is warm, else on the
+        numpy labels (:func:`robokin.ik.analytic.labels.labels`); None each for
+        a structure without branch names.
+        """
+        if not self.labelled:
+            return lambda qs: [None] * len(qs)
+        names, F, flags = self._labels, self.F, self.flags
+        if ready(1, LABEL_ROWS):
+            rows = kernel(LABEL_ROWS)
+
+            def labeller(qs):
+                Q = np.array(qs, dtype=np.float64).reshape(len(qs), 6)
+                lab = np.empty(len(Q), dtype=np.int64)
+                rows(Q, F, flags, lab)
+                return [names[k] for k in lab.tolist()]
+
+            return labeller
+        from robokin.ik.analytic.labels import labels
+
+        solver = self.solver
+        return lambda qs: labels(solver, np.array(qs, dtype=np.float64).reshape(len(qs), 6))
 
 
 #: A batch is split over the cores from this many targets per thread.

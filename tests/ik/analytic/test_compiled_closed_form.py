@@ -37,13 +37,16 @@ def warm_kernel():
 def calls(monkeypatch):
     """The number of kernel calls (the compiled path was taken)."""
     count = [0]
-    real = compiled.kernel()
 
-    def counted(*args):
-        count[0] += 1
-        return real(*args)
+    def counting(real):
+        def counted(*args):
+            count[0] += 1
+            return real(*args)
 
-    monkeypatch.setattr(compiled, "_KERNEL", [counted])
+        return counted
+
+    entries = {e: counting(compiled.kernel(e)) for e in (compiled.ENTRY, compiled.ONE)}
+    monkeypatch.setattr(compiled, "_KERNEL", entries)
     return count
 
 
@@ -277,3 +280,30 @@ def test_the_kept_entry_is_not_pickled_and_threads_share_it(rng, calls):
             got = list(pool.map(robot.ik_all, Ts))
             for a, b in zip(got, serial, strict=True):
                 assert_same_solutions(a, b)
+
+
+def test_labels_read_later_name_the_solutions_then(rng, monkeypatch):
+    """The single call names its branches when ``labels`` is first read, for the list then."""
+    import copy
+    import pickle
+
+    robot = robokin.load("ur5")
+    T = robot.fk(rng.uniform(-1, 1, 6))
+    want = numpy_ik_all(monkeypatch, robot, T)
+    got = robot.ik_all(T)
+    assert got._labels is None  # not named yet: the call did not pay for it
+    assert_same_solutions(got, want)
+    popped = robot.ik_all(T)
+    popped.pop(0)
+    assert popped.labels == want.labels[1:]
+    fresh = robot.ik_all(T)
+    for back in (copy.copy(fresh), copy.deepcopy(fresh), pickle.loads(pickle.dumps(fresh))):
+        assert type(back) is all_solutions.Solutions and back.labels == want.labels
+        assert all(np.array_equal(x, y) for x, y in zip(back, fresh, strict=True))
+    # the numpy labels answer when the label kernel's cache is cold
+    cold = compiled.CompiledClosedForm(
+        *(lambda p: (p.solver, p.F, p.flags))(compiled.compiled_for(solver_for(robot), robot))
+    )
+    monkeypatch.setattr(compiled, "ready", lambda rows, entry=compiled.ENTRY: False)
+    qs = [q.copy() for q in want]
+    assert cold.labeller()(qs) == want.labels
