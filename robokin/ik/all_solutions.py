@@ -272,14 +272,14 @@ def single_call(robot):
 
 
 def _maker(structure: str):
-    """make(qs, labeller) -> Solutions(qs, structure=structure), labelled when read.
+    """make(Q, labeller) -> Solutions(Q's rows, structure=structure), labelled when read.
 
-    ``labeller(solutions)`` gives the labels the first time ``labels`` is read;
-    no copies of __init__.
+    Q: the solutions (n, nq) (its rows, views, are the q); ``labeller(solutions)``
+    gives the labels the first time ``labels`` is read; no copies of __init__.
     """
     new = list.__new__
 
-    def make(qs: list, labeller) -> Solutions:
+    def make(qs: np.ndarray, labeller) -> Solutions:
         out = new(Solutions)
         out += qs
         out._labels, out._labeller, out.structure = None, labeller, structure

@@ -104,17 +104,18 @@ class CompiledClosedForm:
 
         T is a writeable C-order float64 (4, 4) array, q0 a float64 (6,) one or None.
         """
-        return self.single(lambda qs, labeller: (qs, labeller(qs)))(T, q0)
+        return self.single(lambda qs, labeller: (list(qs), labeller(qs)))(T, q0)
 
     def single(self, make):
-        """The one-target entry ``one(T, q0=None)``: ``make(solutions, labeller)``, or None.
+        """The one-target entry ``one(T, q0=None)``: ``make(Q, labeller)``, or None.
 
         None when T is not a (4, 4) array of numbers or fails a check of
         :func:`robokin.ik.target.check_targets` (the caller's full path then
         raises the error). q0 is None or a checked float64 (6,) array. Built
         once per ``make`` by the caller and kept (``robot.ik_all``'s per-call
         path): everything it needs is bound here, nothing is looked up per call.
-        The kernel (``solve_one``) answers the count; ``labeller(qs)`` names
+        The kernel (``solve_one``) answers the count n, Q is a new (n, 6) array of
+        the solutions (make takes its rows as the q), and ``labeller(qs)`` names
         the branches of solutions qs when asked (:meth:`labeller`).
         """
         call, F, flags, zero = kernel(ONE), self.F, self.flags, self._q0
@@ -138,7 +139,7 @@ class CompiledClosedForm:
                 n = call(T, F, flags, zero, 1, S, R)
             else:
                 n = call(T, F, flags, q0, 2, S, R)
-            return None if n < 0 else make(list(R[:n]), labeller)
+            return None if n < 0 else make(R[:n], labeller)
 
         return one
 
