@@ -37,6 +37,7 @@ FK_KERNELS = "robokin.kinematics._numba_kernels"
 IK_KERNELS = "robokin.ik._lm_numba"
 CLOSED_FORM_KERNELS = "robokin.ik.analytic._compiled_kernels"
 GENERAL_6R_KERNELS = "robokin.ik.analytic._general6r_kernels"
+NEARBY_KERNELS = "robokin.ik.analytic._nearby_kernels"
 #: ``auto`` IK: numba from this many targets when its cache is warm: a single solve
 #: too, since a program that solves one target usually solves many (importing numba
 #: and loading the kernel cost ~1 s once; then a solve takes ~0.3 ms against ~20 ms
@@ -60,6 +61,7 @@ COMPILE_SECONDS = {
     (GENERAL_6R_KERNELS, "pose_errors"): 5,
     (GENERAL_6R_KERNELS, "axes_rows"): 5,
     (GENERAL_6R_KERNELS, "spatial_labels"): 5,
+    (NEARBY_KERNELS, "nearby_candidates"): 10,
 }
 _STATE: dict = {"announced": set()}
 

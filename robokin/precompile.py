@@ -51,6 +51,10 @@ def compile_all(log=None) -> None:
     from robokin.ik.analytic.general6r import compile_kernels
 
     compile_kernels()
+    log("robokin: compiling the calibrated arms' kernel ...")
+    from robokin.ik.analytic import nearby
+
+    nearby.compile_kernels()
     log("robokin: every kernel compiled and cached")
 
 

@@ -118,7 +118,7 @@ class Decoupled(AnalyticSolver):
                 v = np.ravel(np.asarray(v, dtype=float))
                 S[off : off + len(v)] = v
             arrays = (S, chain.w, chain.p, chain.M, chain.lower, chain.upper)
-            packed = tuple(np.ascontiguousarray(a, dtype=float) for a in arrays)
+            packed = tuple(np.array(a, dtype=float, order="C") for a in arrays)
         self._packed = packed
         return packed
 

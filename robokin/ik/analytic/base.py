@@ -149,7 +149,7 @@ class AnalyticSolver:
             F = [LIMIT_TOL, VERIFY_TOL, DUPLICATE_TOL, self.polish_from, self.polish_steps]
             F += [polish.DAMPING, polish.DONE_TOL]
             packed = tuple(
-                np.ascontiguousarray(a, dtype=float)
+                np.array(a, dtype=float, order="C")  # writable: one numba type
                 for a in (c.w, c.p, c.M, np.zeros(0), self.middle, self.lower, self.upper, F)
             )
             kinds = np.array(c.prismatic, dtype=bool), np.array(self.revolute, dtype=bool)

@@ -162,8 +162,11 @@ class AxisLines:
 
     @cached_property
     def kernel_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(w, p, M, prismatic) as the compiled kernels take them (C order; built once)."""
-        W, P, M = (np.ascontiguousarray(a, dtype=float) for a in (self.w, self.p, self.M))
+        """(w, p, M, prismatic) as the kernels take them (writable C-order copies, built once).
+
+        Writable: a read-only array is another type to numba (a second compilation).
+        """
+        W, P, M = (np.array(a, dtype=float, order="C") for a in (self.w, self.p, self.M))
         return W, P, M, np.array(self.prismatic, dtype=bool)
 
     @cached_property

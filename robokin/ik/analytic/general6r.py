@@ -127,7 +127,7 @@ class GeneralSixR(AnalyticSolver):
         self._poly = np.einsum("ai,bj,ck->abcijk", _HALF, _HALF, _HALF).reshape(27, 27)
         self.e6 = perpendicular_unit(chain.w[5])
         self._packed = tuple(
-            np.ascontiguousarray(a, dtype=float)
+            np.array(a, dtype=float, order="C")  # writable: one numba type
             for a in (
                 [REAL_TOL, POLISH_STEPS, _polish.DAMPING, _polish.DONE_TOL, ZERO_TOL],
                 chain.w, chain.p, chain.M, np.linalg.inv(chain.M), self.P, self._fit12,

@@ -39,16 +39,23 @@ from dataclasses import replace
 
 import numpy as np
 
+from robokin import jit
+from robokin.ik.analytic import general6r
+from robokin.ik.analytic import polish as _polish
 from robokin.ik.analytic.base import VERIFY_TOL, AnalyticSolver, Derived, wrap
 from robokin.ik.analytic.chain import AxisLines, closest_points
-from robokin.ik.analytic.general6r import compact
+from robokin.ik.analytic.general6r import GeneralSixR, compact
 from robokin.ik.analytic.polish import polish, pose_errors
+from robokin.ik.analytic.reverse import Reversed
 
 NEAR_TOL = 1e-2  # [m] and [rad]: how far from an exact structure an arm may be
 POLISH_FROM = 0.5  # [m] / [rad]: candidates are polished from this far
 STEPS = 8
 FULL_STEPS = 30  # Newton steps of the idealised candidates joined to the general roots
 COVERED = 0.05  # [rad]: an idealised candidate this close to a general root is not polished
+KERNELS, ENTRY = jit.NEARBY_KERNELS, "nearby_candidates"
+#: a cold kernel is compiled for a batch of at least this many targets (as the closed forms')
+COLD_MIN = 200_000
 
 
 def spherical_wrist_nearby(chain: AxisLines) -> AxisLines | None:
@@ -112,6 +119,12 @@ class Nearby(Derived):
             self.branches = inner.branches + general.branches
 
     def _candidates(self, Ts):
+        if self.general is not None and (packed := self._kernel_ready(len(Ts))) is not None:
+            return self.compiled_candidates(Ts, packed)
+        return self.numpy_candidates(Ts)
+
+    def numpy_candidates(self, Ts):
+        """(Q (N, branches, 6), ok): the two candidate sets joined in numpy (the reference)."""
         Q, ok = self.inner._candidates(Ts)
         if self.general is None:
             return Q, ok
@@ -134,3 +147,79 @@ class Nearby(Derived):
         err[n, b] = self.task_error(self.chain.fk(Q[n, b]), Ts[n]) if fast is None else fast
         Q, ok, err = (np.concatenate(v, axis=1) for v in ((Qg, Q), (okg, ok), (err_g, err)))
         return compact(Q, ok, err, self.branches)  # the sharpest copy of a root first
+
+    def _kernel_ready(self, rows: int):
+        """The compiled path's arrays when its kernels may run ``rows`` targets now, else None.
+
+        The kernels: :func:`~robokin.ik.analytic._nearby_kernels.nearby_candidates` and
+        the general 6R elimination's (warm caches, or a batch of COLD_MIN targets).
+        """
+        general, reverse = self.general, isinstance(self.general, Reversed)
+        if reverse:
+            general = general.inner
+        if not (
+            isinstance(general, GeneralSixR)
+            and jit.use_numba(rows, 1, COLD_MIN, KERNELS, ENTRY)
+            and jit.use_numba(rows, 1, general6r.COLD_MIN, general6r.KERNELS, general6r.ENTRY)
+        ):
+            return None
+        try:
+            return self._packed
+        except AttributeError:
+            pass
+        from robokin.ik.analytic import _nearby_kernels as K
+
+        F = np.zeros(K.N_SIZE)
+        F[[K.N_VERIFY, K.N_COVERED, K.N_STEPS, K.N_DAMP, K.N_DONE, K.N_GENERAL]] = [
+            VERIFY_TOL, COVERED, FULL_STEPS, _polish.DAMPING, _polish.DONE_TOL, general.branches
+        ]  # fmt: skip
+        W, P, M, _ = self.chain.kernel_arrays
+        self._packed = general, reverse, (W, P, M, F)
+        return self._packed
+
+    def compiled_candidates(self, Ts, packed):
+        """:meth:`numpy_candidates` on the kernels, the same steps (the compiled path).
+
+        The idealised arm's candidates come from its closed form's kernel
+        (:mod:`robokin.ik.analytic.compiled`, checked on the idealised arm:
+        a candidate that is not a solution of it within its polishing is left
+        out, where the numpy path polishes it on the arm), else from its own
+        ``_candidates``; the elimination's roots from
+        :meth:`GeneralSixR.compiled_roots`; the rest from
+        :func:`~robokin.ik.analytic._nearby_kernels.nearby_candidates`.
+        """
+        jit.announce(KERNELS, ENTRY, "calibrated arms' kernel")
+        from robokin.ik.analytic._nearby_kernels import nearby_candidates
+
+        general, reverse, arm = packed
+        Ts = np.array(Ts, dtype=float, order="C")
+        Qi, oki = self._idealised_candidates(Ts)
+        Qr, real, err_r, _ = general.compiled_roots(np.linalg.inv(Ts) if reverse else Ts)
+        N, width = len(Ts), general.branches + oki.shape[1]
+        Q, ok, err = np.empty((N, width, 6)), np.empty((N, width), dtype=bool), np.empty((N, width))
+        nearby_candidates(Ts, Qi, oki, Qr, real, err_r, reverse, *arm, Q, ok, err)
+        return Q, ok
+
+    def _idealised_candidates(self, Ts):
+        """The idealised arm's candidates (C order): its closed form's kernel when warm."""
+        from robokin.ik.analytic import compiled
+
+        if compiled.ready(len(Ts)) and (fast := compiled.compiled_for(self.inner)) is not None:
+            Q, ok = fast.solve_batch(Ts)
+        else:
+            Q, ok = self.inner._candidates(Ts)
+        return np.ascontiguousarray(Q, dtype=float), np.ascontiguousarray(ok, dtype=bool)
+
+
+def compile_kernels() -> None:
+    """Compile (or load) the calibrated arms' kernel on dummy inputs (precompile)."""
+    from robokin.ik.analytic import _nearby_kernels as K
+
+    S, R, G = 8, general6r.EIGENVALUES, general6r.BRANCHES
+    Ts, W = np.tile(np.eye(4), (1, 1, 1)), np.eye(3)[[2, 1, 1, 2, 1, 2]]
+    K.nearby_candidates(
+        Ts, np.zeros((1, S, 6)), np.zeros((1, S), dtype=bool), np.zeros((1, R, 6)),
+        np.zeros((1, R), dtype=bool), np.zeros((1, R)), False, W, np.zeros((6, 3)), np.eye(4),
+        np.zeros(K.N_SIZE), np.empty((1, G + S, 6)), np.empty((1, G + S), dtype=bool),
+        np.empty((1, G + S)),
+    )  # fmt: skip
