@@ -10,7 +10,10 @@ targets (FK of random q inside the limits):
   polished candidates; for the far arm the elimination alone);
 - ``elim``: the general 6R elimination alone (``GeneralSixR``);
 - ``twin``: the idealised twin's polished closed form alone (the former solver);
+- ``np join``: ``all`` with the candidates joined in numpy (``Nearby.numpy_candidates``,
+  the path before the join was compiled; the other kernels as in ``all``);
 - ``single``: ``solve_batch`` on one target per call (N = 1), median over calls;
+  ``np 1``: the same with the numpy join; ``ik_all``: ``robot.ik_all(T)``, median;
 - ``cpu``: the process time of ``all`` per target (numpy's threads included;
   on a loaded machine it is closer to the idle wall time than the wall time is).
 
@@ -40,6 +43,13 @@ from robokin.ik.all_solutions import solver_of
 from robokin.ik.analytic.nearby import Nearby
 
 STARTS = 256
+
+
+class NumpyJoin(Nearby):
+    """A calibrated arm's solver with its candidates joined in numpy (the former path)."""
+
+    def _candidates(self, Ts):
+        return self.numpy_candidates(Ts)
 
 
 def perturbed(name: str, rng, size: float):
@@ -100,8 +110,8 @@ def main() -> None:
     arms = [(n, args.size) for n in ("puma560", "ur5", "anthropomorphic_6r")] + [("puma560", 0.1)]
     print(f"{args.targets} targets per arm, best of {args.repeat}; ms per target (all solutions)")
     print(
-        f"{'arm':<26} {'structure':<30} {'all':>7} {'cpu':>7} {'elim':>7} {'twin':>7} {'single':>7}"
-        f" {'found':>7} {'sols':>5}"
+        f"{'arm':<26} {'structure':<30} {'all':>7} {'cpu':>7} {'np join':>7} {'elim':>7}"
+        f" {'twin':>7} {'single':>7} {'np 1':>7} {'ik_all':>7} {'found':>7} {'sols':>5}"
     )
     rows = []
     for name, size in arms:
@@ -112,6 +122,7 @@ def main() -> None:
         solver.solve_batch(Ts[:4])  # first-call set-up (LAPACK, FK kernel) outside the timing
         parts = {"all": solver}
         if isinstance(solver, Nearby) and solver.general is not None:
+            parts["np join"] = NumpyJoin(solver.name, solver.chain, solver.inner, solver.general)
             parts["elim"] = solver.general
             parts["twin"] = Nearby(solver.name, solver.chain, solver.inner)
         times = {k: np.inf for k in parts}
@@ -122,17 +133,22 @@ def main() -> None:
                 times[k] = min(times[k], wall)
                 cpu = min(cpu, c) if k == "all" else cpu
         S, ok = solver.solve_batch(Ts)
-        calls = []
-        for T in Ts[: args.single]:
-            t = time.perf_counter()
-            solver.solve_batch(T[None])
-            calls.append(time.perf_counter() - t)
+        single = {"single": solver.solve_batch, "ik_all": lambda T, r=robot: r.ik_all(T[0])}
+        if "np join" in parts:
+            single["np 1"] = parts["np join"].solve_batch
+        calls = {k: [] for k in single}
+        for T in Ts[: args.single]:  # interleaved
+            for k, fn in single.items():
+                t = time.perf_counter()
+                fn(T[None])
+                calls[k].append(time.perf_counter() - t)
         ms = {k: 1e3 * v / args.targets for k, v in times.items()}
+        ms.update({k: 1e3 * np.median(v) for k, v in calls.items()})
         cell = lambda k, ms=ms: f"{ms[k]:7.3f}" if k in ms else f"{'-':>7}"  # noqa: E731
         print(
             f"{name + f' +-{size:g}':<26} {solver.structure:<30} {cell('all')}"
-            f" {1e3 * cpu / args.targets:7.3f} {cell('elim')}"
-            f" {cell('twin')} {1e3 * np.median(calls):7.3f} {found_rate(S, ok, Q):7.2%}"
+            f" {1e3 * cpu / args.targets:7.3f} {cell('np join')} {cell('elim')} {cell('twin')}"
+            f" {cell('single')} {cell('np 1')} {cell('ik_all')} {found_rate(S, ok, Q):7.2%}"
             f" {ok.sum(axis=1).mean():5.2f}"
         )
         rows.append((name, size, robot, S, ok, Ts))

@@ -12,7 +12,8 @@ arm's geometry, and writes its timings and solutions (.npz).
 
 Arms: ur5 and puma560 from robokin's catalog, and ``puma560_cal``: puma560 with
 every DH parameter (alpha, a, d, theta) moved by +-1e-3 (a calibrated arm: no
-exact spherical wrist; EAIK is expected to refuse it). Targets: q uniform
+exact spherical wrist; EAIK is expected to refuse it), and ``ur5_cal``, ur5 moved
+likewise (no exact parallel axes; drawn after the others, so their targets stay). Targets: q uniform
 inside the limits (seeded), T = robot.fk(q) of tool0, saved as
 ``<out>/<arm>_targets.npy`` (and the q as ``<arm>_q.npy``).
 
@@ -388,7 +389,7 @@ def main() -> None:
     parser.add_argument("--single", type=int, default=500, help="targets timed by single calls")
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--arms", default="ur5,puma560,puma560_cal")
+    parser.add_argument("--arms", default="ur5,puma560,puma560_cal,ur5_cal")
     parser.add_argument("--peers", type=Path, default=Path("/work/peers"), help="venvs' folder")
     parser.add_argument("--setup", action="store_true", help="create missing peer venvs")
     parser.add_argument("--out", type=Path, default=None, help="folder for targets and results")

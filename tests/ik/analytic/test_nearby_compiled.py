@@ -11,6 +11,7 @@ scripts/bench_ik_peers.py builds ``puma560_cal``) or by up to 1e-3.
 from __future__ import annotations
 
 import dataclasses
+import warnings
 
 import numpy as np
 import pytest
@@ -113,6 +114,55 @@ def test_solve_batch_matches_the_numpy_path(key, monkeypatch):
     assert not np.any(fast[~ok])  # dropped entries are 0
 
 
+def converged(robot, Q, ok, T):
+    """The candidates (K, 6) flagged valid whose FK is within 1e-9 of T."""
+    Q = Q[ok]
+    if not len(Q):
+        return Q
+    with warnings.catch_warnings():  # a candidate outside the limits: no warning
+        warnings.simplefilter("ignore")
+        return Q[np.abs(robot.fk_batch(Q) - T).max(axis=(1, 2)) < 1e-9]
+
+
+def same_multiset(A, B, tol=1e-9) -> bool:
+    """The same rows (modulo 2 pi) as often in A as in B."""
+    left = list(np.asarray(B).reshape(-1, 6))
+    if len(A) != len(left):
+        return False
+    for a in A:
+        d = [np.abs(wrapped(b - a)).max() for b in left]
+        if not d or min(d) >= tol:
+            return False
+        left.pop(int(np.argmin(d)))
+    return True
+
+
+def both_candidate_sets(solver, Ts):
+    fast = solver.compiled_candidates(Ts, solver._kernel_ready(len(Ts)))
+    with jit.numpy_only():
+        slow = solver.numpy_candidates(Ts)
+    return fast, slow
+
+
+@pytest.mark.parametrize("key", ["ur5_cal", "puma560_cal", "backwards"])
+def test_every_converged_candidate_is_the_numpy_paths(key):
+    """Before the checks: the same converged candidates, as often (both sets and the join)."""
+    robot = arm("ur5_cal" if key == "backwards" else key, 9000 + len(key))
+    solver = solver_of(robot)
+    if key == "backwards":
+        lines = reversed_lines(solver.chain)
+        general = Reversed(robot.name, solver.chain, GeneralSixR(robot.name, lines))
+        solver = Nearby(robot.name, solver.chain, solver.inner, general)
+    Ts = robot.fk_batch(in_limits(robot, np.random.default_rng(9100 + len(key)), 30))
+    (Qf, okf), (Qs, oks) = both_candidate_sets(solver, Ts)
+    assert Qf.shape == Qs.shape == (len(Ts), solver.branches, 6)
+    for n in range(len(Ts)):
+        A, B = converged(robot, Qf[n], okf[n], Ts[n]), converged(robot, Qs[n], oks[n], Ts[n])
+        assert len(A) >= 1 and same_multiset(A, B), n
+        # valid first, then the invalid ones (the order compact gives)
+        assert not np.any(np.diff(okf[n].astype(int)) > 0)
+
+
 @pytest.mark.parametrize("key", ARMS)
 def test_single_ik_all_calls_match_the_numpy_engine(key, monkeypatch):
     """robot.ik_all(T) on the compiled candidates against ik_all(engine="numpy"), labels too."""
@@ -132,7 +182,6 @@ def test_single_ik_all_calls_match_the_numpy_engine(key, monkeypatch):
 
 
 @pytest.mark.parametrize("key", ["ur5_cal", "puma560_cal"])
-@pytest.mark.slow
 def test_compiled_path_against_a_numerical_union(key, monkeypatch):
     """Every solution a 256-start numerical search finds, and only those (ik_reference)."""
     robot = arm(key, 8500 + len(key))
