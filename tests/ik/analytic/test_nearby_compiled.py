@@ -244,3 +244,20 @@ def test_numpy_only_keeps_the_candidates_off_the_kernels(monkeypatch):
         solver.solve_batch(robot.fk_batch(np.zeros((1, 6))))
         all_solutions.ik_all(robot, robot.fk(np.zeros(6)), engine="auto")
     assert solver._kernel_ready(1) is not None
+
+
+def test_a_cold_cache_is_not_compiled_for_a_small_job(monkeypatch):
+    """No silent compilation: with the kernel's cache cold the numpy join answers."""
+    robot = arm("ur5_cal", 9200)
+    solver = solver_of(robot)
+    real = jit.cache_warm
+    cold = lambda module, function: module != jit.NEARBY_KERNELS and real(module, function)  # noqa: E731
+    monkeypatch.setattr(jit, "cache_warm", cold)
+    calls = counting(monkeypatch)
+    Q = in_limits(robot, np.random.default_rng(9201), 20)
+    Ts = robot.fk_batch(Q)
+    fast, ok = solver.solve_batch(Ts)
+    assert calls[0] == 0 and solver._kernel_ready(len(Ts)) is None
+    assert solver._kernel_ready(nearby.COLD_MIN) is not None  # a batch worth compiling
+    for n in range(len(Ts)):
+        check_solutions(robot, fast[n][ok[n]], Ts[n], Q[n])
