@@ -261,3 +261,22 @@ def test_a_cold_cache_is_not_compiled_for_a_small_job(monkeypatch):
     assert solver._kernel_ready(nearby.COLD_MIN) is not None  # a batch worth compiling
     for n in range(len(Ts)):
         check_solutions(robot, fast[n][ok[n]], Ts[n], Q[n])
+
+
+@pytest.mark.parametrize("joint, values", [(4, (0.0, np.pi, -np.pi)), (2, (0.0,))])
+def test_near_singular_targets_match_the_numpy_engine(joint, values, monkeypatch):
+    """Calibrated UR5 with q5 near 0 or +-pi (wrist) or q3 near 0 (stretched elbow)."""
+    robot = arm("ur5_cal", 9300 + joint)
+    calls = counting(monkeypatch)
+    rng = np.random.default_rng(9400 + joint)
+    for q in in_limits(robot, rng, 24):
+        off = rng.choice([0.0, 1e-9, 1e-7, 1e-5, 1e-3]) * rng.choice([-1, 1])
+        q[joint] = rng.choice(values) + off
+        T = robot.fk(q)
+        fast = robot.ik_all(T)
+        slow = all_solutions.ik_all(robot, T, engine="numpy")
+        assert len(fast) >= 1 and same_rows(list(fast), list(slow), 1e-9)
+        for s in fast:
+            assert np.abs(robot.fk(s) - T).max() < 1e-10
+            assert np.all((s >= robot.lower) & (s <= robot.upper))
+    assert calls[0] == 24
