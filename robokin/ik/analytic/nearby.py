@@ -31,6 +31,16 @@ meet), and a branch the idealised arm cannot reach for that target (its
 roots complex: the target near the boundary of the workspace). The tests
 compare the result with a 256-start numerical search on catalog arms
 perturbed by 1e-3.
+
+The compiled path: when numba's caches are warm (``python -m
+robokin.precompile``; :mod:`robokin.jit`, no silent compilation), the
+idealised arm's candidates come from its closed form's kernel
+(:mod:`robokin.ik.analytic.compiled`; checked on the idealised arm, so a raw
+candidate that is no solution of it is not tried) or its own compiled
+``_candidates``, the elimination's roots from
+:meth:`GeneralSixR.compiled_roots`, and the join below runs target by target
+in :func:`robokin.ik.analytic._nearby_kernels.nearby_candidates`; otherwise
+(and inside :func:`robokin.jit.numpy_only`) :meth:`Nearby.numpy_candidates`.
 """
 
 from __future__ import annotations
