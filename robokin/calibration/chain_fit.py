@@ -37,62 +37,22 @@ from robokin.calibration.chain_select import (
 )
 from robokin.calibration.identifiability import _structural
 from robokin.calibration.marker_file import MarkerData
+from robokin.calibration.registration import register_points
 from robokin.calibration.threads import single_threaded
 from robokin.dh.transforms import T_from_xyz_rpy
 
 FAR_ABOVE = 20.0  # residual RMS per coordinate above this many noise sigmas: the fit failed
-REGISTRATION_ROUNDS = 200
-
-
-def kabsch(P: np.ndarray, Y: np.ndarray) -> np.ndarray:
-    """The rigid (4, 4) T minimising sum |T P_i - Y_i|^2 (points (n, 3); Horn/Kabsch)."""
-    cp, cy = P.mean(axis=0), Y.mean(axis=0)
-    H = (P - cp).T @ (Y - cy)
-    U, _, Vt = np.linalg.svd(H)
-    D = np.diag([1.0, 1.0, np.sign(np.linalg.det(Vt.T @ U.T)) or 1.0])
-    R = Vt.T @ D @ U.T
-    T = np.eye(4)
-    T[:3, :3], T[:3, 3] = R, cy - R @ cp
-    return T
-
-
-def markers_given_frame(T_tip: np.ndarray, F: np.ndarray, data: MarkerData) -> np.ndarray:
-    """Least-squares marker positions (K, 3) in the tip link for a fixed frame F."""
-    obs = data.observed
-    A_all = F[:3, :3] @ T_tip[:, :3, :3]  # (l, 3, 3)
-    b_all = F[:3, :3] @ T_tip[:, :3, 3:4]
-    out = np.zeros((data.Y.shape[1], 3))
-    for k in range(data.Y.shape[1]):
-        o = obs[:, k]
-        A = A_all[o]
-        b = (data.Y[:, k] - b_all[..., 0] - F[:3, 3])[o]
-        if len(b) >= 3:
-            out[k] = np.linalg.lstsq(A, b, rcond=None)[0]
-    return out
 
 
 def register(
     model: ChainModel, theta: np.ndarray, data: MarkerData, fit_frame: bool, fit_markers: bool
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Closed-form first registration: (T_meas_base (4, 4), markers (K, 3))."""
+    """Closed-form first registration: (T_meas_base (4, 4), markers (K, 3)).
+
+    See :func:`robokin.calibration.registration.register_points`.
+    """
     T_tip = model.tip_poses(theta, data.Q)
-    m = model.marker_points(theta).copy()
-    F = np.eye(4)
-    full = data.observed.all(axis=2)  # (l, K) markers with all three coordinates
-    prev = np.inf
-    for _ in range(REGISTRATION_ROUNDS if fit_markers else 1):
-        if fit_frame and full.sum() >= 3:
-            P = np.einsum("lij,kj->lki", T_tip[:, :3, :3], m) + T_tip[:, None, :3, 3]
-            F = kabsch(P[full], data.Y[full])
-        if fit_markers:
-            m = markers_given_frame(T_tip, F, data)
-        pred = np.einsum("lij,kj->lki", (F[:3, :3] @ T_tip[:, :3, :3]), m)
-        pred += (F[:3, :3] @ T_tip[:, :3, 3:4])[:, None, :, 0] + F[:3, 3]
-        cost = float(np.nansum((data.Y - pred) ** 2))
-        if not fit_frame or prev - cost <= 1e-12 * (1.0 + cost):
-            break
-        prev = cost
-    return F, m
+    return register_points(T_tip, model.marker_points(theta), data.Y, fit_frame, fit_markers)
 
 
 @dataclass

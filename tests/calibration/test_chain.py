@@ -10,8 +10,9 @@ import pytest
 from tiago_fixture import tiago_data, tiago_urdf_and_tree
 
 from robokin.calibration.chain import ChainModel
-from robokin.calibration.chain_fit import fit_chain, kabsch, rms
+from robokin.calibration.chain_fit import fit_chain, rms
 from robokin.calibration.marker_file import marker_data_from_text, read_marker_file
+from robokin.calibration.registration import kabsch
 from robokin.calibration.urdf_write import calibrated_origins, urdf_with_origins
 from robokin.cli.main import main
 from robokin.dh.transforms import T_from_xyz_rpy
