@@ -51,6 +51,7 @@ def structural_identifiable(
     weights: Weights,
     rank_tol: float = 1e-8,
     seed: int = 0,
+    prefer=None,
 ) -> np.ndarray:
     """Identifiable parameters at the nominal model for many random configurations.
 
@@ -60,7 +61,8 @@ def structural_identifiable(
     rng = np.random.default_rng(seed)
     t = model.table
     Q = rng.uniform(t.lower_limits(), t.upper_limits(), (STRUCTURE_POSES, t.nq))
-    return structural_set(_whitened_phi(model, Q, orientation, weights), candidates, rank_tol)
+    Phi_w = _whitened_phi(model, Q, orientation, weights)
+    return structural_set(Phi_w, candidates, rank_tol, prefer)
 
 
 def _whitened_phi(model: ParamModel, Q: np.ndarray, orientation: bool, weights: Weights):
@@ -78,10 +80,11 @@ def poses_identifiable(
     meas: Measurements,
     weights: Weights,
     rank_tol: float = 1e-8,
+    prefer=None,
 ) -> np.ndarray:
     """Candidates the stacked Jacobian at the measured poses determines (full rank)."""
     Phi_w = _whitened_phi(model, meas.Q, meas.has_orientation, weights)
-    return structural_set(Phi_w, candidates, rank_tol)
+    return structural_set(Phi_w, candidates, rank_tol, prefer)
 
 
 def _extrapolation(model, gamma, meas: Measurements, held: Measurements) -> list[str]:
@@ -187,6 +190,7 @@ def calibrate(
     criterion: str = "O1",
     fix=(),
     free=(),
+    prefer=(),
 ) -> CalibrationResult:
     """Identify DH (and base/tool) errors from measured tool poses.
 
@@ -213,6 +217,10 @@ def calibrate(
             ones (``O1``, ``O3`` or ``D``).
         fix: Parameter names (``d_1``, ``base.z``) held at nominal whatever the groups.
         free: Parameter names estimated besides the groups.
+        prefer: Groups (``base``, ``tool``) whose parameters are estimated
+            before the DH parameters they cannot be told apart from (a marker
+            file's unknown measurement frame and marker: the dependent DH
+            parameters are then held at nominal).
 
     Raises:
         MeasurementError: Data do not match the table, or fewer poses than
@@ -234,10 +242,11 @@ def calibrate(
     from robokin.calibration.chain import apply_fix_free
 
     candidates = apply_fix_free(model.candidates(groups, hayati), model.names, fix, free)
+    first = [j for j, p in enumerate(model.parameters) if p.group in prefer] or None
     structural = structural_identifiable(
-        model, candidates, measurements.has_orientation, weights, rank_tol
+        model, candidates, measurements.has_orientation, weights, rank_tol, prefer=first
     )
-    at_poses = poses_identifiable(model, candidates, measurements, weights, rank_tol)
+    at_poses = poses_identifiable(model, candidates, measurements, weights, rank_tol, first)
     equations = measurements.n * measurements.rows_per_pose
     if at_poses.size == 0 or equations <= at_poses.size:
         raise MeasurementError(
@@ -256,6 +265,7 @@ def calibrate(
         method=method,
         prior=plausible.vector(model),
         loss=loss,
+        prefer=first,
     )
     if strict and not sol.converged:
         raise ConvergenceError(

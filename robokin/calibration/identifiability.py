@@ -186,9 +186,9 @@ def structural_count(Phi_w: np.ndarray, candidates: np.ndarray, rank_tol: float 
     return len(_structural(Phi_w, np.flatnonzero(candidates), rank_tol, None)[0])
 
 
-def structural_set(Phi_w: np.ndarray, candidates: np.ndarray, rank_tol: float = 1e-8):
-    """Indices of the structurally identifiable candidates."""
-    return np.array(_structural(Phi_w, np.flatnonzero(candidates), rank_tol, None)[0], int)
+def structural_set(Phi_w: np.ndarray, candidates: np.ndarray, rank_tol: float = 1e-8, prefer=None):
+    """Indices of the structurally identifiable candidates (``prefer``: kept first)."""
+    return np.array(_structural(Phi_w, np.flatnonzero(candidates), rank_tol, prefer)[0], int)
 
 
 def select_identifiable(

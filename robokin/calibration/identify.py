@@ -229,6 +229,7 @@ def solve(
     method: str = "analytic",
     prior: np.ndarray | None = None,
     loss: str = "l2",
+    prefer=None,
 ) -> Solution:
     """Weighted, noise-aware Gauss-Newton / LM identification (notes eq 90, iterated).
 
@@ -246,6 +247,9 @@ def solve(
         prior: Plausible parameter errors (P,) for the noise test, or None
             for the structural test only.
         loss: ``l2``, ``huber`` or ``cauchy``.
+        prefer: Parameter indices kept before the others where candidates
+            depend on each other (the first selection; later ones keep the
+            previous set first).
     """
     if loss not in LOSSES:
         from robokin.errors import RobokinError
@@ -278,7 +282,7 @@ def solve(
             candidates,
             int(mask.sum()),
             rank_tol,
-            kept_prev,
+            prefer if kept_prev is None else kept_prev,
             prior,
             noise_scale,
             r_w=c_small,

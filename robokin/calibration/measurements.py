@@ -129,7 +129,7 @@ def measurements_from_text(
     if names != expected or n_q == 0:
         kinds = "x,y,z or x,y,z,qx,qy,qz,qw"
         if any(re.match(r"^m\d+\.[xyz]$", c) for c in names):
-            kinds += " (marker columns m<k>.x,... are read with a URDF source)"
+            kinds += " (marker columns m<k>.x,... are read by robokin calibrate)"
         raise MeasurementError(
             f"bad header {','.join(names)[:120]!r}; expected q1..qn then {kinds}",
             source=source,

@@ -127,12 +127,14 @@ def test_markers_option_errors_exit_2_one_line(tiago, tmp_path, capsys, extra, w
     assert not out.exists()
 
 
-def test_markers_option_refused_for_a_table(tmp_path, capsys):
+def test_markers_option_refused_for_a_table_with_tool0_positions(tmp_path, capsys):
     meas = tmp_path / "m.csv"
     meas.write_text("q1,q2,q3,q4,q5,q6,x,y,z\n" + "0,0,0,0,0,0,0.1,0.2,0.3\n" * 30)
     argv = ["calibrate", "puma560", str(meas), "-o", str(tmp_path / "o.yaml"), "--markers", "m1"]
     assert main(argv) == 2
-    assert "markers are chosen in URDF chains only" in capsys.readouterr().err
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("robokin: error: --markers")
+    assert "has no marker columns" in err[0]
 
 
 def test_analytic_chain_jacobian_equals_central_differences(tiago):

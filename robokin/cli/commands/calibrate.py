@@ -36,8 +36,9 @@ def add_arguments(parser) -> None:  # noqa: D103
     parser.add_argument(
         "measurements",
         metavar="MEAS.csv",
-        help="measurements: q1..qn,x,y,z[,qx,qy,qz,qw]; with a URDF also joint names and "
-        "markers m1.x,m1.y,m1.z,... (or x1,y1,z1,...) [m], optional sigma [m]",
+        help="measurements: q1..qn (or joint names),x,y,z[,qx,qy,qz,qw], or markers "
+        "m1.x,m1.y,m1.z,... (or x1,y1,z1,...) [m] in a measurement frame (a table: one "
+        "marker, a point rigid with tool0), optional sigma [m]",
     )
     parser.add_argument(
         "-o",
@@ -52,7 +53,8 @@ def add_arguments(parser) -> None:  # noqa: D103
         metavar="GROUPS",
         help="parameter groups to estimate (default: dh for a table, dh,elasticity for a "
         "URDF chain). Tables: dh, base, tool, offsets "
-        "(joint zeros; frame and markers mean base and tool). URDF "
+        "(joint zeros), frame and markers (= base and tool; with a marker file the "
+        "measurement frame and the marker, always estimated). URDF "
         "chains: dh (= placements,offsets), placements (joint origins), offsets (joint "
         "zeros), full_params (FIGAROH's level: the placements the tip origin determines), "
         "elasticity (joint deflection proportional to the URDF's gravity torque), "
@@ -72,7 +74,7 @@ def add_arguments(parser) -> None:  # noqa: D103
     parser.add_argument(
         "--markers",
         metavar="NAMES",
-        help="URDF chains: fit (and validate) only these markers (e.g. m1)",
+        help="fit (and validate) only these markers (e.g. m1; a table source: one)",
     )
     parser.add_argument("--urdf", metavar="OUT.urdf", help="also write the calibrated URDF")
     parser.add_argument(
@@ -340,15 +342,45 @@ def _table_sigma(args, meas) -> float:
     return sigma
 
 
+def _table_data(args, table, joints):
+    """(fitting data, held-out data, registered start or None) of a table source.
+
+    A marker file (contract 5.1) becomes the equivalent table's tool0
+    positions (:mod:`robokin.calibration.table_markers`); the held-out file
+    must then be a marker file with the same marker.
+    """
+    from robokin.calibration.marker_file import MarkerData
+    from robokin.calibration.table_markers import as_measurements, read_for_table, register_table
+
+    meas = read_for_table(args.measurements, joints, table.nq, args.markers)
+    held = read_for_table(args.validate, joints, table.nq, args.markers) if args.validate else None
+    if not isinstance(meas, MarkerData):
+        if isinstance(held, MarkerData):
+            raise RobokinError(
+                "marker data, but the fitting data are tool0 positions in base_link (x,y,z)",
+                source=args.validate,
+            )
+        return meas, held, None
+    if held is not None and getattr(held, "markers", None) != meas.markers:
+        raise RobokinError(
+            f"the fitting data are marker {meas.markers[0]} in a measurement frame; give the "
+            "held-out data the same way",
+            source=args.validate,
+        )
+    name = meas.markers[0]
+    meas = as_measurements(meas)
+    held = None if held is None else as_measurements(held)
+    return meas, held, register_table(table, meas, name)
+
+
 def run(args) -> int:  # noqa: D103
-    from robokin.calibration import Weights, calibrate, read_measurements
+    from robokin.calibration import Weights, calibrate
+    from robokin.calibration.model import parse_identify
 
     urdf = _urdf_path(args.source)
     if urdf is not None:
         args.source = urdf
         return run_chain(args)
-    if args.markers:
-        raise RobokinError("markers are chosen in URDF chains only", source="--markers")
     if args.base or args.tip:
         raise RobokinError("--base and --tip choose a chain of a URDF source", source="--base")
     from robokin.calibration.report import summary_from_result
@@ -365,15 +397,16 @@ def run(args) -> int:  # noqa: D103
     table = table_from_source(args.source)
     check_calibratable(table)
     joints = [joint_name(i) for i in table.active_rows]
-    meas = read_measurements(args.measurements, nq=table.nq, joint_names=joints)
-    held = (
-        read_measurements(args.validate, nq=table.nq, joint_names=joints) if args.validate else None
-    )
+    meas, held, start = _table_data(args, table, joints)
     _print_warnings([meas, held])
+    identify = args.identify or TABLE_DEFAULT
+    if start is not None:  # the frame and the marker are unknown: always estimated
+        identify = parse_identify(identify) + ("base", "tool")
     result = calibrate(
-        table,
+        start.table if start is not None else table,
         meas,
-        identify=args.identify or TABLE_DEFAULT,
+        identify=identify,
+        prefer=("base", "tool") if start is not None else (),
         weights=Weights(_table_sigma(args, meas), args.sigma_orientation),
         validate=held,
         max_iter=args.max_iter,
@@ -405,13 +438,20 @@ def run(args) -> int:  # noqa: D103
         f"identify {','.join(result.identify)}, "
         f"{'converged' if result.converged else 'NOT converged'})"
     )
-    outputs = [(args.output, yaml_from_table(result.table, header=header))]
+    rep, calibrated, summary = result.report(), result.table, summary_from_result(result)
+    if start is not None:
+        from robokin.calibration.table_markers import add_marker_sections, marker_summary, split
+
+        calibrated = split(start, result)[0]
+        add_marker_sections(rep, start, result)
+        summary += "\n" + marker_summary(rep)
+    outputs = [(args.output, yaml_from_table(calibrated, header=header))]
     if args.urdf:
         from robokin.description.urdf import urdf_from_table
 
-        outputs.append((args.urdf, urdf_from_table(result.table)))
+        outputs.append((args.urdf, urdf_from_table(calibrated)))
     if args.report:
-        outputs.append((args.report, json_text(result.report(), indent=1) + "\n"))
+        outputs.append((args.report, json_text(rep, indent=1) + "\n"))
     if args.plot or args.report_html:
         import numpy as np
 
@@ -424,7 +464,7 @@ def run(args) -> int:  # noqa: D103
         per_pose = {
             name: (errs(result.model.gamma0, m), errs(result.solution.gamma, m)) for name, m in sets
         }
-        outputs += _pictures(args, result.report(), per_pose, summary_from_result(result))
+        outputs += _pictures(args, rep, per_pose, summary)
     write_outputs(outputs, inputs=inputs)
-    print(summary_from_result(result))
+    print(summary)
     return 0

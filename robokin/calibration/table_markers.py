@@ -1,0 +1,207 @@
+"""A DH table calibrated from a marker file (contract section 5.1).
+
+For a table source the marker (one, ``m1`` or the one ``--markers`` names) is
+a point rigid with ``tool0``, measured in an unknown measurement frame. The
+table fit (:func:`robokin.calibration.api.calibrate`) runs on an equivalent
+table whose tool0 positions in its base_link are the measured marker points:
+
+- base' = T_meas_base * base: link_0 in the measurement frame;
+- tool' = tool * Trans(m1): a frame at the marker, tool0's orientation, in link_N.
+
+The start is the closed-form registration of the frame and the marker on the
+nominal table (:func:`robokin.calibration.registration.register_points`), so a
+measurement frame far from base_link (metres, any rotation) costs nothing.
+The base' and tool' parameters are chosen before the DH parameters they
+cannot be told apart from (with standard DH d_1, theta_1 next to the frame,
+the last row's next to the marker): those are held at nominal. After the fit
+the equivalent table is split back (:func:`split`): the calibrated table keeps
+the nominal base and tool, T_meas_base = base'' base^-1, and m1 is tool''s
+origin in the nominal tool0.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from robokin.calibration.marker_file import MarkerData, marker_data_from_text
+from robokin.calibration.measurements import (
+    MAX_FILE_BYTES,
+    Measurements,
+    data_lines,
+    measurements_from_text,
+)
+from robokin.calibration.model import ParamModel, pose_from_T
+from robokin.calibration.registration import register_points
+from robokin.dh.table import DHTable
+from robokin.errors import MeasurementError, RobokinError
+from robokin.textfile import read_text
+
+_MARKER_COLUMN = re.compile(r"^(m\d+\.[xyz]|[xyz]\d+)$")
+
+
+def read_for_table(
+    path: str, joint_names: list[str], nq: int, markers: str | None = None
+) -> Measurements | MarkerData:
+    """A measurement file for a table: section 5 data, or marker data (one marker).
+
+    Args:
+        path: The CSV file.
+        joint_names: The table's joint names (``joint_1`` ...), in q order.
+        nq: The table's active joint count.
+        markers: ``--markers``: the one marker to use (default: the file's only one).
+
+    Raises:
+        MeasurementError: A bad file (line and column named); marker data with
+            more than one marker and none chosen (what to do instead is said).
+        RobokinError: ``--markers`` with a section 5 file, or naming more than one.
+    """
+    text = read_text(path, MeasurementError, MAX_FILE_BYTES)
+    names = data_lines(text, path)[1]
+    if {"x", "y", "z"} <= set(names) or not any(_MARKER_COLUMN.match(c) for c in names):
+        if markers:
+            raise RobokinError(f"{path} has no marker columns m<k>.x,...", source="--markers")
+        return measurements_from_text(text, source=path, nq=nq, joint_names=joint_names)
+    data = marker_data_from_text(text, joint_names, source=path)
+    if markers:
+        data = data.only(markers.split(","))
+    if len(data.markers) != 1:
+        raise MeasurementError(
+            f"{len(data.markers)} markers ({','.join(data.markers)[:80]}); a table source "
+            "takes one, a point rigid with tool0: choose one with --markers m1, or for all "
+            "of them convert the table (robokin convert SOURCE -o ROBOT.urdf) and calibrate "
+            "that URDF with --tip tool0",
+            source=path,
+        )
+    return data
+
+
+def as_measurements(data: MarkerData) -> Measurements:
+    """The rows where the marker is fully measured, as tool0 positions of the equivalent table.
+
+    Raises:
+        MeasurementError: No row has all three coordinates.
+    """
+    full = np.isfinite(data.Y[:, 0]).all(axis=1)
+    warnings = list(data.warnings)
+    if not full.all():
+        if not full.any():
+            raise MeasurementError(f"no row has all of {data.markers[0]}.x,y,z", source=data.source)
+        warnings.append(
+            f"{data.source}: {int((~full).sum())} of {data.n} rows do not have all of "
+            f"{data.markers[0]}.x,y,z: left out"
+        )
+    sigma = None if data.sigma is None else data.sigma[full]
+    return Measurements(data.Q[full], data.Y[full, 0], None, data.source, sigma, tuple(warnings))
+
+
+@dataclass(frozen=True)
+class MarkerStart:
+    """The registered start of a table fit from marker data.
+
+    Attributes:
+        nominal: The nominal table.
+        table: The equivalent table (base' and tool', see the module docstring).
+        T_meas_base: Registered pose (4, 4) of base_link in the measurement frame.
+        marker: Registered marker position (3,) in tool0 [m].
+        name: The marker's name (``m1``).
+    """
+
+    nominal: DHTable
+    table: DHTable
+    T_meas_base: np.ndarray
+    marker: np.ndarray
+    name: str
+
+
+def equivalent_table(nominal: DHTable, T_meas_base: np.ndarray, marker) -> DHTable:
+    """The nominal table with base' = T_meas_base base and tool' = tool Trans(marker)."""
+    tool = nominal.tool.matrix().copy()
+    tool[:3, 3] += tool[:3, :3] @ np.asarray(marker, dtype=float)
+    base = T_meas_base @ nominal.base.matrix()
+    return replace(nominal, base=pose_from_T(base), tool=pose_from_T(tool))
+
+
+def register_table(nominal: DHTable, meas: Measurements, name: str) -> MarkerStart:
+    """Register the measurement frame and the marker on the nominal table (closed form)."""
+    model = ParamModel(nominal)
+    T_tool = model.tool_poses(model.gamma0, meas.Q)
+    F, m = register_points(T_tool, np.zeros((1, 3)), meas.p[:, None, :], True, True)
+    return MarkerStart(nominal, equivalent_table(nominal, F, m[0]), F, m[0], name)
+
+
+def split(start: MarkerStart, result) -> tuple[DHTable, np.ndarray, np.ndarray, np.ndarray]:
+    """The calibrated table, T_meas_base (4, 4), the marker (3,) in tool0 and its std (3,).
+
+    Args:
+        start: The registered start.
+        result: The :class:`~robokin.calibration.api.CalibrationResult` of the
+            equivalent table.
+    """
+    nominal, fitted = start.nominal, result.table
+    T_meas_base = fitted.base.matrix() @ np.linalg.inv(nominal.base.matrix())
+    tool = nominal.tool.matrix()
+    marker = (np.linalg.inv(tool) @ fitted.tool.matrix())[:3, 3]
+    model, sol = result.model, result.solution
+    kept = sol.identifiability.kept.tolist()
+    idx = [model.index(k, group="tool") for k in "xyz"]
+    cov = np.zeros((3, 3))
+    for a, i in enumerate(idx):
+        for b, j in enumerate(idx):
+            if i in kept and j in kept:
+                cov[a, b] = sol.covariance[kept.index(i), kept.index(j)]
+    R = tool[:3, :3]
+    std = np.sqrt(np.maximum(np.diag(R.T @ cov @ R), 0.0))
+    table = replace(fitted, base=nominal.base, tool=nominal.tool)
+    return table, T_meas_base, marker, std
+
+
+def add_marker_sections(rep: dict, start: MarkerStart, result) -> dict:
+    """Contract 5.1's ``frame``, ``markers`` and ``rms`` in a table report (``rep``, changed)."""
+    _, T_meas_base, marker, std = split(start, result)
+    model, sol = result.model, result.solution
+    kept = sol.identifiability.kept.tolist()
+    sd = np.sqrt(np.maximum(np.diag(sol.covariance), 0.0))
+    link0 = [
+        float(sd[kept.index(j)]) if j in kept else None
+        for j in (model.index(k, group="base") for k in ("x", "y", "z", "roll", "pitch", "yaw"))
+    ]
+    rep["frame"] = {
+        "T_meas_base": T_meas_base.tolist(),
+        "T_meas_link_0": result.table.base.matrix().tolist(),
+        "link_0_std": link0,  # of base.x .. base.yaw: link_0 in the measurement frame
+        "registered": start.T_meas_base.tolist(),
+    }
+    rep["markers"] = {start.name: marker.tolist()}
+    rep["markers_std"] = {start.name: std.tolist()}
+    rep["markers_frame"] = "tool0"
+    rep["rms"] = {"fit": _rms(start.name, result.fit_after)}
+    if result.validate_after is not None:
+        rep["rms"]["validate"] = _rms(start.name, result.validate_after)
+    rep["marker_model"] = (
+        "base.* is link_0 in the measurement frame, tool.* the marker's frame in link_N "
+        "(tool0's orientation); the calibrated table keeps the nominal base and tool; "
+        "'before' errors are the nominal table's after the closed-form registration"
+    )
+    return rep
+
+
+def _rms(name: str, errors: dict) -> dict:
+    return {name: errors["position_rms"], "overall": errors["position_rms"]}
+
+
+def marker_summary(rep: dict) -> str:
+    """Two lines for the terminal: the measurement frame and the marker."""
+    from robokin.dh.transforms import rpy_from_R
+
+    T = np.array(rep["frame"]["T_meas_base"])
+    (name, m), std = next(iter(rep["markers"].items())), next(iter(rep["markers_std"].values()))
+    xyz = ", ".join(f"{v:.6g}" for v in T[:3, 3])
+    rpy = ", ".join(f"{v:.6g}" for v in rpy_from_R(T[:3, :3]))
+    mm = ", ".join(f"{v * 1e3:.4g} +- {s * 1e3:.2g}" for v, s in zip(m, std, strict=True))
+    return (
+        f"measurement frame: base_link at xyz [{xyz}] m, rpy [{rpy}] rad in it\n"
+        f"marker {name} in tool0: [{mm}] mm"
+    )
