@@ -33,7 +33,7 @@ from robokin.calibration.measurements import (
     data_lines,
     measurements_from_text,
 )
-from robokin.calibration.model import ParamModel, pose_from_T
+from robokin.calibration.model import FRAME_KEYS, ParamModel, pose_from_T
 from robokin.calibration.registration import register_points
 from robokin.dh.table import DHTable
 from robokin.errors import MeasurementError, RobokinError
@@ -107,6 +107,7 @@ class MarkerStart:
         T_meas_base: Registered pose (4, 4) of base_link in the measurement frame.
         marker: Registered marker position (3,) in tool0 [m].
         name: The marker's name (``m1``).
+        source: The measurement file, for messages.
     """
 
     nominal: DHTable
@@ -114,6 +115,7 @@ class MarkerStart:
     T_meas_base: np.ndarray
     marker: np.ndarray
     name: str
+    source: str = "<measurements>"
 
 
 def equivalent_table(nominal: DHTable, T_meas_base: np.ndarray, marker) -> DHTable:
@@ -129,7 +131,26 @@ def register_table(nominal: DHTable, meas: Measurements, name: str) -> MarkerSta
     model = ParamModel(nominal)
     T_tool = model.tool_poses(model.gamma0, meas.Q)
     F, m = register_points(T_tool, np.zeros((1, 3)), meas.p[:, None, :], True, True)
-    return MarkerStart(nominal, equivalent_table(nominal, F, m[0]), F, m[0], name)
+    table = equivalent_table(nominal, F, m[0])
+    return MarkerStart(nominal, table, F, m[0], name, meas.source)
+
+
+def check_determined(start: MarkerStart, result) -> None:
+    """Raise MeasurementError when the fit could not estimate the frame and the marker.
+
+    Without them the calibrated table would carry the measurement frame's
+    errors: the poses must determine link_0 in the measurement frame (6) and
+    the marker (3).
+    """
+    needed = [f"base.{k}" for k in FRAME_KEYS] + ["tool.x", "tool.y", "tool.z"]
+    missing = [n for n in needed if n not in set(result.identifiable)]
+    if missing:
+        raise MeasurementError(
+            f"these {result.measurements} poses do not determine the measurement frame and "
+            f"marker {start.name} ({', '.join(missing)} not estimated): give more, and more "
+            "varied, poses",
+            source=start.source,
+        )
 
 
 def split(start: MarkerStart, result) -> tuple[DHTable, np.ndarray, np.ndarray, np.ndarray]:
@@ -166,7 +187,7 @@ def add_marker_sections(rep: dict, start: MarkerStart, result) -> dict:
     sd = np.sqrt(np.maximum(np.diag(sol.covariance), 0.0))
     link0 = [
         float(sd[kept.index(j)]) if j in kept else None
-        for j in (model.index(k, group="base") for k in ("x", "y", "z", "roll", "pitch", "yaw"))
+        for j in (model.index(k, group="base") for k in FRAME_KEYS)
     ]
     rep["frame"] = {
         "T_meas_base": T_meas_base.tolist(),

@@ -419,6 +419,11 @@ def run(args) -> int:  # noqa: D103
     )
     from robokin.calibration.chain_fit import FAR_ABOVE
 
+    if start is not None:
+        from robokin.calibration.table_markers import check_determined
+
+        check_determined(start, result)
+
     scale = result.solution.residual_sigma_scale
     if not scale <= FAR_ABOVE:
         import sys
