@@ -84,6 +84,14 @@ def write(path, Q, Y, joint_names=None, extra=None):
     return path
 
 
+def marker_csv(path, truth, seed, n):
+    """A marker file of ``n`` random poses of the true robot (q1..q6, m1.x,m1.y,m1.z)."""
+    nominal, _, robot = truth
+    rng = np.random.default_rng(seed)
+    Q = rng.uniform(nominal.lower_limits(), nominal.upper_limits(), (n, 6))
+    return write(path, Q, points(robot, Q, rng))
+
+
 @pytest.fixture(scope="module")
 def calibrated(truth, tmp_path_factory):
     nominal, table, robot = truth
@@ -164,10 +172,7 @@ def test_written_table_loads_and_its_fk_is_the_fitted_model(calibrated, capsys):
 
 
 def test_fit_far_above_the_noise_exits_1(truth, tmp_path, capsys):
-    nominal, _, robot = truth
-    rng = np.random.default_rng(2)
-    Q = rng.uniform(nominal.lower_limits(), nominal.upper_limits(), (80, 6))
-    path = write(tmp_path / "m.csv", Q, points(robot, Q, rng))
+    path = marker_csv(tmp_path / "m.csv", truth, 2, 80)
     out = tmp_path / "o.yaml"
     argv = ["calibrate", "puma560", str(path), "-o", str(out), "--sigma-position", "1e-6"]
     assert main(argv) == 1
@@ -264,10 +269,7 @@ def test_bad_marker_files_exit_2_with_one_line(tmp_path, capsys, text, extra, wh
 
 
 def test_held_out_data_must_be_marker_data_too(truth, tmp_path, capsys):
-    nominal, _, robot = truth
-    rng = np.random.default_rng(8)
-    Q = rng.uniform(nominal.lower_limits(), nominal.upper_limits(), (60, 6))
-    path = write(tmp_path / "m.csv", Q, points(robot, Q, rng))
+    path = marker_csv(tmp_path / "m.csv", truth, 8, 60)
     held = tmp_path / "h.csv"
     held.write_text("q1,q2,q3,q4,q5,q6,x,y,z\n" + "0,0,0,0,0,0,1,2,3\n" * 5)
     out = tmp_path / "o.yaml"
