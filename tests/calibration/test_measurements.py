@@ -110,7 +110,7 @@ def test_joint_columns_by_name_in_any_order_sigma_and_ignored_columns(tmp_path, 
         ("joint_2,joint_1,x,y,z,qx,qy\n0,0,1,2,3,0,0\n", "all of qx,qy,qz,qw"),
         ("joint_2,joint_1,x,y,z,sigma\n0,0,1,2,3,0\n", "sigma must be positive"),
         ("joint_2,joint_1,x,y,z,x\n0,0,1,2,3,4\n", "repeated columns"),
-        ("q1,q2,m1.x,m1.y,m1.z\n0,0,1,2,3\n", "with a URDF source"),
+        ("q1,q2,m1.x,m1.y,m1.z\n0,0,1,2,3\n", "read by robokin calibrate"),
     ],
 )
 def test_named_columns_errors(tmp_path, text, what):
