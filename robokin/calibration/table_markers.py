@@ -140,10 +140,22 @@ def check_determined(start: MarkerStart, result) -> None:
 
     Without them the calibrated table would carry the measurement frame's
     errors: the poses must determine link_0 in the measurement frame (6) and
-    the marker (3).
+    the marker (3), except what ``--fix`` holds. What no poses of the arm can
+    separate (a planar arm: the marker's offset from the plane and the
+    frame's) must be held with ``--fix``.
     """
+    names = result.model.names
+    cand = {names[j] for j in np.flatnonzero(result.candidates)}
     needed = [f"base.{k}" for k in FRAME_KEYS] + ["tool.x", "tool.y", "tool.z"]
-    missing = [n for n in needed if n not in set(result.identifiable)]
+    missing = [n for n in needed if n in cand and n not in set(result.identifiable)]
+    never = [n for n in missing if n in set(result.by_construction)]
+    if never:
+        raise MeasurementError(
+            f"no poses of {start.nominal.name} can separate {', '.join(never)} (the "
+            f"measurement frame and marker {start.name}) from the other parameters: hold "
+            f"them with --fix {','.join(never)}",
+            source=start.source,
+        )
     if missing:
         raise MeasurementError(
             f"these {result.measurements} poses do not determine the measurement frame and "

@@ -278,3 +278,29 @@ def test_held_out_data_must_be_marker_data_too(truth, tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith(f"robokin: error: {held}") and "same way" in err[0]
     assert not out.exists()
+
+
+def test_planar_arm_needs_the_marker_offset_from_its_plane_held(tmp_path, capsys):
+    nominal = table_from_source("planar_3r")
+    robot = robokin.load("planar_3r")
+    rng = np.random.default_rng(9)
+    Q = rng.uniform(nominal.lower_limits(), nominal.upper_limits(), (60, nominal.nq))
+    path = write(tmp_path / "p.csv", Q, points(robot, Q, rng))
+    out, rep = tmp_path / "o.yaml", tmp_path / "r.json"
+    argv = ["calibrate", "planar_3r", str(path), "-o", str(out)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "no poses of planar_3r can separate tool.z" in err[0]
+    assert "--fix tool.z" in err[0] and not out.exists()
+    # held at 0: the frame takes the marker's offset from the plane (the z of the tool0 frame)
+    assert main([*argv, "--fix", "tool.z", "--report", str(rep)]) == 0
+    r = json.loads(rep.read_text())
+    m = np.array(r["markers"]["m1"])
+    # the nominal arm: the marker's in-plane offset is recovered
+    np.testing.assert_allclose(m[:2], MARKER[:2], atol=5 * max(r["markers_std"]["m1"][:2]))
+    assert abs(m[2]) < 1e-12
+    T = np.array(r["frame"]["T_meas_base"])
+    np.testing.assert_allclose(T[:3, :3], FRAME[:3, :3], atol=1e-4)
+    # the frame's translation differs from the true one by the marker's z along the plane normal
+    shift = T[:3, 3] - FRAME[:3, 3]
+    np.testing.assert_allclose(shift, FRAME[:3, 2] * MARKER[2], atol=1e-4)
