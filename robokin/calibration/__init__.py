@@ -29,12 +29,14 @@ from robokin.calibration.measurements import (
 from robokin.calibration.model import ParamModel, parallel_axes
 from robokin.calibration.simulate import measure, perturb_table, simulate
 from robokin.calibration.study import calibration_study
+from robokin.calibration.table_markers import MarkerCalibration, calibrate_markers, read_for_table
 
 __all__ = [
     "CalibratedChain",
     "CalibrationResult",
     "ChainFit",
     "ChainModel",
+    "MarkerCalibration",
     "MarkerData",
     "fit_chain",
     "read_marker_file",
@@ -42,6 +44,7 @@ __all__ = [
     "ParamModel",
     "Weights",
     "calibrate",
+    "calibrate_markers",
     "calibration_study",
     "demo_section",
     "errors",
@@ -51,6 +54,7 @@ __all__ = [
     "perturb_table",
     "phi_analytic",
     "phi_rebuild",
+    "read_for_table",
     "read_measurements",
     "simulate",
     "text_from_measurements",

@@ -78,23 +78,27 @@ def read_for_table(
     return data
 
 
-def as_measurements(data: MarkerData) -> Measurements:
+def as_measurements(data: MarkerData) -> tuple[Measurements, list[str]]:
     """The rows where the marker is fully measured, as tool0 positions of the equivalent table.
+
+    Returns:
+        The measurements, and a note naming the rows left out (or none).
 
     Raises:
         MeasurementError: No row has all three coordinates.
     """
     full = np.isfinite(data.Y[:, 0]).all(axis=1)
-    warnings = list(data.warnings)
+    notes = []
     if not full.all():
         if not full.any():
             raise MeasurementError(f"no row has all of {data.markers[0]}.x,y,z", source=data.source)
-        warnings.append(
+        notes.append(
             f"{data.source}: {int((~full).sum())} of {data.n} rows do not have all of "
             f"{data.markers[0]}.x,y,z: left out"
         )
     sigma = None if data.sigma is None else data.sigma[full]
-    return Measurements(data.Q[full], data.Y[full, 0], None, data.source, sigma, tuple(warnings))
+    meas = Measurements(data.Q[full], data.Y[full, 0], None, data.source, sigma)
+    return meas, notes
 
 
 @dataclass(frozen=True)
@@ -238,3 +242,80 @@ def marker_summary(rep: dict) -> str:
         f"measurement frame: base_link at xyz [{xyz}] m, rpy [{rpy}] rad in it\n"
         f"marker {name} in tool0: [{mm}] mm"
     )
+
+
+@dataclass
+class MarkerCalibration:
+    """What :func:`calibrate_markers` found.
+
+    Attributes:
+        result: The fit of the equivalent table (its ``table``, ``report()``
+            speak of base' and tool', see the module docstring).
+        start: The registered start.
+        table: The calibrated table (nominal base and tool).
+        T_meas_base: Pose (4, 4) of base_link in the measurement frame.
+        marker: The marker (3,) in tool0 [m].
+        marker_std: Its std (3,) [m].
+        measurements: The fitting rows as the equivalent table's tool0 positions.
+        held: The held-out rows likewise, or None.
+    """
+
+    result: object
+    start: MarkerStart
+    table: DHTable
+    T_meas_base: np.ndarray
+    marker: np.ndarray
+    marker_std: np.ndarray
+    measurements: Measurements
+    held: Measurements | None = None
+
+    def report(self) -> dict:
+        """The table report with contract 5.1's ``frame``, ``markers`` and ``rms``."""
+        return add_marker_sections(self.result.report(), self.start, self.result)
+
+    def summary(self) -> str:
+        """The table fit's summary and the frame and marker lines."""
+        from robokin.calibration.report import summary_from_result
+
+        return summary_from_result(self.result) + "\n" + marker_summary(self.report())
+
+
+def calibrate_markers(
+    table: DHTable,
+    data: MarkerData,
+    validate: MarkerData | None = None,
+    identify="dh",
+    **options,
+) -> MarkerCalibration:
+    """Calibrate a table from one marker rigid with tool0 in an unknown measurement frame.
+
+    Args:
+        table: The nominal table.
+        data: Fitting data with one marker (:func:`read_for_table`).
+        validate: Held-out data of the same marker in the same frame, or None.
+        identify: Groups as for :func:`~robokin.calibration.api.calibrate`;
+            the frame (``base``) and the marker (``tool``) are always added.
+        **options: The other keyword arguments of
+            :func:`~robokin.calibration.api.calibrate` (weights, max_iter, ...).
+
+    Raises:
+        MeasurementError: Data that do not determine the frame and the marker
+            (what to hold with ``--fix`` is named when no poses could).
+    """
+    from robokin.calibration.api import calibrate
+    from robokin.calibration.model import parse_identify
+
+    meas, notes = as_measurements(data)
+    held = None
+    if validate is not None:
+        held, more = as_measurements(validate)
+        notes += more
+    start = register_table(table, meas, data.markers[0])
+    groups = parse_identify(identify) + ("base", "tool")
+    result = calibrate(
+        start.table, meas, identify=groups, validate=held, prefer=("base", "tool"), **options
+    )
+    result.warnings[:0] = notes
+    check_determined(start, result)
+    calibrated, T_meas_base, marker, std = split(start, result)
+    return MarkerCalibration(result, start, calibrated, T_meas_base, marker, std, meas, held)

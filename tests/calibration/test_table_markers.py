@@ -192,9 +192,10 @@ def test_rows_without_the_marker_are_left_out_with_a_warning(truth, tmp_path, ca
     rep = tmp_path / "r.json"
     argv = ["calibrate", "puma560", str(path), "-o", str(tmp_path / "o.yaml"), "--report", str(rep)]
     assert main(argv) == 0
-    err = capsys.readouterr().err
-    assert "2 of 80 rows do not have all of m1.x,y,z: left out" in err
-    assert json.loads(rep.read_text())["measurements"] == 78
+    note = f"{path}: 2 of 80 rows do not have all of m1.x,y,z: left out"
+    assert f"warning: {note}" in capsys.readouterr().out
+    r = json.loads(rep.read_text())
+    assert r["measurements"] == 78 and note in r["warnings"]
 
 
 def _two_markers(robot, Q, rng):
@@ -304,3 +305,22 @@ def test_planar_arm_needs_the_marker_offset_from_its_plane_held(tmp_path, capsys
     # the frame's translation differs from the true one by the marker's z along the plane normal
     shift = T[:3, 3] - FRAME[:3, 3]
     np.testing.assert_allclose(shift, FRAME[:3, 2] * MARKER[2], atol=1e-4)
+
+
+def test_python_api_gives_the_same_frame_marker_and_table_as_the_command(calibrated, truth):
+    from robokin.calibration import Weights, calibrate_markers, read_for_table
+
+    argv, out, rep_path, _, fit = calibrated
+    if not out.exists():
+        assert main(argv) == 0
+    nominal = truth[0]
+    data = read_for_table(str(fit), [f"joint_{k}" for k in range(1, 7)], 6)
+    cal = calibrate_markers(nominal, data, identify="dh,frame,markers", weights=Weights(NOISE))
+    rep = json.loads(rep_path.read_text())
+    np.testing.assert_allclose(cal.T_meas_base, rep["frame"]["T_meas_base"], atol=1e-12)
+    np.testing.assert_allclose(cal.marker, rep["markers"]["m1"], atol=1e-12)
+    np.testing.assert_allclose(cal.marker_std, rep["markers_std"]["m1"], rtol=1e-9)
+    Q = np.random.default_rng(1).uniform(-1, 1, (5, 6))
+    np.testing.assert_allclose(
+        robokin.load(cal.table).fk_batch(Q), robokin.load(str(out)).fk_batch(Q), atol=1e-9
+    )

@@ -343,39 +343,33 @@ def _table_sigma(args, meas) -> float:
 
 
 def _table_data(args, table, joints):
-    """(fitting data, held-out data, registered start or None) of a table source.
+    """(fitting data, held-out data) of a table source: section 5 or marker data.
 
-    A marker file (contract 5.1) becomes the equivalent table's tool0
-    positions (:mod:`robokin.calibration.table_markers`); the held-out file
-    must then be a marker file with the same marker.
+    With marker data (contract 5.1) the held-out file must be marker data
+    of the same marker.
     """
     from robokin.calibration.marker_file import MarkerData
-    from robokin.calibration.table_markers import as_measurements, read_for_table, register_table
+    from robokin.calibration.table_markers import read_for_table
 
     meas = read_for_table(args.measurements, joints, table.nq, args.markers)
     held = read_for_table(args.validate, joints, table.nq, args.markers) if args.validate else None
-    if not isinstance(meas, MarkerData):
-        if isinstance(held, MarkerData):
-            raise RobokinError(
-                "marker data, but the fitting data are tool0 positions in base_link (x,y,z)",
-                source=args.validate,
-            )
-        return meas, held, None
-    if held is not None and getattr(held, "markers", None) != meas.markers:
+    marker = isinstance(meas, MarkerData)
+    if held is not None and marker and getattr(held, "markers", None) != meas.markers:
         raise RobokinError(
             f"the fitting data are marker {meas.markers[0]} in a measurement frame; give the "
             "held-out data the same way",
             source=args.validate,
         )
-    name = meas.markers[0]
-    meas = as_measurements(meas)
-    held = None if held is None else as_measurements(held)
-    return meas, held, register_table(table, meas, name)
+    if not marker and isinstance(held, MarkerData):
+        raise RobokinError(
+            "marker data, but the fitting data are tool0 positions in base_link (x,y,z)",
+            source=args.validate,
+        )
+    return meas, held
 
 
 def run(args) -> int:  # noqa: D103
     from robokin.calibration import Weights, calibrate
-    from robokin.calibration.model import parse_identify
 
     urdf = _urdf_path(args.source)
     if urdf is not None:
@@ -397,32 +391,32 @@ def run(args) -> int:  # noqa: D103
     table = table_from_source(args.source)
     check_calibratable(table)
     joints = [joint_name(i) for i in table.active_rows]
-    meas, held, start = _table_data(args, table, joints)
+    meas, held = _table_data(args, table, joints)
     _print_warnings([meas, held])
-    identify = args.identify or TABLE_DEFAULT
-    if start is not None:  # the frame and the marker are unknown: always estimated
-        identify = parse_identify(identify) + ("base", "tool")
-    result = calibrate(
-        start.table if start is not None else table,
-        meas,
-        identify=identify,
-        prefer=("base", "tool") if start is not None else (),
-        weights=Weights(_table_sigma(args, meas), args.sigma_orientation),
-        validate=held,
-        max_iter=args.max_iter,
-        strict=not args.allow_unconverged,
-        parameterization=args.parameterization,
-        loss=args.loss,
-        plausible=plausible,
-        criterion=args.criterion,
+    options = {
+        "identify": args.identify or TABLE_DEFAULT,
+        "weights": Weights(_table_sigma(args, meas), args.sigma_orientation),
+        "validate": held,
+        "max_iter": args.max_iter,
+        "strict": not args.allow_unconverged,
+        "parameterization": args.parameterization,
+        "loss": args.loss,
+        "plausible": plausible,
+        "criterion": args.criterion,
         **_fix_free(args),
-    )
+    }
+    from robokin.calibration.marker_file import MarkerData
+
+    if isinstance(meas, MarkerData):  # one marker on tool0 in a measurement frame
+        from robokin.calibration.table_markers import calibrate_markers
+
+        marked = calibrate_markers(table, meas, **options)
+        result, calibrated, rep = marked.result, marked.table, marked.report()
+        summary, meas, held = marked.summary(), marked.measurements, marked.held
+    else:
+        result = calibrate(table, meas, **options)
+        calibrated, rep, summary = result.table, result.report(), summary_from_result(result)
     from robokin.calibration.chain_fit import FAR_ABOVE
-
-    if start is not None:
-        from robokin.calibration.table_markers import check_determined
-
-        check_determined(start, result)
 
     scale = result.solution.residual_sigma_scale
     if not scale <= FAR_ABOVE:
@@ -439,17 +433,10 @@ def run(args) -> int:  # noqa: D103
         return 1
     # everything is computed before the first file is written
     header = (
-        f"calibrated by robokin from {args.measurements} ({meas.n} poses, "
+        f"calibrated by robokin from {args.measurements} ({result.measurements} poses, "
         f"identify {','.join(result.identify)}, "
         f"{'converged' if result.converged else 'NOT converged'})"
     )
-    rep, calibrated, summary = result.report(), result.table, summary_from_result(result)
-    if start is not None:
-        from robokin.calibration.table_markers import add_marker_sections, marker_summary, split
-
-        calibrated = split(start, result)[0]
-        add_marker_sections(rep, start, result)
-        summary += "\n" + marker_summary(rep)
     outputs = [(args.output, yaml_from_table(calibrated, header=header))]
     if args.urdf:
         from robokin.description.urdf import urdf_from_table
