@@ -437,6 +437,12 @@ def run(args) -> int:  # noqa: D103
         f"identify {','.join(result.identify)}, "
         f"{'converged' if result.converged else 'NOT converged'})"
     )
+    if "frame" in rep:  # marker data
+        name = next(iter(rep["markers"]))
+        header += (
+            f"; measured: marker {name} in a measurement frame (base and tool nominal; "
+            "the frame and the marker are in the report)"
+        )
     outputs = [(args.output, yaml_from_table(calibrated, header=header))]
     if args.urdf:
         from robokin.description.urdf import urdf_from_table
