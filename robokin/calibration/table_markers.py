@@ -1,22 +1,25 @@
 """A DH table calibrated from a marker file (contract section 5.1).
 
 For a table source the marker (one, ``m1`` or the one ``--markers`` names) is
-a point rigid with ``tool0``, measured in an unknown measurement frame. The
-table fit (:func:`robokin.calibration.api.calibrate`) runs on an equivalent
-table whose tool0 positions in its base_link are the measured marker points:
+a point rigid with ``tool0``, measured in an unknown measurement frame.
 
-- base' = T_meas_base * base: link_0 in the measurement frame;
-- tool' = tool * Trans(m1): a frame at the marker, tool0's orientation, in link_N.
-
-The start is the closed-form registration of the frame and the marker on the
-nominal table (:func:`robokin.calibration.registration.register_points`), so a
-measurement frame far from base_link (metres, any rotation) costs nothing.
-The base' and tool' parameters are chosen before the DH parameters they
-cannot be told apart from (with standard DH d_1, theta_1 next to the frame,
-the last row's next to the marker): those are held at nominal. After the fit
-the equivalent table is split back (:func:`split`): the calibrated table keeps
-the nominal base and tool, T_meas_base = base'' base^-1, and m1 is tool''s
-origin in the nominal tool0.
+1. Registration, closed form, on the nominal table
+   (:func:`robokin.calibration.registration.register_points`): the frame R
+   (base_link in the measurement frame) and the marker m. A measurement frame
+   far from base_link (metres, any rotation) costs nothing.
+2. The measured points are expressed in R (R^-1 y: near base_link; the rigid
+   motion leaves the noise as it is), and the table fit
+   (:func:`robokin.calibration.api.calibrate`) runs on an equivalent table
+   whose tool0 positions these are: its base (link_0 in R) starts at the
+   nominal base, so its corrections are small angles away from the rpy
+   singularity whatever R is; its tool is tool Trans(m), ending at the
+   marker with tool0's orientation. The base and tool parameters are chosen
+   before the DH parameters they cannot be told apart from (with standard DH
+   d_1, theta_1 next to the frame, the last row's next to the marker): those
+   are held at nominal.
+3. :func:`split`: the calibrated table keeps the nominal base and tool,
+   T_meas_base = R B_fit B^-1 (B the nominal base, B_fit the fitted one), and
+   the marker is the fitted tool's origin in the nominal tool0.
 """
 
 from __future__ import annotations
@@ -108,7 +111,7 @@ class MarkerStart:
     Attributes:
         nominal: The nominal table.
         table: The equivalent table (base' and tool', see the module docstring).
-        T_meas_base: Registered pose (4, 4) of base_link in the measurement frame.
+        T_meas_base: Registered pose R (4, 4) of base_link in the measurement frame.
         marker: Registered marker position (3,) in tool0 [m].
         name: The marker's name (``m1``).
         source: The measurement file, for messages.
@@ -121,13 +124,17 @@ class MarkerStart:
     name: str
     source: str = "<measurements>"
 
+    def registered(self, meas: Measurements) -> Measurements:
+        """The measured points expressed in the registered frame R (R^-1 y)."""
+        F = np.linalg.inv(self.T_meas_base)
+        return replace(meas, p=meas.p @ F[:3, :3].T + F[:3, 3])
 
-def equivalent_table(nominal: DHTable, T_meas_base: np.ndarray, marker) -> DHTable:
-    """The nominal table with base' = T_meas_base base and tool' = tool Trans(marker)."""
+
+def equivalent_table(nominal: DHTable, marker) -> DHTable:
+    """The nominal table with its tool moved to the marker: tool Trans(marker)."""
     tool = nominal.tool.matrix().copy()
     tool[:3, 3] += tool[:3, :3] @ np.asarray(marker, dtype=float)
-    base = T_meas_base @ nominal.base.matrix()
-    return replace(nominal, base=pose_from_T(base), tool=pose_from_T(tool))
+    return replace(nominal, tool=pose_from_T(tool))
 
 
 def register_table(nominal: DHTable, meas: Measurements, name: str) -> MarkerStart:
@@ -135,7 +142,7 @@ def register_table(nominal: DHTable, meas: Measurements, name: str) -> MarkerSta
     model = ParamModel(nominal)
     T_tool = model.tool_poses(model.gamma0, meas.Q)
     F, m = register_points(T_tool, np.zeros((1, 3)), meas.p[:, None, :], True, True)
-    table = equivalent_table(nominal, F, m[0])
+    table = equivalent_table(nominal, m[0])
     return MarkerStart(nominal, table, F, m[0], name, meas.source)
 
 
@@ -178,7 +185,8 @@ def split(start: MarkerStart, result) -> tuple[DHTable, np.ndarray, np.ndarray, 
             equivalent table.
     """
     nominal, fitted = start.nominal, result.table
-    T_meas_base = fitted.base.matrix() @ np.linalg.inv(nominal.base.matrix())
+    T_meas_link_0 = start.T_meas_base @ fitted.base.matrix()
+    T_meas_base = T_meas_link_0 @ np.linalg.inv(nominal.base.matrix())
     tool = nominal.tool.matrix()
     marker = (np.linalg.inv(tool) @ fitted.tool.matrix())[:3, 3]
     model, sol = result.model, result.solution
@@ -207,9 +215,11 @@ def add_marker_sections(rep: dict, start: MarkerStart, result) -> dict:
     ]
     rep["frame"] = {
         "T_meas_base": T_meas_base.tolist(),
-        "T_meas_link_0": result.table.base.matrix().tolist(),
-        "link_0_std": link0,  # of base.x .. base.yaw: link_0 in the measurement frame
+        "T_meas_link_0": (start.T_meas_base @ result.table.base.matrix()).tolist(),
         "registered": start.T_meas_base.tolist(),
+        # link_0 in the registered frame: base.x .. base.yaw, and their std
+        "T_registered_link_0": result.table.base.matrix().tolist(),
+        "link_0_std": link0,
     }
     rep["markers"] = {start.name: marker.tolist()}
     rep["markers_std"] = {start.name: std.tolist()}
@@ -218,7 +228,8 @@ def add_marker_sections(rep: dict, start: MarkerStart, result) -> dict:
     if result.validate_after is not None:
         rep["rms"]["validate"] = _rms(start.name, result.validate_after)
     rep["marker_model"] = (
-        "base.* is link_0 in the measurement frame, tool.* the marker's frame in link_N "
+        "base.* is link_0 in the registered frame (frame.registered), tool.* the "
+        "marker's frame in link_N "
         "(tool0's orientation); the calibrated table keeps the nominal base and tool; "
         "'before' errors are the nominal table's after the closed-form registration"
     )
@@ -311,6 +322,8 @@ def calibrate_markers(
         held, more = as_measurements(validate)
         notes += more
     start = register_table(table, meas, data.markers[0])
+    meas = start.registered(meas)
+    held = None if held is None else start.registered(held)
     groups = parse_identify(identify) + ("base", "tool")
     result = calibrate(
         start.table, meas, identify=groups, validate=held, prefer=("base", "tool"), **options

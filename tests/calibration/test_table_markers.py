@@ -27,6 +27,8 @@ from robokin.sources import table_from_source
 
 NOISE = 1e-4  # [m]
 FRAME = T_from_xyz_rpy([2.0, -1.5, 0.4], [0.3, -0.2, 2.5])  # base_link in the measurement frame
+# base_link's z along the measurement frame's x: link_0's pitch there is -pi/2 (rpy singular)
+FRAME_UPRIGHT = T_from_xyz_rpy([1.0, 0.5, -0.3], [0.0, -np.pi / 2, 0.0])
 MARKER = np.array([0.03, -0.02, 0.05])  # m1 in tool0 [m]
 
 
@@ -92,9 +94,10 @@ def marker_csv(path, truth, seed, n):
     return write(path, Q, points(robot, Q, rng))
 
 
-@pytest.fixture(scope="module")
-def calibrated(truth, tmp_path_factory):
+@pytest.fixture(scope="module", params=["turned", "upright"])
+def calibrated(truth, tmp_path_factory, request):
     nominal, table, robot = truth
+    frame = {"turned": FRAME, "upright": FRAME_UPRIGHT}[request.param]
     rng = np.random.default_rng(5)
     tmp = tmp_path_factory.mktemp("cal")
     lo, hi = nominal.lower_limits(), nominal.upper_limits()
@@ -103,16 +106,16 @@ def calibrated(truth, tmp_path_factory):
     order = [3, 0, 5, 1, 4, 2]
     names = [f"joint_{k + 1}" for k in order]
     extra = {"sigma": repr(NOISE), "temperature": "21.5"}
-    fit = write(tmp / "fit.csv", Q[:, order], points(robot, Q, rng), names, extra)
-    held = write(tmp / "held.csv", Qh, points(robot, Qh, rng))
+    fit = write(tmp / "fit.csv", Q[:, order], points(robot, Q, rng, frame=frame), names, extra)
+    held = write(tmp / "held.csv", Qh, points(robot, Qh, rng, frame=frame))
     out, rep = tmp / "cal.yaml", tmp / "rep.json"
     argv = ["calibrate", "puma560", str(fit), "--identify", "dh,frame,markers", "-o", str(out)]
-    return (argv + ["--validate", str(held), "--report", str(rep)]), out, rep, Q, fit
+    return (argv + ["--validate", str(held), "--report", str(rep)]), out, rep, Q, fit, frame
 
 
 def test_recovers_frame_and_marker_within_their_std(truth, calibrated, capsys):
     nominal, table, _ = truth
-    argv, out, rep_path, _, fit = calibrated
+    argv, out, rep_path, _, fit, frame = calibrated
     assert main(argv) == 0
     err = [e for e in capsys.readouterr().err.strip().splitlines() if e.startswith("robokin")]
     assert err == [
@@ -126,15 +129,21 @@ def test_recovers_frame_and_marker_within_their_std(truth, calibrated, capsys):
     # link_0 in the measurement frame: the true one, d_1 and theta_1 moved into it
     B = nominal.base.matrix()
     # (only Rz(theta) Tz(d) of row 1 goes into the frame; its a, alpha are estimated)
-    link0_ref = FRAME @ B @ rz(t[0].theta) @ trans(z=t[0].d)
+    link0_ref = frame @ B @ rz(t[0].theta) @ trans(z=t[0].d)
     link0_ref = link0_ref @ np.linalg.inv(rz(n[0].theta) @ trans(z=n[0].d))
-    T0 = np.array(rep["frame"]["T_meas_link_0"])
+    # the std are of link_0's pose in the registered frame: compare there
+    R = np.array(rep["frame"]["registered"])
+    T0 = np.array(rep["frame"]["T_registered_link_0"])
+    np.testing.assert_allclose(R @ T0, rep["frame"]["T_meas_link_0"], atol=1e-12)
     std0 = np.array(rep["frame"]["link_0_std"])
+    ref_r = np.linalg.inv(R) @ link0_ref
     got = np.r_[T0[:3, 3], rpy_from_R(T0[:3, :3])]
-    ref = np.r_[link0_ref[:3, 3], rpy_from_R(link0_ref[:3, :3])]
+    ref = np.r_[ref_r[:3, 3], rpy_from_R(ref_r[:3, :3])]
     assert np.all(np.abs(got - ref) <= 4 * std0), (got - ref) / std0
     assert std0.max() < 1e-4
-    np.testing.assert_allclose(np.array(rep["frame"]["T_meas_base"]) @ B, T0, atol=1e-12)
+    T_meas_link_0 = np.array(rep["frame"]["T_meas_link_0"])
+    np.testing.assert_allclose(T_meas_link_0, link0_ref, atol=1e-4)
+    np.testing.assert_allclose(np.array(rep["frame"]["T_meas_base"]) @ B, T_meas_link_0, atol=1e-12)
     # the marker in tool0: the true one seen through the nominal last row
     tool = nominal.tool.matrix()
     m_ref = np.linalg.inv(dh_row(n[5]) @ tool) @ dh_row(t[5]) @ tool @ np.append(MARKER, 1)
@@ -149,7 +158,7 @@ def test_recovers_frame_and_marker_within_their_std(truth, calibrated, capsys):
 
 
 def test_written_table_loads_and_its_fk_is_the_fitted_model(calibrated, capsys):
-    argv, out, rep_path, Q, fit = calibrated
+    argv, out, rep_path, Q, fit, _ = calibrated
     if not out.exists():
         assert main(argv) == 0
     rep = json.loads(rep_path.read_text())
@@ -310,7 +319,7 @@ def test_planar_arm_needs_the_marker_offset_from_its_plane_held(tmp_path, capsys
 def test_python_api_gives_the_same_frame_marker_and_table_as_the_command(calibrated, truth):
     from robokin.calibration import Weights, calibrate_markers, read_for_table
 
-    argv, out, rep_path, _, fit = calibrated
+    argv, out, rep_path, _, fit, _ = calibrated
     if not out.exists():
         assert main(argv) == 0
     nominal = truth[0]
