@@ -19,12 +19,14 @@ full rank, so the default is reproducible and non-singular.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from robokin.analysis.manipulability import manipulability
 from robokin.errors import RobokinError, SingularityError, TaskError  # noqa: F401 (re-exported)
+from robokin.kinematics import JointLimitWarning
 from robokin.kinematics.task import (  # noqa: F401 (re-exported)
     COORDINATES,
     TASKS,
@@ -115,7 +117,9 @@ def redundancy(robot, task: str, q=None, frame: str | None = None) -> Redundancy
     """
     rows = task_rows(task)
     q = default_q(robot, task) if q is None else robot.check_q(q)
-    J = robot.jacobian(q, frame, "local_world_aligned")[rows]
+    with warnings.catch_warnings():  # check_q has reported a q outside the limits
+        warnings.simplefilter("ignore", JointLimitWarning)
+        J = robot.jacobian(q, frame, "local_world_aligned")[rows]
     m, n = J.shape
     rank, N, s = rank_and_null_space(J)
     return RedundancyResult(

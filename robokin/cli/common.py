@@ -255,3 +255,36 @@ def load_robot(args):
     return robokin.load(
         args.source, base=getattr(args, "base", None), tip=getattr(args, "tip", None)
     )
+
+
+def frame_from_args(robot, args) -> str:
+    """``--frame`` (default: the robot's default frame), checked against the model.
+
+    Raises:
+        FrameNotFound: ``<source>: --frame: no frame ...`` (contract 3's one line).
+    """
+    from robokin.errors import FrameNotFound
+
+    frame = robot.default_frame if args.frame is None else args.frame
+    try:
+        robot.frame_id(frame)
+    except FrameNotFound as err:
+        raise FrameNotFound(err.what, source=err.source, where="--frame") from err
+    return frame
+
+
+def check_q_option(robot, q: np.ndarray | None, option: str = "--q") -> None:
+    """A parsed ``--q`` the robot refuses (length, size): ``<source>: --q: <what>``.
+
+    Values outside the limits pass silently here (the command reports them).
+    """
+    import warnings
+
+    if q is None:
+        return
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            robot.check_q(q, strict=False)
+        except JointError as err:
+            raise JointError(err.what, source=err.source, where=option) from err

@@ -69,3 +69,19 @@ def test_self_motion_holds_the_tool_point(p3r):
     assert np.ptp(sm.Q[:, 0]) > 0.2  # the joints really move
     tips = np.array([p3r.fk(q)[:2, 3] for q in sm.Q])
     assert np.max(np.linalg.norm(tips - tips[0], axis=1)) < 1e-9
+
+
+def test_a_q_outside_the_limits_is_reported_once():
+    import warnings
+
+    from robokin.kinematics import JointLimitWarning
+
+    ur5 = robokin.load("ur5")
+    q = np.zeros(6)
+    q[5] = 10.0  # beyond UR5's +-2 pi
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        res = redundancy(ur5, "pose", q)
+    limit_warnings = [w for w in caught if issubclass(w.category, JointLimitWarning)]
+    assert len(limit_warnings) == 1 and "joint_6" in str(limit_warnings[0].message)
+    assert res.q[5] == 10.0

@@ -147,6 +147,13 @@ def test_show_prints_beta(capsys, tmp_path):
         (["redundancy", "planar_2r", "--task", "planar", "--q", "nan,0"], "--q", "not finite"),
         (["ik", "planar_2r", "--xyz", "0.5,0.1,0", "--q0", "x,0"], "--q0", "not a number"),
         (["view", "planar_2r", "--q", "0,b", "--html", "OUT"], "--q", "not a number"),
+        (["redundancy", "planar_2r", "--task", "planar", "--q", "0.1"], "--q", "expected 2"),
+        (["view", "planar_2r", "--q", "0.1,0.2,0.3", "--html", "OUT"], "--q", "expected 2"),
+        (["fk", "planar_2r", "--q", "0,0", "--frame", "link_9"], "--frame", "no frame 'link_9'"),
+        (["jacobian", "planar_2r", "--q", "0,0", "--frame", "tool"], "--frame", "no frame"),
+        (["ik", "planar_2r", "--xyz", "0.5,0.1,0", "--frame", "x"], "--frame", "no frame"),
+        (["jacobian", "planar_2r", "--q", "0,0", "--reference", "body"], "--reference", "body"),
+        (["jacobian", "planar_2r", "--q", "0,0", "--analytic", "xyz"], "--analytic", "xyz"),
     ],
 )
 def test_bad_joint_values_name_source_and_option(capsys, tmp_path, argv, option, what):

@@ -9,7 +9,13 @@ from pathlib import Path
 
 import numpy as np
 
-from robokin.cli.common import add_robot_arguments, load_robot, print_json, q_from_text
+from robokin.cli.common import (
+    add_robot_arguments,
+    frame_from_args,
+    load_robot,
+    print_json,
+    q_from_text,
+)
 from robokin.cli.units import (
     Units,
     add_unit_arguments,
@@ -81,9 +87,7 @@ def robot_and_q(args, robot: Robot | None = None) -> tuple[Robot, np.ndarray, st
             raise JointError(err.what, source=err.source, where="--q") from err
     for w in caught:
         print(f"robokin: warning: {w.message}", file=sys.stderr)
-    frame = robot.default_frame if args.frame is None else args.frame
-    robot.frame_id(frame)
-    return robot, q, frame
+    return robot, q, frame_from_args(robot, args)
 
 
 @contextmanager

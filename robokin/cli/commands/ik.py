@@ -6,7 +6,13 @@ import math
 
 import numpy as np
 
-from robokin.cli.common import add_robot_arguments, load_robot, print_json, q_from_text
+from robokin.cli.common import (
+    add_robot_arguments,
+    frame_from_args,
+    load_robot,
+    print_json,
+    q_from_text,
+)
 from robokin.cli.units import (
     add_unit_arguments,
     revolute_mask,
@@ -137,8 +143,7 @@ def run(args) -> int:  # noqa: D103
     T = target_from_args(args)
     q0 = q_from_text(args.q0, "--q0", source=args.source)
     robot = load_robot(args)
-    frame = robot.default_frame if args.frame is None else args.frame
-    robot.frame_id(frame)
+    frame = frame_from_args(robot, args)
     if q0 is not None and q0.shape != (robot.nq,):
         raise TargetError(f"expected {robot.nq} joint values, got {q0.size}", where="--q0")
     units = units_from_args(args)

@@ -49,7 +49,26 @@ def jacobian_in_units(J, revolute, units: Units):
     return J * np.array(rows)[:, None] * units.joint_scale(revolute)[None, :]
 
 
+def _check_choices(args) -> None:
+    """``--reference`` and ``--analytic`` against their choices: ``<source>: --option: ...``."""
+    from robokin.kinematics.opspace import check_representation
+    from robokin.kinematics.robot import REFERENCES
+
+    if args.reference is not None and args.reference not in REFERENCES:
+        raise ChoiceError(
+            f"unknown reference {args.reference!r}; valid: {', '.join(REFERENCES)}",
+            source=args.source,
+            where="--reference",
+        )
+    if args.analytic is not None:
+        try:
+            check_representation(args.analytic, source=args.source)
+        except ChoiceError as err:
+            raise ChoiceError(err.what, source=err.source, where="--analytic") from err
+
+
 def run(args) -> int:  # noqa: D103
+    _check_choices(args)
     robot, q, frame = robot_and_q(args)
     reference = args.reference or "local_world_aligned"
     if args.analytic is not None:
@@ -58,6 +77,7 @@ def run(args) -> int:  # noqa: D103
                 f"--analytic is defined from the local_world_aligned Jacobian; --reference "
                 f"{reference} does not apply (leave it out)",
                 source=args.source,
+                where="--reference",
             )
         with already_checked():
             J = robot.analytic_jacobian(q, frame, args.analytic, strict=False)

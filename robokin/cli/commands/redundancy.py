@@ -5,6 +5,7 @@ from __future__ import annotations
 from robokin.cli.common import (
     add_robot_arguments,
     check_outputs,
+    check_q_option,
     load_robot,
     png_bytes,
     print_json,
@@ -48,8 +49,9 @@ def run(args) -> int:  # noqa: D103
     q = q_from_text(args.q, source=args.source)
     check_outputs([args.self_motion], inputs=[args.source])
     robot = load_robot(args)
+    check_q_option(robot, q)
     units = units_from_args(args)
-    if q is not None and q.shape == (robot.nq,):
+    if q is not None:
         from robokin.cli.commands.fk import user_q_to_si
 
         q = user_q_to_si(robot, q, units)

@@ -7,6 +7,7 @@ import sys
 from robokin.cli.common import (
     add_robot_arguments,
     check_outputs,
+    check_q_option,
     load_robot,
     port_value,
     q_from_text,
@@ -81,6 +82,8 @@ def run(args) -> int:  # noqa: D103
 
     check_outputs([args.html], inputs=[args.source, args.trajectory])
     q = q_from_text(args.q, source=args.source)
+    if q is not None:
+        check_q_option(load_robot(args), q)
     if q is not None and not units_from_args(args).is_si:
         from robokin.cli.commands.fk import user_q_to_si
 
