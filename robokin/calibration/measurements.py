@@ -222,7 +222,7 @@ def row_sigmas(data: np.ndarray, column: int | None, lines, source: str) -> np.n
     bad = np.flatnonzero(~(sigma > 0))
     if bad.size:
         raise MeasurementError(
-            f"sigma must be positive [m], got {sigma[bad[0]]!r}",
+            f"sigma must be positive [m], got {float(sigma[bad[0]]):g}",
             source=source,
             where=f"line {lines[1 + bad[0]][0]}, column sigma",
         )
