@@ -19,6 +19,16 @@ ap.add_argument("--plot", default=None)
 ap.add_argument("--max-exp", type=int, default=20)
 a = ap.parse_args()
 shell = 4 / 3 * np.pi * (0.75**3 - 0.05**3)
+PRISMATIC = {"a": 0, "d": 0, "joint": "prismatic"}
+GANTRY = {  # a Cartesian arm: strokes 0.5, 0.4, 0.3 m along z, x, y
+    "name": "gantry",
+    "convention": "dh",
+    "links": [
+        {**PRISMATIC, "alpha": "-pi/2", "theta": 0, "limits": [0.1, 0.6]},
+        {**PRISMATIC, "alpha": "-pi/2", "theta": "-pi/2", "limits": [0.0, 0.4]},
+        {**PRISMATIC, "alpha": 0, "theta": 0, "limits": [-0.1, 0.2]},
+    ],
+}
 dex3 = sum(np.pi * (b * b - c * c) for c, b in planar_3r_dexterous_radii(0.5, 0.4, 0.2))
 cases = [
     ("planar_2r area (plane)", "planar_2r", {}, 4 * np.pi * 0.5 * 0.3, False),
@@ -32,6 +42,7 @@ cases = [
         shell,
         False,
     ),
+    ("gantry PPP box (3-D grid)", GANTRY, {}, 0.5 * 0.4 * 0.3, False),
     ("anthropomorphic_6r dexterous volume", "anthropomorphic_6r", {}, 4 / 3 * np.pi * 0.7**3, True),
 ]
 Ns = [2**e for e in range(12, a.max_exp + 1, 2)]
@@ -40,7 +51,13 @@ rows = {}
 print("| case | " + " | ".join(f"2^{int(np.log2(n))}" for n in Ns) + " |")
 print("|---|" + "---|" * len(Ns))
 for label, arm, kw, exact, dex in cases:
-    robot = robots.setdefault(arm, robokin.load(arm))
+    if isinstance(arm, dict):
+        from robokin.dh.parse import table_from_dict
+        from robokin.robot import Robot
+
+        robot = Robot.from_table(table_from_dict(arm))
+    else:
+        robot = robots.setdefault(arm, robokin.load(arm))
     cells = []
     errs = []
     for n in Ns:

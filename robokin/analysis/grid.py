@@ -117,15 +117,70 @@ def resolution_for(X: np.ndarray, samples_per_cell: float, radial: bool = False)
     return float((samples_per_cell * m0 / n) ** (1.0 / d))
 
 
-def richardson(X: np.ndarray, h: float, radial: bool = False) -> tuple[float, float, Occupancy]:
-    """(R(h), m(h), occupancy at h): the extrapolated and the raw measure."""
+def richardson(
+    X: np.ndarray, h: float, radial: bool = False, coarse_points: np.ndarray | None = None
+) -> tuple[float, float, Occupancy]:
+    """(R(h), m(h), occupancy at h): the extrapolated and the raw measure.
+
+    Args:
+        X: Chart points (n, d).
+        h: Fine cell side [m].
+        radial: Coordinate 0 is a radius (cells weigh 2 pi rho).
+        coarse_points: The points that measure m(2h) (default X). A prefix
+            of n / 2**d of a low-discrepancy X keeps the samples per occupied
+            cell equal at h and 2h, so the boundary cells the samples miss
+            scale with h too and cancel (:func:`space_measure`).
+    """
     origin = grid_origin(X, 2.0 * h, radial)
     fine = Occupancy.from_points(X, h, origin, radial)
-    coarse = Occupancy.from_points(X, 2.0 * h, origin, radial)
+    coarse = Occupancy.from_points(
+        X if coarse_points is None else coarse_points, 2.0 * h, origin, radial
+    )
     m1, m2 = fine.measure(), coarse.measure()
     # a set of measure zero (a 1-DOF arm's arc: m(h) ~ L h) extrapolates to
     # 0 +- noise; a measure is never negative
     return max(2.0 * m1 - m2, 0.0), m1, fine
 
 
-__all__ = ["Occupancy", "grid_origin", "resolution_for", "richardson"]
+def _rotation(r: np.ndarray) -> np.ndarray:
+    """Rodrigues: the rotation matrix of rotation vector r [rad]."""
+    angle = float(np.linalg.norm(r))
+    k = r / angle
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + np.sin(angle) * K + (1.0 - np.cos(angle)) * K @ K
+
+
+#: A rotation that puts no face of an axis-aligned box along a grid axis
+#: (rotation vector of irrational components, 1.3 rad): 3-D sets are measured
+#: in a grid turned by it (:func:`space_measure`).
+GENERIC_ROTATION = _rotation(
+    1.7 * np.array([0.3819660112501051, 0.6180339887498949, 0.2360679774997897])
+)
+
+
+def space_measure(X: np.ndarray, h: float, prefix_sampled: bool) -> float:
+    """R(h) of a 3-D set of points X (n, 3) in a generic rotated grid.
+
+    A grid whose axes meet a flat face of the set at a fixed angle (a
+    Cartesian arm's box, faces along x, y, z) gives a boundary layer that
+    jumps with the face's position in the cell, not c h: Richardson then
+    errs by up to a cell per face (4.5 % for a 0.3 x 0.4 x 0.5 m box at the
+    default). In a generic rotation every face crosses the cells at all
+    offsets. With ``prefix_sampled`` (a Sobol', Halton or random sequence,
+    whose first n/8 points sample the set as evenly as all n at 8 times the
+    cell volume) m(2h) is measured on that prefix: both grids then hold ~16
+    samples per cell and miss the same fraction of their boundary cells.
+    """
+    Xr = X @ GENERIC_ROTATION.T
+    coarse = Xr[: max(1, len(Xr) // 8)] if prefix_sampled else None
+    return richardson(Xr, h, coarse_points=coarse)[0]
+
+
+__all__ = [
+    "GENERIC_ROTATION",
+    "Occupancy",
+    "grid_origin",
+    "resolution_for",
+    "richardson",
+    "space_measure",
+]

@@ -27,13 +27,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from robokin.analysis.grid import Occupancy, resolution_for, richardson
+from robokin.analysis.grid import Occupancy, resolution_for, richardson, space_measure
 from robokin.analysis.sampling import joint_samples
 
 DEFAULT_SAMPLES = 2**18
 SAMPLES_PER_CELL = {2: 16.0, 3: 16.0}
 CHUNK = 2**16
 FULL_TURN = 2.0 * np.pi - 1e-9
+#: A space-chart measure whose indicator |R(h) - R(1.5 h)| exceeds this
+#: fraction of it is reported unconverged (too few samples).
+SPACE_UNCERTAIN = 0.1
 REFINE: tuple[str, ...] = ("auto", "analytic", "numerical", "none")
 
 
@@ -118,7 +121,9 @@ class WorkspaceResult:
             extrapolation came out at or below zero for a set of positive
             measure (the arm's tool point moves in every direction of its
             space), so the fine grid left interior cells empty. ``measure`` is
-            then the raw occupied measure and ``error_estimate`` as large.
+            then the raw occupied measure and ``error_estimate`` as large. In
+            the space chart also when ``error_estimate`` exceeds
+            SPACE_UNCERTAIN of ``measure`` (both as computed).
     """
 
     samples: int
@@ -287,14 +292,27 @@ def positive_measure(
 
 
 def measure_points(
-    X: np.ndarray, dim: int, radial: bool, samples_per_cell: float | None = None
+    X: np.ndarray,
+    dim: int,
+    radial: bool,
+    samples_per_cell: float | None = None,
+    prefix_sampled: bool = True,
 ) -> tuple[float, float, float, float, Occupancy]:
-    """(measure, raw, error indicator, h, occupancy) of chart points X."""
+    """(measure, raw, error indicator, h, occupancy) of chart points X.
+
+    A 3-D (space chart) set is measured in a generic rotated grid, its m(2h)
+    on the first eighth of a ``prefix_sampled`` X (:func:`grid.space_measure`);
+    the occupancy returned (plots, refinement, ``contains``) stays in chart axes.
+    """
     k = SAMPLES_PER_CELL[dim] if samples_per_cell is None else samples_per_cell
     h = resolution_for(X, k, radial)
     R1, m1, occ = richardson(X, h, radial)
-    R15, _, _ = richardson(X, 1.5 * h, radial)
-    return R1, m1, abs(R1 - R15), h, occ
+    if dim == 3 and not radial:
+        R1 = space_measure(X, h, prefix_sampled)
+        R15 = space_measure(X, 1.5 * h, prefix_sampled)
+    else:
+        R15, _, _ = richardson(X, 1.5 * h, radial)
+    return max(R1, 0.0), m1, abs(R1 - R15), h, occ
 
 
 def workspace(
@@ -338,19 +356,30 @@ def workspace(
     chart = choose_chart(robot, P, symmetry)
     X = chart.to_chart(P)
     radial = chart.kind == "axis"
-    measure, raw, err, h, occ = measure_points(X, chart.dim, radial, samples_per_cell)
-    converged = measure > 0.0 or not positive_measure(robot, Q, frame, chart)
-    if not converged:  # 2 m(h) - m(2h) <= 0 for a solid set: the grid is too fine for Q
-        measure, err = raw, raw
+    measure, raw, err, h, occ = measure_points(
+        X, chart.dim, radial, samples_per_cell, prefix_sampled=method != "grid"
+    )
+    # the space chart's m(2h) on a prefix keeps R(h) > 0 when samples are too
+    # few, so there an indicator above SPACE_UNCERTAIN of the measure says it
+    uncertain = chart.kind == "space" and err > SPACE_UNCERTAIN * measure
+    converged = (measure > 0.0 and not uncertain) or not positive_measure(robot, Q, frame, chart)
+    if not converged:
         import warnings
 
         from robokin.errors import RobokinWarning
 
+        if measure > 0.0:
+            what = f"(+- {err:.3g}, more than {SPACE_UNCERTAIN:.0%} of {measure:.3g})"
+        else:  # 2 m(h) - m(2h) <= 0 for a solid set: the grid is too fine for Q
+            measure, err = raw, raw
+            what = (
+                f"(the grid at h = {h:.3g} m leaves inside cells empty); the raw occupied "
+                f"measure {raw:.3g} is given, +- as much"
+            )
         warnings.warn(
-            f"workspace of {robot.name}: {len(Q)} samples are too few "
-            f"to extrapolate its {'area' if chart.kind == 'plane' else 'volume'} (the grid "
-            f"at h = {h:.3g} m leaves inside cells empty); the raw occupied measure {raw:.3g} is "
-            "given, +- as much: use more samples (--samples, 4x or more)",
+            f"workspace of {robot.name}: {len(Q)} samples are too few to extrapolate its "
+            f"{'area' if chart.kind == 'plane' else 'volume'} {what}: use more samples "
+            "(--samples, 4x or more)",
             RobokinWarning,
             stacklevel=2,
         )

@@ -65,7 +65,8 @@ def test_limited_anthropomorphic_3r_within_one_percent(anthropomorphic_limited):
     assert abs(ws.measure / ref - 1) < 0.01
     assert abs(ws.measure - ref) <= ws.error_estimate
     unrefined = workspace(anthropomorphic_limited, refine="none")
-    assert abs(unrefined.measure / ref - 1) > 0.05  # what the refinement fixes
+    # the rotated space grid, m(2h) on the first eighth of the samples (was -5 % and worse)
+    assert abs(unrefined.measure / ref - 1) < 0.02
 
 
 LIM_A, LIM_B = (-1.0, 2.0), (-2.0, 2.5)

@@ -176,12 +176,15 @@ def test_too_few_samples_are_not_a_zero_volume():
     # 2000 samples of a 7-joint arm: the fine grid leaves inside cells empty and
     # 2 m(h) - m(2h) < 0; a volume of 0 +- 0 would be a wrong, confident answer
     arm = _seven_joint_limited()
-    with pytest.warns(RobokinWarning, match="too few"):
-        ws = workspace(arm, samples=2000, refine="none")
-    assert not ws.converged and ws.to_dict()["estimator"]["converged"] is False
-    assert ws.measure == ws.raw_measure > 0.1 and ws.error_estimate == ws.measure
-    dense = workspace(arm, samples=100_000, refine="none")  # the same arm, sampled enough
+    # (space chart: the estimate +- an indicator larger than 10 % of it)
+    dense = workspace(arm, samples=400_000, refine="none")  # the same arm, sampled enough
     assert dense.converged and dense.measure > 1.5
+    for n in (2000, 20_000):
+        with pytest.warns(RobokinWarning, match="too few"):
+            ws = workspace(arm, samples=n, refine="none")
+        assert not ws.converged and ws.to_dict()["estimator"]["converged"] is False
+        assert ws.measure > 0.1 and ws.error_estimate > 0.1 * ws.measure
+        assert abs(ws.measure - dense.measure) > 0.1 * dense.measure  # it was far off
 
 
 def test_an_arc_has_zero_area_without_a_warning(recwarn):
@@ -197,3 +200,27 @@ def test_an_arc_has_zero_area_without_a_warning(recwarn):
     ws = workspace(arm, samples=2000, refine="none")
     assert ws.converged and ws.measure < 1e-3
     assert not [w for w in recwarn if issubclass(w.category, RobokinWarning)]
+
+
+def _gantry(rpy=(0.0, 0.0, 0.0)):
+    """A Cartesian (PPP) arm: its workspace is the box 0.5 x 0.4 x 0.3 m = 0.06 m^3."""
+    rows = [
+        {"alpha": "-pi/2", "a": 0, "d": 0, "theta": 0, "joint": "prismatic", "limits": [0.1, 0.6]},
+        {"alpha": "-pi/2", "a": 0, "d": 0, "theta": "-pi/2", "joint": "prismatic"},
+        {"alpha": 0, "a": 0, "d": 0, "theta": 0, "joint": "prismatic", "limits": [-0.1, 0.2]},
+    ]
+    rows[1]["limits"] = [0.0, 0.4]
+    base = {"xyz": [0.2, -0.1, 0.3], "rpy": list(rpy)}
+    table = {"name": "gantry", "convention": "dh", "links": rows, "base": base}
+    return Robot.from_table(table_from_dict(table))
+
+
+@pytest.mark.parametrize("rpy", [(0.0, 0.0, 0.0), (0.3, -0.2, 0.7)])
+def test_cartesian_box_volume_in_the_space_chart(rpy):
+    # the box's faces along the grid axes made 2 m(h) - m(2h) err by up to a
+    # cell per face (-4.5 % at seed 1); exact: the product of the three strokes
+    gantry = _gantry(rpy)
+    for seed in range(3):
+        ws = workspace(gantry, seed=seed)
+        assert ws.chart.kind == "space" and ws.dimension == 3 and ws.refinement is None
+        assert abs(ws.measure / 0.06 - 1) < 0.015, (seed, ws.measure)
