@@ -282,10 +282,13 @@ def positive_measure(
     ``probes`` of the samples Q: the tool point then moves in every direction
     of its space there, so its workspace has an interior. A 1-joint arm's arc
     (rank 1) has measure zero, which the extrapolation rightly gives as 0.
+    The rows are the LOCAL_WORLD_ALIGNED ones, dp/dq of the tool point (the
+    WORLD rows move the point at the world origin: rank 1 for an arm whose
+    axes all pass through it).
     """
     need = 2 if chart.kind == "plane" else 3
     for q in Q[:: max(1, len(Q) // probes)][:probes]:
-        J = robot.jacobian(q, frame, "world")[:3]
+        J = robot.jacobian(q, frame, "local_world_aligned")[:3]
         if np.linalg.matrix_rank(J, tol=1e-9 * max(1.0, float(np.abs(J).max()))) >= need:
             return True
     return False

@@ -224,3 +224,13 @@ def test_cartesian_box_volume_in_the_space_chart(rpy):
         ws = workspace(gantry, seed=seed)
         assert ws.chart.kind == "space" and ws.dimension == 3 and ws.refinement is None
         assert abs(ws.measure / 0.06 - 1) < 0.015, (seed, ws.measure)
+
+
+def test_too_few_samples_of_an_arm_with_axes_through_the_origin_are_not_converged():
+    # anthropomorphic_3r's axes meet at the base origin: the WORLD Jacobian's
+    # linear rows (velocity of the point at the origin) have rank 1 there, which
+    # read as "a set of measure zero" and let 0.56 +- 0.77 m^3 pass as converged
+    arm = robokin.load("anthropomorphic_3r")
+    with pytest.warns(RobokinWarning, match="too few"):
+        ws = workspace(arm, samples=4096, refine="none", symmetry=False)
+    assert ws.chart.kind == "space" and not ws.converged
