@@ -101,16 +101,33 @@ def grid_origin(X: np.ndarray, h: float, radial: bool = False) -> np.ndarray:
     return origin
 
 
+def distinct_points(X: np.ndarray, rel: float = 1e-9) -> int:
+    """How many of the points X (n, d) differ by more than ``rel`` of their span.
+
+    A tensor grid of joint values repeats chart points wherever a joint does
+    not move them (joint 1 in the (rho, z) chart, a last wrist joint turning
+    about the tool point): the repeats add no samples to a cell.
+    """
+    if len(X) < 2:
+        return len(X)
+    span = float(np.max(X.max(axis=0) - X.min(axis=0))) or 1.0
+    K = np.round((X - X.min(axis=0)) / (span * rel)).astype(np.int64)
+    K = K[np.lexsort(K.T[::-1])]
+    return 1 + int(np.count_nonzero(np.any(K[1:] != K[:-1], axis=1)))
+
+
 def resolution_for(X: np.ndarray, samples_per_cell: float, radial: bool = False) -> float:
     """Cell side h giving about ``samples_per_cell`` samples per occupied cell.
 
     A coarse pilot grid (64 cells along the longest side) estimates the
-    occupied (chart) measure M0; then h = (samples_per_cell * M0 / n) ** (1/d).
+    occupied (chart) measure M0; then h = (samples_per_cell * M0 / n) ** (1/d)
+    with n the number of distinct points (:func:`distinct_points`).
     """
     n, d = X.shape
     span = float(np.max(X.max(axis=0) - X.min(axis=0)))
     if n < 2 or span <= 0.0:
         return max(span, 1e-9)
+    n = distinct_points(X)
     h0 = span / 64.0
     pilot = Occupancy.from_points(X, h0, grid_origin(X, h0, radial))
     m0 = pilot.occupied.sum() * h0**d
@@ -179,6 +196,7 @@ def space_measure(X: np.ndarray, h: float, prefix_sampled: bool) -> float:
 __all__ = [
     "GENERIC_ROTATION",
     "Occupancy",
+    "distinct_points",
     "grid_origin",
     "resolution_for",
     "richardson",

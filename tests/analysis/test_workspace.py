@@ -234,3 +234,30 @@ def test_too_few_samples_of_an_arm_with_axes_through_the_origin_are_not_converge
     with pytest.warns(RobokinWarning, match="too few"):
         ws = workspace(arm, samples=4096, refine="none", symmetry=False)
     assert ws.chart.kind == "space" and not ws.converged
+
+
+def _spherical_rrp_volume(d2=0.2, lo=0.3, hi=0.8):
+    """The catalog's RRP arm: |p|^2 = d2^2 + d3^2 with |p_xy| >= d2 (joint 2's
+    axis is horizontal, d2 along it): the shell between the radii minus its
+    part inside the cylinder rho < d2 about joint 1's axis."""
+    from scipy.integrate import quad
+
+    r1, r2 = np.hypot(d2, lo), np.hypot(d2, hi)
+    shell = 4 / 3 * np.pi * (r2**3 - r1**3)
+    inside, _ = quad(
+        lambda p: 4 * np.pi * p * (np.sqrt(r2**2 - p**2) - np.sqrt(r1**2 - p**2)), 0, d2
+    )
+    return shell - inside
+
+
+def test_a_tensor_grid_of_joint_values_counts_distinct_chart_points():
+    # in the (rho, z) chart joint 1 moves no point: the grid's 64 values of q1
+    # repeat every point 64 times, and a cell side sized for all 2^18 samples
+    # left the grid mostly empty (1.12 m^3 for 2.03, "converged")
+    arm = robokin.load("spherical")
+    exact = _spherical_rrp_volume()
+    assert exact == pytest.approx(2.0316, abs=1e-4)
+    for method in ("grid", "sobol"):
+        ws = workspace(arm, method=method)
+        assert ws.chart.kind == "axis" and ws.converged
+        assert abs(ws.measure / exact - 1) < 0.01, (method, ws.measure)
