@@ -113,6 +113,13 @@ def ik_batch(
     lower, upper = robot.lower, robot.upper
     seeds = check_seeds(q0, N, lower, upper, source=robot.source)
     check_solver_counts(robot.source, restarts=restarts, max_iterations=max_iterations, seed=seed)
+    if N == 0:  # as fk_batch: no targets, empty results
+        if q_preferred is not None:
+            check_seeds(q_preferred, N, lower, upper, source=robot.source)
+        empty = np.zeros(0)
+        return IKBatchResult(
+            np.zeros(0, bool), seeds, empty, empty.copy(), np.zeros(0, int), frame, task
+        )
     opts = lm.Options(
         float(tol_position), float(tol_orientation), int(max_iterations), int(restarts), int(seed)
     )

@@ -36,6 +36,8 @@ def check_targets(Ts, source: str | None = None) -> np.ndarray:
         )
     if not np.all(np.isfinite(Ts)):
         raise TargetError("target has NaN/inf", source=source)
+    if len(Ts) == 0:  # no targets: nothing to check (nor to solve)
+        return np.ascontiguousarray(Ts)
     if np.abs(Ts[:, :3, 3]).max() > MAX_TARGET_COORDINATE:
         raise TargetError(
             f"target position beyond {MAX_TARGET_COORDINATE:g} m from the base", source=source

@@ -239,3 +239,15 @@ def test_restarts_are_reproducible():
     c = robot.ik_batch(Ts, seed=2)
     restarted = a.iterations > 30
     assert np.abs(a.q[restarted] - c.q[restarted]).max() > 1e-3  # another seed, other draws
+
+
+@pytest.mark.parametrize("engine", ["numpy", "numba"])
+def test_no_targets_give_empty_results(engine):
+    # as fk_batch((0, nq)) -> (0, 4, 4); it raised numpy's ValueError (a max of nothing)
+    robot = robokin.load("puma560")
+    R = robot.ik_batch(np.zeros((0, 4, 4)), engine=engine)
+    assert len(R) == 0 and list(R) == []
+    assert R.success.shape == R.position_error.shape == R.orientation_error.shape == (0,)
+    assert R.q.shape == (0, 6) and R.iterations.shape == (0,)
+    with pytest.raises(TargetError):
+        robot.ik_batch(np.zeros((0, 4, 4)), q0=np.zeros((3, 6)))
