@@ -26,9 +26,12 @@ def q_from_text(
     """Parse ``--q`` (comma-separated SI values, e.g. ``-0.5,1.2``).
 
     Errors read ``<source>: <option>: <what>`` (the SOURCE argument, if given).
+    An empty text is no values (an arm whose rows are all fixed has nq = 0).
     """
     if text is None:
         return None
+    if not text.strip():
+        return np.zeros(0)
     values = []
     for k, part in enumerate(text.split(","), 1):
         part = part.strip()

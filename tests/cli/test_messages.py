@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from robokin.cli.main import _commands, build_parser, main
@@ -154,6 +155,7 @@ def test_show_prints_beta(capsys, tmp_path):
         (["ik", "planar_2r", "--xyz", "0.5,0.1,0", "--frame", "x"], "--frame", "no frame"),
         (["jacobian", "planar_2r", "--q", "0,0", "--reference", "body"], "--reference", "body"),
         (["jacobian", "planar_2r", "--q", "0,0", "--analytic", "xyz"], "--analytic", "xyz"),
+        (["fk", "planar_2r", "--q", ""], "--q", "expected 2 joint values"),
     ],
 )
 def test_bad_joint_values_name_source_and_option(capsys, tmp_path, argv, option, what):
@@ -164,3 +166,19 @@ def test_bad_joint_values_name_source_and_option(capsys, tmp_path, argv, option,
     line = one_error_line(err)
     assert line.startswith(f"{PREFIX}planar_2r: {option}: ") and what in line, line
     assert not (tmp_path / "p.html").exists()
+
+
+def test_an_arm_of_fixed_rows_takes_an_empty_q(capsys, tmp_path):
+    # nq = 0: --q '' is its one configuration (fk: the fixed chain; jacobian 6 x 0)
+    path = tmp_path / "fixed.yaml"
+    path.write_text(
+        "name: fixed\nconvention: dh\nlinks:\n"
+        "  - {alpha: 0, a: 0.5, d: 0.1, theta: 0.3, joint: fixed}\n"
+    )
+    code, out, _ = run(capsys, "fk", str(path), "--q", "", "--json")
+    assert code == 0
+    fk = json.loads(out)
+    c, s = np.cos(0.3), np.sin(0.3)
+    assert fk["q"] == [] and np.allclose(np.array(fk["T"])[:3, 3], [0.5 * c, 0.5 * s, 0.1])
+    code, out, _ = run(capsys, "jacobian", str(path), "--q", "", "--json")
+    assert code == 0 and json.loads(out)["J"] == [[]] * 6
