@@ -8,10 +8,15 @@ puts tool0 there on the task's coordinates. Engines, chosen by name:
   arm has one for this task; every branch it returns is wrapped into the limits
   (revolute joints, by multiples of 2 pi) and re-checked with forward
   kinematics, so a solver slip cannot count as a reachable target.
-- ``numerical``: :func:`robokin.ik.ik_batch` from mid-limits, then from ``restarts - 1``
-  seeded random configurations for the targets still unsolved; success is the
-  solver's (inside the limits, within 1e-6 m / 1e-6 rad). A numerical failure
-  can be a missed solution, so this engine can only under-count.
+- ``numerical``: :func:`robokin.ik.ik_batch` from mid-limits (with its own
+  seeded restarts), then one attempt from each of ``restarts - 1`` seeded
+  random configurations for the targets still unsolved; success is the
+  solver's (inside the limits, within 1e-6 m / 1e-6 rad). The solver's
+  restart draws depend on the target alone (:mod:`robokin.ik.restarts`), not
+  on its first start, so after the first call they would only repeat attempts
+  that already failed: the later calls run no restarts (``restarts=0``), which
+  answers the same. A numerical failure can be a missed solution, so this
+  engine can only under-count.
 - ``auto`` (default): ``analytic`` if available, else ``numerical``.
 
 Tasks: ``pose`` (all six coordinates), ``position`` (x, y, z), ``planar``
@@ -115,11 +120,31 @@ def reach_numerical(oracle: IKOracle, Ts: np.ndarray, rng: np.random.Generator) 
         todo = np.flatnonzero(~ok)
         if len(todo) == 0:
             break
-        q0 = None if k == 0 else lo + rng.random((len(todo), len(lo))) * (hi - lo)
-        res = ik_batch(robot, Ts[todo], q0=q0, task=oracle.task)
+        if k == 0:  # from mid-limits, then the solver's own restarts
+            res = ik_batch(robot, Ts[todo], task=oracle.task)
+        else:  # those restarts failed already: one attempt from the random start
+            q0 = lo + rng.random((len(todo), len(lo))) * (hi - lo)
+            res = ik_batch(robot, Ts[todo], q0=q0, task=oracle.task, restarts=0)
         oracle.queries += len(todo)
+        oracle.iterations += int(np.sum(res.iterations))
         ok[todo] = np.asarray(res.success, bool)
     return ok
+
+
+#: Relative cost of one target, in closed-form queries (~5 us each): a numerical
+#: start on the chain arrays costs ~100 of them (0.1-5 ms), and a closed chain's
+#: evaluation, which solves its loops for every configuration (~0.5 ms against
+#: ~5 us), ~100 times more again (measured on the parallelogram arm: 5-50 ms for
+#: a reachable target, ~1 s for an unreachable one).
+NUMERICAL_COST = 100.0
+CLOSED_CHAIN_COST = 100.0
+
+
+def query_cost(kind: str, restarts: int, closed_chain: bool = False) -> float:
+    """Cost of one target of an oracle (engine ``kind``), in closed-form queries."""
+    if kind == "analytic":
+        return 1.0
+    return NUMERICAL_COST * max(1, int(restarts)) * (CLOSED_CHAIN_COST if closed_chain else 1.0)
 
 
 def _auto(solver=None) -> str:
@@ -145,6 +170,8 @@ class IKOracle:
     Attributes:
         kind: ``analytic`` or ``numerical`` (the engine actually used).
         queries: IK queries answered so far (targets x starts tried).
+        iterations: Numerical engine: solver iterations spent so far.
+        cost: Relative cost of one target (:func:`query_cost`), for chunk sizes.
 
     Raises:
         IKUnavailable: An unknown task, or ``analytic`` without a closed form.
@@ -155,7 +182,7 @@ class IKOracle:
         if task not in TASKS:
             raise IKUnavailable(f"unknown task {task!r}; valid: {', '.join(TASKS)}")
         self.robot, self.task, self.restarts = robot, task, max(1, int(restarts))
-        self.queries = 0
+        self.queries = self.iterations = 0
         ORACLE_ENGINES.check(engine, robot.source, "engine")
         self.solver = None if engine == "numerical" else _analytic_solver(robot, task)
         self.kind = ORACLE_ENGINES.resolve(engine, solver=self.solver)
@@ -165,6 +192,7 @@ class IKOracle:
             )
         self._reach = ORACLE_ENGINES.get(self.kind)
         self.revolute = revolute_mask(robot)
+        self.cost = query_cost(self.kind, self.restarts, robot.is_closed_chain)
 
     def reachable(self, Ts: np.ndarray, rng: np.random.Generator | None = None) -> np.ndarray:
         """(N,) bool: target Ts[n] (4x4, tool0 in base_link) reachable inside the limits."""
@@ -185,11 +213,14 @@ def targets(P: np.ndarray, R: np.ndarray) -> np.ndarray:
 
 
 __all__ = [
+    "CLOSED_CHAIN_COST",
     "ENGINES",
+    "NUMERICAL_COST",
     "ORACLE_ENGINES",
     "TASKS",
     "IKOracle",
     "IKUnavailable",
+    "query_cost",
     "revolute_mask",
     "targets",
     "task_errors",

@@ -13,8 +13,13 @@ about the plane's normal (task ``planar_pose``).
 
 Voxels are pruned before IK by the reachable-workspace bound: only voxels
 within one voxel of a voxel hit by a forward-kinematics sample of the joint box
-are queried (the others get index 0). The queries run as chunks on an
-executor (:mod:`robokin.parallel`): identical maps on every engine for a seed.
+are queried (the others get index 0). With a numerical IK, a candidate whose
+centre the necessary test of :mod:`robokin.analysis.reach_bound` proves out of
+reach gets index 0 without IK (an unreachable target costs a numerical IK every
+restart it has). The queries run as chunks on an executor
+(:mod:`robokin.parallel`), sized by the oracle's cost per target
+(:func:`robokin.analysis.ik_oracle.query_cost`: closed chains count ~100 times a
+serial arm): identical maps on every engine for a seed.
 """
 
 from __future__ import annotations
@@ -27,6 +32,7 @@ import numpy as np
 
 from robokin.analysis.ik_oracle import IKOracle, targets
 from robokin.analysis.orientations import planar_orientations, rotations, spatial_orientations
+from robokin.analysis.reach_bound import reach_bound
 from robokin.analysis.sampling import joint_samples
 from robokin.analysis.workspace import plane_chart, tool_positions
 from robokin.errors import ReachabilityError, RobokinError  # noqa: F401 (re-exported)
@@ -36,8 +42,7 @@ from robokin.parallel import LocalExecutor, chunk_seeds, chunk_slices, run_job
 from robokin.parallel.robots import robot_from_spec, spec_from_robot
 from robokin.textfile import read_bytes
 
-QUERIES_PER_CHUNK = 2.0e4  # analytic queries (~5 us each) per chunk
-NUMERICAL_COST = 100.0  # a numerical IK query costs ~100 analytic ones (0.1-5 ms)
+QUERIES_PER_CHUNK = 2.0e4  # analytic queries (~5 us each) per chunk: ~0.1 s
 MAP_KEYS = ("index", "origin", "voxel", "orientations")
 
 
@@ -322,8 +327,13 @@ def reachability(
     quats = orientation_set(robot, k, seed, planar)
     R = rotations(quats)
     oracle = IKOracle(robot, task_name, engine, restarts)  # fails early if no IK
-    cost = k * (1.0 if oracle.kind == "analytic" else NUMERICAL_COST * restarts)
-    slices = chunk_slices(len(ids), cost, QUERIES_PER_CHUNK)
+    bound = reach_bound(robot, task_name) if oracle.kind == "numerical" else None
+    skipped = 0
+    if bound is not None:  # provably out of reach: index 0 without IK
+        keep = bound.admits(centres)
+        skipped = int(np.count_nonzero(~keep))
+        ids, centres = ids[keep], centres[keep]
+    slices = chunk_slices(len(ids), k * oracle.cost, QUERIES_PER_CHUNK)
     seeds = chunk_seeds(seed, len(slices))
     spec = spec_from_robot(robot)
     tasks = [
@@ -359,7 +369,8 @@ def reachability(
         "task": task_name,
         **({"note": note} if note else {}),
         "seed": seed,
-        "candidates": int(len(ids)),
+        "candidates": int(len(ids)) + skipped,
+        **({"bound_radius": bound.radius, "bound_skipped": skipped} if bound is not None else {}),
         "chunks": len(slices),
         "ik_queries": int(total[0]),
         "seconds": seconds,

@@ -6,7 +6,7 @@ J is the LOCAL_WORLD_ALIGNED frame Jacobian, rows [vx vy vz wx wy wz]
 - :func:`chain_evaluator`: the chain arrays of ``robot.chain(frame)`` (the
   same product Pinocchio computes), vectorised over the M configurations by
   :func:`robokin.kinematics.tree.fk_jacobian_chain`.
-- :func:`robot_evaluator`: ``robot.fk`` / ``robot.jacobian`` per configuration
+- :func:`robot_evaluator`: ``robot.fk_jacobian`` per configuration
   (closed chains: these include the loop closure); a configuration where the
   loop cannot close gives NaN, which the solver treats as an infinite error.
 """
@@ -48,7 +48,11 @@ def joint_periods(chain, n: int) -> np.ndarray:
 
 
 def robot_evaluator(robot, frame: str):
-    """FK + Jacobian through ``robot.fk`` / ``robot.jacobian``, one configuration at a time."""
+    """FK + Jacobian through ``robot.fk_jacobian``, one configuration at a time.
+
+    (One loop closure per configuration: ``robot.fk`` and ``robot.jacobian``
+    would each solve it.)
+    """
 
     def evaluate(Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         M = len(Q)
@@ -58,8 +62,7 @@ def robot_evaluator(robot, frame: str):
             warnings.simplefilter("ignore")  # q is inside the limits by construction
             for i, q in enumerate(Q):
                 try:
-                    T[i] = robot.fk(q, frame, strict=False)
-                    J[i] = robot.jacobian(q, frame, "local_world_aligned", strict=False)
+                    T[i], J[i] = robot.fk_jacobian(q, frame, "local_world_aligned", strict=False)
                 except RobokinError:  # the loop cannot close here (or closes singularly)
                     pass
         return T, J

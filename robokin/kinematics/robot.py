@@ -319,6 +319,27 @@ class RobotModel:
             J = J.reshape(6, 1)
         return self.qmap.reduce(J, full)
 
+    def fk_jacobian(
+        self,
+        q,
+        frame: str | None = None,
+        reference: str = "local_world_aligned",
+        strict: bool | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(pose (4, 4), Jacobian (6, nq)) of ``frame`` at ``q``: :meth:`fk` and :meth:`jacobian`.
+
+        The two from one expansion of q (a closed chain solves its loops once,
+        not twice): the same numbers as the two calls.
+        """
+        ref, fid = self._ref(reference), self.frame_id(frame)
+        full = self.qmap.expand(self.check_q(q, strict))
+        _forward(self.model, self.data, full)
+        T = _frame_placement(self.model, self.data, fid).homogeneous
+        J = _frame_jacobian(self.model, self.data, full, fid, ref)
+        if J.ndim == 1:  # Pinocchio returns (6,) when nv == 1
+            J = J.reshape(6, 1)
+        return T, self.qmap.reduce(J, full)
+
     def frames(self, q, names=None, strict: bool | None = None) -> dict[str, np.ndarray]:
         """Poses (4, 4) in the world of every frame (or of ``names``) at ``q``."""
         q = self.qmap.expand(self.check_q(q, strict))
@@ -353,14 +374,18 @@ class RobotModel:
                 return self._jacobian(q, self._fid_of[frame], REFERENCES[reference])
         except (KeyError, ValueError, TypeError, AttributeError):
             pass
+        ref, fid = self._ref(reference), self.frame_id(frame)  # checked in this order
+        return self._jacobian(self.check_q(q, strict), fid, ref)
+
+    def _ref(self, reference: str):
+        """Pinocchio's reference frame of a name of :data:`REFERENCES` (else ReferenceNotFound)."""
         ref = REFERENCES.get(reference)
         if ref is None:
             raise ReferenceNotFound(
                 f"unknown reference {reference!r}; valid: {', '.join(REFERENCES)}",
                 source=self.source,
             )
-        fid = self.frame_id(frame)
-        return self._jacobian(self.check_q(q, strict), fid, ref)
+        return ref
 
     # ------------------------------------------------------------------ operational space
 

@@ -9,6 +9,9 @@ import time
 class Progress:
     """Counts finished chunks and redraws ``label [#####.....] k/n  t s``.
 
+    The empty bar (0/n) is drawn when the job starts, so a job whose first
+    chunk takes long still shows that it runs.
+
     Args:
         total: Number of chunks.
         label: Text before the bar.
@@ -24,9 +27,10 @@ class Progress:
         self.enabled = bool(isatty()) if enabled is None else enabled
         self.done = 0
         self.t0 = time.perf_counter()
+        self.update(0)
 
     def update(self, k: int = 1) -> None:
-        """Mark ``k`` more chunks finished."""
+        """Mark ``k`` more chunks finished (0: redraw)."""
         self.done += k
         if not self.enabled:
             return

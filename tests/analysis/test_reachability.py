@@ -4,6 +4,7 @@ import json
 
 import numpy as np
 import pytest
+from parallelogram_reference import reachable as parallelogram_reaches
 
 import robokin
 from robokin.analysis.orientations import (
@@ -173,6 +174,22 @@ def test_orientation_count_is_bounded_in_the_library_too():
     robot = robokin.load("planar_2r")
     with pytest.raises(ReachabilityError, match="orientations"):
         reachability(robot, voxel=0.5, orientations=MAX_ORIENTATIONS + 1)
+
+
+@pytest.mark.slow
+def test_closed_chain_map_equals_its_closed_form_and_skips_the_far_voxels():
+    """The parallelogram (numerical IK through the loop closure) against its 2R closed form."""
+    m = reachability(robokin.load("parallelogram"), voxel=0.1, seed=0)
+    assert m.planar and m.meta["solver"] == "numerical" and m.meta["task"] == "planar"
+    for ijk in np.ndindex(m.index.shape):
+        p = m.origin + (np.array(ijk) + 0.5) * m.voxel
+        assert m.index[ijk] == float(parallelogram_reaches(p)), p
+    reached = int((m.index > 0).sum())
+    asked = m.meta["candidates"] - m.meta["bound_skipped"]
+    assert reached == 43 and m.meta["bound_skipped"] > 40  # most unreachable: no IK at all
+    # a closed chain's target costs a chunk of its own (progress after each one)
+    assert m.meta["chunks"] == asked and asked - reached <= 5
+    assert m.meta["ik_queries"] == reached + 4 * (asked - reached)
 
 
 def test_a_foreign_urdf_gets_the_closed_form_oracle():

@@ -160,6 +160,24 @@ def test_jacobian_matches_finite_differences(source, rng):
             )
 
 
+@pytest.mark.parametrize("source", ["parallelogram", str(FOURBAR), "puma560"])
+def test_fk_jacobian_is_fk_and_jacobian_from_one_loop_solve(source, rng):
+    robot = robokin.load(source)
+    for q in rng.uniform(robot.lower, robot.upper, (6, robot.nq)):
+        for frame, reference in (("tool0", "local_world_aligned"), ("link_2", "world")):
+            T, J = robot.fk_jacobian(q, frame, reference)
+            assert np.array_equal(T, robot.fk(q, frame))  # the same numbers, not just close
+            assert np.array_equal(J, robot.jacobian(q, frame, reference))
+    if robot.is_closed_chain:
+        calls = []
+        solve = robot.closure.solve
+        robot.closure.solve = lambda *a, **k: calls.append(1) or solve(*a, **k)
+        robot.fk_jacobian(q)
+        assert len(calls) == 1  # fk then jacobian would solve the loops twice
+    with pytest.raises(robokin.RobokinError, match="unknown reference"):
+        robot.fk_jacobian(q, reference="body")
+
+
 def test_jacobian_eliminates_passive_velocities(rng):
     robot = robokin.load("parallelogram")
     q = rng.uniform(robot.lower, robot.upper)

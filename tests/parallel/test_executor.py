@@ -124,6 +124,9 @@ def test_progress_bar_draws_on_a_terminal_only():
         bar.update()
     bar.close()
     assert "4/4" in out.getvalue() and "#" * 30 in out.getvalue()
+    started = io.StringIO()
+    Progress(4, "job", enabled=True, stream=started)  # drawn before any chunk is done
+    assert "job [" + "." * 30 + "] 0/4" in started.getvalue()
     quiet = io.StringIO()
     Progress(4, "job", stream=quiet).update()  # StringIO is not a terminal
     assert quiet.getvalue() == ""
