@@ -11,7 +11,9 @@ need no compilation.
 folder numba would use (``NUMBA_CACHE_DIR``, the ``__pycache__`` beside the
 source, or the user's cache folder), the index file
 ``<module>.<function>-<line>.py<XY>.nbi``, its numba version and its stamp
-(the SHA-256 of the source file). It cannot see the CPU part of numba's key,
+(:func:`robokin.kernel_sources.kernel_stamp`: the SHA-256 of the kernel's file
+and of the robokin modules it imports, which :mod:`robokin.kernel_cache`
+stamps numba's cache with). It cannot see the CPU part of numba's key,
 so a cache copied from another machine counts as warm and is then recompiled.
 
 ``python -m robokin.jit`` compiles every kernel ahead (for an install step).
@@ -32,6 +34,7 @@ from functools import cache
 from pathlib import Path
 
 import robokin.cachedirs as cachedirs
+from robokin.kernel_sources import kernel_stamp
 
 FK_KERNELS = "robokin.kinematics._numba_kernels"
 IK_KERNELS = "robokin.ik._lm_numba"
@@ -191,7 +194,7 @@ def _index_matches(module: str, function: str) -> bool:
             if _IndexReader(f).load() != numba_version():
                 return False
             stamp, overloads = _IndexReader(io.BytesIO(f.read())).load()
-        return stamp == hashlib.sha256(source.read_bytes()).digest() and bool(overloads)
+        return stamp == kernel_stamp(source) and bool(overloads)
     except Exception:  # noqa: BLE001 (a missing, partial or foreign index: not warm)
         return False
 

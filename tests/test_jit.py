@@ -148,3 +148,62 @@ def test_a_cold_big_batch_says_it_compiles(tmp_path):
     assert first.stderr.count("compiling the batch FK kernel once") == 1
     second = run_python(code, env)
     assert second.returncode == 0 and "compiling" not in second.stderr
+
+
+def test_a_kernels_stamp_covers_the_modules_it_imports(tmp_path, monkeypatch):
+    """An edit of an imported module alone changes the kernel's stamp (numba's would not)."""
+    from robokin import kernel_sources as ks
+
+    pkg = tmp_path / "robokin"
+    (pkg / "sub").mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    (pkg / "sub" / "__init__.py").write_text("from robokin.sub import heavy\n")
+    (pkg / "sub" / "consts.py").write_text("TOL = 1e-9\n")
+    (pkg / "sub" / "heavy.py").write_text("X = 1\n")
+    (pkg / "other.py").write_text("Y = 2\n")
+    kernel = pkg / "sub" / "_kernels.py"
+    kernel.write_text(
+        "import numba\nfrom robokin.sub import consts\n\n\ndef f():\n"
+        "    from robokin import other  # inside a function: no kernel code\n"
+    )
+    monkeypatch.setattr(ks, "_PACKAGE", pkg)
+    monkeypatch.setattr(ks, "KERNEL_MODULES", ("robokin.sub._kernels",))
+    assert ks.is_kernel_file(kernel) and not ks.is_kernel_file(pkg / "other.py")
+    assert ks.kernel_sources(kernel) == (pkg / "sub" / "_kernels.py", pkg / "sub" / "consts.py")
+    before = ks.kernel_stamp(kernel)
+    (pkg / "other.py").write_text("Y = 3\n")  # not compiled in: same stamp
+    assert ks.kernel_stamp(kernel) == before
+    (pkg / "sub" / "consts.py").write_text("TOL = 1e-10\n")  # a constant the kernel reads
+    assert ks.kernel_stamp(kernel) != before
+    plain = tmp_path / "plain.py"
+    plain.write_text("Z = 1\n")
+    import hashlib
+
+    assert ks.kernel_stamp(plain) == hashlib.sha256(plain.read_bytes()).digest()  # numba's
+
+
+def test_robokins_kernels_are_stamped_with_their_sources():
+    """Every kernel module's cache goes through robokin's locators, with kernel_stamp."""
+    pytest.importorskip("numba")
+    import importlib
+
+    from robokin import kernel_sources as ks
+
+    imports = {
+        "robokin.ik.analytic._compiled_kernels": ("kinematics/_numba_chain.py", "subproblems.py"),
+        "robokin.ik.analytic._nearby_kernels": ("ik/analytic/_general6r_kernels.py",),
+    }
+    for name in ks.KERNEL_MODULES:
+        module = importlib.import_module(name)
+        kernels = [
+            v for v in vars(module).values() if hasattr(v, "_cache") and hasattr(v, "py_func")
+        ]
+        own = [k for k in kernels if k.py_func.__module__ == name and hasattr(k._cache, "_impl")]
+        assert own, name
+        for k in own:
+            locator = k._cache._impl._locator
+            assert getattr(locator, "robokin", False), (name, type(locator))
+            assert locator.get_source_stamp() == ks.kernel_stamp(ks.module_file(name))
+        files = [str(f) for f in ks.kernel_sources(ks.module_file(name))]
+        for want in imports.get(name, ()):
+            assert any(f.endswith(want) for f in files), (name, want)

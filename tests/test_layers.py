@@ -23,6 +23,8 @@ BASE = {
     "robokin.errors",
     "robokin.extract",
     "robokin.jit",
+    "robokin.kernel_cache",
+    "robokin.kernel_sources",
     "robokin.limits",
     "robokin.names",
     "robokin.notes",

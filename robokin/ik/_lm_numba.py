@@ -20,6 +20,7 @@ import numba
 import numpy as np
 from numba import prange
 
+from robokin import kernel_cache  # noqa: F401 (the caches' stamps; before any @njit)
 from robokin.ik import lm
 from robokin.ik import restarts as _r
 from robokin.ik.evaluate import joint_periods

@@ -17,6 +17,7 @@ import math
 import numba
 import numpy as np
 
+from robokin import kernel_cache  # noqa: F401 (the caches' stamps; before any @njit)
 from robokin.kinematics.tree import PRISMATIC, REV_X, REV_Y, REV_Z
 
 assert REV_X < REV_Y < REV_Z and PRISMATIC < REV_X  # the kind tests below rely on it

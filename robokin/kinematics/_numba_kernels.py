@@ -22,6 +22,7 @@ import numba
 import numpy as np
 from numba import prange
 
+from robokin import kernel_cache  # noqa: F401 (the caches' stamps; before any @njit)
 from robokin.kinematics.tree import PRISMATIC, REV_X, REV_Y, REV_Z
 
 # ---------------------------------------------------------------------------

@@ -24,6 +24,7 @@ import math
 import numba
 import numpy as np
 
+from robokin import kernel_cache  # noqa: F401 (the caches' stamps; before any @njit)
 from robokin.ik.analytic.subproblems import STRETCH_TOL
 from robokin.kinematics._numba_chain import task_error_from_poses
 

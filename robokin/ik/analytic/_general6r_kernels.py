@@ -24,6 +24,8 @@ import numpy as np
 from numba import types
 from numba.extending import get_cython_function_address
 
+from robokin import kernel_cache  # noqa: F401 (the caches' stamps; before any @njit)
+
 # LAPACK's dggev (QZ) from scipy's Cython LAPACK, the routine the numpy path calls, by
 # symbol name: numba's cache keeps the name, the address is registered at every import
 llvmlite.binding.add_symbol(

@@ -20,6 +20,7 @@ import math
 import numba
 import numpy as np
 
+from robokin import kernel_cache  # noqa: F401 (the caches' stamps; before any @njit)
 from robokin.ik.analytic._general6r_kernels import _polish_row, _pose_error
 
 # F of nearby_candidates
