@@ -20,6 +20,7 @@ EXCEPTIONS = {
     ("cli/main.py", "_exit"): "os._exit: a process that killed its worker pool leaves at once",
     ("cli/main.py", "_actions"): "argparse has no public list of a parser's actions",
     ("cli/main.py", "_SubParsersAction"): "argparse's subcommand action has no public name",
+    ("kernel_cache.py", "_locator_classes"): "numba's cache impl has no public locator list",
 }
 ROBOT_NAMES = {"robot", "arm", "model"}
 

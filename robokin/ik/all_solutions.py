@@ -365,25 +365,24 @@ def representatives(revolute, lower, upper, Q: np.ndarray, q0) -> np.ndarray:
     Joint by joint (the criteria are sums over joints): each revolute angle
     takes, among its copies q_i + 2 pi k inside [lower_i, upper_i], the one
     nearest q0_i, or else one in [-pi, pi] nearest the middle of the limits,
-    or else the one nearest the middle.
+    or else the one nearest the middle. Every joint at once: (S, J, K) arrays
+    over the rows, the joints with limits wider than 2 pi and the copies k.
     """
     out = np.array(Q, dtype=float).reshape(-1, len(lower))
-    mid = 0.5 * (lower + upper)
-    for i in np.flatnonzero(revolute & (upper - lower > TWO_PI)):
-        q = out[:, i]
-        k0 = np.ceil((lower[i] - 1e-10 - q) / TWO_PI)
-        k1 = np.floor((upper[i] + 1e-10 - q) / TWO_PI)
-        if not len(q):
-            continue
-        k = np.arange(k0.min(), k1.max() + 1)  # the copies, k ascending (ties: the first)
-        inside = (k >= k0[:, None]) & (k <= k1[:, None])
-        c = np.clip(q[:, None] + TWO_PI * k, lower[i], upper[i])
-        if q0 is not None:
-            key = np.where(inside, np.abs(c - q0[i]), np.inf)
-        else:  # first a copy in [-pi, pi], then the one nearest the middle
-            outer = np.abs(c) > np.pi + 1e-12
-            prefer = inside & ~outer
-            pool = np.where(np.any(prefer, axis=1, keepdims=True), prefer, inside)
-            key = np.where(pool, np.abs(c - mid[i]), np.inf)
-        out[:, i] = c[np.arange(len(q)), np.argmin(key, axis=1)]
+    cols = np.flatnonzero(revolute & (upper - lower > TWO_PI))
+    if not len(cols) or not len(out):
+        return out
+    q, lo, hi = out[:, cols], lower[cols][:, None], upper[cols][:, None]
+    k0 = np.ceil((lo[:, 0] - 1e-10 - q) / TWO_PI)[..., None]
+    k1 = np.floor((hi[:, 0] + 1e-10 - q) / TWO_PI)[..., None]
+    k = np.arange(k0.min(), k1.max() + 1)  # the copies, k ascending (ties: the first)
+    inside = (k >= k0) & (k <= k1)  # (S, J, K); every (row, joint) has one (width > 2 pi)
+    c = np.clip(q[..., None] + TWO_PI * k, lo, hi)
+    if q0 is not None:
+        key = np.where(inside, np.abs(c - np.asarray(q0)[cols][:, None]), np.inf)
+    else:  # first a copy in [-pi, pi], then the one nearest the middle
+        prefer = inside & (np.abs(c) <= np.pi + 1e-12)
+        pool = np.where(np.any(prefer, axis=-1, keepdims=True), prefer, inside)
+        key = np.where(pool, np.abs(c - 0.5 * (lo + hi)), np.inf)
+    out[:, cols] = np.take_along_axis(c, np.argmin(key, axis=-1)[..., None], axis=-1)[..., 0]
     return out

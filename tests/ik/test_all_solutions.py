@@ -242,3 +242,35 @@ def test_panda_free_joint_sweep_holds_the_joint_exactly():
         all_solutions.ik_all(robot, robot.fk(q), free={5: 0.1, 6: 0.2})
     with pytest.raises(robokin.JointError):
         all_solutions.ik_all(robot, robot.fk(q), free={7: 0.1})
+
+
+def _representatives_by_hand(revolute, lower, upper, Q, q0):
+    """Row by row, joint by joint: every 2 pi copy inside the limits listed, then chosen."""
+    out = Q.copy()
+    for r, i in np.ndindex(Q.shape):
+        lo, hi = lower[i], upper[i]
+        if not (revolute[i] and hi - lo > 2 * np.pi):
+            continue
+        copies = [
+            min(max(Q[r, i] + 2 * np.pi * k, lo), hi)
+            for k in range(-10, 11)  # ascending: min() keeps the first of a tie
+            if lo - 1e-10 <= Q[r, i] + 2 * np.pi * k <= hi + 1e-10
+        ]
+        if q0 is not None:
+            out[r, i] = min(copies, key=lambda c: abs(c - q0[i]))
+        else:
+            pool = [c for c in copies if abs(c) <= np.pi + 1e-12] or copies
+            out[r, i] = min(pool, key=lambda c: abs(c - 0.5 * (lo + hi)))
+    return out
+
+
+def test_representatives_equal_the_copies_chosen_by_hand(rng):
+    lower = np.array([-2 * np.pi, -3 * np.pi, -np.pi, -1.0, 0.5, -2.5 * np.pi])
+    upper = np.array([2 * np.pi, np.pi, 2.5 * np.pi, 1.0, 0.5 + 7.0, 4 * np.pi])
+    revolute = np.array([True, True, True, True, True, False])
+    Q = rng.uniform(lower - 1.0, upper + 1.0, (200, 6))
+    Q[:20, 0] = np.pi  # ties: both ends of [-2 pi, 2 pi] hold a copy
+    for q0 in (None, rng.uniform(-7, 7, 6)):
+        got = all_solutions.representatives(revolute, lower, upper, Q, q0)
+        want = _representatives_by_hand(revolute, lower, upper, Q, q0)
+        assert np.array_equal(got, want)
