@@ -151,8 +151,13 @@ def _pymod(a, b):
 
 
 @numba.njit(cache=True)
-def _angle_to(w, u, v, zero_tol):
-    """Subproblem 1 (subproblems.angle_to): (angle, free)."""
+def _angle_cs(w, u, v, zero_tol):
+    """Subproblem 1 (subproblems.angle_to) with the angle's cos and sin: (angle, c, s, free).
+
+    (c, s) = (dot, cross) / their norm: those of the angle atan2(cross, dot) up to
+    rounding, without a trig call (the check by FK takes them: see _fk); (1, 0)
+    for a free angle, which the caller may replace (then with its own cos, sin).
+    """
     au = _dot(u, w)
     av = _dot(v, w)
     ux, uy, uz = u[0] - au * w[0], u[1] - au * w[1], u[2] - au * w[2]
@@ -161,7 +166,11 @@ def _angle_to(w, u, v, zero_tol):
     dot = ux * vx + uy * vy + uz * vz
     tol2 = zero_tol * zero_tol
     free = (ux * ux + uy * uy + uz * uz < tol2) or (vx * vx + vy * vy + vz * vz < tol2)
-    return (0.0 if free else math.atan2(cross, dot)), free
+    h2 = cross * cross + dot * dot  # O(1) lengths: no hypot's care of overflow needed
+    if free or h2 == 0.0:
+        return 0.0, 1.0, 0.0, free
+    r = 1.0 / math.sqrt(h2)
+    return math.atan2(cross, dot), dot * r, cross * r, False
 
 
 @numba.njit(cache=True)
@@ -208,8 +217,9 @@ def _quadratic(c0, c1, c2):
 def _pair(F, flags, Qt, Q, ok, slot, q1, q4sum, q5, q6, okab, s, CSb, known, cs):
     """The planar pair 2, 3 of ur_parallel (planar.TwoParallel) -> branches slot, slot + 1.
 
-    cs = (cos q1, sin q1, cos q5, sin q5, cos q6, sin q6), kept in CSb with those
-    of q3 (known: joints 1, 3, 5, 6; see _fk).
+    cs = (cos q1, sin q1, cos q5, sin q5, cos q6, sin q6, cos q4sum, sin q4sum), kept
+    in CSb with those of q2, q3 and q4 (q4's by the sum's angle additions, the
+    signs s being +-1): every joint's (see _fk).
     """
     S = O_S
     p1 = _v(F, O_P + 3)
@@ -224,16 +234,24 @@ def _pair(F, flags, Qt, Q, ok, slot, q1, q4sum, q5, q6, okab, s, CSb, known, cs)
         qb = F[S + U_SB] * (ph0 if c == 0 else ph1)
         cb, sb = math.cos(qb), math.sin(qb)
         moved = _move_cs(F, flags, 2, qb, cb, sb, _v(F, S + U_PP0))
-        qa, free = _angle_to(pn, _sub(moved, p1), X, zero)
+        qa, ca, sa, free = _angle_cs(pn, _sub(moved, p1), X, zero)
         if free:
             qa = F[O_REF + 1]
+            ca, sa = math.cos(qa), math.sin(qa)
         q4 = s[2] * (q4sum - s[0] * qa - s[1] * qb)
+        # cos, sin of q4sum - s0 qa - s1 qb, then of s2 times it
+        g0, g1, g2 = math.copysign(1.0, s[0]), math.copysign(1.0, s[1]), math.copysign(1.0, s[2])
+        c4 = cs[6] * ca + cs[7] * g0 * sa
+        s4 = cs[7] * ca - cs[6] * g0 * sa
+        c4, s4 = c4 * cb + s4 * g1 * sb, s4 * cb - c4 * g1 * sb
+        s4 = g2 * s4
         k = slot + c
         Q[k, 0], Q[k, 1], Q[k, 2], Q[k, 3], Q[k, 4], Q[k, 5] = q1, qa, qb, q4, q5, q6
         ok[k] = okab and (ok0 if c == 0 else ok1)
-        CSb[k, 0, 0], CSb[k, 0, 1], CSb[k, 2, 0], CSb[k, 2, 1] = cs[0], cs[1], cb, sb
+        CSb[k, 0, 0], CSb[k, 0, 1], CSb[k, 1, 0], CSb[k, 1, 1] = cs[0], cs[1], ca, sa
+        CSb[k, 2, 0], CSb[k, 2, 1], CSb[k, 3, 0], CSb[k, 3, 1] = cb, sb, c4, s4
         CSb[k, 4, 0], CSb[k, 4, 1], CSb[k, 5, 0], CSb[k, 5, 1] = cs[2], cs[3], cs[4], cs[5]
-        known[k] = 0b110101
+        known[k] = 0b111111
 
 
 @numba.njit(cache=True)
@@ -279,16 +297,16 @@ def _candidates_ur(T, F, flags, TM, Q, ok, CSb, known):
             q5 = base + half if b == 0 else base - half
             okab = (ok1a if a == 0 else ok1b) and ok5
             c5, s5 = math.cos(q5), math.sin(q5)
-            q6, free6 = _angle_to(w5, u, _rotate(w4, n0, c5, -s5), zero)
+            q6, c6, s6, free6 = _angle_cs(w5, u, _rotate(w4, n0, c5, -s5), zero)
             if free6:
                 q6 = F[O_REF + 5]
-            c6, s6 = math.cos(q6), math.sin(q6)
+                c6, s6 = math.cos(q6), math.sin(q6)
             e = _rotate(w5, _rotate(w4, E, c5, -s5), c6, -s6)
             e = _rotate(w0, _mat(TM, e), c1, -s1)
-            theta, _ = _angle_to(n0, E, e, zero)
+            theta, ct, st, _ = _angle_cs(n0, E, e, zero)
             Qb = _move_cs(F, flags, 5, -q6, c6, -s6, _move_cs(F, flags, 4, -q5, c5, -s5, p3))
             Qt = _move_cs(F, flags, 0, -q1, c1, -s1, _add(_mat(TM, Qb), tp))
-            cs = (c1, s1, c5, s5, c6, s6)
+            cs = (c1, s1, c5, s5, c6, s6, ct, st)
             _pair(F, flags, Qt, Q, ok, 4 * a + 2 * b, q1, theta, q5, q6, okab, s, CSb, known, cs)
 
 
@@ -297,7 +315,7 @@ def _position(F, flags, P, Q, ok, CSb, known):
     """(q1, q2, q3) of the 4 branches placing the wrist centre (position.ThreeJointPosition).
 
     Axes 1, 2 meeting or parallel (the equation in q3 alone); fills Q[2 b, :3] for
-    branch b and ok[2 b], and CSb[2 b] with the cos, sin of q2, q3 (known; see _fk).
+    branch b and ok[2 b], and CSb[2 b] with the cos, sin of q1, q2, q3 (known; see _fk).
     """
     S = O_S
     root, zero = F[P_ROOT], F[P_ZERO]
@@ -340,22 +358,24 @@ def _position(F, flags, P, Q, ok, CSb, known):
                 q2 = math.atan2(z1, z0) - math.atan2(Wb, Wa)
             c2, s2 = math.cos(q2), math.sin(q2)
             v2 = _move_cs(F, flags, 1, q2, c2, s2, v3)
-            q1, free1 = _angle_to(w1, _sub(v2, _v(F, S + D_O1)), x, zero)
+            q1, c1, s1, free1 = _angle_cs(w1, _sub(v2, _v(F, S + D_O1)), x, zero)
             if free1:
                 q1 = F[O_REF]
+                c1, s1 = math.cos(q1), math.sin(q1)
             b = 2 * i + k
             Q[2 * b, 0], Q[2 * b, 1], Q[2 * b, 2] = q1, q2, q3
             ok[2 * b] = (ok30 if i == 0 else ok31) and okh
+            CSb[2 * b, 0, 0], CSb[2 * b, 0, 1] = c1, s1
             CSb[2 * b, 1, 0], CSb[2 * b, 1, 1], CSb[2 * b, 2, 0], CSb[2 * b, 2, 1] = c2, s2, c3, s3
-            known[2 * b] = 0b110
+            known[2 * b] = 0b111
 
 
 @numba.njit(cache=True)
 def _wrist(F, y, u, Q, ok, slot, CSb, known):
     """(q4, q5, q6) of the two wrist branches (wrist.Wrist.solve_vectors) -> slot, slot + 1.
 
-    CSb, known: the cos, sin of q5, and of q4 unless the wrist is on its
-    continuum (q4 then moves after), as _fk takes them.
+    CSb, known: the cos, sin of q5, and of q4, q6 unless the wrist is on its
+    continuum (they move after), as _fk takes them.
     """
     S = O_S
     zero = F[P_ZERO]
@@ -374,14 +394,14 @@ def _wrist(F, y, u, Q, ok, slot, CSb, known):
     for k in range(2):
         gk = g if k == 0 else -g
         z = _add(_add(_scale(w4, a), _scale(w5, b)), _scale(w45, gk))
-        q5, _ = _angle_to(w5, w6, z, zero)
-        q4, free4 = _angle_to(w4, z, y, zero)
+        q5, c5, s5, _ = _angle_cs(w5, w6, z, zero)
+        q4, c4, s4, free4 = _angle_cs(w4, z, y, zero)
         if free4:
             q4 = F[O_REF + 3]
-        c4, s4, c5, s5 = math.cos(q4), math.sin(q4), math.cos(q5), math.sin(q5)
+            c4, s4 = math.cos(q4), math.sin(q4)
         y6 = _rotate(w4, u, c4, -s4)
         y6 = _rotate(w5, y6, c5, -s5)
-        q6, _ = _angle_to(w6, x6, y6, zero)
+        q6, c6, s6, _ = _angle_cs(w6, x6, y6, zero)
         if free4:  # on the continuum q4 + sigma q6 = const, q6 into its limits
             mid = 0.5 * (lo + hi)
             q6w = mid + _pymod(q6 - mid + math.pi, TWO_PI) - math.pi
@@ -394,7 +414,8 @@ def _wrist(F, y, u, Q, ok, slot, CSb, known):
         ok[slot + k] = okw
         CSb[slot + k, 3, 0], CSb[slot + k, 3, 1] = c4, s4
         CSb[slot + k, 4, 0], CSb[slot + k, 4, 1] = c5, s5
-        known[slot + k] |= 0b10000 if free4 else 0b11000
+        CSb[slot + k, 5, 0], CSb[slot + k, 5, 1] = c6, s6
+        known[slot + k] |= 0b10000 if free4 else 0b111000  # on the continuum q4, q6 move
 
 
 @numba.njit(cache=True)
@@ -416,9 +437,6 @@ def _candidates_decoupled(T, F, flags, RT, Q, ok, CSb, known):
     y0, u0 = _mat(RT, _v(F, O_W + 15)), _mat(RT, _v(F, S + D_X6))
     for b in range(4):
         y, u = y0, u0
-        q1 = Q[2 * b, 0]
-        CSb[2 * b, 0, 0], CSb[2 * b, 0, 1] = math.cos(q1), math.sin(q1)
-        known[2 * b] |= 0b1
         for k in range(3):
             if not flags[I_PRIS + k]:
                 c, s = CSb[2 * b, k, 0], CSb[2 * b, k, 1]
@@ -444,9 +462,11 @@ def _fk(F, flags, q, T, CS, known):
     From joint 6 back to joint 1, each joint moves M's origin and its first two
     columns (the third is their cross product: three vectors turned per joint,
     not a 3 x 3 product); CS (6, 2) holds cos q, sin q of the revolute joints
-    (for _label): for joint k with bit k of ``known`` set it holds them already
-    (math.cos, math.sin of this q[k], taken while the candidate was built: the
-    sines and cosines are most of an FK's time), the others are computed here.
+    (for _label): for joint k with bit k of ``known`` set it holds them already,
+    from the step that built the candidate (math.cos, math.sin of q[k], or the
+    normalised (dot, cross) whose atan2 is q[k], or angle sums of those: equal
+    to cos q[k], sin q[k] up to rounding; the sines and cosines are most of an
+    FK's time), the others are computed here.
     """
     M = O_M
     x0, x1, x2 = F[M + 3], F[M + 7], F[M + 11]
