@@ -187,6 +187,17 @@ def test_cli_fit_far_above_noise_exits_1_and_writes_nothing(tiago, tmp_path, cap
     assert not out.exists()
 
 
+def test_cli_a_urdf_fit_refuses_a_table_name_for_its_urdf(tiago, tmp_path, capsys):
+    path, _ = tiago
+    meas, out = tmp_path / "m.csv", tmp_path / "cal.yaml"
+    meas.write_text(_csv(JOINTS, np.zeros((3, 8)), np.zeros((3, 2, 3))))
+    argv = ["calibrate", str(path), str(meas), "--base", "base_link", "--tip"]
+    assert main(argv + ["wrist_ft_tool_link", "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "-o" in err[0] and ".urdf" in err[0]
+    assert not out.exists()
+
+
 @pytest.mark.skipif(not TRAIN.exists(), reason="the TIAGo data are not on this machine")
 def test_tiago_real_data_plain_command(tiago, tmp_path, capsys):
     path, _ = tiago

@@ -230,6 +230,12 @@ def run_chain(args) -> int:
 
     if args.urdf:
         raise RobokinError("with a URDF source, -o writes the calibrated URDF", source="--urdf")
+    if not str(args.output).lower().endswith((".urdf", ".xml")):
+        raise RobokinError(
+            f"with a URDF source, -o writes the calibrated URDF: name it .urdf, not "
+            f"{args.output!r}",
+            source="-o",
+        )
     _refuse_table_only_options(args)
     groups = parse_chain_groups(args.identify or CHAIN_DEFAULT)
     inputs = [args.source, args.measurements, args.validate]
