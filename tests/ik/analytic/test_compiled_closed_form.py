@@ -29,8 +29,13 @@ def warm_kernel():
     """Compile (or load) the kernel once, so that the compiled path is the one tested."""
     robot = robokin.load("ur5")
     packed = compiled.compiled_for(all_solutions.solver_of(robot), robot)
-    packed.ik_all(robot.fk(np.zeros(6)), None)
-    assert compiled.ready(1), "the kernel's cache is not warm after compiling it"
+    packed.solve_batch(robot.fk(np.zeros(6))[None])  # the batch entry
+    packed.ik_all(robot.fk(np.zeros(6)), None)  # the single call's entry
+    compiled.kernel(compiled.LABEL_ROWS)(
+        np.zeros((1, 6)), packed.F, packed.flags, np.empty(1, dtype=np.int64)
+    )
+    for entry in (compiled.ENTRY, compiled.ONE, compiled.LABEL_ROWS):
+        assert compiled.ready(1, entry), f"{entry}'s cache is not warm after compiling it"
 
 
 @pytest.fixture

@@ -265,7 +265,15 @@ def test_a_cold_cache_is_not_compiled_for_a_small_job(monkeypatch):
 
 @pytest.mark.parametrize("joint, values", [(4, (0.0, np.pi, -np.pi)), (2, (0.0,))])
 def test_near_singular_targets_match_the_numpy_engine(joint, values, monkeypatch):
-    """Calibrated UR5 with q5 near 0 or +-pi (wrist) or q3 near 0 (stretched elbow)."""
+    """Calibrated UR5 with q5 near 0 or +-pi (wrist) or q3 near 0 (stretched elbow).
+
+    Near a double root q is fixed only to about sqrt(eps) (the pose moves with
+    the square of q's error: two solutions 1e-7 apart both have FK errors of
+    1e-15): the sets are compared to SAME_TOL (1e-7, what makes two solutions
+    one), each solution's FK to 1e-10. In a fresh venv on Debian's Python 3.11.2
+    the compiled and the numpy answers at one such target were 1.07e-9 apart
+    (FK errors 6e-15 and 4e-16), in this project's venv equal; not explained.
+    """
     robot = arm("ur5_cal", 9300 + joint)
     calls = counting(monkeypatch)
     rng = np.random.default_rng(9400 + joint)
@@ -275,7 +283,7 @@ def test_near_singular_targets_match_the_numpy_engine(joint, values, monkeypatch
         T = robot.fk(q)
         fast = robot.ik_all(T)
         slow = all_solutions.ik_all(robot, T, engine="numpy")
-        assert len(fast) >= 1 and same_rows(list(fast), list(slow), 1e-9)
+        assert len(fast) >= 1 and same_rows(list(fast), list(slow), all_solutions.SAME_TOL)
         for s in fast:
             assert np.abs(robot.fk(s) - T).max() < 1e-10
             assert np.all((s >= robot.lower) & (s <= robot.upper))
