@@ -118,3 +118,19 @@ def test_calibrate_bad_plausible(tmp_path, capsys):
     assert main(["calibrate", "planar_2r", str(meas), "-o", str(out), "--plausible", "1e-3"]) == 2
     assert "--plausible" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_simulate_says_when_the_poses_file_overrides_poses(tmp_path, capsys):
+    poses, meas = tmp_path / "p.csv", tmp_path / "m.csv"
+    assert (
+        main(["plan-poses", "planar_3r", "--poses", "6", "--candidates", "50", "-o", str(poses)])
+        == 0
+    )
+    capsys.readouterr()
+    argv = ["simulate", "planar_3r", "--noise", "1e-5", "--poses-file", str(poses), "-o", str(meas)]
+    assert main(argv + ["--poses", "5"]) == 0
+    err = capsys.readouterr().err
+    assert "measuring its 6 configurations, not --poses 5" in err
+    assert len(meas.read_text().splitlines()) == 7  # header and the file's 6 rows
+    assert main(argv + ["--poses", "6"]) == 0
+    assert "warning" not in capsys.readouterr().err

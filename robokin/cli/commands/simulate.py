@@ -120,6 +120,14 @@ def run(args) -> int:  # noqa: D103
         from robokin.calibration.planning import read_poses
 
         Q = read_poses(args.poses_file, table.nq)
+        if args.poses != len(Q):
+            import sys
+
+            print(
+                f"robokin: warning: {args.poses_file}: measuring its {len(Q)} configurations, "
+                f"not --poses {args.poses}",
+                file=sys.stderr,
+            )
         args.poses = len(Q)
     meas, truth = simulate(
         table,
