@@ -92,6 +92,21 @@ def fk_jacobian(q, PR, Pp, kind, axis, column, FR, Fp, Z, Org, T, J, R, p, tmp):
             J[5, col] += zz
 
 
+@numba.njit(cache=True, inline="always")
+def small_rotation_error(Tt, T, E, e):
+    """e[3:6] = half the skew part of E = R_t R^T: the rotation from T to Tt, small angles [rad].
+
+    The Gauss-Newton polishing steps' orientation error (T, Tt (4, 4)); E (3, 3)
+    receives R_t R^T. Inlined: it sits in their inner loops.
+    """
+    for a in range(3):
+        for b in range(3):
+            E[a, b] = Tt[a, 0] * T[b, 0] + Tt[a, 1] * T[b, 1] + Tt[a, 2] * T[b, 2]
+    e[3] = 0.5 * (E[2, 1] - E[1, 2])
+    e[4] = 0.5 * (E[0, 2] - E[2, 0])
+    e[5] = 0.5 * (E[1, 0] - E[0, 1])
+
+
 @numba.njit(cache=True)
 def task_error_from_poses(T, Tt, mask, e, E):
     """Fill e (6,) = mask * [p - p*; log3(R R*^T)] [m, rad]; return (|e|^2, |e_pos|, |e_rot|).
@@ -137,4 +152,4 @@ def task_error_from_poses(T, Tt, mask, e, E):
     return total, math.sqrt(pe), math.sqrt(oe)
 
 
-__all__ = ["fk_jacobian", "task_error_from_poses"]
+__all__ = ["fk_jacobian", "small_rotation_error", "task_error_from_poses"]

@@ -26,7 +26,7 @@ import numpy as np
 
 from robokin import kernel_cache  # noqa: F401 (the caches' stamps; before any @njit)
 from robokin.ik.analytic.subproblems import STRETCH_TOL
-from robokin.kinematics._numba_chain import task_error_from_poses
+from robokin.kinematics._numba_chain import small_rotation_error, task_error_from_poses
 
 TWO_PI = 2.0 * math.pi
 # F: tolerances
@@ -534,14 +534,7 @@ def _polish(F, flags, q, Tt, A, P, W, CS, J, G, rhs):
         e = np.empty(6)
         for i in range(3):
             e[i] = Tt[i, 3] - A[i, 3]
-        # E = R_t R^T, dw from its skew part
-        E = np.empty((3, 3))
-        for i in range(3):
-            for j in range(3):
-                E[i, j] = Tt[i, 0] * A[j, 0] + Tt[i, 1] * A[j, 1] + Tt[i, 2] * A[j, 2]
-        e[3] = 0.5 * (E[2, 1] - E[1, 2])
-        e[4] = 0.5 * (E[0, 2] - E[2, 0])
-        e[5] = 0.5 * (E[1, 0] - E[0, 1])
+        small_rotation_error(Tt, A, np.empty((3, 3)), e)  # dw from E = R_t R^T
         big = 0.0
         for i in range(6):
             big = max(big, abs(e[i]))

@@ -25,6 +25,7 @@ from numba import types
 from numba.extending import get_cython_function_address
 
 from robokin import kernel_cache  # noqa: F401 (the caches' stamps; before any @njit)
+from robokin.kinematics._numba_chain import small_rotation_error
 
 # LAPACK's dggev (QZ) from scipy's Cython LAPACK, the routine the numpy path calls, by
 # symbol name: numba's cache keeps the name, the address is registered at every import
@@ -150,12 +151,7 @@ def _polish_row(W, Pp, M, prismatic, pose, q, Tt, steps, damping, done_tol):
             e[k] = Tt[k, 3] - T[k, 3]
         big = max(abs(e[0]), abs(e[1]), abs(e[2]))
         if pose:  # E = R_t R^T, near I
-            for a in range(3):
-                for b in range(3):
-                    E[a, b] = Tt[a, 0] * T[b, 0] + Tt[a, 1] * T[b, 1] + Tt[a, 2] * T[b, 2]
-            e[3] = 0.5 * (E[2, 1] - E[1, 2])
-            e[4] = 0.5 * (E[0, 2] - E[2, 0])
-            e[5] = 0.5 * (E[1, 0] - E[0, 1])
+            small_rotation_error(Tt, T, E, e)
             big = max(big, abs(e[3]), abs(e[4]), abs(e[5]))
         if big <= done_tol:
             break
