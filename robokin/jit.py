@@ -34,7 +34,7 @@ from functools import cache
 from pathlib import Path
 
 import robokin.cachedirs as cachedirs
-from robokin.kernel_sources import kernel_stamp
+from robokin.kernel_sources import KERNEL_MODULES, kernel_stamp, module_file
 
 FK_KERNELS = "robokin.kinematics._numba_kernels"
 IK_KERNELS = "robokin.ik._lm_numba"
@@ -73,11 +73,8 @@ _STATE: dict = {"announced": set()}
 
 def _origin(module: str) -> Path | None:
     """The source file of ``module`` (robokin's own found without importing its packages)."""
-    head, _, rest = module.partition(".")
-    if head == "robokin" and rest:
-        here = Path(os.path.abspath(__file__)).parent  # as numba sees it: abspath, links kept
-        path = here.joinpath(*rest.split(".")).with_suffix(".py")
-        return path if path.is_file() else None
+    if module.partition(".")[0] == "robokin":
+        return module_file(module)  # as numba sees it: abspath, links kept
     spec = importlib.util.find_spec(module)
     return None if spec is None or not spec.origin else Path(spec.origin)
 
@@ -96,8 +93,7 @@ def available() -> bool:
     if "ok" not in _STATE:
         ok = installed()
         if ok:
-            kernels = (FK_KERNELS, IK_KERNELS, CLOSED_FORM_KERNELS, GENERAL_6R_KERNELS)
-            dirs = [p.parent for p in map(_origin, kernels) if p is not None]
+            dirs = [p.parent for p in map(_origin, KERNEL_MODULES) if p is not None]
             ok = cachedirs.numba_cache_ready(dirs)
         if ok:
             try:

@@ -207,3 +207,11 @@ def test_robokins_kernels_are_stamped_with_their_sources():
         files = [str(f) for f in ks.kernel_sources(ks.module_file(name))]
         for want in imports.get(name, ()):
             assert any(f.endswith(want) for f in files), (name, want)
+
+
+def test_every_named_kernel_module_is_stamped():
+    from robokin import kernel_sources as ks
+
+    named = {v for k, v in vars(jit).items() if k.endswith("_KERNELS") and isinstance(v, str)}
+    assert named and named <= set(ks.KERNEL_MODULES)
+    assert all(jit._origin(m) == ks.module_file(m) is not None for m in ks.KERNEL_MODULES)
