@@ -119,12 +119,6 @@ def _move_cs(F, flags, i, q, c, s, x):
 
 
 @numba.njit(cache=True, inline="always")
-def _move(F, flags, i, q, x):
-    """Point x moved by joint i at q (AxisLines.move)."""
-    return _move_cs(F, flags, i, q, math.cos(q), math.sin(q), x)
-
-
-@numba.njit(cache=True, inline="always")
 def _mat(A, v):
     """A[:3, :3] @ v."""
     return (
