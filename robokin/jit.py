@@ -208,6 +208,29 @@ def use_numba(rows: int, warm_min: int, cold_min: int, module: str, function: st
     return (rows >= cold_min or cache_warm(module, function)) and available()
 
 
+def direct_entry(dispatcher, *args):
+    """The compiled machine code of ``dispatcher`` for the types of ``args``, without dispatch.
+
+    numba's dispatcher types every argument on each call (~0.2 us for seven);
+    the compiled overload's own entry skips that. The overload for exactly the
+    types of ``args`` is loaded (numba's ``compile``, from the cache when it is
+    warm: the caller has asked :func:`use_numba`); ``dispatcher`` itself comes
+    back when it is not a numba dispatcher or numba keeps no entry (another
+    numba version). The entry converts its arguments without checking their
+    types: a caller passes arrays of exactly the dtype, dimension count and
+    layout of ``args``, or a wrong answer (or a crash) follows.
+    """
+    try:
+        import numba
+
+        sig = tuple(numba.typeof(a) for a in args)
+        if sig not in dispatcher.overloads:
+            dispatcher.compile(sig)
+        return dispatcher.overloads[sig].entry_point
+    except (AttributeError, KeyError, TypeError, ValueError):
+        return dispatcher
+
+
 _NUMPY_ONLY = contextvars.ContextVar("robokin_numpy_only", default=False)
 
 

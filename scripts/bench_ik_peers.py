@@ -275,12 +275,13 @@ def run_robokin(robot, solver, Ts, n1) -> dict:
     """One round of robokin's solvers on the targets."""
     out = {}
     try:
-        times, sols = [], []
-        for T in Ts[:n1]:
+        times, found = [], []
+        for T in Ts[:n1]:  # nothing else between the calls, as the peers' loops
             t = time.perf_counter()
             r = robot.ik_all(T)
             times.append(time.perf_counter() - t)
-            sols.append(q_list(r))
+            found.append(r)
+        sols = [q_list(r) for r in found]
         out["ik_all"], out["ik_all_sols"] = float(np.median(times)), sols
     except robokin.RobokinError as err:
         out["ik_all_error"] = f"{type(err).__name__}: {str(err)[:90]}"

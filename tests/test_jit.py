@@ -215,3 +215,20 @@ def test_every_named_kernel_module_is_stamped():
     named = {v for k, v in vars(jit).items() if k.endswith("_KERNELS") and isinstance(v, str)}
     assert named and named <= set(ks.KERNEL_MODULES)
     assert all(jit._origin(m) == ks.module_file(m) is not None for m in ks.KERNEL_MODULES)
+
+
+def test_direct_entry_is_the_overloads_machine_code_or_the_callable_itself():
+    numba = pytest.importorskip("numba")
+    import numpy as np
+
+    @numba.njit
+    def add(a, k):
+        return a.sum() + k
+
+    x = np.arange(3.0)
+    entry = jit.direct_entry(add, x, 1)
+    assert entry is not add and not isinstance(entry, numba.core.registry.CPUDispatcher)
+    assert entry(x, 1) == add(x, 1) == 4.0
+    assert entry(np.ones(5), 2) == 7.0  # the same types, another size
+    plain = lambda a, k: 0  # noqa: E731 (not a numba dispatcher)
+    assert jit.direct_entry(plain, x, 1) is plain

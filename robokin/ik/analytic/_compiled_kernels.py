@@ -23,12 +23,14 @@ import math
 
 import numba
 import numpy as np
+from numpy.lib.stride_tricks import as_strided
 
 from robokin import kernel_cache  # noqa: F401 (the caches' stamps; before any @njit)
 from robokin.ik.analytic.subproblems import STRETCH_TOL
 from robokin.kinematics._numba_chain import small_rotation_error, task_error_from_poses
 
 TWO_PI = 2.0 * math.pi
+HALF_PI = 0.5 * math.pi
 # F: tolerances
 P_ROOT, P_ZERO, P_LIMIT, P_VERIFY, P_DUP, P_POLISH_FROM, P_POLISH_STEPS = 0, 1, 2, 3, 4, 5, 6
 P_DAMP, P_DONE, P_SAME, P_MATCH, P_MAXC, P_ORTHO = 7, 8, 9, 10, 11, 12
@@ -138,13 +140,13 @@ def _mat_t(A, v):
     )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _pymod(a, b):
     """The float modulo of numpy (the sign of b: Python's ``%``, which numba follows)."""
     return a % b
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _angle_cs(w, u, v, zero_tol):
     """Subproblem 1 (subproblems.angle_to) with the angle's cos and sin: (angle, c, s, free).
 
@@ -164,12 +166,57 @@ def _angle_cs(w, u, v, zero_tol):
     if free or h2 == 0.0:
         return 0.0, 1.0, 0.0, free
     r = 1.0 / math.sqrt(h2)
-    return math.atan2(cross, dot), dot * r, cross * r, False
+    return _atan2(cross, dot), dot * r, cross * r, False
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
+def _atan2(y, x):
+    """atan2(y, x) through atan (~1.7x faster than libm's atan2; within 2 ulp of it).
+
+    The octant's quotient is at most 1 in size, so atan's error stays an ulp or
+    so of the result (at most 4.5e-16 from math.atan2 over 1e6 random pairs);
+    the signed zeros and the x = 0 axis as atan2 (x = y = 0 by math.atan2).
+    """
+    ax, ay = abs(x), abs(y)
+    if ay <= ax:
+        if ax == 0.0:
+            return math.atan2(y, x)
+        a = math.atan(y / x)
+        return a if x > 0.0 else a + math.copysign(math.pi, y)
+    return math.copysign(HALF_PI, y) - math.atan(x / y)
+
+
+@numba.njit(cache=True, inline="always")
+def _unit(x, y):
+    """(x, y) / hypot(x, y): cos, sin of atan2(y, x) to rounding ((1, 0) at the origin)."""
+    r2 = x * x + y * y  # O(1) lengths: no hypot's care of overflow needed
+    if r2 == 0.0:
+        return 1.0, 0.0
+    r = 1.0 / math.sqrt(r2)
+    return x * r, y * r
+
+
+@numba.njit(cache=True, inline="always")
+def _wrap(v, mid):
+    """The 2 pi copy of v in [mid - pi, mid + pi): ``mid + (v - mid + pi) % 2 pi - pi``, exactly.
+
+    The modulo (a libm call) only when v is outside: x % 2 pi is x for x in [0, 2 pi).
+    """
+    x = v - mid + math.pi
+    if not (0.0 <= x < TWO_PI):
+        x = _pymod(x, TWO_PI)
+    return mid + x - math.pi
+
+
+@numba.njit(cache=True, inline="always")
 def _cos_sin(A, B, C, root_tol, zero_tol):
-    """Both x with A cos x + B sin x = C (subproblems.solve_cos_sin): x0, x1, ok0, ok1."""
+    """Both x with A cos x + B sin x = C (subproblems.solve_cos_sin), with their cos and sin.
+
+    Returns x0, x1, ok0, ok1, c0, s0, c1, s1: x = base +- half, base = atan2(B, A),
+    half = acos(ratio), so cos x, sin x come from (A, B) / h and (ratio,
+    sqrt(1 - ratio^2)) by the angle sum, equal to those of x to rounding, with no
+    trig call (see _fk).
+    """
     h = math.hypot(A, B)
     scale = max(max(h, abs(C)), 1e-300)
     degenerate = h < zero_tol * max(scale, 1.0)
@@ -177,16 +224,19 @@ def _cos_sin(A, B, C, root_tol, zero_tol):
     ratio = 0.0 if degenerate else C / h
     reachable = abs(ratio) <= 1.0 + root_tol and not degenerate
     if free:
-        return 0.0, 0.0, True, reachable
-    base = math.atan2(B, A)
+        return 0.0, 0.0, True, reachable, 1.0, 0.0, 1.0, 0.0
+    base = _atan2(B, A)
+    cb, sb = _unit(A, B)
     if abs(ratio) > 1.0 - STRETCH_TOL:  # the double root (subproblems.STRETCH_TOL)
-        half = 0.0 if ratio > 0.0 else math.pi
+        half, ch, sh = (0.0, 1.0, 0.0) if ratio > 0.0 else (math.pi, -1.0, 0.0)
     else:
-        half = math.acos(ratio)
-    return base + half, base - half, reachable, reachable
+        half, ch, sh = math.acos(ratio), ratio, math.sqrt((1.0 - ratio) * (1.0 + ratio))
+    c0, s0 = cb * ch - sb * sh, sb * ch + cb * sh
+    c1, s1 = cb * ch + sb * sh, sb * ch - cb * sh
+    return base + half, base - half, reachable, reachable, c0, s0, c1, s1
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _quadratic(c0, c1, c2):
     """Real roots of c0 + c1 t + c2 t^2 (position.quadratic_roots): t0, t1, ok."""
     linear = abs(c2) < 1e-12 * (abs(c1) + abs(c0) + 1e-300)
@@ -207,7 +257,7 @@ def _quadratic(c0, c1, c2):
 # ---------------------------------------------------------------- candidates
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _pair(F, flags, Qt, Q, ok, slot, q1, q4sum, q5, q6, okab, s, CSb, known, cs):
     """The planar pair 2, 3 of ur_parallel (planar.TwoParallel) -> branches slot, slot + 1.
 
@@ -222,11 +272,17 @@ def _pair(F, flags, Qt, Q, ok, slot, q1, q4sum, q5, q6, okab, s, CSb, known, cs)
     X2 = xe1 * xe1 + xe2 * xe2
     root, zero = F[P_ROOT], F[P_ZERO]
     rhs = 0.5 * (X2 - F[S + U_A2B2])
-    ph0, ph1, ok0, ok1 = _cos_sin(F[S + U_ABRE], -F[S + U_ABIM], rhs, root, zero)
+    ph0, ph1, ok0, ok1, cp0, sp0, cp1, sp1 = _cos_sin(
+        F[S + U_ABRE], -F[S + U_ABIM], rhs, root, zero
+    )
     pn = _v(F, S + U_PN)
+    sign = F[S + U_SB]
     for c in range(2):
-        qb = F[S + U_SB] * (ph0 if c == 0 else ph1)
-        cb, sb = math.cos(qb), math.sin(qb)
+        qb = sign * (ph0 if c == 0 else ph1)
+        if abs(sign) == 1.0:  # qb = +-phi: its cos, sin from _cos_sin's
+            cb, sb = (cp0, sign * sp0) if c == 0 else (cp1, sign * sp1)
+        else:
+            cb, sb = math.cos(qb), math.sin(qb)
         moved = _move_cs(F, flags, 2, qb, cb, sb, _v(F, S + U_PP0))
         qa, ca, sa, free = _angle_cs(pn, _sub(moved, p1), X, zero)
         if free:
@@ -248,7 +304,7 @@ def _pair(F, flags, Qt, Q, ok, slot, q1, q4sum, q5, q6, okab, s, CSb, known, cs)
         known[k] = 0b111111
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _candidates_ur(T, F, flags, TM, Q, ok, CSb, known):
     """The 8 branches of ur_parallel (ur.ThreeParallel._candidates) for one target.
 
@@ -269,28 +325,33 @@ def _candidates_ur(T, F, flags, TM, Q, ok, CSb, known):
     x = _sub(_add(_mat(TM, _v(F, S + U_P0)), tp), _v(F, O_P))
     w1n = _dot(w0, n0)
     A, B = _dot(x, _v(F, S + U_Q1A)), _dot(x, _v(F, S + U_Q1B))
-    q1a, q1b, ok1a, ok1b = _cos_sin(A, B, F[S + U_DELTA] - w1n * _dot(x, w0), root, zero)
+    q1a, q1b, ok1a, ok1b, c1a, s1a, c1b, s1b = _cos_sin(
+        A, B, F[S + U_DELTA] - w1n * _dot(x, w0), root, zero
+    )
     w6t = _mat(TM, w5)
     k5a, k5b = F[S + U_K5], F[S + U_K5 + 1]
     h = math.hypot(k5a, k5b)
-    base = math.atan2(k5b, k5a)
+    base = _atan2(k5b, k5a)
+    cbase, sbase = _unit(k5a, k5b)
     kk = _dot(n0, w4) * _dot(w4, w5)
     s = _v(F, S + U_S)
     p3 = _v(F, O_P + 9)
     for a in range(2):
-        q1 = q1a if a == 0 else q1b
-        c1, s1 = math.cos(q1), math.sin(q1)
+        q1, c1, s1 = (q1a, c1a, s1a) if a == 0 else (q1b, c1b, s1b)
         n1 = _rotate(w0, n0, c1, s1)
         aa = _dot(n1, w6t)
         cr = _cross(n1, w6t)
         disc = F[S + U_G5] + _dot(cr, cr) + 2.0 * aa * kk
-        half = math.atan2(math.sqrt(max(disc, 0.0)), aa - kk)
+        root5 = math.sqrt(max(disc, 0.0))
+        half = _atan2(root5, aa - kk)
+        ch, sh = _unit(aa - kk, root5)
         ok5 = disc >= -1e-12 * h * h
         u = _mat_t(TM, n1)
         for b in range(2):
             q5 = base + half if b == 0 else base - half
             okab = (ok1a if a == 0 else ok1b) and ok5
-            c5, s5 = math.cos(q5), math.sin(q5)
+            sh5 = sh if b == 0 else -sh  # cos, sin of base +- half by the angle sum
+            c5, s5 = cbase * ch - sbase * sh5, sbase * ch + cbase * sh5
             q6, c6, s6, free6 = _angle_cs(w5, u, _rotate(w4, n0, c5, -s5), zero)
             if free6:
                 q6 = F[O_REF + 5]
@@ -304,7 +365,7 @@ def _candidates_ur(T, F, flags, TM, Q, ok, CSb, known):
             _pair(F, flags, Qt, Q, ok, 4 * a + 2 * b, q1, theta, q5, q6, okab, s, CSb, known, cs)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _position(F, flags, P, Q, ok, CSb, known):
     """(q1, q2, q3) of the 4 branches placing the wrist centre (position.ThreeJointPosition).
 
@@ -323,14 +384,14 @@ def _position(F, flags, P, Q, ok, CSb, known):
     if flags[I_PRIS + 2]:
         t0, t1, okq = _quadratic(g0, g1, g2)
         ok30, ok31 = okq, okq
+        ct0, st0, ct1, st1 = 1.0, 0.0, 1.0, 0.0  # a prismatic joint 3 moves by q3 alone
     else:
-        t0, t1, ok30, ok31 = _cos_sin(g1, g2, -g0, root, zero)
+        t0, t1, ok30, ok31, ct0, st0, ct1, st1 = _cos_sin(g1, g2, -g0, root, zero)
     o2, ea, eb = _v(F, S + D_O2), _v(F, S + D_EA), _v(F, S + D_EB)
     uh0, uh1 = F[S + D_UHAT], F[S + D_UHAT + 1]
     P0 = _v(F, S + D_CENTRE)
     for i in range(2):
-        q3 = t0 if i == 0 else t1
-        c3, s3 = math.cos(q3), math.sin(q3)
+        q3, c3, s3 = (t0, ct0, st0) if i == 0 else (t1, ct1, st1)
         v3 = _move_cs(F, flags, 2, q3, c3, s3, P0)
         w = _sub(v3, o2)
         Wa, Wb = _dot(w, ea), _dot(w, eb)
@@ -342,15 +403,19 @@ def _position(F, flags, P, Q, ok, CSb, known):
         h2 = W2 - d * d
         okh = h2 >= -1e-9 * (W2 + 1e-300) - 1e-18
         h = math.sqrt(max(h2, 0.0))
+        aw = _atan2(Wb, Wa)
+        cw, sw = _unit(Wa, Wb)
         for k in range(2):
             hk = h if k == 0 else -h
             z0 = d * uh0 + hk * (-uh1)
             z1 = d * uh1 + hk * uh0
             if W2 < zero * zero:
                 q2 = F[O_REF + 1]
-            else:
-                q2 = math.atan2(z1, z0) - math.atan2(Wb, Wa)
-            c2, s2 = math.cos(q2), math.sin(q2)
+                c2, s2 = math.cos(q2), math.sin(q2)
+            else:  # the cos, sin of the difference by the angle sum
+                q2 = _atan2(z1, z0) - aw
+                cz, sz = _unit(z0, z1)
+                c2, s2 = cz * cw + sz * sw, sz * cw - cz * sw
             v2 = _move_cs(F, flags, 1, q2, c2, s2, v3)
             q1, c1, s1, free1 = _angle_cs(w1, _sub(v2, _v(F, S + D_O1)), x, zero)
             if free1:
@@ -364,7 +429,7 @@ def _position(F, flags, P, Q, ok, CSb, known):
             known[2 * b] = 0b111
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _wrist(F, y, u, Q, ok, slot, CSb, known):
     """(q4, q5, q6) of the two wrist branches (wrist.Wrist.solve_vectors) -> slot, slot + 1.
 
@@ -398,7 +463,7 @@ def _wrist(F, y, u, Q, ok, slot, CSb, known):
         q6, c6, s6, _ = _angle_cs(w6, x6, y6, zero)
         if free4:  # on the continuum q4 + sigma q6 = const, q6 into its limits
             mid = 0.5 * (lo + hi)
-            q6w = mid + _pymod(q6 - mid + math.pi, TWO_PI) - math.pi
+            q6w = _wrap(q6, mid)
             q6c = min(max(q6w, lo), hi)
             zw4 = _dot(z, w4)
             sigma = 1.0 if zw4 > 0 else (-1.0 if zw4 < 0 else 0.0)
@@ -412,7 +477,7 @@ def _wrist(F, y, u, Q, ok, slot, CSb, known):
         known[slot + k] |= 0b10000 if free4 else 0b111000  # on the continuum q4, q6 move
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _candidates_decoupled(T, F, flags, RT, Q, ok, CSb, known):
     """The 8 branches of a spherical-wrist 6R arm (arms.Decoupled._candidates).
 
@@ -449,9 +514,12 @@ def _candidates_decoupled(T, F, flags, RT, Q, ok, CSb, known):
 # ---------------------------------------------------------------- checks
 
 
-@numba.njit(cache=True)
-def _fk(F, flags, q, T, CS, known):
-    """T (4, 4) of tool0 at q on the axis lines: e_1(q1) ... e_6(q6) M (product of exponentials).
+@numba.njit(cache=True, inline="always")
+def _fk(F, flags, Q, s, T, CS, known):
+    """T[s] (4, 4) of tool0 at q = Q[s] on the axis lines: e_1(q1) ... e_6(q6) M.
+
+    (The product of exponentials.) Rows by index, not views: a view costs two
+    atomic reference counts, and those were a third of the kernel's time.
 
     From joint 6 back to joint 1, each joint moves M's origin and its first two
     columns (the third is their cross product: three vectors turned per joint,
@@ -460,7 +528,7 @@ def _fk(F, flags, q, T, CS, known):
     from the step that built the candidate (math.cos, math.sin of q[k], or the
     normalised (dot, cross) whose atan2 is q[k], or angle sums of those: equal
     to cos q[k], sin q[k] up to rounding; the sines and cosines are most of an
-    FK's time), the others are computed here.
+    FK's time), the others are computed here. CS is (8, 6, 2): row s.
     """
     M = O_M
     x0, x1, x2 = F[M + 3], F[M + 7], F[M + 11]
@@ -468,36 +536,36 @@ def _fk(F, flags, q, T, CS, known):
     b0, b1, b2 = F[M + 1], F[M + 5], F[M + 9]
     for k in range(5, -1, -1):
         w = _v(F, O_W + 3 * k)
-        v = q[k]
+        v = Q[s, k]
         if flags[I_PRIS + k]:
             x0, x1, x2 = x0 + w[0] * v, x1 + w[1] * v, x2 + w[2] * v
             continue
         if known >> k & 1:
-            c, s = CS[k, 0], CS[k, 1]
+            c, sn = CS[s, k, 0], CS[s, k, 1]
         else:
-            c, s = math.cos(v), math.sin(v)
-            CS[k, 0], CS[k, 1] = c, s
+            c, sn = math.cos(v), math.sin(v)
+            CS[s, k, 0], CS[s, k, 1] = c, sn
         p = _v(F, O_P + 3 * k)
-        x0, x1, x2 = _add(_rotate(w, (x0 - p[0], x1 - p[1], x2 - p[2]), c, s), p)
-        a0, a1, a2 = _rotate(w, (a0, a1, a2), c, s)
-        b0, b1, b2 = _rotate(w, (b0, b1, b2), c, s)
-    T[0, 0], T[1, 0], T[2, 0] = a0, a1, a2
-    T[0, 1], T[1, 1], T[2, 1] = b0, b1, b2
-    T[0, 2], T[1, 2], T[2, 2] = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
-    T[0, 3], T[1, 3], T[2, 3] = x0, x1, x2
-    T[3, 0] = T[3, 1] = T[3, 2] = 0.0
-    T[3, 3] = 1.0
+        x0, x1, x2 = _add(_rotate(w, (x0 - p[0], x1 - p[1], x2 - p[2]), c, sn), p)
+        a0, a1, a2 = _rotate(w, (a0, a1, a2), c, sn)
+        b0, b1, b2 = _rotate(w, (b0, b1, b2), c, sn)
+    T[s, 0, 0], T[s, 1, 0], T[s, 2, 0] = a0, a1, a2
+    T[s, 0, 1], T[s, 1, 1], T[s, 2, 1] = b0, b1, b2
+    T[s, 0, 2], T[s, 1, 2], T[s, 2, 2] = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+    T[s, 0, 3], T[s, 1, 3], T[s, 2, 3] = x0, x1, x2
+    T[s, 3, 0] = T[s, 3, 1] = T[s, 3, 2] = 0.0
+    T[s, 3, 3] = 1.0
 
 
-@numba.njit(cache=True)
-def _pose_error(A, Tt):
-    """max(|dp|, |R - R_t|_F / sqrt 2) (AnalyticSolver.task_error on ``pose``)."""
-    d0, d1, d2 = A[0, 3] - Tt[0, 3], A[1, 3] - Tt[1, 3], A[2, 3] - Tt[2, 3]
+@numba.njit(cache=True, inline="always")
+def _pose_error(A, s, Tt):
+    """max(|dp|, |R - R_t|_F / sqrt 2) of pose A[s] (AnalyticSolver.task_error on ``pose``)."""
+    d0, d1, d2 = A[s, 0, 3] - Tt[0, 3], A[s, 1, 3] - Tt[1, 3], A[s, 2, 3] - Tt[2, 3]
     ep = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
     sq = 0.0
     for r in range(3):
         for k in range(3):
-            sq += (A[r, k] - Tt[r, k]) ** 2
+            sq += (A[s, r, k] - Tt[r, k]) ** 2
     return max(ep, math.sqrt(sq / 2.0))
 
 
@@ -521,10 +589,14 @@ def _moved_axes(F, flags, q, P, W, CS):
 
 
 @numba.njit(cache=True)
-def _polish(F, flags, q, Tt, A, P, W, CS, J, G, rhs):
-    """Gauss-Newton steps of q (6,) towards Tt on ``pose`` (polish.polish, one row)."""
+def _polish(F, flags, Q, s, Tt, poses, CSb, P, W, J, G, rhs):
+    """Gauss-Newton steps of q = Q[s] towards Tt on ``pose`` (polish.polish, one row).
+
+    poses[s] and CSb[s] are its scratch (the caller's FK after it rewrites them).
+    """
+    q, A, CS = Q[s], poses[s], CSb[s]
     for _ in range(int(F[P_POLISH_STEPS])):
-        _fk(F, flags, q, A, CS, 0)
+        _fk(F, flags, Q, s, poses, CSb, 0)
         e = np.empty(6)
         for i in range(3):
             e[i] = Tt[i, 3] - A[i, 3]
@@ -545,15 +617,15 @@ def _polish(F, flags, q, Tt, A, P, W, CS, J, G, rhs):
             J[0, k], J[1, k], J[2, k] = lin
             J[3, k], J[4, k], J[5, k] = ang
         for a in range(6):
-            s = 0.0
+            acc = 0.0
             for r in range(6):
-                s += J[r, a] * e[r]
-            rhs[a] = s
+                acc += J[r, a] * e[r]
+            rhs[a] = acc
             for b in range(6):
-                s = 0.0
+                acc = 0.0
                 for r in range(6):
-                    s += J[r, a] * J[r, b]
-                G[a, b] = s + (F[P_DAMP] if a == b else 0.0)
+                    acc += J[r, a] * J[r, b]
+                G[a, b] = acc + (F[P_DAMP] if a == b else 0.0)
         # LU with partial pivoting (numpy.linalg.solve's method)
         for c in range(6):
             piv = c
@@ -570,15 +642,15 @@ def _polish(F, flags, q, Tt, A, P, W, CS, J, G, rhs):
                     G[r, k] -= f * G[c, k]
                 rhs[r] -= f * rhs[c]
         for c in range(5, -1, -1):
-            s = rhs[c]
+            acc = rhs[c]
             for k in range(c + 1, 6):
-                s -= G[c, k] * rhs[k]
-            rhs[c] = s / G[c, c]
+                acc -= G[c, k] * rhs[k]
+            rhs[c] = acc / G[c, c]
         for k in range(6):
             q[k] += rhs[k]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _check_target(T, F):
     """0 for a rigid transform; else the first failed check of check_targets (1-4)."""
     for i in range(4):
@@ -605,8 +677,8 @@ def _check_target(T, F):
     return 4 if det < 0 else 0
 
 
-@numba.njit(cache=True)
-def _finish(T, F, flags, Q, ok, poses, CSb, known, errs, P, W, CS, J, G, rhs):
+@numba.njit(cache=True, inline="always")
+def _finish(T, F, flags, Q, ok, poses, CSb, known, errs, S):
     """AnalyticSolver.solve_chunk on one target's candidates Q (8, 6), ok (8,).
 
     poses (8, 4, 4) receives each valid candidate's FK, CSb (8, 6, 2) the cos, sin
@@ -622,19 +694,19 @@ def _finish(T, F, flags, Q, ok, poses, CSb, known, errs, P, W, CS, J, G, rhs):
             if not math.isfinite(Q[s, k]):
                 ok[s] = False
         if not ok[s]:
-            Q[s, :] = 0.0
+            _zero_row(Q, s)
             continue
-        A = poses[s]
-        _fk(F, flags, Q[s], A, CSb[s], known[s])
-        err = _pose_error(A, T)
+        _fk(F, flags, Q, s, poses, CSb, known[s])
+        err = _pose_error(poses, s, T)
         moved = err > F[P_VERIFY] and err < F[P_POLISH_FROM]
         if moved:
-            _polish(F, flags, Q[s], T, A, P, W, CS, J, G, rhs)
+            P, W, J, G, rhs = _polish_views(S)
+            _polish(F, flags, Q, s, T, poses, CSb, P, W, J, G, rhs)
         for k in range(6):
             v = Q[s, k]
             if not flags[I_PRIS + k]:
                 mid = F[O_MID + k]
-                v = mid + _pymod(v - mid + math.pi, TWO_PI) - math.pi
+                v = _wrap(v, mid)
             lo, hi = F[O_LO + k], F[O_HI + k]
             if v < lo - lt or v > hi + lt:
                 ok[s] = False
@@ -643,10 +715,10 @@ def _finish(T, F, flags, Q, ok, poses, CSb, known, errs, P, W, CS, J, G, rhs):
                 moved = True
             Q[s, k] = v
         if not ok[s]:
-            Q[s, :] = 0.0
+            _zero_row(Q, s)
         elif moved:
-            _fk(F, flags, Q[s], A, CSb[s], 0)
-            err = _pose_error(A, T)
+            _fk(F, flags, Q, s, poses, CSb, 0)
+            err = _pose_error(poses, s, T)
             ok[s] = err <= F[P_VERIFY]
         else:
             ok[s] = err <= F[P_VERIFY]
@@ -662,41 +734,51 @@ def _finish(T, F, flags, Q, ok, poses, CSb, known, errs, P, W, CS, J, G, rhs):
                     ok[j] = False
     for s in range(BRANCHES):
         if not ok[s]:
-            Q[s, :] = 0.0
+            _zero_row(Q, s)
+
+
+@numba.njit(cache=True, inline="always")
+def _zero_row(Q, s):
+    """Q[s, :] = 0 (a loop: the slice would be a view)."""
+    for k in range(Q.shape[1]):
+        Q[s, k] = 0.0
 
 
 # ---------------------------------------------------------------- what ik_all adds
 
 
 @numba.njit(cache=True, inline="always")
-def _moved(F, flags, k0, q, CS, x, direction):
-    """Point (or direction) x moved by joints k0, k0 - 1, ..., 0 (polish.moved_axes' order)."""
+def _moved(F, flags, k0, Q, i, CS, j, x, direction):
+    """Point (or direction) x moved by joints k0, k0 - 1, ..., 0 (polish.moved_axes' order).
+
+    q = Q[i], its cos, sin CS[j] (6, 2).
+    """
     for k in range(k0, -1, -1):
-        c, s = CS[k, 0], CS[k, 1]
+        c, s = CS[j, k, 0], CS[j, k, 1]
         if not direction:
-            x = _move_cs(F, flags, k, q[k], c, s, x)
+            x = _move_cs(F, flags, k, Q[i, k], c, s, x)
         elif not flags[I_PRIS + k]:
             x = _rotate(_v(F, O_W + 3 * k), x, c, s)
     return x
 
 
-@numba.njit(cache=True)
-def _label(F, flags, q, CS):
-    """Branch index shoulder_right * 4 + elbow_up * 2 + noflip (labels._spatial).
+@numba.njit(cache=True, inline="always")
+def _label(F, flags, Q, i, CS, j):
+    """Branch index shoulder_right * 4 + elbow_up * 2 + noflip of q = Q[i] (labels._spatial).
 
-    CS (6, 2): cos q, sin q (from _finish's FK check of q, or of q before its
+    CS[j] (6, 2): cos q, sin q (from _finish's FK check of q, or of q before its
     2 pi wrap: the same up to rounding). Only the axes the names need are
     moved: points of axes 1-4, directions of axes 2, 4, 5, 6, and the wrist point.
     """
     ur = flags[I_KIND] == KIND_UR
     wp = _v(F, O_S + (U_P0 if ur else D_CENTRE))
-    wp = _moved(F, flags, 3 if ur else 2, q, CS, wp, False)
+    wp = _moved(F, flags, 3 if ur else 2, Q, i, CS, j, wp, False)
     p0 = _v(F, O_P)
-    p1 = _moved(F, flags, 0, q, CS, _v(F, O_P + 3), False)
-    p2 = _moved(F, flags, 1, q, CS, _v(F, O_P + 6), False)
-    c = _moved(F, flags, 2, q, CS, _v(F, O_P + 9), False) if ur else wp
+    p1 = _moved(F, flags, 0, Q, i, CS, j, _v(F, O_P + 3), False)
+    p2 = _moved(F, flags, 1, Q, i, CS, j, _v(F, O_P + 6), False)
+    c = _moved(F, flags, 2, Q, i, CS, j, _v(F, O_P + 9), False) if ur else wp
     w1 = _v(F, O_W)
-    w2 = _moved(F, flags, 0, q, CS, _v(F, O_W + 3), True)
+    w2 = _moved(F, flags, 0, Q, i, CS, j, _v(F, O_W + 3), True)
     right = _dot(_cross(w1, w2), _sub(wp, p0)) >= 0
     s = _sub(p1, _scale(w2, _dot(_sub(p1, c), w2)))
     e = _sub(p2, _scale(w2, _dot(_sub(p2, c), w2)))
@@ -707,48 +789,49 @@ def _label(F, flags, q, CS):
     if abs(side) <= 1e-12 * max(1.0, math.sqrt(_dot(off, off))):
         side = -_dot(w2, _cross(es, d))
     up = side >= 0
-    w4 = _moved(F, flags, 2, q, CS, _v(F, O_W + 9), True)
-    w5 = _moved(F, flags, 3, q, CS, _v(F, O_W + 12), True)
-    w6 = _moved(F, flags, 4, q, CS, _v(F, O_W + 15), True)
+    w4 = _moved(F, flags, 2, Q, i, CS, j, _v(F, O_W + 9), True)
+    w5 = _moved(F, flags, 3, Q, i, CS, j, _v(F, O_W + 12), True)
+    w6 = _moved(F, flags, 4, Q, i, CS, j, _v(F, O_W + 15), True)
     noflip = _dot(_cross(w4, w5), w6) >= 0
     return 4 * int(right) + 2 * int(up) + int(noflip)
 
 
-@numba.njit(cache=True)
-def _representative(F, flags, q, q0, near, out):
-    """The 2 pi copy of q nearest q0 (near), else in [-pi, pi], else nearest mid (ik_all)."""
+@numba.njit(cache=True, inline="always")
+def _representative(F, flags, Q, j, q0, near, out, n):
+    """The 2 pi copy of q = Q[j] nearest q0 (near), else in [-pi, pi], else nearest mid.
+
+    (ik_all's.) Written to out[n].
+    """
     for i in range(6):
-        out[i] = q[i]
+        out[n, i] = Q[j, i]
         lo, hi = F[O_RLO + i], F[O_RHI + i]
         if not (flags[I_REV + i] and hi - lo > TWO_PI):
             continue
-        v = q[i]
+        v = Q[j, i]
         if near:  # the copy nearest q0, when no other copy can be as near
             c = v + TWO_PI * round((q0[i] - v) / TWO_PI)
             if lo <= c <= hi and abs(c - q0[i]) < math.pi - 1e-9:
-                out[i] = c
+                out[n, i] = c
                 continue
         elif lo <= v <= hi and abs(v) < math.pi - 1e-9:  # the one copy in [-pi, pi]
             continue
         mid = 0.5 * (lo + hi)
-        k0 = math.ceil((lo - 1e-10 - q[i]) / TWO_PI)
-        k1 = math.floor((hi + 1e-10 - q[i]) / TWO_PI)
-        best, bflag, bkey = q[i], 2, np.inf
+        k0 = math.ceil((lo - 1e-10 - v) / TWO_PI)
+        k1 = math.floor((hi + 1e-10 - v) / TWO_PI)
+        best, bflag, bkey = v, 2, np.inf
         for m in range(int(k1 - k0) + 1):
-            c = min(max(q[i] + TWO_PI * (k0 + m), lo), hi)
+            c = min(max(v + TWO_PI * (k0 + m), lo), hi)
             if near:
                 flag, key = 0, abs(c - q0[i])
             else:
                 flag, key = (1 if abs(c) > math.pi + 1e-12 else 0), abs(c - mid)
             if flag < bflag or (flag == bflag and key < bkey):
                 best, bflag, bkey = c, flag, key
-        out[i] = best
+        out[n, i] = best
 
 
-@numba.njit(cache=True)
-def _all_solutions(
-    T, F, flags, q0, near, labelled, Q, ok, R, lab, poses, CSb, errs, e, Es, keep, dist, tmp
-):
+@numba.njit(cache=True, inline="always")
+def _all_solutions(T, F, flags, q0, near, labelled, Q, ok, R, lab, poses, CSb, errs, S, keep):
     """Distinct, checked representatives R[:count] (ik_all), sorted by q0 if near.
 
     With ``labelled``, lab[:count] receives their branch indices (else -1).
@@ -771,7 +854,7 @@ def _all_solutions(
             for k in range(6):
                 d = Q[s, k] - Q[keep[m], k]
                 if flags[I_REV + k]:
-                    d = _pymod(d + math.pi, TWO_PI) - math.pi
+                    d = _wrap(d, 0.0)
                 if not abs(d) < F[P_SAME]:
                     same = False
                     break
@@ -781,23 +864,25 @@ def _all_solutions(
         if not dup:
             keep[n] = s
             n += 1
-    mask = keep[BRANCHES:]  # ones: every pose row
     count = 0
     for m in range(n):
-        q = Q[keep[m]]
-        good = errs[keep[m]] <= 0.5 * F[P_MATCH]
+        j = keep[m]
+        good = errs[j] <= 0.5 * F[P_MATCH]
         if not good:
-            _, pe, oe = task_error_from_poses(poses[keep[m]], T, mask, e, Es)
+            e, Es = _check_views(S)
+            mask = keep[BRANCHES:]  # ones: every pose row
+            _, pe, oe = task_error_from_poses(poses[j], T, mask, e, Es)
             good = pe <= F[P_MATCH] and oe <= F[P_MATCH]
         for k in range(6):
-            if q[k] < F[O_ULO + k] - 1e-12 or q[k] > F[O_UHI + k] + 1e-12:
+            if Q[j, k] < F[O_ULO + k] - 1e-12 or Q[j, k] > F[O_UHI + k] + 1e-12:
                 good = False
         if not good:
             continue
-        lab[count] = _label(F, flags, q, CSb[keep[m]]) if labelled else -1
-        _representative(F, flags, q, q0, near, R[count])
+        lab[count] = _label(F, flags, Q, j, CSb, j) if labelled else -1
+        _representative(F, flags, Q, j, q0, near, R, count)
         count += 1
     if near:  # stable insertion sort by distance to q0
+        dist = _sort_views(S)
         for m in range(count):
             s = 0.0
             for k in range(6):
@@ -808,65 +893,84 @@ def _all_solutions(
             while j > 0 and dist[j - 1] > dist[j]:
                 dist[j - 1], dist[j] = dist[j], dist[j - 1]
                 lab[j - 1], lab[j] = lab[j], lab[j - 1]
-                tmp[:] = R[j - 1]
-                R[j - 1] = R[j]
-                R[j] = tmp
+                for k in range(6):
+                    R[j - 1, k], R[j, k] = R[j, k], R[j - 1, k]
                 j -= 1
     return count
 
 
-#: float64 scratch of one target, carved by _views: poses (8, 4, 4), CSb (8, 6, 2), Q (8, 6),
+#: float64 scratch of one target, carved by _views and the others below (offsets in order):
+#: poses (8, 4, 4), CSb (8, 6, 2), Q (8, 6),
 #: J, G (6, 6), P, W (6, 3), Es (3, 3), TM (3, 4), CS (6, 2), errs, dist (8), rhs, e, tmp (6)
 SCRATCH = 128 + 96 + 48 + 2 * 36 + 2 * 18 + 9 + 12 + 12 + 2 * 8 + 3 * 6
+S_Q = 224  # Q's offset
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
+def _v2(S, o, n, m):
+    """S[o : o + n m] as an (n, m) C-order view (as_strided: no reshape call)."""
+    return as_strided(S[o:], shape=(n, m), strides=(8 * m, 8))
+
+
+@numba.njit(cache=True, inline="always")
+def _v3(S, o, n, m, k):
+    """S[o : o + n m k] as an (n, m, k) C-order view."""
+    return as_strided(S[o:], shape=(n, m, k), strides=(8 * m * k, 8 * k, 8))
+
+
+@numba.njit(cache=True, inline="always")
 def _views(S):
-    """The scratch arrays of one target, views of S (SCRATCH,) (no allocation per call)."""
-    o = 0
-    poses = S[o : o + 128].reshape((BRANCHES, 4, 4))
-    o += 128
-    CSb = S[o : o + 96].reshape((BRANCHES, 6, 2))
-    o += 96
-    Q = S[o : o + 48].reshape((BRANCHES, 6))
-    o += 48
-    J, G = S[o : o + 36].reshape((6, 6)), S[o + 36 : o + 72].reshape((6, 6))
-    o += 72
-    P, W = S[o : o + 18].reshape((6, 3)), S[o + 18 : o + 36].reshape((6, 3))
-    o += 36
-    Es, TM = S[o : o + 9].reshape((3, 3)), S[o + 9 : o + 21].reshape((3, 4))
-    o += 21
-    CS = S[o : o + 12].reshape((6, 2))
-    o += 12
-    errs, dist = S[o : o + 8], S[o + 8 : o + 16]
-    o += 16
-    rhs, e, tmp = S[o : o + 6], S[o + 6 : o + 12], S[o + 12 : o + 18]
-    return poses, CSb, Q, J, G, P, W, Es, TM, CS, errs, dist, rhs, e, tmp
+    """Every target's scratch arrays, views of S (SCRATCH,): poses, CSb, TM, errs.
+
+    The rarer steps carve theirs when they run (_polish_views, _check_views,
+    _sort_views): views cost ~15 ns each, a call's full set ~0.2 us.
+    """
+    return _v3(S, 0, BRANCHES, 4, 4), _v3(S, 128, BRANCHES, 6, 2), _v2(S, 389, 3, 4), S[413:421]
+
+
+@numba.njit(cache=True, inline="always")
+def _polish_views(S):
+    """_polish's scratch: P, W (6, 3), J, G (6, 6), rhs (6,)."""
+    P, W = _v2(S, 344, 6, 3), _v2(S, 362, 6, 3)
+    return P, W, _v2(S, 272, 6, 6), _v2(S, 308, 6, 6), S[429:435]
+
+
+@numba.njit(cache=True, inline="always")
+def _check_views(S):
+    """The log3 check's scratch: e (6,), Es (3, 3)."""
+    return S[435:441], _v2(S, 380, 3, 3)
+
+
+@numba.njit(cache=True, inline="always")
+def _sort_views(S):
+    """The sort by distance's scratch: dist (8,)."""
+    return S[421:429]
 
 
 @numba.njit(cache=True)
-def _solve_target(T, F, flags, q0, full, labelled, Q, R, S, ok, lab, keep, known):
+def _solve_target(T, F, flags, q0, full, labelled, Q, R, S, views, ok, lab, keep, known):
     """One target: (status, count); Q (8, 6) and ok (8,) as solve_batch, R[:count] as ik_all.
 
     labelled: lab[:count] receives the branch indices of R[:count] (see _all_solutions).
 
     status: 0, or the target check that failed (full only; no solve then).
-    S: SCRATCH floats; ok, lab, known (8,), keep (8 + 6,) int scratch (keep's
-    last 6 must be ones: the task mask).
+    S: SCRATCH floats, views = _views(S) (made once by the caller); ok, lab,
+    known (8,), keep (8 + 6,) int scratch (keep's last 6 must be ones: the task mask).
     """
-    poses, CSb, _, J, G, P, W, Es, TM, CS, errs, dist, rhs, e, tmp = _views(S)
+    poses, CSb, TM, errs = views
     status = _check_target(T, F) if full else 0  # solve_batch: checked already
     count = 0
-    ok[:] = False
-    known[:] = 0
+    for s in range(BRANCHES):
+        ok[s], known[s] = False, 0
     if status != 0:
-        Q[:, :] = 0.0
+        for s in range(BRANCHES):
+            _zero_row(Q, s)
         return status, 0
     if flags[I_KIND] == KIND_UR:
         _candidates_ur(T, F, flags, TM, Q, ok, CSb, known)
     else:
         _candidates_decoupled(T, F, flags, TM, Q, ok, CSb, known)
-    _finish(T, F, flags, Q, ok, poses, CSb, known, errs, P, W, CS, J, G, rhs)
+    _finish(T, F, flags, Q, ok, poses, CSb, known, errs, S)
     if full:
         count = _all_solutions(
             T,
@@ -882,11 +986,8 @@ def _solve_target(T, F, flags, q0, full, labelled, Q, R, S, ok, lab, keep, known
             poses,
             CSb,
             errs,
-            e,
-            Es,
+            S,
             keep,
-            dist,
-            tmp,
         )
     return 0, count
 
@@ -906,10 +1007,11 @@ def solve_closed_form(Ts, F, flags, q0, full, Q, R, info):
     ok = np.empty(BRANCHES, dtype=np.bool_)
     lab, known = np.empty(BRANCHES, dtype=np.int64), np.empty(BRANCHES, dtype=np.int64)
     keep = np.ones(BRANCHES + 6, dtype=np.int64)  # distinct slots, then the task mask
+    views = _views(S)
+    labelled = flags[I_LABEL] != 0
     for t in range(Ts.shape[0]):
-        labelled = flags[I_LABEL] != 0
         status, count = _solve_target(
-            Ts[t], F, flags, q0, full, labelled, Q[t], R[t], S, ok, lab, keep, known
+            Ts[t], F, flags, q0, full, labelled, Q[t], R[t], S, views, ok, lab, keep, known
         )
         info[t, INFO_STATUS] = status
         info[t, INFO_COUNT] = count
@@ -930,16 +1032,19 @@ def solve_one(T, F, flags, q0, full, S, R):
     ok = np.empty(BRANCHES, dtype=np.bool_)
     lab, known = np.empty(BRANCHES, dtype=np.int64), np.empty(BRANCHES, dtype=np.int64)
     keep = np.ones(BRANCHES + 6, dtype=np.int64)
-    Q = _views(S)[2]
-    status, count = _solve_target(T, F, flags, q0, full, False, Q, R, S, ok, lab, keep, known)
+    Q = _v2(S, S_Q, BRANCHES, 6)
+    views = _views(S)
+    status, count = _solve_target(
+        T, F, flags, q0, full, False, Q, R, S, views, ok, lab, keep, known
+    )
     return -status if status != 0 else count
 
 
 @numba.njit(cache=True, nogil=True)
 def label_rows(Q, F, flags, lab):
     """lab[i]: the branch index of solution Q[i] (Q (n, 6), lab (n,) int64; -1: none)."""
-    CS = np.empty((6, 2))
+    CS = np.empty((1, 6, 2))
     for i in range(Q.shape[0]):
         for k in range(6):
-            CS[k, 0], CS[k, 1] = math.cos(Q[i, k]), math.sin(Q[i, k])
-        lab[i] = _label(F, flags, Q[i], CS) if flags[I_LABEL] else -1
+            CS[0, k, 0], CS[0, k, 1] = math.cos(Q[i, k]), math.sin(Q[i, k])
+        lab[i] = _label(F, flags, Q, i, CS, 0) if flags[I_LABEL] else -1

@@ -114,19 +114,27 @@ class CompiledClosedForm:
         raises the error). q0 is None or a checked float64 (6,) array. Built
         once per ``make`` by the caller and kept (``robot.ik_all``'s per-call
         path): everything it needs is bound here, nothing is looked up per call.
-        The kernel (``solve_one``) answers the count n, Q is a new (n, 6) array of
-        the solutions (make takes its rows as the q), and ``labeller(qs)`` names
-        the branches of solutions qs when asked (:meth:`labeller`).
+        The kernel (``solve_one``, called on its compiled entry:
+        :func:`robokin.jit.direct_entry`; T is checked here to be the float64
+        C-order (4, 4) array it takes) answers the count n, Q is a new (n, 6)
+        array of the solutions (make takes its rows as the q), and
+        ``labeller(qs)`` names the branches of solutions qs when asked
+        (:meth:`labeller`).
         """
-        call, F, flags, zero = kernel(ONE), self.F, self.flags, self._q0
+        F, flags, zero = self.F, self.flags, self._q0
         scratch, size, labeller = self._scratch, self._scratch_size, self.labeller()
+        probe = (np.eye(4), F, flags, zero, 1, np.empty(size), np.empty((8, 6)))
+        call = jit.direct_entry(kernel(ONE), *probe)  # the argument types of every call
         float64, ndarray, empty = np.dtype("float64"), np.ndarray, np.empty
         as_one_target = _target().as_one_target
 
         def one(T, q0=None):
             if not (
-                type(T) is ndarray and T.dtype is float64 and T.shape == (4, 4) and T.flags.carray
-            ):
+                type(T) is ndarray
+                and T.dtype is float64
+                and T.shape == (4, 4)
+                and T.flags.c_contiguous
+            ):  # the entry's exact argument type (read-only is fine: T is only read)
                 T = as_one_target(T)
                 if T is None:
                     return None

@@ -195,6 +195,30 @@ def test_ik_all_on_a_random_ur_type_and_a_list_target(rng, monkeypatch, calls):
     assert_same_solutions(got, numpy_ik_all(monkeypatch, robot, T))
 
 
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda T: T,
+        lambda T: np.asfortranarray(T),  # another layout: copied first
+        lambda T: np.pad(T, 1)[1:-1, 1:-1],  # a strided view
+        lambda T: (lambda R: (R.setflags(write=False), R)[1])(T.copy()),  # read-only
+        lambda T: T.astype(np.longdouble),  # another dtype
+        lambda T: T.view(np.matrix),  # a subclass
+        lambda T: T.tolist(),
+    ],
+)
+def test_the_single_calls_entry_takes_any_array_it_is_given(make, monkeypatch):
+    """The compiled entry reads its arguments unchecked: every other T is made one first."""
+    robot = robokin.load("puma560")
+    T = robot.fk(np.array([0.3, -0.5, 0.4, 0.2, 0.6, -0.1]))
+    given = make(T.copy())
+    got = robot.ik_all(given)
+    want = numpy_ik_all(monkeypatch, robot, np.array(given, dtype=float))
+    assert len(got) == 2  # (the others are outside the limits)
+    assert_same_solutions(got, want)
+    assert np.array_equal(np.array(given, dtype=float), np.array(make(T.copy()), dtype=float))
+
+
 def test_copies_and_free_joints_give_the_numpy_paths_answers(rng, monkeypatch, calls):
     robot = robokin.load("ur5")
     T = robot.fk(rng.uniform(-1, 1, 6))
