@@ -23,6 +23,7 @@ BASE = {
     "robokin.errors",
     "robokin.extract",
     "robokin.jit",
+    "robokin.kernel_arrays",
     "robokin.kernel_cache",
     "robokin.kernel_sources",
     "robokin.limits",

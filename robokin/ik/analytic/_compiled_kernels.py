@@ -27,6 +27,7 @@ from numpy.lib.stride_tricks import as_strided
 
 from robokin import kernel_cache  # noqa: F401 (the caches' stamps; before any @njit)
 from robokin.ik.analytic.subproblems import STRETCH_TOL
+from robokin.kernel_arrays import borrowed
 from robokin.kinematics._numba_chain import small_rotation_error, task_error_from_poses
 
 TWO_PI = 2.0 * math.pi
@@ -993,7 +994,7 @@ def _solve_target(T, F, flags, q0, full, labelled, Q, R, S, views, ok, lab, keep
 
 
 @numba.njit(cache=True, nogil=True)
-def solve_closed_form(Ts, F, flags, q0, full, Q, R, info):
+def solve_closed_form(Ts, F, flags, q0, full, S, Q, R, info):
     """Solve targets Ts (N, 4, 4), one after the other.
 
     Per target t: the branch candidates Q[t] (8, 6) and their flags
@@ -1001,9 +1002,11 @@ def solve_closed_form(Ts, F, flags, q0, full, Q, R, info):
     by q0 (6,)) also ik_all's distinct representatives R[t, :count] (R: (N, 8, 6)),
     their label indices info[t, INFO_LABEL:] and count = info[t, INFO_COUNT].
     info[t, INFO_STATUS]: 0, or the target check that failed (full only; no
-    solve then).
+    solve then). S: SCRATCH floats of the caller's (every array is borrowed:
+    :mod:`robokin.kernel_arrays`).
     """
-    S = np.empty(SCRATCH)
+    Ts, F, flags, q0, S = borrowed(Ts), borrowed(F), borrowed(flags), borrowed(q0), borrowed(S)
+    Q, R, info = borrowed(Q), borrowed(R), borrowed(info)
     ok = np.empty(BRANCHES, dtype=np.bool_)
     lab, known = np.empty(BRANCHES, dtype=np.int64), np.empty(BRANCHES, dtype=np.int64)
     keep = np.ones(BRANCHES + 6, dtype=np.int64)  # distinct slots, then the task mask
@@ -1027,8 +1030,17 @@ def solve_one(T, F, flags, q0, full, S, R):
     R (8, 6) receives the distinct representatives R[:count]; S is SCRATCH
     floats of the caller's (per thread). Returns count, or -status when T
     fails a check (status as solve_closed_form's). No labels: the caller asks
-    label_rows when they are read.
+    label_rows when they are read. The arguments are borrowed (no reference
+    counts: :mod:`robokin.kernel_arrays`).
     """
+    T, F, flags, q0, S, R = (
+        borrowed(T),
+        borrowed(F),
+        borrowed(flags),
+        borrowed(q0),
+        borrowed(S),
+        borrowed(R),
+    )
     ok = np.empty(BRANCHES, dtype=np.bool_)
     lab, known = np.empty(BRANCHES, dtype=np.int64), np.empty(BRANCHES, dtype=np.int64)
     keep = np.ones(BRANCHES + 6, dtype=np.int64)
@@ -1043,6 +1055,7 @@ def solve_one(T, F, flags, q0, full, S, R):
 @numba.njit(cache=True, nogil=True)
 def label_rows(Q, F, flags, lab):
     """lab[i]: the branch index of solution Q[i] (Q (n, 6), lab (n,) int64; -1: none)."""
+    Q, F, flags, lab = borrowed(Q), borrowed(F), borrowed(flags), borrowed(lab)
     CS = np.empty((1, 6, 2))
     for i in range(Q.shape[0]):
         for k in range(6):

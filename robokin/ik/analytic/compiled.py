@@ -96,7 +96,8 @@ class CompiledClosedForm:
             np.empty((1, 8, 6)),
             np.empty((N, self._info), dtype=np.int64),
         )
-        kernel()(Ts, self.F, self.flags, self._q0, 0, Q, R, info)
+        S = np.empty(self._scratch_size)
+        kernel()(Ts, self.F, self.flags, self._q0, 0, S, Q, R, info)
         return Q, info[:, self._ok].astype(bool)
 
     def ik_all(self, T: np.ndarray, q0: np.ndarray | None):
