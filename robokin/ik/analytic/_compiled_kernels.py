@@ -1023,27 +1023,36 @@ def solve_closed_form(Ts, F, flags, q0, full, S, Q, R, info):
             info[t, INFO_LABEL + s] = lab[s] if s < count else -1
 
 
-@numba.njit(cache=True, nogil=True)
-def solve_one(T, F, flags, q0, full, S, R):
-    """ik_all of one target T (4, 4) (``full`` 1; 2: sorted by q0 (6,)), the single call.
+#: The single call's buffer B (float64), one per robot: F (SIZE), flags (I_SIZE int64
+#: bits), q0 (6), the int scratch (lab, known (8), keep (8 + 6, the last 6 ones) as int64
+#: bits), ok (8 bools in one float) and the scratch (SCRATCH); offsets
+B_FLAGS = SIZE
+B_Q0 = B_FLAGS + I_SIZE
+B_INT = B_Q0 + 6
+B_KEEP = B_INT + 2 * BRANCHES
+B_OK = B_KEEP + BRANCHES + 6
+B_S = B_OK + 1
+B_SIZE = B_S + SCRATCH
 
-    R (8, 6) receives the distinct representatives R[:count]; S is SCRATCH
-    floats of the caller's (per thread). Returns count, or -status when T
-    fails a check (status as solve_closed_form's). No labels: the caller asks
-    label_rows when they are read. The arguments are borrowed (no reference
-    counts: :mod:`robokin.kernel_arrays`).
+
+@numba.njit(cache=True)
+def solve_one(T, B, full, R):
+    """ik_all of one target T (4, 4) (``full`` 1; 2: sorted by q0), the single call.
+
+    B: the robot's buffer (F, flags, q0 and the scratch at the B_ offsets: one
+    array to convert, not four, and no allocation); R (8, 6) receives the distinct
+    representatives R[:count]. Returns count, or -status when T fails a check
+    (status as solve_closed_form's). No labels: the caller asks label_rows
+    when they are read. The arguments are borrowed (no reference counts:
+    :mod:`robokin.kernel_arrays`). The GIL is kept: a call of ~3 us gains
+    nothing from releasing it (~50 ns), and so one B per robot serves every
+    thread.
     """
-    T, F, flags, q0, S, R = (
-        borrowed(T),
-        borrowed(F),
-        borrowed(flags),
-        borrowed(q0),
-        borrowed(S),
-        borrowed(R),
-    )
-    ok = np.empty(BRANCHES, dtype=np.bool_)
-    lab, known = np.empty(BRANCHES, dtype=np.int64), np.empty(BRANCHES, dtype=np.int64)
-    keep = np.ones(BRANCHES + 6, dtype=np.int64)
+    T, B, R = borrowed(T), borrowed(B), borrowed(R)
+    F, flags, q0, S = B[:B_FLAGS], B[B_FLAGS:B_Q0].view(np.int64), B[B_Q0:B_INT], B[B_S:]
+    ints = B[B_INT:B_OK].view(np.int64)
+    lab, known, keep = ints[:BRANCHES], ints[BRANCHES : 2 * BRANCHES], ints[2 * BRANCHES :]
+    ok = B[B_OK:B_S].view(np.bool_)
     Q = _v2(S, S_Q, BRANCHES, 6)
     views = _views(S)
     status, count = _solve_target(

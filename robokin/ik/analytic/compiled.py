@@ -22,7 +22,6 @@ its layout constants) is imported only once :func:`ready` said it may run.
 from __future__ import annotations
 
 import os
-import threading
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -80,7 +79,6 @@ class CompiledClosedForm:
         self.solver, self.F, self.flags = solver, F, flags
         self.labelled = bool(flags[1])
         self._q0 = np.zeros(6)
-        self._scratch = threading.local()
         self._labels = LABELS if self.labelled else (None,) * len(LABELS)
         from robokin.ik.analytic import _compiled_kernels as L
 
@@ -117,15 +115,20 @@ class CompiledClosedForm:
         path): everything it needs is bound here, nothing is looked up per call.
         The kernel (``solve_one``, called on its compiled entry:
         :func:`robokin.jit.direct_entry`; T is checked here to be the float64
-        C-order (4, 4) array it takes) answers the count n, Q is a new (n, 6)
-        array of the solutions (make takes its rows as the q), and
+        C-order (4, 4) array it takes; the GIL is held, so the one buffer of
+        constants and scratch serves every thread) answers the count n, Q is a
+        new (n, 6) array of the solutions (make takes its rows as the q), and
         ``labeller(qs)`` names the branches of solutions qs when asked
         (:meth:`labeller`).
         """
-        F, flags, zero = self.F, self.flags, self._q0
-        scratch, size, labeller = self._scratch, self._scratch_size, self.labeller()
-        probe = (np.eye(4), F, flags, zero, 1, np.empty(size), np.empty((8, 6)))
-        call = jit.direct_entry(kernel(ONE), *probe)  # the argument types of every call
+        from robokin.ik.analytic import _compiled_kernels as L
+
+        B = np.empty(L.B_SIZE)  # the kernel's buffer: F, flags, q0, scratch (see solve_one)
+        B[: L.B_FLAGS] = self.F
+        B[L.B_FLAGS : L.B_Q0].view(np.int64)[:] = self.flags
+        B[L.B_KEEP : L.B_OK].view(np.int64)[:] = 1  # keep's task mask (its first 8 are set)
+        q0_slot, labeller = B[L.B_Q0 : L.B_INT], self.labeller()
+        call = jit.direct_entry(kernel(ONE), np.eye(4), B, 1, np.empty((8, 6)))
         float64, ndarray, empty = np.dtype("float64"), np.ndarray, np.empty
         as_one_target = _target().as_one_target
 
@@ -139,15 +142,12 @@ class CompiledClosedForm:
                 T = as_one_target(T)
                 if T is None:
                     return None
-            try:  # this thread's scratch (the kernel releases the GIL: threads may share it)
-                S = scratch.S
-            except AttributeError:
-                S = scratch.S = empty(size)
             R = empty((8, 6))  # the solutions returned: a new array per call
             if q0 is None:
-                n = call(T, F, flags, zero, 1, S, R)
+                n = call(T, B, 1, R)
             else:
-                n = call(T, F, flags, q0, 2, S, R)
+                q0_slot[:] = q0
+                n = call(T, B, 2, R)
             return None if n < 0 else make(R[:n], labeller)
 
         return one
