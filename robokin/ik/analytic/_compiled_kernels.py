@@ -1024,11 +1024,10 @@ def solve_closed_form(Ts, F, flags, q0, full, S, Q, R, info):
 
 
 #: The single call's buffer B (float64), one per robot: F (SIZE), flags (I_SIZE int64
-#: bits), q0 (6), the int scratch (lab, known (8), keep (8 + 6, the last 6 ones) as int64
+#: bits), the int scratch (lab, known (8), keep (8 + 6, the last 6 ones) as int64
 #: bits), ok (8 bools in one float) and the scratch (SCRATCH); offsets
 B_FLAGS = SIZE
-B_Q0 = B_FLAGS + I_SIZE
-B_INT = B_Q0 + 6
+B_INT = B_FLAGS + I_SIZE
 B_KEEP = B_INT + 2 * BRANCHES
 B_OK = B_KEEP + BRANCHES + 6
 B_S = B_OK + 1
@@ -1036,11 +1035,13 @@ B_SIZE = B_S + SCRATCH
 
 
 @numba.njit(cache=True)
-def solve_one(T, B, full, R):
-    """ik_all of one target T (4, 4) (``full`` 1; 2: sorted by q0), the single call.
+def solve_one(T, B, q0, full, R):
+    """ik_all of one target T (4, 4) (``full`` 1; 2: sorted by q0 (6,)), the single call.
 
-    B: the robot's buffer (F, flags, q0 and the scratch at the B_ offsets: one
-    array to convert, not four, and no allocation); R (8, 6) receives the distinct
+    B: the robot's buffer (F, flags and the scratch at the B_ offsets: one
+    array to convert, not four, and no allocation; q0 is an argument, so that
+    no other thread's q0 can be written between its write and the call: any
+    float64 (6,) array when full is 1); R (8, 6) receives the distinct
     representatives R[:count]. Returns count, or -status when T fails a check
     (status as solve_closed_form's). No labels: the caller asks label_rows
     when they are read. The arguments are borrowed (no reference counts:
@@ -1048,8 +1049,8 @@ def solve_one(T, B, full, R):
     nothing from releasing it (~50 ns), and so one B per robot serves every
     thread.
     """
-    T, B, R = borrowed(T), borrowed(B), borrowed(R)
-    F, flags, q0, S = B[:B_FLAGS], B[B_FLAGS:B_Q0].view(np.int64), B[B_Q0:B_INT], B[B_S:]
+    T, B, q0, R = borrowed(T), borrowed(B), borrowed(q0), borrowed(R)
+    F, flags, S = B[:B_FLAGS], B[B_FLAGS:B_INT].view(np.int64), B[B_S:]
     ints = B[B_INT:B_OK].view(np.int64)
     lab, known, keep = ints[:BRANCHES], ints[BRANCHES : 2 * BRANCHES], ints[2 * BRANCHES :]
     ok = B[B_OK:B_S].view(np.bool_)

@@ -125,10 +125,10 @@ class CompiledClosedForm:
 
         B = np.empty(L.B_SIZE)  # the kernel's buffer: F, flags, q0, scratch (see solve_one)
         B[: L.B_FLAGS] = self.F
-        B[L.B_FLAGS : L.B_Q0].view(np.int64)[:] = self.flags
+        B[L.B_FLAGS : L.B_INT].view(np.int64)[:] = self.flags
         B[L.B_KEEP : L.B_OK].view(np.int64)[:] = 1  # keep's task mask (its first 8 are set)
-        q0_slot, labeller = B[L.B_Q0 : L.B_INT], self.labeller()
-        call = jit.direct_entry(kernel(ONE), np.eye(4), B, 1, np.empty((8, 6)))
+        zero, labeller = self._q0, self.labeller()
+        call = jit.direct_entry(kernel(ONE), np.eye(4), B, zero, 1, np.empty((8, 6)))
         float64, ndarray, empty = np.dtype("float64"), np.ndarray, np.empty
         as_one_target = _target().as_one_target
 
@@ -144,10 +144,9 @@ class CompiledClosedForm:
                     return None
             R = empty((8, 6))  # the solutions returned: a new array per call
             if q0 is None:
-                n = call(T, B, 1, R)
+                n = call(T, B, zero, 1, R)
             else:
-                q0_slot[:] = q0
-                n = call(T, B, 2, R)
+                n = call(T, B, q0, 2, R)
             return None if n < 0 else make(R[:n], labeller)
 
         return one

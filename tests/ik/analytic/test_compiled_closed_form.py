@@ -7,6 +7,7 @@ off, on the same targets: random ones, singular ones, unreachable ones.
 
 from __future__ import annotations
 
+import sys
 from dataclasses import replace
 
 import numpy as np
@@ -336,3 +337,29 @@ def test_labels_read_later_name_the_solutions_then(rng, monkeypatch):
     monkeypatch.setattr(compiled, "ready", lambda rows, entry=compiled.ENTRY: False)
     qs = [q.copy() for q in want]
     assert cold.labeller()(qs) == want.labels
+
+
+def test_threads_calling_one_robot_get_their_own_answers(rng, monkeypatch):
+    """The single call's one buffer per robot is safe across threads (the kernel keeps the GIL)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    robot = robokin.load("ur5")
+    Ts = robot.fk_batch(rng.uniform(robot.lower, robot.upper, (40, 6)))
+    q0s = rng.uniform(robot.lower, robot.upper, (len(Ts), 6))
+    want = [numpy_ik_all(monkeypatch, robot, T, q0=q0) for T, q0 in zip(Ts, q0s, strict=True)]
+    want_plain = [numpy_ik_all(monkeypatch, robot, T) for T in Ts]
+
+    def job(k):
+        return robokin.ik.ik_all(robot, Ts[k], q0=q0s[k]), robot.ik_all(Ts[k])
+
+    switch = sys.getswitchinterval()
+    sys.setswitchinterval(1e-6)  # threads switch between almost any two bytecodes
+    try:
+        with ThreadPoolExecutor(max_workers=4) as pool:
+            got = list(pool.map(job, list(range(len(Ts))) * 5))
+    finally:
+        sys.setswitchinterval(switch)
+    for k, (near, plain) in enumerate(got):
+        k %= len(Ts)
+        assert_same_solutions(near, want[k])
+        assert_same_solutions(plain, want_plain[k])
