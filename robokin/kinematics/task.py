@@ -30,8 +30,11 @@ TASKS: dict[str, tuple[str, ...]] = {
 }
 
 
-def task_rows(task: str) -> list[int]:
+def task_rows(task: str, where: str = "task") -> list[int]:
     """Row indices into [vx vy vz wx wy wz] for a task name or a comma list.
+
+    ``where`` names the input in the error (the API's ``task`` argument; the
+    commands pass ``--task``).
 
     Raises:
         TaskError: Unknown task or coordinate, or a repeated coordinate.
@@ -46,10 +49,10 @@ def task_rows(task: str) -> list[int]:
             raise TaskError(
                 f"unknown task {task!r}; valid: {', '.join(TASKS)} or a comma list of "
                 f"{','.join(COORDINATES)}",
-                where="--task",
+                where=where,
             )
         if len(set(names)) != len(names):
-            raise TaskError(f"task {task!r} repeats a coordinate", where="--task")
+            raise TaskError(f"task {task!r} repeats a coordinate", where=where)
     return [COORDINATES.index(n) for n in names]
 
 

@@ -80,6 +80,8 @@ def test_bad_input_exits_2_with_one_line(capsys):
         assert code == 2, argv
         assert err.startswith("robokin: error: ") and err.count("\n") == 1, (argv, err)
         assert out == ""
+        if "x,q" in argv:
+            assert "--task: unknown task 'x,q'" in err  # the option, as typed
 
 
 def test_all_adds_solutions(capsys):

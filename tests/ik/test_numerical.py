@@ -149,8 +149,9 @@ def test_masked_tasks_solve_only_their_coordinates():
 def test_bad_task_frame_or_target_raise_robokin_errors():
     robot = robokin.load("ur5")
     T = robot.fk(np.zeros(6))
-    with pytest.raises(robokin.RobokinError, match="unknown task"):
+    with pytest.raises(robokin.RobokinError, match="unknown task") as err:
         robot.ik(T, task="x,q")
+    assert str(err.value).startswith("task: ")  # the API's argument, not the command's option
     with pytest.raises(robokin.FrameNotFound):
         robot.ik(T, frame="nope")
     with pytest.raises(TargetError):

@@ -139,7 +139,7 @@ def _solutions(robot, T, frame, task, result, q0, copies):
 def run(args) -> int:  # noqa: D103
     from robokin.kinematics.task import task_rows
 
-    task_rows(args.task)  # validate before loading
+    task_rows(args.task, where="--task")  # validate before loading
     T = target_from_args(args)
     q0 = q_from_text(args.q0, "--q0", source=args.source)
     robot = load_robot(args)

@@ -45,7 +45,7 @@ def add_arguments(parser) -> None:  # noqa: D103
 def run(args) -> int:  # noqa: D103
     from robokin.analysis.redundancy import redundancy, task_rows
 
-    task_rows(args.task)  # validate before loading
+    task_rows(args.task, where="--task")  # validate before loading
     q = q_from_text(args.q, source=args.source)
     check_outputs([args.self_motion], inputs=[args.source])
     robot = load_robot(args)
