@@ -21,6 +21,8 @@ EXCEPTIONS = {
     ("cli/main.py", "_actions"): "argparse has no public list of a parser's actions",
     ("cli/main.py", "_SubParsersAction"): "argparse's subcommand action has no public name",
     ("kernel_cache.py", "_locator_classes"): "numba's cache impl has no public locator list",
+    ("kernel_arrays.py", "_getvalue"): "numba's array struct proxies give their value so (as in"
+    " numba's own intrinsics)",
 }
 ROBOT_NAMES = {"robot", "arm", "model"}
 
