@@ -305,7 +305,7 @@ def _pair(F, flags, Qt, Q, ok, slot, q1, q4sum, q5, q6, okab, s, CSb, known, cs)
         known[k] = 0b111111
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def _candidates_ur(T, F, flags, TM, Q, ok, CSb, known):
     """The 8 branches of ur_parallel (ur.ThreeParallel._candidates) for one target.
 
@@ -366,7 +366,7 @@ def _candidates_ur(T, F, flags, TM, Q, ok, CSb, known):
             _pair(F, flags, Qt, Q, ok, 4 * a + 2 * b, q1, theta, q5, q6, okab, s, CSb, known, cs)
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def _position(F, flags, P, Q, ok, CSb, known):
     """(q1, q2, q3) of the 4 branches placing the wrist centre (position.ThreeJointPosition).
 
@@ -478,7 +478,7 @@ def _wrist(F, y, u, Q, ok, slot, CSb, known):
         known[slot + k] |= 0b10000 if free4 else 0b111000  # on the continuum q4, q6 move
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def _candidates_decoupled(T, F, flags, RT, Q, ok, CSb, known):
     """The 8 branches of a spherical-wrist 6R arm (arms.Decoupled._candidates).
 
@@ -651,7 +651,7 @@ def _polish(F, flags, Q, s, Tt, poses, CSb, P, W, J, G, rhs):
             q[k] += rhs[k]
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def _check_target(T, F):
     """0 for a rigid transform; else the first failed check of check_targets (1-4)."""
     for i in range(4):
@@ -763,7 +763,7 @@ def _moved(F, flags, k0, Q, i, CS, j, x, direction):
     return x
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def _label(F, flags, Q, i, CS, j):
     """Branch index shoulder_right * 4 + elbow_up * 2 + noflip of q = Q[i] (labels._spatial).
 
@@ -1054,10 +1054,12 @@ def solve_one(T, B, q0, full, R):
     ints = B[B_INT:B_OK].view(np.int64)
     lab, known, keep = ints[:BRANCHES], ints[BRANCHES : 2 * BRANCHES], ints[2 * BRANCHES :]
     ok = B[B_OK:B_S].view(np.bool_)
-    Q = _v2(S, S_Q, BRANCHES, 6)
+    # Q in C order and labelled a bool (not the literal False): the batch entry's argument
+    # types, so _solve_target and what it inlines compile once for both entries
+    Q = S[S_Q : S_Q + 6 * BRANCHES].reshape((BRANCHES, 6))
     views = _views(S)
     status, count = _solve_target(
-        T, F, flags, q0, full, False, Q, R, S, views, ok, lab, keep, known
+        T, F, flags, q0, full, full < 0, Q, R, S, views, ok, lab, keep, known
     )
     return -status if status != 0 else count
 
