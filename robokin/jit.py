@@ -67,6 +67,7 @@ COMPILE_SECONDS = {
     (GENERAL_6R_KERNELS, "axes_rows"): 5,
     (GENERAL_6R_KERNELS, "spatial_labels"): 5,
     (NEARBY_KERNELS, "nearby_candidates"): 10,
+    (NEARBY_KERNELS, "nearby_one"): 60,
 }
 _STATE: dict = {"announced": set()}
 

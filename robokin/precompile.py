@@ -58,7 +58,25 @@ def compile_all(log=None) -> None:
     from robokin.ik.analytic import nearby
 
     nearby.compile_kernels()
+    log("robokin: compiling the calibrated arms' single call ...")
+    from robokin.catalog import load_table
+    from robokin.ik.analytic import nearby_single
+
+    for name in ("ur5", "puma560"):  # idealised candidates: closed-form kernel, decoupled_skew
+        arm = robokin.load(_calibrated(load_table(name)))
+        nearby_single.compile_kernels(arm, solver_of(arm))
     log("robokin: every kernel compiled and cached")
+
+
+def _calibrated(table, delta: float = 1e-3):
+    """The table with every DH parameter moved by +-delta (no exact structure left)."""
+    from dataclasses import replace
+
+    rows = [
+        replace(r, alpha=r.alpha + delta, a=r.a - delta, d=r.d + delta, theta=r.theta - delta)
+        for r in table.rows
+    ]
+    return replace(table.with_rows(rows), name=table.name + "_cal")
 
 
 if __name__ == "__main__":

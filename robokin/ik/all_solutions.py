@@ -263,12 +263,28 @@ def single_call(robot):
     solver = solver_of(robot)
     fast = None if solver is None else _READY[0](solver, robot)
     if fast is None:
-        return False
+        return _nearby_call(solver, robot)
     try:
         return fast.one
     except AttributeError:
         fast.one = fast.single(_maker(solver.structure))
         return fast.one
+
+
+def _nearby_call(solver, robot):
+    """A calibrated arm's single call (:mod:`robokin.ik.analytic.nearby_single`), None, False."""
+    if solver is None or not solver.structure.startswith("near_"):
+        return False
+    try:
+        return solver._ik_all_one
+    except AttributeError:
+        pass
+    from robokin.ik.analytic import nearby_single
+
+    one = nearby_single.single(solver, robot, _maker(solver.structure))
+    if one is not None:  # None: a cache is cold (asked again)
+        solver._ik_all_one = one
+    return one
 
 
 def _maker(structure: str):

@@ -11,6 +11,22 @@ dropped, the others polished on the arm's own lines, every FK error, and the
 24 candidates ordered (valid first, the most accurate first), as the numpy
 path does step for step. The tolerances are arguments (``F``), so numba's
 disk cache never keeps a stale value.
+
+:func:`nearby_one` is ``ik_all`` of one target in one compiled call (the
+single call, :mod:`robokin.ik.analytic.nearby_single`): the kernels the batch
+path runs for one target, in the same order and on the same arrays (the
+closed forms' target check, the idealised arm's candidates from its closed
+form's kernel or ``decoupled_skew``, the elimination's roots,
+:func:`nearby_candidates`, ``finish_pose``), then what
+:func:`robokin.ik.all_solutions.ik_all` does in numpy after ``solve_batch``:
+the distinct configurations modulo 2 pi, the pose check, the robot's limits,
+each one's 2 pi copy nearest q0 (or in [-pi, pi]: the closed forms'
+``_representative``) and the sort by distance to q0. The pose check is
+bounded by ``finish_pose``'s own check, as in the closed forms'
+``_all_solutions`` (the bound is in its docstring): a solution whose error on
+the arm's lines is at most MATCH / 2 passes ik_all's log3 check; a larger one
+(never seen on a well-built arm) sends the call to the numpy path
+(FALLBACK), as a failed LAPACK call of the elimination does.
 """
 
 from __future__ import annotations
@@ -21,7 +37,25 @@ import numba
 import numpy as np
 
 from robokin import kernel_cache  # noqa: F401 (the caches' stamps; before any @njit)
-from robokin.ik.analytic._general6r_kernels import _polish_row, _pose_error
+from robokin.ik.analytic._compiled_kernels import (
+    I_REV,
+    INFO_OK,
+    O_UHI,
+    O_ULO,
+    P_MATCH,
+    P_SAME,
+    _check_target,
+    _representative,
+    _wrap,
+    solve_closed_form,
+)
+from robokin.ik.analytic._general6r_kernels import (
+    _polish_row,
+    _pose_error,
+    decoupled_skew,
+    finish_pose,
+    general_candidates,
+)
 
 # F of nearby_candidates
 N_VERIFY, N_COVERED, N_STEPS, N_DAMP, N_DONE, N_GENERAL = 0, 1, 2, 3, 4, 5
@@ -127,3 +161,110 @@ def nearby_candidates(Ts, Qi, oki, Qr, real, err_r, reverse, W, Pp, M, F, Q, ok,
             Q[t, m] = Qc[b]
             ok[t, m] = okc[b]
             err[t, m] = ec[b]
+
+
+#: nearby_one's answer when the numpy path must answer (see the module)
+FALLBACK = -100
+
+
+@numba.njit(cache=True)
+def nearby_one(T, q0, full, C, closed, ideal, skew, general, reverse, arm, finish, work, R):
+    """ik_all of one target T (4, 4): the count of R[:count], or < 0 (see below).
+
+    Args:
+        T: (4, 4) target, C order.
+        q0: (6,) the configuration to sort by (``full`` 2), else unused.
+        full: 1, or 2: copies nearest q0 and sorted by distance to it.
+        C: (F, flags) in the closed forms' layout (``_compiled_kernels``): the
+            target check's and ik_all's tolerances, the robot's limits (O_RLO,
+            O_RHI: unbounded revolute joints as [-pi, pi]; O_ULO, O_UHI: as
+            given) and its revolute joints (I_REV).
+        closed: Whether the idealised candidates come from ``ideal``, else ``skew``.
+        ideal: ``solve_closed_form``'s F, flags, q0, scratch, R, info (the
+            idealised arm's closed form).
+        skew: ``decoupled_skew``'s S, W, Pp, M, lower, upper.
+        general: GeneralSixR's packed arrays (general_candidates).
+        reverse: The elimination runs on the arm read backwards (target T^-1).
+        arm: (W, Pp, M, F) of nearby_candidates.
+        finish: finish_pose's arrays after Ts (W, Pp, M, kinds, limits, F).
+        work: (Qi, oki, Qr, real, err_r, status, Q, ok, err, keep): the batch
+            kernels' arrays for N = 1 and keep (width,) int64 scratch.
+        R: (width, 6) out: the solutions R[:count].
+
+    Returns:
+        count; -status (1-4) when T fails a check of check_targets; FALLBACK
+        when the numpy path must answer.
+    """
+    F, flags = C
+    status = _check_target(T, F)
+    if status != 0:
+        return -status
+    Qi, oki, Qr, real, err_r, lapack, Q, ok, err, keep = work
+    Ts = T.reshape((1, 4, 4))
+    if closed:
+        Fi, flagsi, q0i, Si, Ri, info = ideal
+        solve_closed_form(Ts, Fi, flagsi, q0i, 0, Si, Qi, Ri, info)
+        for s in range(oki.shape[1]):
+            oki[0, s] = info[0, INFO_OK + s] != 0
+    else:
+        decoupled_skew(Ts, skew[0], skew[1], skew[2], skew[3], skew[4], skew[5], Qi, oki)
+    Tg = np.linalg.inv(T).reshape((1, 4, 4)) if reverse else Ts
+    general_candidates(Tg, *general, Qr, real, err_r, lapack)
+    if lapack[0] != 0:
+        return FALLBACK
+    nearby_candidates(Ts, Qi, oki, Qr, real, err_r, reverse, *arm, Q, ok, err)
+    finish_pose(Q, ok, Ts, *finish)
+    return _distinct_checked(T, F, flags, q0, full == 2, Q[0], ok[0], finish, keep, R)
+
+
+@numba.njit(cache=True)
+def _distinct_checked(T, F, flags, q0, near, Q, ok, finish, keep, R):
+    """ik_all after solve_batch on one target's Q (width, 6), ok: R[:count] and count."""
+    n = 0
+    for s in range(ok.shape[0]):  # distinct modulo 2 pi: the first of each group
+        if not ok[s]:
+            continue
+        dup = False
+        for m in range(n):
+            same = True
+            for k in range(6):
+                d = Q[s, k] - Q[keep[m], k]
+                if flags[I_REV + k]:
+                    d = _wrap(d, 0.0)
+                if not abs(d) < F[P_SAME]:
+                    same = False
+                    break
+            if same:
+                dup = True
+                break
+        if not dup:
+            keep[n] = s
+            n += 1
+    W, Pp, M, kinds = finish[0], finish[1], finish[2], finish[3]
+    count = 0
+    for m in range(n):
+        j = keep[m]
+        if _pose_error(W, Pp, M, kinds, Q[j], T) > 0.5 * F[P_MATCH]:
+            return FALLBACK  # the bound does not decide: ik_all's own check
+        inside = True
+        for k in range(6):
+            if Q[j, k] < F[O_ULO + k] - 1e-12 or Q[j, k] > F[O_UHI + k] + 1e-12:
+                inside = False
+        if inside:
+            _representative(F, flags, Q, j, q0, near, R, count)
+            count += 1
+    if near:  # stable insertion sort by distance to q0 (ik_all's argsort, kind stable)
+        dist = np.empty(count)
+        for m in range(count):
+            s = 0.0
+            for k in range(6):
+                s += (R[m, k] - q0[k]) ** 2
+            dist[m] = math.sqrt(s)
+        for m in range(1, count):
+            j = m
+            while j > 0 and dist[j - 1] > dist[j]:
+                dist[j - 1], dist[j] = dist[j], dist[j - 1]
+                for k in range(6):
+                    R[j - 1, k], R[j, k] = R[j, k], R[j - 1, k]
+                j -= 1
+    return count

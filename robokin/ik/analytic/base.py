@@ -139,26 +139,31 @@ class AnalyticSolver:
 
     def _finish_compiled(self, Q, ok, Ts):
         """The rest of :meth:`solve_chunk` on the kernel (``pose`` task)."""
-        from robokin.ik.analytic import polish
         from robokin.ik.analytic._general6r_kernels import finish_pose
 
-        try:
-            packed = self._finish_packed
-        except AttributeError:
-            c = self.chain
-            F = [LIMIT_TOL, VERIFY_TOL, DUPLICATE_TOL, self.polish_from, self.polish_steps]
-            F += [polish.DAMPING, polish.DONE_TOL]
-            packed = tuple(
-                np.array(a, dtype=float, order="C")  # writable: one numba type
-                for a in (c.w, c.p, c.M, np.zeros(0), self.middle, self.lower, self.upper, F)
-            )
-            kinds = np.array(c.prismatic, dtype=bool), np.array(self.revolute, dtype=bool)
-            packed = packed[:3] + kinds + packed[4:]
-            self._finish_packed = packed
         Q = np.array(Q, dtype=float, order="C")
         ok = np.array(ok, dtype=bool, order="C")
-        finish_pose(Q, ok, np.array(Ts, dtype=float, order="C"), *packed)
+        finish_pose(Q, ok, np.array(Ts, dtype=float, order="C"), *self.finish_arrays())
         return Q, ok
+
+    def finish_arrays(self) -> tuple:
+        """``finish_pose``'s arrays after Ts (axis lines, kinds, limits, tolerances), kept."""
+        try:
+            return self._finish_packed
+        except AttributeError:
+            pass
+        from robokin.ik.analytic import polish
+
+        c = self.chain
+        F = [LIMIT_TOL, VERIFY_TOL, DUPLICATE_TOL, self.polish_from, self.polish_steps]
+        F += [polish.DAMPING, polish.DONE_TOL]
+        packed = tuple(
+            np.array(a, dtype=float, order="C")  # writable: one numba type
+            for a in (c.w, c.p, c.M, np.zeros(0), self.middle, self.lower, self.upper, F)
+        )
+        kinds = np.array(c.prismatic, dtype=bool), np.array(self.revolute, dtype=bool)
+        self._finish_packed = packed[:3] + kinds + packed[4:]
+        return self._finish_packed
 
     def _polish_near_misses(self, Q, ok, Ts):
         """Q with the candidates off by VERIFY_TOL ... polish_from polished (see polish)."""

@@ -24,7 +24,7 @@ from robokin import jit
 from robokin.catalog import load_table
 from robokin.ik import all_solutions
 from robokin.ik.all_solutions import solver_of
-from robokin.ik.analytic import general6r, nearby
+from robokin.ik.analytic import general6r, nearby, nearby_single
 from robokin.ik.analytic.general6r import GeneralSixR
 from robokin.ik.analytic.nearby import Nearby
 from robokin.ik.analytic.reverse import Reversed, reversed_lines
@@ -42,6 +42,17 @@ def warm_kernels():
     ur5 = robokin.load("ur5")
     compiled_for(solver_of(ur5)).solve_batch(ur5.fk_batch(np.zeros((1, 6))))
     assert jit.cache_warm(jit.NEARBY_KERNELS, "nearby_candidates")
+    warm_single_call()
+
+
+def warm_single_call():
+    """Compile (or load) the single call's kernel (nearby_one), as the precompile step does."""
+    from robokin.precompile import _calibrated
+
+    for name in ("ur5", "puma560"):
+        robot = robokin.load(_calibrated(load_table(name)))
+        nearby_single.compile_kernels(robot, solver_of(robot))
+    assert nearby_single.ready()
 
 
 def calibrated(name, rng):
@@ -65,7 +76,7 @@ def arm(key, seed):
 
 
 def counting(monkeypatch):
-    """Count the compiled path's calls (Nearby.compiled_candidates)."""
+    """Count the compiled path's calls (Nearby.compiled_candidates, and the single call)."""
     calls = [0]
     real = Nearby.compiled_candidates
 
@@ -74,6 +85,20 @@ def counting(monkeypatch):
         return real(self, Ts, packed)
 
     monkeypatch.setattr(Nearby, "compiled_candidates", counted)
+    real_single = nearby_single.single
+
+    def single(solver, robot, make):  # robot.ik_all(T): nearby_one, one kernel call
+        one = real_single(solver, robot, make)
+        if not one:
+            return one
+
+        def counted_one(T, q0=None):
+            calls[0] += 1
+            return one(T, q0)
+
+        return counted_one
+
+    monkeypatch.setattr(nearby_single, "single", single)
     return calls
 
 
