@@ -208,7 +208,7 @@ def nearby_one(T, q0, full, C, closed, ideal, skew, general, reverse, arm, finis
             oki[0, s] = info[0, INFO_OK + s] != 0
     else:
         decoupled_skew(Ts, skew[0], skew[1], skew[2], skew[3], skew[4], skew[5], Qi, oki)
-    Tg = np.linalg.inv(T).reshape((1, 4, 4)) if reverse else Ts
+    Tg = np.ascontiguousarray(np.linalg.inv(T)).reshape((1, 4, 4)) if reverse else Ts
     general_candidates(Tg, *general, Qr, real, err_r, lapack)
     if lapack[0] != 0:
         return FALLBACK

@@ -13,6 +13,7 @@ import pytest
 from ik_reference import dedupe_mod_2pi, wrapped
 from test_calibrated_arms import perturbed
 from test_general_6r import general_table, in_limits
+from test_nearby_compiled import count_single_calls
 
 import robokin
 from robokin import jit
@@ -80,12 +81,13 @@ def test_a_single_ik_all_call_matches_the_numpy_path(k, monkeypatch):
         return real(self, Ts)
 
     monkeypatch.setattr(general6r.GeneralSixR, "compiled_roots", counted)
+    count_single_calls(monkeypatch, calls)  # or the calibrated arms' single call
     rng = np.random.default_rng(7300 + k)
     for q in in_limits(robot, rng, 6):
         T = robot.fk(q)
         before = calls[0]
         fast = robot.ik_all(T)
-        assert calls[0] == before + 1  # the compiled elimination answered
+        assert calls[0] == before + 1  # the compiled elimination (or nearby_one) answered
         slow = all_solutions.ik_all(robot, T, engine="numpy")
         assert calls[0] == before + 1  # ... and never for engine="numpy"
         assert same_set(list(fast), list(slow))

@@ -85,6 +85,11 @@ def counting(monkeypatch):
         return real(self, Ts, packed)
 
     monkeypatch.setattr(Nearby, "compiled_candidates", counted)
+    return count_single_calls(monkeypatch, calls)
+
+
+def count_single_calls(monkeypatch, calls):
+    """calls[0] += 1 on each single call robot.ik_all(T) of a calibrated arm (nearby_one)."""
     real_single = nearby_single.single
 
     def single(solver, robot, make):  # robot.ik_all(T): nearby_one, one kernel call
