@@ -191,7 +191,10 @@ def test_robokins_kernels_are_stamped_with_their_sources():
 
     imports = {
         "robokin.ik.analytic._compiled_kernels": ("kinematics/_numba_chain.py", "subproblems.py"),
-        "robokin.ik.analytic._nearby_kernels": ("ik/analytic/_general6r_kernels.py",),
+        "robokin.ik.analytic._nearby_kernels": (
+            "ik/analytic/_general6r_kernels.py",
+            "ik/analytic/_compiled_kernels.py",  # nearby_one calls the closed forms' kernel
+        ),
     }
     for name in ks.KERNEL_MODULES:
         module = importlib.import_module(name)
