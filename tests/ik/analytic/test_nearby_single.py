@@ -107,3 +107,35 @@ def test_cold_cache_gives_no_single_call(monkeypatch):
     T = robot.fk(in_limits(robot, np.random.default_rng(7401), 1)[0])
     assert len(robot.ik_all(T)) >= 1
     assert not hasattr(solver_of(robot), "_ik_all_one")
+
+
+def test_a_fallback_answer_is_the_numpy_paths(monkeypatch):
+    """nearby_one leaves the call to ik_all's numpy steps (here every call: a bound of 1e-30)."""
+    robot = arm("ur5_cal", 7500)
+    with monkeypatch.context() as m:  # the single call built with MATCH_TOL 1e-30: FALLBACK
+        m.setattr(all_solutions, "MATCH_TOL", 1e-30)
+        one = single_call(robot)
+    assert callable(one)
+    rng = np.random.default_rng(7501)
+    for q in in_limits(robot, rng, 4):
+        T = robot.fk(q)
+        assert one(T) is None
+        got = robot.ik_all(T)
+        want = without_single_call(monkeypatch, robot, T)
+        assert len(got) == len(want) >= 1
+        assert np.abs(np.array(got) - np.array(want)).max() < 1e-9
+        check_solutions(robot, got, T, q)
+
+
+def test_the_precompiled_signature_is_the_one_used():
+    """No silent compilation: single calls, with and without q0, need no new overload."""
+    from robokin.ik.analytic import _nearby_kernels as K
+
+    before = len(K.nearby_one.signatures)
+    assert before >= 1
+    for key in ("ur5_cal", "puma560_cal"):
+        robot = arm(key, 7600 + len(key))
+        q = in_limits(robot, np.random.default_rng(7601), 2)
+        robot.ik_all(robot.fk(q[0]))
+        robot.ik_all(robot.fk(q[0]), q0=q[1])
+    assert len(K.nearby_one.signatures) == before
