@@ -12,7 +12,8 @@ default frame (the same kernels, then ik_all's steps compiled), or None: T
 fails a check (the numpy path raises the error) or the kernel left the answer
 to the numpy path (a failed LAPACK call, a solution near the check's
 tolerance). No silent compilation: None from :func:`single` until every
-kernel's cache is warm (``python -m robokin.precompile``).
+kernel's cache is warm (``python -m robokin.precompile``). The kernel keeps
+the GIL (a call of ~0.2 ms), so the one set of buffers serves every thread.
 """
 
 from __future__ import annotations
