@@ -47,10 +47,8 @@ def warm_kernels():
 
 def warm_single_call():
     """Compile (or load) the single call's kernel (nearby_one), as the precompile step does."""
-    from robokin.precompile import _calibrated
-
-    for name in ("ur5", "puma560"):
-        robot = robokin.load(_calibrated(load_table(name)))
+    for name in ("ur5", "puma560"):  # the closed-form twin, the skew (decoupled_skew) twin
+        robot = calibrated(name, np.random.default_rng(0))
         nearby_single.compile_kernels(robot, solver_of(robot))
     assert nearby_single.ready()
 
