@@ -276,15 +276,19 @@ def _nearby_call(solver, robot):
     if solver is None or not solver.structure.startswith("near_"):
         return False
     try:
-        return solver._ik_all_one
-    except AttributeError:
+        return _NEARBY_CALLS[solver]
+    except KeyError:
         pass
     from robokin.ik.analytic import nearby_single
 
     one = nearby_single.single(solver, robot, _maker(solver.structure))
     if one is not None:  # None: a cache is cold (asked again)
-        solver._ik_all_one = one
+        _NEARBY_CALLS[solver] = one
     return one
+
+
+#: A calibrated arm's single call, per solver (built once)
+_NEARBY_CALLS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def _maker(structure: str):

@@ -845,8 +845,37 @@ def _all_solutions(T, F, flags, q0, near, labelled, Q, ok, R, lab, poses, CSb, e
     is |w| / 2 (1 + theta^2 / 6) <= d (1 + 1e-18) for d <= 1e-9; the position
     error is the same number in both.
     """
+    n = _distinct(F, flags, Q, ok, keep)
+    count = 0
+    for m in range(n):
+        j = keep[m]
+        good = errs[j] <= 0.5 * F[P_MATCH]
+        if not good:
+            e, Es = _check_views(S)
+            mask = keep[BRANCHES:]  # ones: every pose row
+            _, pe, oe = task_error_from_poses(poses[j], T, mask, e, Es)
+            good = pe <= F[P_MATCH] and oe <= F[P_MATCH]
+        for k in range(6):
+            if Q[j, k] < F[O_ULO + k] - 1e-12 or Q[j, k] > F[O_UHI + k] + 1e-12:
+                good = False
+        if not good:
+            continue
+        lab[count] = _label(F, flags, Q, j, CSb, j) if labelled else -1
+        _representative(F, flags, Q, j, q0, near, R, count)
+        count += 1
+    if near:
+        _sort_by_distance(R, count, q0, _sort_views(S), lab)
+    return count
+
+
+@numba.njit(cache=True, inline="always")
+def _distinct(F, flags, Q, ok, keep):
+    """keep[:n] = the first of each group of rows Q[s] with ok[s] equal modulo 2 pi; n.
+
+    Equal: every joint within P_SAME (revolute ones, I_REV, modulo 2 pi).
+    """
     n = 0
-    for s in range(BRANCHES):
+    for s in range(ok.shape[0]):
         if not ok[s]:
             continue
         dup = False
@@ -865,39 +894,29 @@ def _all_solutions(T, F, flags, q0, near, labelled, Q, ok, R, lab, poses, CSb, e
         if not dup:
             keep[n] = s
             n += 1
-    count = 0
-    for m in range(n):
-        j = keep[m]
-        good = errs[j] <= 0.5 * F[P_MATCH]
-        if not good:
-            e, Es = _check_views(S)
-            mask = keep[BRANCHES:]  # ones: every pose row
-            _, pe, oe = task_error_from_poses(poses[j], T, mask, e, Es)
-            good = pe <= F[P_MATCH] and oe <= F[P_MATCH]
+    return n
+
+
+@numba.njit(cache=True, inline="always")
+def _sort_by_distance(R, count, q0, dist, lab):
+    """R[:count] sorted by distance to q0 (stable insertion sort: ik_all's stable argsort).
+
+    dist (>= count,) float scratch; lab[:count] is permuted alongside (labels,
+    or any int scratch).
+    """
+    for m in range(count):
+        s = 0.0
         for k in range(6):
-            if Q[j, k] < F[O_ULO + k] - 1e-12 or Q[j, k] > F[O_UHI + k] + 1e-12:
-                good = False
-        if not good:
-            continue
-        lab[count] = _label(F, flags, Q, j, CSb, j) if labelled else -1
-        _representative(F, flags, Q, j, q0, near, R, count)
-        count += 1
-    if near:  # stable insertion sort by distance to q0
-        dist = _sort_views(S)
-        for m in range(count):
-            s = 0.0
+            s += (R[m, k] - q0[k]) ** 2
+        dist[m] = math.sqrt(s)
+    for m in range(1, count):
+        j = m
+        while j > 0 and dist[j - 1] > dist[j]:
+            dist[j - 1], dist[j] = dist[j], dist[j - 1]
+            lab[j - 1], lab[j] = lab[j], lab[j - 1]
             for k in range(6):
-                s += (R[m, k] - q0[k]) ** 2
-            dist[m] = math.sqrt(s)
-        for m in range(1, count):
-            j = m
-            while j > 0 and dist[j - 1] > dist[j]:
-                dist[j - 1], dist[j] = dist[j], dist[j - 1]
-                lab[j - 1], lab[j] = lab[j], lab[j - 1]
-                for k in range(6):
-                    R[j - 1, k], R[j, k] = R[j, k], R[j - 1, k]
-                j -= 1
-    return count
+                R[j - 1, k], R[j, k] = R[j, k], R[j - 1, k]
+            j -= 1
 
 
 #: float64 scratch of one target, carved by _views and the others below (offsets in order):

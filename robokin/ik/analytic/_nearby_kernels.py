@@ -38,15 +38,14 @@ import numpy as np
 
 from robokin import kernel_cache  # noqa: F401 (the caches' stamps; before any @njit)
 from robokin.ik.analytic._compiled_kernels import (
-    I_REV,
     INFO_OK,
     O_UHI,
     O_ULO,
     P_MATCH,
-    P_SAME,
     _check_target,
+    _distinct,
     _representative,
-    _wrap,
+    _sort_by_distance,
     solve_closed_form,
 )
 from robokin.ik.analytic._general6r_kernels import (
@@ -220,26 +219,7 @@ def nearby_one(T, q0, full, C, closed, ideal, skew, general, reverse, arm, finis
 @numba.njit(cache=True)
 def _distinct_checked(T, F, flags, q0, near, Q, ok, finish, keep, R):
     """ik_all after solve_batch on one target's Q (width, 6), ok: R[:count] and count."""
-    n = 0
-    for s in range(ok.shape[0]):  # distinct modulo 2 pi: the first of each group
-        if not ok[s]:
-            continue
-        dup = False
-        for m in range(n):
-            same = True
-            for k in range(6):
-                d = Q[s, k] - Q[keep[m], k]
-                if flags[I_REV + k]:
-                    d = _wrap(d, 0.0)
-                if not abs(d) < F[P_SAME]:
-                    same = False
-                    break
-            if same:
-                dup = True
-                break
-        if not dup:
-            keep[n] = s
-            n += 1
+    n = _distinct(F, flags, Q, ok, keep)  # distinct modulo 2 pi: the first of each group
     W, Pp, M, kinds = finish[0], finish[1], finish[2], finish[3]
     count = 0
     for m in range(n):
@@ -253,18 +233,6 @@ def _distinct_checked(T, F, flags, q0, near, Q, ok, finish, keep, R):
         if inside:
             _representative(F, flags, Q, j, q0, near, R, count)
             count += 1
-    if near:  # stable insertion sort by distance to q0 (ik_all's argsort, kind stable)
-        dist = np.empty(count)
-        for m in range(count):
-            s = 0.0
-            for k in range(6):
-                s += (R[m, k] - q0[k]) ** 2
-            dist[m] = math.sqrt(s)
-        for m in range(1, count):
-            j = m
-            while j > 0 and dist[j - 1] > dist[j]:
-                dist[j - 1], dist[j] = dist[j], dist[j - 1]
-                for k in range(6):
-                    R[j - 1, k], R[j, k] = R[j, k], R[j - 1, k]
-                j -= 1
+    if near:  # keep (its slots read already) is the sort's int scratch
+        _sort_by_distance(R, count, q0, np.empty(count), keep)
     return count

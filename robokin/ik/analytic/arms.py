@@ -75,7 +75,7 @@ class Decoupled(AnalyticSolver):
         # the kernel's question first: packing imports the kernel module (numba, LAPACK)
         if (
             jit.use_numba(len(Ts), 1, COLD_MIN, KERNELS, "decoupled_skew")
-            and (packed := self._skew_packed()) is not None
+            and (packed := self.skew_packed()) is not None
         ):
             from robokin.ik.analytic._general6r_kernels import decoupled_skew
 
@@ -96,7 +96,7 @@ class Decoupled(AnalyticSolver):
         Q = np.concatenate([np.broadcast_to(Q3[:, :, None, :], Qw.shape), Qw], axis=-1)
         return Q.reshape(N, -1, 6), (ok3[..., None] & okw).reshape(N, -1)
 
-    def _skew_packed(self):
+    def skew_packed(self):
         """The kernel's arrays for skew axes 1, 2 (a quartic in q3, all revolute), or None."""
         try:
             return self._packed

@@ -126,7 +126,7 @@ class GeneralSixR(AnalyticSolver):
         self._fit12 = np.linalg.pinv(self._basis12)  # (9, 16)
         self._poly = np.einsum("ai,bj,ck->abcijk", _HALF, _HALF, _HALF).reshape(27, 27)
         self.e6 = perpendicular_unit(chain.w[5])
-        self._packed = tuple(
+        self.kernel_args = tuple(
             np.array(a, dtype=float, order="C")  # writable: one numba type
             for a in (
                 [REAL_TOL, POLISH_STEPS, _polish.DAMPING, _polish.DONE_TOL, ZERO_TOL],
@@ -193,7 +193,7 @@ class GeneralSixR(AnalyticSolver):
         Ts = np.array(Ts, dtype=float, order="C")
         Q, err = np.empty((N, EIGENVALUES, 6)), np.empty((N, EIGENVALUES))
         real, status = np.empty((N, EIGENVALUES), dtype=bool), np.empty(N, dtype=np.int64)
-        general_candidates(Ts, *self._packed, Q, real, err, status)
+        general_candidates(Ts, *self.kernel_args, Q, real, err, status)
         declined = np.flatnonzero(status)
         if len(declined):
             Q[declined], real[declined], err[declined] = self.qz_roots(Ts[declined])

@@ -129,7 +129,7 @@ class Nearby(Derived):
             self.branches = inner.branches + general.branches
 
     def _candidates(self, Ts):
-        if self.general is not None and (packed := self._kernel_ready(len(Ts))) is not None:
+        if self.general is not None and (packed := self.kernel_ready(len(Ts))) is not None:
             return self.compiled_candidates(Ts, packed)
         return self.numpy_candidates(Ts)
 
@@ -158,7 +158,7 @@ class Nearby(Derived):
         Q, ok, err = (np.concatenate(v, axis=1) for v in ((Qg, Q), (okg, ok), (err_g, err)))
         return compact(Q, ok, err, self.branches)  # the sharpest copy of a root first
 
-    def _kernel_ready(self, rows: int):
+    def kernel_ready(self, rows: int):
         """The compiled path's arrays when its kernels may run ``rows`` targets now, else None.
 
         The kernels: :func:`~robokin.ik.analytic._nearby_kernels.nearby_candidates` and

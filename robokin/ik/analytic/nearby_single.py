@@ -100,7 +100,7 @@ def _pack(solver, robot):
     ):
         return None
     closed = compiled.ready(1) and compiled.compiled_for(inner) is not None
-    skew = inner._skew_packed() if hasattr(inner, "_skew_packed") and not closed else None
+    skew = inner.skew_packed() if hasattr(inner, "skew_packed") and not closed else None
     if not closed and skew is None:
         return False  # the idealised candidates in numpy only
     F, flags = np.zeros(L.SIZE), np.zeros(L.I_SIZE, dtype=np.int64)
@@ -134,7 +134,7 @@ def _pack(solver, robot):
             np.zeros(6),
             np.zeros(6),
         )
-    _, _, (W, P, M, Fn) = solver._kernel_ready(1)
+    _, _, (W, P, M, Fn) = solver.kernel_ready(1)
     S, G = inner.branches, general.branches
     width = G + S
     finish = solver.finish_arrays()
@@ -144,7 +144,8 @@ def _pack(solver, robot):
         np.empty(1, dtype=np.int64), np.empty((1, width, 6)), np.empty((1, width), dtype=bool),
         np.empty((1, width)), np.empty(width, dtype=np.int64),
     )  # fmt: skip
-    args = ((F, flags), closed, ideal, skew, general._packed, reverse, (W, P, M, Fn), finish, work)
+    arm = (W, P, M, Fn)
+    args = ((F, flags), closed, ideal, skew, general.kernel_args, reverse, arm, finish, work)
     return args, width
 
 

@@ -152,7 +152,7 @@ def test_compiled_skew_spherical_wrist_candidates_match_numpy(seed):
     rng = np.random.default_rng(7500 + seed)
     robot = perturbed("puma560", rng)
     inner = solver_of(robot).inner
-    assert inner.structure == "general_spherical_wrist" and inner._skew_packed() is not None
+    assert inner.structure == "general_spherical_wrist" and inner.skew_packed() is not None
     Q = in_limits(robot, rng, 40)
     Ts = robot.fk_batch(Q)
     Ts[-2:, :3, 3] *= 50.0  # unreachable

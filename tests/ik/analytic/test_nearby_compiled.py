@@ -166,7 +166,7 @@ def same_multiset(A, B, tol=1e-9) -> bool:
 
 
 def both_candidate_sets(solver, Ts):
-    fast = solver.compiled_candidates(Ts, solver._kernel_ready(len(Ts)))
+    fast = solver.compiled_candidates(Ts, solver.kernel_ready(len(Ts)))
     with jit.numpy_only():
         slow = solver.numpy_candidates(Ts)
     return fast, slow
@@ -268,10 +268,10 @@ def test_numpy_only_keeps_the_candidates_off_the_kernels(monkeypatch):
 
     monkeypatch.setattr(Nearby, "compiled_candidates", refuse)
     with jit.numpy_only():
-        assert solver._kernel_ready(10**9) is None
+        assert solver.kernel_ready(10**9) is None
         solver.solve_batch(robot.fk_batch(np.zeros((1, 6))))
         all_solutions.ik_all(robot, robot.fk(np.zeros(6)), engine="auto")
-    assert solver._kernel_ready(1) is not None
+    assert solver.kernel_ready(1) is not None
 
 
 def test_a_cold_cache_is_not_compiled_for_a_small_job(monkeypatch):
@@ -285,8 +285,8 @@ def test_a_cold_cache_is_not_compiled_for_a_small_job(monkeypatch):
     Q = in_limits(robot, np.random.default_rng(9201), 20)
     Ts = robot.fk_batch(Q)
     fast, ok = solver.solve_batch(Ts)
-    assert calls[0] == 0 and solver._kernel_ready(len(Ts)) is None
-    assert solver._kernel_ready(nearby.COLD_MIN) is not None  # a batch worth compiling
+    assert calls[0] == 0 and solver.kernel_ready(len(Ts)) is None
+    assert solver.kernel_ready(nearby.COLD_MIN) is not None  # a batch worth compiling
     for n in range(len(Ts)):
         check_solutions(robot, fast[n][ok[n]], Ts[n], Q[n])
 
