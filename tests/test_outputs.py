@@ -72,6 +72,36 @@ def test_sigterm_while_an_output_is_written_leaves_nothing(tmp_path, monkeypatch
     assert list(tmp_path.iterdir()) == []
 
 
+def _default_handlers() -> None:
+    """SIGINT and SIGTERM at Python's defaults (a background job starts with SIGINT ignored)."""
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def test_an_ignored_sigint_stays_ignored(capsys):
+    """A background job (a shell's ``&``) ignores SIGINT: so does the command it runs."""
+    from robokin.cli import main as cli
+
+    before = signal.getsignal(signal.SIGINT)
+    seen = []
+    try:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        with pytest.MonkeyPatch.context() as m:
+            from robokin.cli.commands import list as list_command
+
+            def run(args):
+                seen.append(signal.getsignal(signal.SIGINT))
+                os.kill(os.getpid(), signal.SIGINT)  # ignored: the command goes on
+                return 0
+
+            m.setattr(list_command, "run", run)
+            code = cli.main(["list"])
+        assert signal.getsignal(signal.SIGINT) == signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGINT, before)
+    assert code == 0 and seen == [signal.SIG_IGN]
+
+
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["INT", "TERM"])
 def test_a_stopped_command_says_so_in_one_line_and_exits_128_plus_the_signal(
     signum, capsys, monkeypatch
@@ -87,6 +117,7 @@ def test_a_stopped_command_says_so_in_one_line_and_exits_128_plus_the_signal(
     monkeypatch.setattr(list_command, "run", stop)  # build_parser binds each module's run
     before = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
+        _default_handlers()  # as in a terminal's foreground, whatever started pytest
         code = cli.main(["list"])
     finally:
         for s, handler in before.items():
@@ -124,10 +155,12 @@ def test_a_stop_swallowed_by_a_finaliser_still_stops_the_command_before_it_write
     monkeypatch.setattr(convert, "run", run_with_a_finaliser)
     before = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
+        _default_handlers()  # as in a terminal's foreground, whatever started pytest
+        defaults = {s: signal.getsignal(s) for s in before}
         code = cli.main(["convert", "stanford", "-o", str(tmp_path / "arm.urdf")])
         # nothing of the stop is left for the rest of the process
         assert stops.pending() is None
-        assert {s: signal.getsignal(s) for s in before} == before
+        assert {s: signal.getsignal(s) for s in before} == defaults
     finally:
         for s, handler in before.items():
             signal.signal(s, handler)

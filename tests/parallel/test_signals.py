@@ -51,6 +51,11 @@ def _tagged(tag: str) -> list[int]:
     return pids
 
 
+def _default_sigint() -> None:
+    """In the child before exec: SIGINT at its default (inherited ignored in a background job)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start(tmp_path: Path, *argv: str, env: dict | None = None):
     tag = uuid.uuid4().hex
     env = {**os.environ, **(env or {}), TAG: tag}
@@ -60,6 +65,7 @@ def _start(tmp_path: Path, *argv: str, env: dict | None = None):
         env=env,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
+        preexec_fn=_default_sigint,  # a job started from a background pytest ignores it
     )
     return proc, tag
 
