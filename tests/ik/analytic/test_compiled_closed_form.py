@@ -363,3 +363,18 @@ def test_threads_calling_one_robot_get_their_own_answers(rng, monkeypatch):
         k %= len(Ts)
         assert_same_solutions(near, want[k])
         assert_same_solutions(plain, want_plain[k])
+
+
+def test_the_kernels_atan2_is_libms_to_rounding(rng):
+    """_atan2 (through atan) against math.atan2: random pairs, the axes, signed zeros."""
+    import math
+
+    from robokin.ik.analytic._compiled_kernels import _atan2
+
+    pairs = rng.uniform(-3, 3, (20_000, 2)).tolist()
+    pairs += [(y, x) for y in (0.0, -0.0, 1.0, -1.0, 1e-300) for x in (0.0, -0.0, 1.0, -1.0)]
+    pairs += [(1.0, 1.0), (-1.0, -1.0), (1e-300, -1.0), (-1e-300, -1.0), (2.0, 1e-300)]
+    for y, x in pairs:
+        got, want = _atan2(y, x), math.atan2(y, x)
+        assert abs(got - want) <= 1e-15, (y, x, got, want)
+        assert math.copysign(1.0, got) == math.copysign(1.0, want), (y, x, got, want)
