@@ -519,17 +519,18 @@ def _candidates_decoupled(T, F, flags, RT, Q, ok, CSb, known):
 def _fk(F, flags, Q, s, T, CS, known):
     """T[s] (4, 4) of tool0 at q = Q[s] on the axis lines: e_1(q1) ... e_6(q6) M.
 
-    (The product of exponentials.) Rows by index, not views: a view costs two
-    atomic reference counts, and those were a third of the kernel's time.
+    (The product of exponentials.) Rows by index, not views, as in the other
+    per-branch helpers (a view of an array that is not borrowed costs two atomic
+    reference counts: see :mod:`robokin.kernel_arrays`).
 
     From joint 6 back to joint 1, each joint moves M's origin and its first two
     columns (the third is their cross product: three vectors turned per joint,
-    not a 3 x 3 product); CS (6, 2) holds cos q, sin q of the revolute joints
+    not a 3 x 3 product); CS[s] (6, 2) holds cos q, sin q of the revolute joints
     (for _label): for joint k with bit k of ``known`` set it holds them already,
     from the step that built the candidate (math.cos, math.sin of q[k], or the
     normalised (dot, cross) whose atan2 is q[k], or angle sums of those: equal
     to cos q[k], sin q[k] up to rounding; the sines and cosines are most of an
-    FK's time), the others are computed here. CS is (8, 6, 2): row s.
+    FK's time), the others are computed here.
     """
     M = O_M
     x0, x1, x2 = F[M + 3], F[M + 7], F[M + 11]
@@ -919,11 +920,20 @@ def _sort_by_distance(R, count, q0, dist, lab):
             j -= 1
 
 
-#: float64 scratch of one target, carved by _views and the others below (offsets in order):
-#: poses (8, 4, 4), CSb (8, 6, 2), Q (8, 6),
-#: J, G (6, 6), P, W (6, 3), Es (3, 3), TM (3, 4), CS (6, 2), errs, dist (8), rhs, e, tmp (6)
-SCRATCH = 128 + 96 + 48 + 2 * 36 + 2 * 18 + 9 + 12 + 12 + 2 * 8 + 3 * 6
-S_Q = 224  # Q's offset
+#: float64 scratch of one target, carved by _views and the others below: the offsets of
+#: poses (8, 4, 4), CSb (8, 6, 2), Q (8, 6), J, G (6, 6), P, W (6, 3), Es (3, 3), TM (3, 4),
+#: errs, dist (8), rhs, e (6), each after the one before
+S_POSES, S_CSB = 0, 16 * BRANCHES
+S_Q = S_CSB + 12 * BRANCHES
+S_J = S_Q + 6 * BRANCHES
+S_G, S_P = S_J + 36, S_J + 72
+S_W, S_ES = S_P + 18, S_P + 36
+S_TM = S_ES + 9
+S_ERRS = S_TM + 12
+S_DIST = S_ERRS + BRANCHES
+S_RHS = S_DIST + BRANCHES
+S_E = S_RHS + 6
+SCRATCH = S_E + 6
 
 
 @numba.njit(cache=True, inline="always")
@@ -943,28 +953,29 @@ def _views(S):
     """Every target's scratch arrays, views of S (SCRATCH,): poses, CSb, TM, errs.
 
     The rarer steps carve theirs when they run (_polish_views, _check_views,
-    _sort_views): views cost ~15 ns each, a call's full set ~0.2 us.
+    _sort_views): a view is cheap, not free.
     """
-    return _v3(S, 0, BRANCHES, 4, 4), _v3(S, 128, BRANCHES, 6, 2), _v2(S, 389, 3, 4), S[413:421]
+    poses, CSb = _v3(S, S_POSES, BRANCHES, 4, 4), _v3(S, S_CSB, BRANCHES, 6, 2)
+    return poses, CSb, _v2(S, S_TM, 3, 4), S[S_ERRS : S_ERRS + BRANCHES]
 
 
 @numba.njit(cache=True, inline="always")
 def _polish_views(S):
     """_polish's scratch: P, W (6, 3), J, G (6, 6), rhs (6,)."""
-    P, W = _v2(S, 344, 6, 3), _v2(S, 362, 6, 3)
-    return P, W, _v2(S, 272, 6, 6), _v2(S, 308, 6, 6), S[429:435]
+    P, W, J, G = _v2(S, S_P, 6, 3), _v2(S, S_W, 6, 3), _v2(S, S_J, 6, 6), _v2(S, S_G, 6, 6)
+    return P, W, J, G, S[S_RHS : S_RHS + 6]
 
 
 @numba.njit(cache=True, inline="always")
 def _check_views(S):
     """The log3 check's scratch: e (6,), Es (3, 3)."""
-    return S[435:441], _v2(S, 380, 3, 3)
+    return S[S_E : S_E + 6], _v2(S, S_ES, 3, 3)
 
 
 @numba.njit(cache=True, inline="always")
 def _sort_views(S):
     """The sort by distance's scratch: dist (8,)."""
-    return S[421:429]
+    return S[S_DIST : S_DIST + BRANCHES]
 
 
 @numba.njit(cache=True)

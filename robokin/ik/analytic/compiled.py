@@ -123,7 +123,7 @@ class CompiledClosedForm:
         """
         from robokin.ik.analytic import _compiled_kernels as L
 
-        B = np.empty(L.B_SIZE)  # the kernel's buffer: F, flags, q0, scratch (see solve_one)
+        B = np.empty(L.B_SIZE)  # the kernel's buffer: F, flags, scratch (see solve_one)
         B[: L.B_FLAGS] = self.F
         B[L.B_FLAGS : L.B_INT].view(np.int64)[:] = self.flags
         B[L.B_KEEP : L.B_OK].view(np.int64)[:] = 1  # keep's task mask (its first 8 are set)

@@ -55,22 +55,18 @@ def single(solver, robot, make):
 
     args, width = packed
     call = jit.direct_entry(K.nearby_one, np.eye(4), np.zeros(6), 1, *args, np.empty((width, 6)))
-    q0_slot, float64, ndarray, empty = np.zeros(6), np.dtype("float64"), np.ndarray, np.empty
-    as_one_target = target.as_one_target
+    zero, as_one_target = np.zeros(6), target.as_one_target
 
     def labeller(qs):
         return labels(solver, np.array(qs, dtype=np.float64).reshape(len(qs), 6))
 
     def one(T, q0=None):
-        if not (
-            type(T) is ndarray and T.dtype is float64 and T.shape == (4, 4) and T.flags.carray
-        ):  # the entry's exact argument type
-            T = as_one_target(T)
-            if T is None:
-                return None
-        R = empty((width, 6))  # the solutions returned: a new array per call
+        T = as_one_target(T)  # the entry's exact argument type (T itself when it is one)
+        if T is None:
+            return None
+        R = np.empty((width, 6))  # the solutions returned: a new array per call
         if q0 is None:
-            n = call(T, q0_slot, 1, *args, R)
+            n = call(T, zero, 1, *args, R)
         else:
             n = call(T, np.array(q0, dtype=np.float64), 2, *args, R)
         return None if n < 0 else make(R[:n], labeller)
